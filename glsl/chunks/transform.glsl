@@ -1,0 +1,16 @@
+// The vertex transform: object -> eye (modelview) -> clip (projection), and normals by the
+// inverse transpose of the modelview (not renormalised: GL_NORMALIZE is off in the chapter).
+// Lines and arrowheads carry no normal of their own: like fixed-function GL they use the
+// current normal, the last one glNormal set (use_current_normal).
+uniform mat4 MVP;            // projection * modelview, multiplied as Mesa does on the CPU
+uniform mat4 MV;             // modelview
+uniform mat3 normal_matrix;  // inverse transpose of MV's upper 3x3
+uniform bool use_current_normal;
+uniform vec3 current_normal;
+
+in vec3 in_P;
+in vec3 in_N;
+
+vec3 eye_normal() {
+    return normal_matrix * (use_current_normal ? current_normal : in_N);
+}

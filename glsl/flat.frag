@@ -1,0 +1,8 @@
+#version 330 core
+// GL_FLAT: one colour per polygon, from its provoking vertex.
+flat in vec4 v_color;
+out vec4 frag_color;
+
+void main() {
+    frag_color = v_color;
+}

@@ -1,0 +1,15 @@
+#version 330 core
+// The planar projected shadow (Kilgard's shadow matrix, the chapter's myShadowMatrix):
+//   M = (P.L) I - L P^T  flattens every vertex onto the plane P along the ray from light L.
+// The chapter multiplies M onto the modelview (glMultMatrixf) and draws the sphere again with
+// lighting disabled in colour (0, 0, 0, 0.9); without blending the shadow is opaque black.
+// MVP here is projection * modelview * M, multiplied on the CPU in Mesa's float order.
+uniform mat4 MVP;
+uniform vec4 color;
+in vec3 in_P;
+out vec4 v_color;
+
+void main() {
+    v_color = color;
+    gl_Position = MVP * vec4(in_P, 1.0);
+}

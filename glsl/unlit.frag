@@ -1,0 +1,8 @@
+#version 330 core
+// Lighting disabled: the pixel takes the (interpolated, here constant) current colour.
+in vec4 v_color;
+out vec4 frag_color;
+
+void main() {
+    frag_color = v_color;
+}

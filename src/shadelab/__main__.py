@@ -1,0 +1,3 @@
+from shadelab.cli import main
+
+raise SystemExit(main())

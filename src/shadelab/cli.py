@@ -1,0 +1,199 @@
+"""The command line: shadelab render | shaders | scenes.
+
+Bad input ends with one line on stderr and exit status 2 (UsageError), never a traceback
+and never an output file.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import re
+import statistics
+import sys
+import time
+
+from shadelab.errors import UsageError
+from shadelab.scene import MAX_SIZE, MAX_TESSELLATION, SHADINGS, SPECULAR_MODELS, VIEWERS
+
+PROG = "shadelab"
+
+
+class Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, exit 2 (argparse's own prints the usage first)
+        raise UsageError(message)
+
+
+# ------------------------------------------------------------------ value parsers
+
+def _floats(text: str, what: str, counts: tuple) -> tuple:
+    parts = text.split(",")
+    if len(parts) not in counts:
+        raise UsageError(f"{what} takes {' or '.join(map(str, counts))} comma-separated numbers, got {text!r}")
+    try:
+        values = tuple(float(p) for p in parts)
+    except ValueError:
+        raise UsageError(f"{what}: malformed number in {text!r}") from None
+    if not all(math.isfinite(v) for v in values):
+        raise UsageError(f"{what}: numbers must be finite, got {text!r}")
+    return values
+
+
+def parse_size(text: str) -> tuple:
+    m = re.fullmatch(r"(\d+)x(\d+)", text)
+    if not m:
+        raise UsageError(f"--size takes WxH (for example 512x512), got {text!r}")
+    w, h = int(m.group(1)), int(m.group(2))
+    if not (1 <= w <= MAX_SIZE and 1 <= h <= MAX_SIZE):
+        raise UsageError(f"--size: width and height must be in [1, {MAX_SIZE}], got {text}")
+    return w, h
+
+
+def parse_light(text: str) -> tuple:
+    v = _floats(text, "--light", (3, 4))
+    return v if len(v) == 4 else v + (1.0,)
+
+
+def parse_attenuation(text: str) -> tuple:
+    v = _floats(text, "--attenuation", (3,))
+    if min(v) < 0 or sum(v) <= 0:
+        raise UsageError(f"--attenuation: KC, KL, KQ must be >= 0 and not all zero, got {text}")
+    return v
+
+
+def parse_tessellation(text: str) -> tuple:
+    m = re.fullmatch(r"(\d+)(?:x(\d+))?", text)
+    if not m:
+        raise UsageError(f"--tessellation takes N or SxT (slices x stacks), got {text!r}")
+    slices = int(m.group(1))
+    stacks = int(m.group(2) or m.group(1))
+    if not (3 <= slices <= MAX_TESSELLATION and 2 <= stacks <= MAX_TESSELLATION):
+        raise UsageError(f"--tessellation: slices in [3, {MAX_TESSELLATION}], stacks in [2, {MAX_TESSELLATION}], got {text}")
+    return slices, stacks
+
+
+def parse_number(flag: str, lo: float = -math.inf, hi: float = math.inf):
+    def parse(text: str) -> float:
+        try:
+            v = float(text)
+        except ValueError:
+            raise UsageError(f"{flag}: malformed number {text!r}") from None
+        if not math.isfinite(v):
+            raise UsageError(f"{flag}: must be finite, got {text}")
+        if not lo <= v <= hi:
+            raise UsageError(f"{flag}: must be in [{lo:g}, {hi:g}], got {text}")
+        return v
+    return parse
+
+
+def parse_count(text: str) -> int:
+    if not re.fullmatch(r"\d+", text) or not 1 <= int(text) <= 100000:
+        raise UsageError(f"--time takes a whole number of frames in [1, 100000], got {text!r}")
+    return int(text)
+
+
+# ------------------------------------------------------------------ commands
+
+def build_parser() -> Parser:
+    p = Parser(prog=PROG, description="The basic lighting model, rendered headlessly.")
+    sub = p.add_subparsers(dest="command", required=True, parser_class=Parser)
+
+    r = sub.add_parser("render", help="render a chapter scene or a scene file")
+    r.add_argument("scene", help="sphere, shadow, specular, or path/to/scene.toml")
+    r.add_argument("-o", "--output", help="output image (.png, .tif, .exr); default SCENE.png")
+    add_render_flags(r)
+    r.add_argument("--time", type=parse_count, metavar="N",
+                   help="render N more frames after the first and print the median ms/frame on stderr")
+
+    s = sub.add_parser("shaders", help="print a GLSL program with its chunks spliced in")
+    s.add_argument("program", choices=["gouraud", "phong", "flat", "unlit", "shadow"])
+
+    sub.add_parser("scenes", help="list the built-in scenes")
+    return p
+
+
+def add_render_flags(r: argparse.ArgumentParser) -> None:
+    r.add_argument("--size", type=parse_size, metavar="WxH")
+    r.add_argument("--light", type=parse_light, metavar="X,Y,Z[,W]")
+    r.add_argument("--shininess", type=parse_number("--shininess", 0, 128), metavar="N")
+    r.add_argument("--specular", action=argparse.BooleanOptionalAction, default=None)
+    r.add_argument("--lighting", action=argparse.BooleanOptionalAction, default=None)
+    r.add_argument("--angle", type=parse_number("--angle"), metavar="DEG")
+    r.add_argument("--axes", action=argparse.BooleanOptionalAction, default=None)
+    r.add_argument("--marker", action=argparse.BooleanOptionalAction, default=None)
+    r.add_argument("--shading", choices=SHADINGS)
+    r.add_argument("--specular-model", choices=SPECULAR_MODELS)
+    r.add_argument("--viewer", choices=VIEWERS)
+    r.add_argument("--attenuation", type=parse_attenuation, metavar="KC,KL,KQ")
+    r.add_argument("--tessellation", type=parse_tessellation, metavar="N|SxT")
+    r.add_argument("--platform", choices=["egl", "osmesa"], default="egl")
+    r.add_argument("--backend", choices=["gl"], default="gl")
+
+
+def scene_for(args):
+    """The scene named on the command line with the render flags applied."""
+    from shadelab.scene import load_scene, with_overrides
+
+    scene = load_scene(args.scene)
+    w, h = args.size or (None, None)
+    slices, stacks = args.tessellation or (None, None)
+    return with_overrides(
+        scene, width=w, height=h, light_position=args.light, shininess=args.shininess,
+        specular=args.specular, lighting=args.lighting, angle=args.angle, axes=args.axes,
+        marker=args.marker, shading=args.shading, specular_model=args.specular_model,
+        viewer=args.viewer, attenuation=args.attenuation, slices=slices, stacks=stacks)
+
+
+def cmd_render(args) -> int:
+    from shadelab.backends import get_backend
+    from shadelab.frame import build_frame
+    from shadelab.imageio import AtomicOutput
+
+    scene = scene_for(args)
+    out = AtomicOutput(args.output or f"{scene.name}.png")   # fails now if unwritable
+    try:
+        frame = build_frame(scene)
+        backend = get_backend(args.backend, args.platform)
+        float_target = out.kind == "float"
+        image = backend.render(frame, float_target=float_target)
+        if args.time:
+            times = []
+            for _ in range(args.time):
+                t0 = time.perf_counter()
+                backend.render(frame, float_target=float_target)
+                times.append((time.perf_counter() - t0) * 1000.0)
+        out.commit(image.rgba)
+    except BaseException:
+        out.abort()
+        raise
+    if args.time:
+        print(f"median {statistics.median(times):.2f} ms/frame", file=sys.stderr)
+    return 0
+
+
+def cmd_shaders(args) -> int:
+    from shadelab import shaders
+
+    vert, frag = shaders.program_sources(args.program)
+    print(f"// ---- {args.program}: vertex shader\n{vert}\n// ---- {args.program}: fragment shader\n{frag}", end="")
+    return 0
+
+
+def cmd_scenes(args) -> int:
+    from shadelab.scene import BUILTIN, load_scene
+
+    for name in BUILTIN:
+        print(f"{name:10s} {load_scene(name).source}")
+    return 0
+
+
+def main(argv=None) -> int:
+    try:
+        args = build_parser().parse_args(argv)
+        return {"render": cmd_render, "shaders": cmd_shaders, "scenes": cmd_scenes}[args.command](args)
+    except UsageError as e:
+        print(f"{PROG}: error: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"{PROG}: interrupted", file=sys.stderr)
+        return 130

@@ -1,0 +1,99 @@
+"""Headless GL contexts on Mesa: EGL (default) and OSMesa, for moderngl; and a
+compatibility-profile EGL context for real fixed-function GL through PyOpenGL.
+
+FACTS.md section 5: moderngl's glcontext has EGL but no OSMesa backend, yet
+moderngl.create_context(context=LOADER) takes any object with load_opengl_function(name),
+release(), __enter__ and __exit__; an OSMesa context made current through ctypes, with
+OSMesaGetProcAddress as the loader, runs moderngl.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import ctypes.util
+
+from shadelab.errors import UsageError
+
+PLATFORMS = ("egl", "osmesa")
+EGL_HINT = "install the Debian packages libegl1 libegl-mesa0 libgl1-mesa-dri (Mesa EGL)"
+OSMESA_HINT = "install the Debian package libosmesa6 (Mesa OSMesa)"
+
+
+def _load_osmesa():
+    for name in ("libOSMesa.so.8", "libOSMesa.so.6", ctypes.util.find_library("OSMesa")):
+        if not name:
+            continue
+        try:
+            return ctypes.CDLL(name)
+        except OSError:
+            continue
+    raise UsageError(f"OSMesa library not found: {OSMESA_HINT}")
+
+
+class OSMesaLoader:
+    """An OSMesa core-profile context, made current on a 1x1 buffer (we draw into FBOs)."""
+
+    # OSMesa attribute names (GL/osmesa.h)
+    FORMAT, DEPTH_BITS, STENCIL_BITS, ACCUM_BITS = 0x22, 0x30, 0x31, 0x32
+    PROFILE, CORE_PROFILE, COMPAT_PROFILE = 0x33, 0x34, 0x35
+    MAJOR, MINOR = 0x36, 0x37
+    RGBA, UNSIGNED_BYTE = 0x1908, 0x1401
+
+    def __init__(self, core: bool = True):
+        lib = _load_osmesa()
+        lib.OSMesaCreateContextAttribs.restype = ctypes.c_void_p
+        lib.OSMesaCreateContextAttribs.argtypes = [ctypes.POINTER(ctypes.c_int), ctypes.c_void_p]
+        lib.OSMesaMakeCurrent.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_uint,
+                                          ctypes.c_int, ctypes.c_int]
+        lib.OSMesaGetProcAddress.restype = ctypes.c_void_p
+        lib.OSMesaGetProcAddress.argtypes = [ctypes.c_char_p]
+        lib.OSMesaDestroyContext.argtypes = [ctypes.c_void_p]
+        if core:
+            attrs = [self.FORMAT, self.RGBA, self.DEPTH_BITS, 24, self.STENCIL_BITS, 8,
+                     self.PROFILE, self.CORE_PROFILE, self.MAJOR, 3, self.MINOR, 3, 0]
+        else:
+            attrs = [self.FORMAT, self.RGBA, self.DEPTH_BITS, 24, self.STENCIL_BITS, 8,
+                     self.PROFILE, self.COMPAT_PROFILE, 0]
+        self._lib = lib
+        self._ctx = lib.OSMesaCreateContextAttribs((ctypes.c_int * len(attrs))(*attrs), None)
+        if not self._ctx:
+            raise UsageError("OSMesa could not create a context")
+        self._buf = (ctypes.c_ubyte * 4)()
+        self.__enter__()
+
+    def load_opengl_function(self, name: str) -> int:
+        return self._lib.OSMesaGetProcAddress(name.encode()) or 0
+
+    def __enter__(self):
+        if not self._lib.OSMesaMakeCurrent(self._ctx, self._buf, self.UNSIGNED_BYTE, 1, 1):
+            raise UsageError("OSMesaMakeCurrent failed")
+
+    def __exit__(self, *args):
+        pass
+
+    def release(self):
+        if self._ctx:
+            self._lib.OSMesaDestroyContext(self._ctx)
+            self._ctx = None
+
+
+def create_moderngl_context(platform: str = "egl"):
+    """A moderngl context on Mesa, no window. One per process and platform is plenty."""
+    import moderngl
+
+    if platform == "egl":
+        try:
+            return moderngl.create_standalone_context(backend="egl", require=330)
+        except Exception as e:  # glcontext raises plain Exceptions for missing libs/devices
+            raise UsageError(f"cannot create an EGL context ({_one_line(e)}): {EGL_HINT}") from None
+    if platform == "osmesa":
+        loader = OSMesaLoader(core=True)
+        try:
+            return moderngl.create_context(context=loader, require=330)
+        except Exception as e:
+            raise UsageError(f"cannot use the OSMesa context ({_one_line(e)})") from None
+    raise UsageError(f"unknown platform {platform!r} (choose from {', '.join(PLATFORMS)})")
+
+
+def _one_line(e: BaseException) -> str:
+    return " ".join(str(e).split()) or type(e).__name__

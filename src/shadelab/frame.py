@@ -1,0 +1,129 @@
+"""Scene -> Frame: the ordered list of draws, each carrying all of its state.
+
+The chapter's programs lean on hidden GL state: the light position is multiplied by the
+modelview current at glLightfv time; colour material makes every glColor also set the
+ambient and diffuse material (even with lighting off); lines and arrowheads have no glNormal
+and are lit with the last normal gluSphere emitted; glMaterialfv stays in force for every
+later draw. This module replays the chapter's display() once and writes that state into each
+Draw, so that no backend depends on what an earlier draw or render left behind.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+
+from shadelab import geometry, glmath
+from shadelab.geometry import Mesh
+from shadelab.scene import Scene
+
+
+@dataclass(frozen=True, eq=False)
+class Material:
+    Ka: np.ndarray  # (4,) ambient, = current colour under colour material
+    Kd: np.ndarray  # (4,) diffuse, = current colour under colour material; alpha is the lit alpha
+    Ks: np.ndarray  # (4,) specular (glMaterialfv)
+    Ke: np.ndarray  # (4,) emission
+    n: float        # shininess
+
+
+@dataclass(frozen=True, eq=False)
+class Light:
+    position: np.ndarray     # (4,) eye space, as glLightfv stored it
+    Ia: np.ndarray           # (4,) ambient
+    Id: np.ndarray           # (4,) diffuse
+    Is: np.ndarray           # (4,) specular
+    k: np.ndarray            # (3,) constant, linear, quadratic attenuation
+
+
+@dataclass(frozen=True, eq=False)
+class Draw:
+    name: str                   # sphere, floor, shadow, axes, arrowheads, marker
+    mesh: Mesh
+    modelview: np.ndarray       # (4, 4) float32, current at the draw
+    mvp: np.ndarray             # (4, 4) float32, projection @ modelview as Mesa multiplies it
+    color: np.ndarray           # (4,) the current colour
+    lit: bool                   # GL_LIGHTING enabled for this draw
+    material: Material          # front material in force (colour material applied)
+    current_normal: np.ndarray | None  # object-space normal for meshes without their own
+    program: str                # gouraud | phong | flat | unlit | shadow
+
+
+@dataclass(frozen=True, eq=False)
+class Frame:
+    width: int
+    height: int
+    projection: np.ndarray      # (4, 4) float32
+    clear_color: tuple
+    light: Light
+    Ia_model: np.ndarray        # (4,) light-model ambient
+    local_viewer: bool
+    specular_model: str         # blinn | phong
+    shading: str                # gouraud | phong | flat
+    draws: tuple
+    scene: Scene
+
+
+@lru_cache(maxsize=32)
+def sphere_mesh(radius: float, slices: int, stacks: int) -> Mesh:
+    return geometry.glu_sphere(radius, slices, stacks)
+
+
+@lru_cache(maxsize=8)
+def floor_mesh(height: float, size: float) -> Mesh:
+    return geometry.floor_quad(height, size)
+
+
+_AXES = geometry.axes_lines()
+_ARROWS = geometry.axes_arrowheads()
+
+
+def _v4(c) -> np.ndarray:
+    c = tuple(c)
+    return np.array(c + (1.0,) * (4 - len(c)), np.float32)
+
+
+def build_frame(s: Scene) -> Frame:
+    """Replay the chapter's display() for scene s and record every draw with its state."""
+    projection = glmath.perspective(s.fovy, s.width / s.height, s.near, s.far)
+    view = glmath.look_at(s.eye, s.center, s.up)                 # gluLookAt
+    light = Light(glmath.transform_point(view, s.light_position),  # iluminacion(): glLightfv
+                  _v4(s.light_ambient), _v4(s.light_diffuse), _v4(s.light_specular),
+                  np.array(s.attenuation, np.float32))
+    Ks, n = s.effective_specular                                   # glMaterialfv / glMateriali
+    Ks = _v4(Ks)
+    model = glmath.rotate(view, s.angle, 1, 1, 0)                  # glRotatef(angulo, 1, 1, 0)
+    lit_program = s.shading
+    draws = []
+    state = {"normal": np.array([0, 0, 1], np.float32)}            # GL's initial current normal
+
+    def draw(name, mesh, modelview, color, lit, program=None):
+        color = _v4(color)                                          # glColor*: with colour material
+        material = Material(color, color, Ks, _v4((0, 0, 0)), float(n))  # it sets Ka and Kd too
+        draws.append(Draw(name, mesh, modelview, glmath.mul(projection, modelview), color, lit,
+                          material, None if mesh.normals is not None else state["normal"].copy(),
+                          program or (lit_program if lit else "unlit")))
+        if mesh.last_normal is not None:
+            state["normal"] = mesh.last_normal
+
+    sphere = sphere_mesh(s.sphere_radius, s.slices, s.stacks)
+    draw("sphere", sphere, model, s.sphere_color, s.lighting)
+    if s.floor:
+        draw("floor", floor_mesh(s.floor_height, s.floor_size), model, s.floor_color, s.lighting)
+    if s.shadow and s.lighting:
+        # glDisable(GL_LIGHTING); glColor4f(0,0,0,0.9); glMultMatrixf(myShadowMatrix); gluSphere
+        plane = (0.0, 1.0, 0.0, -(s.floor_height + s.shadow_lift))
+        M = glmath.mul(model, geometry.shadow_matrix(plane, s.light_position))
+        draw("shadow", sphere, M, s.shadow_color, False, program="shadow")
+    if s.axes:
+        draw("axes", _AXES, model, s.axes_color, s.lighting)
+        draw("arrowheads", _ARROWS, model, s.axes_color, s.lighting)
+    if s.marker and s.lighting:
+        x, y, z = s.light_position[:3]
+        marker = sphere_mesh(s.marker_radius, s.marker_slices, s.marker_stacks)
+        draw("marker", marker, glmath.translate(model, x, y, z), s.marker_color, True)
+
+    return Frame(s.width, s.height, projection, tuple(s.clear_color), light, _v4(s.model_ambient),
+                 s.viewer == "local", s.specular_model, s.shading, tuple(draws), s)

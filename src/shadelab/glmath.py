@@ -1,0 +1,145 @@
+"""The GL matrix stack, computed the way Mesa and GLU compute it.
+
+Fixed-function GL keeps every matrix in float32 and multiplies in a fixed order
+(Mesa src/mesa/math/m_matrix.c matmul4, _math_matrix_rotate, _math_matrix_translate;
+GLU src/libutil/project.c gluPerspective, gluLookAt). Reproducing that order here, once,
+lets every backend start from the same float32 matrices the chapter's program had.
+
+Matrices are numpy (4, 4) float32 arrays indexed [row, col] (GL stores them column-major).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+f32 = np.float32
+
+
+def identity() -> np.ndarray:
+    return np.eye(4, dtype=np.float32)
+
+
+def mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a @ b in float32 with Mesa's matmul4 summation order: ((a0 b0 + a1 b1) + a2 b2) + a3 b3."""
+    a = np.asarray(a, np.float32)
+    b = np.asarray(b, np.float32)
+    p = a[:, 0:1] * b[0:1, :]
+    p = p + a[:, 1:2] * b[1:2, :]
+    p = p + a[:, 2:3] * b[2:3, :]
+    p = p + a[:, 3:4] * b[3:4, :]
+    return p.astype(np.float32)
+
+
+def perspective(fovy: float, aspect: float, z_near: float, z_far: float) -> np.ndarray:
+    """gluPerspective: built in double by GLU, stored as float by glMultMatrixd."""
+    radians = fovy / 2 * math.pi / 180
+    delta_z = z_far - z_near
+    sine = math.sin(radians)
+    cotangent = math.cos(radians) / sine
+    m = np.zeros((4, 4))
+    m[0, 0] = cotangent / aspect
+    m[1, 1] = cotangent
+    m[2, 2] = -(z_far + z_near) / delta_z
+    m[3, 2] = -1.0
+    m[2, 3] = -2 * z_near * z_far / delta_z
+    return m.astype(np.float32)
+
+
+def _normalize_f32(v: np.ndarray) -> np.ndarray:
+    # GLU's normalize(): float sum of squares, sqrt in double, float divides.
+    s = f32(f32(v[0] * v[0]) + f32(v[1] * v[1]))
+    s = f32(s + f32(v[2] * v[2]))
+    r = f32(math.sqrt(float(s)))
+    if r == 0:
+        return v
+    return np.array([v[0] / r, v[1] / r, v[2] / r], dtype=np.float32)
+
+
+def _cross_f32(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return np.array([
+        f32(a[1] * b[2]) - f32(a[2] * b[1]),
+        f32(a[2] * b[0]) - f32(a[0] * b[2]),
+        f32(a[0] * b[1]) - f32(a[1] * b[0]),
+    ], dtype=np.float32)
+
+
+def look_at(eye, center, up) -> np.ndarray:
+    """gluLookAt: float vectors, glMultMatrixf, then glTranslated(-eye)."""
+    forward = np.array([f32(center[i] - eye[i]) for i in range(3)], dtype=np.float32)
+    upv = np.array(up, dtype=np.float32)
+    forward = _normalize_f32(forward)
+    side = _normalize_f32(_cross_f32(forward, upv))
+    upv = _cross_f32(side, forward)
+    m = identity()
+    m[0, :3] = side
+    m[1, :3] = upv
+    m[2, :3] = -forward
+    return translate(m, -eye[0], -eye[1], -eye[2])
+
+
+def translate(m: np.ndarray, x: float, y: float, z: float) -> np.ndarray:
+    """glTranslatef: _math_matrix_translate, column 3 updated in float."""
+    m = np.array(m, dtype=np.float32)
+    x, y, z = f32(x), f32(y), f32(z)
+    col = m[:, 0] * x + m[:, 1] * y
+    col = col + m[:, 2] * z
+    m[:, 3] = col + m[:, 3]
+    return m
+
+
+def rotation(angle: float, x: float, y: float, z: float) -> np.ndarray:
+    """The matrix glRotatef(angle, x, y, z) multiplies on (Mesa _math_matrix_rotate)."""
+    angle, x, y, z = f32(angle), f32(x), f32(y), f32(z)
+    s = f32(math.sin(float(angle) * math.pi / 180.0))
+    c = f32(math.cos(float(angle) * math.pi / 180.0))
+    m = identity()
+    nonzero = [v != 0 for v in (x, y, z)]
+    if sum(nonzero) == 1:  # Mesa's optimised single-axis cases
+        if nonzero[2]:
+            if z < 0:
+                s = -s
+            m[0, 0] = c; m[1, 1] = c; m[0, 1] = -s; m[1, 0] = s
+        elif nonzero[1]:
+            if y < 0:
+                s = -s
+            m[0, 0] = c; m[2, 2] = c; m[0, 2] = s; m[2, 0] = -s
+        else:
+            if x < 0:
+                s = -s
+            m[1, 1] = c; m[2, 2] = c; m[1, 2] = -s; m[2, 1] = s
+        return m
+    mag = f32(np.sqrt(f32(f32(f32(x * x) + f32(y * y)) + f32(z * z))))
+    if mag <= f32(1.0e-4):
+        return m
+    x, y, z = f32(x / mag), f32(y / mag), f32(z / mag)
+    xx, yy, zz = f32(x * x), f32(y * y), f32(z * z)
+    xy, yz, zx = f32(x * y), f32(y * z), f32(z * x)
+    xs, ys, zs = f32(x * s), f32(y * s), f32(z * s)
+    one_c = f32(f32(1.0) - c)
+    m[0, 0] = f32(one_c * xx) + c
+    m[0, 1] = f32(one_c * xy) - zs
+    m[0, 2] = f32(one_c * zx) + ys
+    m[1, 0] = f32(one_c * xy) + zs
+    m[1, 1] = f32(one_c * yy) + c
+    m[1, 2] = f32(one_c * yz) - xs
+    m[2, 0] = f32(one_c * zx) - ys
+    m[2, 1] = f32(one_c * yz) + xs
+    m[2, 2] = f32(one_c * zz) + c
+    return m
+
+
+def rotate(m: np.ndarray, angle: float, x: float, y: float, z: float) -> np.ndarray:
+    return mul(m, rotation(angle, x, y, z))
+
+
+def normal_matrix(modelview: np.ndarray) -> np.ndarray:
+    """Inverse transpose of the modelview's upper 3x3 (GL 2.1 eq. 2.1.4); no renormalisation."""
+    return np.linalg.inv(modelview[:3, :3].astype(np.float64)).T.astype(np.float32)
+
+
+def transform_point(m: np.ndarray, p) -> np.ndarray:
+    """m @ p for a homogeneous point, float32, Mesa's order (TRANSFORM_POINT)."""
+    p = np.asarray(p, np.float32)
+    return (((m[:, 0] * p[0] + m[:, 1] * p[1]) + m[:, 2] * p[2]) + m[:, 3] * p[3]).astype(np.float32)

@@ -1,0 +1,258 @@
+"""Scenes as data: the chapter's three demos as TOML files, and the user's own.
+
+A flat schema: a few tables of plain values, no scene graph. Every value a scene may set
+is listed in SCHEMA with its check; unknown tables or keys are refused. Defaults are the
+fixed-function defaults (FACTS.md section 1) and the chapter's choices; the shipped scene
+files restate each value the chapter relies on, with its source.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field, fields, replace
+from importlib import resources
+from pathlib import Path
+
+from shadelab.errors import UsageError
+
+MAX_SIZE = 8192          # largest width or height (llvmpipe's renderbuffer limit is 16384)
+MAX_TESSELLATION = 1024  # slices or stacks
+SHADINGS = ("gouraud", "phong", "flat")
+SPECULAR_MODELS = ("blinn", "phong")
+VIEWERS = ("infinite", "local")
+BUILTIN = ("sphere", "shadow", "specular")
+
+
+@dataclass(frozen=True)
+class Scene:
+    name: str
+    # output and camera: gluPerspective(fovy, W/H, near, far), gluLookAt(eye, center, up)
+    width: int = 512
+    height: int = 512
+    eye: tuple = (0.0, 0.0, 5.0)
+    center: tuple = (0.0, 0.0, 0.0)
+    up: tuple = (0.0, 1.0, 0.0)
+    fovy: float = 45.0
+    near: float = 0.1
+    far: float = 100.0
+    clear_color: tuple = (0.0, 0.0, 0.0, 1.0)
+    # light0 (glLightfv) and the light model (glLightModelfv)
+    light_position: tuple = (5.0, 5.0, 5.0, 1.0)
+    light_ambient: tuple = (0.0, 0.0, 0.0, 1.0)
+    light_diffuse: tuple = (1.0, 1.0, 1.0, 1.0)
+    light_specular: tuple = (1.0, 1.0, 1.0, 1.0)
+    attenuation: tuple = (1.0, 0.0, 0.0)
+    model_ambient: tuple = (0.2, 0.2, 0.2, 1.0)
+    viewer: str = "infinite"
+    # material beside colour material (glMaterialfv GL_SPECULAR, glMateriali GL_SHININESS)
+    material_specular: tuple = (0.0, 0.0, 0.0, 1.0)
+    shininess: float = 0.0
+    # the sphere (gluSphere), the marker puntos(), the axes ejes()
+    sphere_radius: float = 1.0
+    sphere_color: tuple = (1.0, 0.0, 0.0)
+    slices: int = 50
+    stacks: int = 50
+    marker_radius: float = 0.1
+    marker_color: tuple = (1.0, 1.0, 1.0)
+    marker_slices: int = 50
+    marker_stacks: int = 50
+    axes_color: tuple = (0.4, 0.4, 0.4)
+    # the floor and the shadow pass (shadow demo only)
+    floor: bool = False
+    floor_height: float = -1.5
+    floor_size: float = 4.0
+    floor_color: tuple = (0.0, 0.0, 1.0)
+    shadow: bool = False
+    shadow_lift: float = 0.01
+    shadow_color: tuple = (0.0, 0.0, 0.0, 0.9)
+    # the chapter's toggles and the renderer's choices
+    lighting: bool = True
+    specular: bool = True
+    axes: bool = True
+    marker: bool = True
+    angle: float = 0.0
+    shading: str = "gouraud"
+    specular_model: str = "blinn"
+    source: str = field(default="", compare=False)
+
+    @property
+    def effective_specular(self) -> tuple:
+        """The chapter's Especular box: specref1 and the Brillo slider when on, else
+        specref2 = (0, 0, 0, 1) and shininess 0."""
+        if self.specular:
+            return self.material_specular, self.shininess
+        return (0.0, 0.0, 0.0, 1.0), 0.0
+
+
+# ------------------------------------------------------------------------------- checks
+
+def _number(v, what, lo=-math.inf, hi=math.inf, lo_open=False):
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise UsageError(f"{what} must be a number, got {v!r}")
+    v = float(v)
+    if not math.isfinite(v):
+        raise UsageError(f"{what} must be finite, got {v}")
+    if v < lo or v > hi or (lo_open and v == lo):
+        rng = f"({lo:g}, {hi:g}]" if lo_open else f"[{lo:g}, {hi:g}]"
+        raise UsageError(f"{what} must be in {rng}, got {v:g}")
+    return v
+
+
+def _vector(length, lo=-math.inf, hi=math.inf):
+    lengths = length if isinstance(length, tuple) else (length,)
+
+    def check(v, what):
+        if not isinstance(v, (list, tuple)) or len(v) not in lengths:
+            n = " or ".join(map(str, lengths))
+            raise UsageError(f"{what} must be a list of {n} numbers, got {v!r}")
+        return tuple(_number(x, what, lo, hi) for x in v)
+    return check
+
+
+def _int(lo, hi):
+    def check(v, what):
+        if isinstance(v, bool) or not isinstance(v, int):
+            raise UsageError(f"{what} must be an integer, got {v!r}")
+        if not lo <= v <= hi:
+            raise UsageError(f"{what} must be in [{lo}, {hi}], got {v}")
+        return v
+    return check
+
+
+def _real(lo=-math.inf, hi=math.inf, lo_open=False):
+    return lambda v, what: _number(v, what, lo, hi, lo_open)
+
+
+def _bool(v, what):
+    if not isinstance(v, bool):
+        raise UsageError(f"{what} must be true or false, got {v!r}")
+    return v
+
+
+def _choice(options):
+    def check(v, what):
+        if v not in options:
+            raise UsageError(f"{what} must be one of {', '.join(options)}, got {v!r}")
+        return v
+    return check
+
+
+def _string(v, what):
+    if not isinstance(v, str):
+        raise UsageError(f"{what} must be a string")
+    return v
+
+
+def _size(v, what):
+    v = _vector(2)(v, what)
+    for x in v:
+        if x != int(x) or not 1 <= x <= MAX_SIZE:
+            raise UsageError(f"{what} must be two integers in [1, {MAX_SIZE}], got {v!r}")
+    return int(v[0]), int(v[1])
+
+
+_color3 = _vector(3, 0.0, 1.0)
+_color4 = _vector(4, 0.0, 1.0)
+
+# table -> key -> (Scene field, check)
+SCHEMA = {
+    "": {"name": ("name", _string), "description": (None, _string)},
+    "output": {"size": (("width", "height"), _size), "clear_color": ("clear_color", _color4)},
+    "camera": {"eye": ("eye", _vector(3)), "center": ("center", _vector(3)), "up": ("up", _vector(3)),
+               "fovy": ("fovy", _real(0, 180, lo_open=True)), "near": ("near", _real(0, lo_open=True)),
+               "far": ("far", _real(0, lo_open=True))},
+    "light0": {"position": ("light_position", _vector(4)), "ambient": ("light_ambient", _color4),
+               "diffuse": ("light_diffuse", _color4), "specular": ("light_specular", _color4),
+               "attenuation": ("attenuation", _vector(3, 0.0))},
+    "light_model": {"ambient": ("model_ambient", _color4), "viewer": ("viewer", _choice(VIEWERS))},
+    "material": {"specular": ("material_specular", _color4), "shininess": ("shininess", _real(0, 128))},
+    "sphere": {"radius": ("sphere_radius", _real(0, lo_open=True)), "color": ("sphere_color", _color3),
+               "slices": ("slices", _int(3, MAX_TESSELLATION)), "stacks": ("stacks", _int(2, MAX_TESSELLATION))},
+    "marker": {"radius": ("marker_radius", _real(0, lo_open=True)), "color": ("marker_color", _color3),
+               "slices": ("marker_slices", _int(3, MAX_TESSELLATION)),
+               "stacks": ("marker_stacks", _int(2, MAX_TESSELLATION))},
+    "axes": {"color": ("axes_color", _color3)},
+    "floor": {"height": ("floor_height", _real()), "size": ("floor_size", _real(0, lo_open=True)),
+              "color": ("floor_color", _color3)},
+    "shadow": {"lift": ("shadow_lift", _real()), "color": ("shadow_color", _color4)},
+    "toggles": {"lighting": ("lighting", _bool), "specular": ("specular", _bool), "axes": ("axes", _bool),
+                "marker": ("marker", _bool), "angle": ("angle", _real()),
+                "shading": ("shading", _choice(SHADINGS)),
+                "specular_model": ("specular_model", _choice(SPECULAR_MODELS))},
+}
+
+
+def scene_from_dict(data: dict, origin: str) -> Scene:
+    values: dict = {}
+    for key, value in data.items():
+        if isinstance(value, dict):
+            table = SCHEMA.get(key)
+            if table is None or key == "":
+                raise UsageError(f"{origin}: unknown table [{key}] (known: {', '.join(k for k in SCHEMA if k)})")
+            if key in ("floor", "shadow"):
+                values[key] = True
+            items = [(f"{key}.{k}", table.get(k), v) for k, v in value.items()]
+        else:
+            items = [(key, SCHEMA[""].get(key), value)]
+        for path, spec, v in items:
+            if spec is None:
+                raise UsageError(f"{origin}: unknown key {path}")
+            target, check = spec
+            v = check(v, f"{origin}: {path}")
+            if isinstance(target, tuple):
+                values.update(zip(target, v))
+            elif target is not None:
+                values[target] = v
+    if "name" not in values:
+        values["name"] = Path(origin).stem
+    if values.get("shadow") and not values.get("floor"):
+        raise UsageError(f"{origin}: [shadow] needs a [floor] to fall on")
+    return validate(Scene(**values, source=origin))
+
+
+def validate(s: Scene) -> Scene:
+    """Checks that span several values (single values are checked as they are read)."""
+    if s.near >= s.far:
+        raise UsageError(f"camera.near ({s.near:g}) must be less than camera.far ({s.far:g})")
+    forward = [c - e for c, e in zip(s.center, s.eye)]
+    if sum(x * x for x in forward) == 0:
+        raise UsageError("camera.eye and camera.center must differ")
+    cross = (forward[1] * s.up[2] - forward[2] * s.up[1], forward[2] * s.up[0] - forward[0] * s.up[2],
+             forward[0] * s.up[1] - forward[1] * s.up[0])
+    if sum(x * x for x in cross) == 0:
+        raise UsageError("camera.up must not be parallel to the view direction")
+    if sum(s.attenuation) <= 0:
+        raise UsageError("light0.attenuation must not be all zero (the distance factor would be infinite)")
+    return s
+
+
+def load_scene(name_or_path: str) -> Scene:
+    """A built-in scene by name (sphere, shadow, specular) or a TOML file by path."""
+    if name_or_path in BUILTIN:
+        text = resources.files("shadelab.scenes").joinpath(f"{name_or_path}.toml").read_text()
+        origin = f"{name_or_path}.toml"
+    else:
+        path = Path(name_or_path)
+        if path.suffix != ".toml":
+            raise UsageError(f"unknown scene {name_or_path!r} (built-in: {', '.join(BUILTIN)}; or a .toml file)")
+        try:
+            text = path.read_text()
+        except (OSError, UnicodeDecodeError) as e:
+            raise UsageError(f"cannot read scene file {name_or_path}: {e.strerror or e}") from None
+        origin = str(path)
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise UsageError(f"{origin}: malformed TOML: {e}") from None
+    return scene_from_dict(data, origin)
+
+
+def with_overrides(scene: Scene, **changes) -> Scene:
+    """The scene with the CLI's flags applied (None means: keep the scene's value)."""
+    known = {f.name for f in fields(Scene)}
+    changes = {k: v for k, v in changes.items() if v is not None}
+    unknown = set(changes) - known
+    if unknown:
+        raise TypeError(f"unknown scene fields {sorted(unknown)}")
+    return validate(replace(scene, **changes))

@@ -1,0 +1,1 @@
+"""The chapter's three demo scenes as TOML data (sphere, shadow, specular)."""
