@@ -127,7 +127,7 @@ def add_render_flags(r: argparse.ArgumentParser) -> None:
     r.add_argument("--attenuation", type=parse_attenuation, metavar="KC,KL,KQ")
     r.add_argument("--tessellation", type=parse_tessellation, metavar="N|SxT")
     r.add_argument("--platform", choices=["egl", "osmesa"], default="egl")
-    r.add_argument("--backend", choices=["gl"], default="gl")
+    r.add_argument("--backend", choices=["gl", "legacy"], default="gl")
 
 
 def scene_for(args):

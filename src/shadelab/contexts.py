@@ -97,3 +97,47 @@ def create_moderngl_context(platform: str = "egl"):
 
 def _one_line(e: BaseException) -> str:
     return " ".join(str(e).split()) or type(e).__name__
+
+
+class CompatEGL:
+    """A compatibility-profile context for real fixed-function GL through PyOpenGL:
+    EGL device platform, eglBindAPI(EGL_OPENGL_API), no attributes, current surfaceless."""
+
+    def __init__(self):
+        from OpenGL import EGL
+        from OpenGL.EGL.EXT.device_base import eglQueryDevicesEXT
+        from OpenGL.EGL.EXT.platform_base import eglGetPlatformDisplayEXT
+        from OpenGL.EGL.EXT.platform_device import EGL_PLATFORM_DEVICE_EXT
+
+        self.EGL = EGL
+        count = EGL.EGLint()
+        devices = (EGL.EGLDeviceEXT * 8)()
+        if not eglQueryDevicesEXT(8, devices, ctypes.pointer(count)) or count.value < 1:
+            raise UsageError(f"no EGL device found: {EGL_HINT}")
+        self.display = eglGetPlatformDisplayEXT(EGL_PLATFORM_DEVICE_EXT, devices[0], None)
+        major, minor = EGL.EGLint(), EGL.EGLint()
+        if not EGL.eglInitialize(self.display, ctypes.pointer(major), ctypes.pointer(minor)):
+            raise UsageError("eglInitialize failed on the EGL device")
+        EGL.eglBindAPI(EGL.EGL_OPENGL_API)
+        config, n = EGL.EGLConfig(), EGL.EGLint()
+        attrs = (EGL.EGLint * 3)(EGL.EGL_SURFACE_TYPE, EGL.EGL_PBUFFER_BIT, EGL.EGL_NONE)
+        EGL.eglChooseConfig(self.display, attrs, ctypes.pointer(config), 1, ctypes.pointer(n))
+        self.context = EGL.eglCreateContext(self.display, config, EGL.EGL_NO_CONTEXT, None)
+        if not self.context:
+            raise UsageError("eglCreateContext failed for a compatibility-profile context")
+        self.make_current()
+
+    def make_current(self):
+        EGL = self.EGL
+        if not EGL.eglMakeCurrent(self.display, EGL.EGL_NO_SURFACE, EGL.EGL_NO_SURFACE, self.context):
+            raise UsageError("eglMakeCurrent (surfaceless) failed")
+
+
+class CompatOSMesa:
+    """OSMesaCreateContextExt-style compatibility context, for PyOpenGL's osmesa platform."""
+
+    def __init__(self):
+        self.loader = OSMesaLoader(core=False)
+
+    def make_current(self):
+        self.loader.__enter__()

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-BACKENDS = ("gl",)
+BACKENDS = ("gl", "legacy")
 
 
 @dataclass
@@ -28,6 +28,9 @@ def get_backend(name: str, platform: str = "egl"):
         if name == "gl":
             from shadelab.backends.gl import GLBackend
             _instances[key] = GLBackend(platform)
+        elif name == "legacy":
+            from shadelab.backends.legacy import LegacyBackend
+            _instances[key] = LegacyBackend(platform)
         else:
             from shadelab.errors import UsageError
             raise UsageError(f"unknown backend {name!r} (available: {', '.join(BACKENDS)})")
