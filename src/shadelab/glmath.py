@@ -10,9 +10,17 @@ Matrices are numpy (4, 4) float32 arrays indexed [row, col] (GL stores them colu
 
 from __future__ import annotations
 
+import ctypes
+import ctypes.util
 import math
 
 import numpy as np
+
+# Mesa calls the C library's sinf/cosf, which are not always the correctly rounded value;
+# calling the same functions keeps glRotatef's matrix bit-identical.
+_libm = ctypes.CDLL(ctypes.util.find_library("m") or "libm.so.6")
+for _fn in (_libm.sinf, _libm.cosf):
+    _fn.argtypes, _fn.restype = [ctypes.c_float], ctypes.c_float
 
 f32 = np.float32
 
@@ -92,8 +100,8 @@ def translate(m: np.ndarray, x: float, y: float, z: float) -> np.ndarray:
 def rotation(angle: float, x: float, y: float, z: float) -> np.ndarray:
     """The matrix glRotatef(angle, x, y, z) multiplies on (Mesa _math_matrix_rotate)."""
     angle, x, y, z = f32(angle), f32(x), f32(y), f32(z)
-    s = f32(math.sin(float(angle) * math.pi / 180.0))
-    c = f32(math.cos(float(angle) * math.pi / 180.0))
+    radians = float(angle) * math.pi / 180.0   # s = sinf(angle * M_PI / 180.0): libm's sinf
+    s, c = f32(_libm.sinf(radians)), f32(_libm.cosf(radians))
     m = identity()
     nonzero = [v != 0 for v in (x, y, z)]
     if sum(nonzero) == 1:  # Mesa's optimised single-axis cases

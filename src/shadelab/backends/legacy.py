@@ -28,7 +28,7 @@ def _bind_platform(platform: str) -> None:
     global _platform_bound
     if _platform_bound is None:
         import sys
-        if "OpenGL" in sys.modules and os.environ.get("PYOPENGL_PLATFORM") not in (None, platform):
+        if "OpenGL" in sys.modules and os.environ.get("PYOPENGL_PLATFORM") != platform:
             raise UsageError("PyOpenGL is already bound to another platform in this process")
         os.environ["PYOPENGL_PLATFORM"] = platform
         _platform_bound = platform

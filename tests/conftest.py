@@ -1,0 +1,61 @@
+"""Shared helpers: render a scene through a backend, run the CLI, measure agreement."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import settings
+
+settings.register_profile("ci", derandomize=True, deadline=None, print_blob=True)
+settings.register_profile("dev", deadline=None)
+settings.load_profile("ci" if os.environ.get("CI") else "dev")
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def scene(name="sphere", **overrides):
+    from shadelab.scene import load_scene, with_overrides
+    return with_overrides(load_scene(name), **overrides)
+
+
+def render(name="sphere", backend="gl", platform="egl", float_target=False, **overrides):
+    """(H, W, 4) uint8 (or float32 for a float target), top row first."""
+    from shadelab.backends import get_backend
+    from shadelab.frame import build_frame
+    img = get_backend(backend, platform).render(build_frame(scene(name, **overrides)), float_target)
+    return img.rgba if float_target else img.to_uint8()
+
+
+def agreement(a: np.ndarray, b: np.ndarray) -> dict:
+    """Per-pixel agreement on RGB, in 1/255 steps."""
+    assert a.shape == b.shape
+    d = np.abs(a[..., :3].astype(int) - b[..., :3].astype(int)).max(axis=-1)
+    worst = np.unravel_index(np.argmax(d), d.shape)
+    return {"within1": float((d <= 1).mean()), "within2": float((d <= 2).mean()),
+            "max": int(d.max()), "worst_pixel": (int(worst[1]), int(worst[0])), "n_over1": int((d > 1).sum())}
+
+
+def run_cli(*args, cwd=None, env=None):
+    e = dict(os.environ)
+    e.pop("PYOPENGL_PLATFORM", None)
+    e.update(env or {})
+    return subprocess.run([sys.executable, "-m", "shadelab", *map(str, args)], capture_output=True,
+                          text=True, cwd=cwd, env=e, timeout=300)
+
+
+def read_png(path) -> np.ndarray:
+    import OpenImageIO as oiio
+    buf = oiio.ImageBuf(str(path))
+    px = buf.get_pixels(oiio.UINT8)
+    assert px is not None, oiio.geterror()
+    return np.asarray(px)
+
+
+@pytest.fixture
+def tmp_out(tmp_path):
+    return tmp_path
