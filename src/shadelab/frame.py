@@ -72,8 +72,8 @@ def sphere_mesh(radius: float, slices: int, stacks: int) -> Mesh:
 
 
 @lru_cache(maxsize=8)
-def floor_mesh(height: float, size: float) -> Mesh:
-    return geometry.floor_quad(height, size)
+def floor_mesh(height: float, size: float, flat: bool) -> Mesh:
+    return geometry.floor_quad(height, size, flat)
 
 
 _AXES = geometry.axes_lines()
@@ -111,7 +111,7 @@ def build_frame(s: Scene) -> Frame:
     sphere = sphere_mesh(s.sphere_radius, s.slices, s.stacks)
     draw("sphere", sphere, model, s.sphere_color, s.lighting)
     if s.floor:
-        draw("floor", floor_mesh(s.floor_height, s.floor_size), model, s.floor_color, s.lighting)
+        draw("floor", floor_mesh(s.floor_height, s.floor_size, s.shading == "flat"), model, s.floor_color, s.lighting)
     if s.shadow and s.lighting:
         # glDisable(GL_LIGHTING); glColor4f(0,0,0,0.9); glMultMatrixf(myShadowMatrix); gluSphere
         plane = (0.0, 1.0, 0.0, -(s.floor_height + s.shadow_lift))

@@ -126,14 +126,19 @@ def _interleave_strip_triangles(tris, slices, stacks):
 # The floor (shadow demo) and the axes ejes()
 # ---------------------------------------------------------------------------------------
 
-def floor_quad(height: float, size: float) -> Mesh:
+def floor_quad(height: float, size: float, flat: bool = False) -> Mesh:
     """glBegin(GL_QUADS); glNormal3f(0,1,0); four vertices, counter-clockwise seen from +y.
-    Split as Mesa splits GL_QUADS: (v0, v1, v3), (v1, v2, v3)."""
+
+    Mesa splits a GL_QUADS quad along a diagonal that depends on the shade model (measured
+    against real fixed-function GL, tests/test_equivalence.py): GL_SMOOTH draws it as the fan
+    (v0, v1, v2), (v0, v2, v3); GL_FLAT as (v0, v1, v3), (v1, v2, v3), which keeps v3, the
+    quad's provoking vertex, last in both triangles. Gouraud interpolation follows the diagonal.
+    """
     p = np.array([[-size, height, size], [size, height, size],
                   [size, height, -size], [-size, height, -size]], np.float32)
     n = np.tile(np.array([0, 1, 0], np.float32), (4, 1))
-    return Mesh(p, n, np.array([[0, 1, 3], [1, 2, 3]], np.uint32), "triangles",
-                last_normal=n[-1].copy(), name="floor")
+    faces = [[0, 1, 3], [1, 2, 3]] if flat else [[0, 1, 2], [0, 2, 3]]
+    return Mesh(p, n, np.array(faces, np.uint32), "triangles", last_normal=n[-1].copy(), name="floor")
 
 
 AXIS_LENGTH = 5.0   # lines from -5 to 5 (the chapter's ejes())

@@ -1,0 +1,124 @@
+"""The GLSL path against real fixed-function GL running the chapter's calls (the legacy
+backend), pixel by pixel, on the same Mesa llvmpipe."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from conftest import agreement, render, scene
+
+SCENES = ["sphere", "shadow", "specular"]
+
+
+@pytest.mark.parametrize("size", [(512, 512), (256, 256)])
+@pytest.mark.parametrize("name", SCENES)
+def test_chapter_scenes_match_fixed_function(name, size):
+    w, h = size
+    gl = render(name, width=w, height=h)
+    ff = render(name, backend="legacy", width=w, height=h)
+    a = agreement(gl, ff)
+    print(name, size, a)
+    assert a["within2"] >= 0.995            # issue 2's bar
+    assert a["max"] <= 1, a                  # measured here: every pixel within 1/255
+
+
+TOGGLES = [
+    dict(shading="flat"),
+    dict(lighting=False),
+    dict(angle=37.0),
+    dict(angle=-120.0, light_position=(2.0, -3.0, 1.0, 1.0)),
+    dict(light_position=(0.3, 0.4, 0.5, 1.0)),             # inside the sphere
+    dict(light_position=(1.0, 1.0, 1.0, 0.0)),             # directional
+    dict(light_position=(-4.0, 2.0, -6.0, 1.0)),           # behind
+    dict(viewer="local"),
+    dict(attenuation=(1.0, 0.2, 0.05)),
+    dict(shininess=5.0), dict(shininess=128.0), dict(shininess=0.0), dict(specular=False),
+    dict(width=320, height=200),
+    dict(slices=7, stacks=5),
+]
+
+
+@pytest.mark.parametrize("name", SCENES)
+@pytest.mark.parametrize("toggle", TOGGLES, ids=lambda t: ",".join(f"{k}={v}" for k, v in t.items()))
+def test_toggles_match_fixed_function(name, toggle):
+    a = agreement(render(name, **toggle), render(name, backend="legacy", **toggle))
+    assert a["within1"] >= 0.999 and a["max"] <= 3, a
+
+
+def _render_frame(frame):
+    from shadelab.backends import get_backend
+    return get_backend("gl", "egl").render(frame).to_uint8()
+
+
+def _replace_sphere(frame, mesh):
+    draws = tuple(dataclasses.replace(d, mesh=mesh) if d.name in ("sphere", "shadow") else d
+                  for d in frame.draws)
+    return dataclasses.replace(frame, draws=draws)
+
+
+def _other_diagonal(mesh):
+    """The same gluSphere with every strip quad split along its other diagonal."""
+    from shadelab.geometry import Mesh
+    slices = mesh.meta["slices"]
+    idx = mesh.indices.copy()
+    strips = idx[2 * slices:].reshape(-1, 2, 3)           # (v2k+2, v2k, v2k+3), (v2k, v2k+1, v2k+3)
+    v = strips[:, 1, 0]
+    idx[2 * slices:] = np.stack([np.stack([v, v + 1, v + 2], 1), np.stack([v + 2, v + 1, v + 3], 1)],
+                                1).reshape(-1, 3)
+    return Mesh(mesh.positions, mesh.normals, idx, "triangles", mesh.last_normal, mesh.name, mesh.meta)
+
+
+def test_quad_split_diagonal_is_mesas():
+    """Gouraud interpolates across the diagonal the quad strip is split along: Mesa's draw
+    module splits (v0, v1, v3), (v1, v2, v3) of the quad (v2k+2, v2k, v2k+1, v2k+3). The
+    other diagonal measurably departs from real fixed-function GL on a coarse sphere."""
+    from shadelab.frame import build_frame
+    s = scene("specular", slices=12, stacks=8, axes=False, marker=False)
+    frame = build_frame(s)
+    ff = render("specular", backend="legacy", slices=12, stacks=8, axes=False, marker=False)
+    ours = agreement(_render_frame(frame), ff)
+    other = agreement(_render_frame(_replace_sphere(frame, _other_diagonal(frame.draws[0].mesh))), ff)
+    print("mesa split", ours, "other diagonal", other)
+    assert ours["max"] <= 1
+    assert other["max"] > 8 and other["within1"] < 0.95
+
+
+def test_axes_are_lit_with_the_spheres_last_normal():
+    """GL_LINES and the arrowheads carry no glNormal: fixed-function GL lights them with the
+    current normal, the last one gluSphere emitted. Any other normal shows on the axes."""
+    from shadelab.frame import build_frame
+    kw = dict(light_position=(-3.0, 4.0, 2.0, 1.0), axes_color=(0.9, 0.9, 0.9))
+    frame = build_frame(scene("sphere", **kw))
+    ff = render("sphere", backend="legacy", **kw)
+    assert agreement(_render_frame(frame), ff)["max"] <= 1
+    wrong = tuple(dataclasses.replace(d, current_normal=np.array([0, 0, 1], np.float32))
+                  if d.current_normal is not None else d for d in frame.draws)
+    a = agreement(_render_frame(dataclasses.replace(frame, draws=wrong)), ff)
+    assert a["max"] > 20, a
+
+
+def test_shadow_pass_sets_the_tracked_material():
+    """glColor4f(0, 0, 0, 0.9) under colour material also sets Ka and Kd; the frame records it."""
+    from shadelab.frame import build_frame
+    shadow = [d for d in build_frame(scene("shadow")).draws if d.name == "shadow"][0]
+    assert not shadow.lit and shadow.program == "shadow"
+    assert shadow.material.Kd.tolist() == pytest.approx([0, 0, 0, 0.9])
+    img = render("shadow")
+    assert (img[..., :3].max(axis=-1) == 0).sum() > 5000        # opaque black: no blending
+
+
+@pytest.mark.parametrize("shading", ["gouraud", "flat"])
+def test_floor_quad_split_follows_the_shade_model(shading):
+    """GL_QUADS under GL_SMOOTH is split (v0, v1, v2), (v0, v2, v3); under GL_FLAT
+    (v0, v1, v3), (v1, v2, v3). With the other split the rotated floor departs visibly."""
+    from shadelab.frame import build_frame
+    from shadelab.geometry import floor_quad
+    kw = dict(angle=37.0, shading=shading)
+    frame = build_frame(scene("shadow", **kw))
+    ff = render("shadow", backend="legacy", **kw)
+    assert agreement(_render_frame(frame), ff)["max"] <= 1
+    other = floor_quad(-1.5, 4.0, flat=shading != "flat")
+    draws = tuple(dataclasses.replace(d, mesh=other) if d.name == "floor" else d for d in frame.draws)
+    a = agreement(_render_frame(dataclasses.replace(frame, draws=draws)), ff)
+    assert a["max"] > 5 and a["within1"] < 0.9, a
