@@ -187,8 +187,25 @@ def cmd_scenes(args) -> int:
     return 0
 
 
+# options whose value may start with "-" (argparse would take "-3,2,4" for an option)
+NUMERIC_OPTIONS = {"--light", "--attenuation", "--angle", "--shininess"}
+
+
+def _join_numeric_values(argv: list) -> list:
+    out, i = [], 0
+    while i < len(argv):
+        if argv[i] in NUMERIC_OPTIONS and i + 1 < len(argv):
+            out.append(f"{argv[i]}={argv[i + 1]}")
+            i += 2
+        else:
+            out.append(argv[i])
+            i += 1
+    return out
+
+
 def main(argv=None) -> int:
     try:
+        argv = _join_numeric_values(list(sys.argv[1:] if argv is None else argv))
         args = build_parser().parse_args(argv)
         return {"render": cmd_render, "shaders": cmd_shaders, "scenes": cmd_scenes}[args.command](args)
     except UsageError as e:

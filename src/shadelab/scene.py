@@ -237,9 +237,11 @@ def load_scene(name_or_path: str) -> Scene:
         if path.suffix != ".toml":
             raise UsageError(f"unknown scene {name_or_path!r} (built-in: {', '.join(BUILTIN)}; or a .toml file)")
         try:
-            text = path.read_text()
-        except (OSError, UnicodeDecodeError) as e:
+            text = path.read_text(encoding="utf-8")
+        except OSError as e:
             raise UsageError(f"cannot read scene file {name_or_path}: {e.strerror or e}") from None
+        except UnicodeDecodeError:
+            raise UsageError(f"cannot read scene file {name_or_path}: not UTF-8 text") from None
         origin = str(path)
     try:
         data = tomllib.loads(text)

@@ -1,0 +1,251 @@
+"""Every render flag, the output formats, --time, and bad input (exit 2, one line, no file)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from conftest import read_png, run_cli
+from shadelab.cli import main
+
+
+def cli(*args):
+    return main([str(a) for a in args])
+
+
+def png(tmp_path, *args, name="o.png"):
+    out = tmp_path / name
+    assert cli("render", *args, "-o", out) == 0
+    return read_png(out).astype(int)
+
+
+@pytest.fixture(scope="module")
+def base(tmp_path_factory):
+    d = tmp_path_factory.mktemp("base")
+    return {s: png(d, s) for s in ("sphere", "shadow", "specular")}
+
+
+def differs(a, b, at_least=50):
+    return a.shape == b.shape and int((np.abs(a - b).max(axis=-1) > 0).sum()) >= at_least
+
+
+def test_defaults_are_512_rgb(base):
+    for img in base.values():
+        assert img.shape == (512, 512, 3)
+
+
+def test_size(tmp_path):
+    assert png(tmp_path, "sphere", "--size", "320x200").shape == (200, 320, 3)
+
+
+@pytest.mark.parametrize("scene,flags", [
+    ("sphere", ["--light", "-3,2,4"]),
+    ("sphere", ["--light", "1,1,1,0"]),
+    ("specular", ["--shininess", "8"]),
+    ("specular", ["--no-specular"]),
+    ("sphere", ["--no-lighting"]),
+    ("sphere", ["--angle", "30"]),
+    ("sphere", ["--no-axes"]),
+    ("shadow", ["--light", "1,4,1", "--no-marker"]),
+    ("specular", ["--shading", "phong"]),
+    ("specular", ["--shading", "flat"]),
+    ("specular", ["--specular-model", "phong"]),
+    ("specular", ["--viewer", "local"]),
+    ("sphere", ["--attenuation", "1,0.1,0.02"]),
+    ("sphere", ["--tessellation", "8"]),
+    ("sphere", ["--tessellation", "12x6"]),
+])
+def test_flag_changes_the_picture(tmp_path, base, scene, flags):
+    assert differs(png(tmp_path, scene, *flags), base[scene])
+
+
+def test_marker_is_drawn_at_the_light(tmp_path):
+    on = png(tmp_path, "sphere", "--light", "1.5,1.5,1.5", "--no-axes", name="a.png")
+    off = png(tmp_path, "sphere", "--light", "1.5,1.5,1.5", "--no-axes", "--no-marker", name="b.png")
+    assert differs(on, off, at_least=20)
+
+
+def test_explicit_defaults_change_nothing(tmp_path, base):
+    same = png(tmp_path, "specular", "--specular", "--lighting", "--axes", "--marker", "--shading", "gouraud",
+               "--specular-model", "blinn", "--viewer", "infinite", "--shininess", "64", "--angle", "0",
+               "--light", "5,5,5,1", "--attenuation", "1,0,0", "--tessellation", "50x50",
+               "--size", "512x512", "--backend", "gl", "--platform", "egl")
+    assert np.array_equal(same, base["specular"])
+
+
+def test_lighting_off_gives_flat_current_colours(tmp_path):
+    img = png(tmp_path, "sphere", "--no-lighting", "--no-axes")
+    colours = {tuple(c) for c in img.reshape(-1, 3)}
+    assert colours == {(0, 0, 0), (255, 0, 0)}          # glColor3f(1, 0, 0), unlit
+
+
+def test_shading_flat_has_one_colour_per_triangle(tmp_path):
+    img = png(tmp_path, "specular", "--shading", "flat", "--tessellation", "6x4", "--no-axes", "--no-marker")
+    assert 4 <= len({tuple(c) for c in img.reshape(-1, 3)}) <= 6 * 4 * 2 + 1
+
+
+def test_platform_osmesa_gives_identical_bytes(tmp_path, base):
+    r = run_cli("render", "shadow", "--platform", "osmesa", "-o", tmp_path / "o.png")
+    assert r.returncode == 0, r.stderr
+    assert np.array_equal(read_png(tmp_path / "o.png").astype(int), base["shadow"])
+
+
+def test_time_prints_median_last_on_stderr(tmp_path):
+    r = run_cli("render", "sphere", "--time", "3", "-o", tmp_path / "t.png")
+    assert r.returncode == 0, r.stderr
+    last = r.stderr.strip().splitlines()[-1]
+    assert last.startswith("median ") and last.endswith(" ms/frame")
+    assert float(last.split()[1]) > 0
+
+
+def test_tif_and_exr_outputs(tmp_path, base):
+    from shadelab.imageio import read_image
+    assert cli("render", "sphere", "-o", tmp_path / "s.tif") == 0
+    tif = read_image(str(tmp_path / "s.tif"))
+    assert np.array_equal(np.rint(tif * 255).astype(int), base["sphere"])
+    assert cli("render", "sphere", "-o", tmp_path / "s.exr") == 0
+    exr = read_image(str(tmp_path / "s.exr"))
+    assert exr.shape == (512, 512, 3) and exr.dtype == np.float32
+    # a float target: values are not multiples of 1/255, yet round to the 8-bit render
+    assert np.any(np.abs(exr * 255 - np.rint(exr * 255)) > 1e-3)
+    assert np.abs(exr * 255 - base["sphere"]).max() <= 1.0
+
+
+def test_default_output_name(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert cli("render", "sphere", "--size", "32x32") == 0
+    assert (tmp_path / "sphere.png").is_file()
+
+
+def test_user_scene_file(tmp_path):
+    p = tmp_path / "mine.toml"
+    p.write_text('[sphere]\nradius = 0.5\ncolor = [0.0, 1.0, 0.0]\n[camera]\neye = [0.0, 0.0, 4.0]\n')
+    img = png(tmp_path, p, "--no-axes")
+    assert img[256, 256, 1] > 100 and img[256, 256, 0] == 0
+
+
+def test_shaders_command_splices_chunks(capsys):
+    assert cli("shaders", "phong") == 0
+    out = capsys.readouterr().out
+    assert "#include" not in out and "float lambert(vec3 N, vec3 L)" in out and "5.4" in out
+
+
+# ------------------------------------------------------------------------- bad input
+
+BAD = [
+    ["render", "nosuchscene"],
+    ["render", "missing.toml"],
+    ["render", "sphere", "--size", "0x512"],
+    ["render", "sphere", "--size", "-5x5"],
+    ["render", "sphere", "--size", "9000x100"],
+    ["render", "sphere", "--size", "big"],
+    ["render", "sphere", "--light", "1,2"],
+    ["render", "sphere", "--light", "1,nan,3"],
+    ["render", "sphere", "--light", "1,inf,3"],
+    ["render", "sphere", "--light", "1,x,3"],
+    ["render", "sphere", "--shininess", "129"],
+    ["render", "sphere", "--shininess", "-1"],
+    ["render", "sphere", "--shininess", "nan"],
+    ["render", "sphere", "--angle", "inf"],
+    ["render", "sphere", "--attenuation", "0,0,0"],
+    ["render", "sphere", "--attenuation", "1,-1,0"],
+    ["render", "sphere", "--tessellation", "2"],
+    ["render", "sphere", "--tessellation", "5000"],
+    ["render", "sphere", "--tessellation", "8x"],
+    ["render", "sphere", "--shading", "toon"],
+    ["render", "sphere", "--platform", "glx"],
+    ["render", "sphere", "--time", "0"],
+    ["render", "sphere", "--backend", "legacy", "--shading", "phong"],
+    ["render"],
+    ["frobnicate"],
+]
+
+
+def _no_files(d):
+    return [p.name for p in d.iterdir()]
+
+
+@pytest.mark.parametrize("args", BAD, ids=lambda a: " ".join(a[1:]) or a[0])
+def test_bad_input_exits_2_with_one_line(tmp_path, capsys, args):
+    out = tmp_path / "o.png"
+    argv = args + (["-o", str(out)] if args[0] == "render" and len(args) > 1 else [])
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and err.startswith("shadelab: error: "), err
+    assert _no_files(tmp_path) == []
+
+
+BAD_FILES = {
+    "malformed.toml": "[camera\neye = [1, 2, 3]\n",
+    "unknown-key.toml": "[camera]\neye = [1.0, 2.0, 3.0]\nzoom = 2\n",
+    "unknown-table.toml": "[lights]\nposition = [1, 2, 3, 1]\n",
+    "wrong-type.toml": '[sphere]\nradius = "big"\n',
+    "nan.toml": "[light0]\nposition = [nan, 1.0, 1.0, 1.0]\n",
+    "colour-range.toml": "[sphere]\ncolor = [2.0, 0.0, 0.0]\n",
+    "shadow-without-floor.toml": "[shadow]\nlift = 0.01\n",
+    "eye-at-center.toml": "[camera]\neye = [0.0, 0.0, 0.0]\n",
+    "near-far.toml": "[camera]\nnear = 10.0\nfar = 1.0\n",
+    "binary.toml": b"\xff\xfe\x00garbage",
+}
+
+
+@pytest.mark.parametrize("name", BAD_FILES)
+def test_bad_scene_files(tmp_path, capsys, name):
+    src = tmp_path / "in"
+    src.mkdir()
+    p = src / name
+    content = BAD_FILES[name]
+    p.write_bytes(content) if isinstance(content, bytes) else p.write_text(content)
+    outdir = tmp_path / "out"
+    outdir.mkdir()
+    assert main(["render", str(p), "-o", str(outdir / "o.png")]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and err.startswith("shadelab: error: "), err
+    assert _no_files(outdir) == []
+
+
+@pytest.mark.parametrize("target", ["nodir/o.png", "o.jpg", "o", "."])
+def test_unwritable_or_unknown_outputs(tmp_path, capsys, target):
+    assert main(["render", "sphere", "-o", str(tmp_path / target)]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and err.startswith("shadelab: error: "), err
+    assert _no_files(tmp_path) == []
+
+
+def test_read_only_filesystem_output(capsys):
+    assert main(["render", "sphere", "-o", "/proc/shadelab.png"]) == 2
+    assert "cannot write" in capsys.readouterr().err
+
+
+def test_existing_output_survives_a_failed_render(tmp_path):
+    out = tmp_path / "keep.png"
+    out.write_bytes(b"precious")
+    assert main(["render", "sphere", "--shininess", "200", "-o", str(out)]) == 2
+    assert out.read_bytes() == b"precious"
+
+
+def test_bad_input_in_a_subprocess_has_no_traceback(tmp_path):
+    r = run_cli("render", "sphere", "--light", "1,nan,2", "-o", tmp_path / "o.png")
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert r.stderr.count("\n") == 1 and r.stdout == ""
+
+
+def test_missing_osmesa_library_is_one_line(tmp_path):
+    """With the OSMesa library hidden (an empty library path and a bogus name), one line says what to install."""
+    code = ("import ctypes, sys\n"
+            "from shadelab import contexts\n"
+            "orig = ctypes.CDLL\n"
+            "def fake(name, *a, **k):\n"
+            "    if 'OSMesa' in str(name): raise OSError('not found')\n"
+            "    return orig(name, *a, **k)\n"
+            "ctypes.CDLL = fake\n"
+            "from shadelab.cli import main\n"
+            "sys.exit(main(sys.argv[1:]))\n")
+    import subprocess
+    import sys
+    r = subprocess.run([sys.executable, "-c", code, "render", "sphere", "--platform", "osmesa",
+                        "-o", str(tmp_path / "o.png")], capture_output=True, text=True)
+    assert r.returncode == 2, r.stderr
+    assert r.stderr.strip().splitlines() == [
+        "shadelab: error: OSMesa library not found: install the Debian package libosmesa6 (Mesa OSMesa)"]
+    assert not (tmp_path / "o.png").exists()
