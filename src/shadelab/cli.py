@@ -109,6 +109,8 @@ def build_parser() -> Parser:
     s.add_argument("program", choices=["gouraud", "phong", "flat", "unlit", "shadow"])
 
     sub.add_parser("scenes", help="list the built-in scenes")
+    for module in COMMAND_MODULES:
+        _command_module(module).add_parser(sub)
     return p
 
 
@@ -127,7 +129,8 @@ def add_render_flags(r: argparse.ArgumentParser) -> None:
     r.add_argument("--attenuation", type=parse_attenuation, metavar="KC,KL,KQ")
     r.add_argument("--tessellation", type=parse_tessellation, metavar="N|SxT")
     r.add_argument("--platform", choices=["egl", "osmesa"], default="egl")
-    r.add_argument("--backend", choices=["gl", "legacy"], default="gl")
+    from shadelab.backends import BACKENDS
+    r.add_argument("--backend", choices=BACKENDS, default="gl")
 
 
 def scene_for(args):
@@ -187,6 +190,31 @@ def cmd_scenes(args) -> int:
     return 0
 
 
+# Further commands live in their own modules: each has add_parser(subparsers), which names
+# the command, and run(args) -> exit status. A module that is not there yet is skipped.
+COMMAND_MODULES = [
+    "shadelab.check",      # shadelab check: two backends, one request, agreement figures
+    "shadelab.compare",    # shadelab compare: two image files, OIIO metrics and FLIP
+    "shadelab.bench",      # shadelab bench / chart: speed against accuracy
+]
+
+
+def _command_module(name):
+    import importlib
+    try:
+        return importlib.import_module(name)
+    except ModuleNotFoundError as e:
+        if e.name != name:
+            raise
+        return _Missing
+
+
+class _Missing:
+    @staticmethod
+    def add_parser(sub):
+        pass
+
+
 # options whose value may start with "-" (argparse would take "-3,2,4" for an option)
 NUMERIC_OPTIONS = {"--light", "--attenuation", "--angle", "--shininess"}
 
@@ -207,7 +235,10 @@ def main(argv=None) -> int:
     try:
         argv = _join_numeric_values(list(sys.argv[1:] if argv is None else argv))
         args = build_parser().parse_args(argv)
-        return {"render": cmd_render, "shaders": cmd_shaders, "scenes": cmd_scenes}[args.command](args)
+        builtin = {"render": cmd_render, "shaders": cmd_shaders, "scenes": cmd_scenes}
+        if args.command in builtin:
+            return builtin[args.command](args)
+        return args.run(args)   # commands from COMMAND_MODULES set run with set_defaults(run=...)
     except UsageError as e:
         print(f"{PROG}: error: {e}", file=sys.stderr)
         return 2

@@ -1,18 +1,36 @@
-"""Backends turn a Frame into an image. Each exposes render(frame, float_target=False) -> Image."""
+"""Backends turn a Frame into an image. Each module defines a class with
+`render(frame, float_target=False) -> Image` and a constructor taking the platform name.
+
+    gl        moderngl + glsl/, EGL by default, OSMesa on request
+    legacy    PyOpenGL compatibility context running the chapter's own calls (the witness)
+    numpy     the reference rasterizer, same draws, same equations
+    analytic  per-pixel ray-cast of exact spheres and planes (the truth)
+    pyrender  the peer, for coverage/depth cross-checks and speed
+"""
 
 from __future__ import annotations
 
+import importlib
 from dataclasses import dataclass
 
 import numpy as np
 
-BACKENDS = ("gl", "legacy")
+# name -> (module, class); a backend whose module is not there yet says so in one line
+REGISTRY = {
+    "gl": ("shadelab.backends.gl", "GLBackend"),
+    "legacy": ("shadelab.backends.legacy", "LegacyBackend"),
+    "numpy": ("shadelab.backends.numpy_backend", "NumpyBackend"),
+    "analytic": ("shadelab.backends.analytic", "AnalyticBackend"),
+    "pyrender": ("shadelab.backends.pyrender_backend", "PyrenderBackend"),
+}
+BACKENDS = tuple(REGISTRY)
 
 
 @dataclass
 class Image:
     rgba: np.ndarray   # (H, W, 4) float32 in [0, 1], top row first
     bits: int          # 8: exact 8-bit framebuffer values (rgba * 255 is integral); 32: float target
+    depth: np.ndarray | None = None   # (H, W) window-space depth in [0, 1] where a backend gives it
 
     def to_uint8(self) -> np.ndarray:
         return np.clip(np.rint(self.rgba * 255.0), 0, 255).astype(np.uint8)
@@ -23,15 +41,18 @@ _instances: dict = {}
 
 def get_backend(name: str, platform: str = "egl"):
     """One backend instance per (name, platform) per process: contexts and buffers are reused."""
+    from shadelab.errors import UsageError
+
     key = (name, platform)
     if key not in _instances:
-        if name == "gl":
-            from shadelab.backends.gl import GLBackend
-            _instances[key] = GLBackend(platform)
-        elif name == "legacy":
-            from shadelab.backends.legacy import LegacyBackend
-            _instances[key] = LegacyBackend(platform)
-        else:
-            from shadelab.errors import UsageError
-            raise UsageError(f"unknown backend {name!r} (available: {', '.join(BACKENDS)})")
+        if name not in REGISTRY:
+            raise UsageError(f"unknown backend {name!r} (choose from {', '.join(BACKENDS)})")
+        module, cls = REGISTRY[name]
+        try:
+            mod = importlib.import_module(module)
+        except ModuleNotFoundError as e:
+            if e.name == module:
+                raise UsageError(f"the {name} backend is not available in this version") from None
+            raise
+        _instances[key] = getattr(mod, cls)(platform)
     return _instances[key]
