@@ -114,7 +114,8 @@ def build_parser() -> Parser:
     return p
 
 
-def add_render_flags(r: argparse.ArgumentParser) -> None:
+def add_render_flags(r: argparse.ArgumentParser, backend: bool = True) -> None:
+    """The flags that describe a render request (shared by render, check and others)."""
     r.add_argument("--size", type=parse_size, metavar="WxH")
     r.add_argument("--light", type=parse_light, metavar="X,Y,Z[,W]")
     r.add_argument("--shininess", type=parse_number("--shininess", 0, 128), metavar="N")
@@ -129,8 +130,9 @@ def add_render_flags(r: argparse.ArgumentParser) -> None:
     r.add_argument("--attenuation", type=parse_attenuation, metavar="KC,KL,KQ")
     r.add_argument("--tessellation", type=parse_tessellation, metavar="N|SxT")
     r.add_argument("--platform", choices=["egl", "osmesa"], default="egl")
-    from shadelab.backends import BACKENDS
-    r.add_argument("--backend", choices=BACKENDS, default="gl")
+    if backend:
+        from shadelab.backends import BACKENDS
+        r.add_argument("--backend", choices=BACKENDS, default="gl")
 
 
 def scene_for(args):
