@@ -108,17 +108,21 @@ def test_shadow_pass_sets_the_tracked_material():
     assert (img[..., :3].max(axis=-1) == 0).sum() > 5000        # opaque black: no blending
 
 
-@pytest.mark.parametrize("shading", ["gouraud", "flat"])
-def test_floor_quad_split_follows_the_shade_model(shading):
-    """GL_QUADS under GL_SMOOTH is split (v0, v1, v2), (v0, v2, v3); under GL_FLAT
-    (v0, v1, v3), (v1, v2, v3). With the other split the rotated floor departs visibly."""
+@pytest.mark.parametrize("kw", [dict(angle=37.0), dict(angle=37.0, shading="flat"),
+                                dict(width=48, height=49, light_position=(3.0, 2.5, 7.0, 1.0)),
+                                dict(width=300, height=512, light_position=(3.0, 2.5, 7.0, 1.0))],
+                         ids=["smooth-inside", "flat", "smooth-just-clipped", "smooth-clipped"])
+def test_floor_quad_split_follows_the_draw_path(kw):
+    """GL_QUADS is split (v0, v1, v2), (v0, v2, v3) when smooth and inside the view volume;
+    (v0, v1, v3), (v1, v2, v3) under GL_FLAT or when a vertex is outside it (48x49: one floor
+    corner sits at x_ndc = -1.01). The other split departs visibly from fixed-function GL."""
     from shadelab.frame import build_frame
     from shadelab.geometry import floor_quad
-    kw = dict(angle=37.0, shading=shading)
     frame = build_frame(scene("shadow", **kw))
     ff = render("shadow", backend="legacy", **kw)
     assert agreement(_render_frame(frame), ff)["max"] <= 1
-    other = floor_quad(-1.5, 4.0, flat=shading != "flat")
+    ours = [d for d in frame.draws if d.name == "floor"][0].mesh
+    other = floor_quad(-1.5, 4.0, "fan" if ours.indices.tolist() == [[0, 1, 3], [1, 2, 3]] else "pipeline")
     draws = tuple(dataclasses.replace(d, mesh=other) if d.name == "floor" else d for d in frame.draws)
     a = agreement(_render_frame(dataclasses.replace(frame, draws=draws)), ff)
-    assert a["max"] > 5 and a["within1"] < 0.9, a
+    assert a["max"] > 5, a

@@ -72,8 +72,16 @@ def sphere_mesh(radius: float, slices: int, stacks: int) -> Mesh:
 
 
 @lru_cache(maxsize=8)
-def floor_mesh(height: float, size: float, flat: bool) -> Mesh:
-    return geometry.floor_quad(height, size, flat)
+def floor_mesh(height: float, size: float, split: str) -> Mesh:
+    return geometry.floor_quad(height, size, split)
+
+
+def outside_view_volume(mvp: np.ndarray, positions: np.ndarray) -> bool:
+    """Does any vertex fall outside -w <= x, y, z <= w (llvmpipe's draw module then clips the
+    primitive, and takes its pipeline path)?"""
+    clip = np.stack([glmath.transform_point(mvp, (*p, 1.0)) for p in positions])
+    w = clip[:, 3:4]
+    return bool(np.any(np.abs(clip[:, :3]) > w))
 
 
 _AXES = geometry.axes_lines()
@@ -111,7 +119,11 @@ def build_frame(s: Scene) -> Frame:
     sphere = sphere_mesh(s.sphere_radius, s.slices, s.stacks)
     draw("sphere", sphere, model, s.sphere_color, s.lighting)
     if s.floor:
-        draw("floor", floor_mesh(s.floor_height, s.floor_size, s.shading == "flat"), model, s.floor_color, s.lighting)
+        # GL_QUADS: the diagonal follows the draw module's path (see geometry.floor_quad)
+        quad = floor_mesh(s.floor_height, s.floor_size, "fan")
+        pipeline = s.shading == "flat" or outside_view_volume(glmath.mul(projection, model), quad.positions)
+        quad = floor_mesh(s.floor_height, s.floor_size, "pipeline") if pipeline else quad
+        draw("floor", quad, model, s.floor_color, s.lighting)
     if s.shadow and s.lighting:
         # glDisable(GL_LIGHTING); glColor4f(0,0,0,0.9); glMultMatrixf(myShadowMatrix); gluSphere
         plane = (0.0, 1.0, 0.0, -(s.floor_height + s.shadow_lift))

@@ -126,18 +126,20 @@ def _interleave_strip_triangles(tris, slices, stacks):
 # The floor (shadow demo) and the axes ejes()
 # ---------------------------------------------------------------------------------------
 
-def floor_quad(height: float, size: float, flat: bool = False) -> Mesh:
+def floor_quad(height: float, size: float, split: str = "fan") -> Mesh:
     """glBegin(GL_QUADS); glNormal3f(0,1,0); four vertices, counter-clockwise seen from +y.
 
-    Mesa splits a GL_QUADS quad along a diagonal that depends on the shade model (measured
-    against real fixed-function GL, tests/test_equivalence.py): GL_SMOOTH draws it as the fan
-    (v0, v1, v2), (v0, v2, v3); GL_FLAT as (v0, v1, v3), (v1, v2, v3), which keeps v3, the
-    quad's provoking vertex, last in both triangles. Gouraud interpolation follows the diagonal.
+    Which diagonal Mesa splits a GL_QUADS quad along depends on the path the primitive takes
+    through llvmpipe's draw module (measured against real fixed-function GL,
+    tests/test_equivalence.py): unclipped and smooth-shaded it is the fan (v0, v1, v2),
+    (v0, v2, v3) (split="fan"); when a vertex lies outside the view volume, or under GL_FLAT,
+    it goes through the draw pipeline, which splits (v0, v1, v3), (v1, v2, v3) and keeps v3,
+    the quad's provoking vertex, last (split="pipeline"). Gouraud interpolates across it.
     """
     p = np.array([[-size, height, size], [size, height, size],
                   [size, height, -size], [-size, height, -size]], np.float32)
     n = np.tile(np.array([0, 1, 0], np.float32), (4, 1))
-    faces = [[0, 1, 3], [1, 2, 3]] if flat else [[0, 1, 2], [0, 2, 3]]
+    faces = {"fan": [[0, 1, 2], [0, 2, 3]], "pipeline": [[0, 1, 3], [1, 2, 3]]}[split]
     return Mesh(p, n, np.array(faces, np.uint32), "triangles", last_normal=n[-1].copy(), name="floor")
 
 

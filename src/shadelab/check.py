@@ -1,0 +1,117 @@
+"""shadelab check: render one request with two backends and measure how well they agree.
+
+Figures (RGB, in 1/255 steps): the share of pixels within 1/255 and within 2/255, the
+largest difference and the pixel where it sits, and the pixels covered by one backend but
+not the other. Coverage is found without any backend-specific API: each backend renders the
+request twice, with two different clear colours; a pixel no draw touched changes with the
+clear colour, a covered pixel does not (no blending in these scenes).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import sys
+
+import numpy as np
+
+from shadelab.errors import UsageError
+
+PROBE_CLEAR = (0.0, 1.0, 1.0, 0.0)   # a second clear colour; any value other than the scene's works
+
+
+def render_with_coverage(backend_name: str, platform: str, scene):
+    """(uint8 RGB image, boolean coverage mask) for one backend."""
+    from shadelab.backends import get_backend
+    from shadelab.frame import build_frame
+
+    backend = get_backend(backend_name, platform)
+    image = backend.render(build_frame(scene)).to_uint8()[..., :3]
+    probe_clear = PROBE_CLEAR if tuple(scene.clear_color) != PROBE_CLEAR else (1.0, 0.0, 1.0, 1.0)
+    probe_scene = dataclasses.replace(scene, clear_color=probe_clear)   # some backends read the Scene
+    probe = backend.render(build_frame(probe_scene)).to_uint8()[..., :3]
+    return image, np.any(image != probe, axis=-1)
+
+
+def agreement(a: np.ndarray, b: np.ndarray, cover_a=None, cover_b=None) -> dict:
+    """Agreement of two (H, W, 3) uint8 images, per pixel on the largest channel difference."""
+    if a.shape != b.shape:
+        raise UsageError(f"images differ in size: {a.shape[1]}x{a.shape[0]} and {b.shape[1]}x{b.shape[0]}")
+    d = np.abs(a.astype(np.int16) - b.astype(np.int16)).max(axis=-1)
+    y, x = np.unravel_index(int(np.argmax(d)), d.shape)
+    hist = np.bincount(d.ravel(), minlength=256)
+    out = {
+        "pixels": int(d.size),
+        "within1": float((d <= 1).mean()),
+        "within2": float((d <= 2).mean()),
+        "max_diff": int(d.max()),
+        "max_at": [int(x), int(y)],               # x from the left, y from the top
+        "histogram": {str(k): int(v) for k, v in enumerate(hist) if v},
+    }
+    if cover_a is not None and cover_b is not None:
+        out["coverage_diff"] = int(np.count_nonzero(cover_a != cover_b))
+    return out
+
+
+def check(scene, backends=("gl", "legacy"), platform="egl") -> dict:
+    (na, nb) = backends
+    img_a, cov_a = render_with_coverage(na, platform, scene)
+    img_b, cov_b = render_with_coverage(nb, platform, scene)
+    result = agreement(img_a, img_b, cov_a, cov_b)
+    result.update({"scene": scene.name, "backends": [na, nb], "platform": platform,
+                   "size": [scene.width, scene.height]})
+    return result
+
+
+# ------------------------------------------------------------------------ the command
+
+def add_parser(sub) -> None:
+    from shadelab.cli import add_render_flags, parse_number
+
+    c = sub.add_parser("check", help="render one request with two backends and print how well they agree")
+    c.add_argument("scene", help="sphere, shadow, specular, or path/to/scene.toml")
+    c.add_argument("--backends", default="gl,legacy", metavar="A,B", help="two backends (default gl,legacy)")
+    add_render_flags(c, backend=False)
+    c.add_argument("--json", action="store_true", help="print the figures as JSON")
+    c.add_argument("--min-within1", type=parse_number("--min-within1", 0, 1), default=0.999, metavar="P",
+                   help="fail (exit 1) when fewer pixels than this share are within 1/255 (default 0.999)")
+    c.add_argument("--min-within2", type=parse_number("--min-within2", 0, 1), default=0.0, metavar="P",
+                   help="fail when fewer than this share are within 2/255 (default 0: no limit)")
+    c.add_argument("--max-diff", type=parse_number("--max-diff", 0, 255), default=3, metavar="N",
+                   help="fail when any pixel differs by more than N/255 (default 3)")
+    c.add_argument("--max-coverage-diff", type=parse_number("--max-coverage-diff", 0), default=None,
+                   metavar="N", help="fail when more than N pixels differ in coverage (default: no limit)")
+    c.set_defaults(run=run)
+
+
+def run(args) -> int:
+    from shadelab.backends import BACKENDS
+    from shadelab.cli import scene_for
+
+    names = tuple(b.strip() for b in args.backends.split(","))
+    if len(names) != 2 or any(b not in BACKENDS for b in names):
+        raise UsageError(f"--backends takes two of {', '.join(BACKENDS)} separated by a comma, got {args.backends!r}")
+    scene = scene_for(args)
+    r = check(scene, names, args.platform)
+    failures = []
+    if r["within1"] < args.min_within1:
+        failures.append(f"within 1/255 {r['within1']:.4%} < {args.min_within1:.4%}")
+    if r["within2"] < args.min_within2:
+        failures.append(f"within 2/255 {r['within2']:.4%} < {args.min_within2:.4%}")
+    if r["max_diff"] > args.max_diff:
+        failures.append(f"max difference {r['max_diff']}/255 > {args.max_diff:g}/255")
+    if args.max_coverage_diff is not None and r["coverage_diff"] > args.max_coverage_diff:
+        failures.append(f"coverage differs on {r['coverage_diff']} pixels > {args.max_coverage_diff:g}")
+    r["pass"] = not failures
+    r["failures"] = failures
+    if args.json:
+        print(json.dumps(r, indent=2))
+    else:
+        a, b = names
+        print(f"{scene.name} {scene.width}x{scene.height} {a} vs {b} ({args.platform}): "
+              f"within 1/255 {r['within1']:.4%}, within 2/255 {r['within2']:.4%}, "
+              f"max {r['max_diff']}/255 at ({r['max_at'][0]}, {r['max_at'][1]}), "
+              f"coverage differs on {r['coverage_diff']} pixels")
+        for f in failures:
+            print(f"FAIL: {f}", file=sys.stderr)
+    return 0 if r["pass"] else 1

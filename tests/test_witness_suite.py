@@ -1,0 +1,99 @@
+"""The generated equivalence suite: GL --shading gouraud (and flat) against real fixed-function
+GL on hundreds of requests (hypothesis; derandomized in CI). Each case records the share of
+pixels within 1/255, the largest difference and where it sits; the distribution over the whole
+suite is written to test-output/witness-suite.json."""
+
+import json
+import math
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+from hypothesis import HealthCheck, given, settings, strategies as st
+
+from conftest import ROOT, scene
+from shadelab.check import check
+
+RESULTS: list = []
+HISTOGRAM: Counter = Counter()
+
+
+def _unit(v):
+    v = np.array(v, float)
+    n = np.linalg.norm(v)
+    return v / n if n > 1e-6 else np.array([0.0, 0.0, 1.0])
+
+
+direction = st.tuples(*[st.floats(-1, 1)] * 3).map(_unit)
+
+
+@st.composite
+def light(draw, radius):
+    kind = draw(st.sampled_from(["front", "behind", "inside", "surface", "directional", "far", "near"]))
+    d = draw(direction)
+    if kind == "front":
+        p = np.array([3.0, 2.5, 6.0]) * draw(st.floats(0.3, 1.2)) + d
+    elif kind == "behind":
+        p = np.array([-3.0, -1.0, -6.0]) * draw(st.floats(0.5, 1.5)) + d
+    elif kind == "inside":
+        p = d * radius * draw(st.floats(0.0, 0.9))
+    elif kind == "surface":
+        p = d * radius
+    elif kind == "far":
+        p = d * draw(st.floats(30, 90))
+    elif kind == "near":
+        p = d * radius * draw(st.floats(1.01, 1.3))
+    else:
+        return kind, tuple(float(x) for x in d) + (0.0,)
+    return kind, tuple(float(x) for x in p) + (1.0,)
+
+
+@st.composite
+def request(draw):
+    name = draw(st.sampled_from(["sphere", "shadow", "specular"]))
+    radius = {"sphere": 1.0, "shadow": 1.0, "specular": 2.5}[name]
+    kind, pos = draw(light(radius))
+    kw = dict(
+        light_position=pos,
+        shininess=float(draw(st.sampled_from([0, 1, 5, 64, 128]))),
+        angle=draw(st.one_of(st.just(0.0), st.floats(-360, 360, width=32))),
+        width=draw(st.integers(48, 160)), height=draw(st.integers(48, 160)),
+        lighting=draw(st.booleans() | st.just(True)),
+        specular=draw(st.booleans()),
+        axes=draw(st.booleans()), marker=draw(st.booleans()),
+        viewer=draw(st.sampled_from(["infinite", "infinite", "local"])),
+        shading=draw(st.sampled_from(["gouraud", "gouraud", "gouraud", "flat"])),
+    )
+    if draw(st.booleans()):
+        kw["attenuation"] = (1.0, draw(st.floats(0, 0.5)), draw(st.floats(0, 0.2)))
+    if draw(st.integers(0, 3)) == 0:
+        kw["slices"], kw["stacks"] = draw(st.integers(3, 80)), draw(st.integers(2, 80))
+    return name, kind, kw
+
+
+@settings(max_examples=220, suppress_health_check=[HealthCheck.too_slow], database=None)
+@given(request())
+def test_gouraud_equals_fixed_function(req):
+    name, kind, kw = req
+    s = scene(name, **{**kw, "specular_model": "blinn"})
+    r = check(s, ("gl", "legacy"))
+    RESULTS.append({"scene": name, "light": kind, **{k: v for k, v in kw.items()},
+                    "within1": r["within1"], "max_diff": r["max_diff"], "max_at": r["max_at"],
+                    "coverage_diff": r["coverage_diff"]})
+    HISTOGRAM.update({int(k): v for k, v in r["histogram"].items()})
+    _write_summary()
+    assert r["max_diff"] <= 3, r
+    assert r["within1"] >= 0.999, r
+
+
+def _write_summary():
+    total = sum(HISTOGRAM.values())
+    within1 = sum(v for k, v in HISTOGRAM.items() if k <= 1)
+    out = Path(ROOT) / "test-output"
+    out.mkdir(exist_ok=True)
+    (out / "witness-suite.json").write_text(json.dumps({
+        "cases": len(RESULTS), "pixels": total,
+        "within1": within1 / total if total else math.nan,
+        "histogram": {str(k): HISTOGRAM[k] for k in sorted(HISTOGRAM)},
+        "worst": sorted(RESULTS, key=lambda r: (-r["max_diff"], r["within1"]))[:10],
+    }, indent=1, default=str))
