@@ -1,0 +1,109 @@
+"""The basic lighting model on the NumPy side: the twin of glsl/chunks/*.glsl, in float64.
+
+One function per GLSL function, same names, same symbols (N, L, V, H, R, Ia, Ka, Kd, Ks, n, d),
+so a student can read this file against glsl/chunks/basic_lighting.glsl line by line. Every
+function takes arrays of any leading shape (..., 3): one vertex, all vertices of a mesh, or
+all visible fragments of an image.
+
+    I = Ke + Ka Ia_model + d (Ka Ia + Kd Id max(N.L, 0) + f Ks Is max(cos, 0)^n)
+
+(OpenGL 2.1 eq. 2.1, per RGB channel; f = 1 only where N.L > 0; cos = N.H for Blinn, R.V
+for Phong; shininess 0 makes the highlight factor 1 wherever N.L > 0, as Mesa does.)
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+SPECULAR_MODELS = ("blinn", "phong")
+
+
+def dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a.b over the last axis."""
+    return np.einsum("...i,...i->...", a, b)
+
+
+def normalize(v: np.ndarray) -> np.ndarray:
+    """GLSL normalize(): v / |v| (a zero vector stays zero instead of becoming NaN)."""
+    length = np.sqrt(dot(v, v))[..., None]
+    return np.divide(v, length, out=np.zeros_like(v), where=length > 0)
+
+
+# 5.1.1 Lambert's cosine law -------------------------------------------------------------
+
+def lambert(N: np.ndarray, L: np.ndarray) -> np.ndarray:
+    """Diffuse reflection is proportional to N.L, and zero when the light is behind the surface."""
+    return np.maximum(dot(N, L), 0.0)
+
+
+# 5.1.3 The distance factor ----------------------------------------------------------------
+
+def distance_factor(k: np.ndarray, inv_dist: np.ndarray) -> np.ndarray:
+    """d = 1 / (kc + kl dist + kq dist^2) for a positional light (GL's attenuation)."""
+    dist = 1.0 / inv_dist
+    return 1.0 / (k[0] + k[1] * dist + k[2] * dist * dist)
+
+
+# 5.2 The highlight: Blinn's half vector and Phong's reflection vector -------------------
+
+def blinn_cosine(N: np.ndarray, L: np.ndarray, V: np.ndarray) -> np.ndarray:
+    """H = normalize(L + V); the highlight is (N.H)^n."""
+    H = normalize(L + V)
+    return dot(N, H)
+
+
+def phong_cosine(N: np.ndarray, L: np.ndarray, V: np.ndarray) -> np.ndarray:
+    """R = 2 (N.L) N - L (GLSL reflect(-L, N)); the highlight is (R.V)^n."""
+    R = 2.0 * dot(N, L)[..., None] * N - L
+    return dot(R, V)
+
+
+# 5.1-5.2 The whole model for light0 -------------------------------------------------------
+
+def light0_color(P: np.ndarray, N: np.ndarray, light0, material, Ia_model: np.ndarray,
+                 local_viewer: bool, specular_model: str) -> np.ndarray:
+    """RGBA intensity at eye-space points P with normals N (both (..., 3)), clamped to [0, 1].
+
+    light0 is a frame.Light (position in eye space, Ia, Id, Is, k); material a frame.Material
+    (Ka, Kd, Ks, Ke, n); Ia_model the light model's ambient. The sum is built in the order of
+    basic_lighting.glsl (and Mesa's fixed-function program): scene colour, + ambient,
+    + diffuse, + specular.
+    """
+    P = np.asarray(P, np.float64)
+    N = np.asarray(N, np.float64)
+    position = np.asarray(light0.position, np.float64)
+    k = np.asarray(light0.k, np.float64)
+    if position[3] != 0.0:                        # positional light: L towards it, attenuated
+        VP = position[:3] / position[3] - P
+        inv_dist = 1.0 / np.sqrt(dot(VP, VP))
+        L = VP * inv_dist[..., None]
+        d = distance_factor(k, inv_dist)
+    else:                                         # directional light (w = 0): no distance factor
+        L = np.broadcast_to(normalize(position[:3]), N.shape)
+        d = np.ones(N.shape[:-1])
+    if local_viewer:                              # V towards the eye, or GL's infinite viewer
+        V = normalize(-P)
+    else:
+        V = np.broadcast_to(np.array([0.0, 0.0, 1.0]), N.shape)
+
+    NdotL = dot(N, L)
+    cosine = blinn_cosine(N, L, V) if specular_model == "blinn" else phong_cosine(N, L, V)
+    n = float(material.n)
+    if n == 0.0:                                  # shininess 0: pow(cos, 0) taken as 1
+        highlight = np.where(NdotL > 0.0, 1.0, 0.0)
+    else:
+        with np.errstate(invalid="ignore", divide="ignore"):
+            highlight = np.where((NdotL > 0.0) & (cosine > 0.0),
+                                 np.power(np.maximum(cosine, 0.0), n), 0.0)
+
+    Ka, Kd = np.asarray(material.Ka, np.float64), np.asarray(material.Kd, np.float64)
+    Ks, Ke = np.asarray(material.Ks, np.float64), np.asarray(material.Ke, np.float64)
+    Ia, Id, Is = (np.asarray(x, np.float64)[:3] for x in (light0.Ia, light0.Id, light0.Is))
+    Ia_model = np.asarray(Ia_model, np.float64)[:3]
+
+    I = Ka[:3] * Ia_model + Ke[:3]                                 # 5.1.2 scene ambient (+ emission)
+    I = (d[..., None] * (Ka[:3] * Ia)) + I                         # 5.1.2 the light's ambient
+    I = (d * lambert(N, L))[..., None] * (Kd[:3] * Id) + I         # 5.1.1 diffuse, 5.1.3 d
+    I = (d * highlight)[..., None] * (Ks[:3] * Is) + I             # 5.2 the highlight
+    alpha = np.broadcast_to(Kd[3], I.shape[:-1])[..., None]
+    return np.clip(np.concatenate([I, alpha], axis=-1), 0.0, 1.0)
