@@ -1,0 +1,440 @@
+"""Comparing images: OpenImageIO's ImageBufAlgo.compare judged by idiff's rule, NVIDIA FLIP
+(OpenImageIO's FLIP_diff) as a perceptual figure, diff maps; and the reference set in
+reference_images/ that the image tests re-render and compare (FACTS.md section 7).
+
+    shadelab compare A B [--fail T] [--failpercent P] [--hardfail H] [--warn T] [--diff OUT]
+                         [--flip] [--json]
+
+idiff's rule: a pixel "fails" when any channel differs by more than T; the pair fails when more
+than P percent of the pixels fail, or any pixel differs by more than H. Images of different
+sizes fail before anything is measured (OpenImageIO would compare them over the union of the
+two windows, with black fill). Exit 0 pass (warnings included), 1 fail, 2 bad input.
+"""
+
+from __future__ import annotations
+
+import datetime
+import json
+import math
+import os
+import platform as _platform
+import re
+import sys
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from shadelab.errors import UsageError
+
+# idiff's defaults: any difference at all fails, no percentage allowed, no hard limit
+IDIFF_FAIL, IDIFF_WARN = 1e-6, 1e-6
+SRGB = "srgb_rec709_scene"   # the colour space OpenImageIO gives the 8-bit PNG files it reads
+DIFF_SCALE = 16.0          # the diff image shows |A - B| x 16, as Blender's report and idiff -scale
+
+
+@dataclass(frozen=True)
+class Thresholds:
+    fail: float = IDIFF_FAIL            # a pixel fails when a channel differs by more than this
+    failpercent: float = 0.0            # ... and the image fails when more than this % of pixels do
+    hardfail: float | None = None       # ... or any single pixel differs by more than this
+    warn: float = IDIFF_WARN
+    warnpercent: float = 0.0
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "Thresholds":
+        return cls(**{k: d[k] for k in ("fail", "failpercent", "hardfail", "warn", "warnpercent") if k in d})
+
+
+@dataclass
+class Comparison:
+    """The figures of one comparison; `metrics` is False when the sizes (or channels) differ."""
+    a: str
+    b: str
+    thresholds: Thresholds
+    passed: bool = False
+    verdict: str = "fail"               # pass | warn | fail
+    reason: str = ""
+    width: int = 0
+    height: int = 0
+    channels: int = 0
+    npixels: int = 0
+    metrics: bool = False
+    maxerror: float | None = None
+    meanerror: float | None = None
+    rms_error: float | None = None
+    PSNR: float | None = None           # None when identical (infinite)
+    nfail: int | None = None
+    nwarn: int | None = None
+    worst_pixel: dict | None = None     # {"x", "y", "channel", "error"}
+    flip_mean: float | None = None
+    flip_max: float | None = None
+    flip_worst_pixel: dict | None = None
+    sizes: dict = field(default_factory=dict)
+
+    def to_json(self) -> dict:
+        d = asdict(self)
+        d["thresholds"] = asdict(self.thresholds)
+        d.pop("metrics")
+        return d
+
+    def summary(self) -> str:
+        if not self.metrics:
+            return self.reason
+        steps = self.maxerror * 255.0
+        pct = 100.0 * self.nfail / self.npixels
+        w = self.worst_pixel
+        flip = "" if self.flip_mean is None else f", FLIP mean {self.flip_mean:.5f} max {self.flip_max:.4f}"
+        return (f"maxerror {self.maxerror:.5f} ({steps:.1f}/255) at ({w['x']}, {w['y']}) channel {w['channel']}, "
+                f"nfail {self.nfail} ({pct:.3f}%), nwarn {self.nwarn}{flip}")
+
+
+# ------------------------------------------------------------------------------ images
+
+def open_image(path) -> "oiio.ImageBuf":  # noqa: F821
+    """The file read fully into an ImageBuf; UsageError (exit 2) when missing or unreadable."""
+    import OpenImageIO as oiio
+
+    path = str(path)
+    if not os.path.exists(path):
+        raise UsageError(f"cannot read image {path}: no such file")
+    if os.path.isdir(path):
+        raise UsageError(f"cannot read image {path}: it is a directory")
+    buf = oiio.ImageBuf(path)
+    if buf.has_error or not buf.read(force=True) or buf.has_error:
+        msg = " ".join((buf.geterror() or oiio.geterror() or "unreadable").split())
+        raise UsageError(f"cannot read image {path}: {msg}")
+    if buf.spec().depth > 1:
+        raise UsageError(f"cannot read image {path}: volume images are not supported")
+    return buf
+
+
+def buf_from_array(pixels: np.ndarray) -> "oiio.ImageBuf":  # noqa: F821
+    """An ImageBuf holding an (H, W, C) array: uint8 stays 8-bit, anything else float."""
+    import OpenImageIO as oiio
+
+    pixels = np.ascontiguousarray(pixels)
+    h, w, c = pixels.shape
+    fmt = oiio.UINT8 if pixels.dtype == np.uint8 else oiio.FLOAT
+    if fmt == oiio.FLOAT:
+        pixels = pixels.astype(np.float32)
+    spec = oiio.ImageSpec(w, h, c, fmt)
+    if fmt == oiio.UINT8:   # framebuffer bytes are display values, as an 8-bit PNG file says
+        spec.attribute("oiio:ColorSpace", SRGB)
+    buf = oiio.ImageBuf(spec)
+    buf.set_pixels(oiio.ROI(0, w, 0, h, 0, 1, 0, c), pixels)
+    return buf
+
+
+def _rgb(buf):
+    """Three channels for FLIP: the first three, or grey replicated."""
+    import OpenImageIO as oiio
+
+    n = buf.spec().nchannels
+    return oiio.ImageBufAlgo.channels(buf, (0, 1, 2) if n >= 3 else (0, 0, 0))
+
+
+def _is_float(buf) -> bool:
+    import OpenImageIO as oiio
+    return buf.spec().format.basetype in (oiio.FLOAT, oiio.HALF, oiio.DOUBLE)
+
+
+# --------------------------------------------------------------------------- comparing
+
+def compare_bufs(A, B, th: Thresholds, name_a="A", name_b="B", flip=True) -> Comparison:
+    """ImageBufAlgo.compare with idiff's rule, plus FLIP's mean and max when `flip`."""
+    import OpenImageIO as oiio
+
+    sa, sb = A.spec(), B.spec()
+    c = Comparison(name_a, name_b, th, sizes={"a": [sa.width, sa.height, sa.nchannels],
+                                              "b": [sb.width, sb.height, sb.nchannels]})
+    # 1. shape first: OIIO would compare different sizes over the union, with black fill
+    if (sa.width, sa.height) != (sb.width, sb.height):
+        c.reason = (f"different sizes: {name_a} is {sa.width}x{sa.height}, "
+                    f"{name_b} is {sb.width}x{sb.height}")
+        return c
+    if sa.nchannels != sb.nchannels:
+        c.reason = (f"different channel counts: {name_a} has {sa.nchannels}, {name_b} has {sb.nchannels}")
+        return c
+    c.width, c.height, c.channels = sa.width, sa.height, sa.nchannels
+    c.npixels = sa.width * sa.height
+
+    # 2. OIIO's figures; a pixel counts once in nfail/nwarn if any channel is over
+    # (CompareResults.error is set whenever a pixel fails, so it is no error flag: check the buffers)
+    r = oiio.ImageBufAlgo.compare(A, B, th.fail, th.warn)
+    if A.has_error or B.has_error:
+        msg = " ".join((A.geterror() or B.geterror()).split())
+        raise UsageError(f"cannot compare {name_a} and {name_b}: {msg}")
+    c.metrics = True
+    c.maxerror, c.meanerror, c.rms_error = float(r.maxerror), float(r.meanerror), float(r.rms_error)
+    c.PSNR = float(r.PSNR) if math.isfinite(r.PSNR) else None
+    c.nfail, c.nwarn = int(r.nfail), int(r.nwarn)
+    c.worst_pixel = {"x": int(r.maxx), "y": int(r.maxy), "channel": int(r.maxc), "error": c.maxerror}
+
+    # 3. FLIP (LDR for 8-bit files, HDR for float ones) as a perceptual figure
+    if flip:
+        F = flip_map(A, B)
+        attr = {a.name: a.value for a in F.spec().extra_attribs}
+        c.flip_mean, c.flip_max = float(attr["FLIP:meanerror"]), float(attr["FLIP:maxerror"])
+        c.flip_worst_pixel = {"x": int(attr["FLIP:maxx"]), "y": int(attr["FLIP:maxy"])}
+
+    # 4. idiff's rule
+    allowed = th.failpercent / 100.0 * c.npixels
+    if c.nfail > allowed:
+        c.reason = (f"{c.nfail} pixels ({100.0 * c.nfail / c.npixels:.3f}%) differ by more than "
+                    f"{th.fail:g}, allowed {th.failpercent:g}%")
+    elif th.hardfail is not None and c.maxerror > th.hardfail:
+        c.reason = f"maxerror {c.maxerror:g} exceeds the hard limit {th.hardfail:g}"
+    else:
+        c.passed = True
+        warned = c.nwarn > th.warnpercent / 100.0 * c.npixels
+        c.verdict = "warn" if warned else "pass"
+        c.reason = (f"{c.nwarn} pixels differ by more than {th.warn:g}" if warned else "match")
+    return c
+
+
+def flip_map(A, B):
+    """NVIDIA FLIP's per-pixel error (one float channel, 0..1), reference A, test B."""
+    import OpenImageIO as oiio
+
+    hdr = 1 if (_is_float(A) or _is_float(B)) else 0
+    ref, test = _rgb(A), _rgb(B)
+    # FLIP_diff converts each input from the colour space it is tagged with: judge the two
+    # pixel arrays as the same kind of values (the reference's), or identical pixels differ
+    cs = A.spec().getattribute("oiio:ColorSpace")
+    for buf in (ref, test):
+        if cs:
+            buf.specmod().attribute("oiio:ColorSpace", cs)
+        else:
+            buf.specmod().erase_attribute("oiio:ColorSpace")
+    F = oiio.ImageBufAlgo.FLIP_diff(ref, test, hdr=hdr)
+    if F.has_error:
+        raise UsageError(f"FLIP failed: {' '.join(F.geterror().split())}")
+    return F
+
+
+def diff_pixels(A, B) -> np.ndarray:
+    """|A - B| x 16, clamped to [0, 1], first three channels (or grey): what a person can see."""
+    import OpenImageIO as oiio
+
+    d = oiio.ImageBufAlgo.absdiff(_rgb(A), _rgb(B))
+    d = oiio.ImageBufAlgo.mul(d, DIFF_SCALE)
+    return np.clip(np.asarray(d.get_pixels(oiio.FLOAT)), 0.0, 1.0)
+
+
+def flip_pixels(A, B) -> np.ndarray:
+    """The FLIP map coloured with magma, as FLIP's own tool shows it."""
+    import OpenImageIO as oiio
+
+    F = oiio.ImageBufAlgo.color_map(flip_map(A, B), 0, "magma")
+    return np.clip(np.asarray(F.get_pixels(oiio.FLOAT)), 0.0, 1.0)
+
+
+def write_pixels(path, pixels: np.ndarray) -> None:
+    """An (H, W, 3) image through shadelab.imageio's atomic writer (8-bit for .png)."""
+    from shadelab.imageio import AtomicOutput
+
+    out = AtomicOutput(str(path))
+    px = pixels.astype(np.float32) / 255.0 if pixels.dtype == np.uint8 else pixels
+    out.commit(px)
+
+
+def flip_path(diff_path) -> Path:
+    p = Path(diff_path)
+    return p.with_name(f"{p.stem}.flip{p.suffix}")
+
+
+# -------------------------------------------------------------------------- the command
+
+def add_parser(subparsers) -> None:
+    from shadelab.cli import parse_number
+
+    c = subparsers.add_parser(
+        "compare", help="compare two images (OpenImageIO metrics, idiff's rule, NVIDIA FLIP)",
+        description="Exit 0 when the images pass, 1 when they fail (different sizes fail first), "
+                    "2 for bad input. Defaults are idiff's: any difference fails.")
+    c.add_argument("a", metavar="A", help="reference image")
+    c.add_argument("b", metavar="B", help="test image")
+    c.add_argument("--fail", type=parse_number("--fail", 0), default=IDIFF_FAIL, metavar="T",
+                   help="a pixel fails when a channel differs by more than T (default 1e-6)")
+    c.add_argument("--failpercent", type=parse_number("--failpercent", 0, 100), default=0.0, metavar="P",
+                   help="the images fail when more than P percent of the pixels fail (default 0)")
+    c.add_argument("--hardfail", type=parse_number("--hardfail", 0), default=None, metavar="H",
+                   help="the images fail when any pixel differs by more than H (default: no limit)")
+    c.add_argument("--warn", type=parse_number("--warn", 0), default=IDIFF_WARN, metavar="T",
+                   help="a pixel warns when a channel differs by more than T (default 1e-6)")
+    c.add_argument("--diff", metavar="OUT", help="write |A - B| x 16 here (and, with --flip, the FLIP map "
+                                                 "beside it as OUT's name with .flip before the extension)")
+    c.add_argument("--flip", action="store_true", help="with --diff, also write the FLIP map (magma)")
+    c.add_argument("--json", action="store_true", help="print the figures as one JSON object")
+    c.set_defaults(run=run)
+
+
+def run(args) -> int:
+    from shadelab.imageio import AtomicOutput
+
+    th = Thresholds(fail=args.fail, failpercent=args.failpercent, hardfail=args.hardfail, warn=args.warn)
+    A, B = open_image(args.a), open_image(args.b)
+    # the outputs are reserved before the work, so an unwritable path fails fast (exit 2)
+    outs = []
+    if args.diff:
+        outs.append(AtomicOutput(args.diff))
+        if args.flip:
+            outs.append(AtomicOutput(str(flip_path(args.diff))))
+    try:
+        c = compare_bufs(A, B, th, args.a, args.b)
+        if c.metrics and outs:
+            outs[0].commit(diff_pixels(A, B))
+            if len(outs) > 1:
+                outs[1].commit(flip_pixels(A, B))
+        else:
+            for o in outs:
+                o.abort()
+    except BaseException:
+        for o in outs:
+            o.abort()
+        raise
+    if args.json:
+        print(json.dumps(c.to_json(), indent=2))
+    elif c.metrics:
+        w = c.worst_pixel
+        psnr = "inf" if c.PSNR is None else f"{c.PSNR:.2f}"
+        print(f"{args.a} vs {args.b}: {c.width}x{c.height}, {c.channels} channels")
+        print(f"  maxerror {c.maxerror:.6f} ({c.maxerror * 255:.1f}/255) at ({w['x']}, {w['y']}) channel {w['channel']}")
+        print(f"  meanerror {c.meanerror:.6g}  rms_error {c.rms_error:.6g}  PSNR {psnr} dB")
+        print(f"  nfail {c.nfail} of {c.npixels} pixels over {th.fail:g}; nwarn {c.nwarn} over {th.warn:g}")
+        print(f"  FLIP mean {c.flip_mean:.6f}  max {c.flip_max:.6f} at "
+              f"({c.flip_worst_pixel['x']}, {c.flip_worst_pixel['y']})")
+    if c.passed:
+        print(f"{c.verdict.upper()}: {c.reason}", file=sys.stdout if not args.json else sys.stderr)
+        return 0
+    print(f"FAIL: {c.reason}", file=sys.stderr)
+    return 1
+
+
+# --------------------------------------------------------------------- the reference set
+#
+# reference_images/NAME.png, made by the gl backend on EGL, and manifest.json recording for each
+# the exact render request, the renderer, Mesa version, CPU vendor, date and thresholds.
+
+ROOT = Path(__file__).resolve().parent.parent.parent
+MANIFEST = "manifest.json"
+
+# Each chapter scene in each shading, plus the chapter's toggles that change its picture.
+# ("specular off" changes only the specular scene: the others have no specular material.)
+MOVED_LIGHT = (-3.0, 4.0, 5.0, 1.0)
+
+
+def reference_requests() -> list:
+    reqs = []
+    for s in ("sphere", "shadow", "specular"):
+        for shading in ("gouraud", "phong", "flat"):
+            reqs.append((f"{s}-{shading}", s, {"shading": shading}))
+        if s == "specular":
+            reqs.append((f"{s}-specular-off", s, {"specular": False}))
+        reqs.append((f"{s}-lighting-off", s, {"lighting": False}))
+        reqs.append((f"{s}-angle-30", s, {"angle": 30.0}))
+        reqs.append((f"{s}-light-moved", s, {"light_position": MOVED_LIGHT}))
+    return [{"name": n, "scene": s, "overrides": o, "backend": "gl", "platform": "egl"} for n, s, o in reqs]
+
+
+def reference_dir() -> Path:
+    """SHADELAB_REFERENCE_DIR when set (tests point it at a copy), else reference_images/."""
+    return Path(os.environ.get("SHADELAB_REFERENCE_DIR") or ROOT / "reference_images")
+
+
+def _cli_flags(overrides: dict) -> list:
+    flags = []
+    for k, v in overrides.items():
+        flag = "--" + k.replace("_", "-")
+        if k == "light_position":
+            flag = "--light"
+        if isinstance(v, bool):
+            flags.append(flag if v else "--no-" + flag[2:])
+        elif isinstance(v, (list, tuple)):
+            flags += [flag, ",".join(f"{x:g}" for x in v)]
+        else:
+            flags += [flag, f"{v:g}" if isinstance(v, float) else str(v)]
+    return flags
+
+
+def render_command(request: dict) -> str:
+    """The shadelab render command line that makes the same picture."""
+    flags = _cli_flags(request["overrides"])
+    return " ".join(["shadelab", "render", request["scene"], *flags, "--backend", request["backend"],
+                     "--platform", request["platform"], "-o", request["name"] + ".png"])
+
+
+def request_scene(request: dict, **extra):
+    from shadelab.scene import load_scene, with_overrides
+
+    ov = {k: tuple(v) if isinstance(v, list) else v for k, v in request["overrides"].items()}
+    ov.update(extra)
+    return with_overrides(load_scene(request["scene"]), **ov)
+
+
+def render_request(request: dict, backend=None, platform=None, **extra) -> np.ndarray:
+    """The request rendered: (H, W, 3) uint8, as the PNG holds it. `extra` overrides more."""
+    from shadelab.backends import get_backend
+    from shadelab.frame import build_frame
+
+    b = get_backend(backend or request["backend"], platform or request["platform"])
+    return b.render(build_frame(request_scene(request, **extra))).to_uint8()[..., :3]
+
+
+def environment(platform: str = "egl") -> dict:
+    """Where a reference was made: renderer string, Mesa version, CPU vendor and model."""
+    from shadelab.backends import get_backend
+
+    info = get_backend("gl", platform).ctx.info
+    version = info.get("GL_VERSION", "")
+    m = re.search(r"Mesa (\d+\.\d+\.\d+\S*)", version)
+    cpu = {}
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            k, _, v = line.partition(":")
+            k = k.strip()
+            if k in ("vendor_id", "model name") and k not in cpu:
+                cpu[k] = v.strip()
+    except OSError:
+        pass
+    return {"renderer": info.get("GL_RENDERER", ""), "gl_version": version,
+            "mesa_version": m.group(1) if m else "", "cpu_vendor": cpu.get("vendor_id", _platform.processor()),
+            "cpu_model": cpu.get("model name", ""), "machine": _platform.machine()}
+
+
+def load_manifest(directory=None) -> dict:
+    path = Path(directory or reference_dir()) / MANIFEST
+    try:
+        return json.loads(path.read_text())
+    except FileNotFoundError:
+        return {"images": {}}
+    except (OSError, ValueError) as e:
+        raise UsageError(f"cannot read {path}: {e}") from None
+
+
+def save_manifest(manifest: dict, directory=None) -> None:
+    path = Path(directory or reference_dir()) / MANIFEST
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(json.dumps(manifest, indent=2, sort_keys=False) + "\n")
+    os.replace(tmp, path)
+
+
+def today() -> str:
+    return datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+
+
+def compare_with_reference(name: str, new: np.ndarray, directory=None, flip=True):
+    """(Comparison, reference ImageBuf, new ImageBuf) for one reference and a fresh render."""
+    directory = Path(directory or reference_dir())
+    return compare_with_reference_entry(load_manifest(directory)["images"][name], new, directory, flip, name)
+
+
+def compare_with_reference_entry(entry: dict, new: np.ndarray, directory=None, flip=True, name=None):
+    directory = Path(directory or reference_dir())
+    name = name or Path(entry["file"]).stem
+    ref = open_image(directory / entry["file"])
+    buf = buf_from_array(new)
+    c = compare_bufs(ref, buf, Thresholds.from_dict(entry["thresholds"]), f"reference {name}", "new render",
+                     flip=flip)
+    return c, ref, buf
