@@ -14,7 +14,7 @@ import sys
 import time
 
 from shadelab.errors import UsageError
-from shadelab.scene import MAX_SIZE, MAX_TESSELLATION, SHADINGS, SPECULAR_MODELS, VIEWERS
+from shadelab.scene import INTERPOLATIONS, MAX_SIZE, MAX_TESSELLATION, SHADINGS, SPECULAR_MODELS, VIEWERS
 
 PROG = "shadelab"
 
@@ -129,6 +129,8 @@ def add_render_flags(r: argparse.ArgumentParser, backend: bool = True) -> None:
     r.add_argument("--viewer", choices=VIEWERS)
     r.add_argument("--attenuation", type=parse_attenuation, metavar="KC,KL,KQ")
     r.add_argument("--tessellation", type=parse_tessellation, metavar="N|SxT")
+    r.add_argument("--interpolation", choices=INTERPOLATIONS,
+                   help="perspective (GL smooth, default) or scanline (the chapter's 5.3 form; numpy backend)")
     r.add_argument("--platform", choices=["egl", "osmesa"], default="egl")
     if backend:
         from shadelab.backends import BACKENDS
@@ -146,7 +148,8 @@ def scene_for(args):
         scene, width=w, height=h, light_position=args.light, shininess=args.shininess,
         specular=args.specular, lighting=args.lighting, angle=args.angle, axes=args.axes,
         marker=args.marker, shading=args.shading, specular_model=args.specular_model,
-        viewer=args.viewer, attenuation=args.attenuation, slices=slices, stacks=stacks)
+        viewer=args.viewer, attenuation=args.attenuation, slices=slices, stacks=stacks,
+        interpolation=getattr(args, "interpolation", None))
 
 
 def cmd_render(args) -> int:

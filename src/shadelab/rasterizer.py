@@ -256,6 +256,7 @@ class Setup:
     window: np.ndarray   # (T, 3, 3) window positions of the interpolation vertices
     varyings: np.ndarray  # (T, 3, k)
     prim: np.ndarray     # (T,) index of the source primitive in its draw
+    line: np.ndarray     # (T, 5) for the halves of a line: x1, y1, x2, y2 (window), x-major; else NaN
 
 
 def edge_functions(X: np.ndarray, Y: np.ndarray):
@@ -320,7 +321,7 @@ def setup_triangles(tris: np.ndarray, src: np.ndarray, width: int, height: int) 
     z_plane = (weights * z[:, :, None]).sum(axis=1)                     # z_w is screen-linear
     return Setup(A[live], B[live], C[live], bounding_boxes(X, Y, width, height)[live],
                  z_plane[live], weights[live], inv_w[live], window[live].astype(np.float64),
-                 tris[live, :, 4:], src[live])
+                 tris[live, :, 4:], src[live], np.full((int(live.sum()), 5), np.nan))
 
 
 def setup_lines(segs: np.ndarray, src: np.ndarray, width: int, height: int) -> Setup:
@@ -365,8 +366,10 @@ def setup_lines(segs: np.ndarray, src: np.ndarray, width: int, height: int) -> S
     live_t = area[inter] > 0
     sel = inter[live_t]
     rep = rep[live_t]
+    line = np.concatenate([window[:, 0, :2], window[:, 1, :2], x_major[:, None]], axis=1)
     return Setup(A[sel], B[sel], C[sel], bounding_boxes(TX, TY, width, height)[sel],
-                 z_plane[rep], weights[rep], iw3[rep], win3[rep], vary[rep], src[rep])
+                 z_plane[rep], weights[rep], iw3[rep], win3[rep], vary[rep], src[rep],
+                 line[rep].astype(np.float64))
 
 
 # ==========================================================================================
@@ -389,6 +392,33 @@ def candidate_pixels(bbox: np.ndarray):
     return which, px, py
 
 
+def line_candidate_pixels(line: np.ndarray, bbox: np.ndarray):
+    """A long line's bounding box is mostly empty: along its major axis take the three pixels
+    nearest the line in each column (x-major) or row (y-major); the edge tests then decide
+    exactly as for a triangle. line: (L, 5) x1, y1, x2, y2, x-major; bbox clipped to the tile."""
+    x_major = line[:, 4] == 1
+    lo = np.where(x_major, bbox[:, 0], bbox[:, 2])
+    hi = np.where(x_major, bbox[:, 1], bbox[:, 3])
+    n = np.maximum(hi - lo + 1, 0)
+    which = np.repeat(np.arange(len(line)), n)
+    major = np.repeat(lo, n) + np.arange(which.size) - np.repeat(np.cumsum(n) - n, n)
+    l = line[which]
+    xm = x_major[which]
+    a0, a1 = np.where(xm, l[:, 0], l[:, 1]), np.where(xm, l[:, 2], l[:, 3])      # major axis
+    b0, b1 = np.where(xm, l[:, 1], l[:, 0]), np.where(xm, l[:, 3], l[:, 2])      # minor axis
+    with np.errstate(invalid="ignore", divide="ignore"):
+        u = np.where(a1 != a0, (major + 0.5 - a0) / (a1 - a0), 0.0)
+    minor = np.floor(b0 + u * (b1 - b0)).astype(np.int64)
+    which = np.repeat(which, 3)
+    major = np.repeat(major, 3)
+    minor = np.repeat(minor, 3) + np.tile(np.array([-1, 0, 1]), n.sum())
+    xm = np.repeat(xm, 3)
+    px, py = np.where(xm, major, minor), np.where(xm, minor, major)
+    b = bbox[which]
+    ok = (px >= b[:, 0]) & (px <= b[:, 1]) & (py >= b[:, 2]) & (py <= b[:, 3])
+    return which[ok], px[ok], py[ok]
+
+
 def rasterize_tile(setup: Setup, order: np.ndarray, tile: tuple) -> np.ndarray:
     """Depth keys of the tile's pixels after all draws: (th, tw) int64, EMPTY where nothing.
 
@@ -408,12 +438,19 @@ def rasterize_tile(setup: Setup, order: np.ndarray, tile: tuple) -> np.ndarray:
                       np.maximum(b[ids, 2], ty0), np.minimum(b[ids, 3], ty1)], axis=1)
     sizes = (boxes[:, 1] - boxes[:, 0] + 1) * (boxes[:, 3] - boxes[:, 2] + 1)
     # batches of primitives with a bounded number of candidates each
+    is_line = ~np.isnan(setup.line[ids, 0])
+    sizes = np.where(is_line, 3 * (boxes[:, 1] - boxes[:, 0] + boxes[:, 3] - boxes[:, 2] + 2), sizes)
     ends = np.cumsum(sizes)
     batch_of = ends // MAX_CANDIDATES
     for batch in np.unique(batch_of):
         sel = np.nonzero(batch_of == batch)[0]
-        which, px, py = candidate_pixels(boxes[sel])
-        t = ids[sel][which]
+        tri, lin = sel[~is_line[sel]], sel[is_line[sel]]
+        which, px, py = candidate_pixels(boxes[tri])
+        t = ids[tri][which]
+        if lin.size:
+            which, lx, ly = line_candidate_pixels(setup.line[ids[lin]], boxes[lin])
+            t = np.concatenate([t, ids[lin][which]])
+            px, py = np.concatenate([px, lx]), np.concatenate([py, ly])
         X, Y = px * FIXED_ONE, py * FIXED_ONE
         # inside: all three edge functions >= 0 (the sign bit of their OR is clear)
         e = (setup.A[t, 0] * X + setup.B[t, 0] * Y + setup.C[t, 0]) \
@@ -508,7 +545,7 @@ def interpolate(setup: Setup, t, px, py, interpolation: str = "perspective") -> 
     if interpolation == "scanline":
         W = scanline_weights(setup.window[t], px, py)
         W = np.where(np.isnan(W), lam, W)            # a line, or a scanline that only grazes a vertex
-        is_line = (setup.window[t, 2] == setup.window[t, 0]).all(axis=1)
+        is_line = ~np.isnan(setup.line[t, 0])
         W = np.where(is_line[:, None], lam, W)
     else:
         W = perspective_weights(lam, setup.inv_w[t])

@@ -21,6 +21,7 @@ MAX_TESSELLATION = 1024  # slices or stacks
 SHADINGS = ("gouraud", "phong", "flat")
 SPECULAR_MODELS = ("blinn", "phong")
 VIEWERS = ("infinite", "local")
+INTERPOLATIONS = ("perspective", "scanline")  # GL smooth; the chapter's 5.3 scanline form (numpy backend)
 BUILTIN = ("sphere", "shadow", "specular")
 
 
@@ -74,6 +75,7 @@ class Scene:
     angle: float = 0.0
     shading: str = "gouraud"
     specular_model: str = "blinn"
+    interpolation: str = "perspective"
     source: str = field(default="", compare=False)
 
     @property
@@ -179,7 +181,8 @@ SCHEMA = {
     "toggles": {"lighting": ("lighting", _bool), "specular": ("specular", _bool), "axes": ("axes", _bool),
                 "marker": ("marker", _bool), "angle": ("angle", _real()),
                 "shading": ("shading", _choice(SHADINGS)),
-                "specular_model": ("specular_model", _choice(SPECULAR_MODELS))},
+                "specular_model": ("specular_model", _choice(SPECULAR_MODELS)),
+                "interpolation": ("interpolation", _choice(INTERPOLATIONS))},
 }
 
 
