@@ -61,10 +61,12 @@ def parse_attenuation(text: str) -> tuple:
     return v
 
 
-def parse_tessellation(text: str) -> tuple:
+def parse_tessellation(text: str):
+    if text == "auto":   # chosen from the picture (shadelab.tessellation), once the scene is known
+        return "auto"
     m = re.fullmatch(r"(\d+)(?:x(\d+))?", text)
     if not m:
-        raise UsageError(f"--tessellation takes N or SxT (slices x stacks), got {text!r}")
+        raise UsageError(f"--tessellation takes N, SxT (slices x stacks) or auto, got {text!r}")
     slices = int(m.group(1))
     stacks = int(m.group(2) or m.group(1))
     if not (3 <= slices <= MAX_TESSELLATION and 2 <= stacks <= MAX_TESSELLATION):
@@ -128,7 +130,7 @@ def add_render_flags(r: argparse.ArgumentParser, backend: bool = True) -> None:
     r.add_argument("--specular-model", choices=SPECULAR_MODELS)
     r.add_argument("--viewer", choices=VIEWERS)
     r.add_argument("--attenuation", type=parse_attenuation, metavar="KC,KL,KQ")
-    r.add_argument("--tessellation", type=parse_tessellation, metavar="N|SxT")
+    r.add_argument("--tessellation", type=parse_tessellation, metavar="N|SxT|auto")
     r.add_argument("--interpolation", choices=INTERPOLATIONS,
                    help="perspective (GL smooth, default) or scanline (the chapter's 5.3 form; numpy backend)")
     r.add_argument("--platform", choices=["egl", "osmesa"], default="egl")
@@ -143,13 +145,18 @@ def scene_for(args):
 
     scene = load_scene(args.scene)
     w, h = args.size or (None, None)
-    slices, stacks = args.tessellation or (None, None)
-    return with_overrides(
+    auto = args.tessellation == "auto"
+    slices, stacks = (None, None) if auto else (args.tessellation or (None, None))
+    scene = with_overrides(
         scene, width=w, height=h, light_position=args.light, shininess=args.shininess,
         specular=args.specular, lighting=args.lighting, angle=args.angle, axes=args.axes,
         marker=args.marker, shading=args.shading, specular_model=args.specular_model,
         viewer=args.viewer, attenuation=args.attenuation, slices=slices, stacks=stacks,
         interpolation=getattr(args, "interpolation", None))
+    if auto:   # prints `tessellation SxT` on stderr
+        from shadelab import tessellation
+        scene = tessellation.apply(scene)
+    return scene
 
 
 def cmd_render(args) -> int:

@@ -70,7 +70,7 @@ class AnalyticBackend:
         for d in frame.draws:                               # Stage 2: each draw, in GL's order
             t, N_obj = intersect(frame, d, D)
             hit = np.isfinite(t)
-            P = np.where(hit[:, None], t[:, None] * D, 0.0)  # eye-space hit points
+            P = np.where(hit, t, 0.0)[:, None] * D           # eye-space hit points
             z = np.full(n, np.inf)
             z[hit] = window_depth(frame.projection, P[hit])
             passed = hit & (z >= 0.0) & (z <= 1.0) & (z <= zbuf)   # near/far clip, GL_LEQUAL

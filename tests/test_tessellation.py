@@ -1,0 +1,106 @@
+"""--tessellation auto: as many sphere vertices as the picture can show, and no more."""
+
+from __future__ import annotations
+
+import math
+import re
+
+import numpy as np
+import pytest
+from hypothesis import given, strategies as st
+
+from conftest import agreement, read_png, render, run_cli, scene
+
+from shadelab import tessellation
+
+PLAIN = dict(axes=False, marker=False)
+CHAPTER_QUADS = 50 * 50   # the chapter's gluSphere(q, r, 50, 50)
+
+
+@pytest.mark.parametrize("name", ["sphere", "shadow", "specular"])
+def test_auto_phong_at_256_reaches_99_percent_with_fewer_quads_than_50x50(name):
+    # Issue 6, done when: >= 99% of pixels within 2/255 of the truth at 256x256 with fewer
+    # than 50x50 (read here as fewer slices x stacks quads than the chapter's 50 x 50).
+    s = scene(name, **PLAIN, width=256, height=256, shading="phong")
+    slices, stacks = tessellation.choose(s)
+    assert slices * stacks < CHAPTER_QUADS, (slices, stacks)
+    truth = render(name, backend="analytic", **PLAIN, width=256, height=256)
+    gl = render(name, backend="gl", **PLAIN, width=256, height=256, shading="phong", slices=slices, stacks=stacks)
+    assert agreement(truth, gl)["within2"] >= 0.99, (slices, stacks, agreement(truth, gl))
+
+
+@pytest.mark.parametrize("name", ["sphere", "specular"])
+def test_auto_gouraud_reaches_99_percent_on_the_sphere_scenes(name):
+    # The shadow scene is left out on purpose: its floor is one quad lit at four corners, which
+    # no sphere tessellation changes (test_analytic.test_gouraud_on_the_floor_is_what_the_truth_exposes).
+    s = scene(name, **PLAIN, width=256, height=256, shading="gouraud")
+    slices, stacks = tessellation.choose(s)
+    truth = render(name, backend="analytic", **PLAIN, width=256, height=256)
+    gl = render(name, backend="gl", **PLAIN, width=256, height=256, slices=slices, stacks=stacks)
+    assert agreement(truth, gl)["within2"] >= 0.99, (slices, stacks)
+
+
+@pytest.mark.parametrize("name,shading,slices", [
+    ("sphere", "phong", 32), ("sphere", "gouraud", 48), ("specular", "phong", 40), ("specular", "gouraud", 64)])
+def test_the_estimate_matches_the_rendered_error(name, shading, slices):
+    # The estimated share of the sphere's pixels off by more than 2/255 against the share
+    # really off in a render (measured when written: within 0.04 everywhere here).
+    stacks = slices // 2
+    size = dict(width=256, height=256)
+    truth = render(name, backend="analytic", **PLAIN, **size)
+    on_sphere = render(name, backend="analytic", **PLAIN, **size, lighting=False)[..., 0] == 255
+    gl = render(name, backend="gl", **PLAIN, **size, shading=shading, slices=slices, stacks=stacks)
+    off = np.abs(truth[..., :3].astype(int) - gl[..., :3].astype(int)).max(-1) > 2
+    measured = (off & on_sphere).sum() / on_sphere.sum()
+    estimated = tessellation.shading_error_fraction(scene(name, **PLAIN, **size, shading=shading), slices, stacks)
+    assert measured > 0.01                       # a grid coarse enough to have an error to estimate
+    assert abs(estimated - measured) <= 0.05, (estimated, measured)
+
+
+def test_a_smaller_highlight_needs_more_vertices_under_gouraud():
+    n = [tessellation.choose(scene("specular", **PLAIN, shininess=v))[0] for v in (0.0, 8.0, 64.0, 128.0)]
+    assert n == sorted(n) and n[-1] > n[0], n
+
+
+def test_phong_needs_fewer_vertices_than_gouraud_for_a_highlight():
+    phong = tessellation.choose(scene("specular", **PLAIN, shading="phong"))
+    gouraud = tessellation.choose(scene("specular", **PLAIN, shading="gouraud"))
+    assert phong[0] < gouraud[0]
+
+
+def test_the_light_direction_counts_under_gouraud():
+    # A light straight behind the sphere leaves its visible side lit by ambient only: nothing
+    # to interpolate but the outline, so far fewer vertices than the chapter's front light.
+    front = tessellation.choose(scene("specular", **PLAIN))
+    behind = tessellation.choose(scene("specular", **PLAIN, light_position=(-4.0, -3.0, -9.0, 0.0)))
+    assert behind[0] < front[0], (behind, front)
+
+
+def test_a_larger_picture_never_asks_for_fewer_vertices():
+    sizes = [tessellation.choose(scene("sphere", **PLAIN, width=w, height=w, shading="phong"))[0]
+             for w in (64, 256, 1024, 4096)]
+    assert sizes == sorted(sizes), sizes
+
+
+@given(R=st.floats(1.0, 5000.0))
+def test_silhouette_rule_keeps_the_outline_within_half_a_pixel(R):
+    slices = tessellation.silhouette_slices(R)
+    sagitta = lambda k: R * (1 - math.cos(math.pi / k))   # edge angle 2 pi / k, half of it
+    assert sagitta(slices) <= 0.5 + 1e-9
+    assert slices == 3 or sagitta(slices - 1) > 0.5 - 1e-9 or slices <= tessellation.MIN_SLICES
+
+
+def test_cli_announces_the_choice_and_renders_with_it(tmp_path):
+    auto, fixed = tmp_path / "auto.png", tmp_path / "fixed.png"
+    r = run_cli("render", "specular", "--size", "256x256", "--tessellation", "auto", "-o", auto)
+    assert r.returncode == 0, r.stderr
+    m = re.fullmatch(r"tessellation (\d+)x(\d+)\n", r.stderr)
+    assert m, r.stderr
+    r2 = run_cli("render", "specular", "--size", "256x256", "--tessellation", f"{m[1]}x{m[2]}", "-o", fixed)
+    assert r2.returncode == 0, r2.stderr
+    assert np.array_equal(read_png(auto), read_png(fixed))
+
+
+def test_cli_refuses_a_misspelt_auto(tmp_path):
+    r = run_cli("render", "sphere", "--tessellation", "Auto", "-o", tmp_path / "x.png")
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "auto" in r.stderr
