@@ -61,13 +61,18 @@ def phong_cosine(N: np.ndarray, L: np.ndarray, V: np.ndarray) -> np.ndarray:
 # 5.1-5.2 The whole model for light0 -------------------------------------------------------
 
 def light0_color(P: np.ndarray, N: np.ndarray, light0, material, Ia_model: np.ndarray,
-                 local_viewer: bool, specular_model: str) -> np.ndarray:
+                 local_viewer: bool, specular_model: str,
+                 mesa_shininess0_quirk: bool = False) -> np.ndarray:
     """RGBA intensity at eye-space points P with normals N (both (..., 3)), clamped to [0, 1].
 
     light0 is a frame.Light (position in eye space, Ia, Id, Is, k); material a frame.Material
     (Ka, Kd, Ks, Ke, n); Ia_model the light model's ambient. The sum is built in the order of
     basic_lighting.glsl (and Mesa's fixed-function program): scene colour, + ambient,
     + diffuse, + specular.
+
+    mesa_shininess0_quirk: as in basic_lighting.glsl, for the per-vertex programs that must
+    equal real fixed-function GL: with n = 0 and a distance factor other than (1, 0, 0) on a
+    positional light, Mesa's program gives the highlight factor (N.L)^(N.L) instead of 1.
     """
     P = np.asarray(P, np.float64)
     N = np.asarray(N, np.float64)
@@ -89,7 +94,11 @@ def light0_color(P: np.ndarray, N: np.ndarray, light0, material, Ia_model: np.nd
     NdotL = dot(N, L)
     cosine = blinn_cosine(N, L, V) if specular_model == "blinn" else phong_cosine(N, L, V)
     n = float(material.n)
-    if n == 0.0:                                  # shininess 0: pow(cos, 0) taken as 1
+    attenuated = position[3] != 0.0 and tuple(k) != (1.0, 0.0, 0.0)
+    if n == 0.0 and mesa_shininess0_quirk and attenuated:   # Mesa's LIT with N.L in every lane
+        with np.errstate(invalid="ignore", divide="ignore"):
+            highlight = np.where(NdotL > 0.0, np.power(np.maximum(NdotL, 0.0), NdotL), 0.0)
+    elif n == 0.0:                                # shininess 0: pow(cos, 0) taken as 1
         highlight = np.where(NdotL > 0.0, 1.0, 0.0)
     else:
         with np.errstate(invalid="ignore", divide="ignore"):

@@ -88,7 +88,8 @@ def vertex_stage(frame, draw):
         if draw.program == "phong":
             return clip, np.concatenate([P, N], axis=1)
         return clip, light0_color(P, N, frame.light, draw.material, frame.Ia_model,
-                                  frame.local_viewer, frame.specular_model)
+                                  frame.local_viewer, frame.specular_model,
+                                  mesa_shininess0_quirk=True)    # per vertex = fixed-function GL
     color = np.broadcast_to(np.asarray(draw.color, np.float64), (len(positions), 4))
     return clip, np.array(color)
 

@@ -1,0 +1,233 @@
+"""The NumPy rasterizer stage by stage (src/shadelab/rasterizer.py), each rule measured
+against real llvmpipe through the gl backend where llvmpipe is the authority: snapping and the
+tie rule, clipping, 24-bit depth with GL_LEQUAL, 1-pixel lines, output rounding; and the
+chapter's scanline Gouraud form against screen-linear barycentric interpolation."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from conftest import agreement, render, scene
+from shadelab import rasterizer as R
+from shadelab.backends import get_backend
+from shadelab.frame import build_frame
+from shadelab.geometry import Mesh
+
+W, H = 64, 48
+IDENTITY = np.eye(4, dtype=np.float32)
+
+
+def unlit_frame(prims, colors=None, kind="triangles", width=W, height=H):
+    """A frame of unlit draws straight in clip space (identity matrices): one draw per
+    primitive group in `prims` (each (n, 3) positions), in order, each in its own colour."""
+    base = build_frame(scene("sphere", width=width, height=height, axes=False, marker=False))
+    template = base.draws[0]
+    draws = []
+    for i, P in enumerate(prims):
+        P = np.asarray(P, np.float32)
+        k = 3 if kind == "triangles" else 2
+        mesh = Mesh(P, None, np.arange(len(P), dtype=np.uint32).reshape(-1, k), kind)
+        color = np.asarray(colors[i] if colors else (1, 1, 1, 1), np.float32)
+        draws.append(dataclasses.replace(template, name=f"t{i}", mesh=mesh, modelview=IDENTITY,
+                                         mvp=IDENTITY, color=color, lit=False, program="unlit",
+                                         current_normal=None))
+    return dataclasses.replace(base, draws=tuple(draws))
+
+
+def both(frame):
+    gl = get_backend("gl").render(frame).to_uint8()
+    nb = get_backend("numpy").render(frame).to_uint8()
+    return gl, nb
+
+
+# ------------------------------------------------------------------ 5. snapping
+
+def test_snap_rounds_half_to_even_on_the_256_grid():
+    # x_w - 0.5 = k / 256 + 1/512 exactly: ties go to the even neighbour
+    x = np.array([0.5, 0.5 + 1 / 512, 0.5 + 3 / 512, 1.5, 10.5 - 1 / 512], np.float32)
+    assert R.snap_to_fixed(x).tolist() == [0, 0, 2, 256, 2560 - 0]
+
+
+def test_pixel_centres_on_shared_edges_are_drawn_exactly_once():
+    """A square split along its diagonal, vertices on pixel centres, so that centres lie
+    exactly on all edges: the two triangles together cover each pixel once (no gap, no double)."""
+    c = lambda px, py: ((px + 0.5) / W * 2 - 1, (py + 0.5) / H * 2 - 1, 0.0)
+    a, b, d, e = c(4, 4), c(40, 4), c(40, 30), c(4, 30)
+    frame = unlit_frame([[a, b, d]], kind="triangles")
+    s1 = R.render(frame)[..., 0] > 0
+    frame = unlit_frame([[a, d, e]], kind="triangles")
+    s2 = R.render(frame)[..., 0] > 0
+    assert not (s1 & s2).any()
+    union = s1 | s2
+    # the closed square [4, 40] x [4, 30] minus its right and top edges (left/bottom rule)
+    rows = H - 1 - np.arange(H)[:, None]
+    cols = np.arange(W)[None, :]
+    expected = (cols >= 4) & (cols < 40) & (rows >= 4) & (rows < 30)
+    assert (union == expected).all()
+
+
+@pytest.mark.parametrize("region", ["inside", "crossing", "on_the_grid"])
+def test_coverage_equals_llvmpipe_on_random_triangles(region):
+    """Triangles inside the viewport, crossing its border (clipped), and with vertices on pixel
+    centres and pixel edges (every tie): coverage must equal llvmpipe's pixel for pixel."""
+    rng = np.random.default_rng({"inside": 1, "crossing": 2, "on_the_grid": 3}[region])
+    mismatched = 0
+    for _ in range(60):
+        if region == "inside":
+            xy = rng.uniform(-0.98, 0.98, (3, 2))
+        elif region == "crossing":
+            xy = rng.uniform(-1.6, 1.6, (3, 2))
+        else:
+            xy = np.c_[rng.integers(0, 2 * W + 1, 3) / W - 1, rng.integers(0, 2 * H + 1, 3) / H - 1]
+        P = np.c_[xy, rng.uniform(-0.9, 0.9, 3)]
+        gl, nb = both(unlit_frame([P]))
+        mismatched += int(((gl[..., 0] > 0) != (nb[..., 0] > 0)).any())
+    assert mismatched == 0
+
+
+@pytest.mark.parametrize("region", ["inside", "crossing"])
+def test_one_pixel_lines_equal_llvmpipe(region):
+    """GL_LINES, width 1: llvmpipe's diamond-exit parallelogram, endpoints included."""
+    rng = np.random.default_rng(7 if region == "inside" else 8)
+    mismatched = 0
+    for _ in range(60):
+        lim = 0.98 if region == "inside" else 1.5
+        P = np.c_[rng.uniform(-lim, lim, (2, 2)), rng.uniform(-0.9, 0.9, 2)]
+        gl, nb = both(unlit_frame([P], kind="lines"))
+        mismatched += int(((gl[..., 0] > 0) != (nb[..., 0] > 0)).any())
+    assert mismatched == 0
+
+
+# ------------------------------------------------------------------ 3. clipping
+
+def test_clipping_keeps_vertices_in_the_view_volume_and_the_varyings_linear():
+    rng = np.random.default_rng(4)
+    clip = np.c_[rng.uniform(-3, 3, (200, 3)), rng.uniform(-1, 3, (200, 1))].astype(np.float32)
+    prims = np.concatenate([clip, clip @ rng.normal(size=(4, 2))], axis=1)   # varyings linear in clip
+    tris = prims[rng.integers(0, 200, (300, 3))]
+    out, src = R.clip_polygons(tris.astype(np.float64))
+    assert np.all(np.diff(src) >= 0)                         # draw order kept
+    pos = out[:, :, :4]
+    w = pos[..., 3]
+    assert (w > 0).all()
+    assert (np.abs(pos[..., :3]) <= w[..., None] * (1 + 1e-5) + 1e-6).all()
+    # every varying is still the same linear function of the clip position
+    M = np.linalg.lstsq(prims[:, :4], prims[:, 4:], rcond=None)[0]
+    assert np.allclose(out[:, :, 4:], out[:, :, :4] @ M, atol=1e-4)
+
+
+def test_a_triangle_behind_the_eye_and_one_through_it():
+    """w <= 0 at some vertices: the near plane cuts them; no NaN, llvmpipe's coverage."""
+    P = np.array([[-0.5, -0.5, 0.5], [0.5, -0.5, 0.5], [0.0, 0.6, 0.5]])
+    M = np.array([[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, -1, 0.4]], np.float32)  # w = 0.4 - z
+    frame = unlit_frame([P])
+    frame = dataclasses.replace(frame, draws=(dataclasses.replace(frame.draws[0], mvp=M),))
+    gl, nb = both(frame)
+    assert np.isfinite(get_backend("numpy").render(frame, float_target=True).rgba).all()
+    assert ((gl[..., 0] > 0) == (nb[..., 0] > 0)).all()
+
+
+def test_camera_inside_the_sphere():
+    for eye, shading in (((0.0, 0.0, 0.3), "gouraud"), ((0.9, 0.3, 0.0), "phong")):
+        s = scene("sphere", eye=eye, width=96, height=96, shading=shading)
+        gl = get_backend("gl").render(build_frame(s)).to_uint8()
+        nb = get_backend("numpy").render(build_frame(s)).to_uint8()
+        a = agreement(gl, nb)
+        assert a["within1"] == 1.0, a
+
+
+# ------------------------------------------------------------------ 7. depth
+
+def test_depth_ties_go_to_the_later_draw_and_nearer_wins():
+    """GL_LEQUAL in draw order: the same triangle drawn twice shows the second colour; a
+    farther triangle drawn later does not show; both as llvmpipe does it."""
+    P = np.array([[-0.8, -0.8, 0.2], [0.8, -0.7, 0.2], [0.1, 0.8, 0.2]])
+    far = P + [0.0, 0.0, 0.3]
+    frame = unlit_frame([P, P, far], colors=[(1, 0, 0, 1), (0, 1, 0, 1), (0, 0, 1, 1)])
+    gl, nb = both(frame)
+    assert (gl == nb).all()
+    inside = nb[..., :3].sum(-1) > 0
+    assert (nb[inside][:, 1] == 255).all()         # green: the tie went to the later draw
+
+
+def test_depth_is_24_bit():
+    """Two triangles 2^-26 apart in z_w map to the same 24-bit value: the later one wins,
+    as on llvmpipe (it would lose if depth were kept in float)."""
+    z = 0.25
+    dz = 2.0 ** -25                                      # in NDC: z_w differs by 2^-26
+    A = np.array([[-0.8, -0.8, z], [0.8, -0.8, z], [0.0, 0.8, z]])
+    B = A + [0.0, 0.0, dz]
+    frame = unlit_frame([A, B], colors=[(1, 0, 0, 1), (0, 1, 0, 1)])
+    gl, nb = both(frame)
+    assert (gl == nb).all()
+    assert (nb[..., 1] == 255).sum() > 100
+
+
+# ------------------------------------------------------------------ 10. rounding
+
+def test_output_rounding_is_round_half_even_of_float32_times_255():
+    frame = unlit_frame([[[-1, -1, 0], [3, -1, 0], [-1, 3, 0]]],
+                        colors=[(0.5 / 255, 1.5 / 255, 2.5 / 255, 1)])
+    gl, nb = both(frame)
+    assert (gl == nb).all()
+    assert nb[0, 0, :3].tolist() == R.to_unorm8(np.array([0.5, 1.5, 2.5], np.float32) / np.float32(255)).tolist()
+
+
+# ------------------------------------------------------------------ 8. the chapter's scanline form
+
+def test_scanline_equals_screen_linear_barycentric_interpolation():
+    """5.3: I_a and I_b along the edges, I_s along the span is the same function as
+    screen-linear barycentric interpolation (to float64 precision)."""
+    rng = np.random.default_rng(5)
+    window = rng.uniform(0, 100, (5000, 3, 3))
+    px = rng.integers(0, 100, 5000).astype(np.float64)
+    py = rng.integers(0, 100, 5000).astype(np.float64)
+    # keep the fragments inside their triangle (the scanline meets two edges there)
+    planes = R.barycentric_planes(window)
+    lam = planes[:, :, 0] * (px + 0.5)[:, None] + planes[:, :, 1] * (py + 0.5)[:, None] + planes[:, :, 2]
+    inside = (lam >= 0).all(axis=1)
+    W = R.scanline_weights(window[inside], px[inside], py[inside])
+    assert inside.sum() > 300
+    assert np.allclose(W, lam[inside], rtol=0, atol=1e-9)
+
+
+def test_incremental_span_equals_the_closed_form():
+    """I_s = I_{s-1} + dI_s summed along a span equals I_a + (x_s - x_a) dI."""
+    Ia, Ib = np.array([0.9, 0.1, 0.3]), np.array([0.2, 0.7, 0.3])
+    xa, xb = 3.3, 47.8
+    xs = np.arange(4, 48) + 0.5
+    span = R.scanline_span(Ia, Ib, xa, xb, xs[0], len(xs))
+    closed = Ia + (xs - xa)[:, None] * (Ib - Ia) / (xb - xa)
+    assert np.allclose(span, closed, rtol=0, atol=1e-12)
+
+
+def departure(name, **overrides):
+    """How far screen-linear (scanline) Gouraud departs from perspective-correct, in 1/255."""
+    a = render(name, "numpy", interpolation="perspective", axes=False, marker=False, **overrides)
+    b = render(name, "numpy", interpolation="scanline", axes=False, marker=False, **overrides)
+    d = np.abs(a[..., :3].astype(int) - b[..., :3].astype(int)).max(-1)
+    return d
+
+
+@pytest.mark.parametrize("shading", ["gouraud", "phong"])
+def test_screen_linear_departs_little_on_the_sphere_and_more_on_the_floor(shading):
+    """The measured figure, 512x512 (measured here: gouraud sphere max 1/255 with 0.08% of
+    pixels changed at all, floor max 4/255 with 9% over 1/255; phong sphere max 1/255, floor
+    max 8/255, 8% over 1/255). The sphere's 50x50 triangles are small, so w hardly varies across
+    one; the floor's two triangles span a large depth range. FACTS.md 4 quotes up to 64/255 for
+    the floor: not seen with the chapter's floor colour and light (that figure is not ours)."""
+    sphere = departure("sphere", shading=shading)
+    floor = departure("shadow", shadow=False, shading=shading)
+    print(f"\n{shading}: scanline vs perspective, sphere: max {sphere.max()}/255, "
+          f"{(sphere > 1).mean():.4%} of pixels over 1/255; floor scene: max {floor.max()}/255, "
+          f"{(floor > 1).mean():.4%} over 1/255")
+    assert sphere.max() <= 2 and (sphere > 1).mean() < 0.001
+    assert floor.max() >= 3 and (floor > 1).mean() > 0.01
+
+
+def test_scanline_renders_agree_with_gl_on_the_sphere():
+    """With the chapter's form the sphere still agrees with GL (its triangles are small)."""
+    a = agreement(render("sphere", "gl", width=256, height=256),
+                  render("sphere", "numpy", width=256, height=256, interpolation="scanline"))
+    assert a["within1"] >= 0.999, a
