@@ -9,6 +9,6 @@ out vec4 v_color;
 
 void main() {
     vec3 P = (MV * vec4(in_P, 1.0)).xyz;
-    v_color = light0_color(P, eye_normal());
+    v_color = light0_color(P, lighting_normal());
     gl_Position = MVP * vec4(in_P, 1.0);
 }

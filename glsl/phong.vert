@@ -8,6 +8,6 @@ out vec3 v_N;
 
 void main() {
     v_P = (MV * vec4(in_P, 1.0)).xyz;
-    v_N = eye_normal();
+    v_N = lighting_normal();
     gl_Position = MVP * vec4(in_P, 1.0);
 }

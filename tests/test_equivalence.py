@@ -126,3 +126,43 @@ def test_floor_quad_split_follows_the_draw_path(kw):
     draws = tuple(dataclasses.replace(d, mesh=other) if d.name == "floor" else d for d in frame.draws)
     a = agreement(_render_frame(dataclasses.replace(frame, draws=draws)), ff)
     assert a["max"] > 5, a
+
+
+def test_mesa_shininess0_quirk_is_reproduced_per_vertex_only():
+    """Mesa's fixed-function GL with n = 0 and an attenuated positional light gives the
+    highlight factor (N.L)^(N.L), not the 1 the GL spec and the chapter give: the gouraud
+    program reproduces it (and so equals real GL), phong shading keeps the chapter's rule."""
+    kw = dict(light_position=(3.0, 2.5, 7.0, 1.0), shininess=0.0, attenuation=(1.0, 0.0, 0.125),
+              width=128, height=128, axes=False, marker=False)
+    ff = render("specular", backend="legacy", **kw)
+    assert agreement(render("specular", **kw), ff)["max"] <= 1
+    # without the attenuation Mesa takes its n = 0 shortcut: factor 1, and we agree too
+    plain = dict(kw, attenuation=(1.0, 0.0, 0.0))
+    assert agreement(render("specular", **plain), render("specular", backend="legacy", **plain))["max"] <= 1
+    # the quirk is visible: phong shading (the chapter's factor 1) is brighter than Mesa's
+    phong = render("specular", shading="phong", **kw).astype(int)
+    assert (phong[..., :3] - ff[..., :3].astype(int)).max() > 20
+
+
+@pytest.mark.parametrize("light", [(-1.0, 0.0, 0.0, 0.0), (1.0, 0.0, 0.0, 0.0)])
+def test_directional_light_is_lit_in_object_space_as_mesa_does(light):
+    """With a directional light and the infinite viewer Mesa lights in object space. On the
+    meridian where N.L is ~1e-8 the rounding of eye-space lighting flips the highlight on or
+    off at whole vertices; object space reproduces real GL exactly."""
+    from shadelab.frame import build_frame
+    kw = dict(light_position=light, shininess=0.0, axes=False, marker=False)
+    frame = build_frame(scene("specular", **kw))
+    assert {d.light_space for d in frame.draws if d.lit} == {"object"}
+    ff = render("specular", backend="legacy", **kw)
+    assert agreement(_render_frame(frame), ff)["max"] == 0
+    eye = tuple(dataclasses.replace(d, light_space="eye", light_L=frame.light.direction,
+                                    light_H=frame.light.H_inf) for d in frame.draws)
+    a = agreement(_render_frame(dataclasses.replace(frame, draws=eye)), ff)
+    assert a["max"] > 100, a
+
+
+def test_positional_light_or_local_viewer_is_lit_in_eye_space():
+    from shadelab.frame import build_frame
+    for kw in (dict(), dict(light_position=(1.0, 1.0, 1.0, 0.0), viewer="local"),
+               dict(light_position=(1.0, 1.0, 1.0, 0.0), shading="phong")):
+        assert {d.light_space for d in build_frame(scene("sphere", **kw)).draws if d.lit} == {"eye"}

@@ -9,7 +9,7 @@ from collections import Counter
 from pathlib import Path
 
 import numpy as np
-from hypothesis import HealthCheck, given, settings, strategies as st
+from hypothesis import HealthCheck, assume, given, settings, strategies as st
 
 from conftest import ROOT, scene
 from shadelab.check import check
@@ -76,6 +76,7 @@ def request(draw):
 def test_gouraud_equals_fixed_function(req):
     name, kind, kw = req
     s = scene(name, **{**kw, "specular_model": "blinn"})
+    assume(not light_on_a_vertex_with_attenuation(s))   # undefined: see the test below
     r = check(s, ("gl", "legacy"))
     RESULTS.append({"scene": name, "light": kind, **{k: v for k, v in kw.items()},
                     "within1": r["within1"], "max_diff": r["max_diff"], "max_at": r["max_at"],
@@ -84,6 +85,37 @@ def test_gouraud_equals_fixed_function(req):
     _write_summary()
     assert r["max_diff"] <= 3, r
     assert r["within1"] >= 0.999, r
+
+
+def light_on_a_vertex_with_attenuation(s) -> bool:
+    """dist = 0 at that vertex: the distance factor divides by zero, and Mesa's fixed-function
+    program and our GLSL resolve the resulting NaN differently (measured below)."""
+    from shadelab.frame import build_frame
+    if tuple(s.attenuation) == (1.0, 0.0, 0.0) or s.light_position[3] == 0 or not s.lighting:
+        return False
+    f = build_frame(s)
+    L = f.light.position[:3] / f.light.position[3]
+    for d in f.draws:
+        if d.lit:
+            P = d.mesh.positions @ d.modelview[:3, :3].T + d.modelview[:3, 3]
+            if np.min(np.linalg.norm(P - L, axis=1)) < 1e-6:
+                return True
+    return False
+
+
+def test_light_on_a_vertex_with_attenuation_is_the_one_known_residue():
+    """The light at the sphere's north pole vertex with kl = 0.5: real GL makes the pole vertex
+    white, ours black; the difference stays inside the triangles that touch that vertex."""
+    s = scene("sphere", light_position=(0.0, 0.0, 1.0, 1.0), attenuation=(1.0, 0.5, 0.0),
+              axes=False, marker=False)
+    assert light_on_a_vertex_with_attenuation(s)
+    r = check(s, ("gl", "legacy"))
+    assert r["max_diff"] > 100                       # the NaN, resolved differently
+    assert r["within1"] > 0.9995                     # ... on about 90 pixels of 262144
+    # without attenuation GL skips the factor, and the pole vertex agrees exactly
+    r1 = check(scene("sphere", light_position=(0.0, 0.0, 1.0, 1.0), axes=False, marker=False),
+               ("gl", "legacy"))
+    assert r1["max_diff"] <= 1
 
 
 def _write_summary():

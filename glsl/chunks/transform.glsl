@@ -7,10 +7,15 @@ uniform mat4 MV;             // modelview
 uniform mat3 normal_matrix;  // inverse transpose of MV's upper 3x3
 uniform bool use_current_normal;
 uniform vec3 current_normal;
+// Fixed-function GL lights in object space when nothing needs eye space (a directional light,
+// the infinite viewer, a rotation-only modelview): the normal is then used as given, and the
+// light's L and H arrive already taken back to object space (frame.py lighting_space).
+uniform bool object_space;
 
 in vec3 in_P;
 in vec3 in_N;
 
-vec3 eye_normal() {
-    return normal_matrix * (use_current_normal ? current_normal : in_N);
+vec3 lighting_normal() {
+    vec3 N = use_current_normal ? current_normal : in_N;
+    return object_space ? N : normal_matrix * N;
 }

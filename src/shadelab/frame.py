@@ -36,6 +36,9 @@ class Light:
     Id: np.ndarray           # (4,) diffuse
     Is: np.ndarray           # (4,) specular
     k: np.ndarray            # (3,) constant, linear, quadratic attenuation
+    # For a directional light (w = 0) fixed-function GL normalises on the CPU, once per light:
+    direction: np.ndarray    # (3,) unit L (Mesa STATE_LIGHT_POSITION_NORMALIZED)
+    H_inf: np.ndarray        # (3,) Blinn's H for the infinite viewer (STATE_LIGHT_HALF_VECTOR)
 
 
 @dataclass(frozen=True, eq=False)
@@ -49,6 +52,11 @@ class Draw:
     material: Material          # front material in force (colour material applied)
     current_normal: np.ndarray | None  # object-space normal for meshes without their own
     program: str                # gouraud | phong | flat | unlit | shadow
+    # Where fixed-function GL evaluates the lighting for this draw, and the directional light's
+    # L and infinite-viewer H in that space (see lighting_space below). "eye" for phong shading.
+    light_space: str = "eye"
+    light_L: np.ndarray | None = None
+    light_H: np.ndarray | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -64,6 +72,25 @@ class Frame:
     shading: str                # gouraud | phong | flat
     draws: tuple
     scene: Scene
+
+
+def lighting_space(s: Scene, modelview: np.ndarray) -> str:
+    """Mesa lights in eye space only where it must (main/light.c _mesa_update_tnl_spaces): for a
+    positional light, a local viewer, or a modelview that does not preserve lengths. Otherwise
+    (a directional light, the infinite viewer, a rotation) it lights in OBJECT space: normals
+    as given, the light direction and eye z taken back by the inverse modelview on the CPU.
+    Mathematically the same; the rounding differs, which decides N.L > 0 where N.L is ~1e-8."""
+    if s.light_position[3] != 0 or s.viewer == "local" or not glmath.is_rotation(modelview):
+        return "eye"
+    return "object"
+
+
+def _light_vectors(s: Scene, light: Light, modelview: np.ndarray, program: str):
+    if program not in ("gouraud", "flat") or lighting_space(s, modelview) == "eye":
+        return "eye", light.direction, light.H_inf
+    L_raw = glmath.to_object_direction(modelview, light.position[:3])
+    eye_z = np.asarray(modelview, np.float32)[2, :3]           # TRANSFORM_NORMAL((0,0,1), MV)
+    return "object", glmath.normalize3(L_raw), glmath.infinite_half_vector(L_raw, eye_z)
 
 
 @lru_cache(maxsize=32)
@@ -97,9 +124,10 @@ def build_frame(s: Scene) -> Frame:
     """Replay the chapter's display() for scene s and record every draw with its state."""
     projection = glmath.perspective(s.fovy, s.width / s.height, s.near, s.far)
     view = glmath.look_at(s.eye, s.center, s.up)                 # gluLookAt
-    light = Light(glmath.transform_point(view, s.light_position),  # iluminacion(): glLightfv
-                  _v4(s.light_ambient), _v4(s.light_diffuse), _v4(s.light_specular),
-                  np.array(s.attenuation, np.float32))
+    position = glmath.transform_point(view, s.light_position)    # iluminacion(): glLightfv
+    light = Light(position, _v4(s.light_ambient), _v4(s.light_diffuse), _v4(s.light_specular),
+                  np.array(s.attenuation, np.float32),
+                  glmath.normalize3(position[:3]), glmath.infinite_half_vector(position[:3]))
     Ks, n = s.effective_specular                                   # glMaterialfv / glMateriali
     Ks = _v4(Ks)
     model = glmath.rotate(view, s.angle, 1, 1, 0)                  # glRotatef(angulo, 1, 1, 0)
@@ -110,9 +138,11 @@ def build_frame(s: Scene) -> Frame:
     def draw(name, mesh, modelview, color, lit, program=None):
         color = _v4(color)                                          # glColor*: with colour material
         material = Material(color, color, Ks, _v4((0, 0, 0)), float(n))  # it sets Ka and Kd too
+        program = program or (lit_program if lit else "unlit")
+        space, L, H = _light_vectors(s, light, modelview, program)
         draws.append(Draw(name, mesh, modelview, glmath.mul(projection, modelview), color, lit,
                           material, None if mesh.normals is not None else state["normal"].copy(),
-                          program or (lit_program if lit else "unlit")))
+                          program, space, L, H))
         if mesh.last_normal is not None:
             state["normal"] = mesh.last_normal
 

@@ -142,9 +142,49 @@ def rotate(m: np.ndarray, angle: float, x: float, y: float, z: float) -> np.ndar
     return mul(m, rotation(angle, x, y, z))
 
 
+def is_rotation(modelview: np.ndarray) -> bool:
+    """Mesa's matrix analysis (m_matrix.c analyse_from_scratch): is the upper 3x3 a rotation,
+    orthonormal within 1e-6? Then the matrix preserves lengths and its inverse is a transpose."""
+    c = np.asarray(modelview, np.float32)[:3, :3].T.astype(np.float64)   # columns m, m+4, m+8
+    lengths = (c * c).sum(axis=1)
+    return bool(abs(lengths[0] - lengths[1]) < 1e-6 and abs(lengths[0] - lengths[2]) < 1e-6
+                and abs(lengths[0] - 1) < 1e-6 and abs(c[0] @ c[1]) < 1e-6
+                and np.sum((np.cross(c[0], c[1]) - c[2]) ** 2) < 1e-12)
+
+
 def normal_matrix(modelview: np.ndarray) -> np.ndarray:
-    """Inverse transpose of the modelview's upper 3x3 (GL 2.1 eq. 2.1.4); no renormalisation."""
-    return np.linalg.inv(modelview[:3, :3].astype(np.float64)).T.astype(np.float32)
+    """The inverse transpose of the modelview's upper 3x3 (GL 2.1 section 2.11.3), as Mesa
+    forms it: for a rotation the inverse is the transpose, so the normal matrix is the upper
+    3x3 itself, bit for bit; otherwise a general inverse. No renormalisation."""
+    m = np.asarray(modelview, np.float32)[:3, :3]
+    if is_rotation(modelview):
+        return m.copy()
+    return np.linalg.inv(m.astype(np.float64)).T.astype(np.float32)
+
+
+def to_object_direction(modelview: np.ndarray, v) -> np.ndarray:
+    """An eye-space direction taken back to object space by the (rotation) modelview's inverse,
+    TRANSFORM_POINT(inv, (v, 0)) with inv's upper 3x3 the transpose."""
+    inv = np.asarray(modelview, np.float32)[:3, :3].T
+    v = np.asarray(v, np.float32)[:3]
+    return (((inv[:, 0] * v[0]) + inv[:, 1] * v[1]) + inv[:, 2] * v[2]).astype(np.float32)
+
+
+def normalize3(v) -> np.ndarray:
+    """NORMALIZE_3FV (Mesa macros.h): float length squared, 1.0f / sqrtf, three multiplies."""
+    v = np.asarray(v, np.float32)[:3]
+    length2 = f32(f32(f32(v[0] * v[0]) + f32(v[1] * v[1])) + f32(v[2] * v[2]))
+    if length2 == 0:
+        return v.copy()
+    inv = f32(f32(1.0) / f32(math.sqrt(float(length2))))
+    return (v * inv).astype(np.float32)
+
+
+def infinite_half_vector(direction, eye_z=(0.0, 0.0, 1.0)) -> np.ndarray:
+    """STATE_LIGHT_HALF_VECTOR: normalize(normalize(light) + eye z), on the CPU; eye z is
+    (0, 0, 1), or its object-space image when GL lights in object space."""
+    p = normalize3(direction)
+    return normalize3(p + np.asarray(eye_z, np.float32))
 
 
 def transform_point(m: np.ndarray, p) -> np.ndarray:

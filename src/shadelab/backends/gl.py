@@ -98,9 +98,13 @@ class GLBackend:
                 "current_normal": d.current_normal if d.current_normal is not None else (0.0, 0.0, 1.0),
                 "light0.position": light.position, "light0.Ia": light.Ia[:3], "light0.Id": light.Id[:3],
                 "light0.Is": light.Is[:3], "light0.k": light.k,
+                "light0.direction": d.light_L, "light0.H_inf": d.light_H,
+                "object_space": d.light_space == "object",
                 "Ia_model": frame.Ia_model[:3], "local_viewer": frame.local_viewer,
                 "specular_model": SPECULAR_MODELS[frame.specular_model],
                 "Ka": m.Ka, "Kd": m.Kd, "Ks": m.Ks[:3], "Ke": m.Ke[:3], "n": m.n,
+                # per-vertex programs are the fixed-function equivalent: Mesa's n = 0 quirk too
+                "mesa_shininess0_quirk": d.program in ("gouraud", "flat"),
             })
         for name, value in values.items():
             if name in prog:
