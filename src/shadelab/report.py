@@ -1,0 +1,224 @@
+"""The image-test report people look at: test-output/report.html and test-output/backends.html.
+
+report.html (after Blender's render-test report): one row per image test, failed rows first,
+columns New | Reference | Diff (|new - reference| x 16) | FLIP (magma), hovering over New or
+Reference swaps the two, and the figures of each comparison beside them.
+backends.html: the same requests rendered by every backend that is there (gl, legacy, numpy),
+side by side, each with its difference from gl. A backend that cannot render a request (legacy
+has no Phong shading) or is not available says so in its cell.
+
+Plain HTML and CSS, images by relative path, no external resources. When the page has loaded,
+a small script counts the images that resolved and writes the counts onto <body> (data-loaded,
+data-images, data-images-ok, data-images-broken), so a headless browser can check them.
+"""
+
+from __future__ import annotations
+
+import html
+import os
+from pathlib import Path
+
+import numpy as np
+
+BACKENDS_PAGE = "backends.html"
+REPORT_PAGE = "report.html"
+
+STYLE = """
+body { font: 14px/1.4 system-ui, sans-serif; margin: 1.5em; background: #fafafa; color: #222; }
+h1 { font-size: 1.4em; margin: 0 0 .3em; }
+p.summary { margin: .2em 0 1em; }
+table { border-collapse: collapse; }
+th, td { border: 1px solid #ccc; padding: 6px; vertical-align: top; background: #fff; }
+th { background: #eee; text-align: left; }
+tr.fail td.name { background: #fde2e2; }
+tr.warn td.name { background: #fff4d6; }
+tr.pass td.name { background: #e4f6e4; }
+.badge { font-weight: bold; text-transform: uppercase; }
+tr.fail .badge { color: #b00; } tr.warn .badge { color: #a60; } tr.pass .badge { color: #070; }
+td.name code { font-size: 11px; word-break: break-all; display: block; max-width: 20em; }
+img { width: 256px; height: auto; display: block; image-rendering: pixelated; background: #000; }
+.swap img.b { display: none; }
+.swap:hover img.a { display: none; }
+.swap:hover img.b { display: block; }
+.swap .caption { font-size: 11px; color: #666; }
+.swap .caption .b { display: none; }
+.swap:hover .caption .a { display: none; }
+.swap:hover .caption .b { display: inline; }
+table.figures td, table.figures th { border: none; padding: 0 6px 0 0; font-size: 12px; background: none; }
+td.note { color: #666; font-style: italic; max-width: 256px; }
+"""
+
+ONLOAD = """
+<script>
+window.addEventListener("load", function () {
+  var imgs = Array.prototype.slice.call(document.images);
+  var ok = imgs.filter(function (i) { return i.complete && i.naturalWidth > 0; });
+  var bad = imgs.filter(function (i) { return !(i.complete && i.naturalWidth > 0); });
+  document.body.setAttribute("data-images", String(imgs.length));
+  document.body.setAttribute("data-images-ok", String(ok.length));
+  document.body.setAttribute("data-images-broken",
+      bad.map(function (i) { return i.getAttribute("src"); }).join(" "));
+  document.body.setAttribute("data-loaded", "yes");
+});
+</script>
+"""
+
+
+def _e(x) -> str:
+    return html.escape(str(x), quote=True)
+
+
+def _page(title: str, body: str) -> str:
+    return (f"<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>{_e(title)}</title>\n"
+            f"<style>{STYLE}</style>{ONLOAD}</head>\n<body>\n{body}\n</body></html>\n")
+
+
+def _write(path: Path, text: str) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, path)
+
+
+def _slug(name: str) -> str:
+    return "".join(ch if ch.isalnum() or ch in "-_" else "_" for ch in name)
+
+
+def _img(src, cls="", alt="") -> str:
+    return f'<a href="{_e(src)}"><img class="{cls}" src="{_e(src)}" alt="{_e(alt)}"></a>'
+
+
+def _swap(first, second, label_first, label_second) -> str:
+    """Two images in one cell; hovering shows the second in place of the first."""
+    return (f'<div class="swap">{_img(first, "a", label_first)}{_img(second, "b", label_second)}'
+            f'<div class="caption"><span class="a">{_e(label_first)} (hover: {_e(label_second)})</span>'
+            f'<span class="b">{_e(label_second)}</span></div></div>')
+
+
+def _fmt(v, spec=".5g") -> str:
+    return "-" if v is None else format(v, spec)
+
+
+def _figures(f: dict) -> str:
+    th = f.get("thresholds") or {}
+    if f.get("maxerror") is None:
+        return f"<p>{_e(f.get('reason', ''))}</p>"
+    w = f.get("worst_pixel") or {}
+    n = f.get("npixels") or 1
+    rows = [
+        ("maxerror", f"{f['maxerror']:.5f} ({f['maxerror'] * 255:.1f}/255)"),
+        ("worst pixel", f"({w.get('x')}, {w.get('y')}) channel {w.get('channel')}"),
+        ("meanerror", _fmt(f.get("meanerror"))),
+        ("rms_error", _fmt(f.get("rms_error"))),
+        ("PSNR", "inf (identical)" if f.get("PSNR") is None else f"{f['PSNR']:.2f} dB"),
+        ("nfail", f"{f['nfail']} ({100.0 * f['nfail'] / n:.3f}%) over {_fmt(th.get('fail'), '.4g')}"),
+        ("nwarn", f"{f['nwarn']} ({100.0 * f['nwarn'] / n:.3f}%) over {_fmt(th.get('warn'), '.4g')}"),
+        ("FLIP mean", _fmt(f.get("flip_mean"), ".5f")),
+        ("FLIP max", _fmt(f.get("flip_max"), ".4f")),
+        ("allowed", f"{_fmt(th.get('failpercent'), 'g')}% over fail; hardfail {_fmt(th.get('hardfail'), '.4g')}"),
+    ]
+    return '<table class="figures">' + "".join(f"<tr><th>{_e(k)}</th><td>{_e(v)}</td></tr>" for k, v in rows) + "</table>"
+
+
+# ------------------------------------------------------------------------- report.html
+
+def write_report(rows: list, outdir, title: str = "shadelab image tests") -> Path:
+    """rows: dicts with name, verdict (pass|warn|fail), reason, command, figures (Comparison.to_json()),
+    and new, reference, diff, flip: image paths relative to outdir (diff/flip may be None)."""
+    outdir = Path(outdir)
+    outdir.mkdir(parents=True, exist_ok=True)
+    order = {"fail": 0, "warn": 1, "pass": 2}
+    rows = sorted(rows, key=lambda r: (order.get(r["verdict"], 0), r["name"]))
+    nfail = sum(r["verdict"] == "fail" for r in rows)
+    body = [f"<h1>{_e(title)}</h1>",
+            f'<p class="summary" id="summary">{len(rows)} image tests: <b>{nfail} failed</b>, '
+            f'{len(rows) - nfail} passed. Failed rows first. Hover over New or Reference to swap them. '
+            f'Diff is |new - reference| x 16. <a href="{BACKENDS_PAGE}">Backends side by side</a>.</p>',
+            "<table id=\"tests\"><tr><th>Test</th><th>New</th><th>Reference</th><th>Diff x16</th>"
+            "<th>FLIP</th><th>Figures</th></tr>"]
+    for r in rows:
+        new_ref = _swap(r["new"], r["reference"], "new", "reference") if r.get("reference") else _img(r["new"])
+        ref_new = _swap(r["reference"], r["new"], "reference", "new") if r.get("reference") else \
+            '<span class="note">no reference</span>'
+        diff = _img(r["diff"], alt="diff") if r.get("diff") else '<span class="note">-</span>'
+        flip = _img(r["flip"], alt="FLIP") if r.get("flip") else '<span class="note">-</span>'
+        body.append(
+            f'<tr class="{_e(r["verdict"])}" id="row-{_e(_slug(r["name"]))}" data-name="{_e(r["name"])}" '
+            f'data-verdict="{_e(r["verdict"])}"><td class="name"><b>{_e(r["name"])}</b><br>'
+            f'<span class="badge">{_e(r["verdict"])}</span> {_e(r.get("reason", ""))}'
+            f'<code>{_e(r.get("command", ""))}</code></td>'
+            f"<td>{new_ref}</td><td>{ref_new}</td><td>{diff}</td><td>{flip}</td>"
+            f"<td>{_figures(r.get('figures') or {})}</td></tr>")
+    body.append("</table>")
+    path = outdir / REPORT_PAGE
+    _write(path, _page(title, "\n".join(body)))
+    return path
+
+
+# ----------------------------------------------------------------------- backends.html
+
+def backend_or_note(name: str, platform: str = "egl"):
+    """(backend, None) or (None, why not): a backend being written elsewhere may not be there."""
+    from shadelab.backends import get_backend
+    try:
+        return get_backend(name, platform), None
+    except Exception as e:   # UsageError "not available", or a module that does not import yet
+        return None, " ".join(str(e).split()) or type(e).__name__
+
+
+def write_backends_page(requests: list, outdir, backends=("gl", "legacy", "numpy")) -> dict:
+    """Render each request with each backend, write PNGs under outdir/backends/ and the page.
+    Returns {"path", "notes": {backend: why absent}, "cells": {(request, backend): figures or note}}."""
+    from shadelab import compare as C
+
+    outdir = Path(outdir)
+    imgdir = outdir / "backends"
+    imgdir.mkdir(parents=True, exist_ok=True)
+    notes, present = {}, []
+    for b in backends:
+        inst, why = backend_or_note(b)
+        if inst is None:
+            notes[b] = why
+        else:
+            present.append(b)
+    cells = {}
+    body = ["<h1>Backends side by side</h1>",
+            f'<p class="summary">The same render request through each backend; figures are against gl '
+            f'(max difference in 1/255 steps, pixels that differ, FLIP mean). '
+            f'<a href="{REPORT_PAGE}">Image tests</a>.</p>']
+    for b, why in notes.items():
+        body.append(f'<p class="note" id="absent-{_e(b)}">{_e(b)} backend left out: {_e(why)}</p>')
+    body.append('<table id="backends"><tr><th>Request</th>' + "".join(f"<th>{_e(b)}</th>" for b in present)
+                + "</tr>")
+    for req in requests:
+        row = [f'<tr data-name="{_e(req["name"])}"><td class="name"><b>{_e(req["name"])}</b>'
+               f'<code>{_e(C.render_command(req))}</code></td>']
+        base = None
+        for b in present:
+            try:
+                px = C.render_request(req, backend=b)
+            except Exception as e:   # a backend refusing a request (legacy: no Phong shading)
+                why = " ".join(str(e).split()) or type(e).__name__
+                cells[(req["name"], b)] = {"note": why}
+                row.append(f'<td class="note">{_e(why)}</td>')
+                continue
+            rel = f"backends/{req['name']}-{b}.png"
+            C.write_pixels(outdir / rel, px)
+            if b == "gl":
+                base = px
+            fig = {}
+            if base is not None and b != "gl":
+                d = np.abs(px.astype(int) - base.astype(int)).max(axis=-1)
+                c = C.compare_bufs(C.buf_from_array(base), C.buf_from_array(px), C.Thresholds(), flip=True)
+                fig = {"max_steps": int(d.max()), "pixels_differing": int((d > 0).sum()),
+                       "flip_mean": c.flip_mean}
+                text = (f"vs gl: max {fig['max_steps']}/255, {fig['pixels_differing']} px differ, "
+                        f"FLIP mean {fig['flip_mean']:.5f}")
+            else:
+                text = "gl: the figures of the other columns are against this" if b == "gl" else ""
+            cells[(req["name"], b)] = fig
+            row.append(f"<td>{_img(rel, alt=b)}<div class=\"caption\">{_e(text)}</div></td>")
+        body.append("".join(row) + "</tr>")
+    body.append("</table>")
+    path = outdir / BACKENDS_PAGE
+    _write(path, _page("shadelab backends side by side", "\n".join(body)))
+    return {"path": path, "notes": notes, "present": present, "cells": cells}
