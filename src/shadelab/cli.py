@@ -88,6 +88,11 @@ def parse_number(flag: str, lo: float = -math.inf, hi: float = math.inf):
     return parse
 
 
+def parse_sweep(text: str) -> tuple:
+    from shadelab.animate import parse_sweep as parse   # START:STOP:STEP -> the angles
+    return parse(text)
+
+
 def parse_count(text: str) -> int:
     if not re.fullmatch(r"\d+", text) or not 1 <= int(text) <= 100000:
         raise UsageError(f"--time takes a whole number of frames in [1, 100000], got {text!r}")
@@ -104,6 +109,8 @@ def build_parser() -> Parser:
     r.add_argument("scene", help="sphere, shadow, specular, or path/to/scene.toml")
     r.add_argument("-o", "--output", help="output image (.png, .tif, .exr); default SCENE.png")
     add_render_flags(r)
+    r.add_argument("--sweep-angle", type=parse_sweep, metavar="START:STOP:STEP",
+                   help="render angulo = START, START+STEP, ... (STOP excluded) to -o frames/%%03d.png, out.gif or out.mp4")
     r.add_argument("--time", type=parse_count, metavar="N",
                    help="render N more frames after the first and print the median ms/frame on stderr")
 
@@ -165,6 +172,9 @@ def cmd_render(args) -> int:
     from shadelab.imageio import AtomicOutput
 
     scene = scene_for(args)
+    if args.sweep_angle:   # the chapter's rotating angulo, one frame per angle (shadelab.animate)
+        from shadelab.animate import run_sweep
+        return run_sweep(args, scene)
     out = AtomicOutput(args.output or f"{scene.name}.png")   # fails now if unwritable
     try:
         frame = build_frame(scene)
@@ -228,7 +238,7 @@ class _Missing:
 
 
 # options whose value may start with "-" (argparse would take "-3,2,4" for an option)
-NUMERIC_OPTIONS = {"--light", "--attenuation", "--angle", "--shininess"}
+NUMERIC_OPTIONS = {"--light", "--attenuation", "--angle", "--shininess", "--sweep-angle"}
 
 
 def _join_numeric_values(argv: list) -> list:

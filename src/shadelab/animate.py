@@ -1,0 +1,220 @@
+"""`shadelab render SCENE --sweep-angle START:STOP:STEP -o OUT`: the chapter's rotating angulo.
+
+The chapter's idle callback turns the model by glRotatef(angulo, 1, 1, 0) a step at a time;
+here the angles START, START + STEP, ... up to STOP (not included, as Python's range) are
+rendered in order in one warm process, and each frame is written while the next one renders:
+a writer thread takes finished frames from a short queue, so rendering never waits on the
+PNG encoder or ffmpeg unless the writer falls two frames behind.
+
+OUT is either a numbered pattern, one image per frame (frames/%03d.png: any printf integer
+field; .png, .tif, .exr as for a single render, each file written atomically), or one
+animation file: .gif (imageio's pillow writer) or .mp4 (imageio-ffmpeg's ffmpeg, H.264), written
+to a temporary file beside OUT and renamed when the last frame is in. A failure leaves no
+partial animation file and no partial frame file.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import queue
+import re
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+
+from shadelab.errors import UsageError
+
+MAX_FRAMES = 10000
+FPS = 25
+ANIMATIONS = (".gif", ".mp4")
+_PATTERN = re.compile(r"%0?\d*d")
+
+
+def parse_sweep(text: str) -> tuple:
+    """START:STOP:STEP in degrees -> the angles, STOP excluded."""
+    parts = text.split(":")
+    if len(parts) != 3:
+        raise UsageError(f"--sweep-angle takes START:STOP:STEP in degrees, got {text!r}")
+    try:
+        start, stop, step = (float(p) for p in parts)
+    except ValueError:
+        raise UsageError(f"--sweep-angle: malformed number in {text!r}") from None
+    if not all(math.isfinite(v) for v in (start, stop, step)):
+        raise UsageError(f"--sweep-angle: numbers must be finite, got {text!r}")
+    if step == 0:
+        raise UsageError("--sweep-angle: STEP must not be 0")
+    count = math.ceil((stop - start) / step - 1e-9)
+    if count < 1:
+        raise UsageError(f"--sweep-angle {text}: no angle from START towards STOP with this STEP")
+    if count > MAX_FRAMES:
+        raise UsageError(f"--sweep-angle {text}: {count} frames, at most {MAX_FRAMES}")
+    return tuple(start + k * step for k in range(count))
+
+
+# ------------------------------------------------------------------------- writers
+
+class FrameFiles:
+    """One image per frame through the pattern (frames/%03d.png)."""
+
+    def __init__(self, pattern: str, count: int):
+        if len(_PATTERN.findall(pattern)) != 1 or "%" in _PATTERN.sub("", pattern):
+            raise UsageError(f"-o {pattern}: a frame pattern needs one integer field such as %03d")
+        from shadelab.imageio import output_format
+        self.pattern = pattern
+        self.kind = output_format(pattern % 0)
+        self.float = self.kind == "float"     # .exr frames come from a float render target
+        parent = Path(pattern % 0).parent
+        if not parent.is_dir():
+            raise UsageError(f"cannot write {pattern}: directory {str(parent) or '.'} does not exist")
+        if not os.access(parent, os.W_OK):
+            raise UsageError(f"cannot write {pattern}: directory {parent} is not writable")
+
+    def write(self, index: int, pixels: np.ndarray) -> None:
+        from shadelab.imageio import AtomicOutput
+        out = AtomicOutput(self.pattern % index)
+        out.commit(pixels if self.float else pixels.astype(np.float32) / 255.0)
+
+    def close(self) -> None:
+        pass
+
+    def abort(self) -> None:
+        pass
+
+
+class Animation:
+    """One .gif or .mp4 file, written to a temporary file and renamed at close()."""
+
+    float = False
+
+    def __init__(self, path: str, width: int, height: int):
+        self.path = Path(path)
+        self.ext = self.path.suffix.lower()
+        if self.path.is_dir():
+            raise UsageError(f"cannot write {path}: it is a directory")
+        parent = self.path.parent
+        if not parent.is_dir():
+            raise UsageError(f"cannot write {path}: directory {str(parent) or '.'} does not exist")
+        if self.ext == ".mp4" and (width % 2 or height % 2):
+            raise UsageError(f"cannot write {path}: H.264 needs an even width and height, got {width}x{height}")
+        try:
+            fd, tmp = tempfile.mkstemp(prefix=f".{self.path.name}.", suffix=self.ext, dir=parent)
+        except OSError as e:
+            raise UsageError(f"cannot write {path}: {e.strerror}") from None
+        os.close(fd)
+        self.tmp = Path(tmp)
+        try:
+            import imageio.v2 as iio
+            if self.ext == ".gif":
+                self.writer = iio.get_writer(self.tmp, format="GIF", mode="I", duration=1000 / FPS, loop=0)
+            else:
+                self.writer = iio.get_writer(self.tmp, format="FFMPEG", fps=FPS, codec="libx264",
+                                             quality=8, macro_block_size=2, pixelformat="yuv420p")
+        except Exception as e:
+            self.tmp.unlink(missing_ok=True)
+            raise UsageError(f"cannot write {path}: {' '.join(str(e).split())}") from None
+
+    def write(self, index: int, rgb: np.ndarray) -> None:
+        self.writer.append_data(rgb)
+
+    def close(self) -> None:
+        try:
+            self.writer.close()
+            umask = os.umask(0)
+            os.umask(umask)
+            os.chmod(self.tmp, 0o666 & ~umask)      # mkstemp made it private
+            os.replace(self.tmp, self.path)
+        except BaseException:
+            self.abort()
+            raise
+
+    def abort(self) -> None:
+        try:
+            self.writer.close()
+        except Exception:
+            pass
+        self.tmp.unlink(missing_ok=True)
+
+
+def open_output(path: str, count: int, width: int, height: int):
+    if Path(path).suffix.lower() in ANIMATIONS:
+        return Animation(path, width, height)
+    if "%" in path:
+        return FrameFiles(path, count)
+    raise UsageError(f"-o {path}: --sweep-angle writes a frame pattern (frames/%03d.png) or a .gif or .mp4 file")
+
+
+# ------------------------------------------------------------------------ the sweep
+
+def sweep(scene, angles, backend, output, progress: bool = True) -> dict:
+    """Render every angle in order; a writer thread writes frame k while frame k + 1 renders."""
+    from dataclasses import replace
+
+    from tqdm import tqdm
+
+    from shadelab.frame import build_frame
+
+    frames: queue.Queue = queue.Queue(maxsize=2)
+    failure: list = []
+    bar = tqdm(total=len(angles), desc="sweep", unit="frame", file=sys.stderr, disable=not progress,
+               dynamic_ncols=True)
+
+    def writer():
+        while True:
+            item = frames.get()
+            if item is None:
+                return
+            if failure:
+                continue                 # drain after a failure, write nothing more
+            try:
+                output.write(*item)
+                bar.update(1)
+            except BaseException as e:   # reported by the render loop
+                failure.append(e)
+
+    thread = threading.Thread(target=writer, name="shadelab-writer", daemon=True)
+    t0 = time.perf_counter()
+    render_s = 0.0
+    thread.start()
+    try:
+        for k, angle in enumerate(angles):
+            if failure:
+                break
+            t = time.perf_counter()
+            image = backend.render(build_frame(replace(scene, angle=angle)), float_target=output.float)
+            pixels = image.rgba if output.float else np.ascontiguousarray(image.to_uint8()[..., :3])
+            render_s += time.perf_counter() - t
+            frames.put((k, pixels))
+    finally:
+        frames.put(None)
+        thread.join()
+        bar.close()
+    if failure:
+        raise failure[0]
+    wall = time.perf_counter() - t0
+    return {"frames": len(angles), "wall_s": wall, "render_ms": 1000 * render_s / len(angles),
+            "ms_per_frame": 1000 * wall / len(angles)}
+
+
+def run_sweep(args, scene) -> int:
+    """The render command with --sweep-angle (scene: with the command line's flags applied)."""
+    from shadelab.backends import get_backend
+
+    angles = args.sweep_angle
+    if not args.output:
+        raise UsageError("--sweep-angle needs -o: a frame pattern (frames/%03d.png) or a .gif or .mp4 file")
+    output = open_output(args.output, len(angles), scene.width, scene.height)
+    try:
+        backend = get_backend(args.backend, args.platform)
+        stats = sweep(scene, angles, backend, output, progress=not getattr(args, "no_progress", False))
+        output.close()
+    except BaseException:
+        output.abort()
+        raise
+    print(f"sweep {stats['frames']} frames: {stats['ms_per_frame']:.2f} ms/frame "
+          f"(rendering alone {stats['render_ms']:.2f} ms/frame)", file=sys.stderr)
+    return 0
