@@ -160,7 +160,7 @@ def iluminacion(s: Scene) -> None:
     GL.glColorMaterial(GL.GL_FRONT, GL.GL_AMBIENT_AND_DIFFUSE)
     specref, brillo = s.effective_specular     # the specular demo's "Especular" and "Brillo"
     GL.glMaterialfv(GL.GL_FRONT, GL.GL_SPECULAR, specref)
-    GL.glMateriali(GL.GL_FRONT, GL.GL_SHININESS, int(round(brillo)))
+    GL.glMaterialf(GL.GL_FRONT, GL.GL_SHININESS, brillo)   # the slider's integer, or any float
     if s.lighting:
         GL.glEnable(GL.GL_LIGHTING)
     else:
