@@ -1,0 +1,119 @@
+"""shadelab bench / chart: the sweep's rows, its CSV and side file, the charts, bad input."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import numpy as np
+import pytest
+from hypothesis import given, strategies as st
+
+from conftest import run_cli
+
+from shadelab import bench
+
+
+def test_the_quick_plan_covers_every_axis_and_the_full_one_adds_2048():
+    quick, full = bench.plan(True), bench.plan(False)
+    for rows in (quick, full):
+        assert {r.scene for r in rows} == set(bench.SCENES)
+        assert {r.backend for r in rows} == set(bench.BACKENDS)
+        assert {r.shading for r in rows} >= {"flat", "gouraud", "phong", "pbr", "exact"}
+        tess = {r.tessellation for r in rows}
+        assert {4, 256, "auto"} <= tess
+    assert {r.size for r in quick} == {256, 512, 1024}
+    assert {r.size for r in full} == {256, 512, 1024, 2048}
+    assert len(quick) < len(full) / 2
+    assert not any(r.backend == "legacy" and r.shading == "phong" for r in full)   # per-vertex only
+
+
+@pytest.fixture(scope="module")
+def small_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("bench")
+    r = run_cli("bench", "--quick", "--scenes", "specular", "--backends", "gl,pyrender,analytic",
+                "--sizes", "256", "--out", out)
+    return out, r
+
+
+def test_bench_writes_the_csv_the_side_file_and_the_charts(small_run):
+    out, r = small_run
+    assert r.returncode == 0, r.stderr
+    with open(out / "bench.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    need = ["scene", "backend", "shading", "tessellation", "width", "height", "ms_median", "err_mean",
+            "err_max", "flip_mean"]
+    assert list(rows[0])[:4] == need[:4] and set(need) <= set(rows[0])
+    assert {row["backend"] for row in rows} == {"gl", "pyrender", "analytic"}
+    machine = json.loads((out / "machine.json").read_text())
+    assert "Mesa" in machine["gl_version"] and machine["cpu"] and machine["cores"] >= 1
+    for name in ("error_vs_time_specular", "scaling_pixels", "scaling_triangles"):
+        png = (out / f"{name}.png").read_bytes()
+        assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 20000
+    assert "bench:" in r.stderr and "%|" in r.stderr            # the progress bar ran
+
+
+def test_bench_rows_measure_what_they_say(small_run):
+    out, _ = small_run
+    rows = bench.read_csv(out / "bench.csv")
+    truth = [r for r in rows if r["backend"] == "analytic"]
+    assert len(truth) == 1 and truth[0]["err_max"] == 0 and truth[0]["flip_mean"] == 0
+    for r in rows:
+        assert r["ms_median"] > 0 and int(r["frames"]) >= bench.MIN_FRAMES
+        assert 0 <= r["err_mean"] <= r["err_max"] <= 255
+    gl = {(r["shading"], r["tessellation"]): r for r in rows if r["backend"] == "gl"}
+    # a coarse flat sphere is far from the truth, Phong on 128x128 close to it
+    assert gl[("flat", "8")]["err_mean"] > 10 * gl[("phong", "128")]["err_mean"]
+    assert gl[("phong", "128")]["within2"] >= 0.995
+    assert gl[("phong", "auto")]["within2"] >= 0.99
+    assert int(gl[("gouraud", "8")]["silhouette_px"]) > int(gl[("gouraud", "128")]["silhouette_px"])
+    # pyrender's PBR colours differ from the chapter's model: a large error, yet the same outline
+    pr = {r["tessellation"]: r for r in rows if r["backend"] == "pyrender"}
+    assert pr["128"]["err_mean"] > gl[("gouraud", "128")]["err_mean"]
+    assert int(pr["128"]["silhouette_px"]) == int(gl[("gouraud", "128")]["silhouette_px"])
+
+
+def test_chart_again_from_the_csv(small_run, tmp_path):
+    out, _ = small_run
+    (out / "scaling_pixels.png").unlink()
+    r = run_cli("chart", "--in", out)
+    assert r.returncode == 0, r.stderr
+    assert (out / "scaling_pixels.png").exists()
+
+
+@pytest.mark.parametrize("args", [
+    ["chart", "--in", "{tmp}/missing"],
+    ["chart", "--in", "{tmp}/bad"],
+    ["bench", "--quick", "--scenes", "teapot", "--out", "{tmp}/o"],
+    ["bench", "--quick", "--sizes", "8", "--out", "{tmp}/o"],
+    ["bench", "--quick", "--out", "/proc/shadelab-bench"],
+])
+def test_bad_input_is_one_line_and_exit_2(tmp_path, args):
+    (tmp_path / "bad").mkdir()
+    (tmp_path / "bad" / "bench.csv").write_text("a,b\n1,2\n")
+    r = run_cli(*[a.format(tmp=tmp_path) for a in args])
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "Traceback" not in r.stderr, r.stderr
+    assert not (tmp_path / "o").exists()
+
+
+def test_an_unavailable_backend_is_skipped_and_named(monkeypatch, capsys):
+    from shadelab import backends
+    monkeypatch.setitem(backends.REGISTRY, "numpy", ("shadelab.backends.not_here", "Nothing"))
+    monkeypatch.delitem(backends._instances, ("numpy", "egl"), raising=False)
+    ok = bench.available_backends(["gl", "numpy"])
+    assert ok == ["gl"]
+    assert "skipping backend numpy" in capsys.readouterr().err
+
+
+points = st.lists(st.tuples(st.floats(0.01, 1e4), st.floats(1e-3, 255)), min_size=1, max_size=40)
+
+
+@given(points)
+def test_the_pareto_front_holds_exactly_the_undominated_points(pts):
+    front = bench.pareto_front(pts)
+    for t, e in front:      # nothing is at least as fast and strictly better, or faster and as good
+        assert not any((t2 <= t and e2 < e) or (t2 < t and e2 <= e) for t2, e2 in pts)
+    for t, e in pts:        # every point is matched or beaten by a point on the front
+        assert any(t2 <= t and e2 <= e for t2, e2 in front)
+    assert [t for t, _ in front] == sorted(t for t, _ in front)
+    assert np.all(np.diff([e for _, e in front]) < 0)
