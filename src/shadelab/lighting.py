@@ -92,17 +92,18 @@ def light0_color(P: np.ndarray, N: np.ndarray, light0, material, Ia_model: np.nd
         V = np.broadcast_to(np.array([0.0, 0.0, 1.0]), N.shape)
 
     NdotL = dot(N, L)
+    lit_side = NdotL > 0.0                        # f: no highlight on the dark side
     cosine = blinn_cosine(N, L, V) if specular_model == "blinn" else phong_cosine(N, L, V)
-    n = float(material.n)
+    n = float(np.float32(material.n))              # a float uniform: 1e-300 is 0 there too
     attenuated = position[3] != 0.0 and tuple(k) != (1.0, 0.0, 0.0)
     if n == 0.0 and mesa_shininess0_quirk and attenuated:   # Mesa's LIT with N.L in every lane
         with np.errstate(invalid="ignore", divide="ignore"):
-            highlight = np.where(NdotL > 0.0, np.power(np.maximum(NdotL, 0.0), NdotL), 0.0)
+            highlight = np.where(lit_side, np.power(np.maximum(NdotL, 0.0), NdotL), 0.0)
     elif n == 0.0:                                # shininess 0: pow(cos, 0) taken as 1
-        highlight = np.where(NdotL > 0.0, 1.0, 0.0)
+        highlight = np.where(lit_side, 1.0, 0.0)
     else:
         with np.errstate(invalid="ignore", divide="ignore"):
-            highlight = np.where((NdotL > 0.0) & (cosine > 0.0),
+            highlight = np.where(lit_side & (cosine > 0.0),
                                  np.power(np.maximum(cosine, 0.0), n), 0.0)
 
     Ka, Kd = np.asarray(material.Ka, np.float64), np.asarray(material.Kd, np.float64)

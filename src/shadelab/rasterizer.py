@@ -69,8 +69,10 @@ def eye_normals(draw) -> np.ndarray:
     """Normals by the inverse transpose of the modelview (GL_NORMALIZE is off: no renormalising).
     Lines and arrowheads have none of their own and use the current normal (FACTS.md 1)."""
     N = draw.mesh.normals if draw.current_normal is None else np.asarray(draw.current_normal)[None, :]
-    N = np.broadcast_to(np.asarray(N, np.float64), (len(draw.mesh.positions), 3))
-    return N @ glmath.normal_matrix(draw.modelview).astype(np.float64).T
+    N = np.broadcast_to(np.asarray(N, f32), (len(draw.mesh.positions), 3))
+    M = glmath.normal_matrix(draw.modelview)                 # float32, as the uniform holds it
+    # normal_matrix * N in float32, column by column as the shader sums it
+    return ((N[:, 0:1] * M[:, 0] + N[:, 1:2] * M[:, 1]) + N[:, 2:3] * M[:, 2]).astype(np.float64)
 
 
 def vertex_stage(frame, draw):
@@ -113,10 +115,26 @@ def assemble_primitives(draw, clip: np.ndarray, varyings: np.ndarray) -> np.ndar
 # 3. Clipping in homogeneous coordinates
 # ==========================================================================================
 
+def clip_distance(clip: np.ndarray, plane: np.ndarray) -> np.ndarray:
+    """dot(clip, plane) in float32, summed left to right as Mesa's dot4 sums it."""
+    c = clip[..., :4].astype(f32)
+    return ((c[..., 0] * plane[0] + c[..., 1] * plane[1]) + c[..., 2] * plane[2]) + c[..., 3] * plane[3]
+
+
 def outcodes(clip: np.ndarray) -> np.ndarray:
     """Bit p set where a vertex lies outside clip plane p. clip: (..., 4)."""
-    d = clip[..., :4].astype(f32) @ CLIP_PLANES.T
-    return ((d < 0) * (1 << np.arange(6))).sum(axis=-1)
+    code = np.zeros(clip.shape[:-1], np.int64)
+    for p, plane in enumerate(CLIP_PLANES):
+        code |= (clip_distance(clip, plane) < 0) << p
+    return code
+
+
+def lerp_from_outside(out_v: np.ndarray, in_v: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """The new vertex out + t (in - out), the position in float32 (draw_pipe_clip.c interp)."""
+    new = out_v + t[..., None] * (in_v - out_v)
+    o, i, t32 = out_v[..., :4].astype(f32), in_v[..., :4].astype(f32), t.astype(f32)[..., None]
+    new[..., :4] = o + t32 * (i - o)
+    return new
 
 
 def clip_polygons(prims: np.ndarray):
@@ -164,7 +182,7 @@ def clip_against_plane(poly: np.ndarray, count: np.ndarray, plane: np.ndarray):
     P, M, C = poly.shape
     idx = np.arange(M)
     valid = idx[None, :] < count[:, None]
-    d = (poly[:, :, :4].astype(f32) @ plane).astype(np.float64)          # signed distances
+    d = clip_distance(poly, plane)                                        # signed distances
     nxt = (idx[None, :] + 1) % np.maximum(count[:, None], 1)              # the next vertex, cyclic
     nxt_v = np.take_along_axis(poly, nxt[:, :, None], axis=1)
     d_next = np.take_along_axis(d, nxt, axis=1)
@@ -178,9 +196,8 @@ def clip_against_plane(poly: np.ndarray, count: np.ndarray, plane: np.ndarray):
     d_out = np.where(cur_in, d_next, d)
     d_in = np.where(cur_in, d, d_next)
     with np.errstate(invalid="ignore", divide="ignore"):
-        t = np.where(crosses, d_out / (d_out - d_in), 0.0)
-    new_v = out_v + t[:, :, None] * (in_v - out_v)
-    new_v[:, :, :4] = new_v[:, :, :4].astype(f32)
+        t = np.where(crosses, d_out / (d_out - d_in), f32(0))             # float32, as Mesa
+    new_v = lerp_from_outside(out_v, in_v, t)
     cand = np.stack([poly, new_v], axis=2).reshape(P, 2 * M, C)
     keep = np.stack([valid & cur_in, crosses], axis=2).reshape(P, 2 * M)
     # compact each row: kept vertices first, in order
@@ -190,26 +207,25 @@ def clip_against_plane(poly: np.ndarray, count: np.ndarray, plane: np.ndarray):
 
 
 def clip_lines(prims: np.ndarray):
-    """Clip line segments (S, 2, C) against the view volume (parametric, Liang-Barsky style);
-    returns (segments, source index)."""
+    """Clip line segments (S, 2, C) against the view volume; returns (segments, source index).
+
+    As Mesa's do_clip_line: for every plane, t0 grows where the first vertex is outside and t1
+    where the second is, each measured from its own (outside) vertex; t0 + t1 >= 1 drops it."""
     a, b = prims[:, 0], prims[:, 1]
-    da = (a[:, :4].astype(f32) @ CLIP_PLANES.T).astype(np.float64)
-    db = (b[:, :4].astype(f32) @ CLIP_PLANES.T).astype(np.float64)
-    t0 = np.zeros(len(prims))
-    t1 = np.ones(len(prims))
+    t0 = np.zeros(len(prims), f32)
+    t1 = np.zeros(len(prims), f32)
     with np.errstate(invalid="ignore", divide="ignore"):
-        t = da / (da - db)
-    entering = (da < 0) & (db >= 0)
-    leaving = (da >= 0) & (db < 0)
-    t0 = np.maximum(t0, np.where(entering, t, 0.0).max(axis=1))
-    t1 = np.minimum(t1, np.where(leaving, t, 1.0).min(axis=1))
-    outside = ((da < 0) & (db < 0)).any(axis=1) | (t0 > t1)
-    keep = np.nonzero(~outside)[0]
-    a2 = a[keep] + t0[keep, None] * (b[keep] - a[keep])
-    b2 = a[keep] + t1[keep, None] * (b[keep] - a[keep])
-    seg = np.stack([a2, b2], axis=1)
-    seg[:, :, :4] = seg[:, :, :4].astype(f32)
-    return seg, keep
+        for plane in CLIP_PLANES:
+            da, db = clip_distance(a, plane), clip_distance(b, plane)
+            t1 = np.where(db < 0, np.maximum(t1, db / (db - da)), t1)
+            t0 = np.where(da < 0, np.maximum(t0, da / (da - db)), t0)
+    keep = np.nonzero(t0 + t1 < 1)[0]
+    a, b, t0, t1 = a[keep], b[keep], t0[keep], t1[keep]
+    a_out = outcodes(a) != 0
+    b_out = outcodes(b) != 0
+    a2 = np.where(a_out[:, None], lerp_from_outside(a, b, t0), a)
+    b2 = np.where(b_out[:, None], lerp_from_outside(b, a, t1), b)
+    return np.stack([a2, b2], axis=1), keep
 
 
 # ==========================================================================================
@@ -325,6 +341,7 @@ def setup_triangles(tris: np.ndarray, src: np.ndarray, width: int, height: int) 
                  tris[live, :, 4:], src[live], np.full((int(live.sum()), 5), np.nan))
 
 
+@np.errstate(invalid="ignore", divide="ignore")
 def diamond_exit_quads(p1: np.ndarray, p2: np.ndarray):
     """The fixed-point parallelogram llvmpipe rasterises for a 1-pixel line from p1 to p2
     (window xy, float32), after its diamond-exit tests (lp_setup_line.c, try_setup_line).
@@ -340,10 +357,9 @@ def diamond_exit_quads(p1: np.ndarray, p2: np.ndarray):
     x2d, y2d = x2 - np.floor(x2) - half, y2 - np.floor(y2) - half
     frac = lambda v: v - np.floor(v)
     sign = lambda v: v >= 0
-    in_diamond1 = np.abs(x1d) + np.abs(y1d) < half
-    with np.errstate(invalid="ignore", divide="ignore"):
-        dydx, dxdy = dy / dx, dx / dy
+    dydx, dxdy = dy / dx, dx / dy             # inf / NaN only in the branch not taken
     x_major = np.abs(dx) >= np.abs(dy)
+    in_diamond1 = np.abs(x1d) + np.abs(y1d) < half
 
     # x-major: does the line start (end) with its first (last) pixel?
     y2dx = np.where((y2d == -half) & (dy < 0), half, y2d)
@@ -372,8 +388,7 @@ def diamond_exit_quads(p1: np.ndarray, p2: np.ndarray):
     fix_s, fix_e = x_major & (will_start != start_x), x_major & (will_end != end_x)
     xo_s = np.where(fix_s, np.where(swap_x, -x1d - half, -x1d + half), zero)   # shift of original v1
     xo_e = np.where(fix_e, np.where(swap_x, -x2d - half, -x2d + half), zero)   # shift of original v2
-    with np.errstate(invalid="ignore"):
-        yo_s, yo_e = xo_s * dydx, xo_e * dydx
+    yo_s, yo_e = xo_s * dydx, xo_e * dydx
     # y-major (bottom-left fill convention): ends shift along y
     swap_y = dy > 0
     will_start = np.where(swap_y, y1d >= 0, y1d < 0)
@@ -381,9 +396,8 @@ def diamond_exit_quads(p1: np.ndarray, p2: np.ndarray):
     fix_s, fix_e = ~x_major & (will_start != start_y), ~x_major & (will_end != end_y)
     yo_s = np.where(fix_s, np.where(swap_y, -y1d + half, -y1d - half), yo_s)
     yo_e = np.where(fix_e, np.where(swap_y, -y2d + half, -y2d - half), yo_e)
-    with np.errstate(invalid="ignore"):
-        xo_s = np.where(~x_major, yo_s * dxdy, xo_s)
-        xo_e = np.where(~x_major, yo_e * dxdy, xo_e)
+    xo_s = np.where(~x_major, yo_s * dxdy, xo_s)
+    xo_e = np.where(~x_major, yo_e * dxdy, xo_e)
     xo_s, xo_e, yo_s, yo_e = (np.where(np.isfinite(v), v, 0).astype(f32) for v in (xo_s, xo_e, yo_s, yo_e))
     X1 = snap_to_fixed(x1 + xo_s)
     Y1 = snap_to_fixed(y1 + yo_s)

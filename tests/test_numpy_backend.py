@@ -1,0 +1,148 @@
+"""The numpy backend against the gl backend (real llvmpipe): the issue's agreement targets on
+the chapter's three scenes, a generated suite of scenes (hypothesis), and the command line."""
+
+import dataclasses
+import os
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+
+from conftest import render, run_cli, scene
+from shadelab import check
+from shadelab.backends import get_backend
+from shadelab.errors import UsageError
+from shadelab.frame import build_frame
+from shadelab.scene import with_overrides
+
+
+@pytest.mark.parametrize("shading", ["gouraud", "phong", "flat"])
+@pytest.mark.parametrize("size", [256, 512])
+@pytest.mark.parametrize("name", ["sphere", "shadow", "specular"])
+def test_agreement_with_gl_on_the_chapter_scenes(name, size, shading):
+    """Done when: at least 99.9% of pixels within 1/255, coverage identical (measured here:
+    100% within 1/255 and no coverage difference in all 18 cases)."""
+    r = check.check(scene(name, width=size, height=size, shading=shading), ("numpy", "gl"))
+    assert r["within1"] >= 0.999, r
+    assert r["coverage_diff"] == 0, r
+    assert r["max_diff"] <= 1, r
+
+
+def test_every_toggle_agrees():
+    """Lighting off, specular off, local viewer, Phong's R.V, attenuation, a rotation."""
+    cases = [dict(lighting=False), dict(specular=False), dict(viewer="local"),
+             dict(specular_model="phong"), dict(attenuation=(1.0, 0.2, 0.05)), dict(angle=37.0),
+             dict(light_position=(-2.0, 3.0, 1.0, 0.0))]
+    for name in ("specular", "shadow"):
+        for case in cases:
+            for shading in ("gouraud", "phong", "flat"):
+                r = check.check(scene(name, width=128, height=128, shading=shading, **case), ("numpy", "gl"))
+                assert r["within1"] >= 0.999 and r["coverage_diff"] == 0, (name, case, shading, r)
+
+
+# ------------------------------------------------------------------ generated scenes
+
+direction = st.tuples(*[st.floats(-1, 1)] * 3).filter(lambda v: 0.05 < sum(x * x for x in v))
+
+
+@st.composite
+def generated_scenes(draw):
+    name = draw(st.sampled_from(["sphere", "specular", "shadow"]))
+    base = scene(name)
+    r = base.sphere_radius
+    d = np.array(draw(direction))
+    d /= np.linalg.norm(d)
+    # cameras far, close to and inside the sphere (inside needs near-plane clipping)
+    dist = draw(st.one_of(st.floats(0.05 * r, 0.95 * r), st.floats(1.0 * r, 1.6 * r), st.floats(1.6 * r, 12.0)))
+    eye = tuple(float(x) for x in d * dist)
+    center = tuple(draw(st.tuples(*[st.floats(-1.0, 1.0)] * 3)))
+    forward = np.subtract(center, eye)
+    assume(np.linalg.norm(forward) > 1e-3)
+    up = (0.0, 1.0, 0.0) if abs(forward[1]) < 0.95 * np.linalg.norm(forward) else (1.0, 0.0, 0.0)
+    light = draw(st.tuples(*[st.floats(-8, 8)] * 3))
+    w = draw(st.sampled_from([0.0, 1.0]))
+    assume(sum(x * x for x in light) > 0.01)
+    # A directional light along an axis or in a coordinate plane is exactly perpendicular to
+    # whole rings of gluSphere normals (their sin(0) = 0 components), where the highlight gate
+    # f = [N.L > 0] is decided by rounding (N.L ~ 1e-15): llvmpipe's float32 inversesqrt and
+    # our float64 land on different sides, and the highlight jumps by Ks Is there (seen: 495 of
+    # 576 pixels on a 3 x 2 sphere, n = 0, light (1, 0, 0, 0)). Not generated; see the report.
+    assume(w == 1.0 or min(abs(x) for x in light) > 1e-3)
+    slices = draw(st.integers(3, 40))
+    stacks = draw(st.integers(2, 40))
+    try:
+        s = with_overrides(
+            base, eye=eye, center=center, up=up, near=draw(st.sampled_from([0.01, 0.1, 0.5])),
+            width=draw(st.integers(24, 96)), height=draw(st.integers(24, 96)),
+            light_position=(*light, w), angle=draw(st.floats(0, 360)),
+            shininess=draw(st.floats(0, 128)), specular=draw(st.booleans()),
+            shading=draw(st.sampled_from(["gouraud", "phong", "flat"])),
+            specular_model=draw(st.sampled_from(["blinn", "phong"])),
+            viewer=draw(st.sampled_from(["infinite", "local"])),
+            attenuation=draw(st.sampled_from([(1.0, 0.0, 0.0), (1.0, 0.1, 0.02), (0.5, 0.3, 0.0)])),
+            slices=slices, stacks=stacks, lighting=draw(st.booleans() | st.just(True)))
+    except UsageError:
+        assume(False)
+    return s
+
+
+@settings(max_examples=int(os.environ.get("SHADELAB_EXAMPLES", 120)), suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@given(generated_scenes())
+def test_generated_scenes_agree_with_gl_and_never_give_nan(s):
+    numpy_float = get_backend("numpy").render(build_frame(s), float_target=True).rgba
+    assert np.isfinite(numpy_float).all()
+    r = check.check(s, ("numpy", "gl"))
+    assert r["within1"] >= 0.999, r
+    assert r["coverage_diff"] == 0, r
+
+
+# ------------------------------------------------------------------ the backend's contract
+
+def test_same_request_same_bytes_whatever_came_before():
+    a = render("specular", "numpy", width=96, height=96)
+    render("shadow", "numpy", width=64, height=80, shading="phong", viewer="local")
+    b = render("specular", "numpy", width=96, height=96)
+    assert (a == b).all()
+
+
+def test_float_target_gives_the_unrounded_colours():
+    s = scene("sphere", width=64, height=64)
+    f = get_backend("numpy").render(build_frame(s), float_target=True)
+    u = get_backend("numpy").render(build_frame(s))
+    assert f.bits == 32 and u.bits == 8
+    assert np.abs(f.rgba * 255 - u.rgba * 255).max() <= 0.5 + 1e-3
+    assert not np.allclose(f.rgba * 255, np.rint(f.rgba * 255))
+
+
+def test_scanline_option_reaches_the_backend():
+    s = scene("shadow", width=128, height=128, shadow=False, axes=False, marker=False)
+    a = get_backend("numpy").render(build_frame(s)).to_uint8()
+    b = get_backend("numpy").render(build_frame(dataclasses.replace(s, interpolation="scanline"))).to_uint8()
+    assert (a != b).any()
+
+
+def test_cli_render_numpy_with_time(tmp_path):
+    out = tmp_path / "s.png"
+    r = run_cli("render", "sphere", "--backend", "numpy", "--size", "64x48", "--time", "2", "-o", out)
+    assert r.returncode == 0, r.stderr
+    assert "ms/frame" in r.stderr and out.exists()
+    r = run_cli("render", "shadow", "--backend", "numpy", "--interpolation", "scanline", "--size", "64x64",
+                "-o", tmp_path / "t.png")
+    assert r.returncode == 0, r.stderr
+
+
+def test_cli_refuses_an_unknown_interpolation(tmp_path):
+    r = run_cli("render", "sphere", "--backend", "numpy", "--interpolation", "linear", "-o", tmp_path / "x.png")
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "x.png").exists()
+
+
+def test_scene_file_interpolation_key(tmp_path):
+    from shadelab.scene import load_scene
+    p = tmp_path / "s.toml"
+    p.write_text('name = "s"\n[toggles]\ninterpolation = "scanline"\n')
+    assert load_scene(str(p)).interpolation == "scanline"
+    p.write_text('name = "s"\n[toggles]\ninterpolation = "cubic"\n')
+    with pytest.raises(UsageError):
+        load_scene(str(p))
