@@ -133,6 +133,20 @@ def test_image_unlit_reference_does_not_see_the_light(name):
 
 # ------------------------------------------------------------------ the manifest
 
+def test_image_k_image_selects_exactly_this_module():
+    """`scripts/test -k image` runs the image tests and nothing else: every test here is
+    named "image", and no test elsewhere is."""
+    if NESTED:
+        pytest.skip("this is the nested run the done-when test starts")
+    here = [n for n in globals() if n.startswith("test_")]
+    assert here and all("image" in n for n in here), [n for n in here if "image" not in n]
+    r = subprocess.run([sys.executable, "-m", "pytest", "--collect-only", "-q", "-p", "no:cacheprovider",
+                        "-k", "image"], capture_output=True, text=True, cwd=ROOT, timeout=300)
+    ids = [line for line in r.stdout.splitlines() if "::" in line]
+    assert ids and all(i.startswith("tests/test_images.py::") for i in ids), \
+        [i for i in ids if not i.startswith("tests/test_images.py::")]
+
+
 def test_image_manifest_covers_every_request_and_records_where_it_was_made():
     requests = {r["name"]: r for r in C.reference_requests()}
     assert set(requests) == set(NAMES)
@@ -205,8 +219,8 @@ def run_image_suite(refdir: Path, outdir: Path) -> subprocess.CompletedProcess:
     env = dict(os.environ, SHADELAB_REFERENCE_DIR=str(refdir), SHADELAB_TEST_OUTPUT=str(outdir),
                SHADELAB_IMAGE_NESTED="1")
     env.pop("PYOPENGL_PLATFORM", None)
-    return subprocess.run([sys.executable, "-m", "pytest", "-q", "-rf", "-p", "no:cacheprovider", "-k", "image",
-                           str(ROOT / "tests")], capture_output=True, text=True, cwd=ROOT, env=env, timeout=900)
+    return subprocess.run([str(ROOT / "scripts" / "test"), "-q", "-rf", "-p", "no:cacheprovider", "-k", "image"],
+                          capture_output=True, text=True, cwd=ROOT, env=env, timeout=900)
 
 
 @pytest.fixture(scope="module")
@@ -236,6 +250,14 @@ def test_image_inverted_block_fails_the_suite_and_shows_in_the_report(inverted_r
     failing = [name for v, name in rows if v == "fail"]
     assert set(failing) == set(blocks) | {f"{n} (OSMesa)" for n in blocks}
     assert [v for v, _ in rows[:len(failing)]] == ["fail"] * len(failing), "failed rows come first"
+    # hovering swaps: the New cell holds new then reference, the Reference cell the other way round
+    for name in blocks:
+        row = re.search(rf'<tr [^>]*data-name="{name}".*?</tr>', page, re.S).group(0)
+        cells = re.findall(r'<div class="swap">.*?</div></div>', row, re.S)
+        srcs = [re.findall(r'<img class="(a|b)" src="([^"]+)"', c) for c in cells]
+        assert srcs == [[("a", f"images/{name}.new.png"), ("b", f"images/{name}.reference.png")],
+                        [("a", f"images/{name}.reference.png"), ("b", f"images/{name}.new.png")]]
+    assert ".swap:hover img.a { display: none; }" in page and ".swap:hover img.b { display: block; }" in page
     # and its diff image shows the 8x8 block, nothing else
     for name, (x0, y0) in blocks.items():
         diff = read_png(out / "images" / f"{name}.diff.png").max(axis=-1)
