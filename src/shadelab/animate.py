@@ -61,6 +61,8 @@ def parse_sweep(text: str) -> tuple:
 class FrameFiles:
     """One image per frame through the pattern (frames/%03d.png)."""
 
+    writers = 2   # separate files: two writer threads may encode at once
+
     def __init__(self, pattern: str, count: int):
         if len(_PATTERN.findall(pattern)) != 1 or "%" in _PATTERN.sub("", pattern):
             raise UsageError(f"-o {pattern}: a frame pattern needs one integer field such as %03d")
@@ -74,10 +76,13 @@ class FrameFiles:
         if not os.access(parent, os.W_OK):
             raise UsageError(f"cannot write {pattern}: directory {parent} is not writable")
 
-    def write(self, index: int, pixels: np.ndarray) -> None:
-        from shadelab.imageio import AtomicOutput
-        out = AtomicOutput(self.pattern % index)
-        out.commit(pixels if self.float else pixels.astype(np.float32) / 255.0)
+    def write(self, index: int, image) -> None:
+        path = self.pattern % index
+        if self.float:
+            from shadelab.imageio import AtomicOutput
+            AtomicOutput(path).commit(image.rgba)
+        else:
+            write_rgb8(path, rgb8(image))
 
     def close(self) -> None:
         pass
@@ -86,10 +91,47 @@ class FrameFiles:
         pass
 
 
+def rgb8(image) -> np.ndarray:
+    """The frame's 8-bit RGB (an 8-bit framebuffer's values are exact multiples of 1/255)."""
+    return np.rint(np.clip(image.rgba[..., :3], 0.0, 1.0) * 255.0).astype(np.uint8)
+
+
+def write_rgb8(path: str, rgb: np.ndarray) -> None:
+    """An 8-bit frame through OpenImageIO, atomically (temporary file beside it, then rename).
+    PNG frames use zlib level 1: a third larger than the default level 6 and a good deal
+    faster to encode, which is what lets the writer keep up with the renderer."""
+    import OpenImageIO as oiio
+
+    target = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=target.suffix, dir=target.parent)
+    os.close(fd)
+    try:
+        out = oiio.ImageOutput.create(tmp)
+        if out is None:
+            raise UsageError(f"cannot write {path}: {oiio.geterror()}")
+        h, w = rgb.shape[:2]
+        spec = oiio.ImageSpec(w, h, 3, oiio.UINT8)
+        spec.attribute("Software", "shadelab")
+        spec.attribute("png:compressionLevel", 1)
+        ok = out.open(tmp, spec) and out.write_image(np.ascontiguousarray(rgb))
+        error = out.geterror()
+        out.close()
+        if not ok:
+            raise UsageError(f"cannot write {path}: {' '.join(error.split()) or 'OpenImageIO write failed'}")
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)          # mkstemp made it private
+        os.replace(tmp, target)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
 class Animation:
     """One .gif or .mp4 file, written to a temporary file and renamed at close()."""
 
     float = False
+    writers = 1   # one stream: frames go in order
 
     def __init__(self, path: str, width: int, height: int):
         self.path = Path(path)
@@ -118,8 +160,8 @@ class Animation:
             self.tmp.unlink(missing_ok=True)
             raise UsageError(f"cannot write {path}: {' '.join(str(e).split())}") from None
 
-    def write(self, index: int, rgb: np.ndarray) -> None:
-        self.writer.append_data(rgb)
+    def write(self, index: int, image) -> None:
+        self.writer.append_data(rgb8(image))
 
     def close(self) -> None:
         try:
@@ -151,14 +193,16 @@ def open_output(path: str, count: int, width: int, height: int):
 # ------------------------------------------------------------------------ the sweep
 
 def sweep(scene, angles, backend, output, progress: bool = True) -> dict:
-    """Render every angle in order; a writer thread writes frame k while frame k + 1 renders."""
+    """Render every angle in order; writer threads convert and write frame k while frame
+    k + 1 renders (OpenImageIO, NumPy and ffmpeg's pipe release the GIL while they work)."""
     from dataclasses import replace
 
     from tqdm import tqdm
 
     from shadelab.frame import build_frame
 
-    frames: queue.Queue = queue.Queue(maxsize=2)
+    n_writers = getattr(output, "writers", 1)
+    frames: queue.Queue = queue.Queue(maxsize=2 * n_writers)
     failure: list = []
     bar = tqdm(total=len(angles), desc="sweep", unit="frame", file=sys.stderr, disable=not progress,
                dynamic_ncols=True)
@@ -176,22 +220,24 @@ def sweep(scene, angles, backend, output, progress: bool = True) -> dict:
             except BaseException as e:   # reported by the render loop
                 failure.append(e)
 
-    thread = threading.Thread(target=writer, name="shadelab-writer", daemon=True)
+    threads = [threading.Thread(target=writer, name="shadelab-writer", daemon=True) for _ in range(n_writers)]
     t0 = time.perf_counter()
     render_s = 0.0
-    thread.start()
+    for t in threads:
+        t.start()
     try:
         for k, angle in enumerate(angles):
             if failure:
                 break
             t = time.perf_counter()
             image = backend.render(build_frame(replace(scene, angle=angle)), float_target=output.float)
-            pixels = image.rgba if output.float else np.ascontiguousarray(image.to_uint8()[..., :3])
             render_s += time.perf_counter() - t
-            frames.put((k, pixels))
+            frames.put((k, image))
     finally:
-        frames.put(None)
-        thread.join()
+        for _ in threads:
+            frames.put(None)
+        for t in threads:
+            t.join()
         bar.close()
     if failure:
         raise failure[0]
