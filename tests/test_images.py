@@ -61,8 +61,9 @@ def record(label: str, entry: dict, c, ref_buf, new_buf, new_px) -> dict:
         files["flip"] = f"images/{stem}.flip.png"
         C.write_pixels(OUT / files["diff"], C.diff_pixels(ref_buf, new_buf))
         C.write_pixels(OUT / files["flip"], C.flip_pixels(ref_buf, new_buf))
+    made = f"reference: Mesa {entry['mesa_version']}, {entry['cpu_vendor']}, {entry['date']}"
     row = {"name": label, "verdict": c.verdict, "reason": c.reason, "command": entry["command"],
-           "figures": c.to_json(), **files}
+           "made": made, "figures": c.to_json(), **files}
     _rows.append(row)
     return row
 
@@ -70,7 +71,6 @@ def record(label: str, entry: dict, c, ref_buf, new_buf, new_px) -> dict:
 @pytest.fixture(scope="module", autouse=True)
 def image_report():
     """After the module: test-output/report.html with one row per image test that compared."""
-    shutil.rmtree(OUT / "images", ignore_errors=True)
     yield
     if _rows:
         R.write_report(_rows, OUT)
@@ -166,6 +166,20 @@ def test_image_manifest_covers_every_request_and_records_where_it_was_made():
         assert set(e["thresholds"]) >= {"fail", "failpercent", "hardfail", "warn"}
         px = read_png(REFDIR / e["file"])
         assert px.shape == (e["request"]["size"][1], e["request"]["size"][0], 3)   # RGB, no alpha
+
+
+@pytest.mark.parametrize("name", [n for n in NAMES if not is_lit(n)])
+def test_image_reference_has_no_multisampling_or_text(name):
+    """With lighting off every pixel is one of the scene's flat colours: no edge is blended
+    (no MSAA, no smoothing) and nothing else (no text) is drawn."""
+    s = C.request_scene(request_of(name))
+    colours = [s.clear_color[:3], s.sphere_color, s.axes_color, s.marker_color]
+    colours += [s.floor_color] if s.floor else []
+    colours += [s.shadow_color[:3]] if s.shadow else []
+    allowed = {tuple(int(round(v * 255)) for v in c) for c in colours}
+    px = read_png(REFDIR / MANIFEST["images"][name]["file"])
+    found = {tuple(int(v) for v in c) for c in np.unique(px.reshape(-1, 3), axis=0)}
+    assert found <= allowed, found - allowed
 
 
 def test_image_thresholds_follow_the_measured_drift():

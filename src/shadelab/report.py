@@ -45,6 +45,7 @@ img { width: 256px; height: auto; display: block; image-rendering: pixelated; ba
 .swap:hover .caption .a { display: none; }
 .swap:hover .caption .b { display: inline; }
 table.figures td, table.figures th { border: none; padding: 0 6px 0 0; font-size: 12px; background: none; }
+span.made { font-size: 11px; color: #666; display: block; max-width: 20em; }
 td.note { color: #666; font-style: italic; max-width: 256px; }
 """
 
@@ -145,7 +146,7 @@ def write_report(rows: list, outdir, title: str = "shadelab image tests") -> Pat
             f'<tr class="{_e(r["verdict"])}" id="row-{_e(_slug(r["name"]))}" data-name="{_e(r["name"])}" '
             f'data-verdict="{_e(r["verdict"])}"><td class="name"><b>{_e(r["name"])}</b><br>'
             f'<span class="badge">{_e(r["verdict"])}</span> {_e(r.get("reason", ""))}'
-            f'<code>{_e(r.get("command", ""))}</code></td>'
+            f'<code>{_e(r.get("command", ""))}</code><span class="made">{_e(r.get("made", ""))}</span></td>'
             f"<td>{new_ref}</td><td>{ref_new}</td><td>{diff}</td><td>{flip}</td>"
             f"<td>{_figures(r.get('figures') or {})}</td></tr>")
     body.append("</table>")
