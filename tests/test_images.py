@@ -496,3 +496,16 @@ def test_image_update_references_rewrites_only_failing_or_missing(tmp_path):
     for n in NAMES:
         if n not in (broken, missing):
             assert after["images"][n] == manifest_before["images"][n]
+
+
+def test_image_backends_page_leaves_out_a_backend_that_is_not_there(tmp_path, monkeypatch):
+    """While a backend's module is not written yet, the page leaves it out and says why."""
+    from shadelab import backends
+    monkeypatch.setitem(backends.REGISTRY, "numpy", ("shadelab.backends.not_written_yet", "NumpyBackend"))
+    monkeypatch.setattr(backends, "_instances", {k: v for k, v in backends._instances.items() if k[0] != "numpy"})
+    info = R.write_backends_page([request_of(NAMES[0])], tmp_path)
+    assert info["present"] == ["gl", "legacy"]
+    assert "not available" in info["notes"]["numpy"]
+    page = info["path"].read_text()
+    assert 'id="absent-numpy"' in page and "numpy backend left out" in page
+    assert "<th>numpy</th>" not in page
