@@ -238,10 +238,11 @@ def viewport_transform(clip: np.ndarray, width: int, height: int):
     x_w = x/w * W/2 + W/2, y_w likewise (y up, row 0 at the bottom), z_w = z/w * 1/2 + 1/2,
     in float32 with the reciprocal first, as Mesa's draw module computes them."""
     clip = clip.astype(f32)
-    inv_w = f32(1.0) / clip[..., 3]
-    scale = np.array([width / 2, height / 2, 0.5], f32)
-    window = (clip[..., :3] * inv_w[..., None]) * scale + scale * np.array([1, 1, 1], f32)
-    window[..., 2] = (clip[..., 2] * inv_w) * f32(0.5) + f32(0.5)
+    inv_w = f32(1.0) / clip[..., 3]                       # the perspective divide: 1/w once
+    ndc = clip[..., :3] * inv_w[..., None]                 # normalised device coordinates
+    scale = np.array([width / 2, height / 2, 0.5], f32)    # viewport (0, 0, W, H), depth range [0, 1]
+    translate = scale
+    window = ndc * scale + translate
     return window.astype(f32), inv_w.astype(np.float64)
 
 
