@@ -254,7 +254,8 @@ def test_image_inverted_block_fails_the_suite_and_shows_in_the_report(inverted_r
     assert r.returncode == 1, r.stdout[-3000:] + r.stderr[-2000:]
     failed = set(re.findall(r"^FAILED \S+::(\S+)", r.stdout, re.M))
     expected = {f"test_image_matches_reference[{n}]" for n in blocks} | \
-               {f"test_image_osmesa_render_matches_egl_reference[{n}]" for n in blocks}
+               {f"test_image_osmesa_render_matches_egl_reference[{n}]" for n in blocks} | \
+               {f"test_image_reference_has_no_multisampling_or_text[{n}]" for n in blocks if not is_lit(n)}
     assert failed == expected, r.stdout[-3000:]
     # the report: those rows failed, and first
     page = (out / R.REPORT_PAGE).read_text()
@@ -278,7 +279,7 @@ def test_image_inverted_block_fails_the_suite_and_shows_in_the_report(inverted_r
         ys, xs = np.nonzero(diff)
         assert (xs.min(), xs.max(), ys.min(), ys.max()) == (x0, x0 + 7, y0, y0 + 7)
         assert (out / "images" / f"{name}.flip.png").stat().st_size > 0
-    assert f"{len(blocks) * 2} failed" in r.stdout
+    assert f"{len(expected)} failed" in r.stdout
 
 
 # ------------------------------------------------------------------ the report in a real browser
