@@ -37,6 +37,10 @@ from shadelab.errors import UsageError
 from shadelab.frame import Draw, Frame
 
 SAMPLES = 0   # pyrender's default is 4; 0 = single-sample, as every other backend here
+# pyrender's OffscreenRenderer, when garbage-collected, calls eglTerminate on the EGL display it
+# shares with every other context of this process (seen here: the next eglMakeCurrent fails with
+# EGL_BAD_DISPLAY). Renderers are therefore kept for the life of the process.
+_KEEP_ALIVE: list = []
 
 
 def _import_pyrender():
@@ -79,6 +83,7 @@ class PyrenderBackend:
         self.pyrender = _import_pyrender()
         try:
             self.renderer = self.pyrender.OffscreenRenderer(64, 64)
+            _KEEP_ALIVE.append(self.renderer)
         except Exception as e:
             raise UsageError(f"the pyrender backend cannot start EGL: {' '.join(str(e).split()) or type(e).__name__}") from None
         self.meshes = weakref.WeakKeyDictionary()   # our Mesh -> pyrender Mesh (GPU buffers kept)
