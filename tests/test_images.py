@@ -245,25 +245,40 @@ def inverted_run(tmp_path_factory):
     refs = tmp / "reference_images"
     shutil.copytree(REFDIR, refs)        # a copy: the committed references are never touched
     blocks = {n: invert_block(refs / MANIFEST["images"][n]["file"]) for n in SPHERE_SCENE}
+    # and two references made with the light a tenth of a unit away (as if the renderer moved it)
+    moved = {n: axis for n, axis in (("shadow-gouraud", 0), ("specular-phong", 2)) if n in NAMES}
+    for n, axis in moved.items():
+        P = list(C.request_scene(request_of(n)).light_position)
+        P[axis] += 0.1
+        C.write_pixels(refs / MANIFEST["images"][n]["file"],
+                       C.render_request(request_of(n), light_position=tuple(P)))
     r = run_image_suite(refs, tmp / "test-output")
-    return {"result": r, "out": tmp / "test-output", "blocks": blocks}
+    return {"result": r, "out": tmp / "test-output", "blocks": blocks, "moved": moved}
 
 
-def test_image_inverted_block_fails_the_suite_and_shows_in_the_report(inverted_run):
-    r, out, blocks = inverted_run["result"], inverted_run["out"], inverted_run["blocks"]
+def test_image_inverted_block_or_moved_light_fails_the_suite_and_shows_in_the_report(inverted_run):
+    """Done when: an 8x8 block inverted in the middle of every sphere-scene reference, or a
+    reference whose light sits a tenth of a unit away, makes `scripts/test -k image` fail, and
+    test-output/report.html shows it."""
+    r, out, blocks, moved = (inverted_run[k] for k in ("result", "out", "blocks", "moved"))
     assert r.returncode == 1, r.stdout[-3000:] + r.stderr[-2000:]
     failed = set(re.findall(r"^FAILED \S+::(\S+)", r.stdout, re.M))
-    expected = {f"test_image_matches_reference[{n}]" for n in blocks} | \
-               {f"test_image_osmesa_render_matches_egl_reference[{n}]" for n in blocks} | \
+    broken = set(blocks) | set(moved)
+    expected = {f"test_image_matches_reference[{n}]" for n in broken} | \
+               {f"test_image_osmesa_render_matches_egl_reference[{n}]" for n in broken} | \
                {f"test_image_reference_has_no_multisampling_or_text[{n}]" for n in blocks if not is_lit(n)}
-    assert failed == expected, r.stdout[-3000:]
+    # (a reference made with the light moved matches a render with the light moved: that
+    # check of the moved-light test fails too, and only that one)
+    moved_checks = {t for t in failed if t.startswith("test_image_light_moved_a_tenth_fails[")}
+    assert moved_checks == {f"test_image_light_moved_a_tenth_fails[{'xyz'[axis]}-{n}]" for n, axis in moved.items()}
+    assert failed - moved_checks == expected, r.stdout[-3000:]
     # the report: those rows failed, and first
     page = (out / R.REPORT_PAGE).read_text()
     rows = re.findall(r'<tr class="(\w+)" id="[^"]*" data-name="([^"]+)"', page)
     main_rows = [name for _, name in rows if "(" not in name]
     assert sorted(main_rows) == NAMES
     failing = [name for v, name in rows if v == "fail"]
-    assert set(failing) == set(blocks) | {f"{n} (OSMesa)" for n in blocks}
+    assert set(failing) == broken | {f"{n} (OSMesa)" for n in broken}
     assert [v for v, _ in rows[:len(failing)]] == ["fail"] * len(failing), "failed rows come first"
     # hovering swaps: the New cell holds new then reference, the Reference cell the other way round
     for name in blocks:
@@ -279,7 +294,7 @@ def test_image_inverted_block_fails_the_suite_and_shows_in_the_report(inverted_r
         ys, xs = np.nonzero(diff)
         assert (xs.min(), xs.max(), ys.min(), ys.max()) == (x0, x0 + 7, y0, y0 + 7)
         assert (out / "images" / f"{name}.flip.png").stat().st_size > 0
-    assert f"{len(expected)} failed" in r.stdout
+    assert f"{len(expected) + len(moved_checks)} failed" in r.stdout
 
 
 # ------------------------------------------------------------------ the report in a real browser
