@@ -90,11 +90,29 @@ def generated_scenes(draw):
 @settings(max_examples=int(os.environ.get("SHADELAB_EXAMPLES", 120)), suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 @given(generated_scenes())
 def test_generated_scenes_agree_with_gl_and_never_give_nan(s):
-    numpy_float = get_backend("numpy").render(build_frame(s), float_target=True).rgba
+    frame = build_frame(s)
+    numpy_float = get_backend("numpy").render(frame, float_target=True).rgba
     assert np.isfinite(numpy_float).all()
+    # A positional light exactly on a vertex (hypothesis finds (0, 0, 1) on a 3 x 2 sphere)
+    # leaves L = VP / |VP| undefined: real GL computes NaN there, we give the vertex ambient
+    # only (no NaN, checked above); the two are not compared.
+    assume(not light_on_a_vertex(frame))
     r = check.check(s, ("numpy", "gl"))
     assert r["within1"] >= 0.999, r
     assert r["coverage_diff"] == 0, r
+
+
+def light_on_a_vertex(frame) -> bool:
+    from shadelab import rasterizer
+    p = frame.light.position
+    if p[3] == 0:
+        return False
+    for d in frame.draws:
+        if d.lit:
+            P = rasterizer.transform_vertices(d.modelview, d.mesh.positions)[:, :3]
+            if (np.linalg.norm(P - p[:3] / p[3], axis=1) < 1e-4).any():
+                return True
+    return False
 
 
 # ------------------------------------------------------------------ the backend's contract

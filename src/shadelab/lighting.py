@@ -41,7 +41,11 @@ def lambert(N: np.ndarray, L: np.ndarray) -> np.ndarray:
 def distance_factor(k: np.ndarray, inv_dist: np.ndarray) -> np.ndarray:
     """d = 1 / (kc + kl dist + kq dist^2) for a positional light (GL's attenuation)."""
     dist = 1.0 / inv_dist
-    return 1.0 / (k[0] + k[1] * dist + k[2] * dist * dist)
+    denominator = k[0] + k[1] * dist + k[2] * dist * dist
+    # at the light itself with kc = 0 the factor is infinite: the largest float instead (the
+    # clamp to [0, 1] then makes it white wherever a term is non-zero), never inf * 0 = NaN
+    return np.divide(1.0, denominator, out=np.full(np.shape(denominator), np.finfo(np.float64).max),
+                     where=denominator > 0)
 
 
 # 5.2 The highlight: Blinn's half vector and Phong's reflection vector -------------------
@@ -80,8 +84,11 @@ def light0_color(P: np.ndarray, N: np.ndarray, light0, material, Ia_model: np.nd
     k = np.asarray(light0.k, np.float64)
     if position[3] != 0.0:                        # positional light: L towards it, attenuated
         VP = position[:3] / position[3] - P
-        inv_dist = 1.0 / np.sqrt(dot(VP, VP))
-        L = VP * inv_dist[..., None]
+        dist2 = dot(VP, VP)
+        # a point exactly at the light has no direction to it (GL gives NaN there): L = 0,
+        # so it gets ambient only
+        inv_dist = np.divide(1.0, np.sqrt(dist2), out=np.full(dist2.shape, np.inf), where=dist2 > 0)
+        L = np.where((dist2 > 0)[..., None], VP * np.where(dist2 > 0, inv_dist, 0.0)[..., None], 0.0)
         d = distance_factor(k, inv_dist)
     else:                                         # directional light (w = 0): no distance factor
         L = np.broadcast_to(normalize(position[:3]), N.shape)
