@@ -6,7 +6,7 @@ Read it top to bottom, like tinyrenderer's our_gl.cpp. Each stage is one functio
                                MVP * vec4(P, 1)); Gouraud and flat light each vertex here (5.3)
     2. assemble_primitives     vertices -> triangles / line segments; flat shading copies the
                                provoking (last) vertex's colour onto the whole primitive
-    3. clip_polygons           Sutherland-Hodgman in homogeneous coordinates against the six
+    3. clip_polygons/lines     Sutherland-Hodgman in homogeneous coordinates against the six
                                planes of the view volume (near plane: a camera inside the sphere)
     4. viewport_transform      perspective divide, then window coordinates (float32)
     5. snap_to_fixed           8 sub-pixel bits, as llvmpipe snaps (FACTS.md section 4)
@@ -18,7 +18,18 @@ Read it top to bottom, like tinyrenderer's our_gl.cpp. Each stage is one functio
                                chapter's scanline form, I_s = I_{s-1} + dI_s (5.3)
     9. fragment_stage          Phong shading lights every visible fragment (5.4); the others
                                take the interpolated colour
-   10. write_pixels            round as llvmpipe rounds: clip(round_half_even(float32(c) * 255))
+   10. to_unorm8               round as llvmpipe rounds: clip(round_half_even(float32(c) * 255))
+
+render() at the bottom runs them in order. To follow one triangle by hand:
+
+    frame = build_frame(load_scene("sphere")); draw = frame.draws[0]
+    clip, I = vertex_stage(frame, draw)                 # I: the lit colour of every vertex
+    tri = assemble_primitives(draw, clip, I)[100:101]   # triangle 100: (1, 3, 4 + 4)
+    tris, src = clip_polygons(tri)
+    setup = setup_triangles(tris, src, frame.width, frame.height)
+    best = rasterize_tile(setup, np.arange(len(setup.prim)), (0, 511, 0, 511))
+    px, py, t = visible_fragments(best, np.arange(len(setup.prim)), (0, 511, 0, 511))
+    I_pixels = interpolate(setup, t, px, py)            # one colour per covered pixel
 
 Everything is vectorised over primitives and pixels, the image is processed in tiles (memory
 stays bounded at any size) and only the fragments that survive the depth test are shaded.
