@@ -478,7 +478,21 @@ def candidate_pixels(bbox: np.ndarray):
     row = local // wr
     px = np.repeat(bbox[:, 0], n) + (local - row * wr)
     py = np.repeat(bbox[:, 2], n) + row
-    return which, px, py
+    return which, px, py, n
+
+
+def edge_test(A, B, C, X, Y, counts=None) -> np.ndarray:
+    """Inside (all three edge functions >= 0) for candidates at fixed-point X, Y. A, B, C are the
+    per-primitive coefficients (P, 3); with `counts`, primitive p owns the next counts[p]
+    candidates (repeat, faster than gathering), otherwise A, B, C are already per candidate."""
+    spread = (lambda c: np.repeat(c, counts)) if counts is not None else (lambda c: c)
+    e_all = None
+    for k in range(3):
+        e = spread(A[:, k]) * X
+        e += spread(B[:, k]) * Y
+        e += spread(C[:, k])
+        e_all = e if e_all is None else (e_all | e)     # the sign bit of the OR: any negative
+    return e_all >= 0
 
 
 def line_candidate_pixels(line: np.ndarray, bbox: np.ndarray):
@@ -533,20 +547,16 @@ def rasterize_tile(setup: Setup, order: np.ndarray, tile: tuple) -> np.ndarray:
     batch_of = ends // MAX_CANDIDATES
     for batch in np.unique(batch_of):
         sel = np.nonzero(batch_of == batch)[0]
-        tri, lin = sel[~is_line[sel]], sel[is_line[sel]]
-        which, px, py = candidate_pixels(boxes[tri])
-        t = ids[tri][which]
+        tri, lin = ids[sel[~is_line[sel]]], ids[sel[is_line[sel]]]
+        which, px, py, counts = candidate_pixels(boxes[sel[~is_line[sel]]])
+        inside = edge_test(setup.A[tri], setup.B[tri], setup.C[tri], px * FIXED_ONE, py * FIXED_ONE, counts)
+        t, px, py = tri[which[inside]], px[inside], py[inside]
         if lin.size:
-            which, lx, ly = line_candidate_pixels(setup.line[ids[lin]], boxes[lin])
-            t = np.concatenate([t, ids[lin][which]])
-            px, py = np.concatenate([px, lx]), np.concatenate([py, ly])
-        X, Y = px * FIXED_ONE, py * FIXED_ONE
-        # inside: all three edge functions >= 0 (the sign bit of their OR is clear)
-        e = (setup.A[t, 0] * X + setup.B[t, 0] * Y + setup.C[t, 0]) \
-            | (setup.A[t, 1] * X + setup.B[t, 1] * Y + setup.C[t, 1]) \
-            | (setup.A[t, 2] * X + setup.B[t, 2] * Y + setup.C[t, 2])
-        inside = e >= 0
-        t, px, py = t[inside], px[inside], py[inside]
+            which, lx, ly = line_candidate_pixels(setup.line[lin], boxes[sel[is_line[sel]]])
+            lt = lin[which]
+            inside = edge_test(setup.A[lt], setup.B[lt], setup.C[lt], lx * FIXED_ONE, ly * FIXED_ONE)
+            t = np.concatenate([t, lt[inside]])
+            px, py = np.concatenate([px, lx[inside]]), np.concatenate([py, ly[inside]])
         # depth at the pixel centre, 24-bit unsigned integer
         zp = setup.z_plane[t]
         z = zp[:, 0] * (px + 0.5) + zp[:, 1] * (py + 0.5) + zp[:, 2]
