@@ -231,3 +231,14 @@ def test_scanline_renders_agree_with_gl_on_the_sphere():
     a = agreement(render("sphere", "gl", width=256, height=256),
                   render("sphere", "numpy", width=256, height=256, interpolation="scanline"))
     assert a["within1"] >= 0.999, a
+
+
+def test_a_line_outside_one_plane_at_both_ends_is_dropped():
+    """Both ends equally far outside the far plane (or in front of the near plane, as the x axis
+    is for a camera inside the sphere with a large near distance): nothing is drawn, although
+    the clip distance is the same at both ends (no crossing to compute)."""
+    P = np.array([[-0.5, 0.1, 1.5], [0.5, 0.1, 1.5], [-0.5, -0.3, -1.2], [0.7, -0.2, -1.2]])
+    frame = unlit_frame([P[:2], P[2:]], kind="lines")
+    gl, nb = both(frame)
+    assert (gl == nb).all()
+    assert nb[..., :3].max() == 0

@@ -220,8 +220,9 @@ def clip_against_plane(poly: np.ndarray, count: np.ndarray, plane: np.ndarray):
 def clip_lines(prims: np.ndarray):
     """Clip line segments (S, 2, C) against the view volume; returns (segments, source index).
 
-    As Mesa's do_clip_line: for every plane, t0 grows where the first vertex is outside and t1
-    where the second is, each measured from its own (outside) vertex; t0 + t1 >= 1 drops it."""
+    As Mesa's draw module: a segment with both ends outside one plane is dropped; otherwise
+    (do_clip_line) for every plane t0 grows where the first vertex is outside and t1 where the
+    second is, each measured from its own (outside) vertex, and t0 + t1 >= 1 drops it."""
     a, b = prims[:, 0], prims[:, 1]
     t0 = np.zeros(len(prims), f32)
     t1 = np.zeros(len(prims), f32)
@@ -230,10 +231,12 @@ def clip_lines(prims: np.ndarray):
             da, db = clip_distance(a, plane), clip_distance(b, plane)
             t1 = np.where(db < 0, np.maximum(t1, db / (db - da)), t1)
             t0 = np.where(da < 0, np.maximum(t0, da / (da - db)), t0)
-    keep = np.nonzero(t0 + t1 < 1)[0]
+    code_a, code_b = outcodes(a), outcodes(b)
+    culled = (code_a & code_b) != 0                    # both ends outside one plane
+    keep = np.nonzero(~culled & (t0 + t1 < 1))[0]
     a, b, t0, t1 = a[keep], b[keep], t0[keep], t1[keep]
-    a_out = outcodes(a) != 0
-    b_out = outcodes(b) != 0
+    a_out = code_a[keep] != 0
+    b_out = code_b[keep] != 0
     a2 = np.where(a_out[:, None], lerp_from_outside(a, b, t0), a)
     b2 = np.where(b_out[:, None], lerp_from_outside(b, a, t1), b)
     return np.stack([a2, b2], axis=1), keep
