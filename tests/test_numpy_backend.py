@@ -41,6 +41,17 @@ def test_every_toggle_agrees():
                 assert r["within1"] >= 0.999 and r["coverage_diff"] == 0, (name, case, shading, r)
 
 
+def test_line_end_exactly_on_its_pixels_diamond():
+    """Found by the generated suite: the z axis starts at x_w - floor(x_w) - 1/2 = -0.050488,
+    y: -0.449511, on the very edge of the diamond |dx| + |dy| < 1/2 that decides whether
+    llvmpipe draws the first pixel; only the fused multiply-add of the draw module's viewport
+    transform puts it inside, as llvmpipe has it."""
+    s = scene("sphere", width=38, height=27, eye=(0.0, 0.0, 3.0), near=0.01, slices=3, stacks=2,
+              angle=14.0, light_position=(0.0, 0.0, 1.0, 1.0))
+    r = check.check(s, ("numpy", "gl"))
+    assert r["max_diff"] <= 1 and r["coverage_diff"] == 0, r
+
+
 # ------------------------------------------------------------------ generated scenes
 
 direction = st.tuples(*[st.floats(-1, 1)] * 3).filter(lambda v: 0.05 < sum(x * x for x in v))

@@ -79,8 +79,11 @@ def lighting_space(s: Scene, modelview: np.ndarray) -> str:
     positional light, a local viewer, or a modelview that does not preserve lengths. Otherwise
     (a directional light, the infinite viewer, a rotation) it lights in OBJECT space: normals
     as given, the light direction and eye z taken back by the inverse modelview on the CPU.
-    Mathematically the same; the rounding differs, which decides N.L > 0 where N.L is ~1e-8."""
-    if s.light_position[3] != 0 or s.viewer == "local" or not glmath.is_rotation(modelview):
+    Mathematically the same; the rounding differs, which decides N.L > 0 where N.L is ~1e-8.
+    Phong's (R.V)^n is not a fixed-function model: the shaders' V = (0, 0, 1) is eye space, so
+    that model always lights in eye space."""
+    if s.light_position[3] != 0 or s.viewer == "local" or not glmath.is_rotation(modelview) \
+            or s.specular_model != "blinn":
         return "eye"
     return "object"
 

@@ -66,7 +66,7 @@ def phong_cosine(N: np.ndarray, L: np.ndarray, V: np.ndarray) -> np.ndarray:
 
 def light0_color(P: np.ndarray, N: np.ndarray, light0, material, Ia_model: np.ndarray,
                  local_viewer: bool, specular_model: str,
-                 mesa_shininess0_quirk: bool = False) -> np.ndarray:
+                 mesa_shininess0_quirk: bool = False, direction=None, H_inf=None) -> np.ndarray:
     """RGBA intensity at eye-space points P with normals N (both (..., 3)), clamped to [0, 1].
 
     light0 is a frame.Light (position in eye space, Ia, Id, Is, k); material a frame.Material
@@ -77,11 +77,17 @@ def light0_color(P: np.ndarray, N: np.ndarray, light0, material, Ia_model: np.nd
     mesa_shininess0_quirk: as in basic_lighting.glsl, for the per-vertex programs that must
     equal real fixed-function GL: with n = 0 and a distance factor other than (1, 0, 0) on a
     positional light, Mesa's program gives the highlight factor (N.L)^(N.L) instead of 1.
+
+    direction, H_inf: a directional light's unit L and Blinn's H for the infinite viewer, which
+    fixed-function GL computes once on the CPU (frame.Light.direction and H_inf, or a draw's
+    light_L and light_H when it is lit in object space; default: light0's).
     """
     P = np.asarray(P, np.float64)
     N = np.asarray(N, np.float64)
     position = np.asarray(light0.position, np.float64)
     k = np.asarray(light0.k, np.float64)
+    direction = light0.direction if direction is None else direction
+    H_inf = light0.H_inf if H_inf is None else H_inf
     if position[3] != 0.0:                        # positional light: L towards it, attenuated
         VP = position[:3] / position[3] - P
         dist2 = dot(VP, VP)
@@ -89,9 +95,9 @@ def light0_color(P: np.ndarray, N: np.ndarray, light0, material, Ia_model: np.nd
         # so it gets ambient only
         inv_dist = np.divide(1.0, np.sqrt(dist2), out=np.full(dist2.shape, np.inf), where=dist2 > 0)
         L = np.where((dist2 > 0)[..., None], VP * np.where(dist2 > 0, inv_dist, 0.0)[..., None], 0.0)
-        d = distance_factor(k, inv_dist)
+        d = distance_factor(k, inv_dist) if tuple(k) != (1.0, 0.0, 0.0) else np.ones(dist2.shape)
     else:                                         # directional light (w = 0): no distance factor
-        L = np.broadcast_to(normalize(position[:3]), N.shape)
+        L = np.broadcast_to(np.asarray(direction, np.float64), N.shape)   # normalize(position)
         d = np.ones(N.shape[:-1])
     if local_viewer:                              # V towards the eye, or GL's infinite viewer
         V = normalize(-P)
@@ -100,7 +106,12 @@ def light0_color(P: np.ndarray, N: np.ndarray, light0, material, Ia_model: np.nd
 
     NdotL = dot(N, L)
     lit_side = NdotL > 0.0                        # f: no highlight on the dark side
-    cosine = blinn_cosine(N, L, V) if specular_model == "blinn" else phong_cosine(N, L, V)
+    if specular_model == "phong":
+        cosine = phong_cosine(N, L, V)
+    elif position[3] == 0.0 and not local_viewer:
+        cosine = dot(N, np.asarray(H_inf, np.float64))   # H = normalize(L + V), once per light
+    else:
+        cosine = blinn_cosine(N, L, V)
     n = float(np.float32(material.n))              # a float uniform: 1e-300 is 0 there too
     attenuated = position[3] != 0.0 and tuple(k) != (1.0, 0.0, 0.0)
     if n == 0.0 and mesa_shininess0_quirk and attenuated:   # Mesa's LIT with N.L in every lane

@@ -76,11 +76,15 @@ def transform_vertices(M: np.ndarray, P: np.ndarray) -> np.ndarray:
     return ((P[:, 0:1] * M[:, 0] + P[:, 1:2] * M[:, 1]) + P[:, 2:3] * M[:, 2]) + M[:, 3]
 
 
-def eye_normals(draw) -> np.ndarray:
+def lighting_normals(draw) -> np.ndarray:
     """Normals by the inverse transpose of the modelview (GL_NORMALIZE is off: no renormalising).
-    Lines and arrowheads have none of their own and use the current normal (FACTS.md 1)."""
+    Lines and arrowheads have none of their own and use the current normal (FACTS.md 1).
+    A draw that fixed-function GL lights in object space (frame.lighting_space: a directional
+    light, the infinite viewer, a rotation) keeps its normals as they are."""
     N = draw.mesh.normals if draw.current_normal is None else np.asarray(draw.current_normal)[None, :]
     N = np.broadcast_to(np.asarray(N, f32), (len(draw.mesh.positions), 3))
+    if getattr(draw, "light_space", "eye") == "object":
+        return N.astype(np.float64)
     M = glmath.normal_matrix(draw.modelview)                 # float32, as the uniform holds it
     # normal_matrix * N in float32, column by column as the shader sums it
     return ((N[:, 0:1] * M[:, 0] + N[:, 1:2] * M[:, 1]) + N[:, 2:3] * M[:, 2]).astype(np.float64)
@@ -97,12 +101,13 @@ def vertex_stage(frame, draw):
     clip = transform_vertices(draw.mvp, positions)
     if draw.program in ("gouraud", "flat", "phong"):
         P = transform_vertices(draw.modelview, positions)[:, :3].astype(np.float64)
-        N = eye_normals(draw)
+        N = lighting_normals(draw)
         if draw.program == "phong":
             return clip, np.concatenate([P, N], axis=1)
         return clip, light0_color(P, N, frame.light, draw.material, frame.Ia_model,
                                   frame.local_viewer, frame.specular_model,
-                                  mesa_shininess0_quirk=True)    # per vertex = fixed-function GL
+                                  mesa_shininess0_quirk=True,    # per vertex = fixed-function GL
+                                  direction=draw.light_L, H_inf=draw.light_H)
     color = np.broadcast_to(np.asarray(draw.color, np.float64), (len(positions), 4))
     return clip, np.array(color)
 
@@ -112,13 +117,15 @@ def vertex_stage(frame, draw):
 # ==========================================================================================
 
 def assemble_primitives(draw, clip: np.ndarray, varyings: np.ndarray) -> np.ndarray:
-    """(T, n, 4 + k): each primitive's n vertices (3 for triangles, 2 for lines) with the clip
-    position first and the varyings after. GL_FLAT gives the whole primitive the colour of its
-    provoking vertex, the last one (GL's default convention)."""
-    vertices = np.concatenate([clip.astype(np.float64), varyings], axis=1)
+    """(T, n, 4 + k + 1): each primitive's n vertices (3 for triangles, 2 for lines) with the
+    clip position first, the k varyings after, and last a flag the clipper sets on the vertices
+    it makes (0 here). GL_FLAT gives the whole primitive the colour of its provoking vertex,
+    the last one (GL's default convention)."""
+    made_by_clipper = np.zeros((len(clip), 1))
+    vertices = np.concatenate([clip.astype(np.float64), varyings, made_by_clipper], axis=1)
     prims = vertices[draw.mesh.indices.astype(np.intp)]
     if draw.program == "flat":
-        prims[:, :, 4:] = prims[:, -1:, 4:]
+        prims[:, :, 4:-1] = prims[:, -1:, 4:-1]
     return prims
 
 
@@ -145,6 +152,7 @@ def lerp_from_outside(out_v: np.ndarray, in_v: np.ndarray, t: np.ndarray) -> np.
     new = out_v + t[..., None] * (in_v - out_v)
     o, i, t32 = out_v[..., :4].astype(f32), in_v[..., :4].astype(f32), t.astype(f32)[..., None]
     new[..., :4] = o + t32 * (i - o)
+    new[..., -1] = 1.0                                   # made by the clipper
     return new
 
 
@@ -246,17 +254,25 @@ def clip_lines(prims: np.ndarray):
 # 4. Perspective divide and the viewport transform
 # ==========================================================================================
 
-def viewport_transform(clip: np.ndarray, width: int, height: int):
+def viewport_transform(clip: np.ndarray, width: int, height: int, made_by_clipper=None):
     """Window coordinates (..., 3) float32 and 1/w (...,) float64.
 
-    x_w = x/w * W/2 + W/2, y_w likewise (y up, row 0 at the bottom), z_w = z/w * 1/2 + 1/2,
-    in float32 with the reciprocal first, as Mesa's draw module computes them."""
+    x_w = x/w * W/2 + W/2, y_w likewise (y up, row 0 at the bottom: an FBO is not flipped),
+    z_w = z/w * 1/2 + 1/2, in float32 with the reciprocal first, as Mesa's draw module computes
+    them: its generated
+    code fuses the multiply-add (lp_build_fmuladd: one rounding), while the vertices the
+    clipper makes get theirs in C, rounded twice (draw_pipe_clip.c). The last bit matters where
+    a line's end sits on the edge of its pixel's diamond."""
     clip = clip.astype(f32)
     inv_w = f32(1.0) / clip[..., 3]                       # the perspective divide: 1/w once
     ndc = clip[..., :3] * inv_w[..., None]                 # normalised device coordinates
     scale = np.array([width / 2, height / 2, 0.5], f32)    # viewport (0, 0, W, H), depth range [0, 1]
     translate = scale
-    window = ndc * scale + translate
+    fused = (ndc.astype(np.float64) * scale + translate).astype(f32)   # exact product, one rounding
+    if made_by_clipper is not None:
+        window = np.where(np.asarray(made_by_clipper, bool)[..., None], ndc * scale + translate, fused)
+    else:
+        window = fused
     return window.astype(f32), inv_w.astype(np.float64)
 
 
@@ -292,12 +308,13 @@ class Setup:
 
 
 def edge_functions(X: np.ndarray, Y: np.ndarray):
-    """Integer edge functions of triangles with fixed-point vertices X, Y (T, 3), made
-    counter-clockwise, with the tie rule folded into C so that "inside" is E >= 0 for all three.
+    """Integer edge functions of triangles with fixed-point vertices X, Y (T, 3), ordered so
+    that their area is positive, with the tie rule folded into C so that "inside" is E >= 0
+    for all three.
 
     A pixel centre exactly on an edge belongs to the triangle whose left or bottom edge it is
-    (GL window coordinates, y up): llvmpipe's bottom-left fill convention (FACTS.md 4).
-    Returns A, B, C (T, 3) and the twice-signed area (T,)."""
+    in GL window coordinates, y up (FACTS.md 4; llvmpipe's "top-left" rule in its own y-down
+    terms, as an FBO's row 0 is its top). Returns A, B, C (T, 3) and the twice-signed area (T,)."""
     area = (X[:, 1] - X[:, 0]) * (Y[:, 2] - Y[:, 0]) - (X[:, 2] - X[:, 0]) * (Y[:, 1] - Y[:, 0])
     cw = area < 0                                     # make every triangle counter-clockwise
     X = np.where(cw[:, None], X[:, [0, 2, 1]], X)
@@ -305,23 +322,27 @@ def edge_functions(X: np.ndarray, Y: np.ndarray):
     Xa, Ya = X, Y
     Xb, Yb = np.roll(X, -1, axis=1), np.roll(Y, -1, axis=1)      # edge k runs from vertex k to k+1
     dx, dy = Xb - Xa, Yb - Ya
-    # E_k(P) = cross(b - a, P - a) = dx (Y - Ya) - dy (X - Xa) > 0 on the left: the inside
+    # E_k(P) = cross(b - a, P - a) = dx (Y - Ya) - dy (X - Xa) > 0 on the inside
     A = -dy
     B = dx
     C = dy * Xa - dx * Ya
-    # left edges (going down, dy < 0) and bottom edges (horizontal, going right) own their
-    # pixel centres: E >= 0 there; the others need E > 0, i.e. E - 1 >= 0
+    # counter-clockwise, y up: left edges run downwards (dy < 0) and bottom edges (horizontal)
+    # to the right: those own their pixel centres, E >= 0 there; the others need E > 0,
+    # i.e. E - 1 >= 0
     owns = (dy < 0) | ((dy == 0) & (dx > 0))
     C = C - (~owns)
     return A, B, C, np.abs(area)
 
 
 def bounding_boxes(X: np.ndarray, Y: np.ndarray, width: int, height: int) -> np.ndarray:
-    """Inclusive pixel bounds of the pixel centres (multiples of 256) inside the snapped bbox."""
-    x0 = -((-X.min(axis=1)) // FIXED_ONE)         # ceil
-    x1 = X.max(axis=1) // FIXED_ONE               # floor
-    y0 = -((-Y.min(axis=1)) // FIXED_ONE)
-    y1 = Y.max(axis=1) // FIXED_ONE
+    """Inclusive pixel bounds of the snapped bounding box as llvmpipe rounds it (lp_setup_tri.c):
+    a pixel centre (a multiple of 256) exactly on the left or bottom side is in, on the right
+    or top side out."""
+    adj = 0                                            # bottom_edge_rule off for an FBO
+    x0 = (X.min(axis=1) + FIXED_ONE - 1) >> FIXED_ORDER
+    x1 = ((X.max(axis=1) + FIXED_ONE - 1) >> FIXED_ORDER) - 1
+    y0 = (Y.min(axis=1) + FIXED_ONE - 1 + adj) >> FIXED_ORDER
+    y1 = ((Y.max(axis=1) + FIXED_ONE - 1 + adj) >> FIXED_ORDER) - 1
     return np.stack([np.maximum(x0, 0), np.minimum(x1, width - 1),
                      np.maximum(y0, 0), np.minimum(y1, height - 1)], axis=1)
 
@@ -344,7 +365,7 @@ def barycentric_planes(window: np.ndarray) -> np.ndarray:
 
 def setup_triangles(tris: np.ndarray, src: np.ndarray, width: int, height: int) -> Setup:
     """Triangles (T, 3, 4 + k) in clip space -> raster setup. Zero-area triangles are dropped."""
-    window, inv_w = viewport_transform(tris[:, :, :4], width, height)
+    window, inv_w = viewport_transform(tris[:, :, :4], width, height, tris[:, :, -1])
     X, Y = snap_to_fixed(window[:, :, 0]), snap_to_fixed(window[:, :, 1])
     A, B, C, area = edge_functions(X, Y)
     live = area > 0
@@ -353,7 +374,7 @@ def setup_triangles(tris: np.ndarray, src: np.ndarray, width: int, height: int) 
     z_plane = (weights * z[:, :, None]).sum(axis=1)                     # z_w is screen-linear
     return Setup(A[live], B[live], C[live], bounding_boxes(X, Y, width, height)[live],
                  z_plane[live], weights[live], inv_w[live], window[live].astype(np.float64),
-                 tris[live, :, 4:], src[live], np.full((int(live.sum()), 5), np.nan))
+                 tris[live, :, 4:-1], src[live], np.full((int(live.sum()), 5), np.nan))
 
 
 @np.errstate(invalid="ignore", divide="ignore")
@@ -404,10 +425,12 @@ def diamond_exit_quads(p1: np.ndarray, p2: np.ndarray):
     xo_s = np.where(fix_s, np.where(swap_x, -x1d - half, -x1d + half), zero)   # shift of original v1
     xo_e = np.where(fix_e, np.where(swap_x, -x2d - half, -x2d + half), zero)   # shift of original v2
     yo_s, yo_e = xo_s * dydx, xo_e * dydx
-    # y-major (bottom-left fill convention): ends shift along y
+    # y-major: ends shift along y. Which pixel-centre ties the raster keeps at each end was
+    # measured against llvmpipe with line ends on the half-pixel grid: the source reads one
+    # bottom_edge_rule for both ends; llvmpipe 22.3.6 behaves as below (start >=, end <=)
     swap_y = dy > 0
     will_start = np.where(swap_y, y1d >= 0, y1d < 0)
-    will_end = np.where(swap_y, y2d < 0, y2d >= 0)
+    will_end = np.where(swap_y, y2d <= 0, y2d > 0)
     fix_s, fix_e = ~x_major & (will_start != start_y), ~x_major & (will_end != end_y)
     yo_s = np.where(fix_s, np.where(swap_y, -y1d + half, -y1d - half), yo_s)
     yo_e = np.where(fix_e, np.where(swap_y, -y2d + half, -y2d - half), yo_e)
@@ -430,7 +453,7 @@ def setup_lines(segs: np.ndarray, src: np.ndarray, width: int, height: int) -> S
     triangles' edge rule as two triangles. Attributes vary along the major axis only (llvmpipe's
     "wide-lines formula"): weights (1 - t, t, 0) with t = (x - x1) / (x2 - x1) for an x-major
     line, (y - y1) / (y2 - y1) for a y-major one, made perspective-correct like any varying."""
-    window, inv_w = viewport_transform(segs[:, :, :4], width, height)
+    window, inv_w = viewport_transform(segs[:, :, :4], width, height, segs[:, :, -1])
     d = (window[:, 1, :2] - window[:, 0, :2]).astype(f32)
     live = (d * d).sum(axis=1) > 0
     window, inv_w, segs, src = window[live], inv_w[live], segs[live], src[live]
@@ -450,7 +473,7 @@ def setup_lines(segs: np.ndarray, src: np.ndarray, width: int, height: int) -> S
     weights = np.stack([one - t_plane, t_plane, np.zeros_like(t_plane)], axis=1)
     z = window[:, :, 2].astype(np.float64)
     z_plane = weights[:, 0] * z[:, 0, None] + weights[:, 1] * z[:, 1, None]
-    vary = np.concatenate([segs[:, :, 4:], segs[:, :1, 4:]], axis=1)
+    vary = np.concatenate([segs[:, :, 4:-1], segs[:, :1, 4:-1]], axis=1)
     win3 = np.concatenate([window, window[:, :1]], axis=1).astype(np.float64)
     iw3 = np.concatenate([inv_w, inv_w[:, :1]], axis=1)
     # the two triangles of one line follow each other in draw order
