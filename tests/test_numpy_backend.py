@@ -41,6 +41,18 @@ def test_every_toggle_agrees():
                 assert r["within1"] >= 0.999 and r["coverage_diff"] == 0, (name, case, shading, r)
 
 
+def test_light_along_an_axis_with_shininess_zero():
+    """Found by the generated suite: light (1, 0, 0, 0) is exactly perpendicular to a ring of
+    gluSphere normals, N.L ~ 1e-15, and with n = 0 the highlight jumps from 0 to Ks Is there.
+    Only lighting where Mesa lights (object space, L and H normalised on the CPU, frame.py)
+    lands on llvmpipe's side of the jump (it was 495 of 576 pixels off in eye space)."""
+    for eye in ((0.6, 0.0, 0.8), (0.8320502943378437, 0.0, 0.5547001962252291)):
+        s = scene("specular", width=24, height=24, eye=eye, near=0.01, slices=3, stacks=2,
+                  light_position=(1.0, 0.0, 0.0, 0.0), shininess=0.0)
+        r = check.check(s, ("numpy", "gl"))
+        assert r["max_diff"] <= 1 and r["coverage_diff"] == 0, r
+
+
 def test_line_end_exactly_on_its_pixels_diamond():
     """Found by the generated suite: the z axis starts at x_w - floor(x_w) - 1/2 = -0.050488,
     y: -0.449511, on the very edge of the diamond |dx| + |dy| < 1/2 that decides whether
@@ -74,12 +86,6 @@ def generated_scenes(draw):
     light = draw(st.tuples(*[st.floats(-8, 8)] * 3))
     w = draw(st.sampled_from([0.0, 1.0]))
     assume(sum(x * x for x in light) > 0.01)
-    # A directional light along an axis or in a coordinate plane is exactly perpendicular to
-    # whole rings of gluSphere normals (their sin(0) = 0 components), where the highlight gate
-    # f = [N.L > 0] is decided by rounding (N.L ~ 1e-15): llvmpipe's float32 inversesqrt and
-    # our float64 land on different sides, and the highlight jumps by Ks Is there (seen: 495 of
-    # 576 pixels on a 3 x 2 sphere, n = 0, light (1, 0, 0, 0)). Not generated; see the report.
-    assume(w == 1.0 or min(abs(x) for x in light) > 1e-3)
     slices = draw(st.integers(3, 40))
     stacks = draw(st.integers(2, 40))
     try:
