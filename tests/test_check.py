@@ -54,3 +54,12 @@ def test_check_on_osmesa():
     r = run_cli("check", "specular", "--platform", "osmesa", "--size", "200x150", "--json")
     assert r.returncode == 0, r.stderr
     assert json.loads(r.stdout)["platform"] == "osmesa" and json.loads(r.stdout)["max_diff"] <= 1
+
+
+def test_coverage_mask_marks_the_drawn_pixels():
+    from conftest import scene
+    from shadelab.check import render_with_coverage
+    img, covered = render_with_coverage("gl", "egl", scene("sphere", width=64, height=64, axes=False,
+                                                             marker=False))
+    assert covered[32, 32] and not covered[0, 0]
+    assert 0.05 < covered.mean() < 0.5          # the sphere, not the background

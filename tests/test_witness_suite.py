@@ -67,7 +67,11 @@ def request(draw):
     if draw(st.booleans()):
         kw["attenuation"] = (1.0, draw(st.floats(0, 0.5)), draw(st.floats(0, 0.2)))
     if draw(st.integers(0, 3)) == 0:
-        kw["slices"], kw["stacks"] = draw(st.integers(3, 80)), draw(st.integers(2, 80))
+        # stacks <= slices: for stacks > slices SGI GLU's gluSphere reads sinCache2a[stacks],
+        # an entry it never initialised, for the bottom apex normal (quad.c): the witness
+        # itself is then not deterministic (seen: 1 fresh run in 6 off by 22/255 at a pixel)
+        kw["slices"] = draw(st.integers(3, 80))
+        kw["stacks"] = draw(st.integers(2, kw["slices"]))
     return name, kind, kw
 
 

@@ -30,7 +30,7 @@ def render_with_coverage(backend_name: str, platform: str, scene):
     probe_clear = PROBE_CLEAR if tuple(scene.clear_color) != PROBE_CLEAR else (1.0, 0.0, 1.0, 1.0)
     probe_scene = dataclasses.replace(scene, clear_color=probe_clear)   # some backends read the Scene
     probe = backend.render(build_frame(probe_scene)).to_uint8()[..., :3]
-    return image, np.any(image != probe, axis=-1)
+    return image, np.all(image == probe, axis=-1)        # unchanged by the clear colour: covered
 
 
 def agreement(a: np.ndarray, b: np.ndarray, cover_a=None, cover_b=None) -> dict:

@@ -5,6 +5,10 @@ glLightfv, glColorMaterial, gluSphere, glMultMatrixf and friends through PyOpenG
 system GLU. It reads the Scene, not the Frame: it is an independent account of what the
 chapter's programs draw, and the GLSL path is compared against it pixel by pixel.
 
+One flaw of the witness is GLU's own: for stacks > slices gluSphere takes the bottom apex
+normal from sinCache2a[stacks], an entry it never initialised (quad.c), so that one normal is
+whatever the stack held. shadelab's geometry uses 0 there; the witness is not deterministic.
+
 PyOpenGL binds one window-system platform per process (PYOPENGL_PLATFORM, read at its first
 import): egl unless the first legacy render asks for osmesa.
 """
