@@ -92,8 +92,8 @@ class FrameFiles:
 
 
 def rgb8(image) -> np.ndarray:
-    """The frame's 8-bit RGB (an 8-bit framebuffer's values are exact multiples of 1/255)."""
-    return np.rint(np.clip(image.rgba[..., :3], 0.0, 1.0) * 255.0).astype(np.uint8)
+    """The frame's 8-bit RGB: the framebuffer's own bytes where the backend kept them."""
+    return np.ascontiguousarray(image.to_uint8()[..., :3])
 
 
 def write_rgb8(path: str, rgb: np.ndarray) -> None:

@@ -11,7 +11,6 @@
 from __future__ import annotations
 
 import importlib
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -26,13 +25,27 @@ REGISTRY = {
 BACKENDS = tuple(REGISTRY)
 
 
-@dataclass
 class Image:
-    rgba: np.ndarray   # (H, W, 4) float32 in [0, 1], top row first
-    bits: int          # 8: exact 8-bit framebuffer values (rgba * 255 is integral); 32: float target
-    depth: np.ndarray | None = None   # (H, W) window-space depth in [0, 1] where a backend gives it
+    """A rendered frame. `rgba`: (H, W, 4) float32 in [0, 1], top row first. `bits`: 8 when it
+    came from an 8-bit framebuffer (rgba * 255 is then integral), 32 from a float target.
+    `depth`: (H, W) window-space depth where a backend gives it. A backend that read 8-bit
+    bytes may hand them over as `u8`; the float view is then made only when asked for."""
+
+    def __init__(self, rgba: np.ndarray | None = None, bits: int = 8, depth: np.ndarray | None = None,
+                 u8: np.ndarray | None = None):
+        if rgba is None and u8 is None:
+            raise ValueError("an Image needs rgba or u8")
+        self._rgba, self._u8, self.bits, self.depth = rgba, u8, bits, depth
+
+    @property
+    def rgba(self) -> np.ndarray:
+        if self._rgba is None:
+            self._rgba = self._u8.astype(np.float32) / np.float32(255.0)
+        return self._rgba
 
     def to_uint8(self) -> np.ndarray:
+        if self._u8 is not None:
+            return self._u8
         return np.clip(np.rint(self.rgba * 255.0), 0, 255).astype(np.uint8)
 
 

@@ -82,9 +82,9 @@ class GLBackend:
             data = fbo.read(components=4, dtype="f4" if float_target else "f1")
         if float_target:
             rgba = np.frombuffer(data, np.float32).reshape(frame.height, frame.width, 4)
-        else:
-            rgba = np.frombuffer(data, np.uint8).reshape(frame.height, frame.width, 4).astype(np.float32) / 255.0
-        return Image(np.ascontiguousarray(rgba[::-1]), 32 if float_target else 8)
+            return Image(np.ascontiguousarray(rgba[::-1]), 32)
+        u8 = np.frombuffer(data, np.uint8).reshape(frame.height, frame.width, 4)
+        return Image(u8=np.ascontiguousarray(u8[::-1]), bits=8)     # GL's rows run bottom up
 
     def _draw(self, frame: Frame, d: Draw) -> None:
         prog = self.program(d.program)

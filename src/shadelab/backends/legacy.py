@@ -98,9 +98,9 @@ class LegacyBackend:
         data = GL.glReadPixels(0, 0, s.width, s.height, GL.GL_RGBA, kind)
         if float_target:
             rgba = np.frombuffer(data, np.float32).reshape(s.height, s.width, 4)
-        else:
-            rgba = np.frombuffer(data, np.uint8).reshape(s.height, s.width, 4).astype(np.float32) / 255.0
-        return Image(np.ascontiguousarray(rgba[::-1]), 32 if float_target else 8)
+            return Image(np.ascontiguousarray(rgba[::-1]), 32)
+        u8 = np.frombuffer(data, np.uint8).reshape(s.height, s.width, 4)
+        return Image(u8=np.ascontiguousarray(u8[::-1]), bits=8)
 
 
 # ---------------------------------------------------------------------------------------
