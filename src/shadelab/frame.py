@@ -57,6 +57,7 @@ class Draw:
     light_space: str = "eye"
     light_L: np.ndarray | None = None
     light_H: np.ndarray | None = None
+    normal_matrix: np.ndarray | None = None   # (3, 3) float32 as Mesa forms it; lit draws only
 
 
 @dataclass(frozen=True, eq=False)
@@ -145,7 +146,7 @@ def build_frame(s: Scene) -> Frame:
         space, L, H = _light_vectors(s, light, modelview, program)
         draws.append(Draw(name, mesh, modelview, glmath.mul(projection, modelview), color, lit,
                           material, None if mesh.normals is not None else state["normal"].copy(),
-                          program, space, L, H))
+                          program, space, L, H, glmath.normal_matrix(modelview) if lit else None))
         if mesh.last_normal is not None:
             state["normal"] = mesh.last_normal
 

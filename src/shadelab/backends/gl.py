@@ -12,7 +12,7 @@ import weakref
 import moderngl
 import numpy as np
 
-from shadelab import glmath, shaders
+from shadelab import shaders
 from shadelab.backends import Image
 from shadelab.contexts import create_moderngl_context
 from shadelab.frame import Draw, Frame
@@ -84,7 +84,7 @@ class GLBackend:
             rgba = np.frombuffer(data, np.float32).reshape(frame.height, frame.width, 4)
             return Image(np.ascontiguousarray(rgba[::-1]), 32)
         u8 = np.frombuffer(data, np.uint8).reshape(frame.height, frame.width, 4)
-        return Image(u8=np.ascontiguousarray(u8[::-1]), bits=8)     # GL's rows run bottom up
+        return Image(u8=u8[::-1], bits=8)     # GL's rows run bottom up: a flipped view, no copy
 
     def _draw(self, frame: Frame, d: Draw) -> None:
         prog = self.program(d.program)
@@ -93,7 +93,7 @@ class GLBackend:
             light, m = frame.light, d.material
             values.update({
                 "MV": d.modelview,
-                "normal_matrix": glmath.normal_matrix(d.modelview),
+                "normal_matrix": d.normal_matrix,
                 "use_current_normal": d.current_normal is not None,
                 "current_normal": d.current_normal if d.current_normal is not None else (0.0, 0.0, 1.0),
                 "light0.position": light.position, "light0.Ia": light.Ia[:3], "light0.Id": light.Id[:3],

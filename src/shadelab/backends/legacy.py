@@ -100,7 +100,7 @@ class LegacyBackend:
             rgba = np.frombuffer(data, np.float32).reshape(s.height, s.width, 4)
             return Image(np.ascontiguousarray(rgba[::-1]), 32)
         u8 = np.frombuffer(data, np.uint8).reshape(s.height, s.width, 4)
-        return Image(u8=np.ascontiguousarray(u8[::-1]), bits=8)
+        return Image(u8=u8[::-1], bits=8)
 
 
 # ---------------------------------------------------------------------------------------
