@@ -249,3 +249,13 @@ def test_missing_osmesa_library_is_one_line(tmp_path):
     assert r.stderr.strip().splitlines() == [
         "shadelab: error: OSMesa library not found: install the Debian package libosmesa6 (Mesa OSMesa)"]
     assert not (tmp_path / "o.png").exists()
+
+
+def test_output_file_gets_the_usual_permissions(tmp_path):
+    import os
+    import stat
+    out = tmp_path / "p.png"
+    assert cli("render", "sphere", "--size", "16x16", "-o", out) == 0
+    umask = os.umask(0)
+    os.umask(umask)
+    assert stat.S_IMODE(out.stat().st_mode) == 0o666 & ~umask

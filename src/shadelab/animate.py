@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from shadelab.errors import UsageError
+from shadelab.imageio import publish
 
 MAX_FRAMES = 10000
 FPS = 25
@@ -120,10 +121,7 @@ def write_rgb8(path: str, rgb: np.ndarray) -> None:
         out.close()
         if not ok:
             raise UsageError(f"cannot write {path}: {' '.join(error.split()) or 'OpenImageIO write failed'}")
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)          # mkstemp made it private
-        os.replace(tmp, target)
+        publish(tmp, target)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
@@ -168,10 +166,7 @@ class Animation:
     def close(self) -> None:
         try:
             self.writer.close()
-            umask = os.umask(0)
-            os.umask(umask)
-            os.chmod(self.tmp, 0o666 & ~umask)      # mkstemp made it private
-            os.replace(self.tmp, self.path)
+            publish(self.tmp, self.path)
         except BaseException:
             self.abort()
             raise

@@ -46,7 +46,7 @@ class AtomicOutput:
     def commit(self, rgba: np.ndarray) -> None:
         try:
             write_image(str(self.tmp), rgba, self.kind)
-            os.replace(self.tmp, self.path)
+            publish(self.tmp, self.path)
         except OSError as e:
             self.abort()
             raise UsageError(f"cannot write {self.path}: {e.strerror or e}") from None
@@ -59,6 +59,15 @@ class AtomicOutput:
             self.tmp.unlink()
         except FileNotFoundError:
             pass
+
+
+def publish(tmp, path) -> None:
+    """Give a finished temporary file the mode a plain open() would have (mkstemp makes it
+    0600) and rename it over `path` in one step."""
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o666 & ~umask)
+    os.replace(tmp, path)
 
 
 def write_image(path: str, rgba: np.ndarray, kind: str) -> None:
