@@ -35,6 +35,7 @@ from pathlib import Path
 import numpy as np
 
 from shadelab.errors import UsageError
+from shadelab.imageio import publish
 
 SCENES = ("sphere", "shadow", "specular")
 BACKENDS = ("gl", "numpy", "legacy", "pyrender", "analytic")
@@ -300,7 +301,7 @@ def write_csv(path: Path, results: list) -> None:
             w.writeheader()
             for r in results:
                 w.writerow({k: (f"{r[k]:.6g}" if isinstance(r[k], float) else r[k]) for k in COLUMNS})
-        os.replace(tmp, path)
+        publish(tmp, path)                 # the usual file mode, then rename
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
@@ -443,7 +444,7 @@ def _save(fig, path: Path) -> Path:
     os.close(fd)
     try:
         fig.savefig(tmp, dpi=110)
-        os.replace(tmp, path)
+        publish(tmp, path)                 # the usual file mode, then rename
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
