@@ -261,3 +261,20 @@ def test_one_pixel_lines_with_ends_on_the_half_pixel_grid():
         gl, nb = both(unlit_frame([P], kind="lines"))
         mismatched += int(((gl[..., 0] > 0) != (nb[..., 0] > 0)).any())
     assert mismatched <= 3
+
+
+def test_a_draw_wholly_beyond_one_clip_plane_is_skipped_without_changing_the_picture(monkeypatch):
+    """The marker at the light (5, 5, 5) is off-screen in the sphere scene: it is rejected whole,
+    and the image equals the one drawn with every draw sent through the pipeline."""
+    from shadelab import rasterizer
+    from shadelab.frame import build_frame
+    from shadelab.scene import load_scene, with_overrides
+    frame = build_frame(with_overrides(load_scene("sphere"), width=128, height=128))
+    assert [d.name for d in frame.draws if rasterizer.beyond_one_clip_plane(d)] == ["marker"]
+    fast = rasterizer.render(frame)
+    monkeypatch.setattr(rasterizer, "beyond_one_clip_plane", lambda draw: False)
+    assert np.array_equal(fast, rasterizer.render(frame))
+    # on-screen, the marker is drawn
+    near = build_frame(with_overrides(load_scene("sphere"), width=128, height=128,
+                                      light_position=(1.5, 1.5, 1.5, 1.0)))
+    assert not any(rasterizer.beyond_one_clip_plane(d) for d in near.draws)

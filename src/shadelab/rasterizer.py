@@ -85,7 +85,7 @@ def lighting_normals(draw) -> np.ndarray:
     N = np.broadcast_to(np.asarray(N, f32), (len(draw.mesh.positions), 3))
     if getattr(draw, "light_space", "eye") == "object":
         return N.astype(np.float64)
-    M = glmath.normal_matrix(draw.modelview)                 # float32, as the uniform holds it
+    M = draw.normal_matrix if draw.normal_matrix is not None else glmath.normal_matrix(draw.modelview)
     # normal_matrix * N in float32, column by column as the shader sums it
     return ((N[:, 0:1] * M[:, 0] + N[:, 1:2] * M[:, 1]) + N[:, 2:3] * M[:, 2]).astype(np.float64)
 
@@ -714,11 +714,26 @@ class Prepared:
     draw_start: np.ndarray     # (D + 1,) raster-triangle index where each draw begins
 
 
+def beyond_one_clip_plane(draw) -> bool:
+    """Whole-draw rejection: the corners of the mesh's bounding box all lie beyond one clip
+    plane (by a margin), so every vertex does and no primitive of the draw can reach the screen
+    (the marker at the light, off-screen in the sphere scene). The output does not change."""
+    P = draw.mesh.positions
+    lo, hi = P.min(axis=0).astype(np.float64), P.max(axis=0).astype(np.float64)
+    corners = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+    clip = corners @ np.asarray(draw.mvp, np.float64).T
+    margin = 1e-4 * (np.abs(clip).max() + 1.0)
+    return any(bool(np.all(clip @ plane.astype(np.float64) < -margin)) for plane in CLIP_PLANES)
+
+
 def geometry_stages(frame) -> Prepared:
     """Stages 1-6 for every draw of the frame, concatenated in draw order."""
     parts, starts, n = [], [0], 0
     k = 6                                                   # widest varyings (phong: P, N)
     for draw in frame.draws:
+        if beyond_one_clip_plane(draw):
+            starts.append(n)                                # an empty draw: nothing to raster
+            continue
         clip, varyings = vertex_stage(frame, draw)
         prims = assemble_primitives(draw, clip, varyings)
         if draw.mesh.primitive == "lines":
@@ -752,11 +767,13 @@ def render(frame, float_target: bool = False, interpolation: str = "perspective"
     W, H = frame.width, frame.height
     prepared = geometry_stages(frame)
     setup, draw_start = prepared.setup, prepared.draw_start
-    n = len(setup.prim)
-    order = np.arange(n, dtype=np.int64)                    # raster triangles are in draw order
     clear = np.asarray(frame.clear_color, np.float64)
     image = np.empty((H, W, 4), f32)
     image[:] = clear if float_target else to_unorm8(clear) / f32(255)
+    if setup.prim is None:                                  # nothing reached the screen
+        return image
+    n = len(setup.prim)
+    order = np.arange(n, dtype=np.int64)                    # raster triangles are in draw order
     for tile in tiles(W, H):
         best = rasterize_tile(setup, order, tile)                         # stage 7
         px, py, t = visible_fragments(best, order, tile)
