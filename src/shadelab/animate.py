@@ -97,34 +97,17 @@ def rgb8(image) -> np.ndarray:
     return np.ascontiguousarray(image.to_uint8()[..., :3])
 
 
-def write_rgb8(path: str, rgb: np.ndarray) -> None:
-    """An 8-bit frame through OpenImageIO, atomically (temporary file beside it, then rename).
-    PNG frames use libpng's SUB filter and zlib level 3 instead of the adaptive filter and
-    level 6: measured here on a 512x512 sphere frame, 2.3 ms instead of 7.2 ms for a file 1.6x
-    larger (16 KB), which is what lets the writer keep up with the renderer."""
-    import OpenImageIO as oiio
+# PNG frames use libpng's SUB filter and zlib level 3 instead of the adaptive filter and level 6:
+# measured here on a 512x512 sphere frame, 2.3 ms instead of 7.2 ms for a file 1.6x larger
+# (16 KB), which is what lets the writer keep up with the renderer.
+FAST_PNG = {"png:compressionLevel": 3, "png:filter": 16}     # 16: PNG_FILTER_SUB
 
-    target = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=target.suffix, dir=target.parent)
-    os.close(fd)
-    try:
-        out = oiio.ImageOutput.create(tmp)
-        if out is None:
-            raise UsageError(f"cannot write {path}: {oiio.geterror()}")
-        h, w = rgb.shape[:2]
-        spec = oiio.ImageSpec(w, h, 3, oiio.UINT8)
-        spec.attribute("Software", "shadelab")
-        spec.attribute("png:compressionLevel", 3)
-        spec.attribute("png:filter", 16)         # PNG_FILTER_SUB
-        ok = out.open(tmp, spec) and out.write_image(np.ascontiguousarray(rgb))
-        error = out.geterror()
-        out.close()
-        if not ok:
-            raise UsageError(f"cannot write {path}: {' '.join(error.split()) or 'OpenImageIO write failed'}")
-        publish(tmp, target)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+
+def write_rgb8(path: str, rgb: np.ndarray) -> None:
+    """An 8-bit frame through shadelab.imageio's atomic writer."""
+    from shadelab.imageio import AtomicOutput
+
+    AtomicOutput(path).commit(rgb, FAST_PNG if path.lower().endswith(".png") else None)
 
 
 class Animation:

@@ -187,7 +187,7 @@ def cmd_render(args) -> int:
                 t0 = time.perf_counter()
                 backend.render(frame, float_target=float_target)
                 times.append((time.perf_counter() - t0) * 1000.0)
-        out.commit(image.rgba)
+        out.commit(image.rgba if float_target else image.to_uint8())
     except BaseException:
         out.abort()
         raise

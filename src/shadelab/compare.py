@@ -234,9 +234,7 @@ def write_pixels(path, pixels: np.ndarray) -> None:
     """An (H, W, 3) image through shadelab.imageio's atomic writer (8-bit for .png)."""
     from shadelab.imageio import AtomicOutput
 
-    out = AtomicOutput(str(path))
-    px = pixels.astype(np.float32) / 255.0 if pixels.dtype == np.uint8 else pixels
-    out.commit(px)
+    AtomicOutput(str(path)).commit(pixels)
 
 
 def flip_path(diff_path) -> Path:

@@ -43,9 +43,9 @@ class AtomicOutput:
         os.close(fd)
         self.tmp = Path(tmp)
 
-    def commit(self, rgba: np.ndarray) -> None:
+    def commit(self, pixels: np.ndarray, attributes: dict | None = None) -> None:
         try:
-            write_image(str(self.tmp), rgba, self.kind)
+            write_image(str(self.tmp), pixels, self.kind, attributes)
             publish(self.tmp, self.path)
         except OSError as e:
             self.abort()
@@ -70,23 +70,30 @@ def publish(tmp, path) -> None:
     os.replace(tmp, path)
 
 
-def write_image(path: str, rgba: np.ndarray, kind: str) -> None:
+def write_image(path: str, pixels: np.ndarray, kind: str, attributes: dict | None = None) -> None:
+    """RGB of `pixels` to `path`: uint8 pixels are written as they are (an 8-bit framebuffer's
+    own bytes), float ones in [0, 1] are rounded for an 8-bit file; `attributes` go into the
+    file's spec (format options such as png:compressionLevel)."""
     import OpenImageIO as oiio
 
-    rgb = rgba[..., :3]
+    rgb = pixels[..., :3]
     if kind == "uint8":
-        pixels, fmt = np.clip(np.rint(rgb * 255.0), 0, 255).astype(np.uint8), oiio.UINT8
+        if rgb.dtype != np.uint8:
+            rgb = np.clip(np.rint(rgb * 255.0), 0, 255).astype(np.uint8)
+        fmt = oiio.UINT8
     else:
-        pixels, fmt = np.ascontiguousarray(rgb, np.float32), oiio.FLOAT
-    h, w = pixels.shape[:2]
+        rgb, fmt = rgb.astype(np.float32), oiio.FLOAT
+    h, w = rgb.shape[:2]
     out = oiio.ImageOutput.create(path)
     if out is None:
         raise OSError(0, oiio.geterror() or "OpenImageIO cannot create this file type")
     spec = oiio.ImageSpec(w, h, 3, fmt)
     spec.attribute("Software", "shadelab")
+    for name, value in (attributes or {}).items():
+        spec.attribute(name, value)
     try:
-        if not out.open(path, spec) or not out.write_image(np.ascontiguousarray(pixels)):
-            raise OSError(0, out.geterror() or "OpenImageIO write failed")
+        if not out.open(path, spec) or not out.write_image(np.ascontiguousarray(rgb)):
+            raise OSError(0, " ".join(out.geterror().split()) or "OpenImageIO write failed")
     finally:
         out.close()
 
