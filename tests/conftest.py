@@ -32,12 +32,12 @@ def render(name="sphere", backend="gl", platform="egl", float_target=False, **ov
 
 
 def agreement(a: np.ndarray, b: np.ndarray) -> dict:
-    """Per-pixel agreement on RGB, in 1/255 steps."""
-    assert a.shape == b.shape
-    d = np.abs(a[..., :3].astype(int) - b[..., :3].astype(int)).max(axis=-1)
-    worst = np.unravel_index(np.argmax(d), d.shape)
-    return {"within1": float((d <= 1).mean()), "within2": float((d <= 2).mean()),
-            "max": int(d.max()), "worst_pixel": (int(worst[1]), int(worst[0])), "n_over1": int((d > 1).sum())}
+    """shadelab.check.agreement on RGB, with the short names the tests use."""
+    from shadelab.check import agreement as figures
+    r = figures(a[..., :3], b[..., :3])
+    return {"within1": r["within1"], "within2": r["within2"], "max": r["max_diff"],
+            "worst_pixel": tuple(r["max_at"]),
+            "n_over1": r["pixels"] - r["histogram"].get("0", 0) - r["histogram"].get("1", 0)}
 
 
 def run_cli(*args, cwd=None, env=None):
