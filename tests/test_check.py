@@ -63,3 +63,33 @@ def test_coverage_mask_marks_the_drawn_pixels():
                                                              marker=False))
     assert covered[32, 32] and not covered[0, 0]
     assert 0.05 < covered.mean() < 0.5          # the sphere, not the background
+
+
+@pytest.fixture(scope="module")
+def gl_png(tmp_path_factory):
+    from conftest import render
+    from shadelab.imageio import AtomicOutput
+    path = tmp_path_factory.mktemp("against") / "gl.png"
+    AtomicOutput(str(path)).commit(render("sphere", width=128, height=96)[..., :3].copy())
+    return path
+
+
+def test_check_against_an_image_file(gl_png, capsys):
+    """--against: each named backend against an image file (the literal run's, in the issue)."""
+    assert main(["check", "sphere", "--size", "128x96", "--backends", "legacy,gl", "--against", str(gl_png)]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert len(out) == 2 and out[0].startswith("sphere 128x96 legacy vs ") and "max 0/255" in out[1]
+    assert main(["check", "sphere", "--size", "128x96", "--backends", "gl", "--light", "5.1,5,5",
+                 "--against", str(gl_png), "--max-diff", "0"]) == 1
+
+
+@pytest.mark.parametrize("args", [["--size", "64x64"], ["--backends", "gl,nosuch"]])
+def test_check_against_bad_input(gl_png, capsys, args):
+    assert main(["check", "sphere", "--against", str(gl_png), *args]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and err.startswith("shadelab: error: ")
+
+
+def test_check_against_a_missing_file(tmp_path, capsys):
+    assert main(["check", "sphere", "--against", str(tmp_path / "none.png")]) == 2
+    assert "no such file" in capsys.readouterr().err

@@ -108,14 +108,16 @@ def test_shadow_pass_sets_the_tracked_material():
     assert (img[..., :3].max(axis=-1) == 0).sum() > 5000        # opaque black: no blending
 
 
-@pytest.mark.parametrize("kw", [dict(angle=37.0), dict(angle=37.0, shading="flat"),
+@pytest.mark.parametrize("kw", [dict(angle=37.0), dict(angle=-50.0, shading="flat"),
                                 dict(width=48, height=49, light_position=(3.0, 2.5, 7.0, 1.0)),
                                 dict(width=300, height=512, light_position=(3.0, 2.5, 7.0, 1.0))],
                          ids=["smooth-inside", "flat", "smooth-just-clipped", "smooth-clipped"])
 def test_floor_quad_split_follows_the_draw_path(kw):
     """GL_QUADS is split (v0, v1, v2), (v0, v2, v3) when smooth and inside the view volume;
     (v0, v1, v3), (v1, v2, v3) under GL_FLAT or when a vertex is outside it (48x49: one floor
-    corner sits at x_ndc = -1.01). The other split departs visibly from fixed-function GL."""
+    corner sits at x_ndc = -1.01). The other split departs visibly from fixed-function GL. (Under
+    GL_FLAT at angle 37 both candidate provoking vertices of the listing's quad clamp to the same
+    blue, so the flat case turns the other way, to -50, where they differ.)"""
     from shadelab.frame import build_frame
     from shadelab.geometry import floor_quad
     frame = build_frame(scene("shadow", **kw))

@@ -74,16 +74,27 @@ def test_trimesh_view_is_a_closed_sphere():
     assert merged.volume < 4 / 3 * math.pi                      # inscribed polyhedron
 
 
-def test_floor_quad_faces_up_and_axes_layout():
+def test_floor_quad_and_axes_are_the_listings():
+    """The shadow demo's quad (-S,H,-S) (S,H,-S) (S,H,S) (-S,H,S): clockwise seen from +y (its
+    winding faces down; nothing culls and floor_normal lights it); ejes(): lines from +5 to -5,
+    arrowheads 0.3 long and 0.2 wide at +x, +y and -z."""
     f = floor_quad(-1.5, 4.0)
+    assert f.positions.tolist() == [[-4, -1.5, -4], [4, -1.5, -4], [4, -1.5, 4], [-4, -1.5, 4]]
     t = f.positions[f.indices]
     n = np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0])
-    assert np.all(n[:, 1] > 0)
-    assert f.positions[:, 1].tolist() == [-1.5] * 4
+    assert np.all(n[:, 1] < 0)
+    assert f.normals.tolist() == [[0, 1, 0]] * 4
     a = axes_lines()
     assert a.normals is None and a.primitive == "lines" and len(a.indices) == 3
-    assert np.abs(a.positions).max() == 5.0
-    assert axes_arrowheads().normals is None
+    ends = a.positions[a.indices]
+    assert (ends[:, 0] == -ends[:, 1]).all() and (ends[:, 0].sum(axis=1) == 5).all()   # +5 first
+    h = axes_arrowheads()
+    assert h.normals is None
+    tips = h.positions[h.indices[:, 0]]
+    assert tips.tolist() == [[5, 0, 0], [0, 5, 0], [0, 0, -5]]
+    base = h.positions[h.indices[:, 1:]]
+    assert np.allclose(np.abs(base - tips[:, None]).sum(axis=-1), 0.3 + 0.1, atol=1e-6)   # 0.3 long, 0.1 off
+    assert np.allclose(np.linalg.norm(base[:, 0] - base[:, 1], axis=-1), 0.2, atol=1e-6)
 
 
 def _glu_stream(slices, stacks, radius):

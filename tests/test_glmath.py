@@ -50,7 +50,7 @@ def test_modelview_light_and_rotation_match_mesa(eye, angle, light):
     GL.glPopMatrix()
     plane = (0.0, 1.0, 0.0, 1.49)
     from shadelab.backends.legacy import myShadowMatrix
-    GL.glMultMatrixf(myShadowMatrix(plane, light))
+    myShadowMatrix(plane, light)                                   # glMultMatrixf, as the listing
     np.testing.assert_array_equal(_get(GL, GL.GL_MODELVIEW_MATRIX),
                                   glmath.mul(model, geometry.shadow_matrix(plane, light)))
 

@@ -70,7 +70,11 @@ def add_parser(sub) -> None:
 
     c = sub.add_parser("check", help="render one request with two backends and print how well they agree")
     c.add_argument("scene", help="sphere, shadow, specular, or path/to/scene.toml")
-    c.add_argument("--backends", default="gl,legacy", metavar="A,B", help="two backends (default gl,legacy)")
+    c.add_argument("--backends", default="gl,legacy", metavar="A,B",
+                   help="two backends (default gl,legacy); with --against, each one named is compared with the image")
+    c.add_argument("--against", metavar="IMAGE",
+                   help="compare with this 8-bit image file instead of a second backend (a literal run of the "
+                        "chapter, scripts/chapter-literal, or another machine's render); no coverage figure")
     add_render_flags(c, backend=False)
     c.add_argument("--json", action="store_true", help="print the figures as JSON")
     c.add_argument("--min-within1", type=parse_number("--min-within1", 0, 1), default=0.999, metavar="P",
@@ -89,29 +93,61 @@ def run(args) -> int:
     from shadelab.cli import scene_for
 
     names = tuple(b.strip() for b in args.backends.split(","))
-    if len(names) != 2 or any(b not in BACKENDS for b in names):
-        raise UsageError(f"--backends takes two of {', '.join(BACKENDS)} separated by a comma, got {args.backends!r}")
+    wanted = "one or more" if args.against else "two"
+    if (len(names) != 2 and not args.against) or not names or any(b not in BACKENDS for b in names):
+        raise UsageError(f"--backends takes {wanted} of {', '.join(BACKENDS)} separated by commas, got {args.backends!r}")
     scene = scene_for(args)
-    r = check(scene, names, args.platform)
-    failures = []
-    if r["within1"] < args.min_within1:
-        failures.append(f"within 1/255 {r['within1']:.4%} < {args.min_within1:.4%}")
-    if r["within2"] < args.min_within2:
-        failures.append(f"within 2/255 {r['within2']:.4%} < {args.min_within2:.4%}")
-    if r["max_diff"] > args.max_diff:
-        failures.append(f"max difference {r['max_diff']}/255 > {args.max_diff:g}/255")
-    if args.max_coverage_diff is not None and r["coverage_diff"] > args.max_coverage_diff:
-        failures.append(f"coverage differs on {r['coverage_diff']} pixels > {args.max_coverage_diff:g}")
-    r["pass"] = not failures
-    r["failures"] = failures
-    if args.json:
-        print(json.dumps(r, indent=2))
+    if args.against:
+        target = read_rgb8(args.against)
+        results = [against_image(scene, b, args.platform, target, args.against) for b in names]
     else:
-        a, b = names
+        results = [check(scene, names, args.platform)]
+    status = 0
+    for r in results:
+        failures = []
+        if r["within1"] < args.min_within1:
+            failures.append(f"within 1/255 {r['within1']:.4%} < {args.min_within1:.4%}")
+        if r["within2"] < args.min_within2:
+            failures.append(f"within 2/255 {r['within2']:.4%} < {args.min_within2:.4%}")
+        if r["max_diff"] > args.max_diff:
+            failures.append(f"max difference {r['max_diff']}/255 > {args.max_diff:g}/255")
+        if args.max_coverage_diff is not None and r.get("coverage_diff", 0) > args.max_coverage_diff:
+            failures.append(f"coverage differs on {r['coverage_diff']} pixels > {args.max_coverage_diff:g}")
+        r["pass"] = not failures
+        r["failures"] = failures
+        status = status or (0 if r["pass"] else 1)
+        if args.json:
+            continue
+        a, b = r["backends"]
+        coverage = f", coverage differs on {r['coverage_diff']} pixels" if "coverage_diff" in r else ""
         print(f"{scene.name} {scene.width}x{scene.height} {a} vs {b} ({args.platform}): "
               f"within 1/255 {r['within1']:.4%}, within 2/255 {r['within2']:.4%}, "
-              f"max {r['max_diff']}/255 at ({r['max_at'][0]}, {r['max_at'][1]}), "
-              f"coverage differs on {r['coverage_diff']} pixels")
+              f"max {r['max_diff']}/255 at ({r['max_at'][0]}, {r['max_at'][1]}){coverage}")
         for f in failures:
             print(f"FAIL: {f}", file=sys.stderr)
-    return 0 if r["pass"] else 1
+    if args.json:
+        print(json.dumps(results[0] if len(results) == 1 else results, indent=2))
+    return status
+
+
+def read_rgb8(path: str) -> np.ndarray:
+    """An 8-bit image file's RGB, (H, W, 3) uint8, top row first."""
+    import OpenImageIO as oiio
+
+    from shadelab.compare import open_image
+
+    buf = open_image(path)
+    if buf.spec().format != oiio.UINT8 or buf.spec().nchannels < 3:
+        raise UsageError(f"{path}: --against takes an 8-bit RGB or RGBA image")
+    return np.asarray(buf.get_pixels(oiio.UINT8))[..., :3]
+
+
+def against_image(scene, backend_name: str, platform: str, target: np.ndarray, label: str) -> dict:
+    from shadelab.backends import get_backend
+    from shadelab.frame import build_frame
+
+    image = get_backend(backend_name, platform).render(build_frame(scene)).to_uint8()[..., :3]
+    result = agreement(image, target)
+    result.update({"scene": scene.name, "backends": [backend_name, label], "platform": platform,
+                   "size": [scene.width, scene.height]})
+    return result

@@ -123,44 +123,51 @@ def _interleave_strip_triangles(tris, slices, stacks):
 
 
 # ---------------------------------------------------------------------------------------
-# The floor (shadow demo) and the axes ejes()
+# The floor (the shadow demo) and the axes ejes(), from the chapter's listings
 # ---------------------------------------------------------------------------------------
 
-def floor_quad(height: float, size: float, split: str = "fan") -> Mesh:
-    """glBegin(GL_QUADS); glNormal3f(0,1,0); four vertices, counter-clockwise seen from +y.
+def floor_quad(height: float, size: float, split: str = "fan", normal=(0.0, 1.0, 0.0)) -> Mesh:
+    """The shadow demo's floor, as its listing draws it:
 
-    Which diagonal Mesa splits a GL_QUADS quad along depends on the path the primitive takes
-    through llvmpipe's draw module (measured against real fixed-function GL,
-    tests/test_equivalence.py): unclipped and smooth-shaded it is the fan (v0, v1, v2),
-    (v0, v2, v3) (split="fan"); when a vertex lies outside the view volume, or under GL_FLAT,
-    it goes through the draw pipeline, which splits (v0, v1, v3), (v1, v2, v3) and keeps v3,
-    the quad's provoking vertex, last (split="pipeline"). Gouraud interpolates across it.
+        glBegin(GL_QUADS); glColor3f(0, 0, 1); glNormal3fv(floor_normal);
+        glVertex3f(-S, H, -S); glVertex3f(S, H, -S); glVertex3f(S, H, S); glVertex3f(-S, H, S);
+
+    (S = SIZEFLOOR, H = HEIGHTFLOOR.) Seen from +y the vertices run clockwise; nothing culls, and
+    one-sided lighting uses floor_normal whichever way the quad faces. Which diagonal Mesa splits a
+    GL_QUADS quad along depends on the path the primitive takes through llvmpipe's draw module
+    (measured against real fixed-function GL, tests/test_equivalence.py): unclipped and smooth-shaded
+    it is the fan (v0, v1, v2), (v0, v2, v3) (split="fan"); when a vertex lies outside the view
+    volume, or under GL_FLAT, it goes through the draw pipeline, which splits (v0, v1, v3),
+    (v1, v2, v3) and keeps v3, the quad's provoking vertex, last (split="pipeline"). Gouraud
+    interpolates across it.
     """
-    p = np.array([[-size, height, size], [size, height, size],
-                  [size, height, -size], [-size, height, -size]], np.float32)
-    n = np.tile(np.array([0, 1, 0], np.float32), (4, 1))
+    p = np.array([[-size, height, -size], [size, height, -size],
+                  [size, height, size], [-size, height, size]], np.float32)
+    n = np.tile(np.array(normal, np.float32), (4, 1))
     faces = {"fan": [[0, 1, 2], [0, 2, 3]], "pipeline": [[0, 1, 3], [1, 2, 3]]}[split]
     return Mesh(p, n, np.array(faces, np.uint32), "triangles", last_normal=n[-1].copy(), name="floor")
 
 
-AXIS_LENGTH = 5.0   # lines from -5 to 5 (the chapter's ejes())
-ARROW_LENGTH = 0.25  # arrowheads: assumed size, the chapter's listing is not at hand
-ARROW_HALF_WIDTH = 0.1
+# ejes(), as the listing draws it: three GL_LINES from +5 to -5 (the order decides which end the
+# line rasteriser starts from), then three GL_TRIANGLES arrowheads, 0.3 long and 0.2 wide, at +x,
+# +y and -z. Neither glBegin has a glNormal: lit, they take the current normal.
+AXIS_LINES = ((5.0, 0.0, 0.0), (-5.0, 0.0, 0.0),
+              (0.0, 5.0, 0.0), (0.0, -5.0, 0.0),
+              (0.0, 0.0, 5.0), (0.0, 0.0, -5.0))
+ARROWHEADS = ((5.0, 0.0, 0.0), (4.7, 0.1, 0.0), (4.7, -0.1, 0.0),
+              (0.0, 5.0, 0.0), (-0.1, 4.7, 0.0), (0.1, 4.7, 0.0),
+              (0.0, 0.0, -5.0), (0.0, 0.1, -4.7), (0.0, -0.1, -4.7))
 
 
 def axes_lines() -> Mesh:
-    """ejes(), part 1: three GL_LINES along x, y, z, with no normals of their own."""
-    a = AXIS_LENGTH
-    p = np.array([[-a, 0, 0], [a, 0, 0], [0, -a, 0], [0, a, 0], [0, 0, -a], [0, 0, a]], np.float32)
+    """ejes(), part 1: the x, y and z axes as GL_LINES, each from +5 to -5, no normals."""
+    p = np.array(AXIS_LINES, np.float32)
     return Mesh(p, None, np.arange(6, dtype=np.uint32).reshape(3, 2), "lines", name="axes")
 
 
 def axes_arrowheads() -> Mesh:
-    """ejes(), part 2: one GL_TRIANGLES arrowhead at the + end of each axis, no normals."""
-    a, l, w = AXIS_LENGTH, ARROW_LENGTH, ARROW_HALF_WIDTH
-    p = np.array([[a, 0, 0], [a - l, w, 0], [a - l, -w, 0],
-                  [0, a, 0], [-w, a - l, 0], [w, a - l, 0],
-                  [0, 0, a], [0, w, a - l], [0, -w, a - l]], np.float32)
+    """ejes(), part 2: the GL_TRIANGLES arrowheads at +x, +y and -z, no normals."""
+    p = np.array(ARROWHEADS, np.float32)
     return Mesh(p, None, np.arange(9, dtype=np.uint32).reshape(3, 3), "triangles", name="arrowheads")
 
 

@@ -90,7 +90,6 @@ class LegacyBackend:
         GL.glDrawBuffer(GL.GL_COLOR_ATTACHMENT0)
         GL.glReadBuffer(GL.GL_COLOR_ATTACHMENT0)
         reset_state(s)
-        reshape(s)
         display(s, self.quadric)
         GL.glFinish()
         kind = GL.GL_FLOAT if float_target else GL.GL_UNSIGNED_BYTE
@@ -104,11 +103,13 @@ class LegacyBackend:
 
 
 # ---------------------------------------------------------------------------------------
-# The chapter's program, call for call.
+# The chapter's program, call for call (chapter 5, "Ejemplo Utilizando OpenGL").
 # ---------------------------------------------------------------------------------------
 
 def reset_state(s: Scene) -> None:
-    """GL keeps state between renders: put back everything a render of s relies on."""
+    """GL keeps state between renders: put back everything a render of s relies on. The listing
+    leaves the light's specular colour, its attenuation and the light model at GL's defaults;
+    a user's scene may set them, and they are set here, before the chapter's calls run."""
     from OpenGL import GL
     GL.glDisable(GL.GL_BLEND)
     GL.glDisable(GL.GL_CULL_FACE)
@@ -118,131 +119,172 @@ def reset_state(s: Scene) -> None:
     GL.glDisable(GL.GL_LINE_SMOOTH)
     GL.glDisable(GL.GL_POLYGON_OFFSET_FILL)
     GL.glPolygonMode(GL.GL_FRONT_AND_BACK, GL.GL_FILL)
-    GL.glFrontFace(GL.GL_CCW)
     GL.glLineWidth(1.0)
     GL.glProvokingVertex(GL.GL_LAST_VERTEX_CONVENTION)
     GL.glLightModeli(GL.GL_LIGHT_MODEL_TWO_SIDE, GL.GL_FALSE)
     GL.glLightModeli(GL.GL_LIGHT_MODEL_COLOR_CONTROL, GL.GL_SINGLE_COLOR)
+    GL.glLightModelfv(GL.GL_LIGHT_MODEL_AMBIENT, s.model_ambient)
+    GL.glLightModeli(GL.GL_LIGHT_MODEL_LOCAL_VIEWER, GL.GL_TRUE if s.viewer == "local" else GL.GL_FALSE)
+    GL.glLightfv(GL.GL_LIGHT0, GL.GL_SPECULAR, s.light_specular)
+    GL.glLightf(GL.GL_LIGHT0, GL.GL_CONSTANT_ATTENUATION, s.attenuation[0])
+    GL.glLightf(GL.GL_LIGHT0, GL.GL_LINEAR_ATTENUATION, s.attenuation[1])
+    GL.glLightf(GL.GL_LIGHT0, GL.GL_QUADRATIC_ATTENUATION, s.attenuation[2])
     GL.glMaterialfv(GL.GL_FRONT_AND_BACK, GL.GL_EMISSION, (0.0, 0.0, 0.0, 1.0))
     GL.glMaterialfv(GL.GL_FRONT_AND_BACK, GL.GL_SPECULAR, (0.0, 0.0, 0.0, 1.0))
     GL.glMateriali(GL.GL_FRONT_AND_BACK, GL.GL_SHININESS, 0)
     GL.glColor4f(1.0, 1.0, 1.0, 1.0)
     GL.glNormal3f(0.0, 0.0, 1.0)
+    GL.glMatrixMode(GL.GL_MODELVIEW)
+    GL.glLoadIdentity()
 
 
-def reshape(s: Scene) -> None:
+def create(s: Scene) -> None:
+    """OglWindowOglCreate (the quadric is made once per context, by the backend)."""
+    from OpenGL import GL
+    GL.glShadeModel(GL.GL_FLAT if s.shading == "flat" else GL.GL_SMOOTH)   # the book: GL_SMOOTH
+    GL.glClearColor(*s.clear_color)
+    GL.glClearDepth(1.0)
+    GL.glEnable(GL.GL_DEPTH_TEST)
+    GL.glDepthFunc(GL.GL_LEQUAL)
+    GL.glHint(GL.GL_PERSPECTIVE_CORRECTION_HINT, GL.GL_NICEST)
+
+
+def resize(s: Scene) -> None:
+    """OglWindowOglResize; Camera.OglPerspectiveTransformation() is gluPerspective here."""
     from OpenGL import GL, GLU
     GL.glViewport(0, 0, s.width, s.height)
     GL.glMatrixMode(GL.GL_PROJECTION)
     GL.glLoadIdentity()
     GLU.gluPerspective(s.fovy, s.width / s.height, s.near, s.far)
     GL.glMatrixMode(GL.GL_MODELVIEW)
+    GL.glLoadIdentity()
 
 
-def init(s: Scene) -> None:
+def key_l(s: Scene) -> None:
+    """The flag `l`: the listing never shows where GL_LIGHTING is switched; here, before paint."""
     from OpenGL import GL
-    GL.glShadeModel(GL.GL_FLAT if s.shading == "flat" else GL.GL_SMOOTH)
-    GL.glClearColor(*s.clear_color)
-    GL.glClearDepth(1.0)
-    GL.glEnable(GL.GL_DEPTH_TEST)
-    GL.glDepthFunc(GL.GL_LEQUAL)
-
-
-def iluminacion(s: Scene) -> None:
-    from OpenGL import GL
-    GL.glLightfv(GL.GL_LIGHT0, GL.GL_AMBIENT, s.light_ambient)
-    GL.glLightfv(GL.GL_LIGHT0, GL.GL_DIFFUSE, s.light_diffuse)
-    GL.glLightfv(GL.GL_LIGHT0, GL.GL_SPECULAR, s.light_specular)
-    GL.glLightfv(GL.GL_LIGHT0, GL.GL_POSITION, s.light_position)
-    GL.glLightf(GL.GL_LIGHT0, GL.GL_CONSTANT_ATTENUATION, s.attenuation[0])
-    GL.glLightf(GL.GL_LIGHT0, GL.GL_LINEAR_ATTENUATION, s.attenuation[1])
-    GL.glLightf(GL.GL_LIGHT0, GL.GL_QUADRATIC_ATTENUATION, s.attenuation[2])
-    GL.glLightModelfv(GL.GL_LIGHT_MODEL_AMBIENT, s.model_ambient)
-    GL.glLightModeli(GL.GL_LIGHT_MODEL_LOCAL_VIEWER, GL.GL_TRUE if s.viewer == "local" else GL.GL_FALSE)
-    GL.glEnable(GL.GL_LIGHT0)
-    GL.glEnable(GL.GL_COLOR_MATERIAL)
-    GL.glColorMaterial(GL.GL_FRONT, GL.GL_AMBIENT_AND_DIFFUSE)
-    specref, brillo = s.effective_specular     # the specular demo's "Especular" and "Brillo"
-    GL.glMaterialfv(GL.GL_FRONT, GL.GL_SPECULAR, specref)
-    GL.glMaterialf(GL.GL_FRONT, GL.GL_SHININESS, brillo)   # the slider's integer, or any float
     if s.lighting:
         GL.glEnable(GL.GL_LIGHTING)
     else:
         GL.glDisable(GL.GL_LIGHTING)
 
 
+def iluminacion(s: Scene) -> None:
+    from OpenGL import GL
+    GL.glEnable(GL.GL_DEPTH_TEST)
+    GL.glFrontFace(GL.GL_CCW)
+    GL.glLightfv(GL.GL_LIGHT0, GL.GL_AMBIENT, s.light_ambient)     # ambientLight
+    GL.glLightfv(GL.GL_LIGHT0, GL.GL_DIFFUSE, s.light_diffuse)     # diffuseLight
+    GL.glLightfv(GL.GL_LIGHT0, GL.GL_POSITION, s.light_position)   # lightPos
+    GL.glEnable(GL.GL_LIGHT0)
+    GL.glEnable(GL.GL_COLOR_MATERIAL)
+    GL.glColorMaterial(GL.GL_FRONT, GL.GL_AMBIENT_AND_DIFFUSE)
+    GL.glClearColor(*s.clear_color)
+
+
+def materiales(s: Scene) -> None:
+    """The specular demo's glMaterialfv / glMateriali sequence: specref2 and shininess 0, then
+    specref1 and the "Brillo" slider when "Especular" is checked. The other two demos make no
+    glMaterial call; for them specref1 is (0, 0, 0, 1) and Brillo 0, GL's defaults, so the same
+    calls leave their material as it was."""
+    from OpenGL import GL
+    GL.glMaterialfv(GL.GL_FRONT, GL.GL_SPECULAR, (0.0, 0.0, 0.0, 1.0))   # specref2
+    GL.glMateriali(GL.GL_FRONT, GL.GL_SHININESS, 0)
+    if s.specular:
+        GL.glMaterialfv(GL.GL_FRONT, GL.GL_SPECULAR, s.material_specular)   # specref1
+        brillo = s.shininess
+        if brillo == int(brillo):
+            GL.glMateriali(GL.GL_FRONT, GL.GL_SHININESS, int(brillo))      # the slider's integer
+        else:
+            GL.glMaterialf(GL.GL_FRONT, GL.GL_SHININESS, brillo)           # beyond the book
+
+
 def ejes(s: Scene) -> None:
     from OpenGL import GL
-    from shadelab.geometry import ARROW_HALF_WIDTH as w, ARROW_LENGTH as l, AXIS_LENGTH as a
+    from shadelab.geometry import ARROWHEADS, AXIS_LINES
     GL.glColor3f(*s.axes_color)
-    GL.glBegin(GL.GL_LINES)
-    GL.glVertex3f(-a, 0, 0); GL.glVertex3f(a, 0, 0)
-    GL.glVertex3f(0, -a, 0); GL.glVertex3f(0, a, 0)
-    GL.glVertex3f(0, 0, -a); GL.glVertex3f(0, 0, a)
-    GL.glEnd()
-    GL.glBegin(GL.GL_TRIANGLES)
-    GL.glVertex3f(a, 0, 0); GL.glVertex3f(a - l, w, 0); GL.glVertex3f(a - l, -w, 0)
-    GL.glVertex3f(0, a, 0); GL.glVertex3f(-w, a - l, 0); GL.glVertex3f(w, a - l, 0)
-    GL.glVertex3f(0, 0, a); GL.glVertex3f(0, w, a - l); GL.glVertex3f(0, -w, a - l)
-    GL.glEnd()
+    for a, b in zip(AXIS_LINES[0::2], AXIS_LINES[1::2]):
+        GL.glBegin(GL.GL_LINES)
+        GL.glVertex3f(*a)
+        GL.glVertex3f(*b)
+        GL.glEnd()
+    for k in range(0, 9, 3):
+        GL.glBegin(GL.GL_TRIANGLES)
+        for v in ARROWHEADS[k:k + 3]:
+            GL.glVertex3f(*v)
+        GL.glEnd()
 
 
 def puntos(s: Scene, q) -> None:
     from OpenGL import GL, GLU
     GL.glPushMatrix()
-    GL.glTranslatef(*s.light_position[:3])
     GL.glColor3f(*s.marker_color)
+    GL.glTranslatef(*s.light_position[:3])
+    GLU.gluQuadricDrawStyle(q, GLU.GLU_FILL)
+    GLU.gluQuadricNormals(q, GLU.GLU_SMOOTH)
     GLU.gluSphere(q, s.marker_radius, s.marker_slices, s.marker_stacks)
     GL.glPopMatrix()
 
 
-def myShadowMatrix(ground, light) -> np.ndarray:
-    """Kilgard's shadowMatrix, GLfloat shadowMat[4][4] as glMultMatrixf reads it."""
+def myShadowMatrix(ground, light) -> None:
+    """Kilgard's shadowMatrix as the listing prints it: GLfloat shadowMat[4][4], glMultMatrixf."""
+    from OpenGL import GL
     g = np.asarray(ground, np.float32)
     lp = np.asarray(light, np.float32)
     dot = np.float32(g[0] * lp[0] + g[1] * lp[1] + g[2] * lp[2] + g[3] * lp[3])
-    m = np.zeros((4, 4), np.float32)   # m[column][row]
+    shadowMat = np.zeros((4, 4), np.float32)   # shadowMat[column][row]
     for col in range(4):
         for row in range(4):
-            m[col][row] = (dot if row == col else np.float32(0)) - lp[row] * g[col]
-    return m
+            shadowMat[col][row] = (dot if row == col else np.float32(0)) - lp[row] * g[col]
+    GL.glMultMatrixf(shadowMat)
 
 
-def floor(s: Scene) -> None:
+def suelo(s: Scene) -> None:
+    """The shadow demo's floor quad, inside the sphere's glPushMatrix."""
     from OpenGL import GL
-    h, size = s.floor_height, s.floor_size
-    GL.glColor3f(*s.floor_color)
+    S, H = s.floor_size, s.floor_height            # SIZEFLOOR, HEIGHTFLOOR
     GL.glBegin(GL.GL_QUADS)
-    GL.glNormal3f(0.0, 1.0, 0.0)
-    GL.glVertex3f(-size, h, size)
-    GL.glVertex3f(size, h, size)
-    GL.glVertex3f(size, h, -size)
-    GL.glVertex3f(-size, h, -size)
+    GL.glColor3f(*s.floor_color)
+    GL.glNormal3fv((0.0, 1.0, 0.0))                 # floor_normal
+    GL.glVertex3f(-S, H, -S)
+    GL.glVertex3f(S, H, -S)
+    GL.glVertex3f(S, H, S)
+    GL.glVertex3f(-S, H, S)
     GL.glEnd()
 
 
 def display(s: Scene, q) -> None:
+    """OglWindowOglPaint. The three demos' bodies are one body with two branches: the shadow
+    demo adds the floor and the shadow pass inside the sphere's glPushMatrix; the specular demo
+    calls iluminacion() only when l == 1 (with l == 0 lighting is off and it changes no pixel)
+    and adds its glMaterial calls."""
     from OpenGL import GL, GLU
-    init(s)
+    create(s)
+    resize(s)
+    key_l(s)
+    GL.glPushMatrix()
     GL.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT)
-    GL.glLoadIdentity()
-    GLU.gluLookAt(*s.eye, *s.center, *s.up)
+    GLU.gluLookAt(*s.eye, *s.center, *s.up)         # Camera.OglViewTransformation()
     iluminacion(s)
+    materiales(s)
     GL.glRotatef(s.angle, 1.0, 1.0, 0.0)
+    GL.glPushMatrix()
     GL.glColor3f(*s.sphere_color)
+    GLU.gluQuadricDrawStyle(q, GLU.GLU_FILL)
+    GLU.gluQuadricNormals(q, GLU.GLU_SMOOTH)
     GLU.gluSphere(q, s.sphere_radius, s.slices, s.stacks)
     if s.floor:
-        floor(s)
-    if s.shadow and s.lighting:
-        floor_equation = (0.0, 1.0, 0.0, -(s.floor_height + s.shadow_lift))
-        GL.glDisable(GL.GL_LIGHTING)
-        GL.glColor4f(*s.shadow_color)
-        GL.glPushMatrix()
-        GL.glMultMatrixf(myShadowMatrix(floor_equation, s.light_position))
-        GLU.gluSphere(q, s.sphere_radius, s.slices, s.stacks)
-        GL.glPopMatrix()
-        GL.glEnable(GL.GL_LIGHTING)
+        suelo(s)
+        if s.shadow and s.lighting:                  # if (l == 1): the shadow pass
+            floor_equation = (0.0, 1.0, 0.0, -(s.floor_height + s.shadow_lift))
+            GL.glDisable(GL.GL_LIGHTING)
+            GL.glColor4f(*s.shadow_color)
+            myShadowMatrix(floor_equation, s.light_position)
+            GLU.gluSphere(q, s.sphere_radius, s.slices, s.stacks)
+            GL.glEnable(GL.GL_LIGHTING)
+    GL.glPopMatrix()
     if s.axes:
         ejes(s)
-    if s.marker and s.lighting:
+    if s.lighting and s.marker:                      # if (l == 1) puntos();
         puntos(s, q)
+    GL.glPopMatrix()

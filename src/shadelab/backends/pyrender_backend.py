@@ -112,7 +112,8 @@ class PyrenderBackend:
                 scene.add(self._mesh(d), pose=d.modelview.astype(np.float64))
         if lit:
             self._add_light(scene, frame)
-        flags = pr.RenderFlags.NONE if lit else pr.RenderFlags.FLAT
+        # the chapter never enables GL_CULL_FACE (its floor faces down): pyrender culls unless told
+        flags = (pr.RenderFlags.NONE if lit else pr.RenderFlags.FLAT) | pr.RenderFlags.SKIP_CULL_FACES
         return scene, flags
 
     def _material(self, d: Draw):
