@@ -90,14 +90,25 @@ def test_same_request_same_bytes_after_other_renders():
     assert np.array_equal(first, render("specular", backend="analytic", **PLAIN))
 
 
-@pytest.mark.parametrize("flags", [[], ["--no-axes"], ["--no-marker"]])
-def test_axes_or_marker_are_refused_in_one_line(tmp_path, flags):
+@pytest.mark.parametrize("flags", [[], ["--no-marker"]])
+def test_the_axes_are_refused_in_one_line(tmp_path, flags):
     out = tmp_path / "a.png"
     r = run_cli("render", "sphere", "--backend", "analytic", *flags, "-o", out)
     assert r.returncode == 2
-    assert r.stderr.count("\n") == 1 and "--no-axes --no-marker" in r.stderr
+    assert r.stderr.count("\n") == 1 and "--no-axes" in r.stderr
     assert "Traceback" not in r.stderr
     assert not out.exists() and list(tmp_path.iterdir()) == []
+
+
+def test_the_marker_is_cast_as_the_exact_sphere_it_is():
+    """puntos()'s marker is a sphere: the truth casts it where GL draws it (a light in view)."""
+    kw = dict(axes=False, width=256, height=256, light_position=(1.5, 1.5, 1.5, 1.0))
+    truth = render("sphere", backend="analytic", **kw)
+    gl = render("sphere", backend="gl", shading="phong", marker_slices=256, marker_stacks=256, **kw)
+    without = render("sphere", backend="analytic", **{**kw, "marker": False})
+    marker = np.any(truth != without, axis=-1)
+    assert marker.sum() > 50
+    assert agreement(truth[marker][None], gl[marker][None])["within2"] >= 0.97
 
 
 def test_cli_renders_the_truth(tmp_path):

@@ -62,7 +62,7 @@ def test_each_frame_is_written_while_the_next_renders(tmp_path):
             self.backend = backend
 
         def render(self, frame, float_target=False):
-            events.append(("render-start", frame.scene.angle, time.perf_counter()))
+            events.append(("render-start", frame.draws[0].calls[0][1], time.perf_counter()))
             return self.backend.render(frame, float_target)
 
     angles = parse_sweep("0:100:10")
@@ -93,7 +93,7 @@ def test_bad_outputs_are_refused_before_rendering(tmp_path, out):
 def test_a_failed_sweep_leaves_no_animation_file(tmp_path):
     # the analytic backend refuses the axes: the first frame fails, nothing is left behind
     r = run_cli("render", "sphere", "--backend", "analytic", "--sweep-angle", "0:30:10", "-o", tmp_path / "a.mp4")
-    assert r.returncode == 2 and "--no-axes --no-marker" in r.stderr
+    assert r.returncode == 2 and "--no-axes" in r.stderr
     assert list(tmp_path.iterdir()) == []
 
 

@@ -11,14 +11,15 @@ from hypothesis import given, strategies as st
 
 from conftest import run_cli
 
-from shadelab import bench
+from shadelab.bench import charts, sweep
+from shadelab.errors import UsageError
 
 
 def test_the_quick_plan_covers_every_axis_and_the_full_one_adds_2048():
-    quick, full = bench.plan(True), bench.plan(False)
+    quick, full = sweep.plan(True), sweep.plan(False)
     for rows in (quick, full):
-        assert {r.scene for r in rows} == set(bench.SCENES)
-        assert {r.backend for r in rows} == set(bench.BACKENDS)
+        assert {r.scene for r in rows} == set(sweep.SCENES)
+        assert {r.backend for r in rows} == set(sweep.BACKENDS)
         assert {r.shading for r in rows} >= {"flat", "gouraud", "phong", "pbr", "exact"}
         tess = {r.tessellation for r in rows}
         assert {4, 256, "auto"} <= tess
@@ -55,11 +56,11 @@ def test_bench_writes_the_csv_the_side_file_and_the_charts(small_run):
 
 def test_bench_rows_measure_what_they_say(small_run):
     out, _ = small_run
-    rows = bench.read_csv(out / "bench.csv")
+    rows = sweep.read_csv(out / "bench.csv")
     truth = [r for r in rows if r["backend"] == "analytic"]
     assert len(truth) == 1 and truth[0]["err_max"] == 0 and truth[0]["flip_mean"] == 0
     for r in rows:
-        assert r["ms_median"] > 0 and int(r["frames"]) >= bench.MIN_FRAMES
+        assert r["ms_median"] > 0 and int(r["frames"]) >= sweep.MIN_FRAMES
         assert 0 <= r["err_mean"] <= r["err_max"] <= 255
     gl = {(r["shading"], r["tessellation"]): r for r in rows if r["backend"] == "gl"}
     # a coarse flat sphere is far from the truth, Phong on 128x128 close to it
@@ -96,13 +97,20 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path, args):
     assert not (tmp_path / "o").exists()
 
 
-def test_an_unavailable_backend_is_skipped_and_named(monkeypatch, capsys):
+class Unstartable:
+    """A backend that cannot start on this machine (no device, no library): it says so."""
+
+    def __init__(self, platform):
+        raise UsageError("no such device here")
+
+
+def test_a_backend_that_cannot_start_is_skipped_and_named(monkeypatch, capsys):
     from shadelab import backends
-    monkeypatch.setitem(backends.REGISTRY, "numpy", ("shadelab.backends.not_here", "Nothing"))
+    monkeypatch.setitem(backends.REGISTRY, "numpy", ("test_bench", "Unstartable"))
     monkeypatch.delitem(backends._instances, ("numpy", "egl"), raising=False)
-    ok = bench.available_backends(["gl", "numpy"])
+    ok = sweep.available_backends(["gl", "numpy"])
     assert ok == ["gl"]
-    assert "skipping backend numpy" in capsys.readouterr().err
+    assert "skipping backend numpy: no such device here" in capsys.readouterr().err
 
 
 points = st.lists(st.tuples(st.floats(0.01, 1e4), st.floats(1e-3, 255)), min_size=1, max_size=40)
@@ -110,7 +118,7 @@ points = st.lists(st.tuples(st.floats(0.01, 1e4), st.floats(1e-3, 255)), min_siz
 
 @given(points)
 def test_the_pareto_front_holds_exactly_the_undominated_points(pts):
-    front = bench.pareto_front(pts)
+    front = charts.pareto_front(pts)
     for t, e in front:      # nothing is at least as fast and strictly better, or faster and as good
         assert not any((t2 <= t and e2 < e) or (t2 < t and e2 <= e) for t2, e2 in pts)
     for t, e in pts:        # every point is matched or beaten by a point on the front

@@ -68,7 +68,7 @@ def test_coverage_mask_marks_the_drawn_pixels():
 @pytest.fixture(scope="module")
 def gl_png(tmp_path_factory):
     from conftest import render
-    from shadelab.imageio import AtomicOutput
+    from shadelab.files import AtomicOutput
     path = tmp_path_factory.mktemp("against") / "gl.png"
     AtomicOutput(str(path)).commit(render("sphere", width=128, height=96)[..., :3].copy())
     return path

@@ -99,7 +99,7 @@ def test_time_prints_median_last_on_stderr(tmp_path):
 
 
 def test_tif_and_exr_outputs(tmp_path, base):
-    from shadelab.imageio import read_image
+    from shadelab.files import read_image
     assert cli("render", "sphere", "-o", tmp_path / "s.tif") == 0
     tif = read_image(str(tmp_path / "s.tif"))
     assert np.array_equal(np.rint(tif * 255).astype(int), base["sphere"])

@@ -157,8 +157,7 @@ def test_directional_light_is_lit_in_object_space_as_mesa_does(light):
     assert {d.light_space for d in frame.draws if d.lit} == {"object"}
     ff = render("specular", backend="legacy", **kw)
     assert agreement(_render_frame(frame), ff)["max"] == 0
-    eye = tuple(dataclasses.replace(d, light_space="eye", light_L=frame.light.direction,
-                                    light_H=frame.light.H_inf) for d in frame.draws)
+    eye = tuple(dataclasses.replace(d, light_space="eye", light0=frame.light) for d in frame.draws)
     a = agreement(_render_frame(dataclasses.replace(frame, draws=eye)), ff)
     assert a["max"] > 100, a
 

@@ -11,6 +11,7 @@
 // highlight factor is (N.L)^(N.L) instead of 1 (measured: tests/test_equivalence.py).
 uniform bool mesa_shininess0_quirk;
 #include "chunks/light0.glsl"
+#include "chunks/ambient.glsl"
 #include "chunks/lambert.glsl"
 #include "chunks/distance_factor.glsl"
 #include "chunks/specular_blinn.glsl"
@@ -26,7 +27,7 @@ vec4 light0_color(vec3 P, vec3 N) {
         if (light0.k != vec3(1.0, 0.0, 0.0))   // GL skips the factor when it is exactly 1
             d = distance_factor(light0.k, inv_dist);
     } else {
-        L = light0.direction;                                    // normalize(position.xyz)
+        L = light0.L;                                            // normalize(position.xyz)
     }
     vec3 V = local_viewer ? normalize(-P) : vec3(0.0, 0.0, 1.0);
 
@@ -35,7 +36,7 @@ vec4 light0_color(vec3 P, vec3 N) {
     if (specular_model == 1)
         cosine = phong_cosine(N, L, V);
     else if (light0.position.w == 0.0 && !local_viewer)
-        cosine = dot(N, light0.H_inf);                           // H = normalize(L + V), once
+        cosine = dot(N, light0.H);                               // H = normalize(L + V), once
     else
         cosine = blinn_cosine(N, L, V);
     float highlight = 0.0;
@@ -49,8 +50,8 @@ vec4 light0_color(vec3 P, vec3 N) {
     }
     vec3 lit = d * vec3(1.0, lambert(N, L), highlight);
 
-    vec3 I = Ka.rgb * Ia_model + Ke;
-    I = lit.x * (Ka.rgb * light0.Ia) + I;
+    vec3 I = ambient(Ka.rgb, Ia_model) + Ke;
+    I = lit.x * ambient(Ka.rgb, light0.Ia) + I;
     I = lit.y * (Kd.rgb * light0.Id) + I;
     I = lit.z * (Ks * light0.Is) + I;
     return clamp(vec4(I, Kd.a), 0.0, 1.0);

@@ -8,10 +8,10 @@ struct Light0 {
     vec3 Id;         // GL_DIFFUSE: the light's intensity Il in the Lambert term (5.1.1)
     vec3 Is;         // GL_SPECULAR: Il in the specular term (5.2)
     vec3 k;          // GL_CONSTANT/LINEAR/QUADRATIC_ATTENUATION: kc, kl, kq (5.1.3)
-    // a directional light's unit L and, for the infinite viewer, Blinn's H: fixed-function
-    // GL computes both once per light on the CPU, and so do we (frame.py)
-    vec3 direction;
-    vec3 H_inf;
+    // a directional light's unit L and, for the infinite viewer, Blinn's H = normalize(L + V):
+    // fixed-function GL computes both once per light on the CPU, and so do we (frame.Light)
+    vec3 L;
+    vec3 H;
 };
 
 uniform Light0 light0;

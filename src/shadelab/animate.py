@@ -16,19 +16,17 @@ partial animation file and no partial frame file.
 from __future__ import annotations
 
 import math
-import os
 import queue
 import re
 import sys
-import tempfile
 import threading
 import time
 from pathlib import Path
 
 import numpy as np
 
+from shadelab import files
 from shadelab.errors import UsageError
-from shadelab.imageio import publish
 
 MAX_FRAMES = 10000
 FPS = 25
@@ -64,24 +62,18 @@ class FrameFiles:
 
     writers = 2   # separate files: two writer threads may encode at once
 
-    def __init__(self, pattern: str, count: int):
+    def __init__(self, pattern: str):
         if len(_PATTERN.findall(pattern)) != 1 or "%" in _PATTERN.sub("", pattern):
             raise UsageError(f"-o {pattern}: a frame pattern needs one integer field such as %03d")
-        from shadelab.imageio import output_format
         self.pattern = pattern
-        self.kind = output_format(pattern % 0)
+        self.kind = files.output_format(pattern % 0)
         self.float = self.kind == "float"     # .exr frames come from a float render target
-        parent = Path(pattern % 0).parent
-        if not parent.is_dir():
-            raise UsageError(f"cannot write {pattern}: directory {str(parent) or '.'} does not exist")
-        if not os.access(parent, os.W_OK):
-            raise UsageError(f"cannot write {pattern}: directory {parent} is not writable")
+        files.check_writable(pattern % 0)
 
     def write(self, index: int, image) -> None:
         path = self.pattern % index
         if self.float:
-            from shadelab.imageio import AtomicOutput
-            AtomicOutput(path).commit(image.rgba)
+            files.AtomicOutput(path).commit(image.rgba)
         else:
             write_rgb8(path, rgb8(image))
 
@@ -104,43 +96,32 @@ FAST_PNG = {"png:compressionLevel": 3, "png:filter": 16}     # 16: PNG_FILTER_SU
 
 
 def write_rgb8(path: str, rgb: np.ndarray) -> None:
-    """An 8-bit frame through shadelab.imageio's atomic writer."""
-    from shadelab.imageio import AtomicOutput
-
-    AtomicOutput(path).commit(rgb, FAST_PNG if path.lower().endswith(".png") else None)
+    """An 8-bit frame through shadelab.files' atomic writer."""
+    files.AtomicOutput(path).commit(rgb, FAST_PNG if path.lower().endswith(".png") else None)
 
 
 class Animation:
-    """One .gif or .mp4 file, written to a temporary file and renamed at close()."""
+    """One .gif or .mp4 file, streamed into a temporary file beside OUT and renamed at close()."""
 
     float = False
     writers = 1   # one stream: frames go in order
 
     def __init__(self, path: str, width: int, height: int):
-        self.path = Path(path)
+        self.path = files.check_writable(path)
         self.ext = self.path.suffix.lower()
-        if self.path.is_dir():
-            raise UsageError(f"cannot write {path}: it is a directory")
-        parent = self.path.parent
-        if not parent.is_dir():
-            raise UsageError(f"cannot write {path}: directory {str(parent) or '.'} does not exist")
         if self.ext == ".mp4" and (width % 2 or height % 2):
             raise UsageError(f"cannot write {path}: H.264 needs an even width and height, got {width}x{height}")
-        try:
-            fd, tmp = tempfile.mkstemp(prefix=f".{self.path.name}.", suffix=self.ext, dir=parent)
-        except OSError as e:
-            raise UsageError(f"cannot write {path}: {e.strerror}") from None
-        os.close(fd)
-        self.tmp = Path(tmp)
+        self._file = files.atomic(self.path)
+        tmp = self._file.__enter__()
         try:
             import imageio.v2 as iio
             if self.ext == ".gif":
-                self.writer = iio.get_writer(self.tmp, format="GIF", mode="I", duration=1000 / FPS, loop=0)
+                self.writer = iio.get_writer(tmp, format="GIF", mode="I", duration=1000 / FPS, loop=0)
             else:
-                self.writer = iio.get_writer(self.tmp, format="FFMPEG", fps=FPS, codec="libx264",
+                self.writer = iio.get_writer(tmp, format="FFMPEG", fps=FPS, codec="libx264",
                                              quality=8, macro_block_size=2, pixelformat="yuv420p")
-        except Exception as e:
-            self.tmp.unlink(missing_ok=True)
+        except (ImportError, OSError, RuntimeError, ValueError) as e:   # no ffmpeg, no pillow
+            self._file.__exit__(type(e), e, None)
             raise UsageError(f"cannot write {path}: {' '.join(str(e).split())}") from None
 
     def write(self, index: int, image) -> None:
@@ -149,24 +130,24 @@ class Animation:
     def close(self) -> None:
         try:
             self.writer.close()
-            publish(self.tmp, self.path)
-        except BaseException:
-            self.abort()
+        except BaseException as e:
+            self._file.__exit__(type(e), e, None)
             raise
+        self._file.__exit__(None, None, None)             # publish
 
     def abort(self) -> None:
         try:
             self.writer.close()
-        except Exception:
+        except (OSError, RuntimeError, ValueError):        # a stream that broke already
             pass
-        self.tmp.unlink(missing_ok=True)
+        self._file.__exit__(RuntimeError, RuntimeError("aborted"), None)   # remove the temporary
 
 
-def open_output(path: str, count: int, width: int, height: int):
+def open_output(path: str, width: int, height: int):
     if Path(path).suffix.lower() in ANIMATIONS:
         return Animation(path, width, height)
     if "%" in path:
-        return FrameFiles(path, count)
+        return FrameFiles(path)
     raise UsageError(f"-o {path}: --sweep-angle writes a frame pattern (frames/%03d.png) or a .gif or .mp4 file")
 
 
@@ -233,10 +214,10 @@ def run_sweep(args, scene) -> int:
     angles = args.sweep_angle
     if not args.output:
         raise UsageError("--sweep-angle needs -o: a frame pattern (frames/%03d.png) or a .gif or .mp4 file")
-    output = open_output(args.output, len(angles), scene.width, scene.height)
+    output = open_output(args.output, scene.width, scene.height)
     try:
         backend = get_backend(args.backend, args.platform)
-        stats = sweep(scene, angles, backend, output, progress=not getattr(args, "no_progress", False))
+        stats = sweep(scene, angles, backend, output, progress=sys.stderr.isatty())
         output.close()
     except BaseException:
         output.abort()

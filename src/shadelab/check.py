@@ -26,10 +26,10 @@ def render_with_coverage(backend_name: str, platform: str, scene):
     from shadelab.frame import build_frame
 
     backend = get_backend(backend_name, platform)
-    image = backend.render(build_frame(scene)).to_uint8()[..., :3]
-    probe_clear = PROBE_CLEAR if tuple(scene.clear_color) != PROBE_CLEAR else (1.0, 0.0, 1.0, 1.0)
-    probe_scene = dataclasses.replace(scene, clear_color=probe_clear)   # some backends read the Scene
-    probe = backend.render(build_frame(probe_scene)).to_uint8()[..., :3]
+    frame = build_frame(scene)
+    image = backend.render(frame).to_uint8()[..., :3]
+    probe_clear = PROBE_CLEAR if tuple(frame.clear_color) != PROBE_CLEAR else (1.0, 0.0, 1.0, 1.0)
+    probe = backend.render(dataclasses.replace(frame, clear_color=probe_clear)).to_uint8()[..., :3]
     return image, np.all(image == probe, axis=-1)        # unchanged by the clear colour: covered
 
 
@@ -66,7 +66,7 @@ def check(scene, backends=("gl", "legacy"), platform="egl") -> dict:
 # ------------------------------------------------------------------------ the command
 
 def add_parser(sub) -> None:
-    from shadelab.cli import add_render_flags, parse_number
+    from shadelab.request import add_render_flags, parse_number
 
     c = sub.add_parser("check", help="render one request with two backends and print how well they agree")
     c.add_argument("scene", help="sphere, shadow, specular, or path/to/scene.toml")
@@ -90,7 +90,7 @@ def add_parser(sub) -> None:
 
 def run(args) -> int:
     from shadelab.backends import BACKENDS
-    from shadelab.cli import scene_for
+    from shadelab.request import scene_for
 
     names = tuple(b.strip() for b in args.backends.split(","))
     wanted = "one or more" if args.against else "two"

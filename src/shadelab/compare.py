@@ -231,8 +231,8 @@ def flip_pixels(A, B) -> np.ndarray:
 
 
 def write_pixels(path, pixels: np.ndarray) -> None:
-    """An (H, W, 3) image through shadelab.imageio's atomic writer (8-bit for .png)."""
-    from shadelab.imageio import AtomicOutput
+    """An (H, W, 3) image through shadelab.files' atomic writer (8-bit for .png)."""
+    from shadelab.files import AtomicOutput
 
     AtomicOutput(str(path)).commit(pixels)
 
@@ -245,7 +245,7 @@ def flip_path(diff_path) -> Path:
 # -------------------------------------------------------------------------- the command
 
 def add_parser(subparsers) -> None:
-    from shadelab.cli import parse_number
+    from shadelab.request import parse_number
 
     c = subparsers.add_parser(
         "compare", help="compare two images (OpenImageIO metrics, idiff's rule, NVIDIA FLIP)",
@@ -269,7 +269,7 @@ def add_parser(subparsers) -> None:
 
 
 def run(args) -> int:
-    from shadelab.imageio import AtomicOutput
+    from shadelab.files import AtomicOutput
 
     th = Thresholds(fail=args.fail, failpercent=args.failpercent, hardfail=args.hardfail, warn=args.warn)
     A, B = open_image(args.a), open_image(args.b)
@@ -412,10 +412,8 @@ def load_manifest(directory=None) -> dict:
 
 
 def save_manifest(manifest: dict, directory=None) -> None:
-    path = Path(directory or reference_dir()) / MANIFEST
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(json.dumps(manifest, indent=2, sort_keys=False) + "\n")
-    os.replace(tmp, path)
+    from shadelab.files import write_json
+    write_json(Path(directory or reference_dir()) / MANIFEST, manifest)
 
 
 def today() -> str:

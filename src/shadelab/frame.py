@@ -4,12 +4,18 @@ The chapter's programs lean on hidden GL state: the light position is multiplied
 modelview current at glLightfv time; colour material makes every glColor also set the
 ambient and diffuse material (even with lighting off); lines and arrowheads have no glNormal
 and are lit with the last normal gluSphere emitted; glMaterialfv stays in force for every
-later draw. This module replays the chapter's display() once and writes that state into each
-Draw, so that no backend depends on what an earlier draw or render left behind.
+later draw. This module replays the chapter's paint body once and writes that state into each
+Draw, so that no backend depends on what an earlier draw or render left behind, and no backend
+needs the Scene: a Frame says everything a backend reads.
+
+Each Draw also says what it stands for (`shape`: the exact sphere, floor or shadow, for the
+ray-cast truth and the peers) and which of the chapter's matrix calls put it where it is
+(`calls`, after the camera's view: what the fixed-function witness replays).
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -26,37 +32,82 @@ class Material:
     Kd: np.ndarray  # (4,) diffuse, = current colour under colour material; alpha is the lit alpha
     Ks: np.ndarray  # (4,) specular (glMaterialfv)
     Ke: np.ndarray  # (4,) emission
-    n: float        # shininess
+    n: float        # shininess (glMateriali)
 
 
 @dataclass(frozen=True, eq=False)
 class Light:
+    """light0, with the position GL stored in eye space. A directional light's unit L and Blinn's
+    H for the infinite viewer are computed once on the CPU as fixed-function GL does (Mesa
+    STATE_LIGHT_POSITION_NORMALIZED, STATE_LIGHT_HALF_VECTOR); a draw that GL lights in object
+    space carries its own light0 with L and H taken back to its object space."""
     position: np.ndarray     # (4,) eye space, as glLightfv stored it
     Ia: np.ndarray           # (4,) ambient
     Id: np.ndarray           # (4,) diffuse
     Is: np.ndarray           # (4,) specular
     k: np.ndarray            # (3,) constant, linear, quadratic attenuation
-    # For a directional light (w = 0) fixed-function GL normalises on the CPU, once per light:
-    direction: np.ndarray    # (3,) unit L (Mesa STATE_LIGHT_POSITION_NORMALIZED)
-    H_inf: np.ndarray        # (3,) Blinn's H for the infinite viewer (STATE_LIGHT_HALF_VECTOR)
+    L: np.ndarray            # (3,) unit direction to a directional light (w = 0)
+    H: np.ndarray            # (3,) normalize(L + (0, 0, 1)): Blinn's H for the infinite viewer
+    lightPos: np.ndarray     # (4,) the position as the program passed it to glLightfv (world)
+
+
+@dataclass(frozen=True)
+class Camera:
+    """gluLookAt(eye, center, up) and gluPerspective(fovy, W/H, near, far): the OglCamera."""
+    eye: tuple
+    center: tuple
+    up: tuple
+    fovy: float
+    near: float
+    far: float
+
+
+# -- what a draw stands for, exactly (object space of the draw's modelview) ---------------
+
+@dataclass(frozen=True)
+class Sphere:
+    """gluSphere(radius, slices, stacks) about the origin."""
+    radius: float
+    slices: int
+    stacks: int
+
+
+@dataclass(frozen=True)
+class Floor:
+    """The floor quad: the plane y = height, |x|, |z| <= size, lit with `normal`."""
+    height: float
+    size: float
+    normal: tuple
+
+
+@dataclass(frozen=True, eq=False)
+class Shadow:
+    """`caster` flattened by myShadowMatrix(plane, light): the points of the plane a x + b y + c z
+    + d = 0 whose segment towards the light meets the caster. The caster and the plane live in
+    the object space of `caster_modelview` (the draw's modelview before the shadow matrix)."""
+    plane: tuple
+    light: tuple
+    caster: Sphere
+    caster_modelview: np.ndarray
 
 
 @dataclass(frozen=True, eq=False)
 class Draw:
-    name: str                   # sphere, floor, shadow, axes, arrowheads, marker
+    name: str                   # sphere, floor, shadow, axes, arrowheads, marker: for people
     mesh: Mesh
+    shape: Sphere | Floor | Shadow | None   # None: no exact form (the axes' lines, the arrowheads)
+    calls: tuple                # the matrix calls after the view: ("glRotatef", a, x, y, z), ...
     modelview: np.ndarray       # (4, 4) float32, current at the draw
     mvp: np.ndarray             # (4, 4) float32, projection @ modelview as Mesa multiplies it
     color: np.ndarray           # (4,) the current colour
     lit: bool                   # GL_LIGHTING enabled for this draw
     material: Material          # front material in force (colour material applied)
     current_normal: np.ndarray | None  # object-space normal for meshes without their own
-    program: str                # gouraud | phong | flat | unlit | shadow
-    # Where fixed-function GL evaluates the lighting for this draw, and the directional light's
-    # L and infinite-viewer H in that space (see lighting_space below). "eye" for phong shading.
-    light_space: str = "eye"
-    light_L: np.ndarray | None = None
-    light_H: np.ndarray | None = None
+    program: str                # a key of shaders.PROGRAMS: gouraud | phong | flat | unlit | shadow
+    # Where fixed-function GL evaluates the lighting for this draw (see lighting_space below) and
+    # light0 as the draw's shaders see it there. "eye" for phong shading.
+    light_space: str
+    light0: Light
     normal_matrix: np.ndarray | None = None   # (3, 3) float32 as Mesa forms it; lit draws only
 
 
@@ -64,15 +115,20 @@ class Draw:
 class Frame:
     width: int
     height: int
+    camera: Camera
     projection: np.ndarray      # (4, 4) float32
+    view: np.ndarray            # (4, 4) float32, gluLookAt's matrix
     clear_color: tuple
     light: Light
     Ia_model: np.ndarray        # (4,) light-model ambient
     local_viewer: bool
-    specular_model: str         # blinn | phong
-    shading: str                # gouraud | phong | flat
+    specular_model: str         # one of scene.SPECULAR_MODELS
+    shading: str                # one of scene.SHADINGS
+    interpolation: str          # one of scene.INTERPOLATIONS (the numpy backend honours it)
+    lighting: bool              # the chapter's flag l
+    Ks: np.ndarray              # (4,) the specular material in force (glMaterialfv)
+    n: float                    # the shininess in force (glMateriali)
     draws: tuple
-    scene: Scene
 
 
 def lighting_space(s: Scene, modelview: np.ndarray) -> str:
@@ -89,12 +145,13 @@ def lighting_space(s: Scene, modelview: np.ndarray) -> str:
     return "object"
 
 
-def _light_vectors(s: Scene, light: Light, modelview: np.ndarray, program: str):
+def _light0_for(s: Scene, light: Light, modelview: np.ndarray, program: str) -> tuple[str, Light]:
     if program not in ("gouraud", "flat") or lighting_space(s, modelview) == "eye":
-        return "eye", light.direction, light.H_inf
+        return "eye", light
     L_raw = glmath.to_object_direction(modelview, light.position[:3])
     eye_z = np.asarray(modelview, np.float32)[2, :3]           # TRANSFORM_NORMAL((0,0,1), MV)
-    return "object", glmath.normalize3(L_raw), glmath.infinite_half_vector(L_raw, eye_z)
+    return "object", dataclasses.replace(light, L=glmath.normalize3(L_raw),
+                                         H=glmath.infinite_half_vector(L_raw, eye_z))
 
 
 @lru_cache(maxsize=32)
@@ -117,6 +174,7 @@ def outside_view_volume(mvp: np.ndarray, positions: np.ndarray) -> bool:
 
 _AXES = geometry.axes_lines()
 _ARROWS = geometry.axes_arrowheads()
+FLOOR_NORMAL = (0.0, 1.0, 0.0)    # the listing's floor_normal (its value is the SuperBible's)
 
 
 def _v4(c) -> np.ndarray:
@@ -125,51 +183,61 @@ def _v4(c) -> np.ndarray:
 
 
 def build_frame(s: Scene) -> Frame:
-    """Replay the chapter's display() for scene s and record every draw with its state."""
+    """Replay the chapter's paint body for scene s and record every draw with its state."""
     projection = glmath.perspective(s.fovy, s.width / s.height, s.near, s.far)
-    view = glmath.look_at(s.eye, s.center, s.up)                 # gluLookAt
+    view = glmath.look_at(s.eye, s.center, s.up)                 # Camera.OglViewTransformation()
     position = glmath.transform_point(view, s.light_position)    # iluminacion(): glLightfv
     light = Light(position, _v4(s.light_ambient), _v4(s.light_diffuse), _v4(s.light_specular),
                   np.array(s.attenuation, np.float32),
-                  glmath.normalize3(position[:3]), glmath.infinite_half_vector(position[:3]))
+                  glmath.normalize3(position[:3]), glmath.infinite_half_vector(position[:3]),
+                  np.array(s.light_position, np.float32))
     Ks, n = s.effective_specular                                   # glMaterialfv / glMateriali
     Ks = _v4(Ks)
+    rotate = ("glRotatef", float(s.angle), 1.0, 1.0, 0.0)
     model = glmath.rotate(view, s.angle, 1, 1, 0)                  # glRotatef(angulo, 1, 1, 0)
     lit_program = s.shading
     draws = []
     state = {"normal": np.array([0, 0, 1], np.float32)}            # GL's initial current normal
 
-    def draw(name, mesh, modelview, color, lit, program=None):
+    def draw(name, mesh, shape, calls, modelview, color, lit, program=None):
         color = _v4(color)                                          # glColor*: with colour material
         material = Material(color, color, Ks, _v4((0, 0, 0)), float(n))  # it sets Ka and Kd too
         program = program or (lit_program if lit else "unlit")
-        space, L, H = _light_vectors(s, light, modelview, program)
-        draws.append(Draw(name, mesh, modelview, glmath.mul(projection, modelview), color, lit,
+        space, light0 = _light0_for(s, light, modelview, program)
+        draws.append(Draw(name, mesh, shape, calls, modelview, glmath.mul(projection, modelview), color, lit,
                           material, None if mesh.normals is not None else state["normal"].copy(),
-                          program, space, L, H, glmath.normal_matrix(modelview) if lit else None))
+                          program, space, light0, glmath.normal_matrix(modelview) if lit else None))
         if mesh.last_normal is not None:
             state["normal"] = mesh.last_normal
 
-    sphere = sphere_mesh(s.sphere_radius, s.slices, s.stacks)
-    draw("sphere", sphere, model, s.sphere_color, s.lighting)
+    sphere = Sphere(s.sphere_radius, s.slices, s.stacks)
+    sphere_draw_mesh = sphere_mesh(s.sphere_radius, s.slices, s.stacks)
+    draw("sphere", sphere_draw_mesh, sphere, (rotate,), model, s.sphere_color, s.lighting)
     if s.floor:
         # GL_QUADS: the diagonal follows the draw module's path (see geometry.floor_quad)
         quad = floor_mesh(s.floor_height, s.floor_size, "fan")
         pipeline = s.shading == "flat" or outside_view_volume(glmath.mul(projection, model), quad.positions)
         quad = floor_mesh(s.floor_height, s.floor_size, "pipeline") if pipeline else quad
-        draw("floor", quad, model, s.floor_color, s.lighting)
+        draw("floor", quad, Floor(s.floor_height, s.floor_size, FLOOR_NORMAL), (rotate,), model,
+             s.floor_color, s.lighting)
     if s.shadow and s.lighting:
-        # glDisable(GL_LIGHTING); glColor4f(0,0,0,0.9); glMultMatrixf(myShadowMatrix); gluSphere
+        # glDisable(GL_LIGHTING); glColor4f(0,0,0,0.9); myShadowMatrix(floor_equation, lightPos); gluSphere
         plane = (0.0, 1.0, 0.0, -(s.floor_height + s.shadow_lift))
         M = glmath.mul(model, geometry.shadow_matrix(plane, s.light_position))
-        draw("shadow", sphere, M, s.shadow_color, False, program="shadow")
+        shadow = Shadow(plane, tuple(s.light_position), sphere, model)
+        draw("shadow", sphere_draw_mesh, shadow, (rotate, ("myShadowMatrix", plane, tuple(s.light_position))),
+             M, s.shadow_color, False, program="shadow")
     if s.axes:
-        draw("axes", _AXES, model, s.axes_color, s.lighting)
-        draw("arrowheads", _ARROWS, model, s.axes_color, s.lighting)
+        draw("axes", _AXES, None, (rotate,), model, s.axes_color, s.lighting)
+        draw("arrowheads", _ARROWS, None, (rotate,), model, s.axes_color, s.lighting)
     if s.marker and s.lighting:
         x, y, z = s.light_position[:3]
         marker = sphere_mesh(s.marker_radius, s.marker_slices, s.marker_stacks)
-        draw("marker", marker, glmath.translate(model, x, y, z), s.marker_color, True)
+        draw("marker", marker, Sphere(s.marker_radius, s.marker_slices, s.marker_stacks),
+             (rotate, ("glTranslatef", float(x), float(y), float(z))), glmath.translate(model, x, y, z),
+             s.marker_color, True)
 
-    return Frame(s.width, s.height, projection, tuple(s.clear_color), light, _v4(s.model_ambient),
-                 s.viewer == "local", s.specular_model, s.shading, tuple(draws), s)
+    camera = Camera(tuple(s.eye), tuple(s.center), tuple(s.up), float(s.fovy), float(s.near), float(s.far))
+    return Frame(s.width, s.height, camera, projection, view, tuple(s.clear_color), light, _v4(s.model_ambient),
+                 s.viewer == "local", s.specular_model, s.shading, s.interpolation, s.lighting, Ks, float(n),
+                 tuple(draws))

@@ -15,9 +15,6 @@ from __future__ import annotations
 
 import numpy as np
 
-SPECULAR_MODELS = ("blinn", "phong")
-
-
 def dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """a.b over the last axis."""
     return np.einsum("...i,...i->...", a, b)
@@ -27,6 +24,14 @@ def normalize(v: np.ndarray) -> np.ndarray:
     """GLSL normalize(): v / |v| (a zero vector stays zero instead of becoming NaN)."""
     length = np.sqrt(dot(v, v))[..., None]
     return np.divide(v, length, out=np.zeros_like(v), where=length > 0)
+
+
+# 5.1.2 Ambient light ---------------------------------------------------------------------
+
+def ambient(Ka: np.ndarray, Ia: np.ndarray) -> np.ndarray:
+    """A constant term Ka Ia, so that no face is wholly dark (the light model's Ia, and each
+    light's own)."""
+    return Ka * Ia
 
 
 # 5.1.1 Lambert's cosine law -------------------------------------------------------------
@@ -66,10 +71,12 @@ def phong_cosine(N: np.ndarray, L: np.ndarray, V: np.ndarray) -> np.ndarray:
 
 def light0_color(P: np.ndarray, N: np.ndarray, light0, material, Ia_model: np.ndarray,
                  local_viewer: bool, specular_model: str,
-                 mesa_shininess0_quirk: bool = False, direction=None, H_inf=None) -> np.ndarray:
+                 mesa_shininess0_quirk: bool = False) -> np.ndarray:
     """RGBA intensity at eye-space points P with normals N (both (..., 3)), clamped to [0, 1].
 
-    light0 is a frame.Light (position in eye space, Ia, Id, Is, k); material a frame.Material
+    light0 is a frame.Light (position in eye space, Ia, Id, Is, k; for a directional light the
+    unit L and Blinn's H for the infinite viewer, which fixed-function GL computes once on the
+    CPU, in the space the draw is lit in: a Draw's light0); material a frame.Material
     (Ka, Kd, Ks, Ke, n); Ia_model the light model's ambient. The sum is built in the order of
     basic_lighting.glsl (and Mesa's fixed-function program): scene colour, + ambient,
     + diffuse, + specular.
@@ -77,17 +84,11 @@ def light0_color(P: np.ndarray, N: np.ndarray, light0, material, Ia_model: np.nd
     mesa_shininess0_quirk: as in basic_lighting.glsl, for the per-vertex programs that must
     equal real fixed-function GL: with n = 0 and a distance factor other than (1, 0, 0) on a
     positional light, Mesa's program gives the highlight factor (N.L)^(N.L) instead of 1.
-
-    direction, H_inf: a directional light's unit L and Blinn's H for the infinite viewer, which
-    fixed-function GL computes once on the CPU (frame.Light.direction and H_inf, or a draw's
-    light_L and light_H when it is lit in object space; default: light0's).
     """
     P = np.asarray(P, np.float64)
     N = np.asarray(N, np.float64)
     position = np.asarray(light0.position, np.float64)
     k = np.asarray(light0.k, np.float64)
-    direction = light0.direction if direction is None else direction
-    H_inf = light0.H_inf if H_inf is None else H_inf
     if position[3] != 0.0:                        # positional light: L towards it, attenuated
         VP = position[:3] / position[3] - P
         dist2 = dot(VP, VP)
@@ -97,7 +98,7 @@ def light0_color(P: np.ndarray, N: np.ndarray, light0, material, Ia_model: np.nd
         L = np.where((dist2 > 0)[..., None], VP * np.where(dist2 > 0, inv_dist, 0.0)[..., None], 0.0)
         d = distance_factor(k, inv_dist) if tuple(k) != (1.0, 0.0, 0.0) else np.ones(dist2.shape)
     else:                                         # directional light (w = 0): no distance factor
-        L = np.broadcast_to(np.asarray(direction, np.float64), N.shape)   # normalize(position)
+        L = np.broadcast_to(np.asarray(light0.L, np.float64), N.shape)   # normalize(position)
         d = np.ones(N.shape[:-1])
     if local_viewer:                              # V towards the eye, or GL's infinite viewer
         V = normalize(-P)
@@ -109,7 +110,7 @@ def light0_color(P: np.ndarray, N: np.ndarray, light0, material, Ia_model: np.nd
     if specular_model == "phong":
         cosine = phong_cosine(N, L, V)
     elif position[3] == 0.0 and not local_viewer:
-        cosine = dot(N, np.asarray(H_inf, np.float64))   # H = normalize(L + V), once per light
+        cosine = dot(N, np.asarray(light0.H, np.float64))   # H = normalize(L + V), once per light
     else:
         cosine = blinn_cosine(N, L, V)
     n = float(np.float32(material.n))              # a float uniform: 1e-300 is 0 there too
@@ -129,8 +130,8 @@ def light0_color(P: np.ndarray, N: np.ndarray, light0, material, Ia_model: np.nd
     Ia, Id, Is = (np.asarray(x, np.float64)[:3] for x in (light0.Ia, light0.Id, light0.Is))
     Ia_model = np.asarray(Ia_model, np.float64)[:3]
 
-    I = Ka[:3] * Ia_model + Ke[:3]                                 # 5.1.2 scene ambient (+ emission)
-    I = (d[..., None] * (Ka[:3] * Ia)) + I                         # 5.1.2 the light's ambient
+    I = ambient(Ka[:3], Ia_model) + Ke[:3]                         # 5.1.2 scene ambient (+ emission)
+    I = (d[..., None] * ambient(Ka[:3], Ia)) + I                   # 5.1.2 the light's ambient
     I = (d * lambert(N, L))[..., None] * (Kd[:3] * Id) + I         # 5.1.1 diffuse, 5.1.3 d
     I = (d * highlight)[..., None] * (Ks[:3] * Is) + I             # 5.2 the highlight
     alpha = np.broadcast_to(Kd[3], I.shape[:-1])[..., None]

@@ -104,10 +104,9 @@ def vertex_stage(frame, draw):
         N = lighting_normals(draw)
         if draw.program == "phong":
             return clip, np.concatenate([P, N], axis=1)
-        return clip, light0_color(P, N, frame.light, draw.material, frame.Ia_model,
+        return clip, light0_color(P, N, draw.light0, draw.material, frame.Ia_model,
                                   frame.local_viewer, frame.specular_model,
-                                  mesa_shininess0_quirk=True,    # per vertex = fixed-function GL
-                                  direction=draw.light_L, H_inf=draw.light_H)
+                                  mesa_shininess0_quirk=True)    # per vertex = fixed-function GL
     color = np.broadcast_to(np.asarray(draw.color, np.float64), (len(positions), 4))
     return clip, np.array(color)
 
@@ -689,7 +688,7 @@ def fragment_stage(frame, draw, varyings: np.ndarray) -> np.ndarray:
     the fragment. Every other program: the interpolated (or flat) colour is the pixel's colour."""
     if draw.program == "phong":
         P, N = varyings[:, :3], normalize(varyings[:, 3:6])
-        return light0_color(P, N, frame.light, draw.material, frame.Ia_model,
+        return light0_color(P, N, draw.light0, draw.material, frame.Ia_model,
                             frame.local_viewer, frame.specular_model)
     return varyings[:, :4]
 

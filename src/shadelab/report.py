@@ -75,9 +75,8 @@ def _page(title: str, body: str) -> str:
 
 
 def _write(path: Path, text: str) -> None:
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(text, encoding="utf-8")
-    os.replace(tmp, path)
+    from shadelab.files import write_text
+    write_text(path, text)
 
 
 def _slug(name: str) -> str:

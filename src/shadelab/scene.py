@@ -2,7 +2,7 @@
 
 A flat schema: a few tables of plain values, no scene graph. Every value a scene may set
 is listed in SCHEMA with its check; unknown tables or keys are refused. Defaults are the
-fixed-function defaults (FACTS.md section 1) and the chapter's choices; the shipped scene
+fixed-function defaults (OpenGL 2.1 section 2.14.1, Mesa main/light.c) and the chapter's choices; the shipped scene
 files restate each value the chapter relies on, with its source.
 """
 
@@ -19,7 +19,7 @@ from shadelab.errors import UsageError
 MAX_SIZE = 8192          # largest width or height (llvmpipe's renderbuffer limit is 16384)
 MAX_TESSELLATION = 1024  # slices or stacks
 SHADINGS = ("gouraud", "phong", "flat")
-SPECULAR_MODELS = ("blinn", "phong")
+SPECULAR_MODELS = ("blinn", "phong")       # in the order of the GLSL uniform specular_model: 0, 1
 VIEWERS = ("infinite", "local")
 INTERPOLATIONS = ("perspective", "scanline")  # GL smooth; the chapter's 5.3 scanline form (numpy backend)
 BUILTIN = ("sphere", "shadow", "specular")

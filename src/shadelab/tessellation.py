@@ -81,7 +81,7 @@ def shading_error_pixels(s: Scene, slices: int, stacks: int) -> tuple[float, flo
     from shadelab.frame import build_frame
 
     frame = build_frame(_with_grid(s, 8, 4))      # light, material, matrices as rendered
-    sphere = next(d for d in frame.draws if d.name == "sphere")
+    sphere = frame.draws[0]                       # the chapter's sphere: the first draw
     MV = sphere.modelview.astype(np.float64)
     centre = MV[:3, 3]                            # the sphere's centre in eye space
     r = s.sphere_radius

@@ -14,7 +14,7 @@ import importlib
 
 import numpy as np
 
-# name -> (module, class); a backend whose module is not there yet says so in one line
+# name -> (module, class), imported when first asked for
 REGISTRY = {
     "gl": ("shadelab.backends.gl", "GLBackend"),
     "legacy": ("shadelab.backends.legacy", "LegacyBackend"),
@@ -61,11 +61,5 @@ def get_backend(name: str, platform: str = "egl"):
         if name not in REGISTRY:
             raise UsageError(f"unknown backend {name!r} (choose from {', '.join(BACKENDS)})")
         module, cls = REGISTRY[name]
-        try:
-            mod = importlib.import_module(module)
-        except ModuleNotFoundError as e:
-            if e.name == module:
-                raise UsageError(f"the {name} backend is not available in this version") from None
-            raise
-        _instances[key] = getattr(mod, cls)(platform)
+        _instances[key] = getattr(importlib.import_module(module), cls)(platform)
     return _instances[key]

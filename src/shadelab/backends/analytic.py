@@ -13,8 +13,8 @@ chapter's pass it is opaque (no blending), depth-tested against what is already 
 computed in the rotated model frame with the light's untransformed coordinates.
 
 The draws are composed in frame order with a depth test (GL_LEQUAL), as GL composes them.
-Only spheres, the floor and the shadow have an exact form here: a frame with the axes or the
-light marker is refused (render with --no-axes --no-marker).
+Each draw is cast as the exact shape it stands for (frame.Sphere, Floor, Shadow); a frame with
+a draw that has none (the axes' lines and arrowheads) is refused (render with --no-axes).
 
 Image rows are top first; pixel (i, j) of GL's window (y up) has its centre at (i + 0.5, j + 0.5).
 """
@@ -25,10 +25,9 @@ import numpy as np
 
 from shadelab.backends import Image
 from shadelab.errors import UsageError
-from shadelab.frame import Draw, Frame
+from shadelab.frame import Draw, Floor, Frame, Shadow, Sphere
 from shadelab.lighting import light0_color, normalize
 
-EXACT_DRAWS = ("sphere", "floor", "shadow")
 CHUNK = 1 << 18   # pixels cast at once: bounds memory at 2048x2048 and above
 
 
@@ -39,10 +38,10 @@ class AnalyticBackend:
         self.platform = platform   # no GL: the platform is accepted and unused
 
     def render(self, frame: Frame, float_target: bool = False) -> Image:
-        refused = [d.name for d in frame.draws if d.name not in EXACT_DRAWS]
+        refused = [d.name for d in frame.draws if d.shape is None]
         if refused:
             raise UsageError(f"the analytic backend ray-casts spheres, the floor and its shadow only, "
-                             f"not the {' and '.join(dict.fromkeys(refused))}: render with --no-axes --no-marker")
+                             f"not the {' and '.join(dict.fromkeys(refused))}: render with --no-axes")
         W, H = frame.width, frame.height
         rgba = np.empty((H * W, 4))
         depth = np.empty(H * W)
@@ -98,13 +97,11 @@ def window_depth(projection: np.ndarray, P: np.ndarray) -> np.ndarray:
     return 0.5 * clip[:, 2] / w + 0.5
 
 
-def model_frame(frame: Frame, d: Draw) -> np.ndarray:
+def model_frame(d: Draw) -> np.ndarray:
     """The modelview whose object space holds the draw's exact shape. The shadow's own
     modelview ends in the (singular) shadow matrix, so its exact shape lives in the frame
-    before it: the sphere's modelview, view * glRotatef(angulo, 1, 1, 0)."""
-    if d.name != "shadow":
-        return d.modelview
-    return next(x.modelview for x in frame.draws if x.name == "sphere")
+    before it (Shadow.caster_modelview)."""
+    return d.shape.caster_modelview if isinstance(d.shape, Shadow) else d.modelview
 
 
 def to_object(modelview: np.ndarray, D: np.ndarray):
@@ -117,22 +114,25 @@ def to_object(modelview: np.ndarray, D: np.ndarray):
 def intersect(frame: Frame, d: Draw, D: np.ndarray):
     """Ray parameter t of the nearest visible hit (eye-space P = t D; inf where none) and, for
     lit draws, the object-space normal there."""
-    s = frame.scene
-    O, Dobj = to_object(model_frame(frame, d), D)
-    if d.name == "sphere":
-        t = ray_sphere(O, Dobj, s.sphere_radius)
-        return t, (O + t[:, None] * Dobj) / s.sphere_radius
-    if d.name == "floor":   # glNormal3f(0, 1, 0); the quad spans -size..size in x and z
-        t = ray_plane_y(O, Dobj, s.floor_height)
+    O, Dobj = to_object(model_frame(d), D)
+    shape = d.shape
+    if isinstance(shape, Sphere):
+        t = ray_sphere(O, Dobj, shape.radius)
+        return t, (O + t[:, None] * Dobj) / shape.radius
+    if isinstance(shape, Floor):    # the quad spans -size..size in x and z
+        t = ray_plane_y(O, Dobj, shape.height)
         Q = O + t[:, None] * Dobj
-        inside = (np.abs(Q[:, 0]) <= s.floor_size) & (np.abs(Q[:, 2]) <= s.floor_size)
+        inside = (np.abs(Q[:, 0]) <= shape.size) & (np.abs(Q[:, 2]) <= shape.size)
         t = np.where(inside, t, np.inf)
-        return t, np.broadcast_to(np.array([0.0, 1.0, 0.0]), Dobj.shape)
-    if d.name == "shadow":  # the sphere flattened onto the lifted plane: ray test towards light
-        t = ray_plane_y(O, Dobj, s.floor_height + s.shadow_lift)
+        return t, np.broadcast_to(np.asarray(shape.normal, np.float64), Dobj.shape)
+    if isinstance(shape, Shadow):   # the caster flattened onto the plane: a ray test towards the light
+        a, b, c, dd = shape.plane
+        if (a, b, c) != (0.0, 1.0, 0.0):
+            raise UsageError("the analytic backend casts shadows on planes y = h only")
+        t = ray_plane_y(O, Dobj, -dd)
         Q = O + t[:, None] * Dobj
         hit = np.isfinite(t)
-        t[hit] = np.where(in_shadow(Q[hit], s.light_position, s.sphere_radius), t[hit], np.inf)
+        t[hit] = np.where(in_shadow(Q[hit], shape.light, shape.caster.radius), t[hit], np.inf)
         return t, None
     raise UsageError(f"the analytic backend has no exact form for the {d.name}")
 

@@ -17,7 +17,7 @@ from shadelab.backends import Image
 from shadelab.contexts import create_moderngl_context
 from shadelab.frame import Draw, Frame
 
-SPECULAR_MODELS = {"blinn": 0, "phong": 1}
+from shadelab.scene import SPECULAR_MODELS
 
 
 class GLBackend:
@@ -90,7 +90,7 @@ class GLBackend:
         prog = self.program(d.program)
         values = {"MVP": d.mvp, "color": d.color}
         if d.lit:
-            light, m = frame.light, d.material
+            light, m = d.light0, d.material
             values.update({
                 "MV": d.modelview,
                 "normal_matrix": d.normal_matrix,
@@ -98,10 +98,10 @@ class GLBackend:
                 "current_normal": d.current_normal if d.current_normal is not None else (0.0, 0.0, 1.0),
                 "light0.position": light.position, "light0.Ia": light.Ia[:3], "light0.Id": light.Id[:3],
                 "light0.Is": light.Is[:3], "light0.k": light.k,
-                "light0.direction": d.light_L, "light0.H_inf": d.light_H,
+                "light0.L": light.L, "light0.H": light.H,
                 "object_space": d.light_space == "object",
                 "Ia_model": frame.Ia_model[:3], "local_viewer": frame.local_viewer,
-                "specular_model": SPECULAR_MODELS[frame.specular_model],
+                "specular_model": SPECULAR_MODELS.index(frame.specular_model),
                 "Ka": m.Ka, "Kd": m.Kd, "Ks": m.Ks[:3], "Ke": m.Ke[:3], "n": m.n,
                 # per-vertex programs are the fixed-function equivalent: Mesa's n = 0 quirk too
                 "mesa_shininess0_quirk": d.program in ("gouraud", "flat"),

@@ -2,8 +2,12 @@
 
 A compatibility-profile context (EGL device platform, surfaceless, or OSMesa) drives
 glLightfv, glColorMaterial, gluSphere, glMultMatrixf and friends through PyOpenGL and the
-system GLU. It reads the Scene, not the Frame: it is an independent account of what the
-chapter's programs draw, and the GLSL path is compared against it pixel by pixel.
+system GLU. From the Frame it takes only what the chapter's program takes as input: the
+camera, light0 as the program passes it to glLightfv, the flag l, the material, and for each
+draw its matrix calls (glRotatef, glTranslatef, myShadowMatrix), its colour and its shape
+(gluSphere's radius and tessellation, the floor's quad). The matrices, normals, colour material,
+current normal and lighting all happen in GL: the GLSL path is compared against them pixel by
+pixel, and tests/chapter/chapter.c (the book's listing, in C) checks the draws and their order.
 
 One flaw of the witness is GLU's own: for stacks > slices gluSphere takes the bottom apex
 normal from sinCache2a[stacks], an entry it never initialised (quad.c), so that one normal is
@@ -15,15 +19,13 @@ import): egl unless the first legacy render asks for osmesa.
 
 from __future__ import annotations
 
-import ctypes
 import os
 
 import numpy as np
 
 from shadelab.backends import Image
 from shadelab.errors import UsageError
-from shadelab.frame import Frame
-from shadelab.scene import Scene
+from shadelab.frame import Draw, Floor, Frame, Shadow, Sphere
 
 _platform_bound: str | None = None
 
@@ -78,27 +80,27 @@ class LegacyBackend:
 
     def render(self, frame: Frame, float_target: bool = False) -> Image:
         from OpenGL import GL, GLU
-        s = frame.scene
-        if s.shading == "phong":
+        if frame.shading == "phong":
             raise UsageError("the legacy backend has no --shading phong: fixed-function GL lights per vertex")
-        if s.specular_model != "blinn":
+        if frame.specular_model != "blinn":
             raise UsageError("the legacy backend has only --specular-model blinn (fixed-function GL's half vector)")
         self.context.make_current()
         if self.quadric is None:
             self.quadric = GLU.gluNewQuadric()    # GLU_FILL, GLU_SMOOTH, GLU_OUTSIDE, no texture
-        GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, self.target(s.width, s.height, float_target))
+        W, H = frame.width, frame.height
+        GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, self.target(W, H, float_target))
         GL.glDrawBuffer(GL.GL_COLOR_ATTACHMENT0)
         GL.glReadBuffer(GL.GL_COLOR_ATTACHMENT0)
-        reset_state(s)
-        display(s, self.quadric)
+        reset_state(frame)
+        paint(frame, self.quadric)
         GL.glFinish()
         kind = GL.GL_FLOAT if float_target else GL.GL_UNSIGNED_BYTE
         GL.glPixelStorei(GL.GL_PACK_ALIGNMENT, 1)
-        data = GL.glReadPixels(0, 0, s.width, s.height, GL.GL_RGBA, kind)
+        data = GL.glReadPixels(0, 0, W, H, GL.GL_RGBA, kind)
         if float_target:
-            rgba = np.frombuffer(data, np.float32).reshape(s.height, s.width, 4)
+            rgba = np.frombuffer(data, np.float32).reshape(H, W, 4)
             return Image(np.ascontiguousarray(rgba[::-1]), 32)
-        u8 = np.frombuffer(data, np.uint8).reshape(s.height, s.width, 4)
+        u8 = np.frombuffer(data, np.uint8).reshape(H, W, 4)
         return Image(u8=u8[::-1], bits=8)
 
 
@@ -106,8 +108,8 @@ class LegacyBackend:
 # The chapter's program, call for call (chapter 5, "Ejemplo Utilizando OpenGL").
 # ---------------------------------------------------------------------------------------
 
-def reset_state(s: Scene) -> None:
-    """GL keeps state between renders: put back everything a render of s relies on. The listing
+def reset_state(f: Frame) -> None:
+    """GL keeps state between renders: put back everything a render relies on. The listing
     leaves the light's specular colour, its attenuation and the light model at GL's defaults;
     a user's scene may set them, and they are set here, before the chapter's calls run."""
     from OpenGL import GL
@@ -123,12 +125,13 @@ def reset_state(s: Scene) -> None:
     GL.glProvokingVertex(GL.GL_LAST_VERTEX_CONVENTION)
     GL.glLightModeli(GL.GL_LIGHT_MODEL_TWO_SIDE, GL.GL_FALSE)
     GL.glLightModeli(GL.GL_LIGHT_MODEL_COLOR_CONTROL, GL.GL_SINGLE_COLOR)
-    GL.glLightModelfv(GL.GL_LIGHT_MODEL_AMBIENT, s.model_ambient)
-    GL.glLightModeli(GL.GL_LIGHT_MODEL_LOCAL_VIEWER, GL.GL_TRUE if s.viewer == "local" else GL.GL_FALSE)
-    GL.glLightfv(GL.GL_LIGHT0, GL.GL_SPECULAR, s.light_specular)
-    GL.glLightf(GL.GL_LIGHT0, GL.GL_CONSTANT_ATTENUATION, s.attenuation[0])
-    GL.glLightf(GL.GL_LIGHT0, GL.GL_LINEAR_ATTENUATION, s.attenuation[1])
-    GL.glLightf(GL.GL_LIGHT0, GL.GL_QUADRATIC_ATTENUATION, s.attenuation[2])
+    GL.glLightModelfv(GL.GL_LIGHT_MODEL_AMBIENT, f.Ia_model)
+    GL.glLightModeli(GL.GL_LIGHT_MODEL_LOCAL_VIEWER, GL.GL_TRUE if f.local_viewer else GL.GL_FALSE)
+    GL.glLightfv(GL.GL_LIGHT0, GL.GL_SPECULAR, f.light.Is)
+    kc, kl, kq = (float(k) for k in f.light.k)
+    GL.glLightf(GL.GL_LIGHT0, GL.GL_CONSTANT_ATTENUATION, kc)
+    GL.glLightf(GL.GL_LIGHT0, GL.GL_LINEAR_ATTENUATION, kl)
+    GL.glLightf(GL.GL_LIGHT0, GL.GL_QUADRATIC_ATTENUATION, kq)
     GL.glMaterialfv(GL.GL_FRONT_AND_BACK, GL.GL_EMISSION, (0.0, 0.0, 0.0, 1.0))
     GL.glMaterialfv(GL.GL_FRONT_AND_BACK, GL.GL_SPECULAR, (0.0, 0.0, 0.0, 1.0))
     GL.glMateriali(GL.GL_FRONT_AND_BACK, GL.GL_SHININESS, 0)
@@ -138,92 +141,99 @@ def reset_state(s: Scene) -> None:
     GL.glLoadIdentity()
 
 
-def create(s: Scene) -> None:
+def create(f: Frame) -> None:
     """OglWindowOglCreate (the quadric is made once per context, by the backend)."""
     from OpenGL import GL
-    GL.glShadeModel(GL.GL_FLAT if s.shading == "flat" else GL.GL_SMOOTH)   # the book: GL_SMOOTH
-    GL.glClearColor(*s.clear_color)
+    GL.glShadeModel(GL.GL_FLAT if f.shading == "flat" else GL.GL_SMOOTH)   # the book: GL_SMOOTH
+    GL.glClearColor(*f.clear_color)
     GL.glClearDepth(1.0)
     GL.glEnable(GL.GL_DEPTH_TEST)
     GL.glDepthFunc(GL.GL_LEQUAL)
     GL.glHint(GL.GL_PERSPECTIVE_CORRECTION_HINT, GL.GL_NICEST)
 
 
-def resize(s: Scene) -> None:
+def resize(f: Frame) -> None:
     """OglWindowOglResize; Camera.OglPerspectiveTransformation() is gluPerspective here."""
     from OpenGL import GL, GLU
-    GL.glViewport(0, 0, s.width, s.height)
+    GL.glViewport(0, 0, f.width, f.height)
     GL.glMatrixMode(GL.GL_PROJECTION)
     GL.glLoadIdentity()
-    GLU.gluPerspective(s.fovy, s.width / s.height, s.near, s.far)
+    c = f.camera
+    GLU.gluPerspective(c.fovy, f.width / f.height, c.near, c.far)
     GL.glMatrixMode(GL.GL_MODELVIEW)
     GL.glLoadIdentity()
 
 
-def key_l(s: Scene) -> None:
+def key_l(f: Frame) -> None:
     """The flag `l`: the listing never shows where GL_LIGHTING is switched; here, before paint."""
     from OpenGL import GL
-    if s.lighting:
+    if f.lighting:
         GL.glEnable(GL.GL_LIGHTING)
     else:
         GL.glDisable(GL.GL_LIGHTING)
 
 
-def iluminacion(s: Scene) -> None:
+def iluminacion(f: Frame) -> None:
     from OpenGL import GL
     GL.glEnable(GL.GL_DEPTH_TEST)
     GL.glFrontFace(GL.GL_CCW)
-    GL.glLightfv(GL.GL_LIGHT0, GL.GL_AMBIENT, s.light_ambient)     # ambientLight
-    GL.glLightfv(GL.GL_LIGHT0, GL.GL_DIFFUSE, s.light_diffuse)     # diffuseLight
-    GL.glLightfv(GL.GL_LIGHT0, GL.GL_POSITION, s.light_position)   # lightPos
+    GL.glLightfv(GL.GL_LIGHT0, GL.GL_AMBIENT, f.light.Ia)           # ambientLight
+    GL.glLightfv(GL.GL_LIGHT0, GL.GL_DIFFUSE, f.light.Id)           # diffuseLight
+    GL.glLightfv(GL.GL_LIGHT0, GL.GL_POSITION, f.light.lightPos)    # lightPos
     GL.glEnable(GL.GL_LIGHT0)
     GL.glEnable(GL.GL_COLOR_MATERIAL)
     GL.glColorMaterial(GL.GL_FRONT, GL.GL_AMBIENT_AND_DIFFUSE)
-    GL.glClearColor(*s.clear_color)
+    GL.glClearColor(*f.clear_color)
 
 
-def materiales(s: Scene) -> None:
+def materiales(f: Frame) -> None:
     """The specular demo's glMaterialfv / glMateriali sequence: specref2 and shininess 0, then
     specref1 and the "Brillo" slider when "Especular" is checked. The other two demos make no
-    glMaterial call; for them specref1 is (0, 0, 0, 1) and Brillo 0, GL's defaults, so the same
-    calls leave their material as it was."""
+    glMaterial call; for them the material in force is (0, 0, 0, 1) and 0, GL's defaults, so the
+    same calls leave their material as it was."""
     from OpenGL import GL
     GL.glMaterialfv(GL.GL_FRONT, GL.GL_SPECULAR, (0.0, 0.0, 0.0, 1.0))   # specref2
     GL.glMateriali(GL.GL_FRONT, GL.GL_SHININESS, 0)
-    if s.specular:
-        GL.glMaterialfv(GL.GL_FRONT, GL.GL_SPECULAR, s.material_specular)   # specref1
-        brillo = s.shininess
-        if brillo == int(brillo):
-            GL.glMateriali(GL.GL_FRONT, GL.GL_SHININESS, int(brillo))      # the slider's integer
+    if np.any(f.Ks[:3] != 0) or f.n != 0:                                 # if (Especular->Checked)
+        GL.glMaterialfv(GL.GL_FRONT, GL.GL_SPECULAR, f.Ks)                # specref1
+        if f.n == int(f.n):
+            GL.glMateriali(GL.GL_FRONT, GL.GL_SHININESS, int(f.n))        # the slider's integer
         else:
-            GL.glMaterialf(GL.GL_FRONT, GL.GL_SHININESS, brillo)           # beyond the book
+            GL.glMaterialf(GL.GL_FRONT, GL.GL_SHININESS, f.n)             # beyond the book
 
 
-def ejes(s: Scene) -> None:
+def matrix_calls(d: Draw) -> None:
+    """The draw's matrix calls after the view: glRotatef(angulo, 1, 1, 0), puntos()'s
+    glTranslatef(lightPos), the shadow pass's myShadowMatrix(floor_equation, lightPos)."""
     from OpenGL import GL
-    from shadelab.geometry import ARROWHEADS, AXIS_LINES
-    GL.glColor3f(*s.axes_color)
-    for a, b in zip(AXIS_LINES[0::2], AXIS_LINES[1::2]):
-        GL.glBegin(GL.GL_LINES)
-        GL.glVertex3f(*a)
-        GL.glVertex3f(*b)
-        GL.glEnd()
-    for k in range(0, 9, 3):
-        GL.glBegin(GL.GL_TRIANGLES)
-        for v in ARROWHEADS[k:k + 3]:
+    for name, *args in d.calls:
+        if name == "myShadowMatrix":
+            myShadowMatrix(*args)
+        else:
+            getattr(GL, name)(*args)
+
+
+def ejes(d: Draw) -> None:
+    """One half of ejes(): its three GL_LINES (each +5 to -5) or its three arrowheads, each in a
+    glBegin of its own, with glColor3f(0.4, 0.4, 0.4) and no glNormal."""
+    from OpenGL import GL
+    GL.glColor3f(*d.color[:3])
+    mode, n = (GL.GL_LINES, 2) if d.mesh.primitive == "lines" else (GL.GL_TRIANGLES, 3)
+    for k in range(0, len(d.mesh.positions), n):
+        GL.glBegin(mode)
+        for v in d.mesh.positions[k:k + n]:
             GL.glVertex3f(*v)
         GL.glEnd()
 
 
-def puntos(s: Scene, q) -> None:
+def esfera(d: Draw, q) -> None:
+    """glColor3f; gluQuadricDrawStyle(GLU_FILL); gluQuadricNormals(GLU_SMOOTH); gluSphere: the
+    chapter's sphere, and puntos()'s marker at the light."""
     from OpenGL import GL, GLU
-    GL.glPushMatrix()
-    GL.glColor3f(*s.marker_color)
-    GL.glTranslatef(*s.light_position[:3])
+    GL.glColor3f(*d.color[:3])
     GLU.gluQuadricDrawStyle(q, GLU.GLU_FILL)
     GLU.gluQuadricNormals(q, GLU.GLU_SMOOTH)
-    GLU.gluSphere(q, s.marker_radius, s.marker_slices, s.marker_stacks)
-    GL.glPopMatrix()
+    GLU.gluSphere(q, d.shape.radius, d.shape.slices, d.shape.stacks)
 
 
 def myShadowMatrix(ground, light) -> None:
@@ -239,13 +249,24 @@ def myShadowMatrix(ground, light) -> None:
     GL.glMultMatrixf(shadowMat)
 
 
-def suelo(s: Scene) -> None:
+def sombra(d: Draw, q) -> None:
+    """The shadow pass: glDisable(GL_LIGHTING); glColor4f(0, 0, 0, 0.9); (myShadowMatrix, in the
+    draw's calls); gluSphere; glEnable(GL_LIGHTING)."""
+    from OpenGL import GL, GLU
+    GL.glDisable(GL.GL_LIGHTING)
+    GL.glColor4f(*d.color)
+    caster = d.shape.caster
+    GLU.gluSphere(q, caster.radius, caster.slices, caster.stacks)
+    GL.glEnable(GL.GL_LIGHTING)
+
+
+def suelo(d: Draw) -> None:
     """The shadow demo's floor quad, inside the sphere's glPushMatrix."""
     from OpenGL import GL
-    S, H = s.floor_size, s.floor_height            # SIZEFLOOR, HEIGHTFLOOR
+    S, H = d.shape.size, d.shape.height            # SIZEFLOOR, HEIGHTFLOOR
     GL.glBegin(GL.GL_QUADS)
-    GL.glColor3f(*s.floor_color)
-    GL.glNormal3fv((0.0, 1.0, 0.0))                 # floor_normal
+    GL.glColor3f(*d.color[:3])
+    GL.glNormal3fv(d.shape.normal)                  # floor_normal
     GL.glVertex3f(-S, H, -S)
     GL.glVertex3f(S, H, -S)
     GL.glVertex3f(S, H, S)
@@ -253,38 +274,32 @@ def suelo(s: Scene) -> None:
     GL.glEnd()
 
 
-def display(s: Scene, q) -> None:
-    """OglWindowOglPaint. The three demos' bodies are one body with two branches: the shadow
-    demo adds the floor and the shadow pass inside the sphere's glPushMatrix; the specular demo
-    calls iluminacion() only when l == 1 (with l == 0 lighting is off and it changes no pixel)
-    and adds its glMaterial calls."""
+def paint(f: Frame, q) -> None:
+    """OglWindowOglPaint: the view, iluminacion(), the material, then each draw under its own
+    matrix calls. The listing nests them as glPushMatrix (sphere, floor, shadow pass)
+    glPopMatrix; ejes(); puntos(): each draw here restores the matrix it found, which is the same.
+    The specular demo calls iluminacion() only when l == 1; with l == 0 lighting is off and it
+    changes no pixel."""
     from OpenGL import GL, GLU
-    create(s)
-    resize(s)
-    key_l(s)
+    create(f)
+    resize(f)
+    key_l(f)
     GL.glPushMatrix()
     GL.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT)
-    GLU.gluLookAt(*s.eye, *s.center, *s.up)         # Camera.OglViewTransformation()
-    iluminacion(s)
-    materiales(s)
-    GL.glRotatef(s.angle, 1.0, 1.0, 0.0)
-    GL.glPushMatrix()
-    GL.glColor3f(*s.sphere_color)
-    GLU.gluQuadricDrawStyle(q, GLU.GLU_FILL)
-    GLU.gluQuadricNormals(q, GLU.GLU_SMOOTH)
-    GLU.gluSphere(q, s.sphere_radius, s.slices, s.stacks)
-    if s.floor:
-        suelo(s)
-        if s.shadow and s.lighting:                  # if (l == 1): the shadow pass
-            floor_equation = (0.0, 1.0, 0.0, -(s.floor_height + s.shadow_lift))
-            GL.glDisable(GL.GL_LIGHTING)
-            GL.glColor4f(*s.shadow_color)
-            myShadowMatrix(floor_equation, s.light_position)
-            GLU.gluSphere(q, s.sphere_radius, s.slices, s.stacks)
-            GL.glEnable(GL.GL_LIGHTING)
-    GL.glPopMatrix()
-    if s.axes:
-        ejes(s)
-    if s.lighting and s.marker:                      # if (l == 1) puntos();
-        puntos(s, q)
+    c = f.camera
+    GLU.gluLookAt(*c.eye, *c.center, *c.up)         # Camera.OglViewTransformation()
+    iluminacion(f)
+    materiales(f)
+    for d in f.draws:
+        GL.glPushMatrix()
+        matrix_calls(d)
+        if isinstance(d.shape, Shadow):
+            sombra(d, q)
+        elif isinstance(d.shape, Sphere):
+            esfera(d, q)
+        elif isinstance(d.shape, Floor):
+            suelo(d)
+        else:
+            ejes(d)
+        GL.glPopMatrix()
     GL.glPopMatrix()

@@ -18,6 +18,5 @@ class NumpyBackend:
         self.platform = platform          # no context to create: the platform does not matter
 
     def render(self, frame: Frame, float_target: bool = False) -> Image:
-        interpolation = getattr(frame.scene, "interpolation", "perspective")
-        rgba = rasterizer.render(frame, float_target=float_target, interpolation=interpolation)
+        rgba = rasterizer.render(frame, float_target=float_target, interpolation=frame.interpolation)
         return Image(rgba, 32 if float_target else 8)   # rasterizer.render is top row first

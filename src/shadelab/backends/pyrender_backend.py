@@ -16,9 +16,9 @@ How the Frame becomes a pyrender scene, with nothing re-derived:
   comparable highlight, (2 / (n + 2))^(1/4) (the Blinn-Phong exponent to GGX's alpha^2); the
   unlit shadow is black with metallic 1, which reflects nothing: black under any light.
 
-pyrender's own pins, resolved (FACTS.md section 5): the last pyrender release (0.1.45, 2021)
+pyrender's own pins, resolved: the last pyrender release (0.1.45, 2021)
 pins PyOpenGL==3.1.0, which lacks the EGL extension modules the legacy backend needs, and uses
-np.infty, gone in NumPy 2. We depend on pyrender-maintained, a maintained fork (same `pyrender`
+np.infty, gone in NumPy 2 (pyrender issues 210 and 288). We depend on pyrender-maintained, a maintained fork (same `pyrender`
 package, PyOpenGL>=3.1.0 and numpy>=2 declared), so one environment holds PyOpenGL 3.1.10, NumPy
 2 and pyrender with `pip check` clean. pyrender always draws into a 4x multisampled buffer;
 SAMPLES below sets that count (0: one sample, the same coverage rule as our GL backend), set
@@ -34,7 +34,7 @@ import numpy as np
 
 from shadelab.backends import Image
 from shadelab.errors import UsageError
-from shadelab.frame import Draw, Frame
+from shadelab.frame import Draw, Frame, Sphere
 
 SAMPLES = 0   # pyrender's default is 4; 0 = single-sample, as every other backend here
 # pyrender's OffscreenRenderer, when garbage-collected, calls eglTerminate on the EGL display it
@@ -168,7 +168,7 @@ class PyrenderBackend:
         if p[3] != 0:
             # a point light's radiance falls off as 1/d^2: scale it so that the scene's first
             # sphere receives the light's diffuse intensity, as GL's unattenuated light gives it
-            sphere = next((d for d in frame.draws if d.name == "sphere"), None)
+            sphere = next((d for d in frame.draws if d.lit and isinstance(d.shape, Sphere)), None)
             centre = sphere.modelview[:3, 3].astype(np.float64) if sphere is not None else np.zeros(3)
             pose[:3, 3] = p[:3] / p[3]
             dist2 = float(np.sum((pose[:3, 3] - centre) ** 2)) or 1.0

@@ -1,0 +1,101 @@
+"""shadelab bench / chart: speed against accuracy.
+
+    shadelab bench [--quick] [--out DIR]    the sweep (shadelab.bench.sweep) -> DIR/bench.csv,
+                                            DIR/machine.json, the headline ratios
+                                            (shadelab.bench.headline: DIR/summary.json, stderr)
+                                            and the charts (shadelab.bench.charts)
+    shadelab chart [--in DIR]               the charts again from DIR/bench.csv
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+from pathlib import Path
+
+from shadelab import files
+from shadelab.bench import charts, headline, sweep
+from shadelab.bench.sweep import BACKENDS, SCENES
+from shadelab.errors import UsageError
+
+def _out_dir(path: str, create: bool) -> Path:
+    d = Path(path)
+    if create:
+        try:
+            d.mkdir(parents=True, exist_ok=True)
+        except OSError as e:
+            raise UsageError(f"cannot create {path}: {e.strerror or e}") from None
+        if not os.access(d, os.W_OK):
+            raise UsageError(f"cannot write into {path}")
+    elif not d.is_dir():
+        raise UsageError(f"{path}: no such directory")
+    return d
+
+
+# ------------------------------------------------------------------------ the commands
+
+def add_parser(sub) -> None:
+    b = sub.add_parser("bench", help="the speed/accuracy sweep: bench.csv and charts")
+    b.add_argument("--quick", action="store_true", help="a thinner sweep that finishes in a few minutes")
+    b.add_argument("--out", default="bench", metavar="DIR", help="where bench.csv and the charts go (default bench)")
+    b.add_argument("--scenes", type=_names("--scenes", SCENES), default=SCENES, metavar="A,B",
+                   help=f"only these scenes (default {','.join(SCENES)})")
+    b.add_argument("--backends", type=_names("--backends", BACKENDS), default=BACKENDS, metavar="A,B",
+                   help=f"only these backends (default {','.join(BACKENDS)})")
+    b.add_argument("--sizes", type=_sizes, default=None, metavar="N,M",
+                   help="only these square sizes (default 256,512,1024, and 2048 without --quick)")
+    b.add_argument("--no-progress", action="store_true", help="no progress bar")
+    b.set_defaults(run=run_bench)
+    c = sub.add_parser("chart", help="charts from DIR/bench.csv: error against time, scaling")
+    c.add_argument("--in", dest="in_dir", default="bench", metavar="DIR", help="the bench output (default bench)")
+    c.set_defaults(run=run_chart)
+
+
+def _names(flag: str, known: tuple):
+    def parse(text: str) -> tuple:
+        names = tuple(dict.fromkeys(n for n in text.split(",") if n))
+        unknown = [n for n in names if n not in known]
+        if not names or unknown:
+            raise UsageError(f"{flag}: unknown {', '.join(unknown) or 'empty list'} (known: {', '.join(known)})")
+        return names
+    return parse
+
+
+def _sizes(text: str) -> tuple:
+    try:
+        sizes = tuple(int(n) for n in text.split(","))
+    except ValueError:
+        raise UsageError(f"--sizes takes whole numbers such as 256,512, got {text!r}") from None
+    from shadelab.scene import MAX_SIZE
+    if not sizes or not all(16 <= n <= MAX_SIZE for n in sizes):
+        raise UsageError(f"--sizes: each size in [16, {MAX_SIZE}], got {text}")
+    return sizes
+
+
+def run_bench(args) -> int:
+    out = _out_dir(args.out, create=True)
+    rows = sweep.plan(args.quick, args.scenes, args.backends, args.sizes)
+    t0 = time.perf_counter()
+    info = sweep.machine()
+    results = sweep.sweep(rows, progress=not args.no_progress)
+    info.update({"quick": bool(args.quick), "rows": len(results), "wall_s": round(time.perf_counter() - t0, 1),
+                 "date": time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime())})
+    sweep.write_csv(out / "bench.csv", results)
+    files.write_json(out / "machine.json", info)
+    print(f"bench: {len(results)} rows in {info['wall_s']:.0f} s -> {out / 'bench.csv'}", file=sys.stderr)
+    summary = headline.headline(results)
+    files.write_json(out / "summary.json", summary)
+    for line in summary["lines"]:
+        print(f"bench: {line}", file=sys.stderr)
+    for p in charts.charts(out):
+        print(f"bench: chart {p}", file=sys.stderr)
+    return 0
+
+
+def run_chart(args) -> int:
+    d = _out_dir(args.in_dir, create=False)
+    for p in charts.charts(d):
+        print(f"chart: {p}", file=sys.stderr)
+    return 0
+

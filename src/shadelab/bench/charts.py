@@ -1,0 +1,130 @@
+"""The bench's charts from bench.csv: error against time (one panel per size, the Pareto
+front, --tessellation auto marked) and the scaling charts (time against pixels and triangles)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from shadelab import files
+from shadelab.bench.sweep import read_csv
+
+COLORS = {"gl": "tab:blue", "numpy": "tab:green", "legacy": "tab:orange", "pyrender": "tab:purple",
+          "analytic": "black"}
+MARKERS = {"flat": "s", "gouraud": "o", "phong": "^", "pbr": "D", "exact": "*"}
+ERROR_FLOOR = 1e-3        # a zero mean error is drawn here on the log axis
+
+
+def pareto_front(points: list) -> list:
+    """The (time, error) points no other point beats on both: each faster than all with
+    less error. Sorted by time."""
+    front, best = [], float("inf")
+    for t, e in sorted(points):
+        if e < best:
+            front.append((t, e))
+            best = e
+    return front
+
+
+def caption(info: dict) -> str:
+    if not info:
+        return "machine not recorded (no machine.json)"
+    return (f"{info.get('cpu', '?')}, {info.get('cores', '?')} cores; {info.get('gl_renderer', '?')}, "
+            f"{info.get('gl_version', '?')}; median ms/frame in one warm process; "
+            f"error against the analytic ray-cast ({'--quick' if info.get('quick') else 'full sweep'}, {info.get('date', '')})")
+
+
+def charts(d: Path) -> list[Path]:
+    """Error against time per scene (one panel per size, the Pareto front, auto marked),
+    and the scaling charts: time against pixels and against triangles per backend."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
+
+    rows = read_csv(d / "bench.csv")
+    try:
+        info = json.loads((d / "machine.json").read_text())
+    except (OSError, ValueError):
+        info = {}
+    note = caption(info)
+    written = []
+
+    # 1. error against time, log-log, one chart per scene
+    for scene in dict.fromkeys(r["scene"] for r in rows):
+        mine = [r for r in rows if r["scene"] == scene]
+        sizes = sorted({r["width"] for r in mine})
+        fig, axes = plt.subplots(1, len(sizes), figsize=(5.2 * len(sizes), 5.0), squeeze=False)
+        for ax, size in zip(axes[0], sizes):
+            here = [r for r in mine if r["width"] == size]
+            for r in here:
+                if r["backend"] == "analytic":
+                    ax.axvline(r["ms_median"], color="black", ls=":", lw=1)
+                    ax.annotate("analytic\n(the truth)", (r["ms_median"], 1), xycoords=("data", "axes fraction"),
+                                xytext=(3, -24), textcoords="offset points", fontsize=7)
+                    continue
+                auto = r["tessellation"] == "auto"
+                ax.scatter(r["ms_median"], max(r["err_mean"], ERROR_FLOOR), c=COLORS.get(r["backend"], "grey"),
+                           marker=MARKERS.get(r["shading"], "x"), s=70 if auto else 26,
+                           edgecolors="red" if auto else "none", linewidths=1.6 if auto else 0, alpha=0.85, zorder=3)
+                if auto:
+                    ax.annotate(f"{r.get('slices', '')}x{r.get('stacks', '')}",
+                                (r["ms_median"], max(r["err_mean"], ERROR_FLOOR)), xytext=(4, 4),
+                                textcoords="offset points", fontsize=6.5, color="red")
+            front = pareto_front([(r["ms_median"], max(r["err_mean"], ERROR_FLOOR))
+                                  for r in here if r["backend"] != "analytic"])
+            if front:
+                ft, fe = zip(*front)
+                ax.step(ft, fe, where="post", color="black", lw=1.2, alpha=0.7, zorder=2)
+            ax.set_xscale("log")
+            ax.set_yscale("log")
+            ax.set_title(f"{scene}, {size}x{size}", fontsize=10)
+            ax.set_xlabel("time per frame (ms, median)")
+            ax.set_ylabel("mean |error| against the truth (0..255)")
+            ax.grid(True, which="both", alpha=0.25)
+        handles = [Line2D([], [], ls="", marker="o", color=c, label=b) for b, c in COLORS.items() if b != "analytic"]
+        handles += [Line2D([], [], ls="", marker=m, color="grey", label=s) for s, m in MARKERS.items() if s != "exact"]
+        handles += [Line2D([], [], ls="", marker="o", mfc="none", mec="red", label="--tessellation auto"),
+                    Line2D([], [], color="black", label="Pareto front"),
+                    Line2D([], [], color="black", ls=":", label="analytic time")]
+        fig.suptitle(f"Speed against accuracy: {scene} (each point a backend / shading / tessellation; "
+                     "red rings: --tessellation auto, labelled slices x stacks)", y=0.985, fontsize=11)
+        fig.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, 0.935), ncol=len(handles),
+                   fontsize=7.5, frameon=False)
+        fig.text(0.5, 0.01, note, ha="center", fontsize=7)
+        fig.tight_layout(rect=(0, 0.03, 1, 0.88))
+        written.append(files.save_figure(fig, d / f"error_vs_time_{scene}.png"))
+        plt.close(fig)
+
+    # 2. scaling: time against pixels (tessellation 50, the chapter's) and against triangles (512)
+    def reference_shading(r):
+        return r["shading"] in ("gouraud", "pbr", "exact")
+
+    scenes = list(dict.fromkeys(r["scene"] for r in rows))
+    for what, xlabel, pick, xval in (
+            ("pixels", "pixels per frame", lambda r: r["tessellation"] in ("50", "-"), lambda r: r["width"] * r["height"]),
+            ("triangles", "triangles per frame (sphere, floor, shadow)",
+             lambda r: r["width"] == 512 and r["tessellation"] not in ("auto", "-"), lambda r: r["triangles"])):
+        fig, axes = plt.subplots(1, len(scenes), figsize=(5.2 * len(scenes), 4.6), squeeze=False)
+        for ax, scene in zip(axes[0], scenes):
+            for backend in COLORS:
+                pts = sorted((xval(r), r["ms_median"]) for r in rows
+                             if r["scene"] == scene and r["backend"] == backend and reference_shading(r) and pick(r))
+                if pts and not (what == "triangles" and backend == "analytic"):
+                    x, y = zip(*pts)
+                    ax.plot(x, y, marker="o", ms=3.5, color=COLORS[backend], label=backend)
+            ax.set_xscale("log")
+            ax.set_yscale("log")
+            ax.set_xlabel(xlabel)
+            ax.set_ylabel("time per frame (ms, median)")
+            ax.set_title(f"{scene}: " + ("Gouraud (pyrender PBR), 50x50 sphere" if what == "pixels"
+                                         else "Gouraud (pyrender PBR), 512x512"), fontsize=9.5)
+            ax.grid(True, which="both", alpha=0.25)
+            ax.legend(fontsize=7.5)
+        fig.suptitle(f"Scaling: time against {what}", fontsize=11)
+        fig.text(0.5, 0.01, note, ha="center", fontsize=7)
+        fig.tight_layout(rect=(0, 0.04, 1, 0.95))
+        written.append(files.save_figure(fig, d / f"scaling_{what}.png"))
+        plt.close(fig)
+    return written
+

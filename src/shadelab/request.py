@@ -1,0 +1,151 @@
+"""A render request on the command line: the flags shared by render, check and the other
+commands that render, their value parsers (each refuses bad input with one line), and the
+Scene they make (`scene_for`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import re
+
+from shadelab.errors import UsageError
+from shadelab.scene import INTERPOLATIONS, MAX_SIZE, MAX_TESSELLATION, SHADINGS, SPECULAR_MODELS, VIEWERS
+
+# ------------------------------------------------------------------ value parsers
+
+def _floats(text: str, what: str, counts: tuple) -> tuple:
+    parts = text.split(",")
+    if len(parts) not in counts:
+        raise UsageError(f"{what} takes {' or '.join(map(str, counts))} comma-separated numbers, got {text!r}")
+    try:
+        values = tuple(float(p) for p in parts)
+    except ValueError:
+        raise UsageError(f"{what}: malformed number in {text!r}") from None
+    if not all(math.isfinite(v) for v in values):
+        raise UsageError(f"{what}: numbers must be finite, got {text!r}")
+    return values
+
+
+def parse_size(text: str) -> tuple:
+    m = re.fullmatch(r"(\d+)x(\d+)", text)
+    if not m:
+        raise UsageError(f"--size takes WxH (for example 512x512), got {text!r}")
+    w, h = int(m.group(1)), int(m.group(2))
+    if not (1 <= w <= MAX_SIZE and 1 <= h <= MAX_SIZE):
+        raise UsageError(f"--size: width and height must be in [1, {MAX_SIZE}], got {text}")
+    return w, h
+
+
+def parse_light(text: str) -> tuple:
+    v = _floats(text, "--light", (3, 4))
+    return v if len(v) == 4 else v + (1.0,)
+
+
+def parse_attenuation(text: str) -> tuple:
+    v = _floats(text, "--attenuation", (3,))
+    if min(v) < 0 or sum(v) <= 0:
+        raise UsageError(f"--attenuation: KC, KL, KQ must be >= 0 and not all zero, got {text}")
+    return v
+
+
+def parse_tessellation(text: str):
+    if text == "auto":   # chosen from the picture (shadelab.tessellation), once the scene is known
+        return "auto"
+    m = re.fullmatch(r"(\d+)(?:x(\d+))?", text)
+    if not m:
+        raise UsageError(f"--tessellation takes N, SxT (slices x stacks) or auto, got {text!r}")
+    slices = int(m.group(1))
+    stacks = int(m.group(2) or m.group(1))
+    if not (3 <= slices <= MAX_TESSELLATION and 2 <= stacks <= MAX_TESSELLATION):
+        raise UsageError(f"--tessellation: slices in [3, {MAX_TESSELLATION}], stacks in [2, {MAX_TESSELLATION}], got {text}")
+    return slices, stacks
+
+
+def parse_number(flag: str, lo: float = -math.inf, hi: float = math.inf):
+    def parse(text: str) -> float:
+        try:
+            v = float(text)
+        except ValueError:
+            raise UsageError(f"{flag}: malformed number {text!r}") from None
+        if not math.isfinite(v):
+            raise UsageError(f"{flag}: must be finite, got {text}")
+        if not lo <= v <= hi:
+            raise UsageError(f"{flag}: must be in [{lo:g}, {hi:g}], got {text}")
+        return v
+    return parse
+
+
+def parse_sweep(text: str) -> tuple:
+    from shadelab.animate import parse_sweep as parse   # START:STOP:STEP -> the angles
+    return parse(text)
+
+
+def parse_count(text: str) -> int:
+    if not re.fullmatch(r"\d+", text) or not 1 <= int(text) <= 100000:
+        raise UsageError(f"--time takes a whole number of frames in [1, 100000], got {text!r}")
+    return int(text)
+
+
+def add_render_flags(r: argparse.ArgumentParser, backend: bool = True) -> None:
+    """The flags that describe a render request (shared by render, check and others); each
+    one left out keeps the scene file's value."""
+    r.add_argument("--size", type=parse_size, metavar="WxH",
+                   help=f"image width x height in pixels, each 1..{MAX_SIZE} (default: the scene's, 512x512)")
+    r.add_argument("--light", type=parse_light, metavar="X,Y,Z[,W]",
+                   help="light0's position in world units (the chapter's x, y, z scrollbars); W = 1 "
+                        "positional (default), 0 directional")
+    r.add_argument("--shininess", type=parse_number("--shininess", 0, 128), metavar="N",
+                   help="the Brillo slider: the specular exponent n, 0..128")
+    r.add_argument("--specular", action=argparse.BooleanOptionalAction, default=None,
+                   help="the Especular box: specular material (1,1,1,1) with --shininess, or none")
+    r.add_argument("--lighting", action=argparse.BooleanOptionalAction, default=None,
+                   help="the chapter's flag l: GL_LIGHTING, the shadow pass and the light's marker")
+    r.add_argument("--angle", type=parse_number("--angle"), metavar="DEG",
+                   help="angulo: glRotatef(DEG, 1, 1, 0) on the model, in degrees")
+    r.add_argument("--axes", action=argparse.BooleanOptionalAction, default=None,
+                   help="draw ejes(), the three axes and their arrowheads")
+    r.add_argument("--marker", action=argparse.BooleanOptionalAction, default=None,
+                   help="draw puntos(), the small sphere at the light's position")
+    r.add_argument("--shading", choices=SHADINGS,
+                   help="gouraud (5.3, lit vertices, as fixed-function GL), phong (5.4, lit fragments) or flat")
+    r.add_argument("--specular-model", choices=SPECULAR_MODELS,
+                   help="blinn: (N.H)^n, as GL; phong: (R.V)^n (5.2)")
+    r.add_argument("--viewer", choices=VIEWERS,
+                   help="infinite: V = (0,0,1), GL's default; local: V towards the eye")
+    r.add_argument("--attenuation", type=parse_attenuation, metavar="KC,KL,KQ",
+                   help="the distance factor 1/(kc + kl d + kq d^2) (5.1.3): each >= 0, not all 0")
+    r.add_argument("--tessellation", type=parse_tessellation, metavar="N|SxT|auto",
+                   help=f"the sphere's slices x stacks (slices 3..{MAX_TESSELLATION}, stacks 2..{MAX_TESSELLATION}); "
+                        "auto: as few as the picture needs")
+    r.add_argument("--interpolation", choices=INTERPOLATIONS,
+                   help="perspective (GL smooth, default) or scanline (the chapter's 5.3 form; numpy backend)")
+    r.add_argument("--platform", choices=["egl", "osmesa"], default="egl",
+                   help="the headless Mesa context: egl (default) or osmesa")
+    if backend:
+        from shadelab.backends import BACKENDS
+        r.add_argument("--backend", choices=BACKENDS, default="gl",
+                       help="gl (GLSL, default), legacy (fixed-function GL), numpy, analytic (ray-cast truth), "
+                            "pyrender")
+
+
+def scene_for(args):
+    """The scene named on the command line with the render flags applied."""
+    from shadelab.scene import load_scene, with_overrides
+
+    scene = load_scene(args.scene)
+    w, h = args.size or (None, None)
+    auto = args.tessellation == "auto"
+    slices, stacks = (None, None) if auto else (args.tessellation or (None, None))
+    scene = with_overrides(
+        scene, width=w, height=h, light_position=args.light, shininess=args.shininess,
+        specular=args.specular, lighting=args.lighting, angle=args.angle, axes=args.axes,
+        marker=args.marker, shading=args.shading, specular_model=args.specular_model,
+        viewer=args.viewer, attenuation=args.attenuation, slices=slices, stacks=stacks,
+        interpolation=getattr(args, "interpolation", None))
+    if auto:   # prints `tessellation SxT` on stderr
+        from shadelab import tessellation
+        scene = tessellation.apply(scene)
+    return scene
+
+
