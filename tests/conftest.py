@@ -56,6 +56,24 @@ def read_png(path) -> np.ndarray:
     return np.asarray(px)
 
 
+def invert_block(path, size: int = 8) -> tuple:
+    """Invert a size x size block in the middle of the PNG in place; returns (x0, y0)."""
+    from shadelab.compare import write_pixels
+    px = read_png(path).copy()
+    h, w = px.shape[:2]
+    x0, y0 = w // 2 - size // 2, h // 2 - size // 2
+    px[y0:y0 + size, x0:x0 + size] = 255 - px[y0:y0 + size, x0:x0 + size]
+    write_pixels(path, px)
+    return x0, y0
+
+
+def request_of(manifest: dict, name: str) -> dict:
+    """The render request of reference `name` in a reference manifest."""
+    e = manifest["images"][name]["request"]
+    return {"name": name, "scene": e["scene"], "overrides": e["overrides"], "backend": e["backend"],
+            "platform": e["platform"]}
+
+
 @pytest.fixture
 def tmp_out(tmp_path):
     return tmp_path

@@ -74,7 +74,7 @@ def gl_png(tmp_path_factory):
     return path
 
 
-def test_check_against_an_image_file(gl_png, capsys):
+def test_check_against_a_file(gl_png, capsys):
     """--against: each named backend against an image file (the literal run's, in the issue)."""
     assert main(["check", "sphere", "--size", "128x96", "--backends", "legacy,gl", "--against", str(gl_png)]) == 0
     out = capsys.readouterr().out.splitlines()

@@ -10,6 +10,7 @@ import pytest
 
 from conftest import agreement, render, scene
 from shadelab import rasterizer as R
+from shadelab.rasterizer import clipping
 from shadelab.backends import get_backend
 from shadelab.frame import build_frame
 from shadelab.geometry import Mesh
@@ -107,7 +108,7 @@ def test_clipping_keeps_vertices_in_the_view_volume_and_the_varyings_linear():
     prims = np.concatenate([clip, clip @ rng.normal(size=(4, 2))], axis=1)   # varyings linear in clip
     flag = np.zeros((200, 1))                                               # made by the clipper: 0
     tris = np.concatenate([prims, flag], axis=1)[rng.integers(0, 200, (300, 3))]
-    out, src = R.clip_polygons(tris.astype(np.float64))
+    out, src = clipping.clip_polygons(tris.astype(np.float64))
     made = out[:, :, -1] == 1
     assert made.any() and not made.all()
     out = out[:, :, :-1]
@@ -196,14 +197,36 @@ def test_scanline_equals_screen_linear_barycentric_interpolation():
     assert np.allclose(W, lam[inside], rtol=0, atol=1e-9)
 
 
-def test_incremental_span_equals_the_closed_form():
-    """I_s = I_{s-1} + dI_s summed along a span equals I_a + (x_s - x_a) dI."""
-    Ia, Ib = np.array([0.9, 0.1, 0.3]), np.array([0.2, 0.7, 0.3])
-    xa, xb = 3.3, 47.8
-    xs = np.arange(4, 48) + 0.5
-    span = R.scanline_span(Ia, Ib, xa, xb, xs[0], len(xs))
-    closed = Ia + (xs - xa)[:, None] * (Ib - Ia) / (xb - xa)
-    assert np.allclose(span, closed, rtol=0, atol=1e-12)
+def scanline_span(Ia, Ib, xa: float, xb: float, x_first: float, count: int) -> np.ndarray:
+    """The chapter's incremental span (5.3): I_s = I_{s-1} + dI_s, dI_s = (I_b - I_a) / (x_b - x_a),
+    for `count` pixel centres starting at x_first. Returns (count, ...) intensities."""
+    dI = (np.asarray(Ib, np.float64) - Ia) / (xb - xa)
+    I = np.asarray(Ia, np.float64) + (x_first - xa) * dI        # the first pixel of the span
+    out = [I]
+    for _ in range(count - 1):
+        I = I + dI                                               # I_s = I_{s-1} + dI_s
+        out.append(I)
+    return np.array(out)
+
+
+def test_the_chapters_increments_equal_the_rasterizers_scanline_weights():
+    """5.3: along a scanline, I_a and I_b from the two edges it crosses, then I_s = I_{s-1} + dI_s
+    from pixel to pixel, give what rasterizer.scanline_weights gives at each pixel centre."""
+    window = np.array([[[3.2, 2.1, 0.0], [44.7, 9.6, 0.0], [20.3, 41.9, 0.0]]])
+    I = np.array([[0.9, 0.1, 0.3], [0.2, 0.7, 0.3], [0.4, 0.4, 1.0]])
+    ys = 20.5                                                    # the scanline through row 20
+    (x1, y1), (x2, y2), (x4, y4) = window[0, 0, :2], window[0, 1, :2], window[0, 2, :2]
+    # the edges 1-2 and 2-4 cross y = 20.5 (vertex 2 is the right-hand one, 4 the top)
+    Ia = (I[1] * (ys - y4) + I[2] * (y2 - ys)) / (y2 - y4)       # along edge 2-4 (the chapter's I_a)
+    xa = x4 + (ys - y4) * (x2 - x4) / (y2 - y4)
+    Ib = (I[0] * (ys - y4) + I[2] * (y1 - ys)) / (y1 - y4)       # along edge 1-4
+    xb = x4 + (ys - y4) * (x1 - x4) / (y1 - y4)
+    (xa, Ia), (xb, Ib) = sorted([(xa, Ia), (xb, Ib)], key=lambda e: e[0])
+    xs = np.arange(np.ceil(xa - 0.5), np.floor(xb - 0.5) + 1) + 0.5
+    span = scanline_span(Ia, Ib, xa, xb, xs[0], len(xs))
+    W = R.scanline_weights(np.repeat(window, len(xs), axis=0), xs - 0.5, np.full(len(xs), 20.0))
+    assert len(xs) > 10
+    assert np.allclose(span, W @ I, rtol=0, atol=1e-12)
 
 
 def departure(name, **overrides):

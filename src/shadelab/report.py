@@ -3,9 +3,9 @@
 report.html (after Blender's render-test report): one row per image test, failed rows first,
 columns New | Reference | Diff (|new - reference| x 16) | FLIP (magma), hovering over New or
 Reference swaps the two, and the figures of each comparison beside them.
-backends.html: the same requests rendered by every backend that is there (gl, legacy, numpy),
-side by side, each with its difference from gl. A backend that cannot render a request (legacy
-has no Phong shading) or is not available says so in its cell.
+backends.html: the same requests rendered by gl, legacy and numpy side by side, each with its
+difference from gl. A backend that cannot render a request (legacy has no Phong shading) says
+so in its cell.
 
 Plain HTML and CSS, images by relative path, no external resources. When the page has loaded,
 a small script counts the images that resolved and writes the counts onto <body> (data-loaded,
@@ -15,7 +15,6 @@ data-images, data-images-ok, data-images-broken), so a headless browser can chec
 from __future__ import annotations
 
 import html
-import os
 from pathlib import Path
 
 import numpy as np
@@ -156,69 +155,53 @@ def write_report(rows: list, outdir, title: str = "shadelab image tests") -> Pat
 
 # ----------------------------------------------------------------------- backends.html
 
-def backend_or_note(name: str, platform: str = "egl"):
-    """(backend, None) or (None, why not): a backend being written elsewhere may not be there."""
-    from shadelab.backends import get_backend
-    try:
-        return get_backend(name, platform), None
-    except Exception as e:   # UsageError "not available", or a module that does not import yet
-        return None, " ".join(str(e).split()) or type(e).__name__
-
-
 def write_backends_page(requests: list, outdir, backends=("gl", "legacy", "numpy")) -> dict:
     """Render each request with each backend, write PNGs under outdir/backends/ and the page.
-    Returns {"path", "notes": {backend: why absent}, "cells": {(request, backend): figures or note}}."""
+    Returns {"path", "cells": {(request, backend): figures, or {"note": why not}}}: a backend that
+    refuses a request (legacy has no Phong shading) says so in its cell."""
     from shadelab import compare as C
+    from shadelab import references
+    from shadelab.errors import UsageError
 
     outdir = Path(outdir)
     imgdir = outdir / "backends"
     imgdir.mkdir(parents=True, exist_ok=True)
-    notes, present = {}, []
-    for b in backends:
-        inst, why = backend_or_note(b)
-        if inst is None:
-            notes[b] = why
-        else:
-            present.append(b)
     cells = {}
     body = ["<h1>Backends side by side</h1>",
             f'<p class="summary">The same render request through each backend; figures are against gl '
             f'(max difference in 1/255 steps, pixels that differ, FLIP mean). '
-            f'<a href="{REPORT_PAGE}">Image tests</a>.</p>']
-    for b, why in notes.items():
-        body.append(f'<p class="note" id="absent-{_e(b)}">{_e(b)} backend left out: {_e(why)}</p>')
-    body.append('<table id="backends"><tr><th>Request</th>' + "".join(f"<th>{_e(b)}</th>" for b in present)
-                + "</tr>")
+            f'<a href="{REPORT_PAGE}">Image tests</a>.</p>',
+            '<table id="backends"><tr><th>Request</th>' + "".join(f"<th>{_e(b)}</th>" for b in backends) + "</tr>"]
     for req in requests:
         row = [f'<tr data-name="{_e(req["name"])}"><td class="name"><b>{_e(req["name"])}</b>'
-               f'<code>{_e(C.render_command(req))}</code></td>']
+               f'<code>{_e(references.render_command(req))}</code></td>']
         base = None
-        for b in present:
+        for b in backends:
             try:
-                px = C.render_request(req, backend=b)
-            except Exception as e:   # a backend refusing a request (legacy: no Phong shading)
-                why = " ".join(str(e).split()) or type(e).__name__
+                px = references.render_request(req, backend=b)
+            except UsageError as e:   # a backend refusing a request (legacy: no Phong shading)
+                why = " ".join(str(e).split())
                 cells[(req["name"], b)] = {"note": why}
                 row.append(f'<td class="note">{_e(why)}</td>')
                 continue
             rel = f"backends/{req['name']}-{b}.png"
             C.write_pixels(outdir / rel, px)
-            if b == "gl":
+            if b == backends[0]:
                 base = px
             fig = {}
-            if base is not None and b != "gl":
+            if base is not None and b != backends[0]:
                 d = np.abs(px.astype(int) - base.astype(int)).max(axis=-1)
                 c = C.compare_bufs(C.buf_from_array(base), C.buf_from_array(px), C.Thresholds(), flip=True)
                 fig = {"max_steps": int(d.max()), "pixels_differing": int((d > 0).sum()),
                        "flip_mean": c.flip_mean}
-                text = (f"vs gl: max {fig['max_steps']}/255, {fig['pixels_differing']} px differ, "
+                text = (f"vs {backends[0]}: max {fig['max_steps']}/255, {fig['pixels_differing']} px differ, "
                         f"FLIP mean {fig['flip_mean']:.5f}")
             else:
-                text = "gl: the figures of the other columns are against this" if b == "gl" else ""
+                text = f"{b}: the figures of the other columns are against this" if b == backends[0] else ""
             cells[(req["name"], b)] = fig
             row.append(f"<td>{_img(rel, alt=b)}<div class=\"caption\">{_e(text)}</div></td>")
         body.append("".join(row) + "</tr>")
     body.append("</table>")
     path = outdir / BACKENDS_PAGE
     _write(path, _page("shadelab backends side by side", "\n".join(body)))
-    return {"path": path, "notes": notes, "present": present, "cells": cells}
+    return {"path": path, "cells": cells}

@@ -1,0 +1,89 @@
+"""The report pages people look at (shadelab.report): report.html, failed rows first, with
+hover-swap; backends.html side by side; both load in a real headless Chromium."""
+
+from __future__ import annotations
+
+import re
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import read_png
+from shadelab import compare as C
+from shadelab import references as REF
+from shadelab import report as R
+
+
+CHROMIUM_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+                  "--disable-background-networking", "--disable-component-update", "--disable-sync",
+                  "--hide-scrollbars"]
+
+
+def chromium(args, profile: Path) -> subprocess.CompletedProcess:
+    exe = shutil.which("chromium") or shutil.which("chromium-browser")
+    assert exe, "Debian's chromium is needed for the report check (scripts/setup installs it)"
+    profile.mkdir(parents=True, exist_ok=True)
+    return subprocess.run([exe, *CHROMIUM_FLAGS, f"--user-data-dir={profile}", *args],
+                          capture_output=True, text=True, timeout=180)
+
+
+@pytest.fixture(scope="module")
+def pages(tmp_path_factory):
+    """A report with one passing and one failing row (a moved light), and the backends page."""
+    out = tmp_path_factory.mktemp("report")
+    req = {"name": "sphere-gouraud", "scene": "sphere", "overrides": {"width": 128, "height": 128},
+           "backend": "gl", "platform": "egl"}
+    ref = REF.render_request(req)
+    rows = []
+    for name, new in (("same", ref), ("moved", REF.render_request(req, light_position=(5.3, 5.0, 5.0, 1.0)))):
+        A, B = C.buf_from_array(ref), C.buf_from_array(new)
+        c = C.compare_bufs(A, B, C.Thresholds(fail=1.5 / 255))
+        files = {"new": f"images/{name}.new.png", "reference": f"images/{name}.reference.png",
+                 "diff": f"images/{name}.diff.png", "flip": f"images/{name}.flip.png"}
+        (out / "images").mkdir(exist_ok=True)
+        C.write_pixels(out / files["new"], new)
+        C.write_pixels(out / files["reference"], ref)
+        C.write_pixels(out / files["diff"], C.diff_pixels(A, B))
+        C.write_pixels(out / files["flip"], C.flip_pixels(A, B))
+        rows.append({"name": name, "verdict": c.verdict, "reason": c.reason, "command": "shadelab render sphere",
+                     "made": "here", "figures": c.to_json(), **files})
+    R.write_report(rows, out)
+    R.write_backends_page([req], out)
+    return out
+
+
+def test_report_puts_failed_rows_first_and_swaps_on_hover(pages):
+    page = (pages / R.REPORT_PAGE).read_text()
+    rows = re.findall(r'<tr class="(\w+)" id="[^"]*" data-name="([^"]+)"', page)
+    assert rows == [("fail", "moved"), ("pass", "same")]
+    row = re.search(r'<tr [^>]*data-name="moved".*?</tr>', page, re.S).group(0)
+    cells = re.findall(r'<div class="swap">.*?</div></div>', row, re.S)
+    srcs = [re.findall(r'<img class="(a|b)" src="([^"]+)"', c) for c in cells]
+    assert srcs == [[("a", "images/moved.new.png"), ("b", "images/moved.reference.png")],
+                    [("a", "images/moved.reference.png"), ("b", "images/moved.new.png")]]
+
+
+def test_report_pages_load_in_headless_chromium(pages, tmp_path):
+    for page in (R.REPORT_PAGE, R.BACKENDS_PAGE):
+        url = (pages / page).as_uri()
+        r = chromium(["--virtual-time-budget=15000", "--dump-dom", url], tmp_path / f"profile-{page}")
+        assert r.returncode == 0, r.stderr[-2000:]
+        body = re.search(r"<body([^>]*)>", r.stdout)
+        assert body, f"{page}: no <body> in the dumped DOM"
+        attrs = dict(re.findall(r'([\w-]+)="([^"]*)"', body.group(1)))
+        assert attrs.get("data-loaded") == "yes", f"{page}: the load handler did not run"
+        n, ok = int(attrs["data-images"]), int(attrs["data-images-ok"])
+        assert n > 0 and ok == n, f"{page}: {n - ok} of {n} images did not resolve: {attrs['data-images-broken']}"
+    # a screenshot of the report, top first: not empty, not one colour, the failed row's tint in it
+    shot = tmp_path / "report.png"
+    r = chromium([f"--screenshot={shot}", "--window-size=1600,900", (pages / R.REPORT_PAGE).as_uri()],
+                 tmp_path / "profile-shot")
+    assert r.returncode == 0 and shot.exists() and shot.stat().st_size > 0, r.stderr[-2000:]
+    px = read_png(shot)[..., :3]
+    assert px.shape[:2] == (900, 1600)
+    assert len(np.unique(px.reshape(-1, 3), axis=0)) > 16, "the screenshot is (nearly) a single colour"
+    fail_tint = np.all(px == (253, 226, 226), axis=-1)         # tr.fail td.name background
+    assert fail_tint.sum() > 1000, "no failed row visible at the top of the report"
