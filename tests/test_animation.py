@@ -8,9 +8,9 @@ import time
 import numpy as np
 import pytest
 
-from conftest import read_png, render, run_cli, scene
+from shadelab.request import parse_sweep
 
-from shadelab.animate import parse_sweep
+from conftest import read_png, render, run_cli, scene
 
 
 def test_frames_are_the_renders_at_each_angle(tmp_path):

@@ -4,8 +4,9 @@ import json
 
 import pytest
 
-from conftest import run_cli
 from shadelab.cli import main
+
+from conftest import run_cli
 
 
 def test_check_passes_and_prints_figures(capsys):
@@ -57,8 +58,9 @@ def test_check_on_osmesa():
 
 
 def test_coverage_mask_marks_the_drawn_pixels():
-    from conftest import scene
     from shadelab.check import render_with_coverage
+
+    from conftest import scene
     img, covered = render_with_coverage("gl", "egl", scene("sphere", width=64, height=64, axes=False,
                                                              marker=False))
     assert covered[32, 32] and not covered[0, 0]
@@ -67,8 +69,9 @@ def test_coverage_mask_marks_the_drawn_pixels():
 
 @pytest.fixture(scope="module")
 def gl_png(tmp_path_factory):
-    from conftest import render
     from shadelab.files import AtomicOutput
+
+    from conftest import render
     path = tmp_path_factory.mktemp("against") / "gl.png"
     AtomicOutput(str(path)).commit(render("sphere", width=128, height=96)[..., :3].copy())
     return path

@@ -1,12 +1,12 @@
 """Every render flag, the output formats, --time, and bad input (exit 2, one line, no file)."""
 
-import math
 
 import numpy as np
 import pytest
 
-from conftest import read_png, run_cli
 from shadelab.cli import main
+
+from conftest import read_png, run_cli
 
 
 def cli(*args):
@@ -259,3 +259,25 @@ def test_output_file_gets_the_usual_permissions(tmp_path):
     umask = os.umask(0)
     os.umask(umask)
     assert stat.S_IMODE(out.stat().st_mode) == 0o666 & ~umask
+
+
+def test_version():
+    from shadelab import __version__
+    r = run_cli("--version")
+    assert r.returncode == 0 and r.stdout.strip() == f"shadelab {__version__}"
+
+
+def test_every_render_flag_has_help_with_its_units_or_range():
+    """Each flag of `shadelab render` has a one-line help; the numeric ones name their unit or
+    range (degrees, 0..128, WxH up to 8192)."""
+    from shadelab.cli import build_parser
+    commands = build_parser()._subparsers._group_actions[0].choices
+    render = commands["render"]
+    flags = [a for a in render._actions if a.option_strings and a.dest != "help"]
+    missing = [a.option_strings[0] for a in flags if not a.help]
+    assert not missing, missing
+    helps = {a.option_strings[0]: a.help for a in flags}
+    assert "degrees" in helps["--angle"] and "0..128" in helps["--shininess"] and "8192" in helps["--size"]
+    assert "degrees" in helps["--sweep-angle"] and "3..1024" in helps["--tessellation"]
+    r = run_cli("render", "--help")
+    assert r.returncode == 0 and "--attenuation KC,KL,KQ" in r.stdout

@@ -7,9 +7,10 @@ import json
 import numpy as np
 import pytest
 
-from conftest import read_png, run_cli
 from shadelab import compare as C
 from shadelab import references as REF
+
+from conftest import read_png, run_cli
 
 MANIFEST = REF.load_manifest()
 
@@ -55,7 +56,8 @@ def test_compare_moved_light_gives_1_with_the_figures(pair):
     assert 0 < j["flip_mean"] < j["flip_max"] <= 1
     w = j["worst_pixel"]
     a, b = read_png(pair["ref"]).astype(int), read_png(pair["moved"]).astype(int)
-    assert abs(a[w["y"], w["x"], w["channel"]] - b[w["y"], w["x"], w["channel"]]) / 255 == pytest.approx(j["maxerror"], rel=1e-5)
+    worst = abs(a[w["y"], w["x"], w["channel"]] - b[w["y"], w["x"], w["channel"]]) / 255
+    assert worst == pytest.approx(j["maxerror"], rel=1e-5)
     # the default (idiff's): any difference fails; the text form says why on stderr
     r = run_cli("compare", pair["ref"], pair["moved"])
     assert r.returncode == 1 and "FAIL" in r.stderr and "maxerror" in r.stdout

@@ -4,10 +4,12 @@ that glLightfv stores in eye space."""
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from shadelab import geometry, glmath
 from shadelab.frame import build_frame
+
 from conftest import scene
 
 

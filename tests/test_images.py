@@ -24,10 +24,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import ROOT, invert_block, read_png, request_of, run_cli
 from shadelab import compare as C
 from shadelab import references as REF
 from shadelab import report as R
+
+from conftest import ROOT, invert_block, read_png, request_of, run_cli
 
 pytestmark = pytest.mark.image
 
@@ -298,7 +299,8 @@ def test_image_backends_page_compares_gl_legacy_and_numpy():
     for n in NAMES:
         assert f'data-name="{n}"' in page
         assert (OUT / "backends" / f"{n}-numpy.png").exists()
-        assert info["cells"][(n, "numpy")]["max_steps"] <= MANIFEST["drift"]["max_steps"], (n, info["cells"][(n, "numpy")])
+        numpy_cell = info["cells"][(n, "numpy")]
+        assert numpy_cell["max_steps"] <= MANIFEST["drift"]["max_steps"], (n, numpy_cell)
         cell = info["cells"][(n, "legacy")]
         if REF.request_scene(request_of(MANIFEST, n)).shading == "phong":
             assert "phong" in cell["note"].lower()     # the witness lights per vertex only

@@ -9,12 +9,13 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from conftest import render, run_cli, scene
 from shadelab import check
 from shadelab.backends import get_backend
 from shadelab.errors import UsageError
 from shadelab.frame import build_frame
 from shadelab.scene import with_overrides
+
+from conftest import render, run_cli, scene
 
 
 @pytest.mark.parametrize("shading", ["gouraud", "phong", "flat"])
@@ -104,7 +105,8 @@ def generated_scenes(draw):
     return s
 
 
-@settings(max_examples=int(os.environ.get("SHADELAB_EXAMPLES", 120)), suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@settings(max_examples=int(os.environ.get("SHADELAB_EXAMPLES", 120)),
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 @given(generated_scenes())
 def test_generated_scenes_agree_with_gl_and_never_give_nan(s):
     frame = build_frame(s)

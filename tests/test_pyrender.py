@@ -89,5 +89,5 @@ def test_one_environment_holds_pyrender_and_the_witness():
     import OpenGL
     version = tuple(int(x) for x in OpenGL.__version__.split(".")[:3])
     assert version >= (3, 1, 7)
-    from OpenGL.raw.EGL.EXT import platform_device  # noqa: F401  the witness's EGL device path
     import pyrender  # noqa: F401
+    from OpenGL.raw.EGL.EXT import platform_device  # noqa: F401  the witness's EGL device path

@@ -8,12 +8,13 @@ import dataclasses
 import numpy as np
 import pytest
 
-from conftest import agreement, render, scene
 from shadelab import rasterizer as R
-from shadelab.rasterizer import clipping
 from shadelab.backends import get_backend
 from shadelab.frame import build_frame
 from shadelab.geometry import Mesh
+from shadelab.rasterizer import clipping
+
+from conftest import agreement, render, scene
 
 W, H = 64, 48
 IDENTITY = np.eye(4, dtype=np.float32)
@@ -242,8 +243,8 @@ def test_screen_linear_departs_little_on_the_sphere_and_more_on_the_floor(shadin
     """The measured figure, 512x512 (measured here: gouraud sphere max 1/255 with 0.08% of
     pixels changed at all, floor max 4/255 with 9% over 1/255; phong sphere max 1/255, floor
     max 8/255, 8% over 1/255). The sphere's 50x50 triangles are small, so w hardly varies across
-    one; the floor's two triangles span a large depth range. FACTS.md 4 quotes up to 64/255 for
-    the floor: not seen with the chapter's floor colour and light (that figure is not ours)."""
+    one; the floor's two triangles span a large depth range. (Up to 64/255 on the floor was
+    reported elsewhere: not seen with the chapter's floor colour and light.)"""
     sphere = departure("sphere", shading=shading)
     floor = departure("shadow", shadow=False, shading=shading)
     print(f"\n{shading}: scanline vs perspective, sphere: max {sphere.max()}/255, "

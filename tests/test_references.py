@@ -11,9 +11,9 @@ import subprocess
 
 import numpy as np
 
-from conftest import ROOT, invert_block, read_png, request_of
-from shadelab import compare as C
 from shadelab import references as REF
+
+from conftest import ROOT, invert_block, read_png, request_of
 
 REFDIR = REF.reference_dir()
 MANIFEST = REF.load_manifest(REFDIR)

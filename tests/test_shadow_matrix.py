@@ -2,7 +2,8 @@
 along the ray from the light onto the plane; and its failure modes."""
 
 import numpy as np
-from hypothesis import assume, given, strategies as st
+from hypothesis import assume, given
+from hypothesis import strategies as st
 
 from shadelab.geometry import shadow_matrix
 

@@ -7,11 +7,12 @@ import re
 
 import numpy as np
 import pytest
-from hypothesis import given, strategies as st
-
-from conftest import agreement, read_png, render, run_cli, scene
+from hypothesis import given
+from hypothesis import strategies as st
 
 from shadelab import tessellation
+
+from conftest import agreement, read_png, render, run_cli, scene
 
 PLAIN = dict(axes=False, marker=False)
 CHAPTER_QUADS = 50 * 50   # the chapter's gluSphere(q, r, 50, 50)

@@ -9,10 +9,12 @@ from collections import Counter
 from pathlib import Path
 
 import numpy as np
-from hypothesis import HealthCheck, assume, given, settings, strategies as st
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+
+from shadelab.check import check
 
 from conftest import ROOT, scene
-from shadelab.check import check
 
 RESULTS: list = []
 HISTOGRAM: Counter = Counter()

@@ -15,44 +15,29 @@ partial animation file and no partial frame file.
 
 from __future__ import annotations
 
-import math
 import queue
 import re
 import sys
 import threading
 import time
+from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from shadelab import files
 from shadelab.errors import UsageError
 
-MAX_FRAMES = 10000
+if TYPE_CHECKING:
+    import argparse
+
+    from shadelab.backends import Image
+    from shadelab.scene import Scene
+
 FPS = 25
 ANIMATIONS = (".gif", ".mp4")
 _PATTERN = re.compile(r"%0?\d*d")
-
-
-def parse_sweep(text: str) -> tuple:
-    """START:STOP:STEP in degrees -> the angles, STOP excluded."""
-    parts = text.split(":")
-    if len(parts) != 3:
-        raise UsageError(f"--sweep-angle takes START:STOP:STEP in degrees, got {text!r}")
-    try:
-        start, stop, step = (float(p) for p in parts)
-    except ValueError:
-        raise UsageError(f"--sweep-angle: malformed number in {text!r}") from None
-    if not all(math.isfinite(v) for v in (start, stop, step)):
-        raise UsageError(f"--sweep-angle: numbers must be finite, got {text!r}")
-    if step == 0:
-        raise UsageError("--sweep-angle: STEP must not be 0")
-    count = math.ceil((stop - start) / step - 1e-9)
-    if count < 1:
-        raise UsageError(f"--sweep-angle {text}: no angle from START towards STOP with this STEP")
-    if count > MAX_FRAMES:
-        raise UsageError(f"--sweep-angle {text}: {count} frames, at most {MAX_FRAMES}")
-    return tuple(start + k * step for k in range(count))
 
 
 # ------------------------------------------------------------------------- writers
@@ -70,7 +55,7 @@ class FrameFiles:
         self.float = self.kind == "float"     # .exr frames come from a float render target
         files.check_writable(pattern % 0)
 
-    def write(self, index: int, image) -> None:
+    def write(self, index: int, image: Image) -> None:
         path = self.pattern % index
         if self.float:
             files.AtomicOutput(path).commit(image.rgba)
@@ -84,7 +69,7 @@ class FrameFiles:
         pass
 
 
-def rgb8(image) -> np.ndarray:
+def rgb8(image: Image) -> np.ndarray:
     """The frame's 8-bit RGB: the framebuffer's own bytes where the backend kept them."""
     return np.ascontiguousarray(image.to_uint8()[..., :3])
 
@@ -124,7 +109,7 @@ class Animation:
             self._file.__exit__(type(e), e, None)
             raise UsageError(f"cannot write {path}: {' '.join(str(e).split())}") from None
 
-    def write(self, index: int, image) -> None:
+    def write(self, index: int, image: Image) -> None:
         self.writer.append_data(rgb8(image))
 
     def close(self) -> None:
@@ -143,7 +128,7 @@ class Animation:
         self._file.__exit__(RuntimeError, RuntimeError("aborted"), None)   # remove the temporary
 
 
-def open_output(path: str, width: int, height: int):
+def open_output(path: str, width: int, height: int) -> Animation | FrameFiles:
     if Path(path).suffix.lower() in ANIMATIONS:
         return Animation(path, width, height)
     if "%" in path:
@@ -153,7 +138,8 @@ def open_output(path: str, width: int, height: int):
 
 # ------------------------------------------------------------------------ the sweep
 
-def sweep(scene, angles, backend, output, progress: bool = True) -> dict:
+def sweep(scene: Scene, angles: Sequence[float], backend: Any, output: FrameFiles | Animation,
+          progress: bool = True) -> dict:
     """Render every angle in order; writer threads convert and write frame k while frame
     k + 1 renders (OpenImageIO, NumPy and ffmpeg's pipe release the GIL while they work)."""
     from dataclasses import replace
@@ -207,7 +193,7 @@ def sweep(scene, angles, backend, output, progress: bool = True) -> dict:
             "ms_per_frame": 1000 * wall / len(angles)}
 
 
-def run_sweep(args, scene) -> int:
+def run_sweep(args: argparse.Namespace, scene: Scene) -> int:
     """The render command with --sweep-angle (scene: with the command line's flags applied)."""
     from shadelab.backends import get_backend
 

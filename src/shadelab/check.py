@@ -12,15 +12,21 @@ from __future__ import annotations
 import dataclasses
 import json
 import sys
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from shadelab.errors import UsageError
 
+if TYPE_CHECKING:
+    import argparse
+
+    from shadelab.scene import Scene
+
 PROBE_CLEAR = (0.0, 1.0, 1.0, 0.0)   # a second clear colour; any value other than the scene's works
 
 
-def render_with_coverage(backend_name: str, platform: str, scene):
+def render_with_coverage(backend_name: str, platform: str, scene: Scene) -> tuple[np.ndarray, np.ndarray]:
     """(uint8 RGB image, boolean coverage mask) for one backend."""
     from shadelab.backends import get_backend
     from shadelab.frame import build_frame
@@ -33,7 +39,8 @@ def render_with_coverage(backend_name: str, platform: str, scene):
     return image, np.all(image == probe, axis=-1)        # unchanged by the clear colour: covered
 
 
-def agreement(a: np.ndarray, b: np.ndarray, cover_a=None, cover_b=None) -> dict:
+def agreement(a: np.ndarray, b: np.ndarray, cover_a: np.ndarray | None = None,
+              cover_b: np.ndarray | None = None) -> dict:
     """Agreement of two (H, W, 3) uint8 images, per pixel on the largest channel difference."""
     if a.shape != b.shape:
         raise UsageError(f"images differ in size: {a.shape[1]}x{a.shape[0]} and {b.shape[1]}x{b.shape[0]}")
@@ -53,7 +60,7 @@ def agreement(a: np.ndarray, b: np.ndarray, cover_a=None, cover_b=None) -> dict:
     return out
 
 
-def check(scene, backends=("gl", "legacy"), platform="egl") -> dict:
+def check(scene: Scene, backends: tuple[str, ...] = ("gl", "legacy"), platform: str = "egl") -> dict:
     (na, nb) = backends
     img_a, cov_a = render_with_coverage(na, platform, scene)
     img_b, cov_b = render_with_coverage(nb, platform, scene)
@@ -65,7 +72,7 @@ def check(scene, backends=("gl", "legacy"), platform="egl") -> dict:
 
 # ------------------------------------------------------------------------ the command
 
-def add_parser(sub) -> None:
+def add_parser(sub: argparse._SubParsersAction) -> None:
     from shadelab.request import add_render_flags, parse_number
 
     c = sub.add_parser("check", help="render one request with two backends and print how well they agree")
@@ -88,14 +95,15 @@ def add_parser(sub) -> None:
     c.set_defaults(run=run)
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     from shadelab.backends import BACKENDS
     from shadelab.request import scene_for
 
     names = tuple(b.strip() for b in args.backends.split(","))
     wanted = "one or more" if args.against else "two"
     if (len(names) != 2 and not args.against) or not names or any(b not in BACKENDS for b in names):
-        raise UsageError(f"--backends takes {wanted} of {', '.join(BACKENDS)} separated by commas, got {args.backends!r}")
+        raise UsageError(f"--backends takes {wanted} of {', '.join(BACKENDS)} separated by commas, "
+                         f"got {args.backends!r}")
     scene = scene_for(args)
     if args.against:
         target = read_rgb8(args.against)
@@ -142,7 +150,7 @@ def read_rgb8(path: str) -> np.ndarray:
     return np.asarray(buf.get_pixels(oiio.UINT8))[..., :3]
 
 
-def against_image(scene, backend_name: str, platform: str, target: np.ndarray, label: str) -> dict:
+def against_image(scene: Scene, backend_name: str, platform: str, target: np.ndarray, label: str) -> dict:
     from shadelab.backends import get_backend
     from shadelab.frame import build_frame
 

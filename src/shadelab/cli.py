@@ -7,8 +7,6 @@ and never an output file.
 from __future__ import annotations
 
 import argparse
-import math
-import re
 import statistics
 import sys
 import time
@@ -21,7 +19,7 @@ PROG = "shadelab"
 
 
 class Parser(argparse.ArgumentParser):
-    def error(self, message):  # one line, exit 2 (argparse's own prints the usage first)
+    def error(self, message: str):  # one line, exit 2 (argparse's own prints the usage first)
         raise UsageError(message)
 
 
@@ -37,7 +35,8 @@ def build_parser() -> Parser:
     r.add_argument("-o", "--output", help="output image (.png, .tif, .exr); default SCENE.png")
     add_render_flags(r)
     r.add_argument("--sweep-angle", type=parse_sweep, metavar="START:STOP:STEP",
-                   help="render angulo = START, START+STEP, ... (STOP excluded) to -o frames/%%03d.png, out.gif or out.mp4")
+                   help="render angulo = START, START+STEP, ... degrees (STOP excluded) to -o frames/%%03d.png, "
+                        "out.gif or out.mp4")
     r.add_argument("--time", type=parse_count, metavar="N",
                    help="render N more frames after the first and print the median ms/frame on stderr")
 
@@ -51,10 +50,10 @@ def build_parser() -> Parser:
     return p
 
 
-def cmd_render(args) -> int:
+def cmd_render(args: argparse.Namespace) -> int:
     from shadelab.backends import get_backend
-    from shadelab.frame import build_frame
     from shadelab.files import AtomicOutput
+    from shadelab.frame import build_frame
 
     scene = scene_for(args)
     if args.sweep_angle:   # the chapter's rotating angulo, one frame per angle (shadelab.animate)
@@ -81,7 +80,7 @@ def cmd_render(args) -> int:
     return 0
 
 
-def cmd_shaders(args) -> int:
+def cmd_shaders(args: argparse.Namespace) -> int:
     from shadelab import shaders
 
     vert, frag = shaders.program_sources(args.program)
@@ -89,7 +88,7 @@ def cmd_shaders(args) -> int:
     return 0
 
 
-def cmd_scenes(args) -> int:
+def cmd_scenes(args: argparse.Namespace) -> int:
     from shadelab.scene import BUILTIN, load_scene
 
     for name in BUILTIN:
@@ -122,7 +121,7 @@ def _join_numeric_values(argv: list) -> list:
     return out
 
 
-def main(argv=None) -> int:
+def main(argv: list[str] | None = None) -> int:
     try:
         argv = _join_numeric_values(list(sys.argv[1:] if argv is None else argv))
         args = build_parser().parse_args(argv)

@@ -13,19 +13,22 @@ two windows, with black fill). Exit 0 pass (warnings included), 1 fail, 2 bad in
 
 from __future__ import annotations
 
-import datetime
 import json
 import math
 import os
-import platform as _platform
-import re
 import sys
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from shadelab.errors import UsageError
+
+if TYPE_CHECKING:
+    import argparse
+
+    import OpenImageIO as oiio
 
 # idiff's defaults: any difference at all fails, no percentage allowed, no hard limit
 IDIFF_FAIL, IDIFF_WARN = 1e-6, 1e-6
@@ -42,7 +45,7 @@ class Thresholds:
     warnpercent: float = 0.0
 
     @classmethod
-    def from_dict(cls, d: dict) -> "Thresholds":
+    def from_dict(cls, d: dict) -> Thresholds:
         return cls(**{k: d[k] for k in ("fail", "failpercent", "hardfail", "warn", "warnpercent") if k in d})
 
 
@@ -91,7 +94,7 @@ class Comparison:
 
 # ------------------------------------------------------------------------------ images
 
-def open_image(path) -> "oiio.ImageBuf":  # noqa: F821
+def open_image(path: Path | str) -> oiio.ImageBuf:
     """The file read fully into an ImageBuf; UsageError (exit 2) when missing or unreadable."""
     import OpenImageIO as oiio
 
@@ -109,7 +112,7 @@ def open_image(path) -> "oiio.ImageBuf":  # noqa: F821
     return buf
 
 
-def buf_from_array(pixels: np.ndarray) -> "oiio.ImageBuf":  # noqa: F821
+def buf_from_array(pixels: np.ndarray) -> oiio.ImageBuf:
     """An ImageBuf holding an (H, W, C) array: uint8 stays 8-bit, anything else float."""
     import OpenImageIO as oiio
 
@@ -141,7 +144,8 @@ def _is_float(buf) -> bool:
 
 # --------------------------------------------------------------------------- comparing
 
-def compare_bufs(A, B, th: Thresholds, name_a="A", name_b="B", flip=True) -> Comparison:
+def compare_bufs(A: oiio.ImageBuf, B: oiio.ImageBuf, th: Thresholds, name_a: str = "A", name_b: str = "B",
+                 flip: bool = True) -> Comparison:
     """ImageBufAlgo.compare with idiff's rule, plus FLIP's mean and max when `flip`."""
     import OpenImageIO as oiio
 
@@ -193,7 +197,7 @@ def compare_bufs(A, B, th: Thresholds, name_a="A", name_b="B", flip=True) -> Com
     return c
 
 
-def flip_map(A, B):
+def flip_map(A: oiio.ImageBuf, B: oiio.ImageBuf) -> oiio.ImageBuf:
     """NVIDIA FLIP's per-pixel error (one float channel, 0..1), reference A, test B."""
     import OpenImageIO as oiio
 
@@ -213,7 +217,7 @@ def flip_map(A, B):
     return F
 
 
-def diff_pixels(A, B) -> np.ndarray:
+def diff_pixels(A: oiio.ImageBuf, B: oiio.ImageBuf) -> np.ndarray:
     """|A - B| x 16, clamped to [0, 1], first three channels (or grey): what a person can see."""
     import OpenImageIO as oiio
 
@@ -222,7 +226,7 @@ def diff_pixels(A, B) -> np.ndarray:
     return np.clip(np.asarray(d.get_pixels(oiio.FLOAT)), 0.0, 1.0)
 
 
-def flip_pixels(A, B) -> np.ndarray:
+def flip_pixels(A: oiio.ImageBuf, B: oiio.ImageBuf) -> np.ndarray:
     """The FLIP map coloured with magma, as FLIP's own tool shows it."""
     import OpenImageIO as oiio
 
@@ -230,21 +234,21 @@ def flip_pixels(A, B) -> np.ndarray:
     return np.clip(np.asarray(F.get_pixels(oiio.FLOAT)), 0.0, 1.0)
 
 
-def write_pixels(path, pixels: np.ndarray) -> None:
+def write_pixels(path: Path | str, pixels: np.ndarray) -> None:
     """An (H, W, 3) image through shadelab.files' atomic writer (8-bit for .png)."""
     from shadelab.files import AtomicOutput
 
     AtomicOutput(str(path)).commit(pixels)
 
 
-def flip_path(diff_path) -> Path:
+def flip_path(diff_path: Path | str) -> Path:
     p = Path(diff_path)
     return p.with_name(f"{p.stem}.flip{p.suffix}")
 
 
 # -------------------------------------------------------------------------- the command
 
-def add_parser(subparsers) -> None:
+def add_parser(subparsers: argparse._SubParsersAction) -> None:
     from shadelab.request import parse_number
 
     c = subparsers.add_parser(
@@ -268,7 +272,7 @@ def add_parser(subparsers) -> None:
     c.set_defaults(run=run)
 
 
-def run(args) -> int:
+def run(args: argparse.Namespace) -> int:
     from shadelab.files import AtomicOutput
 
     th = Thresholds(fail=args.fail, failpercent=args.failpercent, hardfail=args.hardfail, warn=args.warn)
@@ -298,7 +302,8 @@ def run(args) -> int:
         w = c.worst_pixel
         psnr = "inf" if c.PSNR is None else f"{c.PSNR:.2f}"
         print(f"{args.a} vs {args.b}: {c.width}x{c.height}, {c.channels} channels")
-        print(f"  maxerror {c.maxerror:.6f} ({c.maxerror * 255:.1f}/255) at ({w['x']}, {w['y']}) channel {w['channel']}")
+        print(f"  maxerror {c.maxerror:.6f} ({c.maxerror * 255:.1f}/255) at ({w['x']}, {w['y']}) "
+              f"channel {w['channel']}")
         print(f"  meanerror {c.meanerror:.6g}  rms_error {c.rms_error:.6g}  PSNR {psnr} dB")
         print(f"  nfail {c.nfail} of {c.npixels} pixels over {th.fail:g}; nwarn {c.nwarn} over {th.warn:g}")
         print(f"  FLIP mean {c.flip_mean:.6f}  max {c.flip_max:.6f} at "

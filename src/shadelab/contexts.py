@@ -1,8 +1,8 @@
 """Headless GL contexts on Mesa: EGL (default) and OSMesa, for moderngl; and a
 compatibility-profile EGL context for real fixed-function GL through PyOpenGL.
 
-FACTS.md section 5: moderngl's glcontext has EGL but no OSMesa backend, yet
-moderngl.create_context(context=LOADER) takes any object with load_opengl_function(name),
+moderngl's glcontext has EGL but no OSMesa backend, yet moderngl.create_context(context=LOADER)
+(moderngl/__init__.py create_context) takes any object with load_opengl_function(name),
 release(), __enter__ and __exit__; an OSMesa context made current through ctypes, with
 OSMesaGetProcAddress as the loader, runs moderngl.
 """
@@ -11,8 +11,12 @@ from __future__ import annotations
 
 import ctypes
 import ctypes.util
+from typing import TYPE_CHECKING
 
 from shadelab.errors import UsageError
+
+if TYPE_CHECKING:
+    import moderngl
 
 PLATFORMS = ("egl", "osmesa")
 EGL_HINT = "install the Debian packages libegl1 libegl-mesa0 libgl1-mesa-dri (Mesa EGL)"
@@ -71,13 +75,13 @@ class OSMesaLoader:
     def __exit__(self, *args):
         pass
 
-    def release(self):
+    def release(self) -> None:
         if self._ctx:
             self._lib.OSMesaDestroyContext(self._ctx)
             self._ctx = None
 
 
-def create_moderngl_context(platform: str = "egl"):
+def create_moderngl_context(platform: str = "egl") -> moderngl.Context:
     """A moderngl context on Mesa, no window. One per process and platform is plenty."""
     import moderngl
 
@@ -127,7 +131,7 @@ class CompatEGL:
             raise UsageError("eglCreateContext failed for a compatibility-profile context")
         self.make_current()
 
-    def make_current(self):
+    def make_current(self) -> None:
         EGL = self.EGL
         if not EGL.eglMakeCurrent(self.display, EGL.EGL_NO_SURFACE, EGL.EGL_NO_SURFACE, self.context):
             raise UsageError("eglMakeCurrent (surfaceless) failed")
@@ -139,5 +143,5 @@ class CompatOSMesa:
     def __init__(self):
         self.loader = OSMesaLoader(core=False)
 
-    def make_current(self):
+    def make_current(self) -> None:
         self.loader.__enter__()

@@ -19,10 +19,14 @@ import os
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from shadelab.errors import UsageError
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 FORMATS = {".png": "uint8", ".tif": "uint8", ".tiff": "uint8", ".exr": "float"}
 
@@ -86,7 +90,7 @@ def write_text(path: str | os.PathLike, text: str) -> None:
         tmp.write_text(text, encoding="utf-8")
 
 
-def write_json(path: str | os.PathLike, data) -> None:
+def write_json(path: str | os.PathLike, data: object) -> None:
     write_text(path, json.dumps(data, indent=2) + "\n")
 
 
@@ -99,7 +103,7 @@ def write_csv(path: str | os.PathLike, rows: list[dict], columns: tuple) -> None
             w.writerow({k: (f"{r[k]:.6g}" if isinstance(r[k], float) else r[k]) for k in columns})
 
 
-def save_figure(fig, path: str | os.PathLike, dpi: int = 110) -> Path:
+def save_figure(fig: Figure, path: str | os.PathLike, dpi: int = 110) -> Path:
     """A matplotlib figure as a PNG file."""
     with atomic(path) as tmp:
         fig.savefig(tmp, dpi=dpi, format="png")

@@ -9,8 +9,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    import trimesh
 
 f32 = np.float32
 
@@ -25,7 +29,7 @@ class Mesh:
     name: str = ""
     meta: dict = field(default_factory=dict)
 
-    def to_trimesh(self):
+    def to_trimesh(self) -> trimesh.Trimesh:
         import trimesh
 
         if self.primitive != "triangles":
@@ -126,7 +130,7 @@ def _interleave_strip_triangles(tris, slices, stacks):
 # The floor (the shadow demo) and the axes ejes(), from the chapter's listings
 # ---------------------------------------------------------------------------------------
 
-def floor_quad(height: float, size: float, split: str = "fan", normal=(0.0, 1.0, 0.0)) -> Mesh:
+def floor_quad(height: float, size: float, split: str = "fan", normal: tuple = (0.0, 1.0, 0.0)) -> Mesh:
     """The shadow demo's floor, as its listing draws it:
 
         glBegin(GL_QUADS); glColor3f(0, 0, 1); glNormal3fv(floor_normal);
@@ -175,7 +179,7 @@ def axes_arrowheads() -> Mesh:
 # The planar projected shadow (Kilgard's shadowMatrix, the chapter's myShadowMatrix)
 # ---------------------------------------------------------------------------------------
 
-def shadow_matrix(plane, light) -> np.ndarray:
+def shadow_matrix(plane: tuple | np.ndarray, light: tuple | np.ndarray) -> np.ndarray:
     """M = (P.L) I - L P^T, in float32 as myShadowMatrix computes it.
 
     plane P = (a, b, c, d) with a x + b y + c z + d = 0; light L = (x, y, z, w).

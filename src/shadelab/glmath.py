@@ -13,6 +13,7 @@ from __future__ import annotations
 import ctypes
 import ctypes.util
 import math
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -73,7 +74,7 @@ def _cross_f32(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     ], dtype=np.float32)
 
 
-def look_at(eye, center, up) -> np.ndarray:
+def look_at(eye: Sequence[float], center: Sequence[float], up: Sequence[float]) -> np.ndarray:
     """gluLookAt: float vectors, glMultMatrixf, then glTranslated(-eye)."""
     forward = np.array([f32(center[i] - eye[i]) for i in range(3)], dtype=np.float32)
     upv = np.array(up, dtype=np.float32)
@@ -162,7 +163,7 @@ def normal_matrix(modelview: np.ndarray) -> np.ndarray:
     return np.linalg.inv(m.astype(np.float64)).T.astype(np.float32)
 
 
-def to_object_direction(modelview: np.ndarray, v) -> np.ndarray:
+def to_object_direction(modelview: np.ndarray, v: np.ndarray | tuple) -> np.ndarray:
     """An eye-space direction taken back to object space by the (rotation) modelview's inverse,
     TRANSFORM_POINT(inv, (v, 0)) with inv's upper 3x3 the transpose."""
     inv = np.asarray(modelview, np.float32)[:3, :3].T
@@ -170,7 +171,7 @@ def to_object_direction(modelview: np.ndarray, v) -> np.ndarray:
     return (((inv[:, 0] * v[0]) + inv[:, 1] * v[1]) + inv[:, 2] * v[2]).astype(np.float32)
 
 
-def normalize3(v) -> np.ndarray:
+def normalize3(v: np.ndarray | tuple) -> np.ndarray:
     """NORMALIZE_3FV (Mesa macros.h): float length squared, 1.0f / sqrtf, three multiplies."""
     v = np.asarray(v, np.float32)[:3]
     length2 = f32(f32(f32(v[0] * v[0]) + f32(v[1] * v[1])) + f32(v[2] * v[2]))
@@ -180,14 +181,14 @@ def normalize3(v) -> np.ndarray:
     return (v * inv).astype(np.float32)
 
 
-def infinite_half_vector(direction, eye_z=(0.0, 0.0, 1.0)) -> np.ndarray:
+def infinite_half_vector(direction: np.ndarray | tuple, eye_z: np.ndarray | tuple = (0.0, 0.0, 1.0)) -> np.ndarray:
     """STATE_LIGHT_HALF_VECTOR: normalize(normalize(light) + eye z), on the CPU; eye z is
     (0, 0, 1), or its object-space image when GL lights in object space."""
     p = normalize3(direction)
     return normalize3(p + np.asarray(eye_z, np.float32))
 
 
-def transform_point(m: np.ndarray, p) -> np.ndarray:
+def transform_point(m: np.ndarray, p: np.ndarray | tuple) -> np.ndarray:
     """m @ p for a homogeneous point, float32, Mesa's order (TRANSFORM_POINT)."""
     p = np.asarray(p, np.float32)
     return (((m[:, 0] * p[0] + m[:, 1] * p[1]) + m[:, 2] * p[2]) + m[:, 3] * p[3]).astype(np.float32)

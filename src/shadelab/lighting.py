@@ -13,7 +13,13 @@ for Phong; shininess 0 makes the highlight factor 1 wherever N.L > 0, as Mesa do
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
+
+if TYPE_CHECKING:
+    from shadelab.frame import Light, Material
+
 
 def dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """a.b over the last axis."""
@@ -69,7 +75,7 @@ def phong_cosine(N: np.ndarray, L: np.ndarray, V: np.ndarray) -> np.ndarray:
 
 # 5.1-5.2 The whole model for light0 -------------------------------------------------------
 
-def light0_color(P: np.ndarray, N: np.ndarray, light0, material, Ia_model: np.ndarray,
+def light0_color(P: np.ndarray, N: np.ndarray, light0: Light, material: Material, Ia_model: np.ndarray,
                  local_viewer: bool, specular_model: str,
                  mesa_shininess0_quirk: bool = False) -> np.ndarray:
     """RGBA intensity at eye-space points P with normals N (both (..., 3)), clamped to [0, 1].

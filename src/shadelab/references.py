@@ -24,12 +24,16 @@ import subprocess
 import sys
 import tempfile
 from pathlib import Path
+from typing import TYPE_CHECKING, TextIO
 
 import numpy as np
 
 from shadelab import compare as C
 from shadelab import files
 from shadelab.errors import UsageError
+
+if TYPE_CHECKING:
+    from shadelab.scene import Scene
 
 ROOT = Path(__file__).resolve().parent.parent.parent
 MANIFEST = "manifest.json"
@@ -80,7 +84,7 @@ def render_command(request: dict) -> str:
                      "--platform", request["platform"], "-o", request["name"] + ".png"])
 
 
-def request_scene(request: dict, **extra):
+def request_scene(request: dict, **extra: object) -> Scene:
     from shadelab.scene import load_scene, with_overrides
 
     ov = {k: tuple(v) if isinstance(v, list) else v for k, v in request["overrides"].items()}
@@ -129,7 +133,7 @@ def environment(platform: str = "egl") -> dict:
             "cpu_model": cpu.get("model name", ""), "machine": _platform.machine()}
 
 
-def load_manifest(directory=None) -> dict:
+def load_manifest(directory: str | Path | None = None) -> dict:
     path = Path(directory or reference_dir()) / MANIFEST
     try:
         return json.loads(path.read_text())
@@ -139,22 +143,23 @@ def load_manifest(directory=None) -> dict:
         raise UsageError(f"cannot read {path}: {e}") from None
 
 
-def save_manifest(manifest: dict, directory=None) -> None:
+def save_manifest(manifest: dict, directory: str | Path | None = None) -> None:
     files.write_json(Path(directory or reference_dir()) / MANIFEST, manifest)
 
 
 def today() -> str:
-    return datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+    return datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
 
 
-def compare_with_reference(name: str, new: np.ndarray, directory=None, flip: bool = True):
+def compare_with_reference(name: str, new: np.ndarray, directory: str | Path | None = None,
+                           flip: bool = True) -> tuple:
     """(Comparison, reference ImageBuf, new ImageBuf) for one reference and a fresh render."""
     directory = Path(directory or reference_dir())
     return compare_with_reference_entry(load_manifest(directory)["images"][name], new, directory, flip, name)
 
 
-def compare_with_reference_entry(entry: dict, new: np.ndarray, directory=None, flip: bool = True,
-                                 name: str | None = None):
+def compare_with_reference_entry(entry: dict, new: np.ndarray, directory: str | Path | None = None,
+                                 flip: bool = True, name: str | None = None) -> tuple:
     directory = Path(directory or reference_dir())
     name = name or Path(entry["file"]).stem
     ref = C.open_image(directory / entry["file"])
@@ -191,7 +196,7 @@ def render_fresh_process(req: dict, tmp: str) -> np.ndarray:
     return np.asarray(C.open_image(out).get_pixels(oiio.UINT8))
 
 
-def measure(requests: list[dict], out=sys.stdout) -> tuple[dict, dict]:
+def measure(requests: list[dict], out: TextIO = sys.stdout) -> tuple[dict, dict]:
     """Drift of the same request through the roads that must agree with the reference, and the
     thresholds it gives: (drift summary, {name: drift rows})."""
     per_image = {}
@@ -248,9 +253,23 @@ def share_over(row: dict, threshold: float) -> float:
     return count / row["npixels"]
 
 
+def mesa_report() -> str:
+    """One line: the renderer and Mesa here, and whether the manifest's references were made with
+    the same (the image tests are bit-exact to one stack)."""
+    here = environment()
+    made = load_manifest().get("drift", {}).get("environment", {})
+    line = f"Mesa {here['mesa_version'] or '?'} ({here['renderer']})"
+    if not made:
+        return f"{line}; no reference manifest to compare with"
+    if (made.get("mesa_version"), made.get("renderer")) == (here["mesa_version"], here["renderer"]):
+        return f"{line}: the references were made with this Mesa"
+    return (f"{line}; the references were made with Mesa {made.get('mesa_version')} ({made.get('renderer')}): "
+            "expect the image tests' exact thresholds to fail here")
+
+
 # ------------------------------------------------------------------------------ update
 
-def update(names: list[str], remeasure: bool = False, dry_run: bool = False, out=sys.stdout) -> int:
+def update(names: list[str], remeasure: bool = False, dry_run: bool = False, out: TextIO = sys.stdout) -> int:
     directory = reference_dir()
     directory.mkdir(parents=True, exist_ok=True)
     manifest = load_manifest(directory)
@@ -318,15 +337,20 @@ def update(names: list[str], remeasure: bool = False, dry_run: bool = False, out
     return 0
 
 
-def main(argv=None) -> int:
+def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="scripts/update-references",
                                 description="Rewrite only the references that are missing or fail; say by how much.")
     p.add_argument("names", nargs="*", metavar="NAME", help="only these references (default: all)")
     p.add_argument("--measure", action="store_true",
                    help="measure the drift again and derive the thresholds from it")
     p.add_argument("--dry-run", action="store_true", help="say what would change, write nothing")
+    p.add_argument("--mesa", action="store_true",
+                   help="only say which Mesa renders here and whether the references were made with it")
     args = p.parse_args(argv)
     try:
+        if args.mesa:
+            print(mesa_report())
+            return 0
         return update(args.names, args.measure, args.dry_run)
     except UsageError as e:
         print(f"update-references: error: {e}", file=sys.stderr)

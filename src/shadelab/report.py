@@ -115,12 +115,13 @@ def _figures(f: dict) -> str:
         ("FLIP max", _fmt(f.get("flip_max"), ".4f")),
         ("allowed", f"{_fmt(th.get('failpercent'), 'g')}% over fail; hardfail {_fmt(th.get('hardfail'), '.4g')}"),
     ]
-    return '<table class="figures">' + "".join(f"<tr><th>{_e(k)}</th><td>{_e(v)}</td></tr>" for k, v in rows) + "</table>"
+    cells = "".join(f"<tr><th>{_e(k)}</th><td>{_e(v)}</td></tr>" for k, v in rows)
+    return f'<table class="figures">{cells}</table>'
 
 
 # ------------------------------------------------------------------------- report.html
 
-def write_report(rows: list, outdir, title: str = "shadelab image tests") -> Path:
+def write_report(rows: list, outdir: Path | str, title: str = "shadelab image tests") -> Path:
     """rows: dicts with name, verdict (pass|warn|fail), reason, command, figures (Comparison.to_json()),
     and new, reference, diff, flip: image paths relative to outdir (diff/flip may be None)."""
     outdir = Path(outdir)
@@ -155,7 +156,8 @@ def write_report(rows: list, outdir, title: str = "shadelab image tests") -> Pat
 
 # ----------------------------------------------------------------------- backends.html
 
-def write_backends_page(requests: list, outdir, backends=("gl", "legacy", "numpy")) -> dict:
+def write_backends_page(requests: list, outdir: Path | str,
+                        backends: tuple[str, ...] = ("gl", "legacy", "numpy")) -> dict:
     """Render each request with each backend, write PNGs under outdir/backends/ and the page.
     Returns {"path", "cells": {(request, backend): figures, or {"note": why not}}}: a backend that
     refuses a request (legacy has no Phong shading) says so in its cell."""

@@ -8,9 +8,16 @@ from __future__ import annotations
 import argparse
 import math
 import re
+from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 from shadelab.errors import UsageError
 from shadelab.scene import INTERPOLATIONS, MAX_SIZE, MAX_TESSELLATION, SHADINGS, SPECULAR_MODELS, VIEWERS
+
+if TYPE_CHECKING:
+    from shadelab.scene import Scene
+
+MAX_SWEEP_FRAMES = 10000   # --sweep-angle frames at most
 
 # ------------------------------------------------------------------ value parsers
 
@@ -49,7 +56,7 @@ def parse_attenuation(text: str) -> tuple:
     return v
 
 
-def parse_tessellation(text: str):
+def parse_tessellation(text: str) -> str | tuple[int, int]:
     if text == "auto":   # chosen from the picture (shadelab.tessellation), once the scene is known
         return "auto"
     m = re.fullmatch(r"(\d+)(?:x(\d+))?", text)
@@ -58,11 +65,12 @@ def parse_tessellation(text: str):
     slices = int(m.group(1))
     stacks = int(m.group(2) or m.group(1))
     if not (3 <= slices <= MAX_TESSELLATION and 2 <= stacks <= MAX_TESSELLATION):
-        raise UsageError(f"--tessellation: slices in [3, {MAX_TESSELLATION}], stacks in [2, {MAX_TESSELLATION}], got {text}")
+        raise UsageError(f"--tessellation: slices in [3, {MAX_TESSELLATION}], stacks in [2, {MAX_TESSELLATION}], "
+                         f"got {text}")
     return slices, stacks
 
 
-def parse_number(flag: str, lo: float = -math.inf, hi: float = math.inf):
+def parse_number(flag: str, lo: float = -math.inf, hi: float = math.inf) -> Callable[[str], float]:
     def parse(text: str) -> float:
         try:
             v = float(text)
@@ -77,8 +85,24 @@ def parse_number(flag: str, lo: float = -math.inf, hi: float = math.inf):
 
 
 def parse_sweep(text: str) -> tuple:
-    from shadelab.animate import parse_sweep as parse   # START:STOP:STEP -> the angles
-    return parse(text)
+    """START:STOP:STEP in degrees -> the angles, STOP excluded."""
+    parts = text.split(":")
+    if len(parts) != 3:
+        raise UsageError(f"--sweep-angle takes START:STOP:STEP in degrees, got {text!r}")
+    try:
+        start, stop, step = (float(p) for p in parts)
+    except ValueError:
+        raise UsageError(f"--sweep-angle: malformed number in {text!r}") from None
+    if not all(math.isfinite(v) for v in (start, stop, step)):
+        raise UsageError(f"--sweep-angle: numbers must be finite, got {text!r}")
+    if step == 0:
+        raise UsageError("--sweep-angle: STEP must not be 0")
+    count = math.ceil((stop - start) / step - 1e-9)
+    if count < 1:
+        raise UsageError(f"--sweep-angle {text}: no angle from START towards STOP with this STEP")
+    if count > MAX_SWEEP_FRAMES:
+        raise UsageError(f"--sweep-angle {text}: {count} frames, at most {MAX_SWEEP_FRAMES}")
+    return tuple(start + k * step for k in range(count))
 
 
 def parse_count(text: str) -> int:
@@ -129,7 +153,7 @@ def add_render_flags(r: argparse.ArgumentParser, backend: bool = True) -> None:
                             "pyrender")
 
 
-def scene_for(args):
+def scene_for(args: argparse.Namespace) -> Scene:
     """The scene named on the command line with the render flags applied."""
     from shadelab.scene import load_scene, with_overrides
 

@@ -253,7 +253,7 @@ def load_scene(name_or_path: str) -> Scene:
     return scene_from_dict(data, origin)
 
 
-def with_overrides(scene: Scene, **changes) -> Scene:
+def with_overrides(scene: Scene, **changes: object) -> Scene:
     """The scene with the CLI's flags applied (None means: keep the scene's value)."""
     known = {f.name for f in fields(Scene)}
     changes = {k: v for k, v in changes.items() if v is not None}

@@ -8,7 +8,7 @@ in a source checkout it is the repository's top-level glsl/.
 from __future__ import annotations
 
 import re
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 
 _INCLUDE = re.compile(r'^\s*#include\s+"([^"]+)"\s*$')
@@ -31,7 +31,7 @@ def glsl_dir() -> Path:
     raise FileNotFoundError("the glsl/ shader directory is missing from this installation")
 
 
-@lru_cache(maxsize=None)
+@cache
 def source(name: str) -> str:
     """The full text of one shader file with its includes spliced in."""
     root = glsl_dir()

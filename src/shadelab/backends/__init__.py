@@ -11,6 +11,7 @@
 from __future__ import annotations
 
 import importlib
+from typing import Any
 
 import numpy as np
 
@@ -52,7 +53,7 @@ class Image:
 _instances: dict = {}
 
 
-def get_backend(name: str, platform: str = "egl"):
+def get_backend(name: str, platform: str = "egl") -> Any:
     """One backend instance per (name, platform) per process: contexts and buffers are reused."""
     from shadelab.errors import UsageError
 

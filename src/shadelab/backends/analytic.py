@@ -104,14 +104,14 @@ def model_frame(d: Draw) -> np.ndarray:
     return d.shape.caster_modelview if isinstance(d.shape, Shadow) else d.modelview
 
 
-def to_object(modelview: np.ndarray, D: np.ndarray):
+def to_object(modelview: np.ndarray, D: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The rays in object space: origin O (the eye) and directions, float64."""
     inv_mv = np.linalg.inv(modelview.astype(np.float64))
     O = inv_mv[:3, 3]
     return O, D @ inv_mv[:3, :3].T
 
 
-def intersect(frame: Frame, d: Draw, D: np.ndarray):
+def intersect(frame: Frame, d: Draw, D: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
     """Ray parameter t of the nearest visible hit (eye-space P = t D; inf where none) and, for
     lit draws, the object-space normal there."""
     O, Dobj = to_object(model_frame(d), D)
@@ -159,7 +159,7 @@ def ray_plane_y(O: np.ndarray, D: np.ndarray, height: float) -> np.ndarray:
     return np.where(np.isfinite(t) & (t > 0), t, np.inf)
 
 
-def in_shadow(Q: np.ndarray, light, r: float) -> np.ndarray:
+def in_shadow(Q: np.ndarray, light: tuple | np.ndarray, r: float) -> np.ndarray:
     """Whether the segment from each plane point Q to the light (towards it, for w = 0) meets
     the sphere of radius r at the origin: the points myShadowMatrix covers."""
     light = np.asarray(light, np.float64)
@@ -180,7 +180,7 @@ def in_shadow(Q: np.ndarray, light, r: float) -> np.ndarray:
     return (disc >= 0) & (t_far > 0) & (t_near < t_max)
 
 
-def surface_color(frame: Frame, d: Draw, P: np.ndarray, N_obj) -> np.ndarray:
+def surface_color(frame: Frame, d: Draw, P: np.ndarray, N_obj: np.ndarray | None) -> np.ndarray:
     """The draw's colour at eye-space points P: unlit, or lit per pixel with the exact normal."""
     if not d.lit or N_obj is None:
         return np.broadcast_to(d.color.astype(np.float64), (len(P), 4))

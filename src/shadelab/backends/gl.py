@@ -16,7 +16,7 @@ from shadelab import shaders
 from shadelab.backends import Image
 from shadelab.contexts import create_moderngl_context
 from shadelab.frame import Draw, Frame
-
+from shadelab.geometry import Mesh
 from shadelab.scene import SPECULAR_MODELS
 
 
@@ -37,7 +37,7 @@ class GLBackend:
             self.programs[name] = self.ctx.program(vertex_shader=vert, fragment_shader=frag)
         return self.programs[name]
 
-    def vao(self, program_name: str, mesh) -> moderngl.VertexArray:
+    def vao(self, program_name: str, mesh: Mesh) -> moderngl.VertexArray:
         """The mesh's buffers and one vertex array per program, kept as long as the mesh lives."""
         entry = self.buffers.get(mesh)
         if entry is None:

@@ -20,12 +20,16 @@ import): egl unless the first legacy render asks for osmesa.
 from __future__ import annotations
 
 import os
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from shadelab.backends import Image
 from shadelab.errors import UsageError
 from shadelab.frame import Draw, Floor, Frame, Shadow, Sphere
+
+if TYPE_CHECKING:
+    from OpenGL.GLU.quadrics import GLUQuadric
 
 _platform_bound: str | None = None
 
@@ -59,7 +63,7 @@ class LegacyBackend:
         self.targets: dict = {}
         self.quadric = None
 
-    def target(self, width, height, float_target):
+    def target(self, width: int, height: int, float_target: bool) -> int:
         from OpenGL import GL
         key = (width, height, float_target)
         if key not in self.targets:
@@ -226,7 +230,7 @@ def ejes(d: Draw) -> None:
         GL.glEnd()
 
 
-def esfera(d: Draw, q) -> None:
+def esfera(d: Draw, q: GLUQuadric) -> None:
     """glColor3f; gluQuadricDrawStyle(GLU_FILL); gluQuadricNormals(GLU_SMOOTH); gluSphere: the
     chapter's sphere, and puntos()'s marker at the light."""
     from OpenGL import GL, GLU
@@ -236,7 +240,7 @@ def esfera(d: Draw, q) -> None:
     GLU.gluSphere(q, d.shape.radius, d.shape.slices, d.shape.stacks)
 
 
-def myShadowMatrix(ground, light) -> None:
+def myShadowMatrix(ground: tuple | np.ndarray, light: tuple | np.ndarray) -> None:
     """Kilgard's shadowMatrix as the listing prints it: GLfloat shadowMat[4][4], glMultMatrixf."""
     from OpenGL import GL
     g = np.asarray(ground, np.float32)
@@ -249,7 +253,7 @@ def myShadowMatrix(ground, light) -> None:
     GL.glMultMatrixf(shadowMat)
 
 
-def sombra(d: Draw, q) -> None:
+def sombra(d: Draw, q: GLUQuadric) -> None:
     """The shadow pass: glDisable(GL_LIGHTING); glColor4f(0, 0, 0, 0.9); (myShadowMatrix, in the
     draw's calls); gluSphere; glEnable(GL_LIGHTING)."""
     from OpenGL import GL, GLU
@@ -274,7 +278,7 @@ def suelo(d: Draw) -> None:
     GL.glEnd()
 
 
-def paint(f: Frame, q) -> None:
+def paint(f: Frame, q: GLUQuadric) -> None:
     """OglWindowOglPaint: the view, iluminacion(), the material, then each draw under its own
     matrix calls. The listing nests them as glPushMatrix (sphere, floor, shadow pass)
     glPopMatrix; ejes(); puntos(): each draw here restores the matrix it found, which is the same.

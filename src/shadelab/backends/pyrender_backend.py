@@ -16,10 +16,10 @@ How the Frame becomes a pyrender scene, with nothing re-derived:
   comparable highlight, (2 / (n + 2))^(1/4) (the Blinn-Phong exponent to GGX's alpha^2); the
   unlit shadow is black with metallic 1, which reflects nothing: black under any light.
 
-pyrender's own pins, resolved: the last pyrender release (0.1.45, 2021)
-pins PyOpenGL==3.1.0, which lacks the EGL extension modules the legacy backend needs, and uses
-np.infty, gone in NumPy 2 (pyrender issues 210 and 288). We depend on pyrender-maintained, a maintained fork (same `pyrender`
-package, PyOpenGL>=3.1.0 and numpy>=2 declared), so one environment holds PyOpenGL 3.1.10, NumPy
+pyrender's own pins, resolved: the last pyrender release (0.1.45, 2021) pins PyOpenGL==3.1.0,
+which lacks the EGL extension modules the legacy backend needs, and uses np.infty, gone in
+NumPy 2 (pyrender issues 210 and 288). We depend on pyrender-maintained, a maintained fork (same
+`pyrender` package, PyOpenGL>=3.1.0 and numpy>=2 declared), so one environment holds PyOpenGL 3.1.10, NumPy
 2 and pyrender with `pip check` clean. pyrender always draws into a 4x multisampled buffer;
 SAMPLES below sets that count (0: one sample, the same coverage rule as our GL backend), set
 through pyrender's own glRenderbufferStorageMultisample call: the single shim kept here.
@@ -29,12 +29,16 @@ from __future__ import annotations
 
 import os
 import weakref
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from shadelab.backends import Image
 from shadelab.errors import UsageError
 from shadelab.frame import Draw, Frame, Sphere
+
+if TYPE_CHECKING:
+    import pyrender
 
 SAMPLES = 0   # pyrender's default is 4; 0 = single-sample, as every other backend here
 # pyrender's OffscreenRenderer, when garbage-collected, calls eglTerminate on the EGL display it
@@ -81,16 +85,18 @@ class PyrenderBackend:
                              "that the legacy backend's EGL use rules out in the same process)")
         self.platform = platform
         self.pyrender = _import_pyrender()
+        from OpenGL.error import Error as GLError
         try:
             self.renderer = self.pyrender.OffscreenRenderer(64, 64)
             _KEEP_ALIVE.append(self.renderer)
-        except Exception as e:
-            raise UsageError(f"the pyrender backend cannot start EGL: {' '.join(str(e).split()) or type(e).__name__}") from None
+        except (GLError, RuntimeError, ValueError, OSError) as e:   # no EGL device or display
+            why = " ".join(str(e).split()) or type(e).__name__
+            raise UsageError(f"the pyrender backend cannot start EGL: {why}") from None
         self.meshes = weakref.WeakKeyDictionary()   # our Mesh -> pyrender Mesh (GPU buffers kept)
         self.scenes = weakref.WeakKeyDictionary()   # Frame -> (pyrender Scene, flags)
 
     # -- the Frame as a pyrender scene, built once per Frame -----------------------------
-    def scene(self, frame: Frame):
+    def scene(self, frame: Frame) -> tuple[pyrender.Scene, int]:
         entry = self.scenes.get(frame)
         if entry is None:
             entry = self.scenes[frame] = self._build(frame)
@@ -150,9 +156,11 @@ class PyrenderBackend:
     def _flattened(self, d: Draw):
         """The shadow: the sphere's vertices through modelview @ shadow matrix, divided by w."""
         pr = self.pyrender
-        P = np.c_[d.mesh.positions.astype(np.float64), np.ones(len(d.mesh.positions))] @ d.modelview.astype(np.float64).T
+        P = np.c_[d.mesh.positions.astype(np.float64), np.ones(len(d.mesh.positions))]
+        P = P @ d.modelview.astype(np.float64).T
         P = P[:, :3] / P[:, 3:4]
-        prim = pr.Primitive(positions=P.astype(np.float32), normals=np.tile([0, 0, 1.0], (len(P), 1)).astype(np.float32),
+        normals = np.tile([0, 0, 1.0], (len(P), 1)).astype(np.float32)
+        prim = pr.Primitive(positions=P.astype(np.float32), normals=normals,
                             indices=np.ascontiguousarray(d.mesh.indices, np.uint32), material=self._material(d),
                             mode=pr.constants.GLTF.TRIANGLES)
         return pr.Mesh([prim])

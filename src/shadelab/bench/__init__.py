@@ -13,11 +13,16 @@ import os
 import sys
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from shadelab import files
 from shadelab.bench import charts, headline, sweep
 from shadelab.bench.sweep import BACKENDS, SCENES
 from shadelab.errors import UsageError
+
+if TYPE_CHECKING:
+    import argparse
+
 
 def _out_dir(path: str, create: bool) -> Path:
     d = Path(path)
@@ -35,7 +40,7 @@ def _out_dir(path: str, create: bool) -> Path:
 
 # ------------------------------------------------------------------------ the commands
 
-def add_parser(sub) -> None:
+def add_parser(sub: argparse._SubParsersAction) -> None:
     b = sub.add_parser("bench", help="the speed/accuracy sweep: bench.csv and charts")
     b.add_argument("--quick", action="store_true", help="a thinner sweep that finishes in a few minutes")
     b.add_argument("--out", default="bench", metavar="DIR", help="where bench.csv and the charts go (default bench)")
@@ -73,7 +78,7 @@ def _sizes(text: str) -> tuple:
     return sizes
 
 
-def run_bench(args) -> int:
+def run_bench(args: argparse.Namespace) -> int:
     out = _out_dir(args.out, create=True)
     rows = sweep.plan(args.quick, args.scenes, args.backends, args.sizes)
     t0 = time.perf_counter()
@@ -93,7 +98,7 @@ def run_bench(args) -> int:
     return 0
 
 
-def run_chart(args) -> int:
+def run_chart(args: argparse.Namespace) -> int:
     d = _out_dir(args.in_dir, create=False)
     for p in charts.charts(d):
         print(f"chart: {p}", file=sys.stderr)

@@ -31,7 +31,8 @@ def caption(info: dict) -> str:
         return "machine not recorded (no machine.json)"
     return (f"{info.get('cpu', '?')}, {info.get('cores', '?')} cores; {info.get('gl_renderer', '?')}, "
             f"{info.get('gl_version', '?')}; median ms/frame in one warm process; "
-            f"error against the analytic ray-cast ({'--quick' if info.get('quick') else 'full sweep'}, {info.get('date', '')})")
+            f"error against the analytic ray-cast ({'--quick' if info.get('quick') else 'full sweep'}, "
+            f"{info.get('date', '')})")
 
 
 def charts(d: Path) -> list[Path]:
@@ -102,7 +103,8 @@ def charts(d: Path) -> list[Path]:
 
     scenes = list(dict.fromkeys(r["scene"] for r in rows))
     for what, xlabel, pick, xval in (
-            ("pixels", "pixels per frame", lambda r: r["tessellation"] in ("50", "-"), lambda r: r["width"] * r["height"]),
+            ("pixels", "pixels per frame", lambda r: r["tessellation"] in ("50", "-"),
+             lambda r: r["width"] * r["height"]),
             ("triangles", "triangles per frame (sphere, floor, shadow)",
              lambda r: r["width"] == 512 and r["tessellation"] not in ("auto", "-"), lambda r: r["triangles"])):
         fig, axes = plt.subplots(1, len(scenes), figsize=(5.2 * len(scenes), 4.6), squeeze=False)

@@ -30,7 +30,8 @@ def headline(results: list) -> dict:
             v = ms[a] / ms[b]
             out[f"{a}/{b}"] = v
             g = "" if goal is None else f" (goal <= {goal:g}: {'met' if v <= goal else 'missed'})"
-            out["lines"].append(f"{a}/{b} = {ms[a]:.2f} / {ms[b]:.2f} ms = {v:.3f}{g}  [{scene} {size}x{size} {tess}x{tess}]")
+            out["lines"].append(f"{a}/{b} = {ms[a]:.2f} / {ms[b]:.2f} ms = {v:.3f}{g}  "
+                                f"[{scene} {size}x{size} {tess}x{tess}]")
 
     ratio("gl", "pyrender", 0.25)
     ratio("gl", "legacy", 1.0)
@@ -43,7 +44,8 @@ def headline(results: list) -> dict:
     sweep_ms, bare_ms = sweep_against_bare()
     out.update({"sweep_ms_per_frame": sweep_ms, "bare_ms_per_frame": bare_ms, "sweep/bare": sweep_ms / bare_ms})
     out["lines"].append(f"--sweep-angle 0:360:5 to PNG frames: {sweep_ms:.2f} ms/frame against {bare_ms:.2f} bare "
-                        f"= {sweep_ms / bare_ms:.2f}x (goal <= 1.3: {'met' if sweep_ms / bare_ms <= 1.3 else 'missed'})")
+                        f"= {sweep_ms / bare_ms:.2f}x "
+                        f"(goal <= 1.3: {'met' if sweep_ms / bare_ms <= 1.3 else 'missed'})")
     return out
 
 
@@ -72,11 +74,12 @@ def sweep_against_bare() -> tuple:
     from shadelab import animate
     from shadelab.backends import get_backend
     from shadelab.frame import build_frame
+    from shadelab.request import parse_sweep
     from shadelab.scene import load_scene
 
     backend = get_backend("gl", "egl")
     base = load_scene("sphere")
-    angles = animate.parse_sweep("0:360:5")
+    angles = parse_sweep("0:360:5")
     frames = [build_frame(replace(base, angle=a)) for a in angles]
     backend.render(frames[0])
     bare = []

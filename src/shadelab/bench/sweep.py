@@ -24,12 +24,18 @@ import platform as _platform
 import statistics
 import sys
 import time
+from collections.abc import Iterable
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, TextIO
 
 import numpy as np
 
 from shadelab import files
 from shadelab.errors import UsageError
+
+if TYPE_CHECKING:
+    from shadelab.frame import Frame
+    from shadelab.scene import Scene
 
 SCENES = ("sphere", "shadow", "specular")
 BACKENDS = ("gl", "numpy", "legacy", "pyrender", "analytic")
@@ -53,7 +59,8 @@ class Row:
     size: int
 
 
-def plan(quick: bool, scenes=SCENES, backends=BACKENDS, sizes=None) -> list[Row]:
+def plan(quick: bool, scenes: tuple[str, ...] = SCENES, backends: tuple[str, ...] = BACKENDS,
+         sizes: tuple[int, ...] | None = None) -> list[Row]:
     """The rows of the sweep. --quick keeps every axis but thins it: the full tessellation
     sweep at 512 only, five tessellations at 256, the chapter's 50 and auto at 1024, the NumPy
     rasterizer (the slow one) at three tessellations up to 512, no 2048."""
@@ -89,7 +96,7 @@ def plan(quick: bool, scenes=SCENES, backends=BACKENDS, sizes=None) -> list[Row]
 
 # ------------------------------------------------------------------------- measuring
 
-def scene_for_row(row: Row):
+def scene_for_row(row: Row) -> Scene:
     from shadelab import tessellation
     from shadelab.scene import load_scene, with_overrides
 
@@ -105,7 +112,7 @@ def scene_for_row(row: Row):
     return with_overrides(s, slices=slices, stacks=stacks)
 
 
-def time_frames(backend, frame) -> tuple[object, list]:
+def time_frames(backend: Any, frame: Frame) -> tuple[object, list]:
     """One untimed render (its image), then the timed ones (ms each)."""
     image = backend.render(frame)
     times = []
@@ -117,7 +124,7 @@ def time_frames(backend, frame) -> tuple[object, list]:
     return image, times
 
 
-def errors(truth: np.ndarray, test: np.ndarray, clear) -> dict:
+def errors(truth: np.ndarray, test: np.ndarray, clear: tuple) -> dict:
     """Error figures of a uint8 RGB image against the analytic one."""
     from shadelab.compare import buf_from_array, flip_map
 
@@ -131,11 +138,11 @@ def errors(truth: np.ndarray, test: np.ndarray, clear) -> dict:
             "within2": float((d.max(-1) <= 2).mean()), "silhouette_px": int((covered_t != covered_b).sum())}
 
 
-def triangles(frame) -> int:
+def triangles(frame: Frame) -> int:
     return int(sum(len(d.mesh.indices) for d in frame.draws if d.mesh.primitive == "triangles"))
 
 
-def available_backends(names, out=None) -> list:
+def available_backends(names: Iterable[str], out: TextIO | None = None) -> list:
     """The backends that start here; each one that does not is named with its reason."""
     from shadelab.backends import get_backend
 

@@ -39,8 +39,9 @@ stays bounded at any size) and only the fragments that survive the depth test ar
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -48,6 +49,9 @@ from shadelab import glmath
 from shadelab.lighting import light0_color, normalize
 from shadelab.rasterizer import clipping
 from shadelab.scene import INTERPOLATIONS
+
+if TYPE_CHECKING:
+    from shadelab.frame import Draw, Frame
 
 f32 = np.float32
 FIXED_ORDER = 8                  # llvmpipe lp_rast.h: 8 sub-pixel bits
@@ -72,7 +76,7 @@ def transform_vertices(M: np.ndarray, P: np.ndarray) -> np.ndarray:
     return ((P[:, 0:1] * M[:, 0] + P[:, 1:2] * M[:, 1]) + P[:, 2:3] * M[:, 2]) + M[:, 3]
 
 
-def lighting_normals(draw) -> np.ndarray:
+def lighting_normals(draw: Draw) -> np.ndarray:
     """Normals by the inverse transpose of the modelview (GL_NORMALIZE is off: no renormalising).
     Lines and arrowheads have none of their own and use the current normal (GL 2.1 section 2.7).
     A draw that fixed-function GL lights in object space (frame.lighting_space: a directional
@@ -86,12 +90,12 @@ def lighting_normals(draw) -> np.ndarray:
     return ((N[:, 0:1] * M[:, 0] + N[:, 1:2] * M[:, 1]) + N[:, 2:3] * M[:, 2]).astype(np.float64)
 
 
-def eye_positions(draw) -> np.ndarray:
+def eye_positions(draw: Draw) -> np.ndarray:
     """(V, 3) eye-space positions, MV * vec4(P, 1) in float32, as float64."""
     return transform_vertices(draw.modelview, draw.mesh.positions)[:, :3].astype(np.float64)
 
 
-def lit_vertices(frame, draw) -> np.ndarray:
+def lit_vertices(frame: Frame, draw: Draw) -> np.ndarray:
     """glsl/gouraud.vert and glsl/flat.vert: 5.3, the lighting model at every vertex; RGBA
     (V, 4), clamped per vertex as fixed-function GL does."""
     return light0_color(eye_positions(draw), lighting_normals(draw), draw.light0, draw.material, frame.Ia_model,
@@ -99,22 +103,22 @@ def lit_vertices(frame, draw) -> np.ndarray:
                         mesa_shininess0_quirk=True)    # per vertex = fixed-function GL
 
 
-def eye_position_and_normal(frame, draw) -> np.ndarray:
+def eye_position_and_normal(frame: Frame, draw: Draw) -> np.ndarray:
     """glsl/phong.vert: 5.4 passes the eye-space position and normal on, (V, 6)."""
     return np.concatenate([eye_positions(draw), lighting_normals(draw)], axis=1)
 
 
-def current_color(frame, draw) -> np.ndarray:
+def current_color(frame: Frame, draw: Draw) -> np.ndarray:
     """glsl/unlit.vert and glsl/shadow.vert: lighting disabled, the current colour, (V, 4)."""
     return np.array(np.broadcast_to(np.asarray(draw.color, np.float64), (len(draw.mesh.positions), 4)))
 
 
-def interpolated_color(frame, draw, varyings: np.ndarray) -> np.ndarray:
+def interpolated_color(frame: Frame, draw: Draw, varyings: np.ndarray) -> np.ndarray:
     """glsl/gouraud.frag, glsl/flat.frag, glsl/unlit.frag: the interpolated (or flat) colour."""
     return varyings[:, :4]
 
 
-def lit_fragments(frame, draw, varyings: np.ndarray) -> np.ndarray:
+def lit_fragments(frame: Frame, draw: Draw, varyings: np.ndarray) -> np.ndarray:
     """glsl/phong.frag: 5.4 renormalises the interpolated normal and lights the fragment."""
     P, N = varyings[:, :3], normalize(varyings[:, 3:6])
     return light0_color(P, N, draw.light0, draw.material, frame.Ia_model,
@@ -138,7 +142,7 @@ PROGRAMS = {
 }
 
 
-def vertex_stage(frame, draw):
+def vertex_stage(frame: Frame, draw: Draw) -> tuple[np.ndarray, np.ndarray]:
     """Clip-space positions (V, 4) float32 and the varyings (V, k) float64 each vertex hands on:
     the draw's program's vertex shader (PROGRAMS)."""
     clip = transform_vertices(draw.mvp, draw.mesh.positions)
@@ -149,7 +153,7 @@ def vertex_stage(frame, draw):
 # 2. Primitive assembly
 # ==========================================================================================
 
-def assemble_primitives(draw, clip: np.ndarray, varyings: np.ndarray) -> np.ndarray:
+def assemble_primitives(draw: Draw, clip: np.ndarray, varyings: np.ndarray) -> np.ndarray:
     """(T, n, 4 + k + 1): each primitive's n vertices (3 for triangles, 2 for lines) with the
     clip position first, the k varyings after, and last a flag the clipper sets on the vertices
     it makes (0 here). GL_FLAT gives the whole primitive the colour of its provoking vertex,
@@ -171,7 +175,8 @@ def assemble_primitives(draw, clip: np.ndarray, varyings: np.ndarray) -> np.ndar
 # 4. Perspective divide and the viewport transform
 # ==========================================================================================
 
-def viewport_transform(clip: np.ndarray, width: int, height: int, made_by_clipper=None):
+def viewport_transform(clip: np.ndarray, width: int, height: int,
+                       made_by_clipper: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Window coordinates (..., 3) float32 and 1/w (...,) float64.
 
     x_w = x/w * W/2 + W/2, y_w likewise (y up, row 0 at the bottom: an FBO is not flipped),
@@ -224,7 +229,7 @@ class Setup:
     line: np.ndarray     # (T, 5) for the halves of a line: x1, y1, x2, y2 (window), x-major; else NaN
 
 
-def edge_functions(X: np.ndarray, Y: np.ndarray):
+def edge_functions(X: np.ndarray, Y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Integer edge functions of triangles with fixed-point vertices X, Y (T, 3), ordered so
     that their area is positive, with the tie rule folded into C so that "inside" is E >= 0
     for all three.
@@ -298,7 +303,7 @@ def setup_triangles(tris: np.ndarray, src: np.ndarray, width: int, height: int) 
 # 7. Rasterising a tile: coverage and the depth test
 # ==========================================================================================
 
-def candidate_pixels(bbox: np.ndarray):
+def candidate_pixels(bbox: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Every pixel of every bounding box (inclusive bounds x0, x1, y0, y1):
     (which box, px, py), vectorised with repeat and arange."""
     w = bbox[:, 1] - bbox[:, 0] + 1
@@ -314,7 +319,8 @@ def candidate_pixels(bbox: np.ndarray):
     return which, px, py, n
 
 
-def edge_test(A, B, C, X, Y, counts=None) -> np.ndarray:
+def edge_test(A: np.ndarray, B: np.ndarray, C: np.ndarray, X: np.ndarray, Y: np.ndarray,
+              counts: np.ndarray | None = None) -> np.ndarray:
     """Inside (all three edge functions >= 0) for candidates at fixed-point X, Y. A, B, C are the
     per-primitive coefficients (P, 3); with `counts`, primitive p owns the next counts[p]
     candidates (repeat, faster than gathering), otherwise A, B, C are already per candidate."""
@@ -372,7 +378,8 @@ def rasterize_tile(setup: Setup, order: np.ndarray, tile: tuple) -> np.ndarray:
     return best.reshape(th, tw)
 
 
-def visible_fragments(best: np.ndarray, order_to_raster: np.ndarray, tile: tuple):
+def visible_fragments(best: np.ndarray, order_to_raster: np.ndarray,
+                      tile: tuple) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The winners of the depth test: pixel coordinates and raster-triangle index."""
     tx0, tx1, ty0, ty1 = tile
     rows, cols = np.nonzero(best != EMPTY)
@@ -435,7 +442,8 @@ def scanline_weights(window: np.ndarray, px: np.ndarray, py: np.ndarray) -> np.n
     return np.where(ok[:, None], W, np.nan)
 
 
-def interpolate(setup: Setup, t, px, py, interpolation: str = "perspective") -> np.ndarray:
+def interpolate(setup: Setup, t: np.ndarray, px: np.ndarray, py: np.ndarray,
+                interpolation: str = "perspective") -> np.ndarray:
     """The varyings (F, k) of the visible fragments at their pixel centres."""
     lam = screen_weights(setup, t, px, py)
     if interpolation == "scanline":
@@ -452,7 +460,7 @@ def interpolate(setup: Setup, t, px, py, interpolation: str = "perspective") -> 
 # 9. The fragment stage
 # ==========================================================================================
 
-def fragment_stage(frame, draw, varyings: np.ndarray) -> np.ndarray:
+def fragment_stage(frame: Frame, draw: Draw, varyings: np.ndarray) -> np.ndarray:
     """RGBA (F, 4) of the visible fragments of one draw: its program's fragment shader."""
     return PROGRAMS[draw.program].frag(frame, draw, varyings)
 
@@ -477,7 +485,7 @@ class Prepared:
     draw_start: np.ndarray     # (D + 1,) raster-triangle index where each draw begins
 
 
-def beyond_one_clip_plane(draw) -> bool:
+def beyond_one_clip_plane(draw: Draw) -> bool:
     """Whole-draw rejection: the corners of the mesh's bounding box all lie beyond one clip
     plane (by a margin), so every vertex does and no primitive of the draw can reach the screen
     (the marker at the light, off-screen in the sphere scene). The output does not change."""
@@ -489,7 +497,7 @@ def beyond_one_clip_plane(draw) -> bool:
     return any(bool(np.all(clip @ plane.astype(np.float64) < -margin)) for plane in clipping.CLIP_PLANES)
 
 
-def geometry_stages(frame) -> Prepared:
+def geometry_stages(frame: Frame) -> Prepared:
     """Stages 1-6 for every draw of the frame, concatenated in draw order."""
     parts, starts, n = [], [0], 0
     k = 6                                                   # widest varyings (phong: P, N)
@@ -517,13 +525,13 @@ def geometry_stages(frame) -> Prepared:
     return Prepared(setup, np.array(starts))
 
 
-def tiles(width: int, height: int, size: int = TILE):
+def tiles(width: int, height: int, size: int = TILE) -> Iterator[tuple[int, int, int, int]]:
     for y0 in range(0, height, size):
         for x0 in range(0, width, size):
             yield x0, min(x0 + size, width) - 1, y0, min(y0 + size, height) - 1
 
 
-def render(frame, float_target: bool = False, interpolation: str = "perspective"):
+def render(frame: Frame, float_target: bool = False, interpolation: str = "perspective") -> np.ndarray:
     """The frame as (H, W, 4) float32 RGBA, top row first (8-bit values unless float_target)."""
     if interpolation not in INTERPOLATIONS:
         raise ValueError(f"unknown interpolation {interpolation!r}")

@@ -39,7 +39,7 @@ def lerp_from_outside(out_v: np.ndarray, in_v: np.ndarray, t: np.ndarray) -> np.
     return new
 
 
-def clip_polygons(prims: np.ndarray):
+def clip_polygons(prims: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Clip triangles against the view volume; returns (triangles (T', 3, C), source index).
 
     Triangles inside every plane pass untouched, triangles outside one plane with all three
@@ -79,7 +79,7 @@ def clip_polygons(prims: np.ndarray):
     return all_tris[order], all_src[order]
 
 
-def clip_against_plane(poly: np.ndarray, count: np.ndarray, plane: np.ndarray):
+def clip_against_plane(poly: np.ndarray, count: np.ndarray, plane: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """One Sutherland-Hodgman pass for every polygon at once. poly (P, 9, C), count (P,)."""
     P, M, C = poly.shape
     idx = np.arange(M)
@@ -108,7 +108,7 @@ def clip_against_plane(poly: np.ndarray, count: np.ndarray, plane: np.ndarray):
     return out, np.minimum(keep.sum(axis=1), M)
 
 
-def clip_lines(prims: np.ndarray):
+def clip_lines(prims: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Clip line segments (S, 2, C) against the view volume; returns (segments, source index).
 
     As Mesa's draw module: a segment with both ends outside one plane is dropped; otherwise

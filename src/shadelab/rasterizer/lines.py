@@ -7,14 +7,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from shadelab.rasterizer import (FIXED_ONE, Setup, bounding_boxes, edge_functions, snap_to_fixed,
-                                 viewport_transform)
+from shadelab.rasterizer import FIXED_ONE, Setup, bounding_boxes, edge_functions, snap_to_fixed, viewport_transform
 
 f32 = np.float32
 
 
 @np.errstate(invalid="ignore", divide="ignore")
-def diamond_exit_quads(p1: np.ndarray, p2: np.ndarray):
+def diamond_exit_quads(p1: np.ndarray, p2: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The fixed-point parallelogram llvmpipe rasterises for a 1-pixel line from p1 to p2
     (window xy, float32), after its diamond-exit tests (lp_setup_line.c, try_setup_line).
 
@@ -123,7 +122,7 @@ def setup_lines(segs: np.ndarray, src: np.ndarray, width: int, height: int) -> S
                  line[rep].astype(np.float64))
 
 
-def line_candidate_pixels(line: np.ndarray, bbox: np.ndarray):
+def line_candidate_pixels(line: np.ndarray, bbox: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """A long line's bounding box is mostly empty: along its major axis take the three pixels
     nearest the line in each column (x-major) or row (y-major); the edge tests then decide
     exactly as for a triangle. line: (L, 5) x1, y1, x2, y2, x-major; bbox clipped to the tile."""
