@@ -18,7 +18,7 @@ LAYERS = {
     "backends": 3, "rasterizer": 3, "tessellation": 3,
     "request": 4,                  # the flags that make a Scene (and name the backends)
     "compare": 5, "references": 6, "report": 7,
-    "check": 8, "animate": 8, "bench": 8,
+    "check": 8, "animate": 8, "bench": 8, "atlas": 8,
     "cli": 9, "__main__": 10,
 }
 

@@ -23,7 +23,8 @@ def test_auto_phong_at_256_reaches_99_percent_with_fewer_quads_than_50x50(name):
     # Issue 6, done when: >= 99% of pixels within 2/255 of the truth at 256x256 with fewer
     # than 50x50 (read here as fewer slices x stacks quads than the chapter's 50 x 50).
     s = scene(name, **PLAIN, width=256, height=256, shading="phong")
-    slices, stacks = tessellation.choose(s)
+    t = tessellation.choose(s)
+    slices, stacks = t["slices"], t["stacks"]
     assert slices * stacks < CHAPTER_QUADS, (slices, stacks)
     truth = render(name, backend="analytic", **PLAIN, width=256, height=256)
     gl = render(name, backend="gl", **PLAIN, width=256, height=256, shading="phong", slices=slices, stacks=stacks)
@@ -35,7 +36,8 @@ def test_auto_gouraud_reaches_99_percent_on_the_sphere_scenes(name):
     # The shadow scene is left out on purpose: its floor is one quad lit at four corners, which
     # no sphere tessellation changes (test_analytic.test_gouraud_on_the_floor_is_what_the_truth_exposes).
     s = scene(name, **PLAIN, width=256, height=256, shading="gouraud")
-    slices, stacks = tessellation.choose(s)
+    t = tessellation.choose(s)
+    slices, stacks = t["slices"], t["stacks"]
     truth = render(name, backend="analytic", **PLAIN, width=256, height=256)
     gl = render(name, backend="gl", **PLAIN, width=256, height=256, slices=slices, stacks=stacks)
     assert agreement(truth, gl)["within2"] >= 0.99, (slices, stacks)
@@ -59,14 +61,14 @@ def test_the_estimate_matches_the_rendered_error(name, shading, slices):
 
 
 def test_a_smaller_highlight_needs_more_vertices_under_gouraud():
-    n = [tessellation.choose(scene("specular", **PLAIN, shininess=v))[0] for v in (0.0, 8.0, 64.0, 128.0)]
+    n = [tessellation.choose(scene("specular", **PLAIN, shininess=v))["slices"] for v in (0.0, 8.0, 64.0, 128.0)]
     assert n == sorted(n) and n[-1] > n[0], n
 
 
 def test_phong_needs_fewer_vertices_than_gouraud_for_a_highlight():
     phong = tessellation.choose(scene("specular", **PLAIN, shading="phong"))
     gouraud = tessellation.choose(scene("specular", **PLAIN, shading="gouraud"))
-    assert phong[0] < gouraud[0]
+    assert phong["slices"] < gouraud["slices"]
 
 
 def test_the_light_direction_counts_under_gouraud():
@@ -74,32 +76,73 @@ def test_the_light_direction_counts_under_gouraud():
     # to interpolate but the outline, so far fewer vertices than the chapter's front light.
     front = tessellation.choose(scene("specular", **PLAIN))
     behind = tessellation.choose(scene("specular", **PLAIN, light_position=(-4.0, -3.0, -9.0, 0.0)))
-    assert behind[0] < front[0], (behind, front)
+    assert behind["slices"] < front["slices"], (behind, front)
 
 
 def test_a_larger_picture_never_asks_for_fewer_vertices():
-    sizes = [tessellation.choose(scene("sphere", **PLAIN, width=w, height=w, shading="phong"))[0]
+    sizes = [tessellation.choose(scene("sphere", **PLAIN, width=w, height=w, shading="phong"))["slices"]
              for w in (64, 256, 1024, 4096)]
     assert sizes == sorted(sizes), sizes
 
 
 @given(R=st.floats(1.0, 5000.0))
-def test_silhouette_rule_keeps_the_outline_within_half_a_pixel(R):
+def test_silhouette_rule_keeps_the_diagonal_chord_within_half_a_pixel(R):
+    """The outline runs along quad diagonals: their chord's sagitta is what must stay <= 1/2 px."""
     slices = tessellation.silhouette_slices(R)
-    sagitta = lambda k: R * (1 - math.cos(math.pi / k))   # edge angle 2 pi / k, half of it
-    assert sagitta(slices) <= 0.5 + 1e-9
-    assert slices == 3 or sagitta(slices - 1) > 0.5 - 1e-9 or slices <= tessellation.MIN_SLICES
+    sag = lambda k: tessellation.outline_sagitta_px(R, k, math.ceil(k / 2))
+    assert sag(slices) <= 0.5 + 1e-9 or slices == tessellation.MAX_SLICES
+    assert slices <= tessellation.MIN_SLICES or sag(slices - 2) > 0.5 - 1e-9
+
+
+@pytest.mark.parametrize("size", [512, 1024, 2048])
+def test_auto_keeps_the_mean_outline_error_within_a_third_of_a_pixel(size):
+    """Against the analytic outline, at three view angles, on the specular demo's large sphere
+    (where the edges-only rule left 0.43 px at 1024)."""
+    from shadelab.atlas.geometry import outline_error_px
+    s = scene("specular", **PLAIN, width=size, height=size)
+    auto = tessellation.apply(s, quiet=True)
+    mean, worst = outline_error_px(auto, angles=(0.0, 25.0, 70.0))
+    assert worst <= 1 / 3, (size, auto.slices, auto.stacks, mean, worst)
+
+
+def test_auto_subdivides_a_gouraud_floor_to_the_budget():
+    """The chapter's one floor quad leaves a quarter of the floor over 2/255 under Gouraud;
+    auto's n x n floor meets the budget, and the witness draws the same subdivided floor."""
+    size = dict(width=256, height=256)
+    s = scene("shadow", **PLAIN, **size)
+    t = tessellation.choose(s)
+    assert t["floor_subdivisions"] > 1
+    truth = render("shadow", backend="analytic", **PLAIN, **size)
+    kind = truth[..., 2] > truth[..., 0]                     # the floor's pixels (blue over red)
+    for n, most in ((1, 1.0), (t["floor_subdivisions"], 0.02)):
+        gl = render("shadow", **PLAIN, **size, floor_subdivisions=n)
+        off = (np.abs(truth.astype(int) - gl.astype(int)).max(-1) > 2) & kind
+        share = off.sum() / kind.sum()
+        if n == 1:
+            assert share > 0.15, share
+        else:
+            assert share <= most, (n, share)
+            assert agreement(gl, render("shadow", backend="legacy", **PLAIN, **size, floor_subdivisions=n))["max"] <= 1
+
+
+def test_auto_gives_the_marker_its_own_few_vertices():
+    """Off-screen the marker takes the fewest; in view, as many as its few pixels need."""
+    off = tessellation.choose(scene("sphere"))
+    near = tessellation.choose(scene("sphere", light_position=(1.5, 1.5, 1.5, 1.0)))
+    assert off["marker_slices"] == tessellation.MIN_SLICES
+    assert tessellation.MIN_SLICES <= near["marker_slices"] < 50
 
 
 def test_cli_announces_the_choice_and_renders_with_it(tmp_path):
     auto, fixed = tmp_path / "auto.png", tmp_path / "fixed.png"
     r = run_cli("render", "specular", "--size", "256x256", "--tessellation", "auto", "-o", auto)
     assert r.returncode == 0, r.stderr
-    m = re.fullmatch(r"tessellation (\d+)x(\d+)\n", r.stderr)
+    m = re.fullmatch(r"tessellation (\d+)x(\d+) \(marker (\d+)x(\d+)\)\n", r.stderr)
     assert m, r.stderr
-    r2 = run_cli("render", "specular", "--size", "256x256", "--tessellation", f"{m[1]}x{m[2]}", "-o", fixed)
+    r2 = run_cli("render", "specular", "--size", "256x256", "--tessellation", f"{m[1]}x{m[2]}", "--no-marker",
+                 "-o", fixed)
     assert r2.returncode == 0, r2.stderr
-    assert np.array_equal(read_png(auto), read_png(fixed))
+    assert np.array_equal(read_png(auto), read_png(fixed))     # the marker is off-screen here
 
 
 def test_cli_refuses_a_misspelt_auto(tmp_path):

@@ -102,6 +102,7 @@ COMMAND_MODULES = [
     "shadelab.check",      # shadelab check: two backends, one request, agreement figures
     "shadelab.compare",    # shadelab compare: two image files, OIIO metrics and FLIP
     "shadelab.bench",      # shadelab bench / chart: speed against accuracy
+    "shadelab.atlas",      # shadelab atlas: where the chapter's methods fail, and the fixes
 ]
 
 

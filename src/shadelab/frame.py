@@ -74,10 +74,12 @@ class Sphere:
 
 @dataclass(frozen=True)
 class Floor:
-    """The floor quad: the plane y = height, |x|, |z| <= size, lit with `normal`."""
+    """The floor quad: the plane y = height, |x|, |z| <= size, lit with `normal`, drawn as
+    subdivisions x subdivisions GL_QUADS (the listing's one quad: 1)."""
     height: float
     size: float
     normal: tuple
+    subdivisions: int = 1
 
 
 @dataclass(frozen=True, eq=False)
@@ -160,8 +162,8 @@ def sphere_mesh(radius: float, slices: int, stacks: int) -> Mesh:
 
 
 @lru_cache(maxsize=8)
-def floor_mesh(height: float, size: float, split: str) -> Mesh:
-    return geometry.floor_quad(height, size, split)
+def floor_mesh(height: float, size: float, n: int, splits: tuple) -> Mesh:
+    return geometry.floor_grid(height, size, n, list(splits))
 
 
 def outside_view_volume(mvp: np.ndarray, positions: np.ndarray) -> bool:
@@ -214,11 +216,13 @@ def build_frame(s: Scene) -> Frame:
     sphere_draw_mesh = sphere_mesh(s.sphere_radius, s.slices, s.stacks)
     draw("sphere", sphere_draw_mesh, sphere, (rotate,), model, s.sphere_color, s.lighting)
     if s.floor:
-        # GL_QUADS: the diagonal follows the draw module's path (see geometry.floor_quad)
-        quad = floor_mesh(s.floor_height, s.floor_size, "fan")
+        # GL_QUADS: the diagonal follows the draw module's path (see geometry.floor_quad); the
+        # draw module decides it for the whole glBegin/glEnd batch (measured against the witness)
+        n = s.floor_subdivisions
+        quad = floor_mesh(s.floor_height, s.floor_size, n, ("fan",))
         pipeline = s.shading == "flat" or outside_view_volume(glmath.mul(projection, model), quad.positions)
-        quad = floor_mesh(s.floor_height, s.floor_size, "pipeline") if pipeline else quad
-        draw("floor", quad, Floor(s.floor_height, s.floor_size, FLOOR_NORMAL), (rotate,), model,
+        quad = floor_mesh(s.floor_height, s.floor_size, n, ("pipeline",)) if pipeline else quad
+        draw("floor", quad, Floor(s.floor_height, s.floor_size, FLOOR_NORMAL, n), (rotate,), model,
              s.floor_color, s.lighting)
     if s.shadow and s.lighting:
         # glDisable(GL_LIGHTING); glColor4f(0,0,0,0.9); myShadowMatrix(floor_equation, lightPos); gluSphere

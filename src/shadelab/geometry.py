@@ -145,11 +145,28 @@ def floor_quad(height: float, size: float, split: str = "fan", normal: tuple = (
     (v1, v2, v3) and keeps v3, the quad's provoking vertex, last (split="pipeline"). Gouraud
     interpolates across it.
     """
-    p = np.array([[-size, height, -size], [size, height, -size],
-                  [size, height, size], [-size, height, size]], np.float32)
-    n = np.tile(np.array(normal, np.float32), (4, 1))
-    faces = {"fan": [[0, 1, 2], [0, 2, 3]], "pipeline": [[0, 1, 3], [1, 2, 3]]}[split]
-    return Mesh(p, n, np.array(faces, np.uint32), "triangles", last_normal=n[-1].copy(), name="floor")
+    return floor_grid(height, size, 1, [split])
+
+
+def floor_grid(height: float, size: float, n: int, splits: list[str], normal=(0.0, 1.0, 0.0)) -> Mesh:
+    """The floor as n x n GL_QUADS in one glBegin, row by row (x first, then z), each quad's
+    corners in the listing's order (x0, z0) (x1, z0) (x1, z1) (x0, z1); n = 1 is the listing's own
+    quad. splits[k] is quad k's diagonal ("fan" or "pipeline", see floor_quad); one entry applies
+    to every quad."""
+    edges = np.linspace(-size, size, n + 1).astype(np.float32)
+    edges[0], edges[-1] = np.float32(-size), np.float32(size)
+    quads = []
+    for j in range(n):
+        for i in range(n):
+            x0, x1, z0, z1 = edges[i], edges[i + 1], edges[j], edges[j + 1]
+            quads.append([[x0, height, z0], [x1, height, z0], [x1, height, z1], [x0, height, z1]])
+    p = np.array(quads, np.float32).reshape(-1, 3)
+    nrm = np.tile(np.array(normal, np.float32), (len(p), 1))
+    table = {"fan": [[0, 1, 2], [0, 2, 3]], "pipeline": [[0, 1, 3], [1, 2, 3]]}
+    splits = splits * (n * n) if len(splits) == 1 else splits
+    faces = np.concatenate([np.array(table[sp]) + 4 * k for k, sp in enumerate(splits)])
+    return Mesh(p, nrm, faces.astype(np.uint32), "triangles", last_normal=nrm[-1].copy(), name="floor",
+                meta={"subdivisions": n})
 
 
 # ejes(), as the listing draws it: three GL_LINES from +5 to -5 (the order decides which end the

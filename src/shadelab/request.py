@@ -142,6 +142,9 @@ def add_render_flags(r: argparse.ArgumentParser, backend: bool = True) -> None:
     r.add_argument("--tessellation", type=parse_tessellation, metavar="N|SxT|auto",
                    help=f"the sphere's slices x stacks (slices 3..{MAX_TESSELLATION}, stacks 2..{MAX_TESSELLATION}); "
                         "auto: as few as the picture needs")
+    r.add_argument("--error-budget", type=parse_number("--error-budget", 0.0, 100.0), metavar="PCT",
+                   help="with --tessellation auto: the share of the image's pixels (percent, 0..100) the "
+                        "shading may leave over 2/255 (default 0.5)")
     r.add_argument("--interpolation", choices=INTERPOLATIONS,
                    help="perspective (GL smooth, default) or scanline (the chapter's 5.3 form; numpy backend)")
     r.add_argument("--platform", choices=["egl", "osmesa"], default="egl",
@@ -167,9 +170,12 @@ def scene_for(args: argparse.Namespace) -> Scene:
         marker=args.marker, shading=args.shading, specular_model=args.specular_model,
         viewer=args.viewer, attenuation=args.attenuation, slices=slices, stacks=stacks,
         interpolation=getattr(args, "interpolation", None))
-    if auto:   # prints `tessellation SxT` on stderr
+    budget = getattr(args, "error_budget", None)
+    if budget is not None and not auto:
+        raise UsageError("--error-budget applies to --tessellation auto only")
+    if auto:   # prints `tessellation SxT (marker SxT, floor NxN)` on stderr
         from shadelab import tessellation
-        scene = tessellation.apply(scene)
+        scene = tessellation.apply(scene, budget=tessellation.BUDGET if budget is None else budget / 100.0)
     return scene
 
 

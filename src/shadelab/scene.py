@@ -63,6 +63,7 @@ class Scene:
     floor: bool = False
     floor_height: float = -1.5
     floor_size: float = 4.0
+    floor_subdivisions: int = 1      # n x n quads (the listing's one quad: 1); --tessellation auto sets it
     floor_color: tuple = (0.0, 0.0, 1.0)
     shadow: bool = False
     shadow_lift: float = 0.01
@@ -176,6 +177,7 @@ SCHEMA = {
                "stacks": ("marker_stacks", _int(2, MAX_TESSELLATION))},
     "axes": {"color": ("axes_color", _color3)},
     "floor": {"height": ("floor_height", _real()), "size": ("floor_size", _real(0, lo_open=True)),
+              "subdivisions": ("floor_subdivisions", _int(1, 256)),
               "color": ("floor_color", _color3)},
     "shadow": {"lift": ("shadow_lift", _real()), "color": ("shadow_color", _color4)},
     "toggles": {"lighting": ("lighting", _bool), "specular": ("specular", _bool), "axes": ("axes", _bool),

@@ -17,6 +17,7 @@ _INCLUDE = re.compile(r'^\s*#include\s+"([^"]+)"\s*$')
 PROGRAMS = {
     "gouraud": ("gouraud.vert", "gouraud.frag"),
     "phong": ("phong.vert", "phong.frag"),
+    "phong_unnormalised": ("phong.vert", "phong_unnormalised.frag"),   # a debug switch (the atlas)
     "flat": ("flat.vert", "flat.frag"),
     "unlit": ("unlit.vert", "unlit.frag"),
     "shadow": ("shadow.vert", "unlit.frag"),

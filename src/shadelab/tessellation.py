@@ -1,11 +1,14 @@
-"""`--tessellation auto`: a sphere tessellated only as finely as the picture can show.
+"""`--tessellation auto`: every object tessellated only as finely as the picture can show.
 
 Two errors decide, both measured in what the image shows (pixels and 1/255 steps):
 
-1. The silhouette. A gluSphere edge spanning the angle delta lies inside the circle by the
-   sagitta r (1 - cos(delta / 2)). In pixels, with the sphere's projected radius R_px, the
-   outline stays within half a pixel of the true one when R_px (1 - cos(delta / 2)) <= 1/2,
-   so delta <= 2 acos(1 - 1 / (2 R_px)). This is the least any shading gets.
+1. The outline. A gluSphere's outline is a polygon inscribed in the true circle, and where it
+   runs along a quad's diagonal (it does, at most view angles) the chord spans the quad's
+   diagonal angle delta = hypot(2 pi / slices, pi / stacks), not only 2 pi / slices. The chord
+   lies inside the circle by at most its sagitta R_px (1 - cos(delta / 2)), R_px the sphere's
+   projected radius in pixels; keeping that within half a pixel keeps the mean gap (2/3 of the
+   sagitta for a parabola) within 1/3 px. This is the least any shading gets, and all the
+   marker (lit by the light at its centre: ambient only, one colour) needs.
 
 2. The shading. A pixel shows a point F of a flat facet, where the truth is the sphere point S
    on the same ray. Phong shading (5.4) evaluates the lighting at F with the interpolated
@@ -16,18 +19,18 @@ Two errors decide, both measured in what the image shows (pixels and 1/255 steps
    and the terminator where N.L crosses 0 (5.1.1) demand many, and where they fall depends on
    the light direction and the viewer. The error is estimated, not rendered: for a candidate
    grid, the lighting equation (shadelab.lighting) is evaluated at each quad's corners, edge
-   midpoints and centre as the shading would show it and as the truth has it.
-   The grid is fine enough when the samples whose error exceeds 2/255 stand for at most
-   0.5% of the image's pixels (each quad's pixels from its area, its cosine towards the eye
-   and its distance): half of a 1% allowance, the other half left to the outline and the rest.
+   midpoints and centre as the shading would show it and as the truth has it, each sample
+   standing for its share of the quad's pixels (area, cosine towards the eye, distance). The
+   grid is fine enough when the pixels over 2/255 are at most the error budget (default 0.5% of
+   the image, --error-budget), shared equally between the sphere and, when there is one, the floor.
    (Measured against rendered images, the estimate is within a few tenths of a percent of the
    share of the sphere's pixels that really are off: tests/test_tessellation.py.)
 
 Flat shading is estimated the same way, with the provoking vertex's colour across the quad.
-
 Slices and stacks keep gluSphere's proportion (stacks = slices / 2 gives square quads at the
-equator). The floor is one quad whatever this says: Gouraud on the shadow scene's floor stays
-as far from the truth as four lit corners make it.
+equator). The floor under Gouraud is subdivided into n x n quads (n = 1 is the chapter's): its
+corners are lit and the light falls off across it non-linearly, so one quad cannot follow it
+(the chapter's quad leaves about 23% of the shadow scene's floor over 2/255).
 """
 
 from __future__ import annotations
@@ -41,30 +44,45 @@ from shadelab import lighting
 from shadelab.scene import Scene
 
 TOLERANCE = 2.0          # 1/255 steps a pixel may be off
-BUDGET = 0.005           # share of the image's pixels the sphere's shading may have over TOLERANCE
-SILHOUETTE_PX = 0.5      # pixels the outline may move
+BUDGET = 0.005           # share of the image's pixels the shading may have over TOLERANCE
+SILHOUETTE_PX = 0.5      # pixels the outline's chords may sag inside the circle
 MIN_SLICES, MAX_SLICES = 8, 256
+MAX_FLOOR = 64           # floor subdivisions at most
 
 
-def projected_radius_px(s: Scene) -> float:
-    """The sphere's outline radius in pixels: a sphere of radius r at distance D subtends
-    asin(r / D); gluPerspective maps tan of an angle to (H / 2) cot(fovy / 2) pixels."""
-    D = math.hypot(*s.eye)                        # the sphere sits at the world origin
-    if D <= s.sphere_radius:
+def projected_radius_px(s: Scene, centre=(0.0, 0.0, 0.0), radius: float | None = None) -> float:
+    """A sphere's outline radius in pixels (the chapter's sphere by default): a sphere of radius
+    r at distance D subtends asin(r / D); gluPerspective maps tan of an angle to
+    (H / 2) cot(fovy / 2) pixels. `centre` is in world coordinates."""
+    r = s.sphere_radius if radius is None else radius
+    D = math.dist(s.eye, centre)
+    if D <= r:
         return math.inf                           # the eye is inside the sphere
     focal_px = 0.5 * s.height / math.tan(math.radians(s.fovy) / 2)
-    return focal_px * s.sphere_radius / math.sqrt(D * D - s.sphere_radius ** 2)
+    return focal_px * r / math.sqrt(D * D - r * r)
+
+
+def diagonal_angle(slices: int, stacks: int) -> float:
+    """The angle a quad's diagonal spans on the sphere at the equator (radians)."""
+    return math.hypot(2 * math.pi / slices, math.pi / stacks)
+
+
+def outline_sagitta_px(R_px: float, slices: int, stacks: int) -> float:
+    """How far inside the true outline the faceted one can sag: the diagonal chord's sagitta."""
+    return R_px * (1 - math.cos(diagonal_angle(slices, stacks) / 2))
 
 
 def silhouette_slices(R_px: float) -> int:
-    """Fewest slices with the outline within SILHOUETTE_PX of the circle (stacks = slices / 2
-    gives the same edge angle along the meridians)."""
+    """Fewest even slices (stacks = slices / 2) whose diagonal chords sag at most SILHOUETTE_PX."""
     if not math.isfinite(R_px):
         return MAX_SLICES
     if R_px <= SILHOUETTE_PX:
         return MIN_SLICES
-    delta = 2 * math.acos(1 - SILHOUETTE_PX / R_px)
-    return math.ceil(2 * math.pi / delta)
+    # closed form for square quads, then up to the first grid that meets it
+    slices = max(MIN_SLICES, 2 * math.floor(math.sqrt(2) * math.pi / (2 * math.acos(1 - SILHOUETTE_PX / R_px)) / 2))
+    while slices < MAX_SLICES and outline_sagitta_px(R_px, slices, _stacks(slices)) > SILHOUETTE_PX:
+        slices += 2
+    return min(slices, MAX_SLICES)
 
 
 def shading_error_pixels(s: Scene, slices: int, stacks: int) -> tuple[float, float]:
@@ -80,7 +98,7 @@ def shading_error_pixels(s: Scene, slices: int, stacks: int) -> tuple[float, flo
     """
     from shadelab.frame import build_frame
 
-    frame = build_frame(_with_grid(s, 8, 4))      # light, material, matrices as rendered
+    frame = build_frame(_with(s, slices=8, stacks=4))   # light, material, matrices as rendered
     sphere = frame.draws[0]                       # the chapter's sphere: the first draw
     MV = sphere.modelview.astype(np.float64)
     centre = MV[:3, 3]                            # the sphere's centre in eye space
@@ -141,29 +159,98 @@ def _first_hit(F: np.ndarray, centre: np.ndarray, r: float) -> np.ndarray:
     return (b - np.sqrt(disc))[..., None] * D
 
 
-def _with_grid(s: Scene, slices: int, stacks: int) -> Scene:
-    from shadelab.scene import with_overrides
-    return with_overrides(s, slices=slices, stacks=stacks)
+def floor_error_pixels(s: Scene, n: int) -> float:
+    """Pixels of the floor estimated over TOLERANCE under Gouraud with n x n quads: each quad's
+    corners lit, its centre, edge midpoints and quarter points interpolated (GL interpolates
+    perspective-correctly, i.e. linearly on the floor) against the lighting there."""
+    from shadelab.frame import build_frame
+
+    frame = build_frame(_with(s, slices=8, stacks=4, floor_subdivisions=1))
+    floor = next(d for d in frame.draws if d.name == "floor")
+    MV = floor.modelview.astype(np.float64)
+    e = np.linspace(-s.floor_size, s.floor_size, n + 1)
+    X, Z = np.meshgrid(e, e)
+    corner_obj = np.stack([X, np.full_like(X, s.floor_height), Z], -1)
+    N_eye = (MV[:3, :3] @ np.array([0.0, 1.0, 0.0]))
+
+    def eye(P):
+        return P @ MV[:3, :3].T + MV[:3, 3]
+
+    def light(P):
+        c = lighting.light0_color(eye(P), np.broadcast_to(N_eye, P.shape), frame.light, floor.material,
+                                  frame.Ia_model, frame.local_viewer, frame.specular_model)
+        return c[..., :3] * 255.0
+
+    Ic = light(corner_obj)
+    a, b, c, d = Ic[:-1, :-1], Ic[:-1, 1:], Ic[1:, 1:], Ic[1:, :-1]     # the quad's v0 v1 v2 v3
+    Pa = corner_obj[:-1, :-1]
+    h = (e[1] - e[0])
+    over = np.zeros(a.shape[:2])
+    samples = [(0.5, 0.5), (0.5, 0.0), (1.0, 0.5), (0.5, 1.0), (0.0, 0.5), (0.25, 0.25), (0.75, 0.75),
+               (0.75, 0.25), (0.25, 0.75)]
+    for u, v in samples:                          # u along x, v along z; the fan's diagonal v0-v2
+        P = Pa + np.array([u * h, 0.0, v * h])
+        shown = (a + u * (b - a) + v * (c - b)) if u >= v else (a + v * (d - a) + u * (c - d))
+        over += (np.abs(light(P) - shown).max(-1) > TOLERANCE) / len(samples)
+    # each quad's pixels: its area times its cosine towards the eye, over its distance squared
+    Pm = eye(Pa + np.array([0.5 * h, 0.0, 0.5 * h]))
+    dist = np.linalg.norm(Pm, axis=-1)
+    facing = np.abs(Pm @ N_eye) / dist
+    focal_px = 0.5 * s.height / math.tan(math.radians(s.fovy) / 2)
+    pixels = h * h * facing / dist ** 2 * focal_px ** 2
+    return float((pixels * over).sum())
 
 
-def choose(s: Scene) -> tuple[int, int]:
-    """(slices, stacks) for scene s as it will be rendered (size, shading, light, material)."""
+def choose(s: Scene, budget: float = BUDGET) -> dict:
+    """The tessellation of every object of scene s as it will be rendered (size, shading, light,
+    material): {"slices", "stacks", "marker_slices", "marker_stacks", "floor_subdivisions"}.
+    `budget`: the share of the image's pixels the shading may have over TOLERANCE."""
+    pixels = budget * s.width * s.height
+    share = pixels / 2 if (s.floor and s.lighting and s.shading == "gouraud") else pixels
     slices = max(MIN_SLICES, silhouette_slices(projected_radius_px(s)))
     if s.lighting:
-        budget = BUDGET * s.width * s.height
-        while slices < MAX_SLICES and shading_error_pixels(s, slices, _stacks(slices))[0] > budget:
+        while slices < MAX_SLICES and shading_error_pixels(s, slices, _stacks(slices))[0] > share:
             slices = min(MAX_SLICES, math.ceil(slices * 1.15))
     slices = min(MAX_SLICES, slices + slices % 2)
-    return slices, _stacks(slices)
+    out = {"slices": slices, "stacks": _stacks(slices)}
+    marker = MIN_SLICES
+    if s.marker and s.lighting:                   # the marker's outline (it is one colour)
+        from shadelab.frame import build_frame
+        from shadelab.rasterizer import beyond_one_clip_plane
+        d = build_frame(_with(s, slices=8, stacks=4, marker_slices=8, marker_stacks=4)).draws[-1]
+        if not beyond_one_clip_plane(d):          # off-screen, any tessellation draws nothing
+            world = np.linalg.inv(build_view(s)) @ d.modelview.astype(float)[:, 3]
+            marker = max(MIN_SLICES, silhouette_slices(projected_radius_px(s, tuple(world[:3]), s.marker_radius)))
+    out.update(marker_slices=marker, marker_stacks=_stacks(marker))
+    n = 1
+    if s.floor and s.lighting and s.shading == "gouraud":
+        while n < MAX_FLOOR and floor_error_pixels(s, n) > share:
+            n = min(MAX_FLOOR, n + max(1, n // 4))
+    out["floor_subdivisions"] = n
+    return out
+
+
+def build_view(s: Scene) -> np.ndarray:
+    from shadelab import glmath
+    return glmath.look_at(s.eye, s.center, s.up).astype(float)
 
 
 def _stacks(slices: int) -> int:
     return max(2, math.ceil(slices / 2))
 
 
-def apply(s: Scene, quiet: bool = False) -> Scene:
-    """The scene with the automatic tessellation, announced on stderr as `tessellation SxT`."""
-    slices, stacks = choose(s)
+def _with(s: Scene, **changes) -> Scene:
+    from shadelab.scene import with_overrides
+    return with_overrides(s, **changes)
+
+
+def apply(s: Scene, quiet: bool = False, budget: float = BUDGET) -> Scene:
+    """The scene with the automatic tessellation, announced on stderr as
+    `tessellation SxT (marker SxT, floor NxN)`."""
+    t = choose(s, budget)
     if not quiet:
-        print(f"tessellation {slices}x{stacks}", file=sys.stderr)
-    return _with_grid(s, slices, stacks)
+        extra = [f"marker {t['marker_slices']}x{t['marker_stacks']}"] if s.marker and s.lighting else []
+        extra += [f"floor {t['floor_subdivisions']}x{t['floor_subdivisions']}"] if s.floor else []
+        print(f"tessellation {t['slices']}x{t['stacks']}" + (f" ({', '.join(extra)})" if extra else ""),
+              file=sys.stderr)
+    return _with(s, **t)

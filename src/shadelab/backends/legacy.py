@@ -265,16 +265,27 @@ def sombra(d: Draw, q: GLUQuadric) -> None:
 
 
 def suelo(d: Draw) -> None:
-    """The shadow demo's floor quad, inside the sphere's glPushMatrix."""
+    """The shadow demo's floor quad, inside the sphere's glPushMatrix; subdivided (beyond the
+    book, for --tessellation auto) it is n x n quads in the same glBegin, row by row."""
     from OpenGL import GL
-    S, H = d.shape.size, d.shape.height            # SIZEFLOOR, HEIGHTFLOOR
+    S, H, n = d.shape.size, d.shape.height, d.shape.subdivisions   # SIZEFLOOR, HEIGHTFLOOR
     GL.glBegin(GL.GL_QUADS)
     GL.glColor3f(*d.color[:3])
     GL.glNormal3fv(d.shape.normal)                  # floor_normal
-    GL.glVertex3f(-S, H, -S)
-    GL.glVertex3f(S, H, -S)
-    GL.glVertex3f(S, H, S)
-    GL.glVertex3f(-S, H, S)
+    if n == 1:
+        GL.glVertex3f(-S, H, -S)
+        GL.glVertex3f(S, H, -S)
+        GL.glVertex3f(S, H, S)
+        GL.glVertex3f(-S, H, S)
+    else:
+        e = np.linspace(-S, S, n + 1).astype(np.float32)
+        e[0], e[-1] = np.float32(-S), np.float32(S)
+        for j in range(n):
+            for i in range(n):
+                GL.glVertex3f(e[i], H, e[j])
+                GL.glVertex3f(e[i + 1], H, e[j])
+                GL.glVertex3f(e[i + 1], H, e[j + 1])
+                GL.glVertex3f(e[i], H, e[j + 1])
     GL.glEnd()
 
 

@@ -104,7 +104,7 @@ def scene_for_row(row: Row) -> Scene:
     s = with_overrides(load_scene(row.scene), axes=False, marker=False, width=row.size, height=row.size,
                        shading=shading)
     if row.tessellation == "auto":
-        slices, stacks = tessellation.choose(s)
+        return with_overrides(s, **tessellation.choose(s))
     elif row.tessellation == "-":
         return s
     else:

@@ -125,6 +125,13 @@ def lit_fragments(frame: Frame, draw: Draw, varyings: np.ndarray) -> np.ndarray:
                         frame.local_viewer, frame.specular_model)
 
 
+def lit_fragments_unnormalised(frame: Frame, draw: Draw, varyings: np.ndarray) -> np.ndarray:
+    """glsl/phong_unnormalised.frag: 5.4 without the renormalisation (a debug program)."""
+    P, N = varyings[:, :3], varyings[:, 3:6]
+    return light0_color(P, N, draw.light0, draw.material, frame.Ia_model,
+                        frame.local_viewer, frame.specular_model)
+
+
 @dataclass(frozen=True)
 class Program:
     vert: Callable          # (frame, draw) -> the varyings of each vertex
@@ -136,6 +143,7 @@ class Program:
 PROGRAMS = {
     "gouraud": Program(lit_vertices, interpolated_color),
     "phong": Program(eye_position_and_normal, lit_fragments),
+    "phong_unnormalised": Program(eye_position_and_normal, lit_fragments_unnormalised),
     "flat": Program(lit_vertices, interpolated_color, flat=True),
     "unlit": Program(current_color, interpolated_color),
     "shadow": Program(current_color, interpolated_color),

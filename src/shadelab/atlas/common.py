@@ -1,0 +1,92 @@
+"""What the atlas's modes share: requests by name and overrides, renders through any backend,
+the analytic truth, and the figures and pictures made from them."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from shadelab.atlas import STEP
+from shadelab.scene import Scene, load_scene, with_overrides
+
+
+def scene(name: str, size: int, **overrides: object) -> Scene:
+    """A chapter scene (or a .toml path) at size x size with the overrides applied."""
+    return with_overrides(load_scene(name), width=size, height=size, **overrides)
+
+
+def render(s: Scene, backend: str = "gl", float_target: bool = False) -> np.ndarray:
+    """(H, W, 3): uint8 from the 8-bit framebuffer, or float32 from a float target."""
+    from shadelab.backends import get_backend
+    from shadelab.frame import build_frame
+
+    img = get_backend(backend).render(build_frame(s), float_target=float_target)
+    return np.ascontiguousarray(img.rgba[..., :3] if float_target else img.to_uint8()[..., :3])
+
+
+def truth(s: Scene, float_target: bool = False) -> np.ndarray:
+    """The analytic ray-cast of the same scene (no axes: they have no exact form)."""
+    import dataclasses
+    return render(dataclasses.replace(s, axes=False), "analytic", float_target)
+
+
+def steps(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Per-pixel largest channel difference in 1/255 steps (float images are scaled by 255)."""
+    if a.dtype == np.uint8 and b.dtype == np.uint8:
+        return np.abs(a.astype(np.int16) - b.astype(np.int16)).max(axis=-1).astype(np.float64)
+    return np.abs(np.asarray(a, np.float64) - np.asarray(b, np.float64)).max(axis=-1) * 255.0
+
+
+def share_over(a: np.ndarray, b: np.ndarray, tolerance: float = 2.0, where=None) -> float:
+    """The share of pixels (of `where`, or all) differing by more than `tolerance` steps."""
+    d = steps(a, b) > tolerance
+    if where is not None:
+        return float(d[where].mean()) if where.any() else 0.0
+    return float(d.mean())
+
+
+def diff16(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """|a - b| x 16 as an 8-bit picture (what a person can see of a small difference)."""
+    a = a.astype(np.float64) / (255.0 if a.dtype == np.uint8 else 1.0)
+    b = b.astype(np.float64) / (255.0 if b.dtype == np.uint8 else 1.0)
+    return np.clip(np.rint(np.abs(a - b) * 16 * 255), 0, 255).astype(np.uint8)
+
+
+def to8(img: np.ndarray) -> np.ndarray:
+    return img if img.dtype == np.uint8 else np.clip(np.rint(img * 255.0), 0, 255).astype(np.uint8)
+
+
+def covered(img: np.ndarray, clear=(0.0, 0.0, 0.0)) -> np.ndarray:
+    """Pixels that are not the clear colour (8-bit images)."""
+    c = np.clip(np.rint(np.asarray(clear[:3]) * 255), 0, 255).astype(np.int16)
+    return np.any(img.astype(np.int16) != c, axis=-1)
+
+
+def erode(mask: np.ndarray, pixels: int = 2) -> np.ndarray:
+    """The mask shrunk by `pixels` (4-neighbour): away from its edges."""
+    m = mask.copy()
+    for _ in range(pixels):
+        m[1:-1, 1:-1] &= m[:-2, 1:-1] & m[2:, 1:-1] & m[1:-1, :-2] & m[1:-1, 2:]
+        m[0, :] = m[-1, :] = False
+        m[:, 0] = m[:, -1] = False
+    return m
+
+
+def interior(*images: np.ndarray, clear=(0.0, 0.0, 0.0), pixels: int = 2) -> np.ndarray:
+    """Pixels covered in every image and `pixels` away from every outline: where shading, not the
+    silhouette, decides the difference."""
+    m = np.ones(images[0].shape[:2], bool)
+    for img in images:
+        m &= covered(to8(img), clear)
+    return erode(m, pixels)
+
+
+def pictures(truth_img: np.ndarray, method_img: np.ndarray, fixed_img: np.ndarray | None = None) -> dict:
+    out = {"truth": to8(truth_img), "method": to8(method_img), "diff": diff16(truth_img, method_img)}
+    if fixed_img is not None:
+        out["fixed"] = to8(fixed_img)
+        out["fixed_diff"] = diff16(truth_img, fixed_img)
+    return out
+
+
+__all__ = ["STEP", "covered", "diff16", "erode", "interior", "pictures", "render", "scene", "share_over",
+           "steps", "to8", "truth"]

@@ -1,0 +1,119 @@
+"""Where the tessellation fails: the outline of a faceted sphere, and gluSphere's poles."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+
+import numpy as np
+
+from shadelab.atlas import Context, Result, mode
+from shadelab.atlas.common import covered, erode, pictures, render, scene, share_over, steps, truth
+
+
+def outline_error_px(s, angles=(0.0, 30.0, 60.0)) -> tuple[float, float]:
+    """(mean, worst over the angles) outline error in pixels: the pixels covered by the faceted
+    sphere or by the exact one but not both, over the outline's length 2 pi R (R the projected
+    radius in pixels); that is the mean gap between the two outlines."""
+    from shadelab.tessellation import projected_radius_px
+
+    R = projected_radius_px(s)
+    errs = []
+    for a in angles:
+        si = dataclasses.replace(s, angle=float(a))
+        xor = covered(render(si)) != covered(truth(si))
+        errs.append(xor.sum() / (2 * math.pi * R))
+    return float(np.mean(errs)), float(np.max(errs))
+
+
+def chord_gap_px(R: float, delta: float) -> float:
+    """Mean gap between an arc of angle delta on a circle of radius R and its chord: R (1 -
+    sin(delta / 2) / (delta / 2)), about R delta^2 / 24 (the sagitta, R delta^2 / 8, at the middle)."""
+    return R * (1 - math.sin(delta / 2) / (delta / 2))
+
+
+@mode("outline-tessellation", "The faceted outline: along quad diagonals, not only edges", "5.3 (polygons)",
+      parameter="image size (px)", metric="mean outline error of the chapter's 50 x 50", unit="px",
+      threshold=1 / 3, fix="--tessellation auto (slices x stacks from the outline along diagonals)",
+      log_x=True)
+def outline_tessellation(ctx: Context) -> Result:
+    """A gluSphere's outline is a polygon inscribed in the true circle. Where it runs along a
+    quad's diagonal the chord spans the quad's diagonal angle, delta = hypot(2 pi / slices,
+    pi / stacks) at the equator, not only 2 pi / slices: predicted mean error, the chord's mean
+    gap R (1 - sin(delta/2)/(delta/2)) ~ R delta^2 / 24 with R the projected radius in pixels
+    (series: the same for edges alone, which is what --tessellation auto assumed before). The
+    fix: auto with the diagonal's chord; its figures and ms/frame against the chapter's 50 x 50,
+    measured side by side."""
+    from shadelab import tessellation
+    from shadelab.backends import get_backend
+    from shadelab.frame import build_frame
+    from shadelab.tessellation import projected_radius_px
+
+    sizes = ctx.pick([256, 512, 1024, 2048], [256, 512, 1024])
+    measured, predicted, edges, fixed, auto_slices, ms50, msauto, worst, pics = [], [], [], [], [], [], [], {}, {}
+    gl = get_backend("gl")
+    for size in sizes:
+        s = scene("sphere", size, axes=False, marker=False)
+        R = projected_radius_px(s)
+        mean, most = outline_error_px(s)
+        measured.append(mean)
+        predicted.append(chord_gap_px(R, math.hypot(2 * math.pi / s.slices, math.pi / s.stacks)))
+        edges.append(chord_gap_px(R, 2 * math.pi / s.slices))
+        auto = dataclasses.replace(s, **tessellation.choose(s))
+        sl, st = auto.slices, auto.stacks
+        fixed.append(outline_error_px(auto)[0])
+        auto_slices.append(sl)
+        for scn, out in ((s, ms50), (auto, msauto)):
+            f = build_frame(scn)
+            gl.render(f)
+            t0 = time.perf_counter()
+            for _ in range(5):
+                gl.render(f)
+            out.append((time.perf_counter() - t0) * 200.0)
+        if size == sizes[-1]:
+            worst = {"value": size, "mean_px": mean, "worst_angle_px": most, "auto": f"{sl}x{st}",
+                     "auto_mean_px": fixed[-1]}
+            crop = slice(size // 2 - size // 8, size // 2 + size // 8)
+            t_img = truth(s)[crop, crop]
+            pics = pictures(t_img, render(s)[crop, crop], render(auto)[crop, crop])
+    return Result(sizes, measured, predicted, worst, pics, fixed,
+                  series={"predicted for edges only": edges, "auto: slices": auto_slices},
+                  ms={"50x50": ms50, "auto": msauto},
+                  notes="Pictures: the middle quarter of the largest size (the outline at the top right).")
+
+
+@mode("sphere-poles", "gluSphere's poles: fans, and stacks > slices", "5.3 (vertex normals)",
+      parameter="stacks (slices 16)", metric="pixels where real GLU and shadelab's gluSphere differ",
+      unit="px", threshold=0.0, fix="keep stacks <= slices (GLU reads sinCache2a[stacks] uninitialised)")
+def sphere_poles(ctx: Context) -> Result:
+    """gluSphere's bottom fan takes its apex normal from sinCache2a[stacks] (quad.c), a
+    off-by-one index that is defined only up to `slices`: with stacks > slices GLU reads an entry
+    it never wrote. Measured with the bottom pole turned to the camera (angulo 180): the pixels
+    where the fixed-function witness (real GLU) differs from gl (shadelab's gluSphere uses 0
+    there); predicted 0 while stacks <= slices, and unpredictable beyond. Series: Gouraud's share
+    over 2/255 against the truth on the cap around the pole and on a band at the equator: the
+    fan's thin triangles are no worse than the quads."""
+    size = ctx.size
+    stacks = ctx.pick([4, 8, 12, 16, 20, 24, 32], [4, 8, 16, 24, 32])
+    measured, predicted, cap, band, worst, pics = [], [], [], [], {}, {}
+    for st in stacks:
+        s = scene("sphere", size, axes=False, marker=False, slices=16, stacks=st, angle=180.0,
+                  light_position=(3.0, 2.5, 6.0, 1.0))
+        g, w, t = render(s), render(s, "legacy"), truth(s)
+        measured.append(int((steps(g, w) > 1).sum()))
+        predicted.append(0 if st <= 16 else None)
+        inner = erode(covered(t) & covered(g), 2)
+        H, W = inner.shape
+        yy, xx = np.mgrid[0:H, 0:W]
+        c = np.argwhere(inner).mean(axis=0)
+        r = np.hypot(yy - c[0], xx - c[1])
+        rmax = r[inner].max()
+        cap.append(100 * share_over(g, t, 2.0, inner & (r < 0.35 * rmax)))
+        band.append(100 * share_over(g, t, 2.0, inner & (r > 0.6 * rmax)))
+        if st == stacks[-1]:
+            worst = {"value": st, "px": measured[-1]}
+            pics = pictures(t, g, w)
+    return Result(stacks, measured, predicted, worst, pics,
+                  series={"Gouraud cap over 2/255 (%)": cap, "Gouraud rim over 2/255 (%)": band},
+                  notes="The third picture is the witness (real GLU); 'fixed' here means the other road.")

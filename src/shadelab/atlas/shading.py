@@ -1,0 +1,392 @@
+"""Where the lighting model and its interpolation fail: 5.2 (the highlight), 5.3 (Gouraud),
+5.4 (Phong shading), 5.1.3 (the distance factor)."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from shadelab.atlas import Context, Result, mode
+from shadelab.atlas.common import covered, interior, pictures, render, scene, share_over, steps, truth
+
+
+def half_diagonal(slices: int, stacks: int) -> float:
+    """Half the angular diagonal of a gluSphere quad at the equator (radians): the farthest a
+    point of the sphere can be from the nearest vertex."""
+    return 0.5 * math.hypot(2 * math.pi / slices, math.pi / stacks)
+
+
+# ---------------------------------------------------------------------- gouraud-highlight
+
+@mode("gouraud-highlight", "Gouraud loses and flickers the highlight between vertices", "5.3, 5.2",
+      parameter="slices = stacks", metric="peak loss of the highlight, worst angle (n = 64)",
+      unit="1/255", threshold=2.0, fix="--shading phong (5.4), or --tessellation auto", log_x=True)
+def gouraud_highlight(ctx: Context) -> Result:
+    """The specular demo with axes and marker off: the true picture is the same at every angulo
+    (the sphere turns about its centre, the light stays), so whatever changes with the angle is
+    error. The highlight alone is the green channel (the sphere is red; Ks = Is = 1): truth
+    (N.H)^n. Gouraud shows no more than its brightest vertex, and the highlight's centre can
+    sit up to half a quad's diagonal alpha from every vertex, so predicted: peak loss at most
+    255 (1 - cos^n alpha). Flicker: the peak's range over the angles."""
+    size = ctx.size
+    tess = ctx.pick([8, 16, 32, 64, 128, 256], [8, 16, 32, 64, 128])
+    shin = ctx.pick([16, 64, 128], [16, 64])
+    angles = np.linspace(0.0, 30.0, ctx.pick([12], [5])[0], endpoint=False)
+    base = scene("specular", size, axes=False, marker=False)
+    t_peak = float(truth(base)[..., 1].max())
+    measured, predicted, series, worst, pics = [], [], {}, {}, {}
+    flicker = {n: [] for n in shin}
+    loss = {n: [] for n in shin}
+    for t in tess:
+        for n in shin:
+            peaks = []
+            for a in angles:
+                img = render(dataclasses.replace(base, slices=t, stacks=t, shininess=float(n), angle=float(a)))
+                peaks.append(float(img[..., 1].max()))
+            if n == 64 and t == tess[0]:
+                s = dataclasses.replace(base, slices=t, stacks=t, angle=float(angles[int(np.argmin(peaks))]))
+                pics = pictures(truth(base), render(s), render(dataclasses.replace(s, shading="phong")))
+            loss[n].append(t_peak - min(peaks))
+            flicker[n].append(max(peaks) - min(peaks))
+        a = half_diagonal(t, t)
+        predicted.append(255.0 * (1 - math.cos(a) ** 64))
+    measured = loss[64]
+    for n in shin:
+        if n != 64:
+            series[f"peak loss n = {n}"] = loss[n]
+        series[f"flicker n = {n}"] = flicker[n]
+    k = int(np.argmax(measured))
+    worst = {"value": tess[k], "peak_loss": measured[k], "flicker": flicker[64][k], "truth_peak": t_peak}
+    return Result(tess, measured, predicted, worst, pics, series=series,
+                  notes="Phong shading keeps the peak at any tessellation the outline allows.")
+
+
+# ---------------------------------------------------------------------- mach-bands
+
+@mode("mach-bands", "Gouraud's slope jumps at edges: the Mach bands", "5.3",
+      parameter="slices = stacks", metric="largest slope jump at an edge (float render)",
+      unit="1/255 per pixel", threshold=1.0, fix="--shading phong (5.4), or more slices", log_x=True)
+def mach_bands(ctx: Context) -> Result:
+    """Gouraud's intensity is linear inside each triangle, so its slope jumps at every edge where
+    the truth's bends smoothly: the eye sees the jumps as bands (Mach bands). Along each row of a
+    float render, the second difference I[x+1] - 2 I[x] + I[x-1] is the slope jump where an edge
+    passes, 0 elsewhere. Predicted: a piecewise-linear interpolant of I sampled every h pixels
+    jumps by about |I''| h at its vertices, with I'' the truth's largest second difference and h
+    the quads' width in pixels. The light is dimmed (diffuse 0.5) so that no clamp bends the truth."""
+    size = ctx.size
+    tess = ctx.pick([8, 12, 16, 24, 32, 50, 64, 128], [8, 16, 32, 64])
+    base = scene("sphere", size, axes=False, marker=False, light_diffuse=(0.5, 0.5, 0.5, 1.0))
+    exact = truth(base, float_target=True)[..., 0] * 255.0
+    cov = covered(truth(base))
+    inner = cov & (exact > 0.5 * 255 + 3)                         # lit, off the ambient plateau
+    for _ in range(3):                                             # and 3 pixels in from its edges
+        inner[1:-1, 1:-1] &= inner[:-2, 1:-1] & inner[2:, 1:-1] & inner[1:-1, :-2] & inner[1:-1, 2:]
+    d2_truth = np.abs(exact[:, 2:] - 2 * exact[:, 1:-1] + exact[:, :-2])[inner[:, 1:-1]]
+    curvature = float(np.percentile(d2_truth, 99))
+    from shadelab.tessellation import projected_radius_px
+    R = projected_radius_px(base)
+    measured, predicted, worst, pics = [], [], {}, {}
+    for t in tess:
+        s = dataclasses.replace(base, slices=t, stacks=t)
+        g = render(s, float_target=True)[..., 0] * 255.0
+        d2 = np.abs(g[:, 2:] - 2 * g[:, 1:-1] + g[:, :-2])[inner[:, 1:-1]]
+        measured.append(float(np.percentile(d2, 99.5)))
+        predicted.append(curvature * R * 2 * math.pi / t)
+        if t == tess[0]:
+            worst = {"value": t, "slope_jump": measured[-1], "truth_curvature": curvature}
+            pics = pictures(truth(base), render(s), render(dataclasses.replace(s, shading="phong")))
+    return Result(tess, measured, predicted, worst, pics,
+                  notes="Figures are the 99.5th percentile of the jumps over the lit interior (the very "
+                        "largest sit where a row grazes a vertex).")
+
+
+# ---------------------------------------------------------------------- phong-vs-blinn
+
+@mode("phong-vs-blinn", "Phong's (R.V)^n against Blinn's (N.H)^(k n): where 4n holds", "5.2",
+      parameter="angle between L and V (degrees)", metric="fitted k (Blinn exponent / Phong exponent)",
+      unit="k", threshold=None, fix="--specular-model phong, or fit the Blinn exponent to the angle")
+def phong_vs_blinn(ctx: Context) -> Result:
+    """The chapter derives N.H = (R.V)/2 in angle: for N in the plane of L and V the angle to R is
+    twice the angle to H, so near the peak cos^n(2 t) ~ exp(-2 n t^2) and cos^m(t) ~ exp(-m t^2 / 2)
+    match for m = 4 n. Away from that plane the lobes differ in shape, more so as the angle
+    between L and V grows. Measured: the k minimising the RMS difference between the two
+    highlights (the green channel of the exact sphere, float) over k in [0.5, 8]; predicted: 4.
+    The green channel at n = 1 is the cosine itself (Ks = Is = 1, the sphere is red), so one
+    render per model gives every exponent: cos^m."""
+    size = ctx.size
+    gammas = ctx.pick([10, 30, 60, 90, 120, 150, 170], [10, 60, 120, 170])
+    n = 16.0
+    ks = np.arange(0.5, 8.0001, 0.05)
+    measured, series_local, rms4, worst, pics = [], [], [], {}, {}
+    for g in gammas:
+        fits = {}
+        for viewer in ("infinite", "local"):
+            s = _lit_from(scene("specular", size, axes=False, marker=False, viewer=viewer, shininess=1.0), g)
+            cos_r = truth(dataclasses.replace(s, specular_model="phong"), float_target=True)[..., 1].astype(float)
+            cos_h = truth(dataclasses.replace(s, specular_model="blinn"), float_target=True)[..., 1].astype(float)
+            ph = cos_r ** n
+            cov = ph > 1e-3
+            best, best_err, err4 = None, np.inf, None
+            for k in ks:
+                bl = cos_h ** (k * n)
+                err = float(np.sqrt(np.mean((bl[cov] - ph[cov]) ** 2)) * 255) if cov.any() else 0.0
+                if abs(k - 4.0) < 1e-9:
+                    err4 = err
+                if err < best_err:
+                    best, best_err = float(k), err
+            fits[viewer] = (best if cov.sum() > 20 else None, best_err, err4)
+        measured.append(fits["infinite"][0])
+        series_local.append(fits["local"][0])
+        rms4.append(fits["infinite"][2])
+        if g == gammas[-1]:
+            s = _lit_from(scene("specular", size, axes=False, marker=False, shininess=n), g)
+            pictures_ = pictures(truth(dataclasses.replace(s, specular_model="phong")),
+                                 truth(dataclasses.replace(s, specular_model="blinn", shininess=4 * n)))
+            pics = pictures_
+            worst = {"value": g, "k": measured[-1], "rms_at_4n": rms4[-1]}
+    return Result(gammas, measured, [4.0] * len(gammas), worst, pics,
+                  series={"fitted k, local viewer": series_local, "RMS at k = 4 (1/255)": rms4},
+                  notes="Pictures: Phong n = 16 (truth column) against Blinn 4n, at the widest angle.")
+
+
+def _lit_from(s, gamma_deg: float):
+    """s with a directional light at gamma degrees from the view direction (eye space, in the
+    plane of the eye's y and z), given in world coordinates as glLightfv takes it."""
+    from shadelab import glmath
+    g = math.radians(gamma_deg)
+    eye_dir = np.array([0.0, math.sin(g), math.cos(g)])
+    view = glmath.look_at(s.eye, s.center, s.up).astype(np.float64)
+    world = view[:3, :3].T @ eye_dir
+    return dataclasses.replace(s, light_position=(*map(float, world), 0.0))
+
+
+# ---------------------------------------------------------------------- shininess-zero
+
+@mode("shininess-zero", "Shininess 0: the 0^0 conventions and Mesa's (N.L)^(N.L)", "5.2",
+      parameter="n, distance factor", metric="largest difference from the exact n-rule",
+      unit="1/255", threshold=2.0, fix="n > 0, or no attenuation with n = 0")
+def shininess_zero(ctx: Context) -> Result:
+    """(N.H)^n at n = 0 is 0^0 where N.H <= 0: GL takes the factor as 1 wherever N.L > 0. Mesa's
+    fixed-function program, with an attenuated positional light, runs LIT with N.L in every lane
+    and gives (N.L)^(N.L) instead (ffvertex_prog.c): as low as e^(-1/e) = 0.69 at N.L = 1/e.
+    Measured: gl (Gouraud, the fixed-function equivalent) against the analytic truth, which
+    follows the n-rule exactly, away from the outline and off the terminator's band (N.L >= 0.1);
+    predicted: the quirk's largest loss, 255 d (1 - e^(-1/e)) with d
+    the largest distance factor on the sphere, for n = 0 with attenuation, and only Gouraud's own
+    error (a few steps) otherwise. Series: legacy against gl, and NaN pixels of the numpy float
+    render (none: NaN never reaches a pixel)."""
+    size = ctx.size
+    att = (1.0, 0.0, 0.02)
+    cases = [(0.0, None), (0.0, att), (1e-3, None), (1e-3, att), (0.5, None), (0.5, att), (1.0, None), (1.0, att)]
+    if ctx.quick:
+        cases = cases[:4]
+    base = scene("specular", size, axes=False, marker=False)
+    values, measured, predicted, legacy, nans, band, worst, pics = [], [], [], [], [], [], {}, {}
+    for n, k in cases:
+        s = dataclasses.replace(base, shininess=n, **({"attenuation": k} if k else {}))
+        g, t = render(s), truth(s)
+        values.append(f"n={n:g}" + (" att" if k else ""))
+        d = steps(g, t)
+        inner = interior(g, t)
+        away = inner & (n_dot_l(s) >= 0.1)                    # off the terminator's band
+        measured.append(float(d[away].max()))
+        band.append(float(d[inner & ~away].max()))
+        legacy.append(float(steps(g, render(s, "legacy")).max()))
+        nans.append(int(np.isnan(render(s, "numpy", float_target=True)).sum()))
+        if k and n == 0.0:
+            predicted.append(255.0 * max_distance_factor(s) * (1 - math.exp(-1 / math.e)) + 3)
+            worst = {"value": values[-1], "max_steps": measured[-1]}
+            pics = pictures(t, g, render(dataclasses.replace(s, shading="phong", slices=128, stacks=128)))
+        else:
+            predicted.append(3.0)
+    return Result(values, measured, predicted, worst, pics,
+                  series={"legacy vs gl (1/255)": legacy, "NaN pixels, numpy float": nans,
+                          "Gouraud at the terminator band (1/255)": band},
+                  notes="Measured where N.L >= 0.1. Predicted for the other cases: Gouraud's own error (3/255). "
+                        "At n = 0 the factor is 1 on the whole lit side, a step of Ks Is at N.L = 0 that "
+                        "Gouraud smears across a triangle (the band series).")
+
+
+def max_distance_factor(s) -> float:
+    """The largest 1/(kc + kl d + kq d^2) over the sphere's surface (nearest point to the light)."""
+    L = np.asarray(s.light_position[:3], float)
+    dist = max(np.linalg.norm(L) - s.sphere_radius, 0.0)
+    kc, kl, kq = s.attenuation
+    return 1.0 / (kc + kl * dist + kq * dist * dist)
+
+
+# ---------------------------------------------------------------------- dark-side-highlight
+
+@mode("dark-side-highlight", "A light behind: the highlight cut at the terminator", "5.2",
+      parameter="shininess n", metric="highlight just inside the terminator (Phong shading)",
+      unit="1/255", threshold=2.0, fix="none in GL's model (f = 0 where N.L <= 0); a larger n hides it",
+      log_x=True)
+def dark_side_highlight(ctx: Context) -> Result:
+    """GL's f (5.2, OpenGL 2.1 eq. 2.1) switches the highlight off where N.L <= 0, but (N.H)^n is
+    not 0 there when the light is behind: H lies between L and V. At the terminator N is
+    perpendicular to L, so N.H is at most sin(gamma / 2) (gamma: the angle between L and V), and
+    predicted: the picture steps from 255 sin(gamma / 2)^n to 0 there. Measured on Phong shading
+    (256 slices): the largest highlight (green channel) on a lit pixel next to the dark side,
+    where the dark side shows none; it exceeds the prediction by the highlight's rise over one
+    pixel. Series: the same for Gouraud (50 x 50), which spreads the step over a triangle."""
+    size = 2 * ctx.size
+    gamma = 150.0
+    ns = ctx.pick([1, 2, 4, 8, 16, 32, 64, 128], [1, 4, 16, 64])
+    measured, predicted, gouraud, worst, pics = [], [], [], {}, {}
+    for n in ns:
+        s = _lit_from(scene("specular", size, axes=False, marker=False, shininess=float(n)), gamma)
+        t = truth(s)
+        inner = interior(t, pixels=3)
+        dark = inner & (n_dot_l(s) <= 0.0)
+        rim = inner & ~dark & next_to(dark)
+        ph = render(dataclasses.replace(s, shading="phong", slices=256, stacks=256))
+        measured.append(float(ph[..., 1][rim].max()) if rim.any() else 0.0)
+        gouraud.append(float(render(s)[..., 1][rim].max()) if rim.any() else 0.0)
+        predicted.append(255.0 * math.sin(math.radians(gamma) / 2) ** n)
+        if n == ns[0]:
+            worst = {"value": n, "step": measured[-1], "gamma_deg": gamma}
+            pics = pictures(t, ph)
+    return Result(ns, measured, predicted, worst, pics, series={"Gouraud 50x50": gouraud},
+                  notes="The truth steps too: this is the lighting model's own cut, which no shading removes.")
+
+
+def n_dot_l(s, float_target: bool = True) -> np.ndarray:
+    """N.L of the exact sphere at each pixel (clamped at 0 from below), from two truth renders
+    without the highlight: diffuse only in red, against ambient only."""
+    plain = dataclasses.replace(s, specular=False)
+    lit = truth(dataclasses.replace(plain, light_diffuse=(0.5, 0.0, 0.0, 1.0)), float_target=True)[..., 0]
+    ambient = truth(dataclasses.replace(plain, light_diffuse=(0.0, 0.0, 0.0, 1.0)), float_target=True)[..., 0]
+    return (lit.astype(np.float64) - ambient) / 0.5
+
+
+def next_to(mask: np.ndarray) -> np.ndarray:
+    """Pixels with a 4-neighbour in mask."""
+    m = np.zeros_like(mask)
+    m[1:] |= mask[:-1]
+    m[:-1] |= mask[1:]
+    m[:, 1:] |= mask[:, :-1]
+    m[:, :-1] |= mask[:, 1:]
+    return m
+
+
+# ---------------------------------------------------------------------- unnormalised-normals
+
+@mode("unnormalised-normals", "Phong shading without renormalising the interpolated normal", "5.4",
+      parameter="slices = stacks", metric="largest loss against renormalised Phong (n = 64)", unit="1/255",
+      threshold=2.0, fix="normalize(N) per fragment (phong.frag does)", log_x=True)
+def unnormalised_normals(ctx: Context) -> Result:
+    """Between vertices the interpolated normal is shorter than 1: at a quad's centre its length
+    is about cos(alpha), alpha the half diagonal, and the highlight (N.H)^n shrinks by |N|^n.
+    Predicted: 255 (1 - cos^n alpha) for n = 64 (the diffuse loss, 0.7 * 255 (1 - cos alpha), is
+    smaller). Measured with the `phong_unnormalised` program (a debug switch:
+    phong.frag without its normalize, glsl/phong_unnormalised.frag), against the same frame with
+    normalize, on the gl backend."""
+    from shadelab.backends import get_backend
+    from shadelab.frame import build_frame
+
+    size = ctx.size
+    tess = ctx.pick([8, 16, 32, 64, 128], [8, 16, 32])
+    gl = get_backend("gl")
+    measured, predicted, series, worst, pics = [], [], {"n = 16": []}, {}, {}
+    for t in tess:
+        for n in (64.0, 16.0):
+            s = scene("specular", size, axes=False, marker=False, shading="phong", slices=t, stacks=t, shininess=n)
+            f = build_frame(s)
+            raw = dataclasses.replace(f, draws=tuple(dataclasses.replace(d, program="phong_unnormalised")
+                                                     if d.program == "phong" else d for d in f.draws))
+            good, bad = gl.render(f).to_uint8()[..., :3], gl.render(raw).to_uint8()[..., :3]
+            loss = float((good.astype(int) - bad.astype(int)).max())
+            if n == 64.0:
+                measured.append(loss)
+                a = half_diagonal(t, t)
+                predicted.append(255.0 * max(1 - math.cos(a) ** n, 0.7 * (1 - math.cos(a))))
+                if t == tess[0]:
+                    worst = {"value": t, "loss": loss}
+                    pics = pictures(good, bad)
+            else:
+                series["n = 16"].append(loss)
+    return Result(tess, measured, predicted, worst, pics, series=series,
+                  notes="Pictures: renormalised Phong (truth column) against the unnormalised one.")
+
+
+# ---------------------------------------------------------------------- screen-linear-interpolation
+
+@mode("screen-linear-interpolation", "The chapter's scanline form against perspective-correct", "5.3",
+      parameter="camera distance (x the shadow demo's)", metric="largest difference on the floor",
+      unit="1/255", threshold=2.0, fix="perspective-correct interpolation (GL smooth)", log_x=True)
+def screen_linear(ctx: Context) -> Result:
+    """5.3 interpolates I linearly in screen space along edges and spans; GL interpolates I/w and
+    1/w. Along an edge whose ends have w1 and w2 (rho = w2 / w1 >= 1) the two differ by at most
+    |I1 - I2| (sqrt(rho) - 1) / (sqrt(rho) + 1). Predicted: that bound's largest value over the
+    floor's triangles (its two, drawn as GL_QUADS splits them), plus one step of 8-bit rounding.
+    Measured with the numpy rasterizer, --interpolation scanline against perspective, Gouraud, on
+    the floor's pixels."""
+    from shadelab.frame import build_frame
+    from shadelab.rasterizer import lit_vertices, transform_vertices
+
+    size = ctx.size
+    scales = ctx.pick([0.45, 0.6, 0.8, 1.0, 1.5, 2.5], [0.45, 0.8, 1.5])
+    measured, predicted, sphere_series, worst, pics = [], [], [], {}, {}
+    for k in scales:
+        s = scene("shadow", size, axes=False, marker=False, shadow=False, eye=tuple(k * e for e in (2.0, 6.0, 12.0)))
+        persp = render(s, "numpy")
+        scan = render(dataclasses.replace(s, interpolation="scanline"), "numpy")
+        floor = (persp[..., 2] > persp[..., 0]) & (scan[..., 2] > scan[..., 0])
+        sphere = persp[..., 0] > persp[..., 2]
+        d = steps(persp, scan)
+        measured.append(float(d[floor].max()) if floor.any() else 0.0)
+        sphere_series.append(float(d[sphere].max()) if sphere.any() else 0.0)
+        f = build_frame(s)
+        fl = next(dr for dr in f.draws if dr.name == "floor")
+        I = lit_vertices(f, fl)[:, :3] * 255.0
+        w = transform_vertices(fl.mvp, fl.mesh.positions)[:, 3].astype(float)
+        bound = 0.0
+        for tri in fl.mesh.indices:
+            for i, j in ((0, 1), (1, 2), (2, 0)):
+                a, b = tri[i], tri[j]
+                rho = max(w[a], w[b]) / min(w[a], w[b])
+                bound = max(bound, float(np.abs(I[a] - I[b]).max()) * (math.sqrt(rho) - 1) / (math.sqrt(rho) + 1))
+        predicted.append(bound + 1.0)          # + one step: both renders round to 8 bits
+        if not worst or measured[-1] > worst["max_steps"]:
+            worst = {"value": k, "max_steps": measured[-1]}
+            pics = pictures(persp, scan)
+    return Result(scales, measured, predicted, worst, pics, series={"on the sphere (50x50)": sphere_series},
+                  notes="Pictures: perspective-correct (truth column) against the scanline form. Near the "
+                        "camera the floor's far and near corners differ most in w.")
+
+
+# ---------------------------------------------------------------------- distance-factor
+
+@mode("distance-factor", "The distance factor as d -> 0: a light on and inside the sphere", "5.1.3",
+      parameter="light's distance from the sphere's centre (radii)", metric="Gouraud pixels over 2/255",
+      unit="% of the sphere", threshold=1.0, fix="--shading phong near the light; kc > 0 bounds the factor")
+def distance_factor(ctx: Context) -> Result:
+    """d = 1 / (kc + kl dist + kq dist^2) with kc = 0 (pure inverse square) grows without bound as
+    the light nears the surface, and varies far faster between vertices than a linear
+    interpolation can follow. Measured: Gouraud's share of sphere pixels over 2/255 against the
+    truth (away from the outline) as the light comes in along (1, 1, 1) (inside the sphere only
+    the ambient terms remain, attenuated too); series: Phong shading, and NaN pixels of the numpy float render with the light
+    exactly on a vertex (the factor is inf there: GL gives NaN, shadelab clamps; none reach a pixel).
+    No closed form: the truth is the figure."""
+    size = ctx.size
+    dists = ctx.pick([4.0, 2.0, 1.5, 1.2, 1.05, 0.5], [4.0, 1.5, 1.05, 0.5])
+    base = scene("sphere", size, axes=False, marker=False, attenuation=(0.0, 0.0, 1.0))
+    measured, phong, nans, worst, pics = [], [], [], {}, {}
+    u = np.ones(3) / math.sqrt(3)
+    for r in dists:
+        s = dataclasses.replace(base, light_position=(*map(float, u * r * base.sphere_radius), 1.0))
+        t, g = truth(s), render(s)
+        inner = interior(t, g)
+        measured.append(100 * share_over(g, t, 2.0, inner))
+        phong.append(100 * share_over(render(dataclasses.replace(s, shading="phong")), t, 2.0, inner))
+        if not worst or measured[-1] > worst["share_pct"]:
+            worst = {"value": r, "share_pct": measured[-1]}
+            pics = pictures(t, g, render(dataclasses.replace(s, shading="phong")))
+    from shadelab.frame import sphere_mesh
+    v = sphere_mesh(base.sphere_radius, base.slices, base.stacks).positions[137]
+    on_vertex = dataclasses.replace(base, light_position=(*map(float, v), 1.0))
+    nans = [int(np.isnan(render(on_vertex, "numpy", float_target=True)).sum())]
+    return Result(dists, measured, None, worst, pics, series={"Phong shading": phong},
+                  notes=f"Light exactly on a vertex: {nans[0]} NaN pixels in the numpy float render.")
