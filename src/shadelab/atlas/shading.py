@@ -367,8 +367,9 @@ def distance_factor(ctx: Context) -> Result:
     the light nears the surface, and varies far faster between vertices than a linear
     interpolation can follow. Measured: Gouraud's share of sphere pixels over 2/255 against the
     truth (away from the outline) as the light comes in along (1, 1, 1) (inside the sphere only
-    the ambient terms remain, attenuated too); series: Phong shading, and NaN pixels of the numpy float render with the light
-    exactly on a vertex (the factor is inf there: GL gives NaN, shadelab clamps; none reach a pixel).
+    the ambient terms remain, attenuated too); series: Phong shading, and NaN pixels of the numpy
+    float render with the light exactly on a vertex (the factor is inf there: GL gives NaN,
+    shadelab clamps; none reach a pixel).
     No closed form: the truth is the figure."""
     size = ctx.size
     dists = ctx.pick([4.0, 2.0, 1.5, 1.2, 1.05, 0.5], [4.0, 1.5, 1.05, 0.5])
