@@ -15,7 +15,7 @@ LAYERS = {
     "errors": 0, "shadelab": 0, "scenes": 0,
     "scene": 1, "glmath": 1, "geometry": 1, "lighting": 1, "shaders": 1, "files": 1,
     "frame": 2, "contexts": 2,
-    "backends": 3, "rasterizer": 3, "tessellation": 3,
+    "backends": 3, "rasterizer": 3, "tessellation": 3, "stability": 4,
     "request": 4,                  # the flags that make a Scene (and name the backends)
     "compare": 5, "references": 6, "report": 7,
     "check": 8, "animate": 8, "bench": 8, "atlas": 8,

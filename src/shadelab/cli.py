@@ -10,10 +10,14 @@ import argparse
 import statistics
 import sys
 import time
+from typing import TYPE_CHECKING
 
 from shadelab import __version__
 from shadelab.errors import UsageError
 from shadelab.request import add_render_flags, parse_count, parse_sweep, scene_for
+
+if TYPE_CHECKING:
+    from shadelab.scene import Scene
 
 PROG = "shadelab"
 
@@ -39,6 +43,9 @@ def build_parser() -> Parser:
                         "out.gif or out.mp4")
     r.add_argument("--time", type=parse_count, metavar="N",
                    help="render N more frames after the first and print the median ms/frame on stderr")
+    r.add_argument("--strict", action="store_true",
+                   help="exit 3 (the image still written) when the request falls into a known failure mode "
+                        "(the `shadelab: warning:` lines; shadelab atlas measures them)")
 
     s = sub.add_parser("shaders", help="print a GLSL program with its chunks spliced in")
     s.add_argument("program", choices=["gouraud", "phong", "flat", "unlit", "shadow"])
@@ -56,9 +63,11 @@ def cmd_render(args: argparse.Namespace) -> int:
     from shadelab.frame import build_frame
 
     scene = scene_for(args)
+    warned = warn(scene)
     if args.sweep_angle:   # the chapter's rotating angulo, one frame per angle (shadelab.animate)
         from shadelab.animate import run_sweep
-        return run_sweep(args, scene)
+        status = run_sweep(args, scene)
+        return 3 if status == 0 and warned and args.strict else status
     out = AtomicOutput(args.output or f"{scene.name}.png")   # fails now if unwritable
     try:
         frame = build_frame(scene)
@@ -77,7 +86,17 @@ def cmd_render(args: argparse.Namespace) -> int:
         raise
     if args.time:
         print(f"median {statistics.median(times):.2f} ms/frame", file=sys.stderr)
-    return 0
+    return 3 if warned and args.strict else 0
+
+
+def warn(scene: Scene) -> bool:
+    """Print one `shadelab: warning:` line per known failure mode the request falls into."""
+    from shadelab.stability import findings
+
+    found = findings(scene)
+    for f in found:
+        print(f.line(), file=sys.stderr)
+    return bool(found)
 
 
 def cmd_shaders(args: argparse.Namespace) -> int:

@@ -27,10 +27,11 @@ def outline_error_px(s, angles=(0.0, 30.0, 60.0)) -> tuple[float, float]:
     return float(np.mean(errs)), float(np.max(errs))
 
 
-def chord_gap_px(R: float, delta: float) -> float:
-    """Mean gap between an arc of angle delta on a circle of radius R and its chord: R (1 -
-    sin(delta / 2) / (delta / 2)), about R delta^2 / 24 (the sagitta, R delta^2 / 8, at the middle)."""
-    return R * (1 - math.sin(delta / 2) / (delta / 2))
+def mean_gap_bound_px(R: float, delta: float) -> float:
+    """At most 2/3 of the sagitta R (1 - cos(delta / 2)) of a chord spanning delta: the mean gap
+    under a parabola-shaped sliver (the outline's vertices, off its great circle, add no more than
+    the chord's own curvature takes away at this scale)."""
+    return 2.0 / 3.0 * R * (1 - math.cos(delta / 2))
 
 
 @mode("outline-tessellation", "The faceted outline: along quad diagonals, not only edges", "5.3 (polygons)",
@@ -40,8 +41,8 @@ def chord_gap_px(R: float, delta: float) -> float:
 def outline_tessellation(ctx: Context) -> Result:
     """A gluSphere's outline is a polygon inscribed in the true circle. Where it runs along a
     quad's diagonal the chord spans the quad's diagonal angle, delta = hypot(2 pi / slices,
-    pi / stacks) at the equator, not only 2 pi / slices: predicted mean error, the chord's mean
-    gap R (1 - sin(delta/2)/(delta/2)) ~ R delta^2 / 24 with R the projected radius in pixels
+    pi / stacks) at the equator, not only 2 pi / slices: predicted, the mean error is at most 2/3
+    of that chord's sagitta, (2/3) R (1 - cos(delta / 2)) with R the projected radius in pixels
     (series: the same for edges alone, which is what --tessellation auto assumed before). The
     fix: auto with the diagonal's chord; its figures and ms/frame against the chapter's 50 x 50,
     measured side by side."""
@@ -54,12 +55,12 @@ def outline_tessellation(ctx: Context) -> Result:
     measured, predicted, edges, fixed, auto_slices, ms50, msauto, worst, pics = [], [], [], [], [], [], [], {}, {}
     gl = get_backend("gl")
     for size in sizes:
-        s = scene("sphere", size, axes=False, marker=False)
+        s = scene("specular", size, axes=False, marker=False)
         R = projected_radius_px(s)
         mean, most = outline_error_px(s)
         measured.append(mean)
-        predicted.append(chord_gap_px(R, math.hypot(2 * math.pi / s.slices, math.pi / s.stacks)))
-        edges.append(chord_gap_px(R, 2 * math.pi / s.slices))
+        predicted.append(mean_gap_bound_px(R, math.hypot(2 * math.pi / s.slices, math.pi / s.stacks)))
+        edges.append(mean_gap_bound_px(R, 2 * math.pi / s.slices))
         auto = dataclasses.replace(s, **tessellation.choose(s))
         sl, st = auto.slices, auto.stacks
         fixed.append(outline_error_px(auto)[0])

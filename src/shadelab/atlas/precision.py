@@ -102,6 +102,11 @@ def interior(kind: np.ndarray) -> np.ndarray:
 def at_risk(s) -> np.ndarray:
     """Pixels where the visible surface and the next one behind it are closer than one 24-bit
     depth step (ray-cast through the exact sphere, shadow region and floor)."""
+    return at_risk_bits(s, 24)
+
+
+def at_risk_bits(s, bits: int) -> np.ndarray:
+    """at_risk for a depth buffer of `bits` bits."""
     from shadelab.backends.analytic import eye_rays, in_shadow, ray_plane_y, ray_sphere, to_object, window_depth
     from shadelab.frame import build_frame
 
@@ -122,5 +127,5 @@ def at_risk(s) -> np.ndarray:
     z = np.full((len(D), 2), np.inf)
     z[both] = np.stack([window_depth(f.projection, t[both, k][:, None] * D[both]) for k in (0, 1)], 1)
     gap = np.where(both, z[:, 1] - np.where(both, z[:, 0], 0.0), np.inf)
-    risk = gap * ((1 << 24) - 1) < 1.0
+    risk = gap * ((1 << bits) - 1) < 1.0
     return risk.reshape(H, W)[::-1]

@@ -1,0 +1,219 @@
+"""The known failure modes a render request falls into, found before rendering: one
+`shadelab: warning: MODE-ID: what fails, by how much, what to do` line each (the atlas, `shadelab
+atlas`, measures the same modes). Each detector takes the Scene and returns its message or None.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from shadelab.scene import Scene
+
+DETECTORS: list[tuple[str, Callable[[Scene], str | None]]] = []
+STEP = 1.0 / 255.0
+
+
+@dataclass(frozen=True)
+class Finding:
+    mode: str
+    message: str
+
+    def line(self) -> str:
+        return f"shadelab: warning: {self.mode}: {self.message}"
+
+
+def detector(mode_id: str) -> Callable:
+    def register(fn: Callable[[Scene], str | None]) -> Callable[[Scene], str | None]:
+        DETECTORS.append((mode_id, fn))
+        return fn
+    return register
+
+
+def findings(s: Scene) -> list[Finding]:
+    """Every failure mode the request falls into, in a fixed order."""
+    out = []
+    for mode_id, fn in DETECTORS:
+        msg = fn(s)
+        if msg:
+            out.append(Finding(mode_id, msg))
+    return out
+
+
+def _shadowed(s: Scene) -> bool:
+    return bool(s.shadow and s.lighting and s.floor)
+
+
+def _plane(s: Scene) -> np.ndarray:
+    return np.array([0.0, 1.0, 0.0, -(s.floor_height + s.shadow_lift)])
+
+
+# ---------------------------------------------------------------------- the planar shadow
+
+@detector("shadow-light-height")
+def light_height(s: Scene) -> str | None:
+    """The light not above the shadowed object's top, or at or below the plane."""
+    if not _shadowed(s) or s.light_position[3] == 0:
+        return None
+    x, y, z, w = s.light_position
+    y = y / w
+    top = s.sphere_radius
+    plane = s.floor_height + s.shadow_lift
+    if y <= plane:
+        return (f"the light (y = {y:g}) is at or below the shadow's plane (y = {plane:g}): the shadow matrix "
+                f"has no shadow to give (rank 1 on the plane, w' < 0 below); raise the light above {top:g}")
+    if y <= top:
+        return (f"the light (y = {y:g}) is not above the sphere's top (y = {top:g}): the part above it has no "
+                f"shadow and its projection (w' <= 0) is only kept out of the picture by clipping; "
+                f"raise the light above {top:g}")
+    return None
+
+
+@detector("shadow-directional-plane")
+def directional_in_plane(s: Scene) -> str | None:
+    """A directional light at or near the plane's direction: P.L ~ 0, the shadow runs to infinity."""
+    if not _shadowed(s) or s.light_position[3] != 0:
+        return None
+    d = np.asarray(s.light_position[:3], float)
+    elevation = math.degrees(math.asin(abs(d[1]) / np.linalg.norm(d)))
+    if elevation < 5.0:
+        return (f"the directional light is {elevation:.1f} degrees off the plane: the projected shadow "
+                f"stretches {1 / max(math.tan(math.radians(elevation)), 1e-9):.0f} sphere radii per radius of "
+                f"height (rank 1 at 0 degrees); lift the light or use --shadow-stencil to keep it on the floor")
+    if d[1] < 0:
+        return "the directional light shines from below the plane: the top of the floor is unlit and has no shadow"
+    return None
+
+
+@detector("shadow-off-floor")
+def off_floor(s: Scene) -> str | None:
+    """The shadow reaching past the finite floor (hidden on the chapter's black background only)."""
+    if not _shadowed(s) or s.shadow_stencil:
+        return None
+    reach = shadow_reach(s)
+    if reach is None or reach <= s.floor_size:
+        return None
+    return (f"the shadow reaches {reach - s.floor_size:.2g} past the floor's edge ({reach:.3g} against "
+            f"{s.floor_size:g}): drawn on nothing; --shadow-stencil keeps it on the floor")
+
+
+def shadow_reach(s: Scene) -> float | None:
+    """The largest |x| or |z| of the sphere's shadow on the plane (in the rotated model frame,
+    where the chapter's shadow pass projects), or None when there is none."""
+    from shadelab import geometry
+    L = np.asarray(s.light_position, float)
+    M = geometry.shadow_matrix(_plane(s), L).astype(float)
+    t, p = np.meshgrid(np.linspace(0, 2 * np.pi, 48), np.linspace(0, np.pi, 25))
+    P = s.sphere_radius * np.stack([np.sin(p) * np.sin(t), np.sin(p) * np.cos(t), np.cos(p), np.ones_like(t)],
+                                   -1).reshape(-1, 4)
+    P[:, 3] = 1.0
+    Q = P @ M.T
+    ok = Q[:, 3] > 1e-9                       # GL keeps only w' > 0 (the clipper)
+    if not ok.any():
+        return None
+    Q = Q[ok, :3] / Q[ok, 3:4]
+    return float(np.abs(Q[:, [0, 2]]).max())
+
+
+@detector("shadow-z-fighting")
+def z_fighting(s: Scene) -> str | None:
+    """The lift of the shadow over the floor below what the depth buffer resolves at its distance."""
+    if not _shadowed(s) or s.shadow_stencil or any(s.polygon_offset):
+        return None
+    far_floor = math.dist(s.eye, (0.0, s.floor_height, 0.0)) + s.floor_size * math.sqrt(2)
+    z = min(far_floor, s.far)
+    bits = s.depth_bits
+    step_eye = (s.far - s.near) * z * z / (s.far * s.near * ((1 << bits) - 1))
+    if abs(s.shadow_lift) < step_eye:
+        return (f"the shadow's lift ({s.shadow_lift:g}) is below one {bits}-bit depth step at its far side "
+                f"({step_eye:.2g} eye units): the floor shows through it; --polygon-offset -1,-1, "
+                f"--shadow-stencil, or a nearer far plane")
+    return None
+
+
+# ---------------------------------------------------------------------- depth and tessellation
+
+@detector("depth-precision")
+def depth_precision(s: Scene) -> str | None:
+    """A near/far ratio the depth buffer cannot resolve across the scene's objects."""
+    bits = s.depth_bits
+    D = math.hypot(*s.eye)
+    step_eye = (s.far - s.near) * D * D / (s.far * s.near * ((1 << bits) - 1))
+    gap = 0.1 * s.sphere_radius
+    if step_eye > gap:
+        return (f"far/near = {s.far / s.near:.3g}: one {bits}-bit depth step is {step_eye:.2g} eye units at the "
+                f"scene's distance, more than a tenth of the sphere's radius: surfaces that close swap; "
+                f"move the near plane out")
+    return None
+
+
+@detector("outline-tessellation")
+def outline(s: Scene) -> str | None:
+    """An outline coarser than a pixel for the asked size."""
+    from shadelab.tessellation import outline_sagitta_px, projected_radius_px
+    R = projected_radius_px(s)
+    if not math.isfinite(R):
+        return None
+    sag = outline_sagitta_px(R, s.slices, s.stacks)
+    if sag > 1.0:
+        return (f"the {s.slices}x{s.stacks} sphere's outline sags up to {sag:.2g} px inside the true one at "
+                f"{s.width}x{s.height}: --tessellation auto")
+    return None
+
+
+# ---------------------------------------------------------------------- the lighting model
+
+@detector("gouraud-highlight")
+def gouraud_highlight(s: Scene) -> str | None:
+    """Gouraud losing (and flickering as the sphere turns) a highlight smaller than the quads."""
+    Ks, n = s.effective_specular
+    if not s.lighting or s.shading == "phong" or n <= 0 or max(Ks[:3]) <= 0:
+        return None
+    from shadelab.tessellation import diagonal_angle
+    alpha = diagonal_angle(s.slices, s.stacks) / 2
+    loss = 255.0 * max(Ks[:3]) * (1 - math.cos(alpha) ** n)
+    if loss > 2.0:
+        return (f"with n = {n:g} on {s.slices}x{s.stacks} the highlight can lose up to {loss:.0f}/255 between "
+                f"vertices and flicker as the model turns: --shading phong, or --tessellation auto")
+    return None
+
+
+@detector("shininess-zero")
+def shininess_zero(s: Scene) -> str | None:
+    """n = 0 with an attenuated positional light: Mesa's (N.L)^(N.L) instead of 1 per vertex."""
+    Ks, n = s.effective_specular
+    attenuated = s.light_position[3] != 0 and tuple(s.attenuation) != (1.0, 0.0, 0.0)
+    if s.lighting and n == 0 and max(Ks[:3]) > 0 and attenuated and s.shading != "phong":
+        return ("n = 0 with a distance factor: fixed-function GL (Mesa) gives the highlight (N.L)^(N.L), "
+                f"down to {1 - math.exp(-1 / math.e):.0%} less than 1, where the rule says 1; "
+                "--shading phong follows the rule, or n > 0")
+    return None
+
+
+@detector("dark-side-highlight")
+def dark_side(s: Scene) -> str | None:
+    """A light behind the sphere: its highlight cut at the terminator by GL's N.L > 0."""
+    Ks, n = s.effective_specular
+    if not s.lighting or n <= 0 or max(Ks[:3]) <= 0:
+        return None
+    from shadelab import glmath
+    view = glmath.look_at(s.eye, s.center, s.up).astype(float)
+    L = np.asarray(s.light_position[:3], float)
+    if s.light_position[3] != 0:
+        L = L / s.light_position[3]
+    L_eye = view[:3, :3] @ L + (view[:3, 3] if s.light_position[3] != 0 else 0)
+    c = view[:3, 3]                                       # the sphere's centre in eye space
+    to_light = L_eye - c if s.light_position[3] != 0 else L_eye
+    to_eye = -c
+    cos_g = float(to_light @ to_eye / (np.linalg.norm(to_light) * np.linalg.norm(to_eye) + 1e-300))
+    gamma = math.acos(max(-1.0, min(1.0, cos_g)))
+    step = 255.0 * max(Ks[:3]) * math.sin(gamma / 2) ** n
+    if gamma > math.pi / 2 and step > 2.0:
+        return (f"the light is {math.degrees(gamma):.0f} degrees from the view: GL's N.L > 0 cut leaves a "
+                f"{step:.0f}/255 step in the highlight at the terminator (the model's, no shading removes it); "
+                f"a larger n hides it")
+    return None
+

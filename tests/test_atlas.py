@@ -1,0 +1,218 @@
+"""The failure-mode atlas checks itself: one `shadelab atlas --quick` run (in this process, the
+modes' own functions), then a test per mode holding its measured figure to its prediction or
+stated bound, and the page in a real headless Chromium."""
+
+from __future__ import annotations
+
+import json
+import re
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import read_png, run_cli
+
+
+@pytest.fixture(scope="module")
+def atlas(tmp_path_factory):
+    from shadelab import atlas as A
+    A._load_modes()
+    out = tmp_path_factory.mktemp("atlas")
+    data = A.run_atlas(list(A.MODES), quick=True, out=out, progress=False)
+    return {"out": out, "json": data, "modes": {m["id"]: m for m in data["modes"]}}
+
+
+def entry(atlas, mode_id):
+    return atlas["modes"][mode_id]
+
+
+def series(e, name):
+    return e["series"][name]
+
+
+def test_every_mode_the_issue_names_is_there_with_its_fields(atlas):
+    ids = set(atlas["modes"])
+    named = {"gouraud-highlight", "mach-bands", "phong-vs-blinn", "shininess-zero", "dark-side-highlight",
+             "unnormalised-normals", "sphere-poles", "outline-tessellation", "screen-linear-interpolation",
+             "distance-factor", "shadow-light-height", "shadow-off-floor", "shadow-z-fighting",
+             "shadow-double-blend", "shadow-below-plane", "shadow-colour", "rounding-ties", "depth-precision"}
+    assert named <= ids, named - ids
+    out = atlas["out"]
+    for e in atlas["json"]["modes"]:
+        for k in ("id", "title", "equation", "parameter", "values", "metric", "unit", "measured", "predicted",
+                  "threshold", "worst", "pictures", "chart", "test", "fix", "fix_measured"):
+            assert k in e, (e["id"], k)
+        assert len(e["measured"]) == len(e["values"]) and e["pictures"] and e["worst"]
+        for p in e["pictures"] + [e["chart"]]:
+            assert (out / p).stat().st_size > 0, p
+        name = e["test"].split("::")[1]
+        assert name in globals(), e["test"]                  # the test the page names exists
+    rows = (out / "atlas.csv").read_text().splitlines()
+    assert len(rows) == 1 + sum(len(e["values"]) for e in atlas["json"]["modes"])
+
+
+def test_list_and_bad_input():
+    r = run_cli("atlas", "--list")
+    assert r.returncode == 0 and "gouraud-highlight" in r.stdout and len(r.stdout.splitlines()) >= 18
+    r = run_cli("atlas", "no-such-mode")
+    assert r.returncode == 2 and r.stderr.count("\n") == 1 and "atlas --list" in r.stderr
+
+
+def test_the_page_loads_in_headless_chromium(atlas, tmp_path):
+    exe = shutil.which("chromium") or shutil.which("chromium-browser")
+    assert exe, "Debian's chromium is needed (scripts/setup installs it)"
+    flags = ["--headless", "--no-sandbox", "--disable-gpu", "--no-first-run", "--disable-background-networking",
+             "--disable-component-update", "--disable-sync", "--hide-scrollbars", f"--user-data-dir={tmp_path}/p"]
+    url = (atlas["out"] / "index.html").as_uri()
+    r = subprocess.run([exe, *flags, "--virtual-time-budget=20000", "--dump-dom", url], capture_output=True,
+                       text=True, timeout=180)
+    body = dict(re.findall(r'([\w-]+)="([^"]*)"', re.search(r"<body([^>]*)>", r.stdout).group(1)))
+    assert body.get("data-loaded") == "yes"
+    n, ok = int(body["data-images"]), int(body["data-images-ok"])
+    assert n >= 3 * len(atlas["modes"]) and ok == n, body.get("data-images-broken")
+    shot = tmp_path / "atlas.png"
+    r = subprocess.run([exe, *flags, f"--screenshot={shot}", "--window-size=1200,1600", url], capture_output=True,
+                       text=True, timeout=180)
+    px = read_png(shot)[..., :3]
+    assert px.shape[:2] == (1600, 1200) and len(np.unique(px.reshape(-1, 3), axis=0)) > 32
+
+
+# ---------------------------------------------------------------------- one test per mode
+
+def test_gouraud_highlight(atlas):
+    e = entry(atlas, "gouraud-highlight")
+    for t, m, p in zip(e["values"], e["measured"], e["predicted"]):
+        assert m <= p + 2, (t, m, p)                        # no more than a quad's half diagonal allows
+        if p > 10:
+            assert m >= 0.3 * p, (t, m, p)                  # and the sweep of angles finds most of it
+    assert e["measured"] == sorted(e["measured"], reverse=True)
+    assert max(series(e, "flicker n = 64")) > 2            # the highlight flickers as the sphere turns
+
+
+def test_mach_bands(atlas):
+    e = entry(atlas, "mach-bands")
+    assert all(m <= p for m, p in zip(e["measured"], e["predicted"])), e
+    assert e["measured"][0] > e["threshold"] and e["measured"][0] > e["measured"][-1]
+
+
+def test_phong_vs_blinn(atlas):
+    e = entry(atlas, "phong-vs-blinn")
+    k = dict(zip(e["values"], e["measured"]))
+    assert abs(k[10] - 4.0) <= 0.3, k                     # 4n holds near the mirror direction
+    assert k[120] < 3.0, k                                 # and breaks as L and V part
+    local = dict(zip(e["values"], series(e, "fitted k, local viewer")))
+    assert abs(local[10] - 4.0) <= 0.3, local
+
+
+def test_shininess_zero(atlas):
+    e = entry(atlas, "shininess-zero")
+    for v, m, p in zip(e["values"], e["measured"], e["predicted"]):
+        if v == "n=0 att":                                  # Mesa's (N.L)^(N.L)
+            assert 0.4 * p <= m <= p, (v, m, p)
+        else:
+            assert m <= 6, (v, m)                           # Gouraud's own error only
+    assert max(series(e, "legacy vs gl (1/255)")) <= 1
+    assert sum(series(e, "NaN pixels, numpy float")) == 0
+
+
+def test_dark_side_highlight(atlas):
+    e = entry(atlas, "dark-side-highlight")
+    for n, m, p in zip(e["values"], e["measured"], e["predicted"]):
+        assert 0.6 * p - 2 <= m <= p + 5, (n, m, p)
+
+
+def test_unnormalised_normals(atlas):
+    e = entry(atlas, "unnormalised-normals")
+    for t, m, p in zip(e["values"], e["measured"], e["predicted"]):
+        assert 0.4 * p <= m <= p, (t, m, p)
+
+
+def test_screen_linear_interpolation(atlas):
+    e = entry(atlas, "screen-linear-interpolation")
+    assert all(m <= p for m, p in zip(e["measured"], e["predicted"])), e
+    assert max(e["measured"]) > 2                            # the floor shows it; the sphere hardly
+    assert max(series(e, "on the sphere (50x50)")) <= 1
+
+
+def test_distance_factor(atlas):
+    e = entry(atlas, "distance-factor")
+    g, ph = dict(zip(e["values"], e["measured"])), dict(zip(e["values"], series(e, "Phong shading")))
+    assert g[1.5] > e["threshold"] and g[1.05] > e["threshold"]
+    assert all(v <= e["threshold"] for v in ph.values()), ph
+    assert "0 NaN pixels" in e["notes"]
+
+
+def test_outline_tessellation(atlas):
+    e = entry(atlas, "outline-tessellation")
+    for size, m, p, f in zip(e["values"], e["measured"], e["predicted"], e["fix_measured"]):
+        assert m <= p, (size, m, p)
+        assert f <= 1 / 3, (size, f)                        # auto keeps the mean within a third of a pixel
+    assert e["measured"][-1] > series(e, "predicted for edges only")[-1]   # the diagonals, not the edges
+
+
+def test_sphere_poles(atlas):
+    e = entry(atlas, "sphere-poles")
+    for st, m in zip(e["values"], e["measured"]):
+        if st <= 16:
+            assert m == 0, (st, m)                          # GLU and shadelab agree while stacks <= slices
+
+
+def test_shadow_light_height(atlas):
+    e = entry(atlas, "shadow-light-height")
+    assert all(m <= 0.5 for m in e["measured"]), e["measured"]   # measured: GL's clipping at w' = 0 keeps it right
+    assert max(series(e, "numpy vs gl, px over 1/255")) == 0
+
+
+def test_shadow_off_floor(atlas):
+    e = entry(atlas, "shadow-off-floor")
+    assert max(e["measured"]) > 100 and all(f == 0 for f in e["fix_measured"]), e
+    for m, p in zip(e["measured"], e["predicted"]):
+        assert abs(m - p) <= 0.1 * p + 30, (m, p)
+
+
+def test_shadow_z_fighting(atlas):
+    e = entry(atlas, "shadow-z-fighting")
+    assert all(m <= p + 0.5 for m, p in zip(e["measured"], e["predicted"])), e
+    assert all(f <= 0.5 for f in e["fix_measured"]), e["fix_measured"]
+    assert all(b <= a + 0.5 for a, b in zip(e["measured"], series(e, "24-bit depth")))
+
+
+def test_shadow_double_blend(atlas):
+    e = entry(atlas, "shadow-double-blend")
+    assert all(m > 10 for m in e["measured"]) and all(f == 0 for f in e["fix_measured"]), e
+    ratios = [r for r in series(e, "stencil: shadowed / lit floor (x100)") if r is not None]
+    assert ratios and all(abs(r - 10) <= 1 for r in ratios), ratios
+
+
+def test_shadow_below_plane(atlas):
+    e = entry(atlas, "shadow-below-plane")
+    m = dict(zip(e["values"], e["measured"]))
+    assert m[-1.5] == 0 and m[0.0] > 1, m
+    assert all(f <= 0.2 for f in e["fix_measured"]), e["fix_measured"]
+
+
+def test_shadow_colour(atlas):
+    e = entry(atlas, "shadow-colour")
+    assert e["measured"] == e["predicted"], e
+
+
+def test_rounding_ties(atlas):
+    e = entry(atlas, "rounding-ties")
+    for k, m, p in zip(e["values"], e["measured"], e["predicted"]):
+        assert abs(m - p) <= 0.5, (k, m, p)
+    assert dict(zip(e["values"], e["measured"]))[-1] == 0      # one ulp below is a tie: to even, no flip
+
+
+def test_depth_precision(atlas):
+    e = entry(atlas, "depth-precision")
+    assert all(m <= p + 0.2 for m, p in zip(e["measured"], e["predicted"])), e
+    assert e["measured"][0] == 0
+
+
+def test_atlas_json_on_disk_matches(atlas):
+    data = json.loads((atlas["out"] / "atlas.json").read_text())
+    assert [m["id"] for m in data["modes"]] == list(atlas["modes"])
+    assert Path(atlas["out"] / "index.html").read_text().count('class="card"') == len(atlas["modes"])
