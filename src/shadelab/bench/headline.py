@@ -36,6 +36,13 @@ def headline(results: list) -> dict:
     ratio("gl", "pyrender", 0.25)
     ratio("gl", "legacy", 1.0)
     ratio("numpy", "gl")
+    out["auto_vs_50"] = auto_against_chapter(results)
+    for a in out["auto_vs_50"]:
+        out["lines"].append(
+            f"auto {a['auto']} against 50x50 [{a['scene']} {a['size']}x{a['size']} gl {a['shading']}]: "
+            f"{a['triangles_auto']} triangles against {a['triangles_50']}, {a['ms_auto']:.2f} against "
+            f"{a['ms_50']:.2f} ms, within 2/255 {a['within2_auto']:.2%} against {a['within2_50']:.2%} "
+            f"({'equal or better' if a['within2_auto'] >= a['within2_50'] - 1e-4 else 'worse'})")
     cold = cold_render_seconds()
     out["cold_render_s"] = cold
     out["lines"].append(f"cold `shadelab render sphere`: {', '.join(f'{t:.2f}' for t in cold)} s "
@@ -46,6 +53,26 @@ def headline(results: list) -> dict:
     out["lines"].append(f"--sweep-angle 0:360:5 to PNG frames: {sweep_ms:.2f} ms/frame against {bare_ms:.2f} bare "
                         f"= {sweep_ms / bare_ms:.2f}x "
                         f"(goal <= 1.3: {'met' if sweep_ms / bare_ms <= 1.3 else 'missed'})")
+    return out
+
+
+def auto_against_chapter(results: list) -> list:
+    """--tessellation auto against the chapter's 50x50 in the same run: triangles, ms/frame and
+    error against the truth, per scene, size and shading of the gl backend."""
+    rows = {}
+    for r in results:
+        if r["backend"] == "gl" and str(r["tessellation"]) in ("auto", "50"):
+            rows[(r["scene"], r["width"], r["shading"], str(r["tessellation"]))] = r
+    out = []
+    for (scene, size, shading, tess), a in sorted(rows.items()):
+        b = rows.get((scene, size, shading, "50"))
+        if tess != "auto" or b is None:
+            continue
+        out.append({"scene": scene, "size": size, "shading": shading, "auto": f"{a['slices']}x{a['stacks']}",
+                    "triangles_auto": a["triangles"], "triangles_50": b["triangles"],
+                    "ms_auto": a["ms_median"], "ms_50": b["ms_median"],
+                    "within2_auto": a["within2"], "within2_50": b["within2"],
+                    "err_mean_auto": a["err_mean"], "err_mean_50": b["err_mean"]})
     return out
 
 
