@@ -13,7 +13,7 @@ SRC = Path(__file__).resolve().parent.parent / "src" / "shadelab"
 # lower number = lower in the data path; a module may import its own layer or below
 LAYERS = {
     "errors": 0, "shadelab": 0, "scenes": 0,
-    "scene": 1, "glmath": 1, "geometry": 1, "lighting": 1, "shaders": 1, "files": 1,
+    "scene": 1, "glmath": 1, "geometry": 1, "meshes": 1, "lighting": 1, "shaders": 1, "files": 1,
     "frame": 2, "contexts": 2,
     "backends": 3, "rasterizer": 3, "tessellation": 3,
     "request": 4,                  # the flags that make a Scene (and name the backends)

@@ -21,7 +21,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from shadelab import geometry, glmath
+from shadelab import geometry, glmath, meshes
 from shadelab.geometry import Mesh
 from shadelab.scene import Scene
 
@@ -72,6 +72,17 @@ class Sphere:
     stacks: int
 
 
+@dataclass(frozen=True, eq=False)
+class PolygonMesh:
+    """A mesh file's polygons (shadelab.meshes) drawn where the sphere was: GL_TRIANGLES, each
+    polygon a fan from its first vertex, in file order, with a glNormal at every vertex;
+    `mesh` holds the vertices as drawn, `normals` names the rule that made their normals."""
+    source: str
+    normals: str
+    crease: float | None
+    mesh: Mesh
+
+
 @dataclass(frozen=True)
 class Floor:
     """The floor quad: the plane y = height, |x|, |z| <= size, lit with `normal`."""
@@ -87,7 +98,7 @@ class Shadow:
     the object space of `caster_modelview` (the draw's modelview before the shadow matrix)."""
     plane: tuple
     light: tuple
-    caster: Sphere
+    caster: Sphere | PolygonMesh
     caster_modelview: np.ndarray
 
 
@@ -95,7 +106,7 @@ class Shadow:
 class Draw:
     name: str                   # sphere, floor, shadow, axes, arrowheads, marker: for people
     mesh: Mesh
-    shape: Sphere | Floor | Shadow | None   # None: no exact form (the axes' lines, the arrowheads)
+    shape: Sphere | PolygonMesh | Floor | Shadow | None   # None: no exact form (the axes' lines, the arrowheads)
     calls: tuple                # the matrix calls after the view: ("glRotatef", a, x, y, z), ...
     modelview: np.ndarray       # (4, 4) float32, current at the draw
     mvp: np.ndarray             # (4, 4) float32, projection @ modelview as Mesa multiplies it
@@ -172,6 +183,14 @@ def outside_view_volume(mvp: np.ndarray, positions: np.ndarray) -> bool:
     return bool(np.any(np.abs(clip[:, :3]) > w))
 
 
+def caster(s: Scene) -> tuple[Sphere | PolygonMesh, Mesh]:
+    """The object the chapter's scene turns and lights: gluSphere, or the [mesh] in its place."""
+    if not s.mesh_path:
+        return Sphere(s.sphere_radius, s.slices, s.stacks), sphere_mesh(s.sphere_radius, s.slices, s.stacks)
+    loaded = meshes.load(s.mesh_path, s.mesh_normals, s.mesh_crease, s.mesh_scale, s.mesh_translate, s.mesh_fit)
+    return PolygonMesh(s.mesh_path, s.mesh_normals, s.mesh_crease, loaded.mesh), loaded.mesh
+
+
 _AXES = geometry.axes_lines()
 _ARROWS = geometry.axes_arrowheads()
 FLOOR_NORMAL = (0.0, 1.0, 0.0)    # the listing's floor_normal (its value is the SuperBible's)
@@ -210,9 +229,9 @@ def build_frame(s: Scene) -> Frame:
         if mesh.last_normal is not None:
             state["normal"] = mesh.last_normal
 
-    sphere = Sphere(s.sphere_radius, s.slices, s.stacks)
-    sphere_draw_mesh = sphere_mesh(s.sphere_radius, s.slices, s.stacks)
-    draw("sphere", sphere_draw_mesh, sphere, (rotate,), model, s.sphere_color, s.lighting)
+    sphere, sphere_draw_mesh = caster(s)
+    draw("mesh" if s.mesh_path else "sphere", sphere_draw_mesh, sphere, (rotate,), model,
+         s.mesh_color if s.mesh_path else s.sphere_color, s.lighting)
     if s.floor:
         # GL_QUADS: the diagonal follows the draw module's path (see geometry.floor_quad)
         quad = floor_mesh(s.floor_height, s.floor_size, "fan")

@@ -144,6 +144,7 @@ def add_render_flags(r: argparse.ArgumentParser, backend: bool = True) -> None:
                         "auto: as few as the picture needs")
     r.add_argument("--interpolation", choices=INTERPOLATIONS,
                    help="perspective (GL smooth, default) or scanline (the chapter's 5.3 form; numpy backend)")
+    add_mesh_flags(r)
     r.add_argument("--platform", choices=["egl", "osmesa"], default="egl",
                    help="the headless Mesa context: egl (default) or osmesa")
     if backend:
@@ -151,6 +152,25 @@ def add_render_flags(r: argparse.ArgumentParser, backend: bool = True) -> None:
         r.add_argument("--backend", choices=BACKENDS, default="gl",
                        help="gl (GLSL, default), legacy (fixed-function GL), numpy, analytic (ray-cast truth), "
                             "pyrender")
+
+
+def add_mesh_flags(r: argparse.ArgumentParser) -> None:
+    """The [mesh] table's vertex normals, for a scene that draws a mesh file."""
+    from shadelab.meshes import NORMALS
+    r.add_argument("--normals", choices=NORMALS,
+                   help="a mesh's vertex normals: chapter (5.3: the unweighted average of its polygons' normals), "
+                        "angle or area (weighted), face (each polygon's own), file (the file's)")
+    r.add_argument("--crease", type=parse_number("--crease", 0, 180), metavar="DEG",
+                   help="a mesh's normals are not averaged across edges sharper than DEG degrees, 0..180")
+
+
+def with_mesh_flags(scene: Scene, args: argparse.Namespace) -> Scene:
+    from shadelab.scene import with_overrides
+
+    normals, crease = getattr(args, "normals", None), getattr(args, "crease", None)
+    if (normals is not None or crease is not None) and not scene.mesh_path:
+        raise UsageError("--normals and --crease apply to a mesh; this scene draws the sphere")
+    return with_overrides(scene, mesh_normals=normals, mesh_crease=crease)
 
 
 def scene_for(args: argparse.Namespace) -> Scene:
@@ -170,6 +190,7 @@ def scene_for(args: argparse.Namespace) -> Scene:
     if auto:   # prints `tessellation SxT` on stderr
         from shadelab import tessellation
         scene = tessellation.apply(scene)
+    scene = with_mesh_flags(scene, args)
     return scene
 
 

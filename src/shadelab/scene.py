@@ -14,6 +14,7 @@ from dataclasses import dataclass, field, fields, replace
 from importlib import resources
 from pathlib import Path
 
+from shadelab import meshes
 from shadelab.errors import UsageError
 
 MAX_SIZE = 8192          # largest width or height (llvmpipe's renderbuffer limit is 16384)
@@ -54,6 +55,14 @@ class Scene:
     sphere_color: tuple = (1.0, 0.0, 0.0)
     slices: int = 50
     stacks: int = 50
+    # a mesh file drawn where the sphere was ([mesh], shadelab.meshes); "" draws the sphere
+    mesh_path: str = ""
+    mesh_normals: str = "chapter"
+    mesh_crease: float | None = None
+    mesh_color: tuple = (1.0, 0.0, 0.0)
+    mesh_scale: tuple = (1.0, 1.0, 1.0)
+    mesh_translate: tuple = (0.0, 0.0, 0.0)
+    mesh_fit: bool = False
     marker_radius: float = 0.1
     marker_color: tuple = (1.0, 1.0, 1.0)
     marker_slices: int = 50
@@ -154,6 +163,14 @@ def _size(v, what):
     return int(v[0]), int(v[1])
 
 
+def _scale(v, what):
+    """One number or three, each > 0."""
+    scale = _vector(3)(v, what) if isinstance(v, (list, tuple)) else (_number(v, what),) * 3
+    if min(scale) <= 0:
+        raise UsageError(f"{what} must be > 0, got {v!r}")
+    return scale
+
+
 _color3 = _vector(3, 0.0, 1.0)
 _color4 = _vector(4, 0.0, 1.0)
 
@@ -171,6 +188,10 @@ SCHEMA = {
     "material": {"specular": ("material_specular", _color4), "shininess": ("shininess", _real(0, 128))},
     "sphere": {"radius": ("sphere_radius", _real(0, lo_open=True)), "color": ("sphere_color", _color3),
                "slices": ("slices", _int(3, MAX_TESSELLATION)), "stacks": ("stacks", _int(2, MAX_TESSELLATION))},
+    "mesh": {"path": ("mesh_path", _string), "normals": ("mesh_normals", _choice(meshes.NORMALS)),
+             "crease": ("mesh_crease", _real(0, 180)), "color": ("mesh_color", _color3),
+             "scale": ("mesh_scale", _scale), "translate": ("mesh_translate", _vector(3)),
+             "fit": ("mesh_fit", _bool)},
     "marker": {"radius": ("marker_radius", _real(0, lo_open=True)), "color": ("marker_color", _color3),
                "slices": ("marker_slices", _int(3, MAX_TESSELLATION)),
                "stacks": ("marker_stacks", _int(2, MAX_TESSELLATION))},
@@ -207,11 +228,40 @@ def scene_from_dict(data: dict, origin: str) -> Scene:
                 values.update(zip(target, v))
             elif target is not None:
                 values[target] = v
+    _mesh_table(data, values, origin)
     if "name" not in values:
         values["name"] = Path(origin).stem
     if values.get("shadow") and not values.get("floor"):
         raise UsageError(f"{origin}: [shadow] needs a [floor] to fall on")
     return validate(Scene(**values, source=origin))
+
+
+def _mesh_table(data: dict, values: dict, origin: str) -> None:
+    """[mesh] replaces [sphere]; its path is relative to the scene file."""
+    if "mesh" not in data:
+        return
+    if "sphere" in data:
+        raise UsageError(f"{origin}: [mesh] replaces [sphere]: give one of them")
+    if "mesh_path" not in values:
+        raise UsageError(f"{origin}: [mesh] needs a path")
+    values["mesh_path"] = mesh_file(values["mesh_path"], Path(origin).parent, f"{origin}: mesh.path")
+
+
+def mesh_file(path: str, base: Path, what: str) -> str:
+    """The mesh file's absolute path (`sample:NAME` names a shipped sample), checked to exist."""
+    if not path:
+        raise UsageError(f"{what} must not be empty")
+    p = meshes.resolve(path, base)
+    meshes.check_path(p)
+    return str(p.resolve())
+
+
+def mesh_scene(path: str) -> Scene:
+    """`shadelab render model.obj`: the sphere scene with the mesh in the sphere's place, centred
+    and scaled to the unit sphere."""
+    file = mesh_file(path, Path.cwd(), "mesh")
+    name = path[len(meshes.SAMPLE_PREFIX):] if path.startswith(meshes.SAMPLE_PREFIX) else Path(path).stem
+    return validate(replace(load_scene("sphere"), name=name, mesh_path=file, mesh_fit=True, source=path))
 
 
 def validate(s: Scene) -> Scene:
@@ -227,18 +277,24 @@ def validate(s: Scene) -> Scene:
         raise UsageError("camera.up must not be parallel to the view direction")
     if sum(s.attenuation) <= 0:
         raise UsageError("light0.attenuation must not be all zero (the distance factor would be infinite)")
+    if s.mesh_crease is not None and s.mesh_normals in ("face", "file"):
+        raise UsageError(f"mesh.crease applies to the averaged normals (chapter, angle, area), "
+                         f"not to normals = {s.mesh_normals!r}")
     return s
 
 
 def load_scene(name_or_path: str) -> Scene:
     """A built-in scene by name (sphere, shadow, specular) or a TOML file by path."""
+    if name_or_path.startswith(meshes.SAMPLE_PREFIX) or Path(name_or_path).suffix.lower() in meshes.SUFFIXES:
+        return mesh_scene(name_or_path)
     if name_or_path in BUILTIN:
         text = resources.files("shadelab.scenes").joinpath(f"{name_or_path}.toml").read_text()
         origin = f"{name_or_path}.toml"
     else:
         path = Path(name_or_path)
         if path.suffix != ".toml":
-            raise UsageError(f"unknown scene {name_or_path!r} (built-in: {', '.join(BUILTIN)}; or a .toml file)")
+            raise UsageError(f"unknown scene {name_or_path!r} (built-in: {', '.join(BUILTIN)}; a .toml file; "
+                             f"or a mesh file: {', '.join(meshes.SUFFIXES)})")
         try:
             text = path.read_text(encoding="utf-8")
         except OSError as e:

@@ -163,6 +163,9 @@ def _stacks(slices: int) -> int:
 
 def apply(s: Scene, quiet: bool = False) -> Scene:
     """The scene with the automatic tessellation, announced on stderr as `tessellation SxT`."""
+    if s.mesh_path:
+        from shadelab.errors import UsageError
+        raise UsageError("--tessellation auto sizes the sphere's grid, and this scene draws a mesh in its place")
     slices, stacks = choose(s)
     if not quiet:
         print(f"tessellation {slices}x{stacks}", file=sys.stderr)

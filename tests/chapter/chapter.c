@@ -25,8 +25,14 @@
  *    (axes) or puntos() (marker).
  *  - GLUT's window becomes an OSMesa buffer, or with "fbo" a framebuffer object (as shadelab
  *    draws), read back with glReadPixels; main() and its argument parsing are not the book's.
+ *  - With "mesh=FILE", a mesh takes the place of the red gluSphere(Sphere, 1, slices, stacks) in
+ *    paint_esfera() and paint_sombra() (its shadow pass too): malla() draws the triangles FILE
+ *    lists, glBegin(GL_TRIANGLES) with a glNormal3f before each glVertex3f. FILE is text: the
+ *    number of triangles, then for each corner "nx ny nz x y z". The test that writes it
+ *    (tests/test_meshes_literal.py) parses the mesh file and computes the normals itself.
  *
  * usage: chapter SCENE W H ANGLE LX LY LZ BRILLO ESPECULAR L AXES MARKER SLICES STACKS OUT [fbo]
+ *                [mesh=FILE]
  *   SCENE: 0 sphere (paint_esfera), 1 shadow (paint_sombra), 2 specular (paint_especular).
  *   Writes W*H RGBA bytes, bottom row first.
  */
@@ -37,6 +43,7 @@
 #include <GL/glu.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 /* ---- values the listing uses and does not print (OpenGL SuperBible) ------------------- */
 #define SIZEFLOOR 4.0f
@@ -56,6 +63,33 @@ int l = 1, Especular = 1, Brillo = 64;
 int ver_ejes = 1, ver_puntos = 1, slices = 50, stacks = 50;
 static const double camera_eye[3][3] = {{3.0, 2.5, 6.0}, {2.0, 6.0, 12.0}, {4.0, 3.0, 9.0}};
 static int escena;
+static int mesh_corners = 0;       /* not the book's: a mesh in the sphere's place (mesh=FILE) */
+static GLfloat *mesh_data = NULL;  /* 6 floats per corner: nx ny nz x y z */
+
+/* ---- not the book's: the mesh in the sphere's place ------------------------------------- */
+
+static int leer_malla(const char *path)
+{
+    FILE *f = fopen(path, "r");
+    int triangles;
+    if (!f || fscanf(f, "%d", &triangles) != 1 || triangles <= 0) return 0;
+    mesh_corners = 3 * triangles;
+    mesh_data = malloc(sizeof(GLfloat) * 6 * mesh_corners);
+    for (int i = 0; i < 6 * mesh_corners; i++)
+        if (fscanf(f, "%f", &mesh_data[i]) != 1) return 0;
+    fclose(f);
+    return 1;
+}
+
+static void malla(void)
+{
+    glBegin(GL_TRIANGLES);
+    for (int i = 0; i < mesh_corners; i++) {
+        glNormal3f(mesh_data[6 * i], mesh_data[6 * i + 1], mesh_data[6 * i + 2]);
+        glVertex3f(mesh_data[6 * i + 3], mesh_data[6 * i + 4], mesh_data[6 * i + 5]);
+    }
+    glEnd();
+}
 
 /* ---- the book's functions, as printed --------------------------------------------------- */
 
@@ -202,6 +236,7 @@ void paint_esfera(void)
         glColor3f(1.0f, 0.0f, 0.0f);
         gluQuadricDrawStyle(Sphere, GLU_FILL);
         gluQuadricNormals(Sphere, GLU_SMOOTH);
+        if (mesh_corners) malla(); else
         gluSphere(Sphere, 1, slices, stacks);
     glPopMatrix();
     if (ver_ejes) ejes();
@@ -221,6 +256,7 @@ void paint_sombra(void)
     glColor3f(1.0f, 0.0f, 0.0f);
     gluQuadricDrawStyle(Sphere, GLU_FILL);
     gluQuadricNormals(Sphere, GLU_SMOOTH);
+    if (mesh_corners) malla(); else
     gluSphere(Sphere, 1, slices, stacks);
     glBegin(GL_QUADS);
     glColor3f(0.0f, 0.0f, 1.0f);
@@ -237,6 +273,7 @@ if(l==1){
     glDisable(GL_LIGHTING);
     glColor4f(0.0,0.0,0.0,0.9);
     myShadowMatrix(floor_equation,lightPos);
+    if (mesh_corners) malla(); else
     gluSphere(Sphere, 1, slices, stacks);
     glEnable(GL_LIGHTING);
 }
@@ -281,9 +318,16 @@ void paint_especular(void)
 
 int main(int argc, char **argv)
 {
-    if (argc != 16 && argc != 17) {
+    int fbo = 0;
+    for (int i = 16; i < argc; i++) {
+        if (strcmp(argv[i], "fbo") == 0) fbo = 1;
+        else if (strncmp(argv[i], "mesh=", 5) == 0) {
+            if (!leer_malla(argv[i] + 5)) { fprintf(stderr, "chapter: cannot read %s\n", argv[i] + 5); return 2; }
+        } else argc = 0;
+    }
+    if (argc < 16) {
         fprintf(stderr, "usage: chapter SCENE W H ANGLE LX LY LZ BRILLO ESPECULAR L AXES MARKER "
-                        "SLICES STACKS OUT [fbo]\n");
+                        "SLICES STACKS OUT [fbo] [mesh=FILE]\n");
         return 2;
     }
     escena = atoi(argv[1]);
@@ -306,10 +350,10 @@ int main(int argc, char **argv)
         fprintf(stderr, "chapter: OSMesa context failed\n");
         return 1;
     }
-    if (argc == 17) {
-        GLuint fbo, rb[2];
-        glGenFramebuffers(1, &fbo);
-        glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    if (fbo) {
+        GLuint fb, rb[2];
+        glGenFramebuffers(1, &fb);
+        glBindFramebuffer(GL_FRAMEBUFFER, fb);
         glGenRenderbuffers(2, rb);
         glBindRenderbuffer(GL_RENDERBUFFER, rb[0]);
         glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, w, h);
@@ -325,7 +369,7 @@ int main(int argc, char **argv)
     if (escena == 1) paint_sombra();
     if (escena == 2) paint_especular();
     glFinish();
-    if (argc == 17) {
+    if (fbo) {
         glPixelStorei(GL_PACK_ALIGNMENT, 1);
         glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, buffer);
     }

@@ -32,12 +32,19 @@ def build(directory) -> Path:
 
 def run(binary, scene: str, width=512, height=512, angle=0.0, light=(5.0, 5.0, 5.0), brillo=64,
         especular=True, lighting=True, axes=True, marker=True, slices=50, stacks=50,
-        fbo=True) -> np.ndarray:
-    """The literal run's picture. `brillo` is the slider's integer (glMateriali)."""
+        fbo=True, mesh=None) -> np.ndarray:
+    """The literal run's picture. `brillo` is the slider's integer (glMateriali). `mesh`: (T, 3, 6)
+    corners (nx, ny, nz, x, y, z) drawn in the red sphere's place (sphere and shadow scenes)."""
     with tempfile.TemporaryDirectory() as d:
         out = Path(d) / "out.rgba"
         args = [binary, SCENES[scene], width, height, angle, *light, int(brillo), int(especular),
                 int(lighting), int(axes), int(marker), slices, stacks, out] + (["fbo"] if fbo else [])
+        if mesh is not None:
+            corners = np.asarray(mesh, np.float32).reshape(-1, 6)
+            path = Path(d) / "mesh.txt"
+            path.write_text(f"{len(corners) // 3}\n" + "\n".join(" ".join(format(float(c), ".9g") for c in row)
+                                                               for row in corners) + "\n")
+            args.append(f"mesh={path}")
         r = subprocess.run([str(a) for a in args], capture_output=True, text=True)
         if r.returncode != 0:
             raise RuntimeError(f"chapter failed ({r.returncode}): {r.stderr}")

@@ -25,7 +25,7 @@ import numpy as np
 
 from shadelab.backends import Image
 from shadelab.errors import UsageError
-from shadelab.frame import Draw, Floor, Frame, Shadow, Sphere
+from shadelab.frame import Draw, Floor, Frame, PolygonMesh, Shadow, Sphere
 from shadelab.lighting import light0_color, normalize
 
 CHUNK = 1 << 18   # pixels cast at once: bounds memory at 2048x2048 and above
@@ -38,6 +38,10 @@ class AnalyticBackend:
         self.platform = platform   # no GL: the platform is accepted and unused
 
     def render(self, frame: Frame, float_target: bool = False) -> Image:
+        if any(isinstance(d.shape, PolygonMesh) or isinstance(getattr(d.shape, "caster", None), PolygonMesh)
+               for d in frame.draws):
+            raise UsageError("the analytic backend ray-casts exact spheres and planes and a mesh has no exact "
+                             "form: render it with --backend gl, legacy, numpy or pyrender")
         refused = [d.name for d in frame.draws if d.shape is None]
         if refused:
             raise UsageError(f"the analytic backend ray-casts spheres, the floor and its shadow only, "

@@ -26,10 +26,12 @@ import numpy as np
 
 from shadelab.backends import Image
 from shadelab.errors import UsageError
-from shadelab.frame import Draw, Floor, Frame, Shadow, Sphere
+from shadelab.frame import Draw, Floor, Frame, PolygonMesh, Shadow, Sphere
 
 if TYPE_CHECKING:
     from OpenGL.GLU.quadrics import GLUQuadric
+
+    from shadelab.geometry import Mesh
 
 _platform_bound: str | None = None
 
@@ -260,8 +262,38 @@ def sombra(d: Draw, q: GLUQuadric) -> None:
     GL.glDisable(GL.GL_LIGHTING)
     GL.glColor4f(*d.color)
     caster = d.shape.caster
-    GLU.gluSphere(q, caster.radius, caster.slices, caster.stacks)
+    if isinstance(caster, PolygonMesh):
+        polygons(caster.mesh)
+    else:
+        GLU.gluSphere(q, caster.radius, caster.slices, caster.stacks)
     GL.glEnable(GL.GL_LIGHTING)
+
+
+def malla(d: Draw) -> None:
+    """A mesh file in the sphere's place: glColor3f, then its polygons."""
+    from OpenGL import GL
+    GL.glColor3f(*d.color[:3])
+    polygons(d.shape.mesh)
+
+
+def polygons(mesh: Mesh) -> None:
+    """The mesh's triangles (each polygon a fan from its first vertex, in file order) from vertex
+    and normal arrays: glDrawElements(GL_TRIANGLES), the same primitives glBegin(GL_TRIANGLES)
+    with a glNormal3fv before each glVertex3fv would make. GL leaves the current normal
+    indeterminate after an array draw (OpenGL 2.1, section 2.8); immediate mode would have left
+    the last vertex's, and the axes drawn next are lit with it, so it is set to that."""
+    from OpenGL import GL
+    P = np.ascontiguousarray(mesh.positions, np.float32)
+    N = np.ascontiguousarray(mesh.normals, np.float32)
+    indices = np.ascontiguousarray(mesh.indices, np.uint32)
+    GL.glEnableClientState(GL.GL_VERTEX_ARRAY)
+    GL.glEnableClientState(GL.GL_NORMAL_ARRAY)
+    GL.glVertexPointer(3, GL.GL_FLOAT, 0, P)
+    GL.glNormalPointer(GL.GL_FLOAT, 0, N)
+    GL.glDrawElements(GL.GL_TRIANGLES, indices.size, GL.GL_UNSIGNED_INT, indices)
+    GL.glDisableClientState(GL.GL_NORMAL_ARRAY)
+    GL.glDisableClientState(GL.GL_VERTEX_ARRAY)
+    GL.glNormal3fv(N[indices[-1, -1]])
 
 
 def suelo(d: Draw) -> None:
@@ -301,6 +333,8 @@ def paint(f: Frame, q: GLUQuadric) -> None:
             sombra(d, q)
         elif isinstance(d.shape, Sphere):
             esfera(d, q)
+        elif isinstance(d.shape, PolygonMesh):
+            malla(d)
         elif isinstance(d.shape, Floor):
             suelo(d)
         else:

@@ -35,7 +35,7 @@ import numpy as np
 
 from shadelab.backends import Image
 from shadelab.errors import UsageError
-from shadelab.frame import Draw, Frame, Sphere
+from shadelab.frame import Draw, Frame, PolygonMesh, Sphere
 
 if TYPE_CHECKING:
     import pyrender
@@ -175,8 +175,8 @@ class PyrenderBackend:
         pose = np.eye(4)
         if p[3] != 0:
             # a point light's radiance falls off as 1/d^2: scale it so that the scene's first
-            # sphere receives the light's diffuse intensity, as GL's unattenuated light gives it
-            sphere = next((d for d in frame.draws if d.lit and isinstance(d.shape, Sphere)), None)
+            # sphere (or mesh in its place) receives the light's diffuse intensity, as GL's unattenuated light gives it
+            sphere = next((d for d in frame.draws if d.lit and isinstance(d.shape, (Sphere, PolygonMesh))), None)
             centre = sphere.modelview[:3, 3].astype(np.float64) if sphere is not None else np.zeros(3)
             pose[:3, 3] = p[:3] / p[3]
             dist2 = float(np.sum((pose[:3, 3] - centre) ** 2)) or 1.0
