@@ -123,9 +123,10 @@ def check_path(path: str | os.PathLike) -> Path:
     return p
 
 
-def _trimesh_parts(path: Path) -> list:
-    """The file's triangle meshes as trimesh reads them, transforms applied, order and
-    vertices as in the file (process=False, maintain_order=True)."""
+def _trimesh_parts(path: Path) -> list[tuple[np.ndarray, np.ndarray, np.ndarray | None]]:
+    """The file's triangle meshes as trimesh reads them, order and vertices as in the file
+    (process=False, maintain_order=True): (vertices, faces, the file's vertex normals or None)
+    for each, a scene's node transforms applied (normals by the inverse transpose)."""
     import trimesh
 
     kwargs = {"process": False, "maintain_order": True}
@@ -137,10 +138,27 @@ def _trimesh_parts(path: Path) -> list:
         why = " ".join(str(e).split())[:200] or type(e).__name__
         raise UsageError(f"cannot read mesh file {path}: {why}") from None
     if isinstance(loaded, trimesh.Scene):
-        parts = loaded.dump()
+        placed = [(loaded.geometry[name], np.asarray(T, np.float64))
+                  for T, name in (loaded.graph[node] for node in loaded.graph.nodes_geometry)]
     else:
-        parts = [loaded]
-    return [m for m in parts if isinstance(m, trimesh.Trimesh) and len(m.faces)]
+        placed = [(loaded, np.eye(4))]
+    parts = []
+    for m, T in placed:
+        if not isinstance(m, trimesh.Trimesh) or len(m.faces) == 0:
+            continue
+        V = np.asarray(m.vertices, np.float64)
+        N = _file_normals(m)
+        if np.array_equal(T, np.eye(4)):
+            parts.append((V, np.asarray(m.faces, np.int64), N))
+            continue
+        with np.errstate(invalid="ignore", over="ignore"):   # NaN and inf are refused later
+            V = V @ T[:3, :3].T + T[:3, 3]
+        if N is not None:
+            turned = N @ np.linalg.inv(T[:3, :3])          # (M^-T n) as rows
+            size = np.linalg.norm(turned, axis=1, keepdims=True)
+            N = turned * np.linalg.norm(N, axis=1, keepdims=True) / np.where(size > 0, size, 1.0)
+        parts.append((V, np.asarray(m.faces, np.int64), N))
+    return parts
 
 
 def _file_normals(m: trimesh.Trimesh) -> np.ndarray | None:
@@ -159,18 +177,14 @@ def read(path: str | os.PathLike) -> Polygons:
     parts = _trimesh_parts(p)
     if not parts:
         raise UsageError(f"mesh file {path} holds no triangles")
-    count = sum(len(m.faces) for m in parts)
+    count = sum(len(F) for _, F, _ in parts)
     if count > MAX_TRIANGLES:
         raise UsageError(f"mesh file {path} holds {count} triangles, more than {MAX_TRIANGLES}")
-    V, F, offset = [], [], 0
-    normals = [_file_normals(m) for m in parts]
-    for m in parts:
-        F.append(np.asarray(m.faces, np.int64) + offset)
-        V.append(np.asarray(m.vertices, np.float64))
-        offset += len(m.vertices)
-    V, F = np.concatenate(V), np.concatenate(F)
-    if all(n is not None for n in normals):
-        FN = np.concatenate(normals)[F].astype(np.float32)
+    offsets = np.cumsum([0] + [len(V) for V, _, _ in parts])
+    V = np.concatenate([V for V, _, _ in parts])
+    F = np.concatenate([F + o for (_, F, _), o in zip(parts, offsets)])
+    if all(N is not None for _, _, N in parts):
+        FN = np.concatenate([N for _, _, N in parts])[F].astype(np.float32)
         if not np.all(np.isfinite(FN)):
             raise UsageError(f"mesh file {path}: its normals hold NaN or infinite values")
     else:
