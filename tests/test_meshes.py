@@ -441,3 +441,21 @@ def test_mesh_shadow_falls_on_the_floor(tmp_path):
     without = render(toml, backend="gl", width=128, height=128, shadow=False)
     blue_lost = (without[..., 2] > 0) & (with_shadow[..., 2] == 0) & (with_shadow[..., 0] == 0)
     assert blue_lost.sum() > 200          # floor pixels turned black by the cube's shadow
+
+
+def test_the_bench_rows_of_the_weightings():
+    from shadelab.bench import meshes as mesh_bench
+    rows = mesh_bench.crease_rows(("cube", "cylinder"))
+    assert [r["label"] for r in rows[:6]] == ["chapter", "angle", "area", "chapter+crease30", "angle+crease30",
+                                              "area+crease30"]
+    assert all(set(mesh_bench.CREASE_COLUMNS) <= set(r) for r in rows)
+    cylinder = {r["label"]: r for r in rows if r["mesh"] == "cylinder"}
+    # smoothing across the rims: each weighting rounds them differently, the crease stops it
+    assert len({round(cylinder[k]["mean_dNL"], 6) for k in ("chapter", "angle", "area")}) == 3
+    assert cylinder["chapter+crease30"]["mean_dNL"] < cylinder["chapter"]["mean_dNL"] / 3
+
+
+def test_scenes_lists_the_samples(capsys):
+    assert main(["scenes"]) == 0
+    out = capsys.readouterr().out
+    assert all(f"sample:{name}" in out for name in meshes.SAMPLES)

@@ -93,6 +93,9 @@ def cmd_scenes(args: argparse.Namespace) -> int:
 
     for name in BUILTIN:
         print(f"{name:10s} {load_scene(name).source}")
+    from shadelab.meshes import SAMPLES, sample_dir
+    for name in SAMPLES:    # mesh files: shadelab render sample:NAME, or [mesh] path = "sample:NAME"
+        print(f"sample:{name:10s} {sample_dir() / (name + '.obj')}")
     return 0
 
 

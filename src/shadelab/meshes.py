@@ -55,6 +55,7 @@ SUFFIXES = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
 POLYGON_FORMATS = (".obj", ".ply", ".off")   # formats whose faces may be polygons
 NORMALS = ("chapter", "angle", "area", "face", "file")
 SAMPLE_PREFIX = "sample:"
+COPLANAR_RAD = 1e-4                # triangles sharing an edge are one polygon when this close to coplanar
 
 
 @dataclass(frozen=True, eq=False)
@@ -206,10 +207,13 @@ def polygons_from_triangles(source: str, V: np.ndarray, F: np.ndarray, FN: np.nd
     and turn them into a fan from its first vertex; otherwise keep the file's triangles as
     they are."""
     import trimesh
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
 
-    P32 = np.asarray(V, np.float32) + np.float32(0.0)                 # -0.0 welds with 0.0
-    positions, weld = np.unique(P32, axis=0, return_inverse=True)
-    tri = weld.reshape(-1)[np.asarray(F, np.int64)]
+    P32 = np.ascontiguousarray(np.asarray(V, np.float32) + np.float32(0.0))   # -0.0 welds with 0.0
+    first, weld = _unique_rows(P32)
+    positions = P32[first]
+    tri = weld[np.asarray(F, np.int64)]
     # degenerate triangles: two corners at one position, or a cross product of exactly zero
     P = positions.astype(np.float64)
     cross = np.cross(P[tri[:, 1]] - P[tri[:, 0]], P[tri[:, 2]] - P[tri[:, 0]])
@@ -220,13 +224,16 @@ def polygons_from_triangles(source: str, V: np.ndarray, F: np.ndarray, FN: np.nd
     FN = FN[keep] if FN is not None else None
     if len(tri) == 0:
         raise UsageError(f"mesh file {source} holds no triangles with a non-zero area")
-    # polygons: trimesh's coplanar facets; every other triangle is a polygon of its own
-    tm = trimesh.Trimesh(P, tri, process=False)
-    poly = np.full(len(tri), -1, np.int64)
-    for k, facet in enumerate(tm.facets):
-        poly[facet] = k
-    lone = poly < 0
-    poly[lone] = len(tm.facets) + np.arange(np.count_nonzero(lone))
+    # polygons: coplanar facets, triangles joined across the edges they share (trimesh's
+    # face_adjacency) where their normals agree within COPLANAR_RAD. (trimesh's own facets
+    # test is looser: it joins the quads of a finely divided torus.)
+    adjacent = trimesh.Trimesh(P, tri, process=False).face_adjacency
+    n = cross / np.linalg.norm(cross, axis=1, keepdims=True)
+    flat = np.einsum("ij,ij->i", n[adjacent[:, 0]], n[adjacent[:, 1]]) >= math.cos(COPLANAR_RAD)
+    a, b = adjacent[flat].T
+    _, poly = connected_components(coo_matrix((np.ones(len(a)), (a, b)), shape=(len(tri), len(tri))),
+                                   directed=False)
+    poly = poly.astype(np.int64)
     # number polygons by their first triangle in the file
     first = np.full(poly.max() + 1, len(tri), np.int64)
     np.minimum.at(first, poly, np.arange(len(tri)))
@@ -244,6 +251,17 @@ def polygons_from_triangles(source: str, V: np.ndarray, F: np.ndarray, FN: np.nd
     length = np.linalg.norm(summed, axis=1)
     N = summed / np.where(length > 0, length, 1.0)[:, None]
     return Polygons(source, positions, tri, poly, N, length / 2, FN, skipped)
+
+
+def _unique_rows(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Rows of a C-contiguous 2-D array compared as bytes: the index of each distinct row's
+    first occurrence, in order of first occurrence, and each row's distinct-row number."""
+    rows = np.ascontiguousarray(a).view(np.dtype((np.void, a.dtype.itemsize * a.shape[1]))).reshape(-1)
+    _, first, inverse = np.unique(rows, return_index=True, return_inverse=True)
+    order = np.argsort(first, kind="stable")
+    renumber = np.empty_like(order)
+    renumber[order] = np.arange(len(order))
+    return first[order], renumber[inverse.reshape(-1)]
 
 
 def _fan_from_first_vertex(tri: np.ndarray, poly: np.ndarray, FN: np.ndarray | None):
@@ -327,10 +345,9 @@ def vertex_normals(polys: Polygons, rule: str = "chapter", crease: float | None 
         if polys.file_normals is None:
             raise UsageError(f"mesh file {polys.source} holds no vertex normals (normals = \"file\"): "
                              "use chapter, angle, area or face")
-        corner_P = polys.positions[polys.triangles].reshape(-1, 3)
-        corner_N = polys.file_normals.reshape(-1, 3)
-        key = np.concatenate([corner_P, corner_N], axis=1)
-        return _indexed(key, name, polys), 0
+        key = np.concatenate([polys.triangles.reshape(-1, 1).astype(np.int32),
+                              polys.file_normals.reshape(-1, 3).view(np.int32)], axis=1)
+        return _indexed(key, polys.file_normals.reshape(-1, 3), name, polys), 0
     pairs, of = polygon_corners(polys)
     if rule == "face":
         group = np.arange(len(pairs))
@@ -355,23 +372,16 @@ def vertex_normals(polys: Polygons, rule: str = "chapter", crease: float | None 
         N_group = np.where(zero[:, None], polys.N[np.maximum(first, 0)], N_group / np.where(zero, 1, length)[:, None])
         cancelled = int(np.count_nonzero(zero[np.unique(group)]))
         N = N_group[group]                                                # / |sum_k w_k N_k|
-    corner = group[of]                                                    # (T, 3)
-    key = np.concatenate([polys.positions[polys.triangles].reshape(-1, 3).astype(np.float64),
-                          N[of].reshape(-1, 3), corner.reshape(-1, 1).astype(np.float64)], axis=1)
-    return _indexed(key, name, polys), cancelled
+    key = group[of].reshape(-1, 1)                                        # one vertex per group
+    return _indexed(key, N[of].reshape(-1, 3), name, polys), cancelled
 
 
-def _indexed(key: np.ndarray, name: str, polys: Polygons) -> Mesh:
-    """Corners (T*3, 3 + 3 [+ group]) -> a Mesh with vertices in order of first use."""
-    _, first, inverse = np.unique(key, axis=0, return_index=True, return_inverse=True)
-    inverse = inverse.reshape(-1)
-    order = np.argsort(first, kind="stable")            # vertices numbered by first use
-    renumber = np.empty_like(order)
-    renumber[order] = np.arange(len(order))
-    index = renumber[inverse]
-    vertex = first[order]
-    positions = np.ascontiguousarray(key[vertex, :3], np.float32)
-    normals = np.ascontiguousarray(key[vertex, 3:6], np.float32)
+def _indexed(key: np.ndarray, corner_N: np.ndarray, name: str, polys: Polygons) -> Mesh:
+    """Triangle corners -> a Mesh: one vertex per distinct row of `key` (T * 3, k), numbered in
+    order of first use, with its corner's position and normal (T * 3, 3)."""
+    vertex, index = _unique_rows(key)
+    positions = np.ascontiguousarray(polys.positions[polys.triangles.reshape(-1)[vertex]], np.float32)
+    normals = np.ascontiguousarray(np.asarray(corner_N)[vertex], np.float32)
     faces = index.reshape(-1, 3).astype(np.uint32)
     return Mesh(positions, normals, faces, "triangles", last_normal=normals[faces[-1, -1]].copy(),
                 name=name or Path(polys.source).name, meta={"source": polys.source})

@@ -4,6 +4,9 @@
                                             DIR/machine.json, the headline ratios
                                             (shadelab.bench.headline: DIR/summary.json, stderr)
                                             and the charts (shadelab.bench.charts)
+    shadelab bench --meshes [--out DIR]     the mesh rows instead (shadelab.bench.meshes): the
+                                            weightings against hard edges (DIR/mesh-creases.csv)
+                                            and a 100k-triangle mesh's speed (DIR/mesh-speed.json)
     shadelab chart [--in DIR]               the charts again from DIR/bench.csv
 """
 
@@ -51,6 +54,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     b.add_argument("--sizes", type=_sizes, default=None, metavar="N,M",
                    help="only these square sizes (default 256,512,1024, and 2048 without --quick)")
     b.add_argument("--no-progress", action="store_true", help="no progress bar")
+    b.add_argument("--meshes", action="store_true",
+                   help="the mesh rows instead: vertex-normal weightings against hard edges, "
+                        "a 100k-triangle mesh's speed")
     b.set_defaults(run=run_bench)
     c = sub.add_parser("chart", help="charts from DIR/bench.csv: error against time, scaling")
     c.add_argument("--in", dest="in_dir", default="bench", metavar="DIR", help="the bench output (default bench)")
@@ -80,6 +86,8 @@ def _sizes(text: str) -> tuple:
 
 def run_bench(args: argparse.Namespace) -> int:
     out = _out_dir(args.out, create=True)
+    if args.meshes:
+        return run_mesh_bench(out, args.quick)
     rows = sweep.plan(args.quick, args.scenes, args.backends, args.sizes)
     t0 = time.perf_counter()
     info = sweep.machine()
@@ -95,6 +103,24 @@ def run_bench(args: argparse.Namespace) -> int:
         print(f"bench: {line}", file=sys.stderr)
     for p in charts.charts(out):
         print(f"bench: chart {p}", file=sys.stderr)
+    return 0
+
+
+def run_mesh_bench(out: Path, quick: bool) -> int:
+    from shadelab.bench import meshes as mesh_bench
+
+    rows = mesh_bench.crease_rows()
+    files.write_csv(out / "mesh-creases.csv", rows, mesh_bench.CREASE_COLUMNS)
+    print(f"bench: mesh-creases -> {out / 'mesh-creases.csv'}", file=sys.stderr)
+    print(f"bench: {'mesh':10s} {'rule':18s} {'mean dNL':>9s} {'max dNL':>8s} {'>2/255':>7s} {'max angle':>9s}",
+          file=sys.stderr)
+    for r in rows:
+        print(f"bench: {r['mesh']:10s} {r['label']:18s} {r['mean_dNL']:9.4f} {r['max_dNL']:8.4f} "
+              f"{r['share_over_2_255']:7.1%} {r['max_normal_angle_deg']:8.2f}d", file=sys.stderr)
+    speed = mesh_bench.speed_rows(frames=5 if quick else 15)
+    files.write_json(out / "mesh-speed.json", speed)
+    for line in mesh_bench.speed_lines(speed):
+        print(f"bench: {line}", file=sys.stderr)
     return 0
 
 
