@@ -459,3 +459,26 @@ def test_scenes_lists_the_samples(capsys):
     assert main(["scenes"]) == 0
     out = capsys.readouterr().out
     assert all(f"sample:{name}" in out for name in meshes.SAMPLES)
+
+
+@pytest.mark.parametrize("light", [(2.0, 3.0, 4.0, 0.0), (-3.0, 1.0, 2.0, 1.0)], ids=["directional", "positional"])
+def test_gl_equals_legacy_on_a_mesh_under_other_lights(light):
+    """A directional light with the infinite viewer: fixed-function GL lights the mesh in object
+    space (frame.lighting_space), as it does the sphere."""
+    for name in ("prism", "torus"):
+        kw = dict(width=128, height=128, angle=50.0, light_position=light)
+        a = agreement(render(f"sample:{name}", backend="gl", **kw), render(f"sample:{name}", backend="legacy", **kw))
+        assert a["within1"] >= 0.999 and a["max"] <= 3, (name, a)
+
+
+def test_scale_translate_and_color(tmp_path):
+    V, _ = meshes.cube()
+    loaded = meshes.load(sample("cube"), scale=(2.0, 1.0, 0.5), translate=(0.5, 0.0, -1.0))
+    got = {tuple(p) for p in loaded.mesh.positions.astype(np.float64)}
+    assert got == {tuple(v) for v in V * (2.0, 1.0, 0.5) + (0.5, 0.0, -1.0)}
+    # the normals are the scaled box's: its corners' face normals are still the axes
+    assert np.allclose(np.abs(loaded.mesh.normals), 1 / math.sqrt(3), atol=1e-6)
+    toml = write(tmp_path / "g.toml", MESH_SCENE.format(
+        path=sample("cube"), extra="color = [0.0, 1.0, 0.0]\nscale = 0.5\n[toggles]\naxes = false\nmarker = false\n"))
+    img = render(toml, backend="gl", width=64, height=64)
+    assert img[..., 1].sum() > 0 and img[..., 0].sum() == 0 and img[..., 2].sum() == 0

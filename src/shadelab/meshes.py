@@ -46,15 +46,15 @@ import numpy as np
 
 from shadelab.errors import UsageError
 from shadelab.geometry import Mesh
+from shadelab.scene import MESH_NORMALS, MESH_SUFFIXES, SAMPLE_PREFIX
 
 if TYPE_CHECKING:
     import trimesh
 
 MAX_TRIANGLES = 1_000_000          # triangles a mesh file may hold (after its polygons are split)
-SUFFIXES = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
+SUFFIXES = MESH_SUFFIXES           # OBJ, PLY, STL, OFF, GLB/glTF
 POLYGON_FORMATS = (".obj", ".ply", ".off")   # formats whose faces may be polygons
-NORMALS = ("chapter", "angle", "area", "face", "file")
-SAMPLE_PREFIX = "sample:"
+NORMALS = MESH_NORMALS             # chapter, angle, area, face, file
 COPLANAR_RAD = 1e-4                # triangles sharing an edge are one polygon when this close to coplanar
 
 
@@ -88,6 +88,19 @@ class LoadedMesh:
 # ---------------------------------------------------------------------------------------
 # Reading a file (trimesh)
 # ---------------------------------------------------------------------------------------
+
+def _trimesh():
+    """trimesh, imported where a mesh is read. Its loaders log warnings (some with tracebacks)
+    and it installs no handler, so Python would print them on stderr: they go to a NullHandler
+    unless the caller configured logging (a refused file is one line)."""
+    import logging
+
+    import trimesh
+    log = logging.getLogger("trimesh")
+    if not log.handlers:
+        log.addHandler(logging.NullHandler())
+    return trimesh
+
 
 def sample_dir() -> Path:
     return Path(__file__).resolve().parent / "samples"
@@ -128,7 +141,7 @@ def _trimesh_parts(path: Path) -> list[tuple[np.ndarray, np.ndarray, np.ndarray 
     """The file's triangle meshes as trimesh reads them, order and vertices as in the file
     (process=False, maintain_order=True): (vertices, faces, the file's vertex normals or None)
     for each, a scene's node transforms applied (normals by the inverse transpose)."""
-    import trimesh
+    trimesh = _trimesh()
 
     kwargs = {"process": False, "maintain_order": True}
     if path.suffix.lower() == ".obj":   # one mesh in file order, not regrouped by material
@@ -206,7 +219,7 @@ def polygons_from_triangles(source: str, V: np.ndarray, F: np.ndarray, FN: np.nd
     has polygons that its reader triangulated (OBJ, PLY, OFF): group each polygon's triangles
     and turn them into a fan from its first vertex; otherwise keep the file's triangles as
     they are."""
-    import trimesh
+    trimesh = _trimesh()
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import connected_components
 
@@ -327,7 +340,7 @@ def corner_weights(polys: Polygons, pairs: np.ndarray, of: np.ndarray, rule: str
     if rule == "area":
         return polys.area[pairs[:, 0]]
     if rule == "angle":
-        import trimesh
+        trimesh = _trimesh()
         angles = trimesh.triangles.angles(polys.positions.astype(np.float64)[polys.triangles])
         w = np.zeros(len(pairs))
         np.add.at(w, of.reshape(-1), angles.reshape(-1))
@@ -357,7 +370,7 @@ def vertex_normals(polys: Polygons, rule: str = "chapter", crease: float | None 
         group = smoothing_groups(polys, pairs, crease)
         if rule == "angle" and crease is None:
             # trimesh's own weighting, over the triangles with their polygon's normal
-            import trimesh
+            trimesh = _trimesh()
             angles = trimesh.triangles.angles(polys.positions.astype(np.float64)[polys.triangles])
             N_group = trimesh.geometry.weighted_vertex_normals(len(polys.positions), polys.triangles,
                                                                polys.N[polys.polygon], angles)

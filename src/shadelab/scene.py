@@ -14,7 +14,6 @@ from dataclasses import dataclass, field, fields, replace
 from importlib import resources
 from pathlib import Path
 
-from shadelab import meshes
 from shadelab.errors import UsageError
 
 MAX_SIZE = 8192          # largest width or height (llvmpipe's renderbuffer limit is 16384)
@@ -24,6 +23,9 @@ SPECULAR_MODELS = ("blinn", "phong")       # in the order of the GLSL uniform sp
 VIEWERS = ("infinite", "local")
 INTERPOLATIONS = ("perspective", "scanline")  # GL smooth; the chapter's 5.3 scanline form (numpy backend)
 BUILTIN = ("sphere", "shadow", "specular")
+MESH_NORMALS = ("chapter", "angle", "area", "face", "file")    # [mesh] normals (shadelab.meshes)
+MESH_SUFFIXES = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")   # read through trimesh
+SAMPLE_PREFIX = "sample:"                                       # sample:NAME, a mesh shipped in the package
 
 
 @dataclass(frozen=True)
@@ -188,7 +190,7 @@ SCHEMA = {
     "material": {"specular": ("material_specular", _color4), "shininess": ("shininess", _real(0, 128))},
     "sphere": {"radius": ("sphere_radius", _real(0, lo_open=True)), "color": ("sphere_color", _color3),
                "slices": ("slices", _int(3, MAX_TESSELLATION)), "stacks": ("stacks", _int(2, MAX_TESSELLATION))},
-    "mesh": {"path": ("mesh_path", _string), "normals": ("mesh_normals", _choice(meshes.NORMALS)),
+    "mesh": {"path": ("mesh_path", _string), "normals": ("mesh_normals", _choice(MESH_NORMALS)),
              "crease": ("mesh_crease", _real(0, 180)), "color": ("mesh_color", _color3),
              "scale": ("mesh_scale", _scale), "translate": ("mesh_translate", _vector(3)),
              "fit": ("mesh_fit", _bool)},
@@ -249,6 +251,8 @@ def _mesh_table(data: dict, values: dict, origin: str) -> None:
 
 def mesh_file(path: str, base: Path, what: str) -> str:
     """The mesh file's absolute path (`sample:NAME` names a shipped sample), checked to exist."""
+    from shadelab import meshes
+
     if not path:
         raise UsageError(f"{what} must not be empty")
     p = meshes.resolve(path, base)
@@ -260,7 +264,7 @@ def mesh_scene(path: str) -> Scene:
     """`shadelab render model.obj`: the sphere scene with the mesh in the sphere's place, centred
     and scaled to the unit sphere."""
     file = mesh_file(path, Path.cwd(), "mesh")
-    name = path[len(meshes.SAMPLE_PREFIX):] if path.startswith(meshes.SAMPLE_PREFIX) else Path(path).stem
+    name = path[len(SAMPLE_PREFIX):] if path.startswith(SAMPLE_PREFIX) else Path(path).stem
     return validate(replace(load_scene("sphere"), name=name, mesh_path=file, mesh_fit=True, source=path))
 
 
@@ -285,7 +289,7 @@ def validate(s: Scene) -> Scene:
 
 def load_scene(name_or_path: str) -> Scene:
     """A built-in scene by name (sphere, shadow, specular) or a TOML file by path."""
-    if name_or_path.startswith(meshes.SAMPLE_PREFIX) or Path(name_or_path).suffix.lower() in meshes.SUFFIXES:
+    if name_or_path.startswith(SAMPLE_PREFIX) or Path(name_or_path).suffix.lower() in MESH_SUFFIXES:
         return mesh_scene(name_or_path)
     if name_or_path in BUILTIN:
         text = resources.files("shadelab.scenes").joinpath(f"{name_or_path}.toml").read_text()
@@ -294,7 +298,7 @@ def load_scene(name_or_path: str) -> Scene:
         path = Path(name_or_path)
         if path.suffix != ".toml":
             raise UsageError(f"unknown scene {name_or_path!r} (built-in: {', '.join(BUILTIN)}; a .toml file; "
-                             f"or a mesh file: {', '.join(meshes.SUFFIXES)})")
+                             f"or a mesh file: {', '.join(MESH_SUFFIXES)})")
         try:
             text = path.read_text(encoding="utf-8")
         except OSError as e:
