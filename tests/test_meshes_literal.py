@@ -113,11 +113,14 @@ def literal_runs(binary):
 @pytest.mark.parametrize("mesh", MESHES)
 def test_mesh_equals_the_literal_run(tmp_path, literal_runs, mesh, normals, angle, backend):
     """>= 99.9% of pixels within 1/255, none beyond 3/255 (axes and marker on: the axes are lit
-    with the current normal the mesh's last vertex left)."""
+    with the current normal the mesh's last vertex left). Measured: every pixel within 1/255 for
+    all three backends; legacy gives the C program's bytes exactly."""
     ours = render(scene_file(tmp_path, mesh, normals), backend=backend, angle=angle)
     a = agreement(ours, literal_runs(mesh, normals, angle))
     print(f"{mesh} {normals} angle {angle:g} {backend}: within1 {a['within1']:.6f} max {a['max']}")
     assert a["within1"] >= 0.999 and a["max"] <= 3, a
+    if backend == "legacy":
+        assert a["max"] == 0, a   # vertex arrays and immediate mode, the same triangles: the same bytes
 
 
 @pytest.mark.parametrize("backend", ["gl", "legacy", "numpy"])
