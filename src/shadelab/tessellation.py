@@ -208,11 +208,13 @@ def choose(s: Scene, budget: float = BUDGET) -> dict:
     pixels = budget * s.width * s.height
     share = pixels / 2 if (s.floor and s.lighting and s.shading == "gouraud") else pixels
     slices = max(MIN_SLICES, silhouette_slices(projected_radius_px(s)))
-    if s.lighting:
+    if s.mesh_path:                               # a mesh is drawn as its file has it
+        slices = s.slices
+    elif s.lighting:
         while slices < MAX_SLICES and shading_error_pixels(s, slices, _stacks(slices))[0] > share:
             slices = min(MAX_SLICES, math.ceil(slices * 1.15))
-    slices = min(MAX_SLICES, slices + slices % 2)
-    out = {"slices": slices, "stacks": _stacks(slices)}
+    slices = min(MAX_SLICES, slices + slices % 2) if not s.mesh_path else slices
+    out = {"slices": slices, "stacks": _stacks(slices) if not s.mesh_path else s.stacks}
     marker = MIN_SLICES
     if s.marker and s.lighting:                   # the marker's outline (it is one colour)
         from shadelab.frame import build_frame
@@ -246,11 +248,12 @@ def _with(s: Scene, **changes) -> Scene:
 
 def apply(s: Scene, quiet: bool = False, budget: float = BUDGET) -> Scene:
     """The scene with the automatic tessellation, announced on stderr as
-    `tessellation SxT (marker SxT, floor NxN)`."""
+    `tessellation SxT (marker SxT, floor NxN)`; a mesh scene keeps its mesh as the file has it
+    and gets the marker and the floor only."""
     t = choose(s, budget)
     if not quiet:
         extra = [f"marker {t['marker_slices']}x{t['marker_stacks']}"] if s.marker and s.lighting else []
         extra += [f"floor {t['floor_subdivisions']}x{t['floor_subdivisions']}"] if s.floor else []
-        print(f"tessellation {t['slices']}x{t['stacks']}" + (f" ({', '.join(extra)})" if extra else ""),
-              file=sys.stderr)
+        grid = "" if s.mesh_path else f" {t['slices']}x{t['stacks']}"
+        print(f"tessellation{grid}" + (f" ({', '.join(extra)})" if extra else ""), file=sys.stderr)
     return _with(s, **t)
