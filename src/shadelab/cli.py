@@ -106,7 +106,7 @@ COMMAND_MODULES = [
 
 
 # options whose value may start with "-" (argparse would take "-3,2,4" for an option)
-NUMERIC_OPTIONS = {"--light", "--attenuation", "--angle", "--shininess", "--sweep-angle"}
+NUMERIC_OPTIONS = {"--light", "--attenuation", "--angle", "--shininess", "--sweep-angle", "--polygon-offset"}
 
 
 def _join_numeric_values(argv: list) -> list:

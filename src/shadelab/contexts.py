@@ -82,21 +82,57 @@ class OSMesaLoader:
 
 
 def create_moderngl_context(platform: str = "egl") -> moderngl.Context:
-    """A moderngl context on Mesa, no window. One per process and platform is plenty."""
+    """A moderngl context on Mesa, no window. One per process and platform is plenty. The loader
+    that made it (glcontext's EGL one or OSMesaLoader) stays in `ctx.extra["loader"]`, for the
+    GL entry points moderngl does not wrap (GLCalls)."""
     import moderngl
 
     if platform == "egl":
         try:
-            return moderngl.create_standalone_context(backend="egl", require=330)
+            import glcontext
+            loader = glcontext.get_backend_by_name("egl")(glversion=330, mode="standalone")
+            ctx = moderngl.create_context(context=loader, require=330, standalone=True)
         except Exception as e:  # glcontext raises plain Exceptions for missing libs/devices
             raise UsageError(f"cannot create an EGL context ({_one_line(e)}): {EGL_HINT}") from None
-    if platform == "osmesa":
+    elif platform == "osmesa":
         loader = OSMesaLoader(core=True)
         try:
-            return moderngl.create_context(context=loader, require=330)
+            ctx = moderngl.create_context(context=loader, require=330)
         except Exception as e:
             raise UsageError(f"cannot use the OSMesa context ({_one_line(e)})") from None
-    raise UsageError(f"unknown platform {platform!r} (choose from {', '.join(PLATFORMS)})")
+    else:
+        raise UsageError(f"unknown platform {platform!r} (choose from {', '.join(PLATFORMS)})")
+    ctx.extra = {"loader": loader}
+    return ctx
+
+
+class GLCalls:
+    """The GL entry points moderngl 5.13 does not wrap, called through the context's own loader
+    (load_opengl_function) with ctypes: the stencil state and clear (moderngl has none), and the
+    framebuffer objects with a GL_DEPTH_COMPONENT16 or GL_DEPTH24_STENCIL8 renderbuffer
+    (moderngl's depth_renderbuffer is GL_DEPTH_COMPONENT24 only)."""
+
+    _u, _i = ctypes.c_uint, ctypes.c_int
+    PROTOTYPES = {
+        "glStencilFunc": (None, _u, _i, _u), "glStencilOp": (None, _u, _u, _u),
+        "glStencilMask": (None, _u), "glClearStencil": (None, _i), "glClear": (None, _u),
+        "glGenRenderbuffers": (None, _i, ctypes.POINTER(_u)), "glBindRenderbuffer": (None, _u, _u),
+        "glRenderbufferStorage": (None, _u, _u, _i, _i),
+        "glGenFramebuffers": (None, _i, ctypes.POINTER(_u)), "glBindFramebuffer": (None, _u, _u),
+        "glFramebufferRenderbuffer": (None, _u, _u, _u, _u), "glCheckFramebufferStatus": (_u, _u),
+    }
+
+    def __init__(self, loader):
+        for name, (restype, *argtypes) in self.PROTOTYPES.items():
+            address = loader.load_opengl_function(name)
+            if not address:
+                raise UsageError(f"the GL context has no {name}")
+            setattr(self, name, ctypes.CFUNCTYPE(restype, *argtypes)(address))
+
+    def gen(self, what: str) -> int:
+        name = ctypes.c_uint()
+        getattr(self, f"glGen{what}s")(1, ctypes.byref(name))
+        return name.value
 
 
 def _one_line(e: BaseException) -> str:

@@ -91,6 +91,50 @@ class Shadow:
     caster_modelview: np.ndarray
 
 
+# -- per-draw fragment state beyond the chapter's (the shadow fixes; None: GL's default, off) --
+
+@dataclass(frozen=True)
+class Stencil:
+    """glEnable(GL_STENCIL_TEST); glStencilFunc(func, ref, mask); glStencilOp(sfail, dpfail, dppass).
+    The buffer is cleared to 0 and written through glStencilMask(0xff)."""
+    func: str       # GL_NEVER, GL_LESS, GL_LEQUAL, GL_GREATER, GL_GEQUAL, GL_EQUAL, GL_NOTEQUAL, GL_ALWAYS
+    ref: int
+    mask: int
+    sfail: str      # GL_KEEP, GL_ZERO, GL_REPLACE, GL_INCR, GL_DECR, GL_INVERT, GL_INCR_WRAP, GL_DECR_WRAP
+    dpfail: str
+    dppass: str
+
+
+@dataclass(frozen=True)
+class Blend:
+    """glEnable(GL_BLEND); glBlendFunc(src, dst), equation GL_FUNC_ADD: C = src_factor Cs + dst_factor Cd."""
+    src: str = "GL_SRC_ALPHA"
+    dst: str = "GL_ONE_MINUS_SRC_ALPHA"
+
+
+@dataclass(frozen=True)
+class PolygonOffset:
+    """glEnable(GL_POLYGON_OFFSET_FILL); glPolygonOffset(factor, units): each triangle's window z
+    moves by factor * max(|dz/dx|, |dz/dy|) + units * r, r the depth buffer's smallest step."""
+    factor: float
+    units: float
+
+
+@dataclass(frozen=True)
+class ClipPlane:
+    """glEnable(GL_CLIP_DISTANCE0) with gl_ClipDistance[0] = dot(plane, (P, 1)): the plane (a, b, c, d)
+    in the object space of the caster (before the shadow matrix), so that the primitive is clipped
+    where a x + b y + c z + d < 0 before it is flattened onto the plane."""
+    plane: tuple
+
+
+# Kilgard's recipe (glut progs/examples/dinoshade.c): the floor writes 3 where it is drawn; the
+# shadow draws where 2 < stencil (on the floor) and writes 2 whatever the tests say, so that each
+# floor pixel takes the shadow once.
+FLOOR_STENCIL = Stencil("GL_ALWAYS", 3, 0xFF, "GL_KEEP", "GL_KEEP", "GL_REPLACE")
+SHADOW_STENCIL = Stencil("GL_LESS", 2, 0xFF, "GL_REPLACE", "GL_REPLACE", "GL_REPLACE")
+
+
 @dataclass(frozen=True, eq=False)
 class Draw:
     name: str                   # sphere, floor, shadow, axes, arrowheads, marker: for people
@@ -109,6 +153,10 @@ class Draw:
     light_space: str
     light0: Light
     normal_matrix: np.ndarray | None = None   # (3, 3) float32 as Mesa forms it; lit draws only
+    stencil: Stencil | None = None              # None: GL_STENCIL_TEST disabled
+    blend: Blend | None = None                  # None: GL_BLEND disabled
+    polygon_offset: PolygonOffset | None = None  # None: GL_POLYGON_OFFSET_FILL disabled
+    clip_plane: ClipPlane | None = None         # None: no user clip plane
 
 
 @dataclass(frozen=True, eq=False)
@@ -129,6 +177,13 @@ class Frame:
     Ks: np.ndarray              # (4,) the specular material in force (glMaterialfv)
     n: float                    # the shininess in force (glMateriali)
     draws: tuple
+    depth_bits: int = 24        # the depth buffer: 16 or 24 bits (unsigned normalised)
+    stencil_bits: int = 0       # 8 where a draw uses the stencil (GL_DEPTH24_STENCIL8), else none
+
+    @property
+    def depth_format(self) -> str:
+        """The render target's depth renderbuffer (Mesa has a stencil with 24-bit depth only)."""
+        return "GL_DEPTH24_STENCIL8" if self.stencil_bits else f"GL_DEPTH_COMPONENT{self.depth_bits}"
 
 
 def lighting_space(s: Scene, modelview: np.ndarray) -> str:
@@ -199,17 +254,19 @@ def build_frame(s: Scene) -> Frame:
     draws = []
     state = {"normal": np.array([0, 0, 1], np.float32)}            # GL's initial current normal
 
-    def draw(name, mesh, shape, calls, modelview, color, lit, program=None):
+    def draw(name, mesh, shape, calls, modelview, color, lit, program=None, **fixes):
         color = _v4(color)                                          # glColor*: with colour material
         material = Material(color, color, Ks, _v4((0, 0, 0)), float(n))  # it sets Ka and Kd too
         program = program or (lit_program if lit else "unlit")
         space, light0 = _light0_for(s, light, modelview, program)
         draws.append(Draw(name, mesh, shape, calls, modelview, glmath.mul(projection, modelview), color, lit,
                           material, None if mesh.normals is not None else state["normal"].copy(),
-                          program, space, light0, glmath.normal_matrix(modelview) if lit else None))
+                          program, space, light0, glmath.normal_matrix(modelview) if lit else None, **fixes))
         if mesh.last_normal is not None:
             state["normal"] = mesh.last_normal
 
+    shadow_pass = s.shadow and s.lighting                          # if (l == 1) { ... }
+    stencil = s.shadow_stencil and shadow_pass
     sphere = Sphere(s.sphere_radius, s.slices, s.stacks)
     sphere_draw_mesh = sphere_mesh(s.sphere_radius, s.slices, s.stacks)
     draw("sphere", sphere_draw_mesh, sphere, (rotate,), model, s.sphere_color, s.lighting)
@@ -219,14 +276,18 @@ def build_frame(s: Scene) -> Frame:
         pipeline = s.shading == "flat" or outside_view_volume(glmath.mul(projection, model), quad.positions)
         quad = floor_mesh(s.floor_height, s.floor_size, "pipeline") if pipeline else quad
         draw("floor", quad, Floor(s.floor_height, s.floor_size, FLOOR_NORMAL), (rotate,), model,
-             s.floor_color, s.lighting)
-    if s.shadow and s.lighting:
+             s.floor_color, s.lighting, stencil=FLOOR_STENCIL if stencil else None)
+    if shadow_pass:
         # glDisable(GL_LIGHTING); glColor4f(0,0,0,0.9); myShadowMatrix(floor_equation, lightPos); gluSphere
         plane = (0.0, 1.0, 0.0, -(s.floor_height + s.shadow_lift))
         M = glmath.mul(model, geometry.shadow_matrix(plane, s.light_position))
         shadow = Shadow(plane, tuple(s.light_position), sphere, model)
+        factor, units = (float(v) for v in s.polygon_offset)
         draw("shadow", sphere_draw_mesh, shadow, (rotate, ("myShadowMatrix", plane, tuple(s.light_position))),
-             M, s.shadow_color, False, program="shadow")
+             M, s.shadow_color, False, program="shadow",
+             stencil=SHADOW_STENCIL if stencil else None, blend=Blend() if s.shadow_blend else None,
+             polygon_offset=PolygonOffset(factor, units) if (factor, units) != (0.0, 0.0) else None,
+             clip_plane=ClipPlane(plane) if s.shadow_clip else None)
     if s.axes:
         draw("axes", _AXES, None, (rotate,), model, s.axes_color, s.lighting)
         draw("arrowheads", _ARROWS, None, (rotate,), model, s.axes_color, s.lighting)
@@ -240,4 +301,4 @@ def build_frame(s: Scene) -> Frame:
     camera = Camera(tuple(s.eye), tuple(s.center), tuple(s.up), float(s.fovy), float(s.near), float(s.far))
     return Frame(s.width, s.height, camera, projection, view, tuple(s.clear_color), light, _v4(s.model_ambient),
                  s.viewer == "local", s.specular_model, s.shading, s.interpolation, s.lighting, Ks, float(n),
-                 tuple(draws))
+                 tuple(draws), s.depth_bits, 8 if stencil else 0)

@@ -109,7 +109,7 @@ def gl_samples(platform: str = "egl") -> int:
     gl = get_backend("gl", platform)
     with gl.ctx:
         fbo = gl.target(16, 16, False)
-        return int(fbo.color_attachments[0].samples)
+        return int(fbo.samples)          # GL_SAMPLES of the bound framebuffer
 
 
 def environment(platform: str = "egl") -> dict:

@@ -12,7 +12,16 @@ from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 from shadelab.errors import UsageError
-from shadelab.scene import INTERPOLATIONS, MAX_SIZE, MAX_TESSELLATION, SHADINGS, SPECULAR_MODELS, VIEWERS
+from shadelab.scene import (
+    DEPTH_BITS,
+    INTERPOLATIONS,
+    MAX_POLYGON_OFFSET,
+    MAX_SIZE,
+    MAX_TESSELLATION,
+    SHADINGS,
+    SPECULAR_MODELS,
+    VIEWERS,
+)
 
 if TYPE_CHECKING:
     from shadelab.scene import Scene
@@ -54,6 +63,20 @@ def parse_attenuation(text: str) -> tuple:
     if min(v) < 0 or sum(v) <= 0:
         raise UsageError(f"--attenuation: KC, KL, KQ must be >= 0 and not all zero, got {text}")
     return v
+
+
+def parse_polygon_offset(text: str) -> tuple:
+    v = _floats(text, "--polygon-offset", (2,))
+    if max(abs(x) for x in v) > MAX_POLYGON_OFFSET:
+        raise UsageError(f"--polygon-offset: FACTOR and UNITS must be in [-{MAX_POLYGON_OFFSET:g}, "
+                         f"{MAX_POLYGON_OFFSET:g}], got {text}")
+    return v
+
+
+def parse_depth_bits(text: str) -> int:
+    if text not in tuple(map(str, DEPTH_BITS)):
+        raise UsageError(f"--depth-bits takes 16 or 24, got {text!r}")
+    return int(text)
 
 
 def parse_tessellation(text: str) -> str | tuple[int, int]:
@@ -144,6 +167,21 @@ def add_render_flags(r: argparse.ArgumentParser, backend: bool = True) -> None:
                         "auto: as few as the picture needs")
     r.add_argument("--interpolation", choices=INTERPOLATIONS,
                    help="perspective (GL smooth, default) or scanline (the chapter's 5.3 form; numpy backend)")
+    r.add_argument("--depth-bits", type=parse_depth_bits, metavar="16|24",
+                   help="depth buffer bits: 16 (GL_DEPTH_COMPONENT16) or 24 (default; GL_DEPTH24_STENCIL8 with "
+                        "--shadow-stencil)")
+    r.add_argument("--shadow-stencil", action=argparse.BooleanOptionalAction, default=None,
+                   help="Kilgard's stencil: the floor writes 3, the shadow draws only on the floor and once per pixel")
+    r.add_argument("--shadow-blend", action=argparse.BooleanOptionalAction, default=None,
+                   help="blend the shadow pass (GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA): the chapter's alpha 0.9 "
+                        "leaves 0.1 of the floor")
+    r.add_argument("--polygon-offset", type=parse_polygon_offset, metavar="F,U",
+                   help="glPolygonOffset for the shadow pass: F x the depth slope (window z per pixel) + U x the "
+                        f"smallest depth step; each in -{MAX_POLYGON_OFFSET:g}..{MAX_POLYGON_OFFSET:g} (-1,-1 pulls "
+                        "it forward)")
+    r.add_argument("--shadow-clip", action=argparse.BooleanOptionalAction, default=None,
+                   help="clip the sphere at the shadow's plane before projecting it (gl_ClipDistance): no false "
+                        "shadow from below the floor; gl and numpy only")
     r.add_argument("--platform", choices=["egl", "osmesa"], default="egl",
                    help="the headless Mesa context: egl (default) or osmesa")
     if backend:
@@ -166,7 +204,9 @@ def scene_for(args: argparse.Namespace) -> Scene:
         specular=args.specular, lighting=args.lighting, angle=args.angle, axes=args.axes,
         marker=args.marker, shading=args.shading, specular_model=args.specular_model,
         viewer=args.viewer, attenuation=args.attenuation, slices=slices, stacks=stacks,
-        interpolation=getattr(args, "interpolation", None))
+        interpolation=getattr(args, "interpolation", None), depth_bits=getattr(args, "depth_bits", None),
+        shadow_stencil=getattr(args, "shadow_stencil", None), shadow_blend=getattr(args, "shadow_blend", None),
+        polygon_offset=getattr(args, "polygon_offset", None), shadow_clip=getattr(args, "shadow_clip", None))
     if auto:   # prints `tessellation SxT` on stderr
         from shadelab import tessellation
         scene = tessellation.apply(scene)

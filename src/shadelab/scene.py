@@ -22,6 +22,8 @@ SHADINGS = ("gouraud", "phong", "flat")
 SPECULAR_MODELS = ("blinn", "phong")       # in the order of the GLSL uniform specular_model: 0, 1
 VIEWERS = ("infinite", "local")
 INTERPOLATIONS = ("perspective", "scanline")  # GL smooth; the chapter's 5.3 scanline form (numpy backend)
+DEPTH_BITS = (16, 24)    # the depth buffer: GL_DEPTH_COMPONENT16 or 24 (GL_DEPTH24_STENCIL8 with the stencil)
+MAX_POLYGON_OFFSET = 1e4  # |factor| and |units| of glPolygonOffset
 BUILTIN = ("sphere", "shadow", "specular")
 
 
@@ -38,6 +40,7 @@ class Scene:
     near: float = 0.1
     far: float = 100.0
     clear_color: tuple = (0.0, 0.0, 0.0, 1.0)
+    depth_bits: int = 24
     # light0 (glLightfv) and the light model (glLightModelfv)
     light_position: tuple = (5.0, 5.0, 5.0, 1.0)
     light_ambient: tuple = (0.0, 0.0, 0.0, 1.0)
@@ -67,6 +70,11 @@ class Scene:
     shadow: bool = False
     shadow_lift: float = 0.01
     shadow_color: tuple = (0.0, 0.0, 0.0, 0.9)
+    # the fixes of the planar shadow, all off in the chapter (Kilgard, glut progs/examples/dinoshade.c)
+    shadow_stencil: bool = False         # the floor writes the stencil; the shadow draws on it, once per pixel
+    shadow_blend: bool = False           # GL_BLEND, GL_SRC_ALPHA / GL_ONE_MINUS_SRC_ALPHA for the shadow pass
+    polygon_offset: tuple = (0.0, 0.0)   # glPolygonOffset(factor, units) for the shadow pass; (0, 0) is off
+    shadow_clip: bool = False            # clip the caster at the plane before it is projected
     # the chapter's toggles and the renderer's choices
     lighting: bool = True
     specular: bool = True
@@ -146,6 +154,12 @@ def _string(v, what):
     return v
 
 
+def _depth_bits(v, what):
+    if isinstance(v, bool) or v not in DEPTH_BITS:
+        raise UsageError(f"{what} must be 16 or 24, got {v!r}")
+    return int(v)
+
+
 def _size(v, what):
     v = _vector(2)(v, what)
     for x in v:
@@ -160,7 +174,8 @@ _color4 = _vector(4, 0.0, 1.0)
 # table -> key -> (Scene field, check)
 SCHEMA = {
     "": {"name": ("name", _string), "description": (None, _string)},
-    "output": {"size": (("width", "height"), _size), "clear_color": ("clear_color", _color4)},
+    "output": {"size": (("width", "height"), _size), "clear_color": ("clear_color", _color4),
+               "depth_bits": ("depth_bits", _depth_bits)},
     "camera": {"eye": ("eye", _vector(3)), "center": ("center", _vector(3)), "up": ("up", _vector(3)),
                "fovy": ("fovy", _real(0, 180, lo_open=True)), "near": ("near", _real(0, lo_open=True)),
                "far": ("far", _real(0, lo_open=True))},
@@ -182,7 +197,10 @@ SCHEMA = {
                 "marker": ("marker", _bool), "angle": ("angle", _real()),
                 "shading": ("shading", _choice(SHADINGS)),
                 "specular_model": ("specular_model", _choice(SPECULAR_MODELS)),
-                "interpolation": ("interpolation", _choice(INTERPOLATIONS))},
+                "interpolation": ("interpolation", _choice(INTERPOLATIONS)),
+                "shadow_stencil": ("shadow_stencil", _bool), "shadow_blend": ("shadow_blend", _bool),
+                "polygon_offset": ("polygon_offset", _vector(2, -MAX_POLYGON_OFFSET, MAX_POLYGON_OFFSET)),
+                "shadow_clip": ("shadow_clip", _bool)},
 }
 
 
@@ -227,6 +245,21 @@ def validate(s: Scene) -> Scene:
         raise UsageError("camera.up must not be parallel to the view direction")
     if sum(s.attenuation) <= 0:
         raise UsageError("light0.attenuation must not be all zero (the distance factor would be infinite)")
+    return validate_shadow_fixes(s)
+
+
+def validate_shadow_fixes(s: Scene) -> Scene:
+    """The shadow fixes act on the shadow pass: a scene without one ([shadow]) refuses them rather
+    than ignore them. With the flag l off the pass is not drawn and they change nothing."""
+    asked = [name for name, on in (("shadow_stencil", s.shadow_stencil), ("shadow_blend", s.shadow_blend),
+                                   ("polygon_offset", tuple(s.polygon_offset) != (0.0, 0.0)),
+                                   ("shadow_clip", s.shadow_clip)) if on]
+    if asked and not s.shadow:
+        flags = ", ".join("--" + a.replace("_", "-") for a in asked)
+        raise UsageError(f"{flags}: the scene has no shadow pass to change (it needs [floor] and [shadow] tables)")
+    if s.shadow_stencil and s.depth_bits == 16:
+        raise UsageError("--shadow-stencil needs --depth-bits 24: Mesa has no 16-bit depth buffer with a stencil "
+                         "(GL_FRAMEBUFFER_UNSUPPORTED)")
     return s
 
 

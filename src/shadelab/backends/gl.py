@@ -1,8 +1,15 @@
 """The GLSL renderer: moderngl on Mesa llvmpipe, EGL or OSMesa, into an offscreen FBO.
 
 Every render sets all the state it depends on (viewport, depth test and function, no
-blending, no culling, provoking vertex, line width, every uniform of every draw), so the
-same Frame gives the same bytes whatever was rendered before in this context.
+culling, provoking vertex, line width, every uniform of every draw, and per draw its stencil,
+blending, polygon offset and clip plane, on or off), so the same Frame gives the same bytes
+whatever was rendered before in this context.
+
+moderngl 5.13 wraps blending (blend_func), polygon offset (polygon_offset, which also enables
+GL_POLYGON_OFFSET_FILL when non-zero) and glEnable of any enum (enable_direct), but has no
+stencil state and no depth-stencil renderbuffer: those are called through the context's own
+loader (contexts.GLCalls), and the framebuffer is made with them and handed to moderngl with
+detect_framebuffer.
 """
 
 from __future__ import annotations
@@ -14,10 +21,20 @@ import numpy as np
 
 from shadelab import shaders
 from shadelab.backends import Image
-from shadelab.contexts import create_moderngl_context
+from shadelab.contexts import GLCalls, create_moderngl_context
 from shadelab.frame import Draw, Frame
 from shadelab.geometry import Mesh
 from shadelab.scene import SPECULAR_MODELS
+
+# GL enums moderngl does not name (glcorearb.h)
+GL = {"GL_NEVER": 0x0200, "GL_LESS": 0x0201, "GL_EQUAL": 0x0202, "GL_LEQUAL": 0x0203, "GL_GREATER": 0x0204,
+      "GL_NOTEQUAL": 0x0205, "GL_GEQUAL": 0x0206, "GL_ALWAYS": 0x0207,
+      "GL_KEEP": 0x1E00, "GL_ZERO": 0, "GL_REPLACE": 0x1E01, "GL_INCR": 0x1E02, "GL_DECR": 0x1E03,
+      "GL_INVERT": 0x150A, "GL_INCR_WRAP": 0x8507, "GL_DECR_WRAP": 0x8508,
+      "GL_STENCIL_TEST": 0x0B90, "GL_CLIP_DISTANCE0": 0x3000, "GL_STENCIL_BUFFER_BIT": 0x0400,
+      "GL_FRAMEBUFFER": 0x8D40, "GL_RENDERBUFFER": 0x8D41, "GL_COLOR_ATTACHMENT0": 0x8CE0,
+      "GL_DEPTH_ATTACHMENT": 0x8D00, "GL_DEPTH_STENCIL_ATTACHMENT": 0x821A, "GL_FRAMEBUFFER_COMPLETE": 0x8CD5,
+      "GL_DEPTH_COMPONENT16": 0x81A5, "GL_DEPTH_COMPONENT24": 0x81A6, "GL_DEPTH24_STENCIL8": 0x88F0}
 
 
 class GLBackend:
@@ -26,6 +43,7 @@ class GLBackend:
     def __init__(self, platform: str = "egl"):
         self.platform = platform
         self.ctx = create_moderngl_context(platform)
+        self.gl = GLCalls(self.ctx.extra["loader"])
         self.programs: dict[str, moderngl.Program] = {}
         self.buffers = weakref.WeakKeyDictionary()   # Mesh -> (vbo_P, vbo_N | None, ibo)
         self.targets: dict = {}
@@ -55,19 +73,32 @@ class GLBackend:
                 prog, content, index_buffer=entry["indices"], index_element_size=4)
         return entry["vaos"][program_name]
 
-    def target(self, width: int, height: int, float_target: bool) -> moderngl.Framebuffer:
-        key = (width, height, float_target)
+    def target(self, width: int, height: int, float_target: bool,
+               depth: str = "GL_DEPTH_COMPONENT24") -> moderngl.Framebuffer:
+        """A framebuffer object: RGBA8 (or RGBA32F) colour and the `depth` renderbuffer."""
+        key = (width, height, float_target, depth)
         if key not in self.targets:
+            gl = self.gl
             color = self.ctx.renderbuffer((width, height), components=4, dtype="f4" if float_target else "f1")
-            depth = self.ctx.depth_renderbuffer((width, height))   # GL_DEPTH_COMPONENT24
-            self.targets[key] = self.ctx.framebuffer(color_attachments=[color], depth_attachment=depth)
-        return self.targets[key]
+            zs = gl.gen("Renderbuffer")
+            gl.glBindRenderbuffer(GL["GL_RENDERBUFFER"], zs)
+            gl.glRenderbufferStorage(GL["GL_RENDERBUFFER"], GL[depth], width, height)
+            fbo = gl.gen("Framebuffer")
+            gl.glBindFramebuffer(GL["GL_FRAMEBUFFER"], fbo)
+            gl.glFramebufferRenderbuffer(GL["GL_FRAMEBUFFER"], GL["GL_COLOR_ATTACHMENT0"], GL["GL_RENDERBUFFER"],
+                                         color.glo)
+            attachment = "GL_DEPTH_STENCIL_ATTACHMENT" if depth == "GL_DEPTH24_STENCIL8" else "GL_DEPTH_ATTACHMENT"
+            gl.glFramebufferRenderbuffer(GL["GL_FRAMEBUFFER"], GL[attachment], GL["GL_RENDERBUFFER"], zs)
+            if gl.glCheckFramebufferStatus(GL["GL_FRAMEBUFFER"]) != GL["GL_FRAMEBUFFER_COMPLETE"]:
+                raise RuntimeError(f"gl framebuffer with {depth} incomplete")
+            self.targets[key] = (self.ctx.detect_framebuffer(fbo), color)   # keep the colour buffer alive
+        return self.targets[key][0]
 
     # -- one frame ----------------------------------------------------------------------
     def render(self, frame: Frame, float_target: bool = False) -> Image:
         ctx = self.ctx
         with ctx:
-            fbo = self.target(frame.width, frame.height, float_target)
+            fbo = self.target(frame.width, frame.height, float_target, frame.depth_format)
             fbo.use()
             ctx.viewport = (0, 0, frame.width, frame.height)
             ctx.enable_only(moderngl.DEPTH_TEST)      # no blending, no culling
@@ -77,7 +108,12 @@ class GLBackend:
             ctx.line_width = 1.0
             ctx.wireframe = False
             fbo.clear(*frame.clear_color, depth=1.0)
+            if frame.stencil_bits:                    # Kilgard: the stencil cleared to 0
+                self.gl.glStencilMask(0xFF)
+                self.gl.glClearStencil(0)
+                self.gl.glClear(GL["GL_STENCIL_BUFFER_BIT"])
             for d in frame.draws:
+                self._fragment_state(d)
                 self._draw(frame, d)
             data = fbo.read(components=4, dtype="f4" if float_target else "f1")
         if float_target:
@@ -86,9 +122,34 @@ class GLBackend:
         u8 = np.frombuffer(data, np.uint8).reshape(frame.height, frame.width, 4)
         return Image(u8=u8[::-1], bits=8)     # GL's rows run bottom up: a flipped view, no copy
 
+    def _fragment_state(self, d: Draw) -> None:
+        """The draw's stencil, blending, polygon offset and clip plane, each set on or off."""
+        ctx, gl = self.ctx, self.gl
+        if d.stencil is not None:
+            st = d.stencil
+            ctx.enable_direct(GL["GL_STENCIL_TEST"])
+            gl.glStencilFunc(GL[st.func], st.ref, st.mask)
+            gl.glStencilOp(GL[st.sfail], GL[st.dpfail], GL[st.dppass])
+            gl.glStencilMask(0xFF)
+        else:
+            ctx.disable_direct(GL["GL_STENCIL_TEST"])
+        if d.blend is not None:
+            ctx.enable(moderngl.BLEND)
+            ctx.blend_equation = moderngl.FUNC_ADD
+            ctx.blend_func = getattr(moderngl, d.blend.src[3:]), getattr(moderngl, d.blend.dst[3:])
+        else:
+            ctx.disable(moderngl.BLEND)
+        offset = d.polygon_offset
+        ctx.polygon_offset = (offset.factor, offset.units) if offset is not None else (0.0, 0.0)
+        if d.clip_plane is not None:
+            ctx.enable_direct(GL["GL_CLIP_DISTANCE0"])
+        else:
+            ctx.disable_direct(GL["GL_CLIP_DISTANCE0"])
+
     def _draw(self, frame: Frame, d: Draw) -> None:
         prog = self.program(d.program)
-        values = {"MVP": d.mvp, "color": d.color}
+        values = {"MVP": d.mvp, "color": d.color,
+                  "clip_plane": d.clip_plane.plane if d.clip_plane is not None else (0.0, 0.0, 0.0, 1.0)}
         if d.lit:
             light, m = d.light0, d.material
             values.update({

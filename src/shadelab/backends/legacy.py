@@ -9,6 +9,15 @@ draw its matrix calls (glRotatef, glTranslatef, myShadowMatrix), its colour and 
 current normal and lighting all happen in GL: the GLSL path is compared against them pixel by
 pixel, and tests/chapter/chapter.c (the book's listing, in C) checks the draws and their order.
 
+The shadow fixes (--shadow-stencil, --shadow-blend, --polygon-offset, --depth-bits) are Kilgard's
+calls (glut progs/examples/dinoshade.c), issued around each draw as that program does. The one it
+cannot witness is --shadow-clip: fixed-function clip planes test eye coordinates, which are
+taken after the whole modelview (GL 2.1 section 2.12), myShadowMatrix included, and every
+projected vertex lies on the plane; a plane tested there is a linear function of the flattened
+point, which has lost the side of the plane it came from. Putting the shadow matrix on the
+projection stack instead would follow the spec, but Mesa moves clip planes to clip space through
+the projection's inverse (main/clip.c _mesa_update_clip_plane), and that projection is singular.
+
 One flaw of the witness is GLU's own: for stacks > slices gluSphere takes the bottom apex
 normal from sinCache2a[stacks], an entry it never initialised (quad.c), so that one normal is
 whatever the stack held. shadelab's geometry uses 0 there; the witness is not deterministic.
@@ -63,20 +72,21 @@ class LegacyBackend:
         self.targets: dict = {}
         self.quadric = None
 
-    def target(self, width: int, height: int, float_target: bool) -> int:
+    def target(self, width: int, height: int, float_target: bool, depth: str = "GL_DEPTH_COMPONENT24") -> int:
         from OpenGL import GL
-        key = (width, height, float_target)
+        key = (width, height, float_target, depth)
         if key not in self.targets:
             fbo = GL.glGenFramebuffers(1)
             GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, fbo)
-            color, depth = GL.glGenRenderbuffers(2)
+            color, zs = GL.glGenRenderbuffers(2)
             GL.glBindRenderbuffer(GL.GL_RENDERBUFFER, color)
             GL.glRenderbufferStorage(GL.GL_RENDERBUFFER, GL.GL_RGBA32F if float_target else GL.GL_RGBA8,
                                      width, height)
             GL.glFramebufferRenderbuffer(GL.GL_FRAMEBUFFER, GL.GL_COLOR_ATTACHMENT0, GL.GL_RENDERBUFFER, color)
-            GL.glBindRenderbuffer(GL.GL_RENDERBUFFER, depth)
-            GL.glRenderbufferStorage(GL.GL_RENDERBUFFER, GL.GL_DEPTH_COMPONENT24, width, height)
-            GL.glFramebufferRenderbuffer(GL.GL_FRAMEBUFFER, GL.GL_DEPTH_ATTACHMENT, GL.GL_RENDERBUFFER, depth)
+            GL.glBindRenderbuffer(GL.GL_RENDERBUFFER, zs)
+            GL.glRenderbufferStorage(GL.GL_RENDERBUFFER, getattr(GL, depth), width, height)
+            attachment = GL.GL_DEPTH_STENCIL_ATTACHMENT if depth == "GL_DEPTH24_STENCIL8" else GL.GL_DEPTH_ATTACHMENT
+            GL.glFramebufferRenderbuffer(GL.GL_FRAMEBUFFER, attachment, GL.GL_RENDERBUFFER, zs)
             if GL.glCheckFramebufferStatus(GL.GL_FRAMEBUFFER) != GL.GL_FRAMEBUFFER_COMPLETE:
                 raise RuntimeError("legacy framebuffer incomplete")
             self.targets[key] = fbo
@@ -88,11 +98,14 @@ class LegacyBackend:
             raise UsageError("the legacy backend has no --shading phong: fixed-function GL lights per vertex")
         if frame.specular_model != "blinn":
             raise UsageError("the legacy backend has only --specular-model blinn (fixed-function GL's half vector)")
+        if any(d.clip_plane is not None for d in frame.draws):
+            raise UsageError("the legacy backend has no --shadow-clip: a fixed-function clip plane tests eye "
+                             "coordinates, after myShadowMatrix has flattened the sphere (use gl or numpy)")
         self.context.make_current()
         if self.quadric is None:
             self.quadric = GLU.gluNewQuadric()    # GLU_FILL, GLU_SMOOTH, GLU_OUTSIDE, no texture
         W, H = frame.width, frame.height
-        GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, self.target(W, H, float_target))
+        GL.glBindFramebuffer(GL.GL_FRAMEBUFFER, self.target(W, H, float_target, frame.depth_format))
         GL.glDrawBuffer(GL.GL_COLOR_ATTACHMENT0)
         GL.glReadBuffer(GL.GL_COLOR_ATTACHMENT0)
         reset_state(frame)
@@ -124,6 +137,15 @@ def reset_state(f: Frame) -> None:
     GL.glDisable(GL.GL_MULTISAMPLE)
     GL.glDisable(GL.GL_LINE_SMOOTH)
     GL.glDisable(GL.GL_POLYGON_OFFSET_FILL)
+    GL.glPolygonOffset(0.0, 0.0)
+    GL.glDisable(GL.GL_STENCIL_TEST)
+    GL.glStencilFunc(GL.GL_ALWAYS, 0, 0xFF)
+    GL.glStencilOp(GL.GL_KEEP, GL.GL_KEEP, GL.GL_KEEP)
+    GL.glStencilMask(0xFF)
+    GL.glClearStencil(0)
+    GL.glBlendFunc(GL.GL_ONE, GL.GL_ZERO)
+    GL.glBlendEquation(GL.GL_FUNC_ADD)
+    GL.glDisable(GL.GL_CLIP_PLANE0)
     GL.glPolygonMode(GL.GL_FRONT_AND_BACK, GL.GL_FILL)
     GL.glLineWidth(1.0)
     GL.glProvokingVertex(GL.GL_LAST_VERTEX_CONVENTION)
@@ -278,6 +300,35 @@ def suelo(d: Draw) -> None:
     GL.glEnd()
 
 
+def fixes_on(d: Draw) -> None:
+    """Kilgard's state around one draw (dinoshade.c): the floor with glStencilFunc(GL_ALWAYS, 3,
+    0xff), glStencilOp(GL_KEEP, GL_KEEP, GL_REPLACE); the shadow with glStencilFunc(GL_LESS, 2,
+    0xff), glStencilOp(GL_REPLACE, GL_REPLACE, GL_REPLACE), GL_BLEND and GL_POLYGON_OFFSET_FILL."""
+    from OpenGL import GL
+    if d.stencil is not None:
+        st = d.stencil
+        GL.glEnable(GL.GL_STENCIL_TEST)
+        GL.glStencilFunc(getattr(GL, st.func), st.ref, st.mask)
+        GL.glStencilOp(getattr(GL, st.sfail), getattr(GL, st.dpfail), getattr(GL, st.dppass))
+    if d.blend is not None:
+        GL.glEnable(GL.GL_BLEND)
+        GL.glBlendFunc(getattr(GL, d.blend.src), getattr(GL, d.blend.dst))
+    if d.polygon_offset is not None:
+        GL.glEnable(GL.GL_POLYGON_OFFSET_FILL)
+        GL.glPolygonOffset(d.polygon_offset.factor, d.polygon_offset.units)
+
+
+def fixes_off(d: Draw) -> None:
+    """Undo fixes_on after the draw, as dinoshade.c does."""
+    from OpenGL import GL
+    if d.polygon_offset is not None:
+        GL.glDisable(GL.GL_POLYGON_OFFSET_FILL)
+    if d.blend is not None:
+        GL.glDisable(GL.GL_BLEND)
+    if d.stencil is not None:
+        GL.glDisable(GL.GL_STENCIL_TEST)
+
+
 def paint(f: Frame, q: GLUQuadric) -> None:
     """OglWindowOglPaint: the view, iluminacion(), the material, then each draw under its own
     matrix calls. The listing nests them as glPushMatrix (sphere, floor, shadow pass)
@@ -289,7 +340,8 @@ def paint(f: Frame, q: GLUQuadric) -> None:
     resize(f)
     key_l(f)
     GL.glPushMatrix()
-    GL.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT)
+    stencil = GL.GL_STENCIL_BUFFER_BIT if f.stencil_bits else 0   # Kilgard clears it to 0 too
+    GL.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT | stencil)
     c = f.camera
     GLU.gluLookAt(*c.eye, *c.center, *c.up)         # Camera.OglViewTransformation()
     iluminacion(f)
@@ -297,6 +349,7 @@ def paint(f: Frame, q: GLUQuadric) -> None:
     for d in f.draws:
         GL.glPushMatrix()
         matrix_calls(d)
+        fixes_on(d)
         if isinstance(d.shape, Shadow):
             sombra(d, q)
         elif isinstance(d.shape, Sphere):
@@ -305,5 +358,6 @@ def paint(f: Frame, q: GLUQuadric) -> None:
             suelo(d)
         else:
             ejes(d)
+        fixes_off(d)
         GL.glPopMatrix()
     GL.glPopMatrix()

@@ -8,14 +8,17 @@ Read it top to bottom, like tinyrenderer's our_gl.cpp. Each stage is one functio
     2. assemble_primitives     vertices -> triangles / line segments; flat shading copies the
                                provoking (last) vertex's colour onto the whole primitive
     3. clip_polygons/lines     Sutherland-Hodgman in homogeneous coordinates against the six
-                               planes of the view volume (near plane: a camera inside the sphere),
-                               in clipping.py beside this file
+                               planes of the view volume (near plane: a camera inside the sphere)
+                               and a user clip plane, in clipping.py beside this file
     4. viewport_transform      perspective divide, then window coordinates (float32)
     5. snap_to_fixed           8 sub-pixel bits, as llvmpipe snaps (lp_setup_tri.c)
     6. setup_triangles         integer edge functions with the left/bottom tie rule; planes for
-                               depth and for the interpolation weights (1-pixel lines: lines.py)
+                               depth and for the interpolation weights; glPolygonOffset's
+                               per-triangle depth offset (1-pixel lines: lines.py)
     7. rasterize_tile          candidate pixels in each bounding box, edge tests in integers,
-                               24-bit depth with GL_LEQUAL in draw order resolved on packed keys
+                               24- or 16-bit depth with GL_LEQUAL in draw order resolved on
+                               packed keys (with stencil or blending, in draw order fragment by
+                               fragment: fragment_ops.py)
     8. interpolate             perspective-correct weights at pixel centres (GL "smooth"), or the
                                chapter's scanline form, I_s = I_{s-1} + dI_s (5.3)
     9. fragment_stage          the program's fragment shader: Phong shading lights every visible
@@ -56,7 +59,7 @@ if TYPE_CHECKING:
 f32 = np.float32
 FIXED_ORDER = 8                  # llvmpipe lp_rast.h: 8 sub-pixel bits
 FIXED_ONE = 1 << FIXED_ORDER
-DEPTH_MAX = (1 << 24) - 1        # GL_DEPTH_COMPONENT24
+DEPTH_MAX = (1 << 24) - 1        # GL_DEPTH_COMPONENT24 (GL_DEPTH_COMPONENT16: 65535)
 ORDER_BITS = 38                  # depth key = depth24 << ORDER_BITS | (ORDER_MASK - draw order)
 ORDER_MASK = (1 << ORDER_BITS) - 1
 EMPTY = np.iinfo(np.int64).max   # key of a pixel no fragment reached (depth cleared to 1.0)
@@ -140,6 +143,14 @@ PROGRAMS = {
     "unlit": Program(current_color, interpolated_color),
     "shadow": Program(current_color, interpolated_color),
 }
+
+
+def clip_distances(draw: Draw) -> np.ndarray:
+    """glsl/chunks/clip_plane.glsl: gl_ClipDistance[0] = dot(clip_plane, vec4(P, 1)) of every
+    vertex, in the object space of the caster (before the shadow matrix), float32, (V,)."""
+    a, b, c, d = (f32(x) for x in draw.clip_plane.plane)
+    P = np.asarray(draw.mesh.positions, f32)
+    return ((P[:, 0] * a + P[:, 1] * b) + P[:, 2] * c) + d
 
 
 def vertex_stage(frame: Frame, draw: Draw) -> tuple[np.ndarray, np.ndarray]:
@@ -227,6 +238,8 @@ class Setup:
     varyings: np.ndarray  # (T, 3, k)
     prim: np.ndarray     # (T,) index of the source primitive in its draw
     line: np.ndarray     # (T, 5) for the halves of a line: x1, y1, x2, y2 (window), x-major; else NaN
+    z_offset: np.ndarray  # (T,) float32 glPolygonOffset's offset added to every fragment's z_w (0: off)
+    z_coef: np.ndarray   # (T, 3) float32 llvmpipe's a0, dz/dx, dz/dy (NaN for lines: z_plane)
 
 
 def edge_functions(X: np.ndarray, Y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -285,8 +298,49 @@ def barycentric_planes(window: np.ndarray) -> np.ndarray:
     return planes
 
 
-def setup_triangles(tris: np.ndarray, src: np.ndarray, width: int, height: int) -> Setup:
-    """Triangles (T, 3, 4 + k) in clip space -> raster setup. Zero-area triangles are dropped."""
+def setup_order(window: np.ndarray, X: np.ndarray, Y: np.ndarray) -> np.ndarray:
+    """The window positions (T, 3, 3) float32 in the vertex order llvmpipe's setup takes them:
+    a clockwise triangle (in its fixed-point area) is set up as v1, v0, v2 (lp_setup_tri.c
+    calc_fixed_position, triangle_both)."""
+    w = np.asarray(window, f32)
+    llvm_area = (X[:, 0] - X[:, 1]) * (Y[:, 2] - Y[:, 0]) - (X[:, 2] - X[:, 0]) * (Y[:, 0] - Y[:, 1])
+    return np.where((llvm_area < 0)[:, None, None], w[:, [1, 0, 2]], w)
+
+
+def depth_coefficients(w: np.ndarray) -> np.ndarray:
+    """(T, 3) float32 a0, dz/dx, dz/dy of z_w as llvmpipe's setup forms them (lp_state_setup.c
+    init_args, calc_coef4), for w in setup order: the fragment's z is then
+    fma(dz/dy, y, fma(dz/dx, x, a0)) at the integer pixel (x, y) (lp_bld_interp.c)."""
+    d01 = w[:, 0] - w[:, 1]                                   # dxyz01 = v0 - v1
+    d20 = w[:, 2] - w[:, 0]                                   # dxyz20 = v2 - v0
+    ooa = f32(1) / (d01[:, 0] * d20[:, 1] - d01[:, 1] * d20[:, 0])
+    dx20, dy20, dx01, dy01 = d20[:, 0] * ooa, d20[:, 1] * ooa, d01[:, 0] * ooa, d01[:, 1] * ooa
+    da01, da20 = d01[:, 2], d20[:, 2]
+    dzdx = da01 * dy20 - da20 * dy01
+    dzdy = da20 * dx01 - da01 * dx20
+    a0 = w[:, 0, 2] - (dzdx * (w[:, 0, 0] - f32(0.5)) + dzdy * (w[:, 0, 1] - f32(0.5)))
+    return np.stack([a0, dzdx, dzdy], axis=1).astype(f32)
+
+
+def polygon_offset(w: np.ndarray, factor: float, units: float, depth_bits: int = 24) -> np.ndarray:
+    """glPolygonOffset(factor, units) as llvmpipe's setup computes it (lp_state_setup.c
+    lp_do_offset_tri, in float32), for w in setup order: factor * max(|dz/dx|, |dz/dy|) +
+    units * 2 r, with r the minimum resolvable difference 1 / (2^bits - 1) of a unorm depth
+    buffer (util_get_depth_format_mrd; lp_make_setup_variant_key doubles it). (T,) float32."""
+    d01 = w[:, 0] - w[:, 1]                                   # dxyz01 = v0 - v1
+    d20 = w[:, 2] - w[:, 0]                                   # dxyz20 = v2 - v0
+    ooa = f32(1) / (d01[:, 0] * d20[:, 1] - d01[:, 1] * d20[:, 0])
+    dzdx = np.abs((d20[:, 2] * d01[:, 1] - d20[:, 1] * d01[:, 2]) * ooa)
+    dzdy = np.abs((d20[:, 0] * d01[:, 2] - d20[:, 2] * d01[:, 0]) * ooa)
+    slope = np.where(~(dzdx <= dzdy), dzdx, dzdy)             # LLVMRealUGT: NaN takes dzdx
+    mrd = 1.0 / ((1 << depth_bits) - 1)
+    return (f32(units * mrd * 2) + slope * f32(factor)).astype(f32)
+
+
+def setup_triangles(tris: np.ndarray, src: np.ndarray, width: int, height: int,
+                    offset: tuple[float, float] | None = None, depth_bits: int = 24) -> Setup:
+    """Triangles (T, 3, 4 + k) in clip space -> raster setup. Zero-area triangles are dropped.
+    `offset`: glPolygonOffset's (factor, units) where GL_POLYGON_OFFSET_FILL is on."""
     window, inv_w = viewport_transform(tris[:, :, :4], width, height, tris[:, :, -1])
     X, Y = snap_to_fixed(window[:, :, 0]), snap_to_fixed(window[:, :, 1])
     A, B, C, area = edge_functions(X, Y)
@@ -294,9 +348,14 @@ def setup_triangles(tris: np.ndarray, src: np.ndarray, width: int, height: int) 
     weights = barycentric_planes(window)
     z = window[:, :, 2].astype(np.float64)
     z_plane = (weights * z[:, :, None]).sum(axis=1)                     # z_w is screen-linear
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        w = setup_order(window, X, Y)
+        z_coef = depth_coefficients(w)
+        z_offset = polygon_offset(w, *offset, depth_bits) if offset is not None else np.zeros(len(tris), f32)
     return Setup(A[live], B[live], C[live], bounding_boxes(X, Y, width, height)[live],
                  z_plane[live], weights[live], inv_w[live], window[live].astype(np.float64),
-                 tris[live, :, 4:-1], src[live], np.full((int(live.sum()), 5), np.nan))
+                 tris[live, :, 4:-1], src[live], np.full((int(live.sum()), 5), np.nan), z_offset[live],
+                 z_coef[live])
 
 
 # ==========================================================================================
@@ -334,21 +393,30 @@ def edge_test(A: np.ndarray, B: np.ndarray, C: np.ndarray, X: np.ndarray, Y: np.
     return e_all >= 0
 
 
-def rasterize_tile(setup: Setup, order: np.ndarray, tile: tuple) -> np.ndarray:
-    """Depth keys of the tile's pixels after all draws: (th, tw) int64, EMPTY where nothing.
+def depth_to_unorm(z: np.ndarray, bits: int = 24) -> np.ndarray:
+    """A fragment's window z, clamped to [0, 1] in float32, as the integer the depth buffer
+    compares and stores (llvmpipe lp_bld_conv.c lp_build_clamped_float_to_unsigned_norm):
+    24 bits: round_half_even(z * (2^24 - 1)); 16 bits: the low 16 mantissa bits of
+    z * 65535/65536 + 128, i.e. round_half_even(float32(z * 65535/65536) * 65536)."""
+    z = np.clip(np.asarray(z, f32), 0.0, 1.0)
+    if bits == 24:
+        return np.rint(z * f32(DEPTH_MAX)).astype(np.int64)
+    magic = (z * f32(65535 / 65536)).astype(f32) + f32(1 << (23 - 16))
+    return (magic.view(np.int32) & 0xFFFF).astype(np.int64)
 
-    Each covered pixel's fragment gets the key depth24 << 38 | (ORDER_MASK - order): the
-    smallest key is the nearest fragment and, among equal depths, the one drawn last, which is
-    what GL_LEQUAL in draw order leaves in the depth buffer."""
+
+def tile_fragments(setup: Setup, tile: tuple, lo: int = 0, hi: int | None = None,
+                   depth_bits: int = 24) -> Iterator[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
+    """The fragments of raster triangles lo..hi-1 that cover pixels of the tile, in batches of a
+    bounded size: (raster triangle, px, py, depth as the buffer's unsigned integer)."""
     tx0, tx1, ty0, ty1 = tile                            # inclusive pixel bounds
-    th, tw = ty1 - ty0 + 1, tx1 - tx0 + 1
-    best = np.full(th * tw, EMPTY, np.int64)
     b = setup.bbox
-    hit = (b[:, 0] <= tx1) & (b[:, 1] >= tx0) & (b[:, 2] <= ty1) & (b[:, 3] >= ty0) \
-        & (b[:, 0] <= b[:, 1]) & (b[:, 2] <= b[:, 3])
-    ids = np.nonzero(hit)[0]
+    own = b[lo:hi]
+    hit = (own[:, 0] <= tx1) & (own[:, 1] >= tx0) & (own[:, 2] <= ty1) & (own[:, 3] >= ty0) \
+        & (own[:, 0] <= own[:, 1]) & (own[:, 2] <= own[:, 3])
+    ids = np.nonzero(hit)[0] + lo
     if ids.size == 0:
-        return best.reshape(th, tw)
+        return
     boxes = np.stack([np.maximum(b[ids, 0], tx0), np.minimum(b[ids, 1], tx1),
                       np.maximum(b[ids, 2], ty0), np.minimum(b[ids, 3], ty1)], axis=1)
     sizes = (boxes[:, 1] - boxes[:, 0] + 1) * (boxes[:, 3] - boxes[:, 2] + 1)
@@ -369,11 +437,35 @@ def rasterize_tile(setup: Setup, order: np.ndarray, tile: tuple) -> np.ndarray:
             inside = edge_test(setup.A[lt], setup.B[lt], setup.C[lt], lx * FIXED_ONE, ly * FIXED_ONE)
             t = np.concatenate([t, lt[inside]])
             px, py = np.concatenate([px, lx[inside]]), np.concatenate([py, ly[inside]])
-        # depth at the pixel centre, 24-bit unsigned integer
-        zp = setup.z_plane[t]
-        z = zp[:, 0] * (px + 0.5) + zp[:, 1] * (py + 0.5) + zp[:, 2]
-        z24 = np.rint(np.clip(z.astype(f32), 0.0, 1.0) * f32(DEPTH_MAX)).astype(np.int64)
-        key = (z24 << ORDER_BITS) | (ORDER_MASK - order[t])
+        # depth at the pixel centre (and glPolygonOffset's, in float32), as an unsigned integer
+        yield t, px, py, depth_to_unorm(fragment_depth(setup, t, px, py) + setup.z_offset[t], depth_bits)
+
+
+def fragment_depth(setup: Setup, t: np.ndarray, px: np.ndarray, py: np.ndarray) -> np.ndarray:
+    """z_w (F,) float32 at the pixel centres. A triangle's as llvmpipe evaluates it from its
+    setup's coefficients: fma(dz/dy, y, fma(dz/dx, x, a0)) (lp_bld_interp.c), each fused
+    multiply-add rounded once (the product is exact in float64); this decides the ties between
+    coplanar layers, such as the two halves of the flattened sphere. A line's from its plane."""
+    zp = setup.z_plane[t]
+    z = (zp[:, 0] * (px + 0.5) + zp[:, 1] * (py + 0.5) + zp[:, 2]).astype(f32)
+    tri = ~np.isnan(setup.z_coef[t, 0])
+    c = setup.z_coef[t[tri]].astype(np.float64)
+    zx = (c[:, 1] * px[tri] + c[:, 0]).astype(f32)
+    z[tri] = (c[:, 2] * py[tri] + zx).astype(f32)
+    return z
+
+
+def rasterize_tile(setup: Setup, order: np.ndarray, tile: tuple, depth_bits: int = 24) -> np.ndarray:
+    """Depth keys of the tile's pixels after all draws: (th, tw) int64, EMPTY where nothing.
+
+    Each covered pixel's fragment gets the key depth << 38 | (ORDER_MASK - order): the
+    smallest key is the nearest fragment and, among equal depths, the one drawn last, which is
+    what GL_LEQUAL in draw order leaves in the depth buffer."""
+    tx0, tx1, ty0, ty1 = tile                            # inclusive pixel bounds
+    th, tw = ty1 - ty0 + 1, tx1 - tx0 + 1
+    best = np.full(th * tw, EMPTY, np.int64)
+    for t, px, py, z in tile_fragments(setup, tile, depth_bits=depth_bits):
+        key = (z << ORDER_BITS) | (ORDER_MASK - order[t])
         np.minimum.at(best, (py - ty0) * tw + (px - tx0), key)
     return best.reshape(th, tw)
 
@@ -465,6 +557,13 @@ def fragment_stage(frame: Frame, draw: Draw, varyings: np.ndarray) -> np.ndarray
     return PROGRAMS[draw.program].frag(frame, draw, varyings)
 
 
+def shade(frame: Frame, draw: Draw, setup: Setup, t: np.ndarray, px: np.ndarray, py: np.ndarray,
+          interpolation: str = "perspective") -> np.ndarray:
+    """Stages 8 and 9 for fragments of one draw: RGBA (F, 4)."""
+    vary = interpolate(setup, t, px, py, "perspective" if PROGRAMS[draw.program].flat else interpolation)
+    return fragment_stage(frame, draw, vary)
+
+
 # ==========================================================================================
 # 10. Writing the pixels
 # ==========================================================================================
@@ -506,13 +605,21 @@ def geometry_stages(frame: Frame) -> Prepared:
             starts.append(n)                                # an empty draw: nothing to raster
             continue
         clip, varyings = vertex_stage(frame, draw)
+        user = None
+        if draw.clip_plane is not None:                     # the user clip distance rides along
+            varyings = np.concatenate([varyings, clip_distances(draw)[:, None]], axis=1)
+            user = 4 + varyings.shape[1] - 1
         prims = assemble_primitives(draw, clip, varyings)
         if draw.mesh.primitive == "lines":
             segs, src = clipping.clip_lines(prims)
             s = lines.setup_lines(segs, src, frame.width, frame.height)
         else:
-            tris, src = clipping.clip_polygons(prims)
-            s = setup_triangles(tris, src, frame.width, frame.height)
+            tris, src = clipping.clip_polygons(prims, user)
+            if user is not None:
+                tris = np.delete(tris, user, axis=2)
+            offset = draw.polygon_offset
+            s = setup_triangles(tris, src, frame.width, frame.height,
+                                None if offset is None else (offset.factor, offset.units), frame.depth_bits)
         pad = k - s.varyings.shape[2]
         if pad:
             s.varyings = np.concatenate([s.varyings, np.zeros(s.varyings.shape[:2] + (pad,))], axis=2)
@@ -543,10 +650,12 @@ def render(frame: Frame, float_target: bool = False, interpolation: str = "persp
     image[:] = clear if float_target else to_unorm8(clear) / f32(255)
     if setup.prim is None:                                  # nothing reached the screen
         return image
+    if fragment_ops.in_draw_order(frame):                   # stencil or blending: fragment by fragment
+        return fragment_ops.render(frame, prepared, image, float_target, interpolation)
     n = len(setup.prim)
     order = np.arange(n, dtype=np.int64)                    # raster triangles are in draw order
     for tile in tiles(W, H):
-        best = rasterize_tile(setup, order, tile)                         # stage 7
+        best = rasterize_tile(setup, order, tile, frame.depth_bits)       # stage 7
         px, py, t = visible_fragments(best, order, tile)
         if t.size == 0:
             continue
@@ -554,13 +663,11 @@ def render(frame: Frame, float_target: bool = False, interpolation: str = "persp
         for d in np.unique(draw_of):
             m = draw_of == d
             draw = frame.draws[d]
-            vary = interpolate(setup, t[m], px[m], py[m],                  # stage 8
-                               "perspective" if PROGRAMS[draw.program].flat else interpolation)
-            rgba = fragment_stage(frame, draw, vary)                      # stage 9
+            rgba = shade(frame, draw, setup, t[m], px[m], py[m], interpolation)   # stages 8, 9
             rows = H - 1 - py[m]                                          # GL y up -> top row first
             image[rows, px[m]] = rgba if float_target else to_unorm8(rgba) / f32(255)  # stage 10
     return image
 
 
 # the side paths build on the stages above
-from shadelab.rasterizer import lines  # noqa: E402
+from shadelab.rasterizer import fragment_ops, lines  # noqa: E402

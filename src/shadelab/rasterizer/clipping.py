@@ -1,6 +1,7 @@
 """Clipping in homogeneous coordinates, as llvmpipe's draw module clips (draw_pipe_clip.c):
-against the six planes of the view volume, in float32, one plane at a time, the new vertex on
-the edge from the outside vertex towards the inside one. A side path of the rasterizer's spine
+against the six planes of the view volume, then a user clip plane (gl_ClipDistance[0]), in
+float32, one plane at a time, the new vertex on the edge from the outside vertex towards the
+inside one. A side path of the rasterizer's spine
 (shadelab.rasterizer, stage 3): most primitives never reach it.
 """
 
@@ -22,11 +23,14 @@ def clip_distance(clip: np.ndarray, plane: np.ndarray) -> np.ndarray:
     return ((c[..., 0] * plane[0] + c[..., 1] * plane[1]) + c[..., 2] * plane[2]) + c[..., 3] * plane[3]
 
 
-def outcodes(clip: np.ndarray) -> np.ndarray:
-    """Bit p set where a vertex lies outside clip plane p. clip: (..., 4)."""
+def outcodes(clip: np.ndarray, user: int | None = None) -> np.ndarray:
+    """Bit p set where a vertex lies outside clip plane p. clip: (..., 4 + ...); `user`: the
+    column holding a user clip distance (bit 6, negative outside), or None."""
     code = np.zeros(clip.shape[:-1], np.int64)
     for p, plane in enumerate(CLIP_PLANES):
         code |= (clip_distance(clip, plane) < 0) << p
+    if user is not None:
+        code |= (clip[..., user] < 0) << len(CLIP_PLANES)
     return code
 
 
@@ -39,8 +43,10 @@ def lerp_from_outside(out_v: np.ndarray, in_v: np.ndarray, t: np.ndarray) -> np.
     return new
 
 
-def clip_polygons(prims: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def clip_polygons(prims: np.ndarray, user: int | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Clip triangles against the view volume; returns (triangles (T', 3, C), source index).
+    `user`: the column of prims with each vertex's gl_ClipDistance[0], clipped against after
+    the six planes (Mesa's plane order), where it is negative; interpolated like a varying.
 
     Triangles inside every plane pass untouched, triangles outside one plane with all three
     vertices are dropped, and the rest are clipped as polygons (Sutherland-Hodgman, one plane at
@@ -48,7 +54,7 @@ def clip_polygons(prims: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     from the vertex outside towards the one inside (Mesa's draw_pipe_clip.c), and every varying
     is interpolated linearly in clip space, as GL specifies.
     """
-    codes = outcodes(prims)                                  # (T, 3)
+    codes = outcodes(prims, user)                            # (T, 3)
     inside = (codes == 0).all(axis=1)
     culled = (codes[:, 0] & codes[:, 1] & codes[:, 2]) != 0
     crossing = ~inside & ~culled
@@ -61,6 +67,8 @@ def clip_polygons(prims: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     count = np.full(len(src), 3)
     for plane in CLIP_PLANES:
         poly, count = clip_against_plane(poly, count, plane)
+    if user is not None:
+        poly, count = clip_against_plane(poly, count, user=user)
     # fan (v0, v_i, v_i+1) back into triangles
     tris, owner = [], []
     for i in range(1, 8):
@@ -79,12 +87,14 @@ def clip_polygons(prims: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return all_tris[order], all_src[order]
 
 
-def clip_against_plane(poly: np.ndarray, count: np.ndarray, plane: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """One Sutherland-Hodgman pass for every polygon at once. poly (P, 9, C), count (P,)."""
+def clip_against_plane(poly: np.ndarray, count: np.ndarray, plane: np.ndarray | None = None,
+                       user: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """One Sutherland-Hodgman pass for every polygon at once. poly (P, 9, C), count (P,). The
+    signed distance is dot(clip, plane), or for a user plane the vertices' column `user`."""
     P, M, C = poly.shape
     idx = np.arange(M)
     valid = idx[None, :] < count[:, None]
-    d = clip_distance(poly, plane)                                        # signed distances
+    d = clip_distance(poly, plane) if user is None else poly[..., user].astype(f32)   # signed distances
     nxt = (idx[None, :] + 1) % np.maximum(count[:, None], 1)              # the next vertex, cyclic
     nxt_v = np.take_along_axis(poly, nxt[:, :, None], axis=1)
     d_next = np.take_along_axis(d, nxt, axis=1)

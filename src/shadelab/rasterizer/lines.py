@@ -119,7 +119,8 @@ def setup_lines(segs: np.ndarray, src: np.ndarray, width: int, height: int) -> S
     line = np.concatenate([window[:, 0, :2], window[:, 1, :2], x_major[:, None]], axis=1)
     return Setup(A[sel], B[sel], C[sel], bounding_boxes(TX, TY, width, height)[sel],
                  z_plane[rep], weights[rep], iw3[rep], win3[rep], vary[rep], src[rep],
-                 line[rep].astype(np.float64))
+                 line[rep].astype(np.float64), np.zeros(len(sel), f32),   # glPolygonOffset: fill only
+                 np.full((len(sel), 3), np.nan, f32))
 
 
 def line_candidate_pixels(line: np.ndarray, bbox: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
