@@ -156,6 +156,18 @@ BAD = [
     ["render", "sphere", "--platform", "glx"],
     ["render", "sphere", "--time", "0"],
     ["render", "sphere", "--backend", "legacy", "--shading", "phong"],
+    ["render", "shadow", "--polygon-offset", "1"],
+    ["render", "shadow", "--polygon-offset", "nan,1"],
+    ["render", "shadow", "--polygon-offset", "1e9,0"],
+    ["render", "shadow", "--polygon-offset", "-1,x"],
+    ["render", "shadow", "--depth-bits", "32"],
+    ["render", "shadow", "--depth-bits", "24.0"],
+    ["render", "sphere", "--shadow-stencil"],
+    ["render", "sphere", "--shadow-blend"],
+    ["render", "sphere", "--polygon-offset", "-1,-1"],
+    ["render", "specular", "--shadow-clip"],
+    ["render", "shadow", "--shadow-stencil", "--depth-bits", "16"],
+    ["render", "shadow", "--shadow-clip", "--backend", "legacy"],
     ["render"],
     ["frobnicate"],
 ]
@@ -186,6 +198,12 @@ BAD_FILES = {
     "eye-at-center.toml": "[camera]\neye = [0.0, 0.0, 0.0]\n",
     "near-far.toml": "[camera]\nnear = 10.0\nfar = 1.0\n",
     "binary.toml": b"\xff\xfe\x00garbage",
+    "stencil-not-bool.toml": '[toggles]\nshadow_stencil = "yes"\n',
+    "depth-bits-8.toml": "[output]\ndepth_bits = 8\n",
+    "offset-one-number.toml": "[toggles]\npolygon_offset = [1.0]\n",
+    "blend-without-shadow.toml": "[toggles]\nshadow_blend = true\n",
+    "stencil-16-bits.toml": "[floor]\nheight = -1.5\n[shadow]\nlift = 0.01\n[toggles]\nshadow_stencil = true\n"
+                            "[output]\ndepth_bits = 16\n",
 }
 
 

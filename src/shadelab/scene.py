@@ -255,11 +255,11 @@ def validate_shadow_fixes(s: Scene) -> Scene:
                                    ("polygon_offset", tuple(s.polygon_offset) != (0.0, 0.0)),
                                    ("shadow_clip", s.shadow_clip)) if on]
     if asked and not s.shadow:
-        flags = ", ".join("--" + a.replace("_", "-") for a in asked)
+        flags = ", ".join(f"--{a.replace('_', '-')} (toggles.{a})" for a in asked)
         raise UsageError(f"{flags}: the scene has no shadow pass to change (it needs [floor] and [shadow] tables)")
     if s.shadow_stencil and s.depth_bits == 16:
-        raise UsageError("--shadow-stencil needs --depth-bits 24: Mesa has no 16-bit depth buffer with a stencil "
-                         "(GL_FRAMEBUFFER_UNSUPPORTED)")
+        raise UsageError("--shadow-stencil needs --depth-bits 24 (output.depth_bits): Mesa has no 16-bit depth "
+                         "buffer with a stencil (GL_FRAMEBUFFER_UNSUPPORTED)")
     return s
 
 

@@ -8,7 +8,8 @@ Phong shading (5.4) approximates and Gouraud shading (5.3) approximates less wel
 
 The planar shadow is what the chapter's shadow pass shows, found as a ray test: a point Q of
 the plane lifted by shadow_lift is black when the segment from Q to the light meets the
-sphere (the set of such Q is exactly the sphere flattened by myShadowMatrix). Like the
+sphere (the set of such Q is exactly the sphere flattened by myShadowMatrix while the sphere
+lies above the plane; for one through the plane it is the part above it, --shadow-clip). Like the
 chapter's pass it is opaque (no blending), depth-tested against what is already drawn, and
 computed in the rotated model frame with the light's untransformed coordinates.
 

@@ -443,15 +443,18 @@ def tile_fragments(setup: Setup, tile: tuple, lo: int = 0, hi: int | None = None
 
 def fragment_depth(setup: Setup, t: np.ndarray, px: np.ndarray, py: np.ndarray) -> np.ndarray:
     """z_w (F,) float32 at the pixel centres. A triangle's as llvmpipe evaluates it from its
-    setup's coefficients: fma(dz/dy, y, fma(dz/dx, x, a0)) (lp_bld_interp.c), each fused
-    multiply-add rounded once (the product is exact in float64); this decides the ties between
-    coplanar layers, such as the two halves of the flattened sphere. A line's from its plane."""
-    zp = setup.z_plane[t]
-    z = (zp[:, 0] * (px + 0.5) + zp[:, 1] * (py + 0.5) + zp[:, 2]).astype(f32)
-    tri = ~np.isnan(setup.z_coef[t, 0])
-    c = setup.z_coef[t[tri]].astype(np.float64)
-    zx = (c[:, 1] * px[tri] + c[:, 0]).astype(f32)
-    z[tri] = (c[:, 2] * py[tri] + zx).astype(f32)
+    setup's coefficients: fma(dz/dy, y, fma(dz/dx, x, a0)) (lp_bld_interp.c), each multiply-add
+    in float64 (which holds the product exactly) and then rounded to float32; this decides the
+    ties between coplanar layers, such as the two halves of the flattened sphere. A line's (and a
+    sliver's whose float32 area vanished) from its plane."""
+    c = setup.z_coef[t].astype(np.float64)
+    with np.errstate(invalid="ignore"):
+        zx = (c[:, 1] * px + c[:, 0]).astype(f32)
+        z = (c[:, 2] * py + zx).astype(f32)
+    plane = ~np.isfinite(z)
+    if plane.any():
+        zp = setup.z_plane[t[plane]]
+        z[plane] = zp[:, 0] * (px[plane] + 0.5) + zp[:, 1] * (py[plane] + 0.5) + zp[:, 2]
     return z
 
 
