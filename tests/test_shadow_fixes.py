@@ -90,7 +90,7 @@ def test_stencil_and_blend_leave_a_tenth_of_the_lit_floor(backend, view):
 @pytest.mark.parametrize("backend", ["gl", "legacy", "numpy"])
 def test_stencil_keeps_the_shadow_on_the_floor(backend):
     """On a grey background, with the light at (4, 2, 4), the flattened sphere reaches past the
-    8 x 8 floor: the chapter's pass draws black there (2689 pixels measured at 256 x 256);
+    8 x 8 floor: the chapter's pass draws black there (2719 pixels at 256 x 256, in all three);
     with the stencil, none."""
     floor, plain = floor_and_shadow(backend, **SIZE, **OFF_FLOOR)
     _, stencil = floor_and_shadow(backend, **SIZE, **OFF_FLOOR, shadow_stencil=True)
@@ -206,6 +206,19 @@ def test_legacy_refuses_the_clip_plane():
     from conftest import scene
     with pytest.raises(UsageError, match="shadow-clip"):
         get_backend("legacy").render(build_frame(scene("shadow", shadow_clip=True, **SIZE)))
+
+
+@pytest.mark.parametrize("backend,flags", [("analytic", dict(shadow_blend=True)),
+                                           ("analytic", dict(shadow_stencil=True)),
+                                           ("pyrender", dict(shadow_clip=True))])
+def test_backends_without_the_state_refuse_it(backend, flags):
+    from shadelab.backends import get_backend
+    from shadelab.errors import UsageError
+    from shadelab.frame import build_frame
+
+    from conftest import scene
+    with pytest.raises(UsageError, match="--shadow-"):
+        get_backend(backend).render(build_frame(scene("shadow", axes=False, **SIZE, **flags)))
 
 
 # ------------------------------------------------------------------------- llvmpipe's blend

@@ -50,6 +50,20 @@ class Image:
         return np.clip(np.rint(self.rgba * 255.0), 0, 255).astype(np.uint8)
 
 
+def refuse_fragment_state(frame: Any, backend: str, clip: bool = True) -> None:
+    """A backend with no stencil buffer and no blending (and, with `clip`, no clip plane) refuses
+    the draws that use them (the shadow fixes), rather than draw the chapter's shadow instead."""
+    from shadelab.errors import UsageError
+
+    used = [flag for flag, on in (("--shadow-stencil", any(d.stencil is not None for d in frame.draws)),
+                                  ("--shadow-blend", any(d.blend is not None for d in frame.draws)),
+                                  ("--shadow-clip", clip and any(d.clip_plane is not None for d in frame.draws)))
+            if on]
+    if used:
+        raise UsageError(f"the {backend} backend draws the chapter's opaque shadow only: no {' or '.join(used)} "
+                         "(use gl, legacy or numpy)")
+
+
 _instances: dict = {}
 
 

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from shadelab.backends import Image
+from shadelab.backends import Image, refuse_fragment_state
 from shadelab.errors import UsageError
 from shadelab.frame import Draw, Floor, Frame, Shadow, Sphere
 from shadelab.lighting import light0_color, normalize
@@ -39,6 +39,8 @@ class AnalyticBackend:
         self.platform = platform   # no GL: the platform is accepted and unused
 
     def render(self, frame: Frame, float_target: bool = False) -> Image:
+        # no depth buffer to fight (depth bits, offset), and its shadow is the clipped one already
+        refuse_fragment_state(frame, "analytic", clip=False)
         refused = [d.name for d in frame.draws if d.shape is None]
         if refused:
             raise UsageError(f"the analytic backend ray-casts spheres, the floor and its shadow only, "

@@ -33,7 +33,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from shadelab.backends import Image
+from shadelab.backends import Image, refuse_fragment_state
 from shadelab.errors import UsageError
 from shadelab.frame import Draw, Frame, Sphere
 
@@ -190,6 +190,7 @@ class PyrenderBackend:
 
     # -- one frame ----------------------------------------------------------------------
     def render(self, frame: Frame, float_target: bool = False) -> Image:
+        refuse_fragment_state(frame, "pyrender")
         scene, flags = self.scene(frame)
         r = self.renderer
         if (r.viewport_width, r.viewport_height) != (frame.width, frame.height):
