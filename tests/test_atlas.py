@@ -177,7 +177,8 @@ def test_shadow_z_fighting(atlas):
     e = entry(atlas, "shadow-z-fighting")
     assert all(m <= p + 0.5 for m, p in zip(e["measured"], e["predicted"])), e
     assert all(f <= 0.5 for f in e["fix_measured"]), e["fix_measured"]
-    assert all(b <= a + 0.5 for a, b in zip(e["measured"], series(e, "24-bit depth")))
+    assert e["measured"][0] == 0 and series(e, "16-bit depth")[0] == 0        # the chapter's 0.01: none
+    assert e["measured"][-1] > 0.5                                            # no lift: the floor shows
 
 
 def test_shadow_double_blend(atlas):
@@ -185,12 +186,13 @@ def test_shadow_double_blend(atlas):
     assert all(m > 10 for m in e["measured"]) and all(f == 0 for f in e["fix_measured"]), e
     ratios = [r for r in series(e, "stencil: shadowed / lit floor (x100)") if r is not None]
     assert ratios and all(abs(r - 10) <= 1 for r in ratios), ratios
+    assert all(b >= a for a, b in zip(e["measured"], series(e, "16-bit depth: blended twice (%)")))
 
 
 def test_shadow_below_plane(atlas):
     e = entry(atlas, "shadow-below-plane")
     m = dict(zip(e["values"], e["measured"]))
-    assert m[-1.5] == 0 and m[0.0] > 1, m
+    assert m[-1.5] == 0 and m[0.7] > 1, m
     assert all(f <= 0.2 for f in e["fix_measured"]), e["fix_measured"]
 
 

@@ -24,9 +24,12 @@ def render(s: Scene, backend: str = "gl", float_target: bool = False) -> np.ndar
 
 
 def truth(s: Scene, float_target: bool = False) -> np.ndarray:
-    """The analytic ray-cast of the same scene (no axes: they have no exact form)."""
+    """The analytic ray-cast of the same scene: no axes (they have no exact form), and the exact
+    shadow whatever the shadow pass's fixes (its shadow is cast once, on the floor, clipped)."""
     import dataclasses
-    return render(dataclasses.replace(s, axes=False), "analytic", float_target)
+    exact = dataclasses.replace(s, axes=False, shadow_stencil=False, shadow_blend=False,
+                                polygon_offset=(0.0, 0.0), depth_bits=24)
+    return render(exact, "analytic", float_target)
 
 
 def steps(a: np.ndarray, b: np.ndarray) -> np.ndarray:

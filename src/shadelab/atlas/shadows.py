@@ -91,39 +91,43 @@ def shadow_off_floor(ctx: Context) -> Result:
 
 # ---------------------------------------------------------------------- shadow-z-fighting
 
-@mode("shadow-z-fighting", "The 0.01 lift against the depth buffer", "5 (shadow matrix)",
-      parameter="camera distance (x the shadow demo's)", metric="shadow pixels the floor wins (16-bit depth)",
+@mode("shadow-z-fighting", "The shadow's lift over the floor against the depth buffer", "5 (shadow matrix)",
+      parameter="lift of the shadow's plane", metric="shadow pixels the floor wins (24-bit depth)",
       unit="% of the shadow", threshold=0.0, fix="--polygon-offset -1,-1 on the shadow pass (or the stencil)",
       log_x=True)
 def shadow_z_fighting(ctx: Context) -> Result:
-    """The shadow lies 0.01 above the floor; in window depth that gap shrinks as n f lift / ((f - n)
-    z^2) with the distance z, and 16 bits resolve 1/65535 of the range. The later-drawn shadow wins
-    exact ties under GL_LEQUAL, so the floor wins only where the two planes' interpolated depths
-    round the wrong way. Predicted: the shadow pixels whose gap is below one depth step (those at
-    risk; an upper bound). Series: 24-bit depth. Fix: glPolygonOffset(-1, -1) on the pass."""
+    """The chapter lifts the shadow's plane 0.01 above the floor. Under GL_LEQUAL the shadow,
+    drawn after the floor, wins exact ties, and llvmpipe rounds both depths from float, so a
+    coarser buffer makes more ties, not more losses: the floor wins only where the two planes'
+    interpolated depths round the wrong way, which takes a gap below one depth step. Predicted:
+    the shadow pixels whose gap is below one 24-bit step (at risk: an upper bound). Series: the
+    same at 16 bits (more ties, which the shadow wins). Fix: glPolygonOffset(-1, -1) on the pass."""
     from shadelab.atlas.precision import at_risk_bits
 
     size = ctx.size
-    scales = ctx.pick([0.5, 1.0, 2.0, 3.0, 4.0, 6.0], [0.5, 1.0, 2.0, 4.0])
-    measured, predicted, d24, fixed, worst, pics = [], [], [], [], {}, {}
-    for k in scales:
-        s = shadow_scene(size, eye=tuple(k * e for e in (2.0, 6.0, 12.0)), far=max(100.0, 40.0 * k))
-        shadow = black(truth(s)) & floor_region(s)
+    lifts = ctx.pick([1e-2, 1e-3, 1e-4, 1e-5, 1e-6, 0.0], [1e-2, 1e-4, 0.0])
+    measured, predicted, d16, fixed, worst, pics = [], [], [], [], {}, {}
+    for lift in lifts:
+        s = shadow_scene(size, shadow_lift=float(lift))
+        shadow = black(truth(dataclasses.replace(s, shadow_lift=0.01))) & floor_region(s)
         lost = {}
-        for bits in (16, 24):
+        for bits in (24, 16):
             g = render(dataclasses.replace(s, depth_bits=bits))
             lost[bits] = 100.0 * (shadow & ~black(g)).sum() / max(shadow.sum(), 1)
-            if bits == 16:
-                g16 = g
-        off = render(dataclasses.replace(s, depth_bits=16, polygon_offset=(-1.0, -1.0)))
-        measured.append(lost[16])
-        d24.append(lost[24])
+            if bits == 24:
+                g24 = g
+        off = render(dataclasses.replace(s, polygon_offset=(-1.0, -1.0)))
+        measured.append(lost[24])
+        d16.append(lost[16])
         fixed.append(100.0 * (shadow & ~black(off)).sum() / max(shadow.sum(), 1))
-        predicted.append(100.0 * (at_risk_bits(s, 16) & shadow).sum() / max(shadow.sum(), 1))
+        predicted.append(100.0 * (at_risk_bits(s, 24) & shadow).sum() / max(shadow.sum(), 1))
         if not worst or measured[-1] > worst["lost_pct"]:
-            worst = {"value": k, "lost_pct": measured[-1]}
-            pics = pictures(truth(s), g16, off)
-    return Result(scales, measured, predicted, worst, pics, fixed, series={"24-bit depth": d24})
+            worst = {"value": lift, "lost_pct": measured[-1]}
+            pics = pictures(truth(dataclasses.replace(s, shadow_lift=0.01)), g24, off)
+    return Result([max(v, 1e-7) for v in lifts], measured, predicted, worst, pics, fixed,
+                  series={"16-bit depth": d16},
+                  notes="Lift 0 is drawn at 1e-7 on the log axis. The chapter's 0.01 loses no pixel at 16 or "
+                        "24 bits.")
 
 
 # ---------------------------------------------------------------------- shadow-double-blend
@@ -136,12 +140,12 @@ def shadow_double_blend(ctx: Context) -> Result:
     """With blending, as the chapter's glColor4f(0, 0, 0, 0.9) intends, the flattened sphere's front
     and back both land on the plane at (nearly) the same depth: where GL_LEQUAL lets the second
     layer through it blends again and leaves 0.01 of the floor instead of 0.1, and where the
-    rounded depths differ it does not: speckle. Predicted: every shadow pixel is covered twice (an
+    rounded depths differ it does not: speckle (with 16-bit depth, more ties: nearly all of it). Predicted: every shadow pixel is covered twice (an
     upper bound: ties decide how many blend twice). Fix: the stencil lets each pixel be shadowed
     once; then a shadowed pixel is 0.1 of the lit floor."""
     size = ctx.size
     angles = ctx.pick([0.0, 15.0, 30.0, 45.0, 60.0], [0.0, 30.0])
-    measured, fixed, ratio, worst, pics = [], [], [], {}, {}
+    measured, fixed, ratio, twice16, worst, pics = [], [], [], [], {}, {}
     for a in angles:
         s = shadow_scene(size, angle=float(a), shadow_blend=True)
         lit = render(dataclasses.replace(s, shadow=False)).astype(float)[..., 2]
@@ -149,6 +153,8 @@ def shadow_double_blend(ctx: Context) -> Result:
         g = render(s).astype(float)[..., 2]
         twice = shadow & (g <= 0.055 * lit)                 # about 0.01 of the lit floor (below 0.055)
         measured.append(100.0 * twice.sum() / max(shadow.sum(), 1))
+        g16 = render(dataclasses.replace(s, depth_bits=16)).astype(float)[..., 2]
+        twice16.append(100.0 * (shadow & (g16 <= 0.055 * lit)).sum() / max(shadow.sum(), 1))
         st = render(dataclasses.replace(s, shadow_stencil=True)).astype(float)[..., 2]
         fixed.append(100.0 * (shadow & (st <= 0.055 * lit)).sum() / max(shadow.sum(), 1))
         ratio.append(float(np.median(st[shadow] / lit[shadow])) if shadow.any() else None)
@@ -156,7 +162,8 @@ def shadow_double_blend(ctx: Context) -> Result:
             worst = {"value": a, "twice_pct": measured[-1], "stencil_ratio": ratio[-1]}
             pics = pictures(render(dataclasses.replace(s, shadow_stencil=True)), render(s))
     return Result(angles, measured, [100.0] * len(angles), worst, pics, fixed,
-                  series={"stencil: shadowed / lit floor (x100)": [100 * r if r is not None else None for r in ratio]},
+                  series={"stencil: shadowed / lit floor (x100)": [100 * r if r is not None else None for r in ratio],
+                          "16-bit depth: blended twice (%)": twice16},
                   notes="Pictures: the stencil's single blend (truth column) against the double blend.")
 
 
@@ -169,10 +176,12 @@ def shadow_below_plane(ctx: Context) -> Result:
     """The shadow matrix projects every vertex onto the plane, those below it too: raise the floor
     into the sphere and its lower part, which no light above can see past the floor, adds a false
     shadow. The truth is the ray test from each floor point to the light (only what is above the
-    plane can be met). Predicted: none while the floor is below the sphere (height <= -1); the fix
-    clips the caster at the plane first."""
+    plane can be met). Below the equator the lower part projects inside the sphere's own base,
+    hidden by the sphere; above it the wider lower part projects past the cap's shadow. Predicted:
+    none while the floor is below the sphere (height <= -1); the fix clips the caster at the
+    plane first.
     size = ctx.size
-    heights = ctx.pick([-1.5, -1.0, -0.6, -0.3, 0.0, 0.4], [-1.5, -0.6, 0.0])
+    heights = ctx.pick([-1.5, -1.0, -0.6, -0.3, 0.0, 0.4, 0.7], [-1.5, 0.0, 0.7])
     measured, predicted, fixed, worst, pics = [], [], [], {}, {}
     for h in heights:
         s = shadow_scene(size, floor_height=float(h), light_position=(2.5, 5.0, 1.5, 1.0))

@@ -8,7 +8,8 @@ Phong shading (5.4) approximates and Gouraud shading (5.3) approximates less wel
 
 The planar shadow is what the chapter's shadow pass shows, found as a ray test: a point Q of
 the plane lifted by shadow_lift is black when the segment from Q to the light meets the
-sphere (the set of such Q is exactly the sphere flattened by myShadowMatrix). Like the
+sphere (the set of such Q is exactly the sphere flattened by myShadowMatrix while the sphere
+lies above the plane; for one through the plane it is the part above it, --shadow-clip). Like the
 chapter's pass it is opaque (no blending), depth-tested against what is already drawn, and
 computed in the rotated model frame with the light's untransformed coordinates.
 
@@ -23,7 +24,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from shadelab.backends import Image
+from shadelab.backends import Image, refuse_fragment_state
 from shadelab.errors import UsageError
 from shadelab.frame import Draw, Floor, Frame, PolygonMesh, Shadow, Sphere
 from shadelab.lighting import light0_color, normalize
@@ -42,6 +43,8 @@ class AnalyticBackend:
                for d in frame.draws):
             raise UsageError("the analytic backend ray-casts exact spheres and planes and a mesh has no exact "
                              "form: render it with --backend gl, legacy, numpy or pyrender")
+        # no depth buffer to fight (depth bits, offset), and its shadow is the clipped one already
+        refuse_fragment_state(frame, "analytic", clip=False)
         refused = [d.name for d in frame.draws if d.shape is None]
         if refused:
             raise UsageError(f"the analytic backend ray-casts spheres, the floor and its shadow only, "
