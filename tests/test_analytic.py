@@ -120,7 +120,8 @@ def test_cli_renders_the_truth(tmp_path):
 
 
 @settings(max_examples=12, deadline=None)
-@given(x=st.floats(-8, 8), y=st.floats(0.5, 8), z=st.floats(-8, 8),
+@given(x=st.floats(-8, 8, width=32, allow_subnormal=False), y=st.floats(0.5, 8),
+       z=st.floats(-8, 8, width=32, allow_subnormal=False),
        angle=st.floats(-180, 180), name=st.sampled_from(["sphere", "shadow", "specular"]))
 def test_truth_matches_dense_phong_for_any_light_and_angle(x, y, z, angle, name):
     # Any light above the floor (no anti-shadow: the chapter's failure modes are not truths)

@@ -150,7 +150,8 @@ def test_outline_tessellation(atlas):
     for size, m, p, f in zip(e["values"], e["measured"], e["predicted"], e["fix_measured"]):
         assert m <= p, (size, m, p)
         assert f <= 1 / 3, (size, f)                        # auto keeps the mean within a third of a pixel
-    assert e["measured"][-1] > series(e, "predicted for edges only")[-1]   # the diagonals, not the edges
+    old = series(e, "the edges-only rule (auto before), measured")
+    assert old[-1] > 1 / 3 and old[-1] > e["fix_measured"][-1]       # the rule the diagonals replaced
 
 
 def test_sphere_poles(atlas):

@@ -45,3 +45,15 @@ def test_draw_order_and_state():
 def test_overrides_are_validated():
     with pytest.raises(UsageError):
         with_overrides(load_scene("sphere"), attenuation=(0.0, 0.0, 0.0))
+
+
+def test_every_draw_carries_the_material_in_force():
+    """glMaterialf(GL_SHININESS) stays in force for every later draw: the floor, the shadow pass,
+    the axes and the marker get the scene's n and Ks too (a regression: the floor once took 1)."""
+    from shadelab.frame import build_frame
+
+    from conftest import scene as make
+    f = build_frame(make("shadow", shininess=32.0, material_specular=(1.0, 1.0, 1.0, 1.0), floor_subdivisions=3))
+    assert {d.name for d in f.draws} >= {"sphere", "floor", "shadow", "axes", "marker"}
+    assert all(d.material.n == 32.0 and d.material.Ks[0] == 1.0 for d in f.draws), \
+        [(d.name, d.material.n) for d in f.draws]

@@ -13,6 +13,7 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from shadelab.check import check
+from shadelab.errors import UsageError
 
 from conftest import ROOT, scene
 
@@ -81,7 +82,10 @@ def request(draw):
 @given(request())
 def test_gouraud_equals_fixed_function(req):
     name, kind, kw = req
-    s = scene(name, **{**kw, "specular_model": "blinn"})
+    try:
+        s = scene(name, **{**kw, "specular_model": "blinn"})
+    except UsageError:                                   # a coordinate below float32's normal range
+        assume(False)
     assume(not light_on_a_vertex_with_attenuation(s))   # undefined: see the test below
     r = check(s, ("gl", "legacy"))
     RESULTS.append({"scene": name, "light": kind, **{k: v for k, v in kw.items()},

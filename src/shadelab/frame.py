@@ -294,11 +294,11 @@ def build_frame(s: Scene) -> Frame:
     if s.floor:
         # GL_QUADS: the diagonal follows the draw module's path (see geometry.floor_quad); the
         # draw module decides it for the whole glBegin/glEnd batch (measured against the witness)
-        n = s.floor_subdivisions
-        quad = floor_mesh(s.floor_height, s.floor_size, n, ("fan",))
+        k = s.floor_subdivisions                                   # (n is the shininess here)
+        quad = floor_mesh(s.floor_height, s.floor_size, k, ("fan",))
         pipeline = s.shading == "flat" or outside_view_volume(glmath.mul(projection, model), quad.positions)
-        quad = floor_mesh(s.floor_height, s.floor_size, n, ("pipeline",)) if pipeline else quad
-        draw("floor", quad, Floor(s.floor_height, s.floor_size, FLOOR_NORMAL, n), (rotate,), model,
+        quad = floor_mesh(s.floor_height, s.floor_size, k, ("pipeline",)) if pipeline else quad
+        draw("floor", quad, Floor(s.floor_height, s.floor_size, FLOOR_NORMAL, k), (rotate,), model,
              s.floor_color, s.lighting, stencil=FLOOR_STENCIL if stencil else None)
     if shadow_pass:
         # glDisable(GL_LIGHTING); glColor4f(0,0,0,0.9); myShadowMatrix(floor_equation, lightPos); gluSphere

@@ -14,6 +14,8 @@ from dataclasses import dataclass, field, fields, replace
 from importlib import resources
 from pathlib import Path
 
+import numpy as np
+
 from shadelab.errors import UsageError
 
 MAX_SIZE = 8192          # largest width or height (llvmpipe's renderbuffer limit is 16384)
@@ -288,8 +290,32 @@ def mesh_scene(path: str) -> Scene:
     return validate(replace(load_scene("sphere"), name=name, mesh_path=file, mesh_fit=True, source=path))
 
 
+FLOAT32_TINY = float(np.finfo(np.float32).tiny)     # 1.18e-38: smaller magnitudes are flushed to 0 on the GPU
+FLOAT32_MAX = float(np.finfo(np.float32).max)
+
+
+def check_float32(s: Scene) -> None:
+    """Every number of a Scene reaches GL or float32 NumPy: it must stay finite in float32, and a
+    non-zero value must not fall below float32's smallest normal number (llvmpipe flushes those
+    to 0, real fixed-function GL keeps them: the backends would disagree)."""
+    for f in fields(Scene):
+        v = getattr(s, f.name)
+        values = v if isinstance(v, tuple) else (v,)
+        for x in values:
+            if isinstance(x, bool) or not isinstance(x, (int, float)):
+                continue
+            if abs(x) > FLOAT32_MAX:
+                raise UsageError(f"{f.name} = {x:g} does not fit in float32, the number GL takes "
+                                 f"(at most {FLOAT32_MAX:.3g})")
+            if x != 0 and abs(x) < FLOAT32_TINY:
+                raise UsageError(f"{f.name} = {x:g} is below float32's smallest normal number "
+                                 f"({FLOAT32_TINY:.3g}): the GPU takes it as 0; use 0 or a larger value")
+
+
 def validate(s: Scene) -> Scene:
-    """Checks that span several values (single values are checked as they are read)."""
+    """Checks that span several values (single values are checked as they are read), and every
+    value in float32."""
+    check_float32(s)
     if s.near >= s.far:
         raise UsageError(f"camera.near ({s.near:g}) must be less than camera.far ({s.far:g})")
     forward = [c - e for c, e in zip(s.center, s.eye)]
@@ -299,7 +325,7 @@ def validate(s: Scene) -> Scene:
              forward[0] * s.up[1] - forward[1] * s.up[0])
     if sum(x * x for x in cross) == 0:
         raise UsageError("camera.up must not be parallel to the view direction")
-    if sum(s.attenuation) <= 0:
+    if sum(float(np.float32(k)) for k in s.attenuation) <= 0:
         raise UsageError("light0.attenuation must not be all zero (the distance factor would be infinite)")
     if s.mesh_crease is not None and s.mesh_normals in ("face", "file"):
         raise UsageError(f"mesh.crease applies to the averaged normals (chapter, angle, area), "

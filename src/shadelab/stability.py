@@ -168,16 +168,22 @@ def outline(s: Scene) -> str | None:
 
 @detector("gouraud-highlight")
 def gouraud_highlight(s: Scene) -> str | None:
-    """Gouraud losing (and flickering as the sphere turns) a highlight smaller than the quads."""
+    """Gouraud losing (and flickering as the sphere turns) a highlight smaller than the quads, on
+    more of the image than --tessellation auto's budget allows."""
     Ks, n = s.effective_specular
     if not s.lighting or s.shading == "phong" or n <= 0 or max(Ks[:3]) <= 0:
         return None
-    from shadelab.tessellation import diagonal_angle
+    from shadelab.tessellation import BUDGET, diagonal_angle, shading_error_pixels
+    if s.mesh_path:
+        return None
     alpha = diagonal_angle(s.slices, s.stacks) / 2
     loss = 255.0 * max(Ks[:3]) * (1 - math.cos(alpha) ** n)
-    if loss > 2.0:
+    over, _ = shading_error_pixels(s, s.slices, s.stacks)        # the estimate --tessellation auto uses
+    share = over / (s.width * s.height)
+    if loss > 2.0 and share > BUDGET:
         return (f"with n = {n:g} on {s.slices}x{s.stacks} the highlight can lose up to {loss:.0f}/255 between "
-                f"vertices and flicker as the model turns: --shading phong, or --tessellation auto")
+                f"vertices and flicker as the model turns, and {share:.1%} of the image is estimated over "
+                f"2/255: --shading phong, or --tessellation auto")
     return None
 
 

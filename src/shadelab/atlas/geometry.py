@@ -53,6 +53,7 @@ def outline_tessellation(ctx: Context) -> Result:
 
     sizes = ctx.pick([256, 512, 1024, 2048], [256, 512, 1024])
     measured, predicted, edges, fixed, auto_slices, ms50, msauto, worst, pics = [], [], [], [], [], [], [], {}, {}
+    old_rule = []
     gl = get_backend("gl")
     for size in sizes:
         s = scene("specular", size, axes=False, marker=False)
@@ -65,6 +66,9 @@ def outline_tessellation(ctx: Context) -> Result:
         sl, st = auto.slices, auto.stacks
         fixed.append(outline_error_px(auto)[0])
         auto_slices.append(sl)
+        old = max(8, math.ceil(2 * math.pi / (2 * math.acos(1 - 0.5 / R))))   # edges only, as before
+        old += old % 2
+        old_rule.append(outline_error_px(dataclasses.replace(s, slices=old, stacks=old // 2))[0])
         for scn, out in ((s, ms50), (auto, msauto)):
             f = build_frame(scn)
             gl.render(f)
@@ -79,7 +83,8 @@ def outline_tessellation(ctx: Context) -> Result:
             t_img = truth(s)[crop, crop]
             pics = pictures(t_img, render(s)[crop, crop], render(auto)[crop, crop])
     return Result(sizes, measured, predicted, worst, pics, fixed,
-                  series={"predicted for edges only": edges, "auto: slices": auto_slices},
+                  series={"predicted for edges only": edges, "auto: slices": auto_slices,
+                          "the edges-only rule (auto before), measured": old_rule},
                   ms={"50x50": ms50, "auto": msauto},
                   notes="Pictures: the middle quarter of the largest size (the outline at the top right).")
 

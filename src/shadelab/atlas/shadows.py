@@ -140,8 +140,9 @@ def shadow_double_blend(ctx: Context) -> Result:
     """With blending, as the chapter's glColor4f(0, 0, 0, 0.9) intends, the flattened sphere's front
     and back both land on the plane at (nearly) the same depth: where GL_LEQUAL lets the second
     layer through it blends again and leaves 0.01 of the floor instead of 0.1, and where the
-    rounded depths differ it does not: speckle (with 16-bit depth, more ties: nearly all of it). Predicted: every shadow pixel is covered twice (an
-    upper bound: ties decide how many blend twice). Fix: the stencil lets each pixel be shadowed
+    rounded depths differ it does not: speckle (with 16-bit depth, more ties: nearly all of it).
+    Predicted: every shadow pixel is covered twice (an upper bound: ties decide how many blend
+    twice). Fix: the stencil lets each pixel be shadowed
     once; then a shadowed pixel is 0.1 of the lit floor."""
     size = ctx.size
     angles = ctx.pick([0.0, 15.0, 30.0, 45.0, 60.0], [0.0, 30.0])
@@ -179,7 +180,7 @@ def shadow_below_plane(ctx: Context) -> Result:
     plane can be met). Below the equator the lower part projects inside the sphere's own base,
     hidden by the sphere; above it the wider lower part projects past the cap's shadow. Predicted:
     none while the floor is below the sphere (height <= -1); the fix clips the caster at the
-    plane first.
+    plane first."""
     size = ctx.size
     heights = ctx.pick([-1.5, -1.0, -0.6, -0.3, 0.0, 0.4, 0.7], [-1.5, 0.0, 0.7])
     measured, predicted, fixed, worst, pics = [], [], [], {}, {}
