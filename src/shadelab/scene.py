@@ -294,22 +294,28 @@ FLOAT32_TINY = float(np.finfo(np.float32).tiny)     # 1.18e-38: smaller magnitud
 FLOAT32_MAX = float(np.finfo(np.float32).max)
 
 
+POSITIVE = ("fovy", "near", "far", "sphere_radius", "marker_radius", "floor_size")   # checked > 0 as read
+
+
 def check_float32(s: Scene) -> None:
-    """Every number of a Scene reaches GL or float32 NumPy: it must stay finite in float32, and a
-    non-zero value must not fall below float32's smallest normal number (llvmpipe flushes those
-    to 0, real fixed-function GL keeps them: the backends would disagree)."""
+    """Every number of a Scene reaches GL or float32 NumPy as a float32: it must stay finite; a
+    value that float32 keeps only as a subnormal is refused (llvmpipe flushes those to 0 in its
+    shaders, real fixed-function GL keeps them: the backends would disagree, e.g. shininess
+    1e-40 against 0); one that rounds to 0 is the 0 it then is, except where 0 is refused."""
     for f in fields(Scene):
         v = getattr(s, f.name)
-        values = v if isinstance(v, tuple) else (v,)
-        for x in values:
+        for x in (v if isinstance(v, tuple) else (v,)):
             if isinstance(x, bool) or not isinstance(x, (int, float)):
                 continue
-            if abs(x) > FLOAT32_MAX:
+            x32 = abs(float(np.float32(x))) if abs(x) <= FLOAT32_MAX else math.inf
+            if not math.isfinite(x32):
                 raise UsageError(f"{f.name} = {x:g} does not fit in float32, the number GL takes "
                                  f"(at most {FLOAT32_MAX:.3g})")
-            if x != 0 and abs(x) < FLOAT32_TINY:
-                raise UsageError(f"{f.name} = {x:g} is below float32's smallest normal number "
-                                 f"({FLOAT32_TINY:.3g}): the GPU takes it as 0; use 0 or a larger value")
+            if 0 < x32 < FLOAT32_TINY:
+                raise UsageError(f"{f.name} = {x:g} is a subnormal number in float32 (below {FLOAT32_TINY:.3g}): "
+                                 "the GPU takes it as 0 and fixed-function GL does not; use 0 or a larger value")
+            if f.name in POSITIVE and x32 == 0:
+                raise UsageError(f"{f.name} = {x:g} is 0 in float32, and it must be greater than 0")
 
 
 def validate(s: Scene) -> Scene:
@@ -326,7 +332,8 @@ def validate(s: Scene) -> Scene:
     if sum(x * x for x in cross) == 0:
         raise UsageError("camera.up must not be parallel to the view direction")
     if sum(float(np.float32(k)) for k in s.attenuation) <= 0:
-        raise UsageError("light0.attenuation must not be all zero (the distance factor would be infinite)")
+        raise UsageError("light0.attenuation must not be all zero, in float32 too (the distance factor would be "
+                         "infinite)")
     if s.mesh_crease is not None and s.mesh_normals in ("face", "file"):
         raise UsageError(f"mesh.crease applies to the averaged normals (chapter, angle, area), "
                          f"not to normals = {s.mesh_normals!r}")
