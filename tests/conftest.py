@@ -77,3 +77,11 @@ def request_of(manifest: dict, name: str) -> dict:
 @pytest.fixture
 def tmp_out(tmp_path):
     return tmp_path
+
+
+def pytest_terminal_summary(terminalreporter):
+    """Which thresholds the image tests judged with (exact or portable), and why."""
+    images = sys.modules.get("test_images")
+    chosen = getattr(images, "IMAGE_MODE", None)
+    if chosen:
+        terminalreporter.write_line(f"image tests: {chosen['mode']} mode ({chosen['why']})")

@@ -28,7 +28,7 @@ def pair(tmp_path_factory):
     assert r.returncode == 0, r.stderr
     small = d / "small.png"
     assert run_cli("render", "sphere", "--size", "256x256", "-o", small).returncode == 0
-    th = MANIFEST["images"][name]["thresholds"]
+    th = REF.thresholds_of(MANIFEST["images"][name], "exact")
     flags = ["--fail", th["fail"], "--failpercent", th["failpercent"], "--hardfail", th["hardfail"],
              "--warn", th["warn"]]
     return {"dir": d, "ref": ref, "moved": moved, "small": small, "flags": flags}

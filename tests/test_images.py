@@ -9,6 +9,11 @@ Each run writes test-output/images/ (new, reference, diff x16, FLIP map per test
 test-output/report.html, failed rows first; test-output/backends.html compares backends.
 SHADELAB_REFERENCE_DIR points the tests at another reference directory (a copy, below) and
 SHADELAB_TEST_OUTPUT at another output directory.
+
+Two modes (shadelab.references): `exact` when this run's renderer and Mesa version are the
+manifest's, `portable` (pixels at edges judged apart, shadelab.compare --edges) otherwise;
+SHADELAB_IMAGE_MODE=exact|portable forces one. The mode and why are printed at the end of the run
+(tests/conftest.py) and head test-output/report.html.
 """
 
 from __future__ import annotations
@@ -39,6 +44,19 @@ MANIFEST = REF.load_manifest(REFDIR)
 NAMES = sorted(MANIFEST["images"])
 SPHERE_SCENE = [n for n in NAMES if MANIFEST["images"][n]["request"]["scene"] == "sphere"]
 _rows: list = []        # report rows of this session's image tests
+IMAGE_MODE: dict = {}   # {"mode", "why"} once a test asked; tests/conftest.py prints it
+
+
+def mode() -> str:
+    """exact or portable, for this run (REF.image_mode), decided once."""
+    if not IMAGE_MODE:
+        IMAGE_MODE["mode"], IMAGE_MODE["why"] = REF.image_mode(MANIFEST)
+    return IMAGE_MODE["mode"]
+
+
+def compare(name: str, new, flip: bool = True):
+    """The reference `name` against a fresh render, judged in this run's mode."""
+    return REF.compare_with_reference_entry(MANIFEST["images"][name], new, REFDIR, flip=flip, name=name, mode=mode())
 
 
 def is_lit(name: str) -> bool:
@@ -59,9 +77,9 @@ def record(label: str, entry: dict, c, ref_buf, new_buf, new_px) -> dict:
         files["flip"] = f"images/{stem}.flip.png"
         C.write_pixels(OUT / files["diff"], C.diff_pixels(ref_buf, new_buf))
         C.write_pixels(OUT / files["flip"], C.flip_pixels(ref_buf, new_buf))
-    made = f"reference: Mesa {entry['mesa_version']}, {entry['cpu_vendor']}, {entry['date']}"
+    made = f"reference: Mesa {entry['mesa_version']}, {entry['cpu_vendor']}, {entry['date']}; {mode()} mode"
     row = {"name": label, "verdict": c.verdict, "reason": c.reason, "command": entry["command"],
-           "made": made, "figures": c.to_json(), **files}
+           "made": made, "mode": mode(), "figures": c.to_json(), **files}
     _rows.append(row)
     return row
 
@@ -71,13 +89,14 @@ def image_report():
     """After the module: test-output/report.html with one row per image test that compared."""
     yield
     if _rows:
-        R.write_report(_rows, OUT)
+        R.write_report(_rows, OUT, mode=IMAGE_MODE.get("mode"), mode_why=IMAGE_MODE.get("why"))
 
 
 def where_made(entry: dict) -> str:
     env = REF.environment()
     return (f"reference made with Mesa {entry['mesa_version']} ({entry['renderer']}) on {entry['cpu_vendor']}; "
-            f"this run: Mesa {env['mesa_version']} ({env['renderer']}) on {env['cpu_vendor']}")
+            f"this run: Mesa {env['mesa_version']} ({env['renderer']}) on {env['cpu_vendor']}; "
+            f"{mode()} mode ({IMAGE_MODE['why']})")
 
 
 # ------------------------------------------------------------------ each reference, re-rendered
@@ -86,7 +105,7 @@ def where_made(entry: dict) -> str:
 def test_image_matches_reference(name):
     entry = MANIFEST["images"][name]
     new = REF.render_request(request_of(MANIFEST, name))
-    c, ref, buf = REF.compare_with_reference_entry(entry, new, REFDIR, name=name)
+    c, ref, buf = compare(name, new)
     record(name, entry, c, ref, buf, new)
     assert c.passed, f"{name}: {c.reason}; {c.summary()}; {where_made(entry)}; see {OUT / R.REPORT_PAGE}"
 
@@ -96,9 +115,9 @@ def test_image_osmesa_render_matches_egl_reference(name):
     """Done when: re-rendering on OSMesa instead of EGL passes."""
     entry = MANIFEST["images"][name]
     new = REF.render_request(request_of(MANIFEST, name), platform="osmesa")
-    c, ref, buf = REF.compare_with_reference_entry(entry, new, REFDIR, name=name, flip=False)
+    c, ref, buf = compare(name, new, flip=False)
     if not c.passed:
-        c, ref, buf = REF.compare_with_reference_entry(entry, new, REFDIR, name=name)
+        c, ref, buf = compare(name, new)
         record(f"{name} (OSMesa)", entry, c, ref, buf, new)
     assert c.passed, f"{name} on OSMesa: {c.reason}; {c.summary()}"
 
@@ -106,14 +125,13 @@ def test_image_osmesa_render_matches_egl_reference(name):
 @pytest.mark.parametrize("name", [n for n in NAMES if is_lit(n)])
 @pytest.mark.parametrize("axis", [0, 1, 2], ids=["x", "y", "z"])
 def test_image_light_moved_a_tenth_fails(name, axis):
-    """Done when: moving the light by a tenth of a unit (along x, y or z) fails the comparison."""
+    """Done when: moving the light by a tenth of a unit (along x, y or z) fails the comparison,
+    in either mode."""
     req = request_of(MANIFEST, name)
     P = list(REF.request_scene(req).light_position)
     P[axis] += 0.1
-    c, _, _ = REF.compare_with_reference_entry(MANIFEST["images"][name],
-                                             REF.render_request(req, light_position=tuple(P)),
-                                             REFDIR, name=name, flip=False)
-    assert not c.passed, f"{name}: light moved 0.1 along {'xyz'[axis]} still passes: {c.summary()}"
+    c, _, _ = compare(name, REF.render_request(req, light_position=tuple(P)), flip=False)
+    assert not c.passed, f"{name}: light moved 0.1 along {'xyz'[axis]} still passes in {mode()} mode: {c.summary()}"
     assert c.nfail > 0
 
 
@@ -161,7 +179,10 @@ def test_image_manifest_covers_every_request_and_records_where_it_was_made():
         assert e["request"]["backend"] == "gl" and e["samples"] == REF.gl_samples()   # as rendered now
         assert "llvmpipe" in e["renderer"] and re.fullmatch(r"\d+\.\d+\.\d+.*", e["mesa_version"])
         assert e["cpu_vendor"] and re.fullmatch(r"\d{4}-\d\d-\d\dT\d\d:\d\d:\d\dZ", e["date"])
-        assert set(e["thresholds"]) >= {"fail", "failpercent", "hardfail", "warn"}
+        assert set(e["thresholds"]) == set(REF.MODES)
+        for m in REF.MODES:
+            assert set(REF.thresholds_of(e, m)) >= {"fail", "failpercent", "hardfail", "warn"}
+        assert {"edges", "edge_contrast", "edge_failpercent"} <= set(REF.thresholds_of(e, REF.PORTABLE))
         px = read_png(REFDIR / e["file"])
         assert px.shape == (e["request"]["size"][1], e["request"]["size"][0], 3)   # RGB, no alpha
 
@@ -181,24 +202,46 @@ def test_image_reference_has_no_multisampling_or_text(name):
 
 
 def test_image_thresholds_follow_the_measured_drift():
-    """fail = (largest measured drift + half a step) / 255, from EGL vs OSMesa, repeated runs
-    (same process and fresh process) and gl vs the fixed-function witness."""
+    """exact: fail = (largest drift on this stack + half a step) / 255, from EGL vs OSMesa, repeated
+    runs (same process and fresh process), gl vs the fixed-function witness and llvmpipe on one
+    thread. portable: the same rule off edges over every source, other rasterizers included; the
+    edge contrast holds every pixel that drifted further; the edge count bounded at twice the
+    largest measured."""
     drift = MANIFEST["drift"]
-    sources = set(drift["sources"])
-    assert {"OSMesa instead of EGL", "repeat, same process (EGL)",
-            "repeat, fresh process running the manifest's command (EGL)",
-            "legacy (fixed-function GL) instead of GLSL"} <= sources
-    measured = [r for n in NAMES for r in MANIFEST["images"][n]["drift"] if "max_steps" in r]
-    assert {r["source"] for r in measured} == sources
-    largest = max(r["max_steps"] for r in measured)
-    assert largest == drift["max_steps"]
+    env = drift["environment"]
+    exact, portable = drift["modes"]["exact"], drift["modes"]["portable"]
+    assert {REF.OSMESA, REF.SAME_PROCESS, REF.FRESH_PROCESS, REF.LEGACY} <= set(exact["sources"])
+    assert set(REF.DRIVER_SOURCES) <= set(portable["sources"]) == set(drift["sources"])
+    # the one-thread llvmpipe is this stack (same renderer string): exact mode holds it too
+    assert "llvmpipe, one thread (LP_NUM_THREADS=1)" in exact["sources"]
+    assert REF.NVIDIA_EGL in {s["source"] for s in drift["not_measured"]} | set(drift["sources"])
+    rows = {n: [r for r in MANIFEST["images"][n]["drift"] if "max_steps" in r] for n in NAMES}
+    measured = [r for n in NAMES for r in rows[n]]
+    assert {r["source"] for r in measured} == set(drift["sources"])
+    on_stack = [r for r in measured if REF.this_stack(r, env)]
+    assert {r["source"] for r in on_stack} == set(exact["sources"])
+    largest = max(r["max_steps"] for r in on_stack)
+    assert largest == exact["max_steps"]
+    off = max(max(r["edges"]["off_edges"]["max_steps"], r["edges"]["outside_max_steps"]) for r in measured)
+    assert off == portable["max_steps_off_edges"]
     for n in NAMES:
-        th = MANIFEST["images"][n]["thresholds"]
+        th = REF.thresholds_of(MANIFEST["images"][n], "exact")
         assert th["fail"] == pytest.approx((largest + 0.5) / 255)
         # the share allowed over fail is the largest share any measured drift put over it
-        shares = [REF.share_over(r, th["fail"]) for m in NAMES for r in MANIFEST["images"][m]["drift"]
-                  if "max_steps" in r]
-        assert th["failpercent"] == pytest.approx(100 * max(shares))
+        assert th["failpercent"] == pytest.approx(100 * max(REF.share_over(r, th["fail"]) for r in on_stack))
+        p = REF.thresholds_of(MANIFEST["images"][n], "portable")
+        assert p["fail"] == p["hardfail"] == pytest.approx((off + 0.5) / 255) and p["edges"] == 1
+        # every pixel that drifted more than a step, in any source, lies at an edge
+        r_min = min((r["range_min_over_1_step"] for r in rows[n] if r["range_min_over_1_step"] is not None),
+                    default=None)
+        assert r_min is None or r_min > p["edge_contrast"] * 255
+        assert p["edge_contrast"] <= C.EDGE_CONTRAST
+        assert all(r["edges"]["off_edges"]["max_steps"] <= off for r in rows[n])
+        share = max(r["edges"]["over_1_step"] / r["npixels"] for r in rows[n])
+        assert p["edge_failpercent"] == pytest.approx(REF.EDGE_HEADROOM * 100 * share)
+    # softpipe moves outlines (255 steps), nothing else by more than a step
+    soft = [r for r in measured if r["source"] == "softpipe (GALLIUM_DRIVER=softpipe)"]
+    assert soft and max(r["max_steps"] for r in soft) > 100 and off <= 1
 
 
 def test_image_manifest_command_reproduces_the_reference(tmp_path):
@@ -209,27 +252,39 @@ def test_image_manifest_command_reproduces_the_reference(tmp_path):
         argv = e["command"].split()[1:-1] + [tmp_path / f"{name}.png"]
         r = run_cli(*argv)
         assert r.returncode == 0, r.stderr
-        th = e["thresholds"]
-        r = run_cli("compare", REFDIR / e["file"], tmp_path / f"{name}.png", "--fail", th["fail"],
-                    "--failpercent", th["failpercent"], "--hardfail", th["hardfail"], "--warn", th["warn"])
-        assert r.returncode == 0, r.stdout + r.stderr
+        th = REF.thresholds_of(e, mode())
+        flags = ["--fail", th["fail"], "--failpercent", th["failpercent"], "--hardfail", th["hardfail"],
+                 "--warn", th["warn"]]
+        if "edges" in th:
+            flags += ["--edges", th["edges"], "--edge-contrast", th["edge_contrast"],
+                      "--edge-failpercent", th["edge_failpercent"]]
+        r = run_cli("compare", REFDIR / e["file"], tmp_path / f"{name}.png", *flags)
+        assert r.returncode == 0, f"{mode()} mode: " + r.stdout + r.stderr
 
 
 # ------------------------------------------------------------------ done when: an inverted block
 
-def run_image_suite(refdir: Path, outdir: Path) -> subprocess.CompletedProcess:
-    """`scripts/test -k image` on another reference directory, in its own process."""
+def run_image_suite(refdir: Path, outdir: Path, forced_mode: str | None = None) -> subprocess.CompletedProcess:
+    """`scripts/test -k image` on another reference directory, in its own process (in this run's
+    environment: its renderer picks the mode, unless forced_mode forces one)."""
     env = dict(os.environ, SHADELAB_REFERENCE_DIR=str(refdir), SHADELAB_TEST_OUTPUT=str(outdir),
                SHADELAB_IMAGE_NESTED="1")
     env.pop("PYOPENGL_PLATFORM", None)
+    env.pop(REF.MODE_ENV, None)
+    if forced_mode:
+        env[REF.MODE_ENV] = forced_mode
     return subprocess.run([str(ROOT / "scripts" / "test"), "-q", "-rf", "-p", "no:cacheprovider", "-k", "image"],
                           capture_output=True, text=True, cwd=ROOT, env=env, timeout=900)
 
 
-@pytest.fixture(scope="module")
-def inverted_run(tmp_path_factory):
+@pytest.fixture(scope="module", params=["own", "portable"], ids=["own-mode", "forced-portable"])
+def inverted_run(request, tmp_path_factory):
+    """The nested run: in this run's own mode, and with SHADELAB_IMAGE_MODE=portable."""
     if NESTED:
         pytest.skip("this is the nested run the done-when test starts")
+    forced = None if request.param == "own" else request.param
+    if forced and os.environ.get(REF.MODE_ENV, mode()) == forced:
+        pytest.skip(f"this run is itself in {forced} mode: the own-mode run is that run")
     tmp = tmp_path_factory.mktemp("inverted")
     refs = tmp / "reference_images"
     shutil.copytree(REFDIR, refs)        # a copy: the committed references are never touched
@@ -241,16 +296,18 @@ def inverted_run(tmp_path_factory):
         P[axis] += 0.1
         C.write_pixels(refs / MANIFEST["images"][n]["file"],
                        REF.render_request(request_of(MANIFEST, n), light_position=tuple(P)))
-    r = run_image_suite(refs, tmp / "test-output")
-    return {"result": r, "out": tmp / "test-output", "blocks": blocks, "moved": moved}
+    r = run_image_suite(refs, tmp / "test-output", forced)
+    return {"result": r, "out": tmp / "test-output", "blocks": blocks, "moved": moved,
+            "mode": forced or os.environ.get(REF.MODE_ENV) or mode(), "refs": refs}
 
 
 def test_image_inverted_block_or_moved_light_fails_the_suite_and_shows_in_the_report(inverted_run):
     """Done when: an 8x8 block inverted in the middle of every sphere-scene reference, or a
     reference whose light sits a tenth of a unit away, makes `scripts/test -k image` fail, and
-    test-output/report.html shows it."""
-    r, out, blocks, moved = (inverted_run[k] for k in ("result", "out", "blocks", "moved"))
+    test-output/report.html shows it: in this run's own mode and in portable mode."""
+    r, out, blocks, moved, m = (inverted_run[k] for k in ("result", "out", "blocks", "moved", "mode"))
     assert r.returncode == 1, r.stdout[-3000:] + r.stderr[-2000:]
+    assert re.search(rf"^image tests: {m} mode ", r.stdout, re.M), r.stdout[-2000:]
     failed = set(re.findall(r"^FAILED \S+::(\S+)", r.stdout, re.M))
     broken = set(blocks) | set(moved)
     expected = {f"test_image_matches_reference[{n}]" for n in broken} | \
@@ -261,8 +318,9 @@ def test_image_inverted_block_or_moved_light_fails_the_suite_and_shows_in_the_re
     moved_checks = {t for t in failed if t.startswith("test_image_light_moved_a_tenth_fails[")}
     assert moved_checks == {f"test_image_light_moved_a_tenth_fails[{'xyz'[axis]}-{n}]" for n, axis in moved.items()}
     assert failed - moved_checks == expected, r.stdout[-3000:]
-    # the report: those rows failed, and first
+    # the report: those rows failed, and first; it says the mode
     page = (out / R.REPORT_PAGE).read_text()
+    assert f'<p class="mode" id="mode" data-mode="{m}">' in page
     rows = re.findall(r'<tr class="(\w+)" id="[^"]*" data-name="([^"]+)"', page)
     main_rows = [name for _, name in rows if "(" not in name]
     assert sorted(main_rows) == NAMES
@@ -277,11 +335,20 @@ def test_image_inverted_block_or_moved_light_fails_the_suite_and_shows_in_the_re
         assert srcs == [[("a", f"images/{name}.new.png"), ("b", f"images/{name}.reference.png")],
                         [("a", f"images/{name}.reference.png"), ("b", f"images/{name}.new.png")]]
     assert ".swap:hover img.a { display: none; }" in page and ".swap:hover img.b { display: block; }" in page
-    # and its diff image shows the 8x8 block, nothing else
+    # and its diff image shows the 8x8 block, nothing else (on another rasterizer: nothing else
+    # but pixels at edges and the one step of drift allowed off them; the diff is x16)
     for name, (x0, y0) in blocks.items():
         diff = read_png(out / "images" / f"{name}.diff.png").max(axis=-1)
-        ys, xs = np.nonzero(diff)
-        assert (xs.min(), xs.max(), ys.min(), ys.max()) == (x0, x0 + 7, y0, y0 + 7)
+        block = np.zeros(diff.shape, bool)
+        block[y0:y0 + 8, x0:x0 + 8] = True
+        assert diff[block].all()
+        if mode() == REF.EXACT:
+            assert not diff[~block].any()
+        else:
+            th = C.Thresholds.from_dict(REF.thresholds_of(MANIFEST["images"][name], REF.PORTABLE))
+            new = C.open_image(out / "images" / f"{name}.new.png")
+            _, _, zone = C.edge_groups(C.open_image(REFDIR / f"{name}.png"), new, th)
+            assert not (diff[~block & ~zone] > 16).any()      # off edges: at most the step of drift allowed
         assert (out / "images" / f"{name}.flip.png").stat().st_size > 0
     assert f"{len(expected) + len(moved_checks)} failed" in r.stdout
 
@@ -292,17 +359,30 @@ def test_image_backends_page_compares_gl_legacy_and_numpy():
     """test-output/backends.html: every request through gl, legacy and numpy. The witness and
     the rasterizer agree with gl within the drift the thresholds were measured from (legacy
     refuses Phong shading, and says so)."""
+    if NESTED:
+        pytest.skip("the nested run checks the reference comparisons; this page compares backends")
     requests = [request_of(MANIFEST, n) for n in NAMES]
-    info = R.write_backends_page(requests, OUT)
+    judge = {n: C.Thresholds.from_dict(REF.thresholds_of(MANIFEST["images"][n], REF.PORTABLE)) for n in NAMES}
+    info = R.write_backends_page(requests, OUT, judge=judge)
     page = info["path"].read_text()
+    largest = MANIFEST["drift"]["modes"]["exact"]["max_steps"]
     assert "<th>gl</th><th>legacy</th><th>numpy</th>" in page
     for n in NAMES:
         assert f'data-name="{n}"' in page
         assert (OUT / "backends" / f"{n}-numpy.png").exists()
         numpy_cell = info["cells"][(n, "numpy")]
-        assert numpy_cell["max_steps"] <= MANIFEST["drift"]["max_steps"], (n, numpy_cell)
+        # on this stack within the exact drift; on another (numpy follows llvmpipe's edge rules)
+        # within the portable thresholds
+        assert numpy_cell["max_steps"] <= largest or (mode() == "portable" and numpy_cell["passed"]), (n, numpy_cell)
         cell = info["cells"][(n, "legacy")]
-        if REF.request_scene(request_of(MANIFEST, n)).shading == "phong":
+        s = REF.request_scene(request_of(MANIFEST, n))
+        if s.shading == "phong":
             assert "phong" in cell["note"].lower()     # the witness lights per vertex only
-        else:
-            assert cell["max_steps"] <= MANIFEST["drift"]["max_steps"], (n, cell)
+        elif mode() == "exact":
+            assert cell["max_steps"] <= largest, (n, cell)
+        elif not s.floor:
+            # gl splits the floor's GL_QUADS along the diagonal llvmpipe's draw module takes;
+            # another driver may take the other one (softpipe: shadow-angle-30 and -light-moved,
+            # up to 9/255 across the floor), so off this stack the witness is judged where no
+            # floor is drawn
+            assert cell["passed"], (n, cell)

@@ -3,12 +3,27 @@
 tests compare against lives in shadelab.references.
 
     shadelab compare A B [--fail T] [--failpercent P] [--hardfail H] [--warn T] [--diff OUT]
-                         [--flip] [--json]
+                         [--flip] [--json] [--edges PX [--edge-contrast C] [--edge-failpercent Q]]
 
 idiff's rule: a pixel "fails" when any channel differs by more than T; the pair fails when more
 than P percent of the pixels fail, or any pixel differs by more than H. Images of different
 sizes fail before anything is measured (OpenImageIO would compare them over the union of the
 two windows, with black fill). Exit 0 pass (warnings included), 1 fail, 2 bad input.
+
+Edges (--edges PX), for renders from another rasterizer: two rasterizers place an edge (a
+silhouette, a line, a flat facet's border) up to a pixel apart, so the pixels beside it may
+take the colour of either side. A pixel is *at an edge* when, in A or in B, the range (max - min,
+largest channel) of its (2 PX + 1)-square neighbourhood exceeds C: ImageBufAlgo.dilate and
+erode, a max and a min filter. Such a pixel may differ from its twin, but
+  - its value must still lie within the range of the other image's neighbourhood, widened by T
+    (what a shift of at most PX pixels can give; an inverted block or a new colour cannot), and
+    is judged by idiff's rule on its distance outside that range;
+  - the pixels at edges that differ by more than T are counted, and the pair fails when they are
+    more than Q percent of the image.
+Every other pixel is judged by idiff's rule on its plain difference, as without --edges.
+(Skia Gold's Sobel matcher, gold-client/go/imgmatching/sobel, ignores the expected image's Sobel
+edges entirely and bounds the rest by a count and a delta; here edges come from either image,
+are counted and bounded, and must stay inside the other image's neighbourhood.)
 """
 
 from __future__ import annotations
@@ -32,6 +47,11 @@ if TYPE_CHECKING:
 
 # idiff's defaults: any difference at all fails, no percentage allowed, no hard limit
 IDIFF_FAIL, IDIFF_WARN = 1e-6, 1e-6
+# --edges: a neighbourhood whose range exceeds 32/255 holds an edge. The chapter's smooth shading
+# changes by at most 24/255 across a 3x3 window (the specular highlight at 512x512, measured on
+# the references), a silhouette or an axis line by 51/255 or more.
+EDGE_CONTRAST = 0.125
+EDGE_FAILPERCENT = 1.0     # at most 1% of the image may differ at edges (softpipe: 0.36% at most)
 SRGB = "srgb_rec709_scene"   # the colour space OpenImageIO gives the 8-bit PNG files it reads
 DIFF_SCALE = 16.0          # the diff image shows |A - B| x 16, as Blender's report and idiff -scale
 
@@ -43,10 +63,16 @@ class Thresholds:
     hardfail: float | None = None       # ... or any single pixel differs by more than this
     warn: float = IDIFF_WARN
     warnpercent: float = 0.0
+    edges: int | None = None            # judge pixels within this many pixels of an edge apart
+    edge_contrast: float = EDGE_CONTRAST    # ... an edge: a neighbourhood range over this
+    edge_failpercent: float = EDGE_FAILPERCENT  # ... at most this % of the image may differ there
 
     @classmethod
     def from_dict(cls, d: dict) -> Thresholds:
-        return cls(**{k: d[k] for k in ("fail", "failpercent", "hardfail", "warn", "warnpercent") if k in d})
+        return cls(**{k: d[k] for k in FIELDS if k in d})
+
+
+FIELDS = ("fail", "failpercent", "hardfail", "warn", "warnpercent", "edges", "edge_contrast", "edge_failpercent")
 
 
 @dataclass
@@ -74,6 +100,7 @@ class Comparison:
     flip_max: float | None = None
     flip_worst_pixel: dict | None = None
     sizes: dict = field(default_factory=dict)
+    edge_groups: dict | None = None     # with thresholds.edges: the "edges" and "off_edges" groups
 
     def to_json(self) -> dict:
         d = asdict(self)
@@ -88,8 +115,9 @@ class Comparison:
         pct = 100.0 * self.nfail / self.npixels
         w = self.worst_pixel
         flip = "" if self.flip_mean is None else f", FLIP mean {self.flip_mean:.5f} max {self.flip_max:.4f}"
-        return (f"maxerror {self.maxerror:.5f} ({steps:.1f}/255) at ({w['x']}, {w['y']}) channel {w['channel']}, "
+        text = (f"maxerror {self.maxerror:.5f} ({steps:.1f}/255) at ({w['x']}, {w['y']}) channel {w['channel']}, "
                 f"nfail {self.nfail} ({pct:.3f}%), nwarn {self.nwarn}{flip}")
+        return text + ("; " + edge_summary(self.edge_groups) if self.edge_groups else "")
 
 
 # ------------------------------------------------------------------------------ images
@@ -182,7 +210,9 @@ def compare_bufs(A: oiio.ImageBuf, B: oiio.ImageBuf, th: Thresholds, name_a: str
         c.flip_mean, c.flip_max = float(attr["FLIP:meanerror"]), float(attr["FLIP:maxerror"])
         c.flip_worst_pixel = {"x": int(attr["FLIP:maxx"]), "y": int(attr["FLIP:maxy"])}
 
-    # 4. idiff's rule
+    # 4. idiff's rule (with --edges: on each pixel's judged error, and the count at edges bounded)
+    if th.edges is not None:
+        return judge_with_edges(c, A, B, th)
     allowed = th.failpercent / 100.0 * c.npixels
     if c.nfail > allowed:
         c.reason = (f"{c.nfail} pixels ({100.0 * c.nfail / c.npixels:.3f}%) differ by more than "
@@ -195,6 +225,109 @@ def compare_bufs(A: oiio.ImageBuf, B: oiio.ImageBuf, th: Thresholds, name_a: str
         c.verdict = "warn" if warned else "pass"
         c.reason = (f"{c.nwarn} pixels differ by more than {th.warn:g}" if warned else "match")
     return c
+
+
+# ------------------------------------------------------------------------------ edges
+
+def neighbourhood_range(buf: oiio.ImageBuf, px: int) -> tuple[np.ndarray, np.ndarray]:
+    """(min, max) of each channel over the (2 px + 1)-square neighbourhood of every pixel:
+    ImageBufAlgo.erode and dilate (OpenImageIO's min and max filters). Two (H, W, C) float32."""
+    import OpenImageIO as oiio
+
+    k = 2 * px + 1
+    lo, hi = oiio.ImageBufAlgo.erode(buf, k, k), oiio.ImageBufAlgo.dilate(buf, k, k)
+    return np.asarray(lo.get_pixels(oiio.FLOAT)), np.asarray(hi.get_pixels(oiio.FLOAT))
+
+
+def edge_zone(lo_a: np.ndarray, hi_a: np.ndarray, lo_b: np.ndarray, hi_b: np.ndarray,
+              contrast: float) -> np.ndarray:
+    """(H, W) bool: the pixels whose neighbourhood range, largest channel, exceeds `contrast` in
+    A or in B (the pixels within px of an edge in either image)."""
+    return ((hi_a - lo_a).max(axis=-1) > contrast) | ((hi_b - lo_b).max(axis=-1) > contrast)
+
+
+def outside_neighbourhood(a: np.ndarray, b: np.ndarray, lo_a: np.ndarray, hi_a: np.ndarray,
+                          lo_b: np.ndarray, hi_b: np.ndarray) -> np.ndarray:
+    """(H, W): how far B's pixel lies outside the range of A's neighbourhood, or A's outside B's,
+    whichever is further (largest channel; 0 inside). What a shift of at most px pixels gives
+    is 0; a colour neither image has nearby is not."""
+    out = np.maximum.reduce([lo_a - b, b - hi_a, lo_b - a, a - hi_b])
+    return np.maximum(out.max(axis=-1), 0.0)
+
+
+def _worst(err: np.ndarray, mask: np.ndarray) -> dict | None:
+    if not mask.any():
+        return None
+    e = np.where(mask, err, -1.0)
+    y, x = np.unravel_index(int(np.argmax(e)), e.shape)
+    return {"x": int(x), "y": int(y), "error": float(err[y, x])}
+
+
+def edge_groups(A: oiio.ImageBuf, B: oiio.ImageBuf, th: Thresholds) -> tuple[dict, np.ndarray, np.ndarray]:
+    """The figures of the two groups --edges judges apart, and per pixel the error idiff's rule
+    judges (the plain difference off edges, the distance outside the neighbourhood at edges) and
+    the edge mask: (groups, (H, W) judged error, (H, W) bool)."""
+    import OpenImageIO as oiio
+
+    a, b = np.asarray(A.get_pixels(oiio.FLOAT)), np.asarray(B.get_pixels(oiio.FLOAT))
+    lo_a, hi_a = neighbourhood_range(A, th.edges)
+    lo_b, hi_b = neighbourhood_range(B, th.edges)
+    zone = edge_zone(lo_a, hi_a, lo_b, hi_b, th.edge_contrast)
+    d = np.abs(a - b).max(axis=-1)
+    outside = outside_neighbourhood(a, b, lo_a, hi_a, lo_b, hi_b)
+    judged = np.where(zone, outside, d)
+    off = ~zone
+    n = d.size
+    differ = zone & (d > th.fail)
+    groups = {
+        "px": th.edges, "contrast": th.edge_contrast,
+        "edges": {"npixels": int(zone.sum()), "ndiffer": int(differ.sum()),
+                  "differ_percent": 100.0 * int(differ.sum()) / n, "allowed_percent": th.edge_failpercent,
+                  "maxerror": float(d[zone].max()) if zone.any() else 0.0,
+                  "nfail": int((zone & (outside > th.fail)).sum()),
+                  "outside_maxerror": float(outside[zone].max()) if zone.any() else 0.0,
+                  "worst_pixel": _worst(outside, zone)},
+        "off_edges": {"npixels": int(off.sum()), "nfail": int((off & (d > th.fail)).sum()),
+                      "nwarn": int((off & (d > th.warn)).sum()),
+                      "maxerror": float(d[off].max()) if off.any() else 0.0,
+                      "meanerror": float(d[off].mean()) if off.any() else 0.0,
+                      "worst_pixel": _worst(d, off)},
+    }
+    return groups, judged, zone
+
+
+def judge_with_edges(c: Comparison, A: oiio.ImageBuf, B: oiio.ImageBuf, th: Thresholds) -> Comparison:
+    """idiff's rule on each pixel's judged error, and the pixels that differ at edges bounded."""
+    g, judged, _ = edge_groups(A, B, th)
+    c.edge_groups = g
+    n = c.npixels
+    nfail = int((judged > th.fail).sum())
+    e, o = g["edges"], g["off_edges"]
+    if nfail > th.failpercent / 100.0 * n:
+        c.reason = (f"{nfail} pixels ({100.0 * nfail / n:.3f}%) fail ({o['nfail']} off edges differ by more "
+                    f"than {th.fail:g}, {e['nfail']} at edges lie more than {th.fail:g} outside the other "
+                    f"image's neighbourhood), allowed {th.failpercent:g}%")
+    elif th.hardfail is not None and judged.max() > th.hardfail:
+        c.reason = f"judged error {float(judged.max()):g} exceeds the hard limit {th.hardfail:g}"
+    elif e["ndiffer"] > th.edge_failpercent / 100.0 * n:
+        c.reason = (f"{e['ndiffer']} pixels at edges ({e['differ_percent']:.3f}%) differ by more than "
+                    f"{th.fail:g}, allowed {th.edge_failpercent:g}%")
+    else:
+        c.passed = True
+        nwarn = int((judged > th.warn).sum())
+        warned = nwarn > th.warnpercent / 100.0 * n
+        c.verdict = "warn" if warned else "pass"
+        c.reason = (f"{nwarn} pixels differ by more than {th.warn:g} (edges excused: "
+                    f"{e['ndiffer']} differ there)" if warned else "match")
+    return c
+
+
+def edge_summary(g: dict) -> str:
+    e, o = g["edges"], g["off_edges"]
+    return (f"edges ({g['px']} px, contrast {g['contrast']:.4g}): {e['npixels']} px, {e['ndiffer']} differ "
+            f"({e['differ_percent']:.3f}%, allowed {e['allowed_percent']:g}%), {e['nfail']} outside the "
+            f"neighbourhood (max {e['outside_maxerror'] * 255:.1f}/255); off edges: nfail {o['nfail']}, "
+            f"maxerror {o['maxerror'] * 255:.1f}/255")
 
 
 def flip_map(A: oiio.ImageBuf, B: oiio.ImageBuf) -> oiio.ImageBuf:
@@ -269,13 +402,34 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                                                  "beside it as OUT's name with .flip before the extension)")
     c.add_argument("--flip", action="store_true", help="with --diff, also write the FLIP map (magma)")
     c.add_argument("--json", action="store_true", help="print the figures as one JSON object")
+    c.add_argument("--edges", type=_pixels("--edges", 16), default=None, metavar="PX",
+                   help="judge the pixels within PX pixels of an edge in either image apart: they may "
+                        "differ, within the other image's PX-neighbourhood, and their count is bounded")
+    c.add_argument("--edge-contrast", type=parse_number("--edge-contrast", 0), default=EDGE_CONTRAST, metavar="C",
+                   help=f"with --edges: an edge is a neighbourhood whose range exceeds C (default {EDGE_CONTRAST:g})")
+    c.add_argument("--edge-failpercent", type=parse_number("--edge-failpercent", 0, 100), default=EDGE_FAILPERCENT,
+                   metavar="Q", help="with --edges: fail when more than Q percent of the pixels differ by more "
+                                     f"than T at edges (default {EDGE_FAILPERCENT:g})")
     c.set_defaults(run=run)
+
+
+def _pixels(flag: str, hi: int):
+    def parse(text: str) -> int:
+        try:
+            v = int(text)
+        except ValueError:
+            raise UsageError(f"{flag}: a whole number of pixels, got {text!r}") from None
+        if not 0 <= v <= hi:
+            raise UsageError(f"{flag}: must be in [0, {hi}], got {text}")
+        return v
+    return parse
 
 
 def run(args: argparse.Namespace) -> int:
     from shadelab.files import AtomicOutput
 
-    th = Thresholds(fail=args.fail, failpercent=args.failpercent, hardfail=args.hardfail, warn=args.warn)
+    th = Thresholds(fail=args.fail, failpercent=args.failpercent, hardfail=args.hardfail, warn=args.warn,
+                    edges=args.edges, edge_contrast=args.edge_contrast, edge_failpercent=args.edge_failpercent)
     A, B = open_image(args.a), open_image(args.b)
     # the outputs are reserved before the work, so an unwritable path fails fast (exit 2)
     outs = []
@@ -308,6 +462,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"  nfail {c.nfail} of {c.npixels} pixels over {th.fail:g}; nwarn {c.nwarn} over {th.warn:g}")
         print(f"  FLIP mean {c.flip_mean:.6f}  max {c.flip_max:.6f} at "
               f"({c.flip_worst_pixel['x']}, {c.flip_worst_pixel['y']})")
+        if c.edge_groups:
+            print(f"  {edge_summary(c.edge_groups)}")
     if c.passed:
         print(f"{c.verdict.upper()}: {c.reason}", file=sys.stdout if not args.json else sys.stderr)
         return 0

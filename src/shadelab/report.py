@@ -115,15 +115,26 @@ def _figures(f: dict) -> str:
         ("FLIP max", _fmt(f.get("flip_max"), ".4f")),
         ("allowed", f"{_fmt(th.get('failpercent'), 'g')}% over fail; hardfail {_fmt(th.get('hardfail'), '.4g')}"),
     ]
+    g = f.get("edge_groups")
+    if g:
+        e, o = g["edges"], g["off_edges"]
+        rows += [
+            ("edges", f"{g['px']} px, contrast {g['contrast'] * 255:.1f}/255: {e['npixels']} px"),
+            ("differ at edges", f"{e['ndiffer']} ({e['differ_percent']:.3f}%), allowed {e['allowed_percent']:.3g}%"),
+            ("outside nbhd", f"{e['nfail']} px, max {e['outside_maxerror'] * 255:.1f}/255"),
+            ("off edges", f"nfail {o['nfail']}, max {o['maxerror'] * 255:.1f}/255"),
+        ]
     cells = "".join(f"<tr><th>{_e(k)}</th><td>{_e(v)}</td></tr>" for k, v in rows)
     return f'<table class="figures">{cells}</table>'
 
 
 # ------------------------------------------------------------------------- report.html
 
-def write_report(rows: list, outdir: Path | str, title: str = "shadelab image tests") -> Path:
+def write_report(rows: list, outdir: Path | str, title: str = "shadelab image tests", mode: str | None = None,
+                 mode_why: str | None = None) -> Path:
     """rows: dicts with name, verdict (pass|warn|fail), reason, command, figures (Comparison.to_json()),
-    and new, reference, diff, flip: image paths relative to outdir (diff/flip may be None)."""
+    and new, reference, diff, flip: image paths relative to outdir (diff/flip may be None).
+    mode: the thresholds the run judged with (exact or portable) and why, shown under the title."""
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
     order = {"fail": 0, "warn": 1, "pass": 2}
@@ -133,6 +144,10 @@ def write_report(rows: list, outdir: Path | str, title: str = "shadelab image te
             f'<p class="summary" id="summary">{len(rows)} image tests: <b>{nfail} failed</b>, '
             f'{len(rows) - nfail} passed. Failed rows first. Hover over New or Reference to swap them. '
             f'Diff is |new - reference| x 16. <a href="{BACKENDS_PAGE}">Backends side by side</a>.</p>',
+            *([f'<p class="mode" id="mode" data-mode="{_e(mode)}"><b>{_e(mode)} mode</b>: {_e(mode_why or "")}. '
+               + ("Every pixel judged against this stack's drift." if mode == "exact" else
+                  "Pixels at edges judged apart: they may differ within the other image's neighbourhood, "
+                  "their count bounded; every other pixel judged as in exact mode.") + "</p>"] if mode else []),
             "<table id=\"tests\"><tr><th>Test</th><th>New</th><th>Reference</th><th>Diff x16</th>"
             "<th>FLIP</th><th>Figures</th></tr>"]
     for r in rows:
@@ -157,10 +172,11 @@ def write_report(rows: list, outdir: Path | str, title: str = "shadelab image te
 # ----------------------------------------------------------------------- backends.html
 
 def write_backends_page(requests: list, outdir: Path | str,
-                        backends: tuple[str, ...] = ("gl", "legacy", "numpy")) -> dict:
+                        backends: tuple[str, ...] = ("gl", "legacy", "numpy"), judge: dict | None = None) -> dict:
     """Render each request with each backend, write PNGs under outdir/backends/ and the page.
     Returns {"path", "cells": {(request, backend): figures, or {"note": why not}}}: a backend that
-    refuses a request (legacy has no Phong shading) says so in its cell."""
+    refuses a request (legacy has no Phong shading) says so in its cell. judge: {request name:
+    compare.Thresholds}: each cell also says whether it passes those against the first backend."""
     from shadelab import compare as C
     from shadelab import references
     from shadelab.errors import UsageError
@@ -196,6 +212,9 @@ def write_backends_page(requests: list, outdir: Path | str,
                 c = C.compare_bufs(C.buf_from_array(base), C.buf_from_array(px), C.Thresholds(), flip=True)
                 fig = {"max_steps": int(d.max()), "pixels_differing": int((d > 0).sum()),
                        "flip_mean": c.flip_mean}
+                if judge and req["name"] in judge:
+                    j = C.compare_bufs(C.buf_from_array(base), C.buf_from_array(px), judge[req["name"]], flip=False)
+                    fig |= {"passed": j.passed, "reason": j.reason}
                 text = (f"vs {backends[0]}: max {fig['max_steps']}/255, {fig['pixels_differing']} px differ, "
                         f"FLIP mean {fig['flip_mean']:.5f}")
             else:
