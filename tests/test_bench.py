@@ -126,3 +126,60 @@ def test_the_pareto_front_holds_exactly_the_undominated_points(pts):
         assert any(t2 <= t and e2 <= e for t2, e2 in front)
     assert [t for t, _ in front] == sorted(t for t, _ in front)
     assert np.all(np.diff([e for _, e in front]) < 0)
+
+
+# ------------------------------------------------------------------ sensitivity
+
+def test_sensitivity_portable_mode_catches_the_required_changes():
+    """Done when: in portable mode a light moved by 0.1 (x, y and z), shininess 64 -> 60 and an
+    inverted 4x4 block inside the sphere still fail the reference tests (renders of this stack;
+    softpipe's: tests/test_compare.py and the sensitivity bench)."""
+    from shadelab.bench import sensitivity as S
+    from shadelab.references import PORTABLE
+    for t in S.targets(["sphere-gouraud", "specular-phong", "shadow-flat"]):
+        assert not S.caught(t, PORTABLE, [t.base]), t.name            # unchanged, it passes
+        assert S.caught(t, PORTABLE, S.changed(t, "light", 0.1)), t.name
+        assert S.caught(t, PORTABLE, S.changed(t, "block", 4)), t.name
+        if t.name.startswith("specular"):
+            assert S.REF.request_scene(t.request).shininess == 64.0
+            assert S.caught(t, PORTABLE, S.changed(t, "shininess", 4.0))
+        else:
+            assert not S.applicable(t.request, "shininess")
+
+
+def test_sensitivity_bisection_finds_the_smallest_caught_on_the_ladder():
+    from shadelab.bench import sensitivity as S
+    rows = S.measure_here(["specular-gouraud"], ("exact", "portable"))
+    assert {(r["mode"], r["mutation"]) for r in rows} == {(m, k) for m in ("exact", "portable") for k in S.MUTATIONS}
+    (t,) = S.targets(["specular-gouraud"])
+    for r in rows:
+        assert r["baseline_passes"] and r["smallest"] is not None, r
+        ladder = S.LADDERS[r["mutation"]]
+        i = ladder.index(r["smallest"])
+        assert S.caught(t, r["mode"], S.changed(t, r["mutation"], ladder[i]))
+        if i:
+            assert not S.caught(t, r["mode"], S.changed(t, r["mutation"], ladder[i - 1])), r
+        if r["mode"] == "portable" and r["mutation"] in S.REQUIRED:
+            assert r["meets_required"] is True
+    table = S.table(rows)
+    assert table[0].startswith("reference") and table[-1].startswith("specular-gouraud")
+
+
+def test_bench_sensitivity_writes_csv_json_and_chart(tmp_path):
+    r = run_cli("bench", "--sensitivity", "--references", "sphere-lighting-off", "--stacks", "here",
+                "--out", tmp_path, "--no-progress")
+    assert r.returncode == 0, r.stderr
+    with open(tmp_path / "sensitivity.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert {(row["mode"], row["mutation"]) for row in rows} == {(m, k) for m in ("exact", "portable")
+                                                                for k in ("light", "shininess", "colour", "block")}
+    by = {(row["mode"], row["mutation"]): row for row in rows}
+    assert by[("portable", "light")]["note"] == "not applicable"      # lighting off: the light cannot show
+    assert float(by[("exact", "block")]["smallest"]) >= 1
+    j = json.loads((tmp_path / "sensitivity.json").read_text())
+    assert j["required"] == {"light": 0.1, "shininess": 4.0, "block": 4.0} and j["shortfalls"] == []
+    png = (tmp_path / "sensitivity.png").read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 20000
+    assert "sensitivity: sphere-lighting-off" in r.stderr
+    r = run_cli("bench", "--sensitivity", "--references", "nope", "--out", tmp_path)
+    assert r.returncode == 2 and r.stderr.startswith("shadelab: error: --references") and r.stderr.count("\n") == 1

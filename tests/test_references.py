@@ -11,6 +11,7 @@ import subprocess
 
 import numpy as np
 
+from shadelab import compare as C
 from shadelab import references as REF
 
 from conftest import ROOT, invert_block, read_png, request_of
@@ -28,6 +29,9 @@ def test_update_references_rewrites_only_failing_or_missing(tmp_path):
     (refs / f"{missing}.png").unlink()
     before = {p.name: (p.read_bytes(), p.stat().st_mtime_ns) for p in refs.glob("*.png")}
     manifest_before = json.loads((refs / REF.MANIFEST).read_text())
+    # a top-level key another tool keeps there rides along untouched
+    manifest_before["playground_drift"] = {"kept": [1, 2, 3]}
+    (refs / REF.MANIFEST).write_text(json.dumps(manifest_before, indent=2))
     env = dict(os.environ, SHADELAB_REFERENCE_DIR=str(refs))
     env.pop("PYOPENGL_PLATFORM", None)
     script = [str(ROOT / "scripts" / "update-references")]
@@ -50,6 +54,7 @@ def test_update_references_rewrites_only_failing_or_missing(tmp_path):
             assert (p.read_bytes(), p.stat().st_mtime_ns) == before[p.name]    # never rewritten
     after = json.loads((refs / REF.MANIFEST).read_text())
     assert after["drift"] == manifest_before["drift"]
+    assert after["playground_drift"] == {"kept": [1, 2, 3]}
     for n in NAMES:
         if n not in (broken, missing):
             assert after["images"][n] == manifest_before["images"][n]
@@ -57,7 +62,7 @@ def test_update_references_rewrites_only_failing_or_missing(tmp_path):
 
 
 
-def test_thresholds_are_derived_from_the_drift_rows():
+def test_exact_thresholds_are_derived_from_the_drift_rows():
     """fail sits half a step above the largest drift; failpercent is the largest share over it."""
     rows = [{"max_steps": 1, "pixels_differing": 40, "pixels_over_1_step": 0, "npixels": 1000},
             {"max_steps": 0, "pixels_differing": 0, "pixels_over_1_step": 0, "npixels": 1000}]
@@ -66,3 +71,56 @@ def test_thresholds_are_derived_from_the_drift_rows():
     assert REF.share_over(rows[0], 0.5 / 255) == 0.04        # 40 of 1000 differ by more than half a step
     assert REF.share_over({"max_steps": 3, "pixels_differing": 50, "pixels_over_1_step": 7,
                            "npixels": 1000}, 1.5 / 255) == 0.007
+
+
+def row(max_steps, differing, over1, edges=None, r_min=None, source="s", renderer="r"):
+    base = {"source": source, "renderer": renderer, "mesa_version": "1", "max_steps": max_steps,
+            "pixels_differing": differing, "pixels_over_1_step": over1, "npixels": 1000,
+            "range_min_over_1_step": r_min}
+    if edges:
+        base["edges"] = edges
+    return base
+
+
+def test_portable_edge_contrast_holds_every_pixel_that_drifted_further():
+    """The contrast sits half a step under the smallest neighbourhood range at a pixel that drifted
+    more than a step (flat facets: a few steps), never above 32/255 (smooth shading stays off
+    edges) nor under 1.5/255."""
+    assert REF.edge_contrast([row(0, 0, 0)]) == C.EDGE_CONTRAST
+    assert REF.edge_contrast([row(200, 900, 899, r_min=51), row(1, 5, 0)]) == C.EDGE_CONTRAST
+    assert REF.edge_contrast([row(200, 900, 899, r_min=51), row(9, 5, 3, r_min=5)]) == 4.5 / 255
+    assert REF.edge_contrast([row(9, 5, 3, r_min=1)]) == 1.5 / 255
+
+
+def test_portable_thresholds_are_the_exact_rule_off_edges_and_bound_the_edges():
+    e = {"px": 1, "contrast": 0.125, "pixels": 5000, "differing": 905, "over_1_step": 900,
+         "outside_max_steps": 0, "off_edges": {"max_steps": 1, "pixels_differing": 30, "pixels_over_1_step": 0,
+                                               "npixels": 1000}}
+    rows = [row(160, 935, 900, e, r_min=51, source="softpipe", renderer="softpipe"),
+            row(0, 0, 0, e | {"differing": 0, "over_1_step": 0, "off_edges": e["off_edges"] | {"max_steps": 0}})]
+    drift = {"modes": {"portable": {"fail": 1.5 / 255, "failpercent": 0.0, "edges": 1}}}
+    p = REF.portable_thresholds(rows, drift)
+    assert p["fail"] == p["hardfail"] == 1.5 / 255 and p["failpercent"] == 0 and p["edges"] == 1
+    assert p["edge_contrast"] == 0.125
+    assert p["edge_failpercent"] == REF.EDGE_HEADROOM * 100 * 900 / 1000
+    # with no drift off edges, fail is half a step and every differing edge pixel counts
+    drift0 = {"modes": {"portable": {"fail": 0.5 / 255, "failpercent": 0.0, "edges": 1}}}
+    assert REF.portable_thresholds(rows, drift0)["edge_failpercent"] == REF.EDGE_HEADROOM * 100 * 905 / 1000
+
+
+def test_measuring_a_reference_again_gives_the_manifest_rows():
+    """The drift rows are reproducible: sphere-flat (its edge contrast lowered to its facets)
+    measured again, every source in its own process where it must be, gives the manifest's rows
+    figure for figure."""
+    import io
+    req = next(r for r in REF.reference_requests() if r["name"] == "sphere-flat")
+    out = io.StringIO()
+    rows, skipped = REF.measure([req], out)
+    assert rows["sphere-flat"] == MANIFEST["images"]["sphere-flat"]["drift"]
+    text = out.getvalue()
+    assert text.startswith("measured sphere-flat (portable edge contrast 4.5/255):")
+    for source in [REF.SAME_PROCESS, REF.FRESH_PROCESS, REF.OSMESA, REF.LEGACY, *REF.DRIVER_SOURCES]:
+        assert f"\n  {source}: " in text
+    soft = next(r for r in rows["sphere-flat"] if r["source"].startswith("softpipe"))
+    assert soft["renderer"] == "softpipe" and soft["edges"]["off_edges"]["max_steps"] <= 1
+    assert {s["source"] for s in skipped} <= {REF.NVIDIA_EGL}

@@ -4,6 +4,10 @@
                                             DIR/machine.json, the headline ratios
                                             (shadelab.bench.headline: DIR/summary.json, stderr)
                                             and the charts (shadelab.bench.charts)
+    shadelab bench --sensitivity [--out DIR] [--references A,B] [--stacks here,softpipe]
+                                            the smallest change each reference test catches, per
+                                            mode (shadelab.bench.sensitivity): DIR/sensitivity.csv,
+                                            .json and .png
     shadelab chart [--in DIR]               the charts again from DIR/bench.csv
 """
 
@@ -16,7 +20,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from shadelab import files
-from shadelab.bench import charts, headline, sweep
+from shadelab.bench import charts, headline, sensitivity, sweep
 from shadelab.bench.sweep import BACKENDS, SCENES
 from shadelab.errors import UsageError
 
@@ -51,6 +55,14 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     b.add_argument("--sizes", type=_sizes, default=None, metavar="N,M",
                    help="only these square sizes (default 256,512,1024, and 2048 without --quick)")
     b.add_argument("--no-progress", action="store_true", help="no progress bar")
+    b.add_argument("--sensitivity", action="store_true",
+                   help="instead of the sweep: the smallest change each reference test still catches, "
+                        "exact and portable mode (sensitivity.csv, .json, .png)")
+    b.add_argument("--references", type=_references, default=None, metavar="A,B",
+                   help="with --sensitivity: only these references (default: all; --scenes filters too)")
+    b.add_argument("--stacks", type=_names("--stacks", ("here", *sensitivity.STACKS)), default=("here", "softpipe"),
+                   metavar="A,B", help="with --sensitivity: the render stacks (here: exact and portable; "
+                                       "softpipe: portable, in a process of its own; default here,softpipe)")
     b.set_defaults(run=run_bench)
     c = sub.add_parser("chart", help="charts from DIR/bench.csv: error against time, scaling")
     c.add_argument("--in", dest="in_dir", default="bench", metavar="DIR", help="the bench output (default bench)")
@@ -78,8 +90,43 @@ def _sizes(text: str) -> tuple:
     return sizes
 
 
+def _references(text: str) -> tuple:
+    from shadelab.references import reference_requests
+    return _names("--references", tuple(r["name"] for r in reference_requests()))(text)
+
+
+def run_sensitivity(args: argparse.Namespace, out: Path) -> int:
+    from shadelab import references
+
+    names = [r["name"] for r in references.reference_requests()
+             if r["scene"] in args.scenes and (args.references is None or r["name"] in args.references)]
+    if not names:
+        raise UsageError("--references and --scenes leave no reference to measure")
+    t0 = time.perf_counter()
+    rows = sensitivity.sensitivity(names, args.stacks, progress=not args.no_progress)
+    wall = time.perf_counter() - t0
+    files.write_csv(out / "sensitivity.csv", rows, sensitivity.COLUMNS)
+    missed = sensitivity.shortfalls(rows)
+    env = references.environment()
+    files.write_json(out / "sensitivity.json", {
+        "ladders": sensitivity.LADDERS, "units": sensitivity.UNITS, "required": sensitivity.REQUIRED,
+        "environment": env, "wall_s": round(wall, 1), "rows": rows, "shortfalls": missed})
+    chart = charts.sensitivity_chart(rows, out / "sensitivity.png",
+                                     f"{env['renderer']}, Mesa {env['mesa_version']}; stacks {', '.join(args.stacks)}; "
+                                     f"{time.strftime('%Y-%m-%d', time.gmtime())}")
+    for line in sensitivity.table(rows):
+        print(f"sensitivity: {line}", file=sys.stderr)
+    print(f"sensitivity: {len(rows)} rows in {wall:.0f} s -> {out / 'sensitivity.csv'}, {chart}", file=sys.stderr)
+    for r in missed:
+        print(f"sensitivity: {r['reference']} {r['mode']} ({r['stack']}) misses {r['mutation']} "
+              f"{r['required']:g}: smallest caught {r['smallest']}", file=sys.stderr)
+    return 1 if missed else 0
+
+
 def run_bench(args: argparse.Namespace) -> int:
     out = _out_dir(args.out, create=True)
+    if args.sensitivity:
+        return run_sensitivity(args, out)
     rows = sweep.plan(args.quick, args.scenes, args.backends, args.sizes)
     t0 = time.perf_counter()
     info = sweep.machine()

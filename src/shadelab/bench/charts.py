@@ -130,3 +130,64 @@ def charts(d: Path) -> list[Path]:
         plt.close(fig)
     return written
 
+
+
+SERIES_COLORS = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple")
+
+
+def sensitivity_chart(rows: list[dict], path: Path, note: str = "") -> Path:
+    """One panel per kind of change: per reference, the smallest change each series (mode and
+    stack) still catches, on a log axis; a dashed line at what the portable mode must catch,
+    a hatched bar where the largest change on the ladder still passes, nothing where the change
+    cannot show."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from shadelab.bench.sensitivity import LADDERS, MUTATIONS, REQUIRED, UNITS, series
+
+    names = list(dict.fromkeys(series(r) for r in rows))
+    refs = list(dict.fromkeys(r["reference"] for r in rows))
+    cells = {(r["reference"], r["mutation"], series(r)): r for r in rows}
+    fig, axes = plt.subplots(len(MUTATIONS), 1, figsize=(max(9.0, 0.62 * len(refs) + 2), 3.1 * len(MUTATIONS)),
+                             squeeze=False)
+    w = 0.8 / max(1, len(names))
+    for ax, m in zip(axes[:, 0], MUTATIONS):
+        top = LADDERS[m][-1] * 2
+        for i, s in enumerate(names):
+            xs, hs, hatch = [], [], []
+            for j, ref in enumerate(refs):
+                r = cells.get((ref, m, s))
+                if r is None or r.get("note") == "not applicable":
+                    continue
+                xs.append(j + (i - (len(names) - 1) / 2) * w)
+                missed = r["smallest"] is None or r.get("note") == "fails unchanged"
+                hs.append(top if missed else r["smallest"])
+                hatch.append(missed)
+            bars = ax.bar(xs, hs, width=w, color=SERIES_COLORS[i % len(SERIES_COLORS)], label=s)
+            for b, h in zip(bars, hatch):
+                if h:
+                    b.set_hatch("//")
+                    b.set_alpha(0.5)
+        if m in REQUIRED:
+            ax.axhline(REQUIRED[m], color="black", ls="--", lw=1)
+            ax.annotate(f"portable must catch {REQUIRED[m]:g}", (0, REQUIRED[m]), xytext=(2, 3),
+                        textcoords="offset points", fontsize=7)
+        ax.set_yscale("log")
+        ax.set_ylim(LADDERS[m][0] / 1.5, top * 1.2)
+        ax.set_xticks(range(len(refs)))
+        ax.set_xticklabels(refs, rotation=35, ha="right", fontsize=7)
+        ax.set_ylabel(f"smallest caught\n({UNITS[m]})", fontsize=8)
+        ax.set_title({"light": "light moved by d (along x, y and z)", "shininess": "shininess n lowered by dn",
+                      "colour": "sphere colour moved by dc/255", "block": "inverted k x k block at the sphere's "
+                      "centre"}[m], fontsize=9.5)
+        ax.grid(True, axis="y", which="both", alpha=0.25)
+        ax.legend(fontsize=7, loc="upper left")
+    fig.suptitle("Sensitivity: the smallest change each reference test still catches (lower is more sensitive; "
+                 "hatched: not caught on the ladder; no bar: the change cannot show there)", fontsize=10.5)
+    if note:
+        fig.text(0.5, 0.005, note, ha="center", fontsize=7)
+    fig.tight_layout(rect=(0, 0.02, 1, 0.97))
+    out = files.save_figure(fig, path)
+    plt.close(fig)
+    return out
