@@ -48,8 +48,9 @@ if TYPE_CHECKING:
 # idiff's defaults: any difference at all fails, no percentage allowed, no hard limit
 IDIFF_FAIL, IDIFF_WARN = 1e-6, 1e-6
 # --edges: a neighbourhood whose range exceeds 32/255 holds an edge. The chapter's smooth shading
-# changes by at most 24/255 across a 3x3 window (the specular highlight at 512x512, measured on
-# the references), a silhouette or an axis line by 51/255 or more.
+# changes by at most 30/255 across a 3x3 window more than 3 px from an outline (the highlight of
+# specular-light-moved at 512x512, measured on the references); the outlines where softpipe's
+# coverage differs from llvmpipe's span 51/255 or more.
 EDGE_CONTRAST = 0.125
 EDGE_FAILPERCENT = 1.0     # at most 1% of the image may differ at edges (softpipe: 0.36% at most)
 SRGB = "srgb_rec709_scene"   # the colour space OpenImageIO gives the 8-bit PNG files it reads

@@ -335,7 +335,7 @@ def drift_of(base: np.ndarray, other: np.ndarray, source: str, env: dict) -> tup
 
 def edge_contrast(rows: list[dict]) -> float:
     """The portable edge contrast of one reference (RULE_PORTABLE): every pixel that drifted more
-    than a step in any source lies at an edge, smooth shading (up to 24/255 across 3x3) does not."""
+    than a step in any source lies at an edge, smooth shading (up to 30/255 across 3x3) does not."""
     r = [row["range_min_over_1_step"] for row in rows if row.get("range_min_over_1_step") is not None]
     if not r:
         return C.EDGE_CONTRAST
