@@ -1,4 +1,3 @@
-#version 330 core
 // GL_FLAT: one colour per polygon, from its provoking vertex.
 flat in vec4 v_color;
 out vec4 frag_color;

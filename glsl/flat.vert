@@ -1,4 +1,3 @@
-#version 330 core
 // GL_FLAT: light each vertex (5.1-5.2) but give the whole polygon the provoking vertex's
 // colour (the last vertex of each triangle, GL's default convention).
 #include "chunks/transform.glsl"

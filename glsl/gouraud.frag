@@ -1,8 +1,8 @@
-#version 330 core
-// 5.3 Gouraud shading: the interpolated vertex intensity is the pixel's colour.
-in vec4 v_color;
+// 5.3 Gouraud shading, fragment stage: the interpolated vertex intensity is the pixel's colour.
+#include "chunks/gouraud_shading.glsl"
+
 out vec4 frag_color;
 
 void main() {
-    frag_color = v_color;
+    frag_color = shade_fragment();
 }

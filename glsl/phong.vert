@@ -1,13 +1,12 @@
-#version 330 core
 // 5.4 Phong shading, vertex stage: pass the eye-space position and normal on for
-// interpolation; the lighting happens per fragment.
+// interpolation; the lighting happens per fragment. (The same main as gouraud.vert: only the
+// shading chunk differs.)
 #include "chunks/transform.glsl"
-
-out vec3 v_P;
-out vec3 v_N;
+#include "chunks/basic_lighting.glsl"
+#include "chunks/phong_shading.glsl"
 
 void main() {
-    v_P = (MV * vec4(in_P, 1.0)).xyz;
-    v_N = lighting_normal();
+    vec3 P = (MV * vec4(in_P, 1.0)).xyz;
+    shade_vertex(P, lighting_normal());
     gl_Position = MVP * vec4(in_P, 1.0);
 }

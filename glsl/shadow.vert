@@ -1,4 +1,3 @@
-#version 330 core
 // The planar projected shadow (Kilgard's shadow matrix, the chapter's myShadowMatrix):
 //   M = (P.L) I - L P^T  flattens every vertex onto the plane P along the ray from light L.
 // The chapter multiplies M onto the modelview (glMultMatrixf) and draws the sphere again with

@@ -1,4 +1,3 @@
-#version 330 core
 // Lighting disabled: the pixel takes the (interpolated, here constant) current colour.
 in vec4 v_color;
 out vec4 frag_color;

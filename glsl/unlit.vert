@@ -1,4 +1,3 @@
-#version 330 core
 // Lighting disabled: the current colour passes through unlit (glDisable(GL_LIGHTING)).
 uniform mat4 MVP;
 uniform vec4 color;

@@ -19,6 +19,7 @@ LAYERS = {
     "request": 4,                  # the flags that make a Scene (and name the backends)
     "compare": 5, "references": 6, "report": 7,
     "check": 8, "animate": 8, "bench": 8,
+    "teach": 8,                    # shaders, exercise, explain/docs, playground: commands
     "cli": 9, "__main__": 10,
 }
 

@@ -1,15 +1,10 @@
-// 5.1-5.2 The basic lighting model for light0, per RGB channel (OpenGL 2.1 eq. 2.1):
-//   I = Ke + Ka Ia_model + d (Ka Ia + Kd Id max(N.L, 0) + f Ks Is max(cos, 0)^n)
-// with f = 1 only where N.L > 0 (no highlight on the dark side), cos = N.H (Blinn) or R.V
-// (Phong), and the shininess-0 rule: the highlight factor is 1 wherever N.L > 0.
-// The sum is built in the order Mesa's fixed-function program builds it (ffvertex_prog.c):
-// scene colour, then + ambient, + diffuse, + specular; the result is clamped to [0, 1].
-//
-// Mesa quirk, reproduced where the program must equal real fixed-function GL (gouraud, flat):
-// with n = 0 and a distance factor (kc, kl, kq) != (1, 0, 0) on a positional light, Mesa's
-// fixed-function program skips its n = 0 shortcut and runs LIT with N.L in every lane, so the
-// highlight factor is (N.L)^(N.L) instead of 1 (measured: tests/test_equivalence.py).
-uniform bool mesa_shininess0_quirk;
+// 5.2 The basic lighting model for light0, per RGB channel:
+//   I = Ke + Ka Ia_model + d (Ka Ia + Kd Id max(N.L, 0) + Ks Is highlight)
+// the chapter's  I = Ia Ka + [Ii Kd (L.N) + Ks (N.H)^n] / d  in OpenGL's terms (OpenGL 2.1
+// eq. 2.1): the scene's ambient Ia_model and the emission Ke stand outside the distance factor,
+// the light's own ambient Ia inside; highlight is Blinn's (N.H)^n or Phong's (R.V)^n; the result
+// is clamped to [0, 1]. (The gl backend renders glsl/exact/chunks/basic_lighting.glsl instead:
+// the same model, computed as Mesa computes it.)
 #include "chunks/light0.glsl"
 #include "chunks/ambient.glsl"
 #include "chunks/lambert.glsl"
@@ -18,41 +13,19 @@ uniform bool mesa_shininess0_quirk;
 #include "chunks/specular_phong.glsl"
 
 vec4 light0_color(vec3 P, vec3 N) {
-    vec3 L;
-    float d = 1.0;
+    vec3 L;             // the unit vector from the point towards the light
+    float d = 1.0;      // the distance factor (5.1.3); a directional light has none
     if (light0.position.w != 0.0) {
-        vec3 VP = light0.position.xyz / light0.position.w - P;  // from the point to the light
-        float inv_dist = inversesqrt(dot(VP, VP));
-        L = VP * inv_dist;
-        if (light0.k != vec3(1.0, 0.0, 0.0))   // GL skips the factor when it is exactly 1
-            d = distance_factor(light0.k, inv_dist);
+        vec3 VP = light0.position.xyz / light0.position.w - P;
+        L = normalize(VP);
+        d = distance_factor(light0.k, length(VP));
     } else {
-        L = light0.L;                                            // normalize(position.xyz)
+        L = normalize(light0.position.xyz);
     }
-    vec3 V = local_viewer ? normalize(-P) : vec3(0.0, 0.0, 1.0);
+    vec3 V = local_viewer ? normalize(-P) : vec3(0.0, 0.0, 1.0);  // towards the viewer
+    float highlight = specular_model == 1 ? specular_phong(N, L, V, n) : specular_blinn(N, L, V, n);
 
-    float NdotL = dot(N, L);
-    float cosine;
-    if (specular_model == 1)
-        cosine = phong_cosine(N, L, V);
-    else if (light0.position.w == 0.0 && !local_viewer)
-        cosine = dot(N, light0.H);                               // H = normalize(L + V), once
-    else
-        cosine = blinn_cosine(N, L, V);
-    float highlight = 0.0;
-    if (NdotL > 0.0) {
-        if (n != 0.0) {
-            highlight = cosine > 0.0 ? pow(cosine, n) : 0.0;
-        } else {
-            bool attenuated = light0.position.w != 0.0 && light0.k != vec3(1.0, 0.0, 0.0);
-            highlight = mesa_shininess0_quirk && attenuated ? pow(NdotL, NdotL) : 1.0;
-        }
-    }
-    vec3 lit = d * vec3(1.0, lambert(N, L), highlight);
-
-    vec3 I = ambient(Ka.rgb, Ia_model) + Ke;
-    I = lit.x * ambient(Ka.rgb, light0.Ia) + I;
-    I = lit.y * (Kd.rgb * light0.Id) + I;
-    I = lit.z * (Ks * light0.Is) + I;
+    vec3 I = Ke + ambient(Ka.rgb, Ia_model)  // @eq 5.2.H 5.2.R
+           + d * (ambient(Ka.rgb, light0.Ia) + Kd.rgb * light0.Id * lambert(N, L) + Ks * light0.Is * highlight);
     return clamp(vec4(I, Kd.a), 0.0, 1.0);
 }

@@ -5,13 +5,9 @@
 struct Light0 {
     vec4 position;   // GL_POSITION in eye space, captured at glLightfv time; w = 0: directional
     vec3 Ia;         // GL_AMBIENT of the light (5.1.2)
-    vec3 Id;         // GL_DIFFUSE: the light's intensity Il in the Lambert term (5.1.1)
-    vec3 Is;         // GL_SPECULAR: Il in the specular term (5.2)
+    vec3 Id;         // GL_DIFFUSE: the light's intensity Ii in the Lambert term (5.1.1)
+    vec3 Is;         // GL_SPECULAR: Ii in the specular term (5.2)
     vec3 k;          // GL_CONSTANT/LINEAR/QUADRATIC_ATTENUATION: kc, kl, kq (5.1.3)
-    // a directional light's unit L and, for the infinite viewer, Blinn's H = normalize(L + V):
-    // fixed-function GL computes both once per light on the CPU, and so do we (frame.Light)
-    vec3 L;
-    vec3 H;
 };
 
 uniform Light0 light0;

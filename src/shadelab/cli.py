@@ -1,4 +1,4 @@
-"""The command line: shadelab render | shaders | scenes.
+"""The command line: shadelab render | scenes, and the commands of COMMAND_MODULES.
 
 Bad input ends with one line on stderr and exit status 2 (UsageError), never a traceback
 and never an output file.
@@ -40,9 +40,6 @@ def build_parser() -> Parser:
     r.add_argument("--time", type=parse_count, metavar="N",
                    help="render N more frames after the first and print the median ms/frame on stderr")
 
-    s = sub.add_parser("shaders", help="print a GLSL program with its chunks spliced in")
-    s.add_argument("program", choices=["gouraud", "phong", "flat", "unlit", "shadow"])
-
     sub.add_parser("scenes", help="list the built-in scenes")
     import importlib
     for module in COMMAND_MODULES:
@@ -80,14 +77,6 @@ def cmd_render(args: argparse.Namespace) -> int:
     return 0
 
 
-def cmd_shaders(args: argparse.Namespace) -> int:
-    from shadelab import shaders
-
-    vert, frag = shaders.program_sources(args.program)
-    print(f"// ---- {args.program}: vertex shader\n{vert}\n// ---- {args.program}: fragment shader\n{frag}", end="")
-    return 0
-
-
 def cmd_scenes(args: argparse.Namespace) -> int:
     from shadelab.scene import BUILTIN, load_scene
 
@@ -102,6 +91,10 @@ COMMAND_MODULES = [
     "shadelab.check",      # shadelab check: two backends, one request, agreement figures
     "shadelab.compare",    # shadelab compare: two image files, OIIO metrics and FLIP
     "shadelab.bench",      # shadelab bench / chart: speed against accuracy
+    "shadelab.teach.dialects",    # shadelab shaders: a program stage, a chunk, a scene's uniforms
+    "shadelab.teach.exercises",   # shadelab exercise list | start | check
+    "shadelab.teach.explain",     # shadelab explain / docs: the chapter's equations -> lines
+    "shadelab.teach.playground",  # shadelab playground: one self-contained WebGL2 page
 ]
 
 
@@ -125,7 +118,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         argv = _join_numeric_values(list(sys.argv[1:] if argv is None else argv))
         args = build_parser().parse_args(argv)
-        builtin = {"render": cmd_render, "shaders": cmd_shaders, "scenes": cmd_scenes}
+        builtin = {"render": cmd_render, "scenes": cmd_scenes}
         if args.command in builtin:
             return builtin[args.command](args)
         return args.run(args)   # commands from COMMAND_MODULES set run with set_defaults(run=...)

@@ -1,9 +1,11 @@
 """The basic lighting model on the NumPy side: the twin of glsl/chunks/*.glsl, in float64.
 
 One function per GLSL function, same names, same symbols (N, L, V, H, R, Ia, Ka, Kd, Ks, n, d),
-so a student can read this file against glsl/chunks/basic_lighting.glsl line by line. Every
-function takes arrays of any leading shape (..., 3): one vertex, all vertices of a mesh, or
-all visible fragments of an image.
+so a student can read this file against glsl/chunks/ line by line (and light0_color against
+glsl/exact/chunks/basic_lighting.glsl, whose Mesa details it follows where they matter in
+float64). Every function takes arrays of any leading shape (..., 3): one vertex, all vertices
+of a mesh, or all visible fragments of an image. `shadelab exercise check` tests a student's
+GLSL against these functions; `# @eq` tags name the chapter's equation a line implements.
 
     I = Ke + Ka Ia_model + d (Ka Ia + Kd Id max(N.L, 0) + f Ks Is max(cos, 0)^n)
 
@@ -37,22 +39,22 @@ def normalize(v: np.ndarray) -> np.ndarray:
 def ambient(Ka: np.ndarray, Ia: np.ndarray) -> np.ndarray:
     """A constant term Ka Ia, so that no face is wholly dark (the light model's Ia, and each
     light's own)."""
-    return Ka * Ia
+    return Ka * Ia  # @eq 5.1.2
 
 
 # 5.1.1 Lambert's cosine law -------------------------------------------------------------
 
 def lambert(N: np.ndarray, L: np.ndarray) -> np.ndarray:
     """Diffuse reflection is proportional to N.L, and zero when the light is behind the surface."""
-    return np.maximum(dot(N, L), 0.0)
+    return np.maximum(dot(N, L), 0.0)  # @eq 5.1.1
 
 
 # 5.1.3 The distance factor ----------------------------------------------------------------
 
-def distance_factor(k: np.ndarray, inv_dist: np.ndarray) -> np.ndarray:
+def distance_factor(k: np.ndarray, dist: np.ndarray) -> np.ndarray:
     """d = 1 / (kc + kl dist + kq dist^2) for a positional light (GL's attenuation)."""
-    dist = 1.0 / inv_dist
-    denominator = k[0] + k[1] * dist + k[2] * dist * dist
+    k = np.asarray(k, np.float64)
+    denominator = k[..., 0] + k[..., 1] * dist + k[..., 2] * dist * dist  # @eq 5.1.3
     # at the light itself with kc = 0 the factor is infinite: the largest float instead (the
     # clamp to [0, 1] then makes it white wherever a term is non-zero), never inf * 0 = NaN
     return np.divide(1.0, denominator, out=np.full(np.shape(denominator), np.finfo(np.float64).max),
@@ -63,14 +65,32 @@ def distance_factor(k: np.ndarray, inv_dist: np.ndarray) -> np.ndarray:
 
 def blinn_cosine(N: np.ndarray, L: np.ndarray, V: np.ndarray) -> np.ndarray:
     """H = normalize(L + V); the highlight is (N.H)^n."""
-    H = normalize(L + V)
+    H = normalize(L + V)  # @eq 5.2.H
     return dot(N, H)
 
 
 def phong_cosine(N: np.ndarray, L: np.ndarray, V: np.ndarray) -> np.ndarray:
     """R = 2 (N.L) N - L (GLSL reflect(-L, N)); the highlight is (R.V)^n."""
-    R = 2.0 * dot(N, L)[..., None] * N - L
+    R = 2.0 * dot(N, L)[..., None] * N - L  # @eq 5.2.R
     return dot(R, V)
+
+
+def _power(cosine: np.ndarray, n: np.ndarray | float, lit_side: np.ndarray) -> np.ndarray:
+    """cosine^n on the lit side, 0 elsewhere and where the cosine is negative; x^0 = 1."""
+    n = np.asarray(n, np.float64)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        powered = np.where(n == 0.0, 1.0, np.power(np.maximum(cosine, 0.0), n))
+    return np.where(lit_side, powered, 0.0)
+
+
+def specular_blinn(N: np.ndarray, L: np.ndarray, V: np.ndarray, n: np.ndarray | float) -> np.ndarray:
+    """Blinn's highlight (N.H)^n, H = (L + V) / |L + V|; 0 where N.L <= 0 (chunks/specular_blinn.glsl)."""
+    return _power(blinn_cosine(N, L, V), n, dot(N, L) > 0.0)  # @eq 5.2.H
+
+
+def specular_phong(N: np.ndarray, L: np.ndarray, V: np.ndarray, n: np.ndarray | float) -> np.ndarray:
+    """Phong's highlight (R.V)^n, R = 2 (N.L) N - L; 0 where N.L <= 0 (chunks/specular_phong.glsl)."""
+    return _power(phong_cosine(N, L, V), n, dot(N, L) > 0.0)  # @eq 5.2.R
 
 
 # 5.1-5.2 The whole model for light0 -------------------------------------------------------
@@ -102,7 +122,7 @@ def light0_color(P: np.ndarray, N: np.ndarray, light0: Light, material: Material
         # so it gets ambient only
         inv_dist = np.divide(1.0, np.sqrt(dist2), out=np.full(dist2.shape, np.inf), where=dist2 > 0)
         L = np.where((dist2 > 0)[..., None], VP * np.where(dist2 > 0, inv_dist, 0.0)[..., None], 0.0)
-        d = distance_factor(k, inv_dist) if tuple(k) != (1.0, 0.0, 0.0) else np.ones(dist2.shape)
+        d = distance_factor(k, 1.0 / inv_dist) if tuple(k) != (1.0, 0.0, 0.0) else np.ones(dist2.shape)
     else:                                         # directional light (w = 0): no distance factor
         L = np.broadcast_to(np.asarray(light0.L, np.float64), N.shape)   # normalize(position)
         d = np.ones(N.shape[:-1])
@@ -136,9 +156,9 @@ def light0_color(P: np.ndarray, N: np.ndarray, light0: Light, material: Material
     Ia, Id, Is = (np.asarray(x, np.float64)[:3] for x in (light0.Ia, light0.Id, light0.Is))
     Ia_model = np.asarray(Ia_model, np.float64)[:3]
 
-    I = ambient(Ka[:3], Ia_model) + Ke[:3]                         # 5.1.2 scene ambient (+ emission)
-    I = (d[..., None] * ambient(Ka[:3], Ia)) + I                   # 5.1.2 the light's ambient
-    I = (d * lambert(N, L))[..., None] * (Kd[:3] * Id) + I         # 5.1.1 diffuse, 5.1.3 d
-    I = (d * highlight)[..., None] * (Ks[:3] * Is) + I             # 5.2 the highlight
+    I = ambient(Ka[:3], Ia_model) + Ke[:3]                         # @eq 5.1.2 scene ambient (+ emission)
+    I = (d[..., None] * ambient(Ka[:3], Ia)) + I                   # @eq 5.1.2 the light's ambient
+    I = (d * lambert(N, L))[..., None] * (Kd[:3] * Id) + I         # @eq 5.1.1 5.1.3 diffuse, d
+    I = (d * highlight)[..., None] * (Ks[:3] * Is) + I             # @eq 5.2.H 5.2.R the highlight
     alpha = np.broadcast_to(Kd[3], I.shape[:-1])[..., None]
     return np.clip(np.concatenate([I, alpha], axis=-1), 0.0, 1.0)

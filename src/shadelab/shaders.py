@@ -1,17 +1,40 @@
 """Load the GLSL programs from glsl/ (the one source of truth), resolving #include.
 
 GLSL has no #include; like three.js's shader chunks we splice `#include "chunks/x.glsl"`
-in at load time, each chunk once per program. In a wheel glsl/ ships as shadelab/glsl;
+in at load time, each chunk once per program stage. In a wheel glsl/ ships as shadelab/glsl;
 in a source checkout it is the repository's top-level glsl/.
+
+A stage is assembled as
+
+    glsl/preludes/DIALECT.glsl     the #version line (and, for GLSL ES, the precisions)
+    glsl/preludes/STAGE.glsl       #define VERTEX_STAGE or FRAGMENT_STAGE
+    glsl/NAME.vert | NAME.frag     the stage's file, its #includes spliced in
+
+and every included path is looked up, first hit wins, in
+
+    overrides (a student's file, shadelab exercise check)
+    glsl/exact/PATH                the exact profile: Mesa's exactness, apart from the chapter
+    glsl/DIALECT/PATH              a dialect's own version of a piece (say, one 330-only line)
+    glsl/PATH                      the chunks a student reads
+
+The "plain" profile is the chapter's equations as written; the "exact" profile (what the gl
+backend renders, so that it equals real fixed-function GL) adds the files in glsl/exact/.
+Each assembled stage keeps where every one of its lines came from (`Shader.origins`), so a
+compiler's `0:LINE` is reported as `chunks/lambert.glsl:LINE` (`map_log`).
 """
 
 from __future__ import annotations
 
 import re
+from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
 
+from shadelab.errors import UsageError
+
 _INCLUDE = re.compile(r'^\s*#include\s+"([^"]+)"\s*$')
+# a compiler log's source position: Mesa "0:12(5): error", glslang and ANGLE "ERROR: 0:12: ..."
+_LOG_LINE = re.compile(r"(?<![\w.:/])0:(\d+)\b")
 
 # program name -> (vertex shader, fragment shader)
 PROGRAMS = {
@@ -21,6 +44,14 @@ PROGRAMS = {
     "unlit": ("unlit.vert", "unlit.frag"),
     "shadow": ("shadow.vert", "unlit.frag"),
 }
+STAGES = ("vertex", "fragment")
+DIALECTS = ("330", "es300")          # GLSL 3.30 core (Mesa, desktop GL); GLSL ES 3.00 (WebGL2)
+PROFILES = ("plain", "exact")        # the chapter's equations; + Mesa's fixed-function exactness
+EXACT_DIR = "exact"
+
+
+class ShaderError(UsageError):
+    """A program that does not compile or link; the message names chunk files and lines."""
 
 
 def glsl_dir() -> Path:
@@ -31,28 +62,122 @@ def glsl_dir() -> Path:
     raise FileNotFoundError("the glsl/ shader directory is missing from this installation")
 
 
-@cache
-def source(name: str) -> str:
-    """The full text of one shader file with its includes spliced in."""
-    root = glsl_dir()
+@dataclass(frozen=True)
+class Shader:
+    """One assembled stage: its text and, for each of its lines, (file, line) it came from."""
+    text: str
+    origins: tuple          # ((path relative to glsl/ or an override's label, 1-based line), ...)
+    files: tuple            # the files spliced in, in order (preludes first)
+
+    def origin(self, line: int) -> tuple[str, int]:
+        """(file, line) of the assembled text's 1-based line."""
+        if 1 <= line <= len(self.origins):
+            return self.origins[line - 1]
+        return ("?", line)
+
+
+def resolve(rel: str, dialect: str = "330", profile: str = "exact", overrides: dict | None = None,
+            root: Path | None = None) -> tuple[str, str]:
+    """(label, text) of one glsl/ path under the lookup rule above."""
+    root = root or glsl_dir()
+    if overrides and rel in overrides:
+        label, text = overrides[rel]
+        return label, text
+    layers = ([EXACT_DIR] if profile == "exact" else []) + [dialect, ""]
+    for layer in layers:
+        p = root / layer / rel if layer else root / rel
+        if p.is_file():
+            return p.relative_to(root).as_posix(), p.read_text()
+    raise FileNotFoundError(f"glsl/{rel} is missing (included by a shader)")
+
+
+def assemble(name: str, stage: str, dialect: str = "330", profile: str = "exact",
+             overrides: dict | None = None, root: Path | None = None) -> Shader:
+    """The stage file `name` (or a chunk) with its prelude and its includes spliced in."""
+    if dialect not in DIALECTS:
+        raise UsageError(f"unknown GLSL dialect {dialect!r} (choose from {', '.join(DIALECTS)})")
+    if profile not in PROFILES:
+        raise UsageError(f"unknown profile {profile!r} (choose from {', '.join(PROFILES)})")
+    root = root or glsl_dir()
+    lines: list[str] = []
+    origins: list[tuple[str, int]] = []
+    files: list[str] = []
     seen: set[str] = set()
 
-    def expand(rel: str) -> list[str]:
-        out = []
-        for line in (root / rel).read_text().splitlines():
+    def splice(rel: str) -> None:
+        label, text = resolve(rel, dialect, profile, overrides, root)
+        files.append(label)
+        for k, line in enumerate(text.splitlines(), 1):
             m = _INCLUDE.match(line)
             if m:
                 inc = m.group(1)
                 if inc not in seen:
                     seen.add(inc)
-                    out.extend(expand(inc))
+                    splice(inc)
             else:
-                out.append(line)
-        return out
+                lines.append(line)
+                origins.append((label, k))
 
-    return "\n".join(expand(name)) + "\n"
+    if stage is not None:
+        splice(f"preludes/{dialect}.glsl")
+        splice(f"preludes/{stage}.glsl")
+    seen.add(name)
+    splice(name)
+    return Shader("\n".join(lines) + "\n", tuple(origins), tuple(files))
 
 
-def program_sources(program: str) -> tuple[str, str]:
+@cache
+def _cached(program: str, dialect: str, profile: str) -> tuple[Shader, Shader]:
     vert, frag = PROGRAMS[program]
-    return source(vert), source(frag)
+    return assemble(vert, "vertex", dialect, profile), assemble(frag, "fragment", dialect, profile)
+
+
+def program_shaders(program: str, dialect: str = "330", profile: str = "exact",
+                    overrides: dict | None = None) -> tuple[Shader, Shader]:
+    """(vertex, fragment) Shader of a program; overrides = {glsl path: (label, text)}."""
+    if program not in PROGRAMS:
+        raise UsageError(f"unknown program {program!r} (choose from {', '.join(PROGRAMS)})")
+    if not overrides:
+        return _cached(program, dialect, profile)
+    vert, frag = PROGRAMS[program]
+    return (assemble(vert, "vertex", dialect, profile, overrides),
+            assemble(frag, "fragment", dialect, profile, overrides))
+
+
+def program_sources(program: str, dialect: str = "330", profile: str = "exact") -> tuple[str, str]:
+    """(vertex, fragment) text of a program, ready to compile."""
+    vert, frag = program_shaders(program, dialect, profile)
+    return vert.text, frag.text
+
+
+def chunk(name: str, dialect: str = "330", profile: str = "plain") -> Shader:
+    """One chunk (`lambert` or `chunks/lambert.glsl`) with the chunks it includes, no prelude:
+    the piece to paste into a shader of one's own."""
+    rel = name if "/" in name or name.endswith(".glsl") else f"chunks/{name}.glsl"
+    try:
+        return assemble(rel, None, dialect, profile)
+    except FileNotFoundError:
+        raise UsageError(f"no chunk {name!r} in glsl/ (shadelab shaders --list names them)") from None
+
+
+def chunk_names() -> list[str]:
+    return sorted(p.stem for p in (glsl_dir() / "chunks").glob("*.glsl"))
+
+
+def map_log(log: str, shader: Shader) -> str:
+    """A compiler log with each `0:LINE` of the assembled text replaced by `file:LINE`."""
+    def sub(m: re.Match) -> str:
+        f, k = shader.origin(int(m.group(1)))
+        return f"{f}:{k}"
+    return _LOG_LINE.sub(sub, log)
+
+
+def map_program_log(log: str, vert: Shader, frag: Shader) -> str:
+    """moderngl's error text, whose sections are headed `vertex_shader` / `fragment_shader`."""
+    out, current = [], None
+    for line in log.splitlines():
+        head = line.strip()
+        if head in ("vertex_shader", "fragment_shader"):
+            current = vert if head == "vertex_shader" else frag
+        out.append(map_log(line, current) if current is not None else line)
+    return "\n".join(out)

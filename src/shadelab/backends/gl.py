@@ -21,10 +21,15 @@ from shadelab.scene import SPECULAR_MODELS
 
 
 class GLBackend:
+    """profile: "exact" (default; glsl/exact/ over the chunks: equals real fixed-function GL) or
+    "plain" (the chapter's equations as a student reads them); overrides: {glsl path: (label,
+    text)}, a student's chunk spliced in (shadelab exercise check)."""
     name = "gl"
 
-    def __init__(self, platform: str = "egl"):
+    def __init__(self, platform: str = "egl", profile: str = "exact", overrides: dict | None = None):
         self.platform = platform
+        self.profile = profile
+        self.overrides = overrides
         self.ctx = create_moderngl_context(platform)
         self.programs: dict[str, moderngl.Program] = {}
         self.buffers = weakref.WeakKeyDictionary()   # Mesh -> (vbo_P, vbo_N | None, ibo)
@@ -33,8 +38,15 @@ class GLBackend:
     # -- resources, created once and reused ------------------------------------------
     def program(self, name: str) -> moderngl.Program:
         if name not in self.programs:
-            vert, frag = shaders.program_sources(name)
-            self.programs[name] = self.ctx.program(vertex_shader=vert, fragment_shader=frag)
+            vert, frag = shaders.program_shaders(name, "330", self.profile, self.overrides)
+            try:
+                self.programs[name] = self.ctx.program(vertex_shader=vert.text, fragment_shader=frag.text)
+            except moderngl.Error as e:   # the log names chunk files and their lines
+                log = shaders.map_program_log(str(e), vert, frag)
+                lines = [x.strip() for x in log.splitlines() if x.strip() and not set(x.strip()) <= {"="}]
+                lines = [x for x in lines if x not in ("GLSL Compiler failed", "GLSL Linker failed",
+                                                         "vertex_shader", "fragment_shader")]
+                raise shaders.ShaderError(f"the {name} program does not build: " + "; ".join(lines)) from None
         return self.programs[name]
 
     def vao(self, program_name: str, mesh: Mesh) -> moderngl.VertexArray:
@@ -88,30 +100,40 @@ class GLBackend:
 
     def _draw(self, frame: Frame, d: Draw) -> None:
         prog = self.program(d.program)
-        values = {"MVP": d.mvp, "color": d.color}
-        if d.lit:
-            light, m = d.light0, d.material
-            values.update({
-                "MV": d.modelview,
-                "normal_matrix": d.normal_matrix,
-                "use_current_normal": d.current_normal is not None,
-                "current_normal": d.current_normal if d.current_normal is not None else (0.0, 0.0, 1.0),
-                "light0.position": light.position, "light0.Ia": light.Ia[:3], "light0.Id": light.Id[:3],
-                "light0.Is": light.Is[:3], "light0.k": light.k,
-                "light0.L": light.L, "light0.H": light.H,
-                "object_space": d.light_space == "object",
-                "Ia_model": frame.Ia_model[:3], "local_viewer": frame.local_viewer,
-                "specular_model": SPECULAR_MODELS.index(frame.specular_model),
-                "Ka": m.Ka, "Kd": m.Kd, "Ks": m.Ks[:3], "Ke": m.Ke[:3], "n": m.n,
-                # per-vertex programs are the fixed-function equivalent: Mesa's n = 0 quirk too
-                "mesa_shininess0_quirk": d.program in ("gouraud", "flat"),
-            })
-        for name, value in values.items():
+        for name, value in uniform_values(frame, d, self.profile).items():
             if name in prog:
                 _set_uniform(prog[name], value)
         vao = self.vao(d.program, d.mesh)
         mode = moderngl.LINES if d.mesh.primitive == "lines" else moderngl.TRIANGLES
         vao.render(mode)
+
+
+def uniform_values(frame: Frame, d: Draw, profile: str = "exact") -> dict:
+    """Every uniform a draw's program reads, by its GLSL name (a uniform and the field that
+    feeds it share a name). The exact profile adds what glsl/exact/ reads: a directional
+    light's CPU-made L and H, object-space lighting and Mesa's shininess-0 quirk."""
+    values = {"MVP": d.mvp, "color": d.color}
+    if d.lit:
+        light, m = d.light0, d.material
+        values.update({
+            "MV": d.modelview,
+            "normal_matrix": d.normal_matrix,
+            "use_current_normal": d.current_normal is not None,
+            "current_normal": d.current_normal if d.current_normal is not None else (0.0, 0.0, 1.0),
+            "light0.position": light.position, "light0.Ia": light.Ia[:3], "light0.Id": light.Id[:3],
+            "light0.Is": light.Is[:3], "light0.k": light.k,
+            "Ia_model": frame.Ia_model[:3], "local_viewer": frame.local_viewer,
+            "specular_model": SPECULAR_MODELS.index(frame.specular_model),
+            "Ka": m.Ka, "Kd": m.Kd, "Ks": m.Ks[:3], "Ke": m.Ke[:3], "n": m.n,
+        })
+        if profile == "exact":
+            values.update({
+                "light0.L": light.L, "light0.H": light.H,
+                "object_space": d.light_space == "object",
+                # per-vertex programs are the fixed-function equivalent: Mesa's n = 0 quirk too
+                "mesa_shininess0_quirk": d.program in ("gouraud", "flat"),
+            })
+    return values
 
 
 def _set_uniform(u, value) -> None:

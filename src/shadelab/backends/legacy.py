@@ -129,13 +129,13 @@ def reset_state(f: Frame) -> None:
     GL.glProvokingVertex(GL.GL_LAST_VERTEX_CONVENTION)
     GL.glLightModeli(GL.GL_LIGHT_MODEL_TWO_SIDE, GL.GL_FALSE)
     GL.glLightModeli(GL.GL_LIGHT_MODEL_COLOR_CONTROL, GL.GL_SINGLE_COLOR)
-    GL.glLightModelfv(GL.GL_LIGHT_MODEL_AMBIENT, f.Ia_model)
-    GL.glLightModeli(GL.GL_LIGHT_MODEL_LOCAL_VIEWER, GL.GL_TRUE if f.local_viewer else GL.GL_FALSE)
-    GL.glLightfv(GL.GL_LIGHT0, GL.GL_SPECULAR, f.light.Is)
+    GL.glLightModelfv(GL.GL_LIGHT_MODEL_AMBIENT, f.Ia_model)  # @eq 5.1.2 the scene's Ia
+    GL.glLightModeli(GL.GL_LIGHT_MODEL_LOCAL_VIEWER, GL.GL_TRUE if f.local_viewer else GL.GL_FALSE)  # @eq 5.2.H V
+    GL.glLightfv(GL.GL_LIGHT0, GL.GL_SPECULAR, f.light.Is)  # @eq 5.2.H
     kc, kl, kq = (float(k) for k in f.light.k)
-    GL.glLightf(GL.GL_LIGHT0, GL.GL_CONSTANT_ATTENUATION, kc)
-    GL.glLightf(GL.GL_LIGHT0, GL.GL_LINEAR_ATTENUATION, kl)
-    GL.glLightf(GL.GL_LIGHT0, GL.GL_QUADRATIC_ATTENUATION, kq)
+    GL.glLightf(GL.GL_LIGHT0, GL.GL_CONSTANT_ATTENUATION, kc)  # @eq 5.1.3 d = 1 / (kc + kl dist + kq dist^2)
+    GL.glLightf(GL.GL_LIGHT0, GL.GL_LINEAR_ATTENUATION, kl)  # @eq 5.1.3
+    GL.glLightf(GL.GL_LIGHT0, GL.GL_QUADRATIC_ATTENUATION, kq)  # @eq 5.1.3
     GL.glMaterialfv(GL.GL_FRONT_AND_BACK, GL.GL_EMISSION, (0.0, 0.0, 0.0, 1.0))
     GL.glMaterialfv(GL.GL_FRONT_AND_BACK, GL.GL_SPECULAR, (0.0, 0.0, 0.0, 1.0))
     GL.glMateriali(GL.GL_FRONT_AND_BACK, GL.GL_SHININESS, 0)
@@ -148,7 +148,7 @@ def reset_state(f: Frame) -> None:
 def create(f: Frame) -> None:
     """OglWindowOglCreate (the quadric is made once per context, by the backend)."""
     from OpenGL import GL
-    GL.glShadeModel(GL.GL_FLAT if f.shading == "flat" else GL.GL_SMOOTH)   # the book: GL_SMOOTH
+    GL.glShadeModel(GL.GL_FLAT if f.shading == "flat" else GL.GL_SMOOTH)   # @eq 5.3 the book: GL_SMOOTH
     GL.glClearColor(*f.clear_color)
     GL.glClearDepth(1.0)
     GL.glEnable(GL.GL_DEPTH_TEST)
@@ -172,7 +172,7 @@ def key_l(f: Frame) -> None:
     """The flag `l`: the listing never shows where GL_LIGHTING is switched; here, before paint."""
     from OpenGL import GL
     if f.lighting:
-        GL.glEnable(GL.GL_LIGHTING)
+        GL.glEnable(GL.GL_LIGHTING)  # @eq 5.2.H the whole model, per vertex
     else:
         GL.glDisable(GL.GL_LIGHTING)
 
@@ -181,12 +181,12 @@ def iluminacion(f: Frame) -> None:
     from OpenGL import GL
     GL.glEnable(GL.GL_DEPTH_TEST)
     GL.glFrontFace(GL.GL_CCW)
-    GL.glLightfv(GL.GL_LIGHT0, GL.GL_AMBIENT, f.light.Ia)           # ambientLight
-    GL.glLightfv(GL.GL_LIGHT0, GL.GL_DIFFUSE, f.light.Id)           # diffuseLight
+    GL.glLightfv(GL.GL_LIGHT0, GL.GL_AMBIENT, f.light.Ia)           # @eq 5.1.2 ambientLight
+    GL.glLightfv(GL.GL_LIGHT0, GL.GL_DIFFUSE, f.light.Id)           # @eq 5.1.1 diffuseLight: Ii
     GL.glLightfv(GL.GL_LIGHT0, GL.GL_POSITION, f.light.lightPos)    # lightPos
     GL.glEnable(GL.GL_LIGHT0)
     GL.glEnable(GL.GL_COLOR_MATERIAL)
-    GL.glColorMaterial(GL.GL_FRONT, GL.GL_AMBIENT_AND_DIFFUSE)
+    GL.glColorMaterial(GL.GL_FRONT, GL.GL_AMBIENT_AND_DIFFUSE)  # @eq 5.1.1 5.1.2 Kd = Ka = glColor
     GL.glClearColor(*f.clear_color)
 
 
@@ -199,9 +199,9 @@ def materiales(f: Frame) -> None:
     GL.glMaterialfv(GL.GL_FRONT, GL.GL_SPECULAR, (0.0, 0.0, 0.0, 1.0))   # specref2
     GL.glMateriali(GL.GL_FRONT, GL.GL_SHININESS, 0)
     if np.any(f.Ks[:3] != 0) or f.n != 0:                                 # if (Especular->Checked)
-        GL.glMaterialfv(GL.GL_FRONT, GL.GL_SPECULAR, f.Ks)                # specref1
+        GL.glMaterialfv(GL.GL_FRONT, GL.GL_SPECULAR, f.Ks)                # @eq 5.2.H specref1: Ks
         if f.n == int(f.n):
-            GL.glMateriali(GL.GL_FRONT, GL.GL_SHININESS, int(f.n))        # the slider's integer
+            GL.glMateriali(GL.GL_FRONT, GL.GL_SHININESS, int(f.n))        # @eq 5.2.H the slider's n
         else:
             GL.glMaterialf(GL.GL_FRONT, GL.GL_SHININESS, f.n)             # beyond the book
 
@@ -236,7 +236,7 @@ def esfera(d: Draw, q: GLUQuadric) -> None:
     from OpenGL import GL, GLU
     GL.glColor3f(*d.color[:3])
     GLU.gluQuadricDrawStyle(q, GLU.GLU_FILL)
-    GLU.gluQuadricNormals(q, GLU.GLU_SMOOTH)
+    GLU.gluQuadricNormals(q, GLU.GLU_SMOOTH)  # @eq 5.3 a unit normal at each vertex, N_v
     GLU.gluSphere(q, d.shape.radius, d.shape.slices, d.shape.stacks)
 
 

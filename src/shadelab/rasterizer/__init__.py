@@ -98,8 +98,8 @@ def eye_positions(draw: Draw) -> np.ndarray:
 def lit_vertices(frame: Frame, draw: Draw) -> np.ndarray:
     """glsl/gouraud.vert and glsl/flat.vert: 5.3, the lighting model at every vertex; RGBA
     (V, 4), clamped per vertex as fixed-function GL does."""
-    return light0_color(eye_positions(draw), lighting_normals(draw), draw.light0, draw.material, frame.Ia_model,
-                        frame.local_viewer, frame.specular_model,
+    return light0_color(eye_positions(draw), lighting_normals(draw), draw.light0,  # @eq 5.3 light each vertex
+                        draw.material, frame.Ia_model, frame.local_viewer, frame.specular_model,
                         mesa_shininess0_quirk=True)    # per vertex = fixed-function GL
 
 
@@ -120,7 +120,7 @@ def interpolated_color(frame: Frame, draw: Draw, varyings: np.ndarray) -> np.nda
 
 def lit_fragments(frame: Frame, draw: Draw, varyings: np.ndarray) -> np.ndarray:
     """glsl/phong.frag: 5.4 renormalises the interpolated normal and lights the fragment."""
-    P, N = varyings[:, :3], normalize(varyings[:, 3:6])
+    P, N = varyings[:, :3], normalize(varyings[:, 3:6])  # @eq 5.4 the interpolated normal, unit again
     return light0_color(P, N, draw.light0, draw.material, frame.Ia_model,
                         frame.local_viewer, frame.specular_model)
 
@@ -425,7 +425,7 @@ def scanline_weights(window: np.ndarray, px: np.ndarray, py: np.ndarray) -> np.n
         crosses = (dy != 0) & (u >= 0) & (u <= 1)
         u = np.where(crosses, u, 0.0)
         xe = x[:, i] + u * (x[:, j] - x[:, i])
-        We = eye[i] + u[:, None] * (eye[j] - eye[i])  # I_e = I_i + u (I_j - I_i)
+        We = eye[i] + u[:, None] * (eye[j] - eye[i])  # @eq 5.3 I_e = I_i + u (I_j - I_i)
         ends.append((np.where(crosses, xe, np.nan), We))
     xs = np.stack([e[0] for e in ends], axis=1)      # (F, 3) x of each crossing or NaN
     Ws = np.stack([e[1] for e in ends], axis=1)      # (F, 3, 3)
@@ -438,7 +438,7 @@ def scanline_weights(window: np.ndarray, px: np.ndarray, py: np.ndarray) -> np.n
     with np.errstate(invalid="ignore", divide="ignore"):
         s = (xc - xa) / (xb - xa)                    # I_s = I_a + (x_s - x_a) dI, dI = (I_b - I_a) / (x_b - x_a)
     ok = np.isfinite(s)
-    W = Wa + np.where(ok, s, 0.0)[:, None] * (Wb - Wa)
+    W = Wa + np.where(ok, s, 0.0)[:, None] * (Wb - Wa)  # @eq 5.3 5.4 I_s (and N_s) along the span
     return np.where(ok[:, None], W, np.nan)
 
 
@@ -453,7 +453,7 @@ def interpolate(setup: Setup, t: np.ndarray, px: np.ndarray, py: np.ndarray,
         W = np.where(is_line[:, None], lam, W)
     else:
         W = perspective_weights(lam, setup.inv_w[t])
-    return np.einsum("fi,fik->fk", W, setup.varyings[t])
+    return np.einsum("fi,fik->fk", W, setup.varyings[t])  # @eq 5.3 5.4 intensities, or normals
 
 
 # ==========================================================================================
