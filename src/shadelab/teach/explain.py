@@ -263,8 +263,9 @@ def docs_html() -> str:
             f"<style>{DOCS_STYLE}</style></head><body>"
             "<h1>The basic lighting model: each equation and the lines that compute it</h1>"
             "<p class=\"lead\">Chapter 5, sections 5.1&ndash;5.4. GLSL: <code>glsl/</code> (the chunks a student "
-            "reads, and <code>glsl/exact/</code>, what the gl backend renders); NumPy: <code>src/shadelab/lighting.py</code> "
-            "and the rasterizer; GL call: the fixed-function witness, <code>src/shadelab/backends/legacy.py</code>. "
+            "reads, and <code>glsl/exact/</code>, what the gl backend renders); NumPy: "
+            "<code>src/shadelab/lighting.py</code> and the rasterizer; GL call: the fixed-function witness, "
+            "<code>src/shadelab/backends/legacy.py</code>. "
             "Each line carries a tag <code>@eq ID</code>.</p>"
             "<table><thead><tr><th>equation</th><th>GLSL</th><th>NumPy</th><th>GL call</th></tr></thead><tbody>"
             + "\n".join(rows) + f"</tbody></table>{DOCS_ONLOAD}</body></html>\n")
