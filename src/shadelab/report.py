@@ -121,9 +121,11 @@ def _figures(f: dict) -> str:
 
 # ------------------------------------------------------------------------- report.html
 
-def write_report(rows: list, outdir: Path | str, title: str = "shadelab image tests") -> Path:
+def write_report(rows: list, outdir: Path | str, title: str = "shadelab image tests", intro: tuple = (),
+                 backends_link: bool = True) -> Path:
     """rows: dicts with name, verdict (pass|warn|fail), reason, command, figures (Comparison.to_json()),
-    and new, reference, diff, flip: image paths relative to outdir (diff/flip may be None)."""
+    and new, reference, diff, flip: image paths relative to outdir (diff/flip may be None).
+    intro: lines of text shown above the table; backends_link: link to backends.html."""
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
     order = {"fail": 0, "warn": 1, "pass": 2}
@@ -132,7 +134,9 @@ def write_report(rows: list, outdir: Path | str, title: str = "shadelab image te
     body = [f"<h1>{_e(title)}</h1>",
             f'<p class="summary" id="summary">{len(rows)} image tests: <b>{nfail} failed</b>, '
             f'{len(rows) - nfail} passed. Failed rows first. Hover over New or Reference to swap them. '
-            f'Diff is |new - reference| x 16. <a href="{BACKENDS_PAGE}">Backends side by side</a>.</p>',
+            f'Diff is |new - reference| x 16.'
+            + (f' <a href="{BACKENDS_PAGE}">Backends side by side</a>.' if backends_link else '') + '</p>',
+            *(f'<p class="intro">{_e(line)}</p>' for line in intro),
             "<table id=\"tests\"><tr><th>Test</th><th>New</th><th>Reference</th><th>Diff x16</th>"
             "<th>FLIP</th><th>Figures</th></tr>"]
     for r in rows:

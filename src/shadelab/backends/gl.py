@@ -102,7 +102,7 @@ class GLBackend:
         prog = self.program(d.program)
         for name, value in uniform_values(frame, d, self.profile).items():
             if name in prog:
-                _set_uniform(prog[name], value)
+                set_uniform(prog[name], value)
         vao = self.vao(d.program, d.mesh)
         mode = moderngl.LINES if d.mesh.primitive == "lines" else moderngl.TRIANGLES
         vao.render(mode)
@@ -136,7 +136,7 @@ def uniform_values(frame: Frame, d: Draw, profile: str = "exact") -> dict:
     return values
 
 
-def _set_uniform(u, value) -> None:
+def set_uniform(u, value) -> None:
     if isinstance(value, (bool, np.bool_)):
         u.value = bool(value)
     elif isinstance(value, (int, float, np.floating)):

@@ -1,0 +1,12 @@
+// Exercise harness (shadelab exercise check): 5.2 light0_color() at sampled points and normals,
+// under the uniforms of one batch, captured by transform feedback and compared with
+// lighting.light0_color.
+#include "chunks/basic_lighting.glsl"
+
+in vec3 sample_P;
+in vec3 sample_N;
+out vec4 result;
+
+void main() {
+    result = light0_color(sample_P, sample_N);
+}

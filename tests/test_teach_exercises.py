@@ -1,0 +1,174 @@
+"""shadelab exercise: the real chunk passes, the stub fails, the classic mistakes fail with a hint that
+names them, an algebraically equivalent rewrite passes; compile errors come in the student's own
+line numbers; bad input exits 2. The functions run for real on llvmpipe (transform feedback)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from shadelab import lighting, shaders
+from shadelab.cli import main
+from shadelab.teach import evaluate as E
+from shadelab.teach import exercises as X
+
+CHUNKS = Path(shaders.glsl_dir()) / "chunks"
+
+
+@pytest.fixture(scope="module")
+def gl():
+    from shadelab.backends.gl import GLBackend
+    return GLBackend("egl", "plain")
+
+
+def variant(name: str, old: str, new: str) -> str:
+    text = (CHUNKS / f"{name}.glsl").read_text()
+    assert old in text, (name, old)
+    return text.replace(old, new)
+
+
+def samples_of(gl, name: str, text: str) -> X.Step:
+    overrides = {f"chunks/{name}.glsl": (f"exercises/{name}.glsl", text)}
+    from shadelab.backends.gl import GLBackend
+    student = GLBackend("egl", "plain", overrides) if name == "phong_shading" else gl
+    return X.samples_step(X.exercise(name), overrides, student)
+
+
+def test_the_list_names_every_exercise_the_issue_asks_for(capsys):
+    assert main(["exercise", "list"]) == 0
+    names = [line.split()[0] for line in capsys.readouterr().out.splitlines()]
+    assert {"lambert", "distance_factor", "specular_blinn", "specular_phong", "basic_lighting",
+            "phong_shading"} <= set(names)
+
+
+def test_start_writes_the_stub_with_a_todo_and_refuses_to_overwrite(tmp_path, capsys):
+    assert main(["exercise", "start", "specular_blinn", str(tmp_path)]) == 0
+    text = (tmp_path / "specular_blinn.glsl").read_text()
+    assert "TODO 5.2" in text and "(N.H)^n" in text and "H = (L + V) / |L + V|" in text
+    body = text[text.index("float specular_blinn("):]
+    assert "pow(" not in body and "normalize(" not in body           # the body is gone
+    assert main(["exercise", "start", "specular_blinn", str(tmp_path)]) == 2
+    assert "exists" in capsys.readouterr().err
+    assert main(["exercise", "start", "specular_blinn", str(tmp_path), "--force"]) == 0
+
+
+@pytest.mark.parametrize("name", list(X.EXERCISES))
+def test_the_real_chunk_passes_and_the_stub_fails(gl, name):
+    real = (CHUNKS / f"{name}.glsl").read_text()
+    assert samples_of(gl, name, real).passed
+    stub = samples_of(gl, name, X.stub(X.exercise(name)))
+    assert not stub.passed and "differ" in stub.lines[0], stub.lines
+
+
+def test_the_first_failing_input_is_named_in_words(gl):
+    step = samples_of(gl, "lambert", variant("lambert", "max(dot(N, L), 0.0)", "abs(dot(N, L))"))
+    assert "N.L < 0 gives 0.3762, expected 0: lambert(N=(" in step.lines[0], step.lines
+
+
+MISTAKES = [   # (exercise, old, new, words the hint must hold)
+    ("lambert", "max(dot(N, L), 0.0)", "dot(N, L)", "no N.L > 0 guard"),
+    ("lambert", "max(dot(N, L), 0.0)", "abs(dot(N, L))", "abs(N.L)"),
+    ("specular_blinn", "    if (dot(N, L) <= 0.0)\n        return 0.0;\n", "", "no N.L > 0 guard"),
+    ("specular_blinn", "vec3 H = normalize(L + V);", "vec3 H = L + V;", "un-normalised H"),
+    ("specular_blinn", "return n == 0.0 ? 1.0 : pow(NdotH, n);", "return pow(NdotH, n);", "pow(0, 0)"),
+    ("specular_phong", "vec3 R = reflect(-L, N);", "vec3 R = reflect(L, N);", "reflect(L, N) sign"),
+    ("specular_phong", "return n == 0.0 ? 1.0 : pow(RdotV, n);", "return pow(RdotV, n);", "pow(0, 0)"),
+    ("specular_phong", "    if (dot(N, L) <= 0.0)\n        return 0.0;\n", "", "no N.L > 0 guard"),
+    ("distance_factor", "1.0 / (k.x + k.y * dist + k.z * dist * dist)", "k.x + k.y * dist + k.z * dist * dist",
+     "the factor divides"),
+    ("basic_lighting", "return clamp(vec4(I, Kd.a), 0.0, 1.0);", "return vec4(I, Kd.a);", "no clamp"),
+    ("basic_lighting",
+     "float highlight = specular_model == 1 ? specular_phong(N, L, V, n) : specular_blinn(N, L, V, n);",
+     "float highlight = specular_blinn(N, L, V, n);", "specular_model == 1"),
+    ("basic_lighting", "L = normalize(VP);", "L = VP;", "L is a unit vector"),
+    ("phong_shading", "return light0_color(v_P, normalize(v_N));", "return light0_color(v_P, v_N);",
+     "normalize(v_N)"),
+]
+
+
+@pytest.mark.parametrize("name,old,new,words", MISTAKES, ids=[f"{m[0]}:{m[3]}" for m in MISTAKES])
+def test_a_classic_mistake_fails_with_a_hint_that_names_it(gl, name, old, new, words):
+    step = samples_of(gl, name, variant(name, old, new))
+    assert not step.passed
+    hints = [x for x in step.lines if x.startswith("hint:")]
+    assert len(hints) == 1 and words in hints[0], step.lines
+
+
+def test_lighting_per_vertex_where_per_fragment_was_asked_is_named(gl):
+    step = samples_of(gl, "phong_shading", X.stub(X.exercise("phong_shading")))
+    assert not step.passed
+    assert any(x.startswith("hint: lighting per vertex where per fragment was asked") for x in step.lines), step.lines
+
+
+EQUIVALENT = [
+    ("lambert", "return max(dot(N, L), 0.0);", "float c = dot(L, N);\n    return 0.5 * (c + abs(c));"),
+    ("distance_factor", "return 1.0 / (k.x + k.y * dist + k.z * dist * dist);",
+     "return 1.0 / dot(k, vec3(1.0, dist, dist * dist));"),
+    ("specular_blinn", "    vec3 H = normalize(L + V);  // @eq 5.2.H\n    float NdotH = max(dot(N, H), 0.0);\n"
+     "    return n == 0.0 ? 1.0 : pow(NdotH, n);",
+     "    vec3 H = (L + V) * inversesqrt(dot(L + V, L + V));\n    float c = max(dot(H, N), 0.0);\n"
+     "    return n > 0.0 ? exp(n * log(c)) : 1.0;"),
+    ("specular_phong", "vec3 R = reflect(-L, N);", "vec3 R = 2.0 * dot(N, L) * N - L;"),
+    ("basic_lighting", "    vec3 I = Ke + ambient(Ka.rgb, Ia_model)  // @eq 5.2.H 5.2.R\n"
+     "           + d * (ambient(Ka.rgb, light0.Ia) + Kd.rgb * light0.Id * lambert(N, L) + Ks * light0.Is * highlight);",
+     "    vec3 diffuse = Kd.rgb * light0.Id * lambert(N, L);\n    vec3 specular = Ks * light0.Is * highlight;\n"
+     "    vec3 I = d * (Ka.rgb * light0.Ia + diffuse + specular) + Ka.rgb * Ia_model + Ke;"),
+    ("phong_shading", "return light0_color(v_P, normalize(v_N));", "vec3 N = v_N / length(v_N);\n"
+     "    return light0_color(v_P, N);"),
+]
+
+
+@pytest.mark.parametrize("name,old,new", EQUIVALENT, ids=[e[0] for e in EQUIVALENT])
+def test_an_algebraically_equivalent_rewrite_passes(gl, name, old, new):
+    step = samples_of(gl, name, variant(name, old, new))
+    assert step.passed, step.lines
+
+
+def test_check_renders_against_the_references_and_writes_the_report(tmp_path, capsys):
+    (tmp_path / "lambert.glsl").write_text((CHUNKS / "lambert.glsl").read_text())
+    assert main(["exercise", "check", "lambert", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "pass sphere-gouraud" in out and out.rstrip().endswith("PASS")
+    report = tmp_path / "lambert-report"
+    page = (report / "report.html").read_text()
+    for kind in ("new", "reference", "diff", "flip"):
+        assert (report / "images" / f"sphere-gouraud.{kind}.png").is_file()
+    assert "reference_images/sphere-gouraud.png" in page
+
+
+def test_check_of_the_stub_exits_1(tmp_path, capsys):
+    assert main(["exercise", "start", "basic_lighting", str(tmp_path)]) == 0
+    assert main(["exercise", "check", "basic_lighting", str(tmp_path)]) == 1
+    out = capsys.readouterr().out
+    assert "FAIL sphere-gouraud" in out and "still holds its TODO" in out
+
+
+def test_compile_errors_come_in_the_students_own_line_numbers(tmp_path, capsys):
+    (tmp_path / "lambert.glsl").write_text("// my Lambert\nfloat lambert(vec3 N, vec3 L) {\n"
+                                           "    return max(dot(N, L), 0.0)\n}\n")
+    assert main(["exercise", "check", "lambert", str(tmp_path)]) == 1
+    out = capsys.readouterr().out
+    assert f"{tmp_path}/lambert.glsl:4" in out, out
+
+
+def test_bad_input_exits_2_with_one_line(tmp_path, capsys):
+    assert main(["exercise", "check", "no_such_exercise", str(tmp_path)]) == 2
+    assert main(["exercise", "check", "lambert", str(tmp_path / "missing")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 2 and all(x.startswith("shadelab: error: ") for x in err)
+
+
+def test_the_mistake_models_start_from_lighting_light0_color():
+    s = E._basic_samples()
+    assert np.allclose(E._per_batch(s, E.basic_model), E._expected_light0_color(s), rtol=0, atol=1e-6)
+
+
+def test_samples_cover_the_cases_the_hints_need():
+    s = E._specular_samples("blinn")
+    N, L, V, n = s.inputs["N"], s.inputs["L"], s.inputs["V"], s.inputs["n"][:, 0]
+    NH = lighting.dot(N, lighting.normalize(L + V))
+    NL = lighting.dot(N, L)
+    assert ((n == 0) & (NL > 0) & (NH < 0)).sum() >= 4        # pow(0, 0) shows there
+    assert ((NL < 0) & (NH > 0.3)).sum() >= 4                 # an unguarded highlight shows there
