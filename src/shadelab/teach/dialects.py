@@ -108,9 +108,10 @@ def scene_uniforms(scene: Scene, program: str, profile: str = "plain") -> dict:
 
 # ------------------------------------------------------------------ the two profiles
 
-def profile_difference(scene: Scene, platform: str = "egl") -> dict:
+def profile_difference(scene: Scene, platform: str = "egl", witness: bool = False) -> dict:
     """The gl backend's exact profile against the plain one for one request: pixels that
-    differ, the largest difference in 1/255 steps, and the share within 1/255."""
+    differ, the largest difference in 1/255 steps, and the share within 1/255; with witness,
+    each profile against real fixed-function GL (the legacy backend) too."""
     from shadelab.backends import get_backend
     from shadelab.check import agreement
     from shadelab.frame import build_frame
@@ -120,7 +121,13 @@ def profile_difference(scene: Scene, platform: str = "egl") -> dict:
     plain = _plain_backend(platform).render(frame).to_uint8()[..., :3]
     a = agreement(exact, plain)
     differ = int(np.count_nonzero(np.any(exact != plain, axis=-1)))
-    return {"pixels": a["pixels"], "differ": differ, "max_steps": a["max_diff"], "within1": a["within1"]}
+    out = {"pixels": a["pixels"], "differ": differ, "max_steps": a["max_diff"], "within1": a["within1"]}
+    if witness and scene.shading != "phong" and scene.specular_model == "blinn":
+        fixed = get_backend("legacy", platform).render(frame).to_uint8()[..., :3]
+        for name, img in (("exact", exact), ("plain", plain)):
+            w = agreement(img, fixed)
+            out[f"{name}_vs_legacy"] = {"within1": w["within1"], "max_steps": w["max_diff"]}
+    return out
 
 
 _plain: dict = {}
@@ -146,18 +153,23 @@ PROFILE_CASES = (
 )
 
 
-def profile_table(size: tuple[int, int] = (512, 512), out=sys.stdout) -> list[dict]:
+def profile_table(size: tuple[int, int] = (512, 512), out=None) -> list[dict]:
+    """Each chapter scene, shading and case of PROFILE_CASES: exact against plain, and for the
+    per-vertex shadings each profile against real fixed-function GL (legacy)."""
     from shadelab.scene import load_scene, with_overrides
 
+    out = out or sys.stdout
     rows = []
     for name in ("sphere", "shadow", "specular"):
         for shading in ("gouraud", "phong", "flat"):
             for case, overrides in PROFILE_CASES:
                 scene = with_overrides(load_scene(name), width=size[0], height=size[1], shading=shading, **overrides)
-                r = profile_difference(scene)
+                r = profile_difference(scene, witness=True)
                 rows.append({"scene": name, "shading": shading, "case": case, **r})
+                legacy = "".join(f"  {k}: max {r[f'{k}_vs_legacy']['max_steps']:3d}/255" for k in ("exact", "plain")
+                                 if f"{k}_vs_legacy" in r)
                 print(f"{name:9s} {shading:8s} {case:38s} {r['differ']:7d} px differ  max {r['max_steps']:3d}/255  "
-                      f"within 1/255 {r['within1']:.4%}", file=out)
+                      f"within 1/255 {r['within1']:.4%}{legacy}", file=out)
     return rows
 
 

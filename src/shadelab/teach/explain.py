@@ -238,6 +238,13 @@ window.addEventListener("load", function () {
   document.body.setAttribute("data-equations", String(document.querySelectorAll("tr.equation").length));
   document.body.setAttribute("data-math", String(maths.length));
   document.body.setAttribute("data-math-laid-out", String(laid.length));
+  // laid out as MathML: each fraction's numerator sits above its denominator
+  var fracs = Array.prototype.slice.call(document.querySelectorAll("mfrac"));
+  var stacked = fracs.filter(function (f) {
+    var a = f.children[0].getBoundingClientRect(), b = f.children[1].getBoundingClientRect();
+    return a.bottom <= b.top + 1; });
+  document.body.setAttribute("data-fractions", String(fracs.length));
+  document.body.setAttribute("data-fractions-stacked", String(stacked.length));
   document.body.setAttribute("data-loaded", "yes");
 });
 </script>

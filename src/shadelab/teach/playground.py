@@ -1,4 +1,209 @@
-"""placeholder"""
+"""shadelab playground [-o FILE.html]: one self-contained HTML file, WebGL2, the chapter's scenes.
 
-def add_parser(sub):
-    pass
+The page (teach/playground/: the HTML, its CSS and its JavaScript, inlined) holds every glsl/ file
+verbatim, one <script type="x-shader/x-glsl" data-path=...> each, and splices them by the include
+rule of shadelab.shaders (preludes, overlays, each chunk once); the chapter's scenes as data; and
+the pipeline in JavaScript: the matrices in float32 in Mesa's order (glmath.py), gluSphere in
+Mesa's triangle order (geometry.py), the paint body (frame.py) and the uniforms (backends/gl.py).
+Nothing is fetched: no network. The URL sets every control:
+
+    ?scene=S&size=WxH&shading=gouraud|phong|flat&specular_model=blinn|phong&light=x,y,z[,w]
+     &brillo=0..128&especular=0|1&lighting=0|1&angle=DEG&tessellation=N|SxT&axes=0|1&marker=0|1
+     &profile=plain|exact&bare=1
+
+`bare=1` shows the canvas alone at the top left, W x H CSS pixels, for tests. `--measure` opens
+the page in headless Chromium (SwiftShader) for each request of DRIFT_REQUESTS, compares the canvas
+with `shadelab render` of the same request and records the figures in reference_images/manifest.json
+under its own top-level key, "playground_drift".
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import datetime
+import json
+import sys
+import tempfile
+from pathlib import Path
+from typing import TYPE_CHECKING
+from urllib.parse import urlencode
+
+import numpy as np
+
+from shadelab import shaders
+from shadelab.errors import UsageError
+
+if TYPE_CHECKING:
+    import argparse
+
+    from shadelab.scene import Scene
+
+ASSETS = Path(__file__).resolve().parent / "playground"
+MANIFEST_KEY = "playground_drift"
+BAR = {"within2": 0.995}         # the issue's bar: 99.5% of pixels within 2/255, axes and marker off
+
+
+def glsl_files() -> dict[str, str]:
+    root = shaders.glsl_dir()
+    return {p.relative_to(root).as_posix(): p.read_text()
+            for p in sorted(root.rglob("*")) if p.suffix in (".glsl", ".vert", ".frag")}
+
+
+def page_data() -> dict:
+    from shadelab import geometry
+    from shadelab.scene import BUILTIN, load_scene
+
+    return {
+        "programs": shaders.PROGRAMS,
+        "scenes": {name: dataclasses.asdict(load_scene(name)) for name in BUILTIN},
+        "axes_lines": [x for v in geometry.AXIS_LINES for x in v],
+        "arrowheads": [x for v in geometry.ARROWHEADS for x in v],
+    }
+
+
+def build_html() -> str:
+    """The whole page as one string."""
+    template = (ASSETS / "playground.html").read_text()
+    scripts = []
+    for path, text in glsl_files().items():
+        if "</script" in text.lower():
+            raise ValueError(f"glsl/{path} holds '</script', which would end its <script> element")
+        scripts.append(f'<script type="x-shader/x-glsl" data-path="{path}">{text}</script>')
+    data = json.dumps(page_data(), separators=(",", ":")).replace("</", "<\\/")
+    for marker, value in (("/*CSS*/", (ASSETS / "playground.css").read_text()),
+                          ("/*DATA*/", data), ("<!--GLSL-->", "\n".join(scripts)),
+                          ("/*JS*/", (ASSETS / "playground.js").read_text())):
+        head, sep, tail = template.partition(marker)
+        if not sep:
+            raise ValueError(f"playground.html has no {marker}")
+        template = head + value + tail
+    return template
+
+
+def write(path: str | Path) -> Path:
+    from shadelab import files
+
+    path = Path(path)
+    files.write_text(path, build_html())
+    return path
+
+
+# ------------------------------------------------------------------ the page against shadelab render
+
+def query(scene: Scene, bare: bool = True) -> str:
+    """The playground's URL query for a Scene (the same request as `shadelab render`)."""
+    q = {"scene": scene.name, "size": f"{scene.width}x{scene.height}", "shading": scene.shading,
+         "specular_model": scene.specular_model, "light": ",".join(f"{v:g}" for v in scene.light_position),
+         "brillo": f"{scene.shininess:g}", "especular": int(scene.specular), "lighting": int(scene.lighting),
+         "angle": f"{scene.angle:g}", "tessellation": f"{scene.slices}x{scene.stacks}", "axes": int(scene.axes),
+         "marker": int(scene.marker)}
+    if bare:
+        q["bare"] = 1
+    return "?" + urlencode(q)
+
+
+WAIT_READY = ("new Promise((ok, fail) => { const t0 = Date.now(); (function poll() {"
+              " if (document.body.dataset.ready === 'yes') ok(true);"
+              " else if (Date.now() - t0 > 20000) fail(new Error('the playground did not get ready'));"
+              " else setTimeout(poll, 10); })(); })")
+
+
+def canvas_pixels(page_url: str, scene: Scene, browser, profile: str = "plain") -> tuple[np.ndarray, list]:
+    """(H, W, 3) uint8 screenshot of the bare canvas for the request, and the page's console."""
+    from shadelab.teach.browser import png_pixels
+
+    url = page_url + query(scene) + ("" if profile == "plain" else f"&profile={profile}")
+    page = browser.open(url, scene.width, scene.height)
+    try:
+        page.evaluate(WAIT_READY)
+        px = png_pixels(page.screenshot(scene.width, scene.height))
+        return px, page.console()
+    finally:
+        page.close()
+
+
+def agreement_with_render(page_url: str, scene: Scene, browser, profile: str = "plain") -> dict:
+    from shadelab.backends import get_backend
+    from shadelab.check import agreement
+    from shadelab.frame import build_frame
+
+    shot, console = canvas_pixels(page_url, scene, browser, profile)
+    render = get_backend("gl", "egl").render(build_frame(scene)).to_uint8()[..., :3]
+    a = agreement(shot, render)
+    errors = [f"{level}: {text}" for level, text in console if level in ("error", "exception", "warning")]
+    return {**{k: a[k] for k in ("pixels", "within1", "within2", "max_diff", "max_at")},
+            "over_2_steps": int(round((1 - a["within2"]) * a["pixels"])), "console": errors}
+
+
+# the requests measured by --measure: the chapter's scenes in each shading, and its toggles
+DRIFT_REQUESTS = tuple(
+    [(s, {"shading": sh}) for s in ("sphere", "shadow", "specular") for sh in ("gouraud", "phong", "flat")]
+    + [("specular", {"specular": False}), ("shadow", {"angle": 30.0}),
+       ("sphere", {"light_position": (-3.0, 4.0, 5.0, 1.0)}),
+       ("specular", {"specular_model": "phong", "shading": "phong"}), ("sphere", {"lighting": False})])
+
+
+def measure(size: tuple[int, int] = (512, 512), profiles: tuple[str, ...] = ("plain", "exact"), out=None) -> dict:
+    from shadelab.references import _cli_flags
+    from shadelab.scene import load_scene, with_overrides
+    from shadelab.teach.browser import Browser
+
+    out = out or sys.stdout
+    with tempfile.TemporaryDirectory() as d:
+        page = write(Path(d) / "playground.html")
+        rows = []
+        with Browser() as b:
+            for scene_name, overrides in DRIFT_REQUESTS:
+                scene = with_overrides(load_scene(scene_name), width=size[0], height=size[1], axes=False,
+                                       marker=False, **overrides)
+                for profile in profiles:
+                    r = agreement_with_render(page.as_uri(), scene, b, profile)
+                    command = " ".join(["shadelab render", scene_name, *_cli_flags(overrides),
+                                        f"--size {size[0]}x{size[1]}", "--no-axes --no-marker"])
+                    rows.append({"command": command, "profile": profile, **r})
+                    print(f"{command} [{profile}]: within 1/255 {r['within1']:.4%}, within 2/255 "
+                          f"{r['within2']:.4%}, max {r['max_diff']}/255, {len(r['console'])} console errors",
+                          file=out)
+            version = b.version
+    return {
+        "source": "the playground (shadelab playground) in headless Chromium instead of shadelab render",
+        "browser": version, "renderer": "ANGLE on SwiftShader (--enable-unsafe-swiftshader)",
+        "date": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
+        "bar": "at least 99.5% of pixels within 2/255, axes and marker off",
+        "min_within1": min(r["within1"] for r in rows), "min_within2": min(r["within2"] for r in rows),
+        "max_steps": max(r["max_diff"] for r in rows), "requests": rows,
+    }
+
+
+def record(result: dict) -> None:
+    """Write the figures under their own top-level key of the references' manifest."""
+    from shadelab import references
+
+    manifest = references.load_manifest()
+    manifest[MANIFEST_KEY] = result
+    references.save_manifest(manifest)
+
+
+# ------------------------------------------------------------------------ the command
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("playground", help="write one self-contained WebGL2 page: the chapter's scenes and "
+                                          "controls, Gouraud | Phong | difference, a chunk editor")
+    p.add_argument("-o", "--output", default="playground.html", metavar="FILE.html",
+                   help="the page to write (default playground.html)")
+    p.add_argument("--measure", action="store_true",
+                   help="compare the page in headless Chromium with shadelab render and record the figures in "
+                        f"reference_images/manifest.json ({MANIFEST_KEY}); writes no page")
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.measure:
+        result = measure()
+        record(result)
+        print(f"recorded {MANIFEST_KEY}: min within 2/255 {result['min_within2']:.4%}, max {result['max_steps']}/255")
+        return 0 if result["min_within2"] >= BAR["within2"] else 1
+    if not args.output.endswith((".html", ".htm")):
+        raise UsageError(f"-o {args.output}: the playground is an .html file")
+    print(write(args.output))
+    return 0

@@ -1,0 +1,727 @@
+// shadelab playground: the chapter's three demos in WebGL2, from the glsl/ files inlined in this page.
+// Each stage follows shadelab's pipeline, one named step after another, as the Python does:
+//   the include rule (shaders.py) -> the matrices (glmath.py, float32 in Mesa's order) ->
+//   gluSphere, the floor, ejes() (geometry.py) -> the paint body replayed (frame.py) ->
+//   one WebGL2 draw per Draw with its uniforms (backends/gl.py).
+// Every float32 operation is Math.fround of the exact double result, which is what IEEE float32
+// arithmetic gives for + - * / and sqrt; so the matrices and vertices are those of the Python side.
+"use strict";
+
+const F = Math.fround;
+const DATA = JSON.parse(document.getElementById("shadelab-data").textContent);
+
+// ============================================================================================
+// 1. The include rule (src/shadelab/shaders.py): prelude, stage define, flat #include lists,
+//    each chunk once per stage; a path is looked up in the editor's overrides, then glsl/exact/
+//    (the exact profile), then glsl/DIALECT/, then glsl/.
+// ============================================================================================
+
+const GLSL = {};
+for (const el of document.querySelectorAll('script[type="x-shader/x-glsl"]')) GLSL[el.dataset.path] = el.textContent;
+const INCLUDE = /^\s*#include\s+"([^"]+)"\s*$/;
+const LOG_LINE = /(^|[^\w.:/])0:(\d+)\b/g;
+
+function resolve(rel, dialect, profile, overrides) {
+  if (overrides && rel in overrides) return [rel + " (edited)", overrides[rel]];
+  const layers = (profile === "exact" ? ["exact/"] : []).concat([dialect + "/", ""]);
+  for (const layer of layers) if ((layer + rel) in GLSL) return [layer + rel, GLSL[layer + rel]];
+  throw new Error("glsl/" + rel + " is missing (included by a shader)");
+}
+
+function assemble(name, stage, dialect, profile, overrides) {
+  const lines = [], origins = [], files = [], seen = new Set([name]);
+  function splice(rel) {
+    const [label, text] = resolve(rel, dialect, profile, overrides);
+    files.push(label);
+    const src = text.split("\n");
+    if (src.length && src[src.length - 1] === "") src.pop();           // Python's splitlines()
+    src.forEach((line, k) => {
+      const m = INCLUDE.exec(line);
+      if (m) {
+        if (!seen.has(m[1])) { seen.add(m[1]); splice(m[1]); }
+      } else { lines.push(line); origins.push([label, k + 1]); }
+    });
+  }
+  if (stage) { splice("preludes/" + dialect + ".glsl"); splice("preludes/" + stage + ".glsl"); }
+  splice(name);
+  return {text: lines.join("\n") + "\n", origins, files};
+}
+
+function mapLog(log, shader) {
+  return log.replace(LOG_LINE, (all, before, n) => {
+    const o = shader.origins[Number(n) - 1];
+    return before + (o ? o[0] + ":" + o[1] : "?:" + n);
+  });
+}
+
+// ============================================================================================
+// 2. The GL matrix stack (glmath.py): [row][col] as rows of a Float32Array(16), r * 4 + c
+// ============================================================================================
+
+const M = {
+  identity() { const m = new Float32Array(16); m[0] = m[5] = m[10] = m[15] = 1; return m; },
+  mul(a, b) {        // Mesa's matmul4 order: ((a0 b0 + a1 b1) + a2 b2) + a3 b3, float32 each step
+    const p = new Float32Array(16);
+    for (let r = 0; r < 4; r++) for (let c = 0; c < 4; c++) {
+      let s = F(a[r * 4] * b[c]);
+      s = F(s + F(a[r * 4 + 1] * b[4 + c]));
+      s = F(s + F(a[r * 4 + 2] * b[8 + c]));
+      p[r * 4 + c] = F(s + F(a[r * 4 + 3] * b[12 + c]));
+    }
+    return p;
+  },
+  perspective(fovy, aspect, near, far) {   // gluPerspective: double, stored as float
+    const radians = fovy / 2 * Math.PI / 180, dz = far - near, sine = Math.sin(radians);
+    const cot = Math.cos(radians) / sine, m = new Float32Array(16);
+    m[0] = cot / aspect; m[5] = cot; m[10] = -(far + near) / dz; m[14] = -1; m[11] = -2 * near * far / dz;
+    return m;
+  },
+  normalizeGLU(v) {  // GLU's normalize(): float sum of squares, sqrt in double, float divides
+    let s = F(F(v[0] * v[0]) + F(v[1] * v[1]));
+    s = F(s + F(v[2] * v[2]));
+    const r = F(Math.sqrt(s));
+    return r === 0 ? v : [F(v[0] / r), F(v[1] / r), F(v[2] / r)];
+  },
+  cross(a, b) {
+    return [F(F(a[1] * b[2]) - F(a[2] * b[1])), F(F(a[2] * b[0]) - F(a[0] * b[2])), F(F(a[0] * b[1]) - F(a[1] * b[0]))];
+  },
+  lookAt(eye, center, up) {   // gluLookAt: float vectors, glMultMatrixf, then glTranslated(-eye)
+    let forward = [0, 1, 2].map(i => F(center[i] - eye[i]));
+    let upv = up.map(F);
+    forward = M.normalizeGLU(forward);
+    const side = M.normalizeGLU(M.cross(forward, upv));
+    upv = M.cross(side, forward);
+    const m = M.identity();
+    for (let c = 0; c < 3; c++) { m[c] = side[c]; m[4 + c] = upv[c]; m[8 + c] = F(-forward[c]); }
+    return M.translate(m, -eye[0], -eye[1], -eye[2]);
+  },
+  translate(m0, x, y, z) {     // glTranslatef: column 3 updated in float
+    const m = Float32Array.from(m0);
+    x = F(x); y = F(y); z = F(z);
+    for (let r = 0; r < 4; r++) {
+      let col = F(F(m[r * 4] * x) + F(m[r * 4 + 1] * y));
+      col = F(col + F(m[r * 4 + 2] * z));
+      m[r * 4 + 3] = F(col + m[r * 4 + 3]);
+    }
+    return m;
+  },
+  rotation(angle, x, y, z) {   // Mesa _math_matrix_rotate; sinf/cosf of the float radians
+    angle = F(angle); x = F(x); y = F(y); z = F(z);
+    const radians = F(angle * Math.PI / 180.0);
+    let s = F(Math.sin(radians));
+    const c = F(Math.cos(radians)), m = M.identity();
+    const nz = [x !== 0, y !== 0, z !== 0];
+    if (nz.filter(Boolean).length === 1) {
+      if (nz[2]) { if (z < 0) s = -s; m[0] = c; m[5] = c; m[1] = -s; m[4] = s; }
+      else if (nz[1]) { if (y < 0) s = -s; m[0] = c; m[10] = c; m[2] = s; m[8] = -s; }
+      else { if (x < 0) s = -s; m[5] = c; m[10] = c; m[6] = -s; m[9] = s; }
+      return m;
+    }
+    const mag = F(Math.sqrt(F(F(F(x * x) + F(y * y)) + F(z * z))));
+    if (mag <= F(1.0e-4)) return m;
+    x = F(x / mag); y = F(y / mag); z = F(z / mag);
+    const xx = F(x * x), yy = F(y * y), zz = F(z * z), xy = F(x * y), yz = F(y * z), zx = F(z * x);
+    const xs = F(x * s), ys = F(y * s), zs = F(z * s), oc = F(1 - c);
+    m[0] = F(F(oc * xx) + c); m[1] = F(F(oc * xy) - zs); m[2] = F(F(oc * zx) + ys);
+    m[4] = F(F(oc * xy) + zs); m[5] = F(F(oc * yy) + c); m[6] = F(F(oc * yz) - xs);
+    m[8] = F(F(oc * zx) - ys); m[9] = F(F(oc * yz) + xs); m[10] = F(F(oc * zz) + c);
+    return m;
+  },
+  rotate(m, angle, x, y, z) { return M.mul(m, M.rotation(angle, x, y, z)); },
+  isRotation(m) {             // Mesa's analysis: the upper 3x3 orthonormal within 1e-6 (in double)
+    const c = [0, 1, 2].map(j => [m[j], m[4 + j], m[8 + j]]);     // its columns
+    const dot = (a, b) => a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    const l = c.map(v => dot(v, v));
+    const x = [c[0][1] * c[1][2] - c[0][2] * c[1][1], c[0][2] * c[1][0] - c[0][0] * c[1][2],
+               c[0][0] * c[1][1] - c[0][1] * c[1][0]];
+    const e = (x[0] - c[2][0]) ** 2 + (x[1] - c[2][1]) ** 2 + (x[2] - c[2][2]) ** 2;
+    return Math.abs(l[0] - l[1]) < 1e-6 && Math.abs(l[0] - l[2]) < 1e-6 && Math.abs(l[0] - 1) < 1e-6 &&
+           Math.abs(dot(c[0], c[1])) < 1e-6 && e < 1e-12;
+  },
+  normalMatrix(m) {           // inverse transpose of the upper 3x3: the 3x3 itself for a rotation
+    const a = [0, 1, 2].map(r => [m[r * 4], m[r * 4 + 1], m[r * 4 + 2]]);
+    if (M.isRotation(m)) return Float32Array.from([].concat(...a));
+    const det = a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
+              + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
+    const cof = (r, c) => {
+      const rs = [0, 1, 2].filter(i => i !== r), cs = [0, 1, 2].filter(i => i !== c);
+      return ((r + c) % 2 ? -1 : 1) * (a[rs[0]][cs[0]] * a[rs[1]][cs[1]] - a[rs[0]][cs[1]] * a[rs[1]][cs[0]]);
+    };
+    const out = new Float32Array(9);      // (inverse)^T [r][c] = cofactor(r, c) / det
+    for (let r = 0; r < 3; r++) for (let c = 0; c < 3; c++) out[r * 3 + c] = cof(r, c) / det;
+    return out;
+  },
+  transformPoint(m, p) {      // TRANSFORM_POINT, float32, Mesa's order
+    const out = new Float32Array(4);
+    for (let r = 0; r < 4; r++) {
+      let s = F(F(m[r * 4] * p[0]) + F(m[r * 4 + 1] * p[1]));
+      s = F(s + F(m[r * 4 + 2] * p[2]));
+      out[r] = F(s + F(m[r * 4 + 3] * p[3]));
+    }
+    return out;
+  },
+  normalize3(v) {             // NORMALIZE_3FV: float length squared, 1.0f / sqrtf, three multiplies
+    const l2 = F(F(F(v[0] * v[0]) + F(v[1] * v[1])) + F(v[2] * v[2]));
+    if (l2 === 0) return Float32Array.from(v.slice(0, 3));
+    const inv = F(1 / F(Math.sqrt(l2)));
+    return Float32Array.from([F(v[0] * inv), F(v[1] * inv), F(v[2] * inv)]);
+  },
+  infiniteHalfVector(d, eyeZ = [0, 0, 1]) {
+    const p = M.normalize3(d);
+    return M.normalize3([F(p[0] + eyeZ[0]), F(p[1] + eyeZ[1]), F(p[2] + eyeZ[2])]);
+  },
+  toObjectDirection(m, v) {   // the inverse (transpose) of a rotation applied to a direction
+    const out = new Float32Array(3);
+    for (let r = 0; r < 3; r++) out[r] = F(F(F(m[r] * v[0]) + F(m[4 + r] * v[1])) + F(m[8 + r] * v[2]));
+    return out;
+  },
+  columns(m, n) {             // [row][col] -> the column-major array glUniformMatrix*fv takes
+    const out = new Float32Array(n * n);
+    for (let r = 0; r < n; r++) for (let c = 0; c < n; c++) out[c * n + r] = m[r * n + c];
+    return out;
+  },
+};
+
+// ============================================================================================
+// 3. The chapter's geometry (geometry.py): gluSphere in Mesa's triangle order, floor, ejes()
+// ============================================================================================
+
+function gluSphere(radius, slices, stacks) {
+  const sa = new Float32Array(slices + 1), ca = new Float32Array(slices + 1);
+  for (let i = 0; i < slices; i++) { const a = F(2 * Math.PI * i / slices); sa[i] = Math.sin(a); ca[i] = Math.cos(a); }
+  sa[slices] = sa[0]; ca[slices] = ca[0];
+  const s2b = new Float32Array(stacks + 1), c2b = new Float32Array(stacks + 1);
+  const s1b = new Float32Array(stacks + 1), c1b = new Float32Array(stacks + 1);
+  for (let j = 0; j <= stacks; j++) {
+    const b = F(Math.PI * j / stacks);
+    s2b[j] = Math.sin(b); c2b[j] = Math.cos(b); s1b[j] = radius * Math.sin(b); c1b[j] = radius * Math.cos(b);
+  }
+  s1b[0] = 0; s1b[stacks] = 0;
+  const P = [], N = [], T = [];
+  const vertex = (p, n) => { P.push(p[0], p[1], p[2]); N.push(n[0], n[1], n[2]); return P.length / 3 - 1; };
+  const ringVertex = (j, i) => vertex([F(s1b[j] * sa[i]), F(s1b[j] * ca[i]), c1b[j]],
+                                      [F(sa[i] * s2b[j]), F(ca[i] * s2b[j]), c2b[j]]);
+  // top fan: apex, then ring 1 for i = slices .. 0
+  let apex = vertex([0, 0, radius], [F(sa[0] * s2b[0]), F(ca[0] * s2b[0]), c2b[0]]);
+  let first = P.length / 3;
+  for (let i = slices; i >= 0; i--) ringVertex(1, i);
+  for (let k = 0; k < slices; k++) T.push(apex, first + k, first + k + 1);
+  // bottom fan: GLU reads sinCache2a[stacks] (0 where that entry was never set)
+  const ok = stacks <= slices;
+  apex = vertex([0, 0, -radius], [F((ok ? sa[stacks] : 0) * s2b[stacks]), F((ok ? ca[stacks] : 1) * s2b[stacks]),
+                                  c2b[stacks]]);
+  first = P.length / 3;
+  for (let i = 0; i <= slices; i++) ringVertex(stacks - 1, i);
+  for (let k = 0; k < slices; k++) T.push(apex, first + k, first + k + 1);
+  // quad strips j = 1 .. stacks - 2: (j + 1, j) pairs, each quad split as Mesa's draw module splits it
+  for (let j = 1; j < stacks - 1; j++) {
+    const start = P.length / 3;
+    for (let i = 0; i <= slices; i++) { ringVertex(j + 1, i); ringVertex(j, i); }
+    for (let k = 0; k < slices; k++) {
+      const v = start + 2 * k;
+      T.push(v + 2, v, v + 3, v, v + 1, v + 3);
+    }
+  }
+  const positions = Float32Array.from(P), normals = Float32Array.from(N);
+  return {positions, normals, indices: Uint32Array.from(T), primitive: "triangles",
+          lastNormal: normals.slice(normals.length - 3), name: `gluSphere(${radius}, ${slices}, ${stacks})`};
+}
+
+function floorQuad(height, size, split) {
+  const p = Float32Array.from([-size, height, -size, size, height, -size, size, height, size, -size, height, size]);
+  const n = Float32Array.from([0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0]);
+  const faces = split === "fan" ? [0, 1, 2, 0, 2, 3] : [0, 1, 3, 1, 2, 3];
+  return {positions: p, normals: n, indices: Uint32Array.from(faces), primitive: "triangles",
+          lastNormal: n.slice(9), name: "floor"};
+}
+
+const AXES = {positions: Float32Array.from(DATA.axes_lines), normals: null, indices: Uint32Array.from([0, 1, 2, 3, 4, 5]),
+              primitive: "lines", lastNormal: null, name: "axes"};
+const ARROWS = {positions: Float32Array.from(DATA.arrowheads), normals: null,
+                indices: Uint32Array.from([0, 1, 2, 3, 4, 5, 6, 7, 8]), primitive: "triangles", lastNormal: null,
+                name: "arrowheads"};
+
+function shadowMatrix(plane, light) {   // M = (P.L) I - L P^T, float32 as myShadowMatrix
+  const P = plane.map(F), L = light.map(F);
+  const dot = F(F(F(F(P[0] * L[0]) + F(P[1] * L[1])) + F(P[2] * L[2])) + F(P[3] * L[3]));
+  const m = new Float32Array(16);
+  for (let r = 0; r < 4; r++) for (let c = 0; c < 4; c++) m[r * 4 + c] = F((r === c ? dot : 0) - F(L[r] * P[c]));
+  return m;
+}
+
+const meshCache = new Map();
+function cached(key, make) { if (!meshCache.has(key)) meshCache.set(key, make()); return meshCache.get(key); }
+
+// ============================================================================================
+// 4. The frame (frame.py): the paint body replayed once, every draw with its whole state
+// ============================================================================================
+
+const v4 = c => Float32Array.from(c.concat([1, 1, 1, 1].slice(0, 4 - c.length)));
+
+function lightingSpace(s, modelview) {   // Mesa lights in eye space only where it must
+  return (s.light_position[3] !== 0 || s.viewer === "local" || !M.isRotation(modelview) ||
+          s.specular_model !== "blinn") ? "eye" : "object";
+}
+
+function outsideViewVolume(mvp, positions) {
+  for (let i = 0; i < positions.length; i += 3) {
+    const c = M.transformPoint(mvp, [positions[i], positions[i + 1], positions[i + 2], 1]);
+    if (Math.abs(c[0]) > c[3] || Math.abs(c[1]) > c[3] || Math.abs(c[2]) > c[3]) return true;
+  }
+  return false;
+}
+
+function buildFrame(s) {
+  const projection = M.perspective(s.fovy, s.width / s.height, s.near, s.far);
+  const view = M.lookAt(s.eye, s.center, s.up);
+  const position = M.transformPoint(view, s.light_position);            // iluminacion(): glLightfv
+  const light = {position, Ia: v4(s.light_ambient), Id: v4(s.light_diffuse), Is: v4(s.light_specular),
+                 k: Float32Array.from(s.attenuation), L: M.normalize3(position), H: M.infiniteHalfVector(position)};
+  const [KsList, n] = s.specular ? [s.material_specular, s.shininess] : [[0, 0, 0, 1], 0];   // Especular
+  const Ks = v4(KsList);
+  const model = M.rotate(view, s.angle, 1, 1, 0);                        // glRotatef(angulo, 1, 1, 0)
+  const draws = [];
+  let current = Float32Array.from([0, 0, 1]);                           // GL's initial current normal
+
+  function draw(name, mesh, modelview, color, lit, program) {
+    color = v4(color);
+    program = program || (lit ? s.shading : "unlit");
+    let space = "eye", light0 = light;
+    if ((program === "gouraud" || program === "flat") && lightingSpace(s, modelview) === "object") {
+      const Lraw = M.toObjectDirection(modelview, position);
+      const eyeZ = [modelview[8], modelview[9], modelview[10]];
+      space = "object";
+      light0 = Object.assign({}, light, {L: M.normalize3(Lraw), H: M.infiniteHalfVector(Lraw, eyeZ)});
+    }
+    draws.push({name, mesh, modelview, mvp: M.mul(projection, modelview), color, lit, program, light_space: space,
+                light0, material: {Ka: color, Kd: color, Ks, Ke: v4([0, 0, 0]), n},
+                current_normal: mesh.normals ? null : Float32Array.from(current),
+                normal_matrix: lit ? M.normalMatrix(modelview) : null});
+    if (mesh.lastNormal) current = mesh.lastNormal;
+  }
+
+  const sphere = cached(`s${s.sphere_radius},${s.slices},${s.stacks}`, () => gluSphere(s.sphere_radius, s.slices, s.stacks));
+  draw("sphere", sphere, model, s.sphere_color, s.lighting);
+  if (s.floor) {
+    let quad = cached(`f${s.floor_height},${s.floor_size},fan`, () => floorQuad(s.floor_height, s.floor_size, "fan"));
+    if (s.shading === "flat" || outsideViewVolume(M.mul(projection, model), quad.positions))
+      quad = cached(`f${s.floor_height},${s.floor_size},p`, () => floorQuad(s.floor_height, s.floor_size, "pipeline"));
+    draw("floor", quad, model, s.floor_color, s.lighting);
+  }
+  if (s.shadow && s.lighting) {     // glDisable(GL_LIGHTING); glColor4f(0,0,0,0.9); myShadowMatrix; gluSphere
+    const plane = [0, 1, 0, -(s.floor_height + s.shadow_lift)];
+    draw("shadow", sphere, M.mul(model, shadowMatrix(plane, s.light_position)), s.shadow_color, false, "shadow");
+  }
+  if (s.axes) {
+    draw("axes", AXES, model, s.axes_color, s.lighting);
+    draw("arrowheads", ARROWS, model, s.axes_color, s.lighting);
+  }
+  if (s.marker && s.lighting) {
+    const [x, y, z] = s.light_position;
+    const marker = cached(`s${s.marker_radius},${s.marker_slices},${s.marker_stacks}`,
+                          () => gluSphere(s.marker_radius, s.marker_slices, s.marker_stacks));
+    draw("marker", marker, M.translate(model, x, y, z), s.marker_color, true);
+  }
+  return {width: s.width, height: s.height, projection, view, clear: s.clear_color, light,
+          Ia_model: v4(s.model_ambient), local_viewer: s.viewer === "local",
+          specular_model: s.specular_model, draws};
+}
+
+// the uniforms of a draw (backends/gl.py uniform_values), by GLSL name
+function uniformValues(frame, d, profile) {
+  const values = {MVP: d.mvp, color: d.color};
+  if (!d.lit) return values;
+  const L = d.light0, m = d.material;
+  Object.assign(values, {
+    MV: d.modelview, normal_matrix: d.normal_matrix, use_current_normal: d.current_normal !== null,
+    current_normal: d.current_normal || Float32Array.from([0, 0, 1]),
+    "light0.position": L.position, "light0.Ia": L.Ia.slice(0, 3), "light0.Id": L.Id.slice(0, 3),
+    "light0.Is": L.Is.slice(0, 3), "light0.k": L.k, Ia_model: frame.Ia_model.slice(0, 3),
+    local_viewer: frame.local_viewer, specular_model: frame.specular_model === "phong" ? 1 : 0,
+    Ka: m.Ka, Kd: m.Kd, Ks: m.Ks.slice(0, 3), Ke: m.Ke.slice(0, 3), n: m.n,
+  });
+  if (profile === "exact") Object.assign(values, {
+    "light0.L": L.L, "light0.H": L.H, object_space: d.light_space === "object",
+    mesa_shininess0_quirk: d.program === "gouraud" || d.program === "flat",
+  });
+  return values;
+}
+
+// ============================================================================================
+// 5. WebGL2: programs, buffers, one draw per Draw
+// ============================================================================================
+
+const Renderer = {
+  create(canvas) {
+    // no antialiasing (one sample, as the references), the buffer kept for reading back, and no
+    // alpha: the shadow's alpha 0.9 must not blend the canvas with the page
+    const gl = canvas.getContext("webgl2", {antialias: false, preserveDrawingBuffer: true, alpha: false, depth: true,
+                                            stencil: false, premultipliedAlpha: false, powerPreference: "default"});
+    if (!gl) throw new Error("this browser gives no WebGL2 context");
+    this.gl = gl;
+    this.programs = {};
+    this.buffers = new Map();
+    this.targets = {};
+    return this;
+  },
+
+  compile(profile, overrides) {   // every program of shaders.PROGRAMS, or the first error
+    const gl = this.gl, built = {}, results = [];
+    for (const [name, [vertName, fragName]] of Object.entries(DATA.programs)) {
+      const r = {program: name, profile, ok: false, log: ""};
+      results.push(r);
+      let vert, frag;
+      try {
+        vert = assemble(vertName, "vertex", "es300", profile, overrides);
+        frag = assemble(fragName, "fragment", "es300", profile, overrides);
+      } catch (e) { r.log = String(e.message); continue; }
+      const prog = gl.createProgram(), logs = [];
+      for (const [type, sh] of [[gl.VERTEX_SHADER, vert], [gl.FRAGMENT_SHADER, frag]]) {
+        const s = gl.createShader(type);
+        gl.shaderSource(s, sh.text);
+        gl.compileShader(s);
+        if (!gl.getShaderParameter(s, gl.COMPILE_STATUS))
+          logs.push((type === gl.VERTEX_SHADER ? "vertex: " : "fragment: ") + mapLog(gl.getShaderInfoLog(s), sh).trim());
+        gl.attachShader(prog, s);
+        gl.deleteShader(s);
+      }
+      if (logs.length) { r.log = logs.join("\n"); gl.deleteProgram(prog); continue; }
+      gl.bindAttribLocation(prog, 0, "in_P");
+      gl.bindAttribLocation(prog, 1, "in_N");
+      gl.linkProgram(prog);
+      if (!gl.getProgramParameter(prog, gl.LINK_STATUS)) {
+        r.log = "link: " + gl.getProgramInfoLog(prog).trim();
+        gl.deleteProgram(prog);
+        continue;
+      }
+      const uniforms = {};
+      for (let i = 0; i < gl.getProgramParameter(prog, gl.ACTIVE_UNIFORMS); i++) {
+        const u = gl.getActiveUniform(prog, i);
+        uniforms[u.name] = {type: u.type, loc: gl.getUniformLocation(prog, u.name)};
+      }
+      r.ok = true;
+      built[name] = {prog, uniforms, vert, frag};
+    }
+    return {built, results, ok: results.every(r => r.ok)};
+  },
+
+  use(built) {
+    for (const p of Object.values(this.programs)) this.gl.deleteProgram(p.prog);
+    this.programs = built;
+  },
+
+  meshBuffers(mesh) {
+    const gl = this.gl;
+    if (!this.buffers.has(mesh)) {
+      const vao = gl.createVertexArray();
+      gl.bindVertexArray(vao);
+      const attrib = (loc, data) => {
+        const b = gl.createBuffer();
+        gl.bindBuffer(gl.ARRAY_BUFFER, b);
+        gl.bufferData(gl.ARRAY_BUFFER, data, gl.STATIC_DRAW);
+        gl.enableVertexAttribArray(loc);
+        gl.vertexAttribPointer(loc, 3, gl.FLOAT, false, 0, 0);
+      };
+      attrib(0, mesh.positions);
+      if (mesh.normals) attrib(1, mesh.normals); else gl.disableVertexAttribArray(1);
+      const ibo = gl.createBuffer();
+      gl.bindBuffer(gl.ELEMENT_ARRAY_BUFFER, ibo);
+      gl.bufferData(gl.ELEMENT_ARRAY_BUFFER, mesh.indices, gl.STATIC_DRAW);
+      gl.bindVertexArray(null);
+      this.buffers.set(mesh, {vao, count: mesh.indices.length});
+    }
+    return this.buffers.get(mesh);
+  },
+
+  setUniform(u, v) {
+    const gl = this.gl;
+    switch (u.type) {
+      case gl.BOOL: case gl.INT: gl.uniform1i(u.loc, Number(v)); break;
+      case gl.FLOAT: gl.uniform1f(u.loc, v); break;
+      case gl.FLOAT_VEC3: gl.uniform3fv(u.loc, Float32Array.from(v)); break;
+      case gl.FLOAT_VEC4: gl.uniform4fv(u.loc, Float32Array.from(v)); break;
+      case gl.FLOAT_MAT3: gl.uniformMatrix3fv(u.loc, false, M.columns(v, 3)); break;
+      case gl.FLOAT_MAT4: gl.uniformMatrix4fv(u.loc, false, M.columns(v, 4)); break;
+      default: throw new Error("uniform of an unexpected type " + u.type);
+    }
+  },
+
+  target(w, h) {   // an RGBA8 colour texture and a 24-bit depth buffer, for the views
+    const gl = this.gl, key = w + "x" + h;
+    if (!this.targets[key]) {
+      const fbo = gl.createFramebuffer(), tex = gl.createTexture(), depth = gl.createRenderbuffer();
+      gl.bindTexture(gl.TEXTURE_2D, tex);
+      gl.texStorage2D(gl.TEXTURE_2D, 1, gl.RGBA8, w, h);
+      gl.bindRenderbuffer(gl.RENDERBUFFER, depth);
+      gl.renderbufferStorage(gl.RENDERBUFFER, gl.DEPTH_COMPONENT24, w, h);
+      gl.bindFramebuffer(gl.FRAMEBUFFER, fbo);
+      gl.framebufferTexture2D(gl.FRAMEBUFFER, gl.COLOR_ATTACHMENT0, gl.TEXTURE_2D, tex, 0);
+      gl.framebufferRenderbuffer(gl.FRAMEBUFFER, gl.DEPTH_ATTACHMENT, gl.RENDERBUFFER, depth);
+      this.targets[key] = fbo;
+    }
+    return this.targets[key];
+  },
+
+  render(frame, profile, fbo = null) {   // every piece of state the picture depends on, every time
+    const gl = this.gl;
+    gl.bindFramebuffer(gl.FRAMEBUFFER, fbo);
+    gl.viewport(0, 0, frame.width, frame.height);
+    gl.enable(gl.DEPTH_TEST); gl.depthFunc(gl.LEQUAL); gl.depthMask(true);
+    gl.disable(gl.BLEND); gl.disable(gl.CULL_FACE); gl.disable(gl.SCISSOR_TEST); gl.disable(gl.DITHER);
+    gl.frontFace(gl.CCW); gl.lineWidth(1);
+    gl.clearColor(...frame.clear); gl.clearDepth(1);
+    gl.clear(gl.COLOR_BUFFER_BIT | gl.DEPTH_BUFFER_BIT);
+    for (const d of frame.draws) {
+      const p = this.programs[d.program];
+      gl.useProgram(p.prog);
+      for (const [name, value] of Object.entries(uniformValues(frame, d, profile)))
+        if (name in p.uniforms) this.setUniform(p.uniforms[name], value);
+      const b = this.meshBuffers(d.mesh);
+      gl.bindVertexArray(b.vao);
+      gl.drawElements(d.mesh.primitive === "lines" ? gl.LINES : gl.TRIANGLES, b.count, gl.UNSIGNED_INT, 0);
+    }
+    gl.bindVertexArray(null);
+  },
+
+  read(frame) {    // the bound framebuffer's pixels, top row first
+    const gl = this.gl, w = frame.width, h = frame.height, px = new Uint8Array(w * h * 4);
+    gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, px);
+    const out = new Uint8ClampedArray(w * h * 4);
+    for (let y = 0; y < h; y++) out.set(px.subarray((h - 1 - y) * w * 4, (h - y) * w * 4), y * w * 4);
+    return out;
+  },
+};
+
+// ============================================================================================
+// 6. The controls: the chapter's scrollbars x, y, z, "Brillo", "Especular", the flag l, and
+//    shading, Blinn/Phong, tessellation, angle; the URL sets every one of them
+// ============================================================================================
+
+const SCENES = DATA.scenes;
+const State = {
+  fromScene(name) {
+    const s = SCENES[name];
+    return {scene: name, size: [s.width, s.height], shading: s.shading, specular_model: s.specular_model,
+            light: s.light_position.slice(), brillo: s.shininess, especular: s.specular, lighting: s.lighting,
+            angle: s.angle, tessellation: [s.slices, s.stacks], axes: s.axes, marker: s.marker, profile: "plain"};
+  },
+  fromURL(search) {
+    const q = new URLSearchParams(search);
+    const name = q.get("scene") || "sphere";
+    if (!(name in SCENES)) throw new Error(`scene=${name}: one of ${Object.keys(SCENES).join(", ")}`);
+    const st = State.fromScene(name);
+    const num = (k, lo, hi) => {
+      const v = Number(q.get(k));
+      if (!Number.isFinite(v) || v < lo || v > hi) throw new Error(`${k}=${q.get(k)}: a number in [${lo}, ${hi}]`);
+      return v;
+    };
+    const flag = k => { if (!["0", "1"].includes(q.get(k))) throw new Error(`${k}=${q.get(k)}: 0 or 1`); return q.get(k) === "1"; };
+    const choice = (k, options) => {
+      if (!options.includes(q.get(k))) throw new Error(`${k}=${q.get(k)}: one of ${options.join(", ")}`);
+      return q.get(k);
+    };
+    if (q.has("size")) {
+      const m = /^(\d+)x(\d+)$/.exec(q.get("size"));
+      if (!m || +m[1] < 1 || +m[2] < 1 || +m[1] > 4096 || +m[2] > 4096) throw new Error(`size=${q.get("size")}: WxH`);
+      st.size = [+m[1], +m[2]];
+    }
+    if (q.has("shading")) st.shading = choice("shading", ["gouraud", "phong", "flat"]);
+    if (q.has("specular_model")) st.specular_model = choice("specular_model", ["blinn", "phong"]);
+    if (q.has("light")) {
+      const v = q.get("light").split(",").map(Number);
+      if (![3, 4].includes(v.length) || !v.every(Number.isFinite)) throw new Error(`light=${q.get("light")}: x,y,z[,w]`);
+      st.light = v.length === 3 ? v.concat([1]) : v;
+    }
+    if (q.has("brillo")) { st.brillo = num("brillo", 0, 128); }
+    if (q.has("especular")) st.especular = flag("especular");
+    if (q.has("lighting")) st.lighting = flag("lighting");
+    if (q.has("angle")) st.angle = num("angle", -1e6, 1e6);
+    if (q.has("tessellation")) {
+      const m = /^(\d+)(?:x(\d+))?$/.exec(q.get("tessellation"));
+      const t = m && [+m[1], +(m[2] || m[1])];
+      if (!t || t[0] < 3 || t[1] < 2 || t[0] > 1024 || t[1] > 1024) throw new Error(`tessellation=${q.get("tessellation")}: N or SxT`);
+      st.tessellation = t;
+    }
+    if (q.has("axes")) st.axes = flag("axes");
+    if (q.has("marker")) st.marker = flag("marker");
+    if (q.has("profile")) st.profile = choice("profile", ["plain", "exact"]);
+    st.bare = q.get("bare") === "1";
+    return st;
+  },
+  toURL(st) {
+    const q = new URLSearchParams({scene: st.scene, size: st.size.join("x"), shading: st.shading,
+      specular_model: st.specular_model, light: st.light.join(","), brillo: String(st.brillo),
+      especular: st.especular ? "1" : "0", lighting: st.lighting ? "1" : "0", angle: String(st.angle),
+      tessellation: st.tessellation.join("x"), axes: st.axes ? "1" : "0", marker: st.marker ? "1" : "0",
+      profile: st.profile});
+    if (st.bare) q.set("bare", "1");
+    return "?" + q.toString();
+  },
+  scene(st, shading) {       // the Scene the state stands for (scene.py with_overrides)
+    return Object.assign({}, SCENES[st.scene], {
+      width: st.size[0], height: st.size[1], shading: shading || st.shading, specular_model: st.specular_model,
+      light_position: st.light.slice(), shininess: st.brillo, specular: st.especular, lighting: st.lighting,
+      angle: st.angle, slices: st.tessellation[0], stacks: st.tessellation[1], axes: st.axes, marker: st.marker});
+  },
+  command(st) {              // the shadelab render command line of the same request
+    return ["shadelab render", st.scene, "--size", st.size.join("x"), "--shading", st.shading,
+            "--specular-model", st.specular_model, "--light", st.light.join(","), "--shininess", st.brillo,
+            st.especular ? "--specular" : "--no-specular", st.lighting ? "--lighting" : "--no-lighting",
+            "--angle", st.angle, "--tessellation", st.tessellation.join("x"), st.axes ? "--axes" : "--no-axes",
+            st.marker ? "--marker" : "--no-marker"].join(" ");
+  },
+};
+
+// ============================================================================================
+// 7. The page: canvas, views (Gouraud | Phong | |difference| x16), chunk editor, compile log
+// ============================================================================================
+
+const App = {
+  overrides: {},
+  init() {
+    const $ = id => document.getElementById(id);
+    this.$ = $;
+    try { this.state = State.fromURL(location.search); }
+    catch (e) { $("log").textContent = "URL: " + e.message; this.state = State.fromScene("sphere"); this.state.bare = false; }
+    document.body.classList.toggle("bare", this.state.bare);
+    const canvas = $("canvas");
+    this.renderer = Renderer.create(canvas);
+    this.build();
+    if (!this.state.bare) this.controls();
+    this.draw();
+    document.body.dataset.ready = "yes";
+  },
+
+  build() {     // compile every program; keep the last good set when an edit breaks one
+    const c = this.renderer.compile(this.state.profile, this.overrides);
+    const log = this.$("log");
+    if (c.ok) {
+      this.renderer.use(c.built);
+      log.textContent = `compiled ${c.results.length} programs as GLSL ES 3.00 (${this.state.profile} profile)`;
+      log.classList.remove("error");
+    } else {
+      for (const p of Object.values(c.built)) this.renderer.gl.deleteProgram(p.prog);
+      log.textContent = c.results.filter(r => !r.ok).map(r => `${r.program}: ${r.log}`).join("\n");
+      log.classList.add("error");
+    }
+    return c;
+  },
+
+  draw() {
+    const st = this.state, canvas = this.$("canvas");
+    const [w, h] = st.size;
+    if (canvas.width !== w || canvas.height !== h) { canvas.width = w; canvas.height = h; }
+    canvas.style.width = w + "px"; canvas.style.height = h + "px";
+    if (!Object.keys(this.renderer.programs).length) return;
+    this.frame = buildFrame(State.scene(st));
+    this.renderer.render(this.frame, st.profile, null);
+    if (!st.bare) {
+      this.$("command").textContent = State.command(st);
+      history.replaceState(null, "", State.toURL(st));
+      this.views();
+    }
+  },
+
+  views() {     // Gouraud | Phong | |difference| x 16 of the same request, side by side
+    const st = this.state, r = this.renderer, [w, h] = st.size, images = {};
+    for (const shading of ["gouraud", "phong"]) {
+      const frame = buildFrame(State.scene(st, shading));
+      r.render(frame, st.profile, r.target(w, h));
+      images[shading] = r.read(frame);
+    }
+    const diff = new Uint8ClampedArray(w * h * 4);
+    for (let i = 0; i < diff.length; i += 4) {
+      for (let c = 0; c < 3; c++) diff[i + c] = Math.abs(images.gouraud[i + c] - images.phong[i + c]) * 16;
+      diff[i + 3] = 255;
+    }
+    images.difference = diff;
+    for (const v of ["gouraud", "phong", "difference"]) {
+      const c = this.$("view-" + v);
+      c.width = w; c.height = h;
+      c.getContext("2d").putImageData(new ImageData(images[v], w, h), 0, 0);
+    }
+    r.gl.bindFramebuffer(r.gl.FRAMEBUFFER, null);
+  },
+
+  controls() {
+    const $ = this.$, st = this.state;
+    const bind = (id, get, set, event = "input") => {
+      const el = $(id);
+      set(el);
+      el.addEventListener(event, () => { get(el); this.draw(); });
+    };
+    const sceneSel = $("scene");
+    sceneSel.value = st.scene;
+    sceneSel.addEventListener("change", () => {
+      const keep = {size: this.state.size, profile: this.state.profile};
+      this.state = Object.assign(State.fromScene(sceneSel.value), keep, {bare: false});
+      this.sync();
+      this.draw();
+    });
+    ["x", "y", "z"].forEach((axis, i) => bind("light-" + axis, el => { st.light[i] = Number(el.value); this.sync(); },
+                                               el => { el.value = st.light[i]; }));
+    bind("light-w", el => { st.light[3] = Number(el.value); }, el => { el.value = String(st.light[3]); }, "change");
+    bind("brillo", el => { st.brillo = Number(el.value); this.sync(); }, el => { el.value = st.brillo; });
+    bind("especular", el => { st.especular = el.checked; }, el => { el.checked = st.especular; }, "change");
+    bind("lighting", el => { st.lighting = el.checked; }, el => { el.checked = st.lighting; }, "change");
+    bind("shading", el => { st.shading = el.value; }, el => { el.value = st.shading; }, "change");
+    bind("specular-model", el => { st.specular_model = el.value; }, el => { el.value = st.specular_model; }, "change");
+    bind("angle", el => { st.angle = Number(el.value); this.sync(); }, el => { el.value = st.angle; });
+    bind("tessellation", el => {
+      const m = /^(\d+)(?:x(\d+))?$/.exec(el.value.trim());
+      const t = m && [+m[1], +(m[2] || m[1])];
+      if (t && t[0] >= 3 && t[1] >= 2 && t[0] <= 1024 && t[1] <= 1024) st.tessellation = t;
+    }, el => { el.value = st.tessellation.join("x"); }, "change");
+    bind("axes", el => { st.axes = el.checked; }, el => { el.checked = st.axes; }, "change");
+    bind("marker", el => { st.marker = el.checked; }, el => { el.checked = st.marker; }, "change");
+    bind("size", el => {
+      const m = /^(\d+)x(\d+)$/.exec(el.value.trim());
+      if (m && +m[1] >= 1 && +m[2] >= 1 && +m[1] <= 4096 && +m[2] <= 4096) st.size = [+m[1], +m[2]];
+    }, el => { el.value = st.size.join("x"); }, "change");
+    bind("profile", el => { st.profile = el.value; this.build(); }, el => { el.value = st.profile; }, "change");
+    // the chunk editor
+    const files = $("chunk");
+    for (const path of Object.keys(GLSL).sort()) {
+      const o = document.createElement("option");
+      o.value = o.textContent = path;
+      files.appendChild(o);
+    }
+    files.value = "chunks/basic_lighting.glsl";
+    const load = () => { $("editor").value = this.overrides[files.value] ?? GLSL[files.value]; };
+    files.addEventListener("change", load);
+    load();
+    $("compile").addEventListener("click", () => {
+      this.overrides[files.value] = $("editor").value;
+      if (this.build().ok) this.draw();
+    });
+    $("reset").addEventListener("click", () => {
+      delete this.overrides[files.value];
+      load();
+      if (this.build().ok) this.draw();
+    });
+    this.sync();
+  },
+
+  sync() {      // the controls' read-outs and values after a change
+    const st = this.state, $ = this.$;
+    ["x", "y", "z"].forEach((axis, i) => { $("light-" + axis).value = st.light[i]; $("light-" + axis + "-value").textContent = st.light[i]; });
+    $("light-w").value = String(st.light[3]);
+    $("brillo").value = st.brillo; $("brillo-value").textContent = st.brillo;
+    $("angle").value = st.angle; $("angle-value").textContent = st.angle;
+    $("especular").checked = st.especular; $("lighting").checked = st.lighting;
+    $("shading").value = st.shading; $("specular-model").value = st.specular_model;
+    $("tessellation").value = st.tessellation.join("x"); $("axes").checked = st.axes; $("marker").checked = st.marker;
+    $("size").value = st.size.join("x"); $("profile").value = st.profile;
+  },
+};
+
+// for tests and for the curious: the pipeline's steps, callable from the console
+window.shadelab = {assemble, mapLog, M, gluSphere, floorQuad, shadowMatrix, buildFrame, uniformValues, State, Renderer,
+                   App, compileAll() {     // every program in both profiles: [{program, profile, ok, log}]
+                     return ["plain", "exact"].flatMap(p => {
+                       const c = Renderer.compile(p, {});
+                       for (const b of Object.values(c.built)) Renderer.gl.deleteProgram(b.prog);
+                       return c.results;
+                     });
+                   }};
+window.addEventListener("load", () => App.init());
