@@ -22,6 +22,7 @@ from __future__ import annotations
 import dataclasses
 import datetime
 import json
+import re
 import sys
 import tempfile
 from pathlib import Path
@@ -41,6 +42,9 @@ if TYPE_CHECKING:
 ASSETS = Path(__file__).resolve().parent / "playground"
 MANIFEST_KEY = "playground_drift"
 BAR = {"within2": 0.995}         # the issue's bar: 99.5% of pixels within 2/255, axes and marker off
+# the one console message a page may cause: ANGLE's performance note when the canvas is read back
+# (the views, or the screenshot); anything else at warning level or above counts
+HARMLESS = re.compile(r"GL Driver Message \(OpenGL, Performance, .*\): GPU stall due to ReadPixels")
 
 
 def glsl_files() -> dict[str, str]:
@@ -130,9 +134,14 @@ def agreement_with_render(page_url: str, scene: Scene, browser, profile: str = "
     shot, console = canvas_pixels(page_url, scene, browser, profile)
     render = get_backend("gl", "egl").render(build_frame(scene)).to_uint8()[..., :3]
     a = agreement(shot, render)
-    errors = [f"{level}: {text}" for level, text in console if level in ("error", "exception", "warning")]
+    errors = console_problems(console)
     return {**{k: a[k] for k in ("pixels", "within1", "within2", "max_diff", "max_at")},
             "over_2_steps": int(round((1 - a["within2"]) * a["pixels"])), "console": errors}
+
+
+def console_problems(console: list) -> list[str]:
+    return [f"{level}: {text}" for level, text in console
+            if level in ("error", "exception") or (level == "warning" and not HARMLESS.search(text))]
 
 
 # the requests measured by --measure: the chapter's scenes in each shading, and its toggles

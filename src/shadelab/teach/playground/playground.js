@@ -581,12 +581,14 @@ const App = {
   init() {
     const $ = id => document.getElementById(id);
     this.$ = $;
+    let urlError = "";
     try { this.state = State.fromURL(location.search); }
-    catch (e) { $("log").textContent = "URL: " + e.message; this.state = State.fromScene("sphere"); this.state.bare = false; }
+    catch (e) { urlError = "URL: " + e.message; this.state = State.fromScene("sphere"); this.state.bare = false; }
     document.body.classList.toggle("bare", this.state.bare);
     const canvas = $("canvas");
     this.renderer = Renderer.create(canvas);
     this.build();
+    if (urlError) { $("log").textContent = urlError + "\n" + $("log").textContent; $("log").classList.add("error"); }
     if (!this.state.bare) this.controls();
     this.draw();
     document.body.dataset.ready = "yes";

@@ -1,0 +1,199 @@
+"""The student's pages in a real headless Chromium (Debian's chromium, WebGL2 through ANGLE on
+SwiftShader), one browser for the whole module: the docs page lays out its MathML; the playground
+compiles and links every program in both profiles as GLSL ES 3.00 with no console errors, splices
+glsl/ by the same include rule as shaders.py, builds gluSphere and the matrices bit for bit as
+geometry.py and glmath.py do, lets the URL set every control, maps its editor's compile errors to
+chunk lines, and its canvas matches `shadelab render` of the same request (at least 99.5% of pixels
+within 2/255, axes and marker off; the drift is recorded in reference_images/manifest.json under
+"playground_drift" by `shadelab playground --measure`)."""
+
+from __future__ import annotations
+
+import json
+import re
+
+import numpy as np
+import pytest
+
+from shadelab import geometry, shaders
+from shadelab.frame import build_frame
+from shadelab.scene import load_scene, with_overrides
+from shadelab.teach import playground as PG
+from shadelab.teach.browser import Browser
+
+
+@pytest.fixture(scope="module")
+def browser():
+    with Browser() as b:
+        yield b
+
+
+@pytest.fixture(scope="module")
+def page_url(tmp_path_factory):
+    return PG.write(tmp_path_factory.mktemp("playground") / "playground.html").as_uri()
+
+
+def problems(console):
+    return PG.console_problems(console)
+
+
+def open_ready(browser, url, w=1280, h=1000):
+    page = browser.open(url, w, h)
+    page.evaluate(PG.WAIT_READY)
+    return page
+
+
+def test_docs_page_lays_out_its_mathml(browser, tmp_path):
+    from shadelab.cli import main
+    from shadelab.teach import explain
+    assert main(["docs", "-o", str(tmp_path)]) == 0
+    page = browser.open((tmp_path / explain.DOCS_PAGE).as_uri(), 1400, 1000)
+    attrs = page.evaluate("Object.assign({}, document.body.dataset)")
+    n = len(explain.EQUATIONS)
+    assert attrs["loaded"] == "yes" and int(attrs["equations"]) == n
+    assert int(attrs["math"]) == n and int(attrs["mathLaidOut"]) == n, attrs
+    assert int(attrs["fractions"]) > 0 and attrs["fractionsStacked"] == attrs["fractions"], attrs
+    assert not problems(page.console())
+    page.close()
+
+
+def test_every_program_compiles_and_links_in_webgl2(browser, page_url):
+    page = open_ready(browser, page_url + "?scene=shadow&size=128x128")
+    results = page.evaluate("shadelab.compileAll()")
+    assert len(results) == 2 * len(shaders.PROGRAMS)
+    assert all(r["ok"] for r in results), [r for r in results if not r["ok"]]
+    assert page.evaluate("document.getElementById('log').textContent").startswith("compiled 5 programs")
+    assert page.evaluate("document.getElementById('canvas').getContext('webgl2').getContextAttributes()") == {
+        **page.evaluate("document.getElementById('canvas').getContext('webgl2').getContextAttributes()"),
+        "antialias": False, "preserveDrawingBuffer": True}
+    assert not problems(page.console()), page.console()
+    page.close()
+
+
+def test_the_page_splices_glsl_by_the_same_include_rule(browser, page_url):
+    page = open_ready(browser, page_url + "?bare=1&size=8x8", 8, 8)
+    for profile in shaders.PROFILES:
+        for program, (vert, frag) in shaders.PROGRAMS.items():
+            py = shaders.program_shaders(program, "es300", profile)
+            for stage, name, shader in zip(shaders.STAGES, (vert, frag), py):
+                js = page.evaluate(f"shadelab.assemble({json.dumps(name)}, {json.dumps(stage)}, 'es300', "
+                                   f"{json.dumps(profile)}, {{}})")
+                assert js["text"] == shader.text, (program, stage, profile)
+                assert [tuple(o) for o in js["origins"]] == list(shader.origins)
+    page.close()
+
+
+def test_the_glsl_files_are_inlined_verbatim_and_nothing_is_fetched():
+    html = PG.build_html()
+    for path, text in PG.glsl_files().items():
+        assert f'data-path="{path}">{text}</script>' in html, path
+    assert not re.search(r'(src|href)\s*=\s*"(?!#)', html), "the page loads nothing from elsewhere"
+    assert not re.search(r"\b(fetch|XMLHttpRequest|import\s*\()", html)
+
+
+SPHERES = ((1.0, 50, 50), (2.5, 50, 50), (0.1, 50, 50), (1.0, 7, 5), (1.0, 5, 9))
+FRAME_JS = """(q => { const st = shadelab.State.fromURL(q); const f = shadelab.buildFrame(shadelab.State.scene(st));
+  return f.draws.map(d => ({name: d.name, program: d.program, space: d.light_space, mvp: Array.from(d.mvp),
+    mv: Array.from(d.modelview), nm: d.normal_matrix && Array.from(d.normal_matrix),
+    position: Array.from(d.light0.position), L: Array.from(d.light0.L), H: Array.from(d.light0.H),
+    cn: d.current_normal && Array.from(d.current_normal), P: Array.from(d.mesh.positions),
+    T: Array.from(d.mesh.indices)})); })"""
+
+
+def test_gluSphere_and_the_matrices_equal_pythons_bit_for_bit(browser, page_url):
+    page = open_ready(browser, page_url + "?bare=1&size=8x8", 8, 8)
+    for r, sl, st in SPHERES:
+        js = page.evaluate("(m => ({P: Array.from(m.positions), N: Array.from(m.normals), "
+                           f"T: Array.from(m.indices)}}))(shadelab.gluSphere({r}, {sl}, {st}))")
+        m = geometry.glu_sphere(r, sl, st)
+        assert np.array_equal(np.float32(js["P"]).reshape(-1, 3), m.positions), (r, sl, st)
+        assert np.array_equal(np.float32(js["N"]).reshape(-1, 3), m.normals), (r, sl, st)
+        assert np.array_equal(np.uint32(js["T"]).reshape(-1, 3), m.indices), (r, sl, st)
+    cases = [("shadow", {"angle": 30.0}), ("specular", {"light_position": (1.0, 2.0, 3.0, 0.0)}),
+             ("sphere", {"angle": 123.4, "light_position": (-3.0, 4.0, 5.0, 1.0)}),
+             ("shadow", {"shading": "flat", "angle": 77.0, "width": 300, "height": 200}),
+             ("specular", {"slices": 7, "stacks": 5, "specular_model": "phong"})]
+    for name, ov in cases:
+        scene = with_overrides(load_scene(name), **ov)
+        js = page.evaluate(FRAME_JS + f"({json.dumps(PG.query(scene))})")
+        frame = build_frame(scene)
+        assert [d["name"] for d in js] == [d.name for d in frame.draws]
+        for j, d in zip(js, frame.draws):
+            assert (j["program"], j["space"]) == (d.program, d.light_space), (name, d.name)
+            pairs = {"mvp": d.mvp, "mv": d.modelview, "position": d.light0.position, "L": d.light0.L,
+                     "H": d.light0.H, "P": d.mesh.positions, "T": d.mesh.indices}
+            if d.normal_matrix is not None:
+                pairs["nm"] = d.normal_matrix
+            if d.current_normal is not None:
+                pairs["cn"] = d.current_normal
+            for k, expected in pairs.items():
+                got = np.asarray(j[k], np.asarray(expected).dtype).ravel()
+                assert np.array_equal(got, np.asarray(expected).ravel()), (name, d.name, k)
+    page.close()
+
+
+def test_the_url_sets_every_control(browser, page_url):
+    q = ("?scene=specular&size=320x240&shading=flat&specular_model=phong&light=-2,3.5,4,0&brillo=17&especular=0"
+         "&lighting=1&angle=42&tessellation=20x10&axes=0&marker=1&profile=exact")
+    page = open_ready(browser, page_url + q)
+    values = page.evaluate("""(() => { const v = id => { const e = document.getElementById(id);
+        return e.type === 'checkbox' ? e.checked : e.value; };
+      return {scene: v('scene'), size: v('size'), shading: v('shading'), model: v('specular-model'),
+        x: v('light-x'), y: v('light-y'), z: v('light-z'), w: v('light-w'), brillo: v('brillo'),
+        especular: v('especular'), lighting: v('lighting'), angle: v('angle'), tessellation: v('tessellation'),
+        axes: v('axes'), marker: v('marker'), profile: v('profile'),
+        command: document.getElementById('command').textContent,
+        canvas: [document.getElementById('canvas').width, document.getElementById('canvas').height]}; })()""")
+    assert values == {"scene": "specular", "size": "320x240", "shading": "flat", "model": "phong", "x": "-2",
+                      "y": "3.5", "z": "4", "w": "0", "brillo": "17", "especular": False, "lighting": True,
+                      "angle": "42", "tessellation": "20x10", "axes": False, "marker": True, "profile": "exact",
+                      "command": values["command"], "canvas": [320, 240]}
+    assert values["command"] == ("shadelab render specular --size 320x240 --shading flat --specular-model phong "
+                                 "--light -2,3.5,4,0 --shininess 17 --no-specular --lighting --angle 42 "
+                                 "--tessellation 20x10 --no-axes --marker")
+    assert page.evaluate("location.search").startswith("?scene=specular&size=320x240&shading=flat")
+    page.close()
+    bad = open_ready(browser, page_url + "?scene=teapot")
+    assert bad.evaluate("document.getElementById('log').textContent").startswith("URL: scene=teapot")
+    bad.close()
+
+
+def test_the_editor_maps_compile_errors_to_chunk_lines(browser, page_url):
+    page = open_ready(browser, page_url + "?scene=sphere&size=128x128")
+    log = page.evaluate("""(() => { const $ = id => document.getElementById(id);
+      $('chunk').value = 'chunks/lambert.glsl'; $('chunk').dispatchEvent(new Event('change'));
+      $('editor').value = $('editor').value.replace('max(dot(N, L), 0.0)', 'max(dot(N, L), zero)');
+      $('compile').click(); return $('log').textContent; })()""")
+    assert "chunks/lambert.glsl (edited):4" in log, log
+    log = page.evaluate("""(() => { const $ = id => document.getElementById(id);
+      $('editor').value = $('editor').value.replace('max(dot(N, L), zero)', 'max(dot(N, L), 0.0)');
+      $('compile').click();
+      return $('log').textContent; })()""")
+    assert log.startswith("compiled 5 programs"), log
+    assert not problems(page.console()), page.console()
+    page.close()
+
+
+AGREEMENT = [(s, sh) for s in ("sphere", "shadow", "specular") for sh in ("gouraud", "phong")]
+
+
+@pytest.mark.parametrize("profile", ["plain", "exact"])
+def test_the_canvas_matches_shadelab_render(browser, page_url, profile):
+    for name, shading in AGREEMENT if profile == "plain" else AGREEMENT[3:4]:
+        scene = with_overrides(load_scene(name), width=256, height=256, shading=shading, axes=False, marker=False)
+        r = PG.agreement_with_render(page_url, scene, browser, profile)
+        print(f"{name} {shading} [{profile}]: within 1/255 {r['within1']:.4%}, within 2/255 {r['within2']:.4%}, "
+              f"max {r['max_diff']}/255")
+        assert r["within2"] >= PG.BAR["within2"], (name, shading, r)
+        assert not r["console"], r["console"]
+
+
+def test_the_recorded_drift_is_its_own_source_in_the_manifest():
+    from shadelab import references
+    manifest = references.load_manifest()
+    drift = manifest.get(PG.MANIFEST_KEY)
+    assert drift, "shadelab playground --measure records it"
+    assert drift["source"].startswith("the playground") and drift["min_within2"] >= PG.BAR["within2"]
+    assert not any(r["console"] for r in drift["requests"])
+    assert {r["command"].split()[2] for r in drift["requests"]} == {"sphere", "shadow", "specular"}
+    assert set(manifest["images"]) == {r["name"] for r in references.reference_requests()}   # left as they were
