@@ -532,7 +532,10 @@ const State = {
       if (![3, 4].includes(v.length) || !v.every(Number.isFinite)) throw new Error(`light=${q.get("light")}: x,y,z[,w]`);
       st.light = v.length === 3 ? v.concat([1]) : v;
     }
-    if (q.has("brillo")) { st.brillo = num("brillo", 0, 128); }
+    if (q.has("brillo")) {        // glMateriali: the slider moves in whole steps
+      st.brillo = num("brillo", 0, 128);
+      if (!Number.isInteger(st.brillo)) throw new Error(`brillo=${q.get("brillo")}: a whole number 0..128 (glMateriali)`);
+    }
     if (q.has("especular")) st.especular = flag("especular");
     if (q.has("lighting")) st.lighting = flag("lighting");
     if (q.has("angle")) st.angle = num("angle", -1e6, 1e6);
