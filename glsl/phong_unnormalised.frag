@@ -1,4 +1,3 @@
-#version 330 core
 // 5.4 without the renormalisation, a debug program (shadelab atlas unnormalised-normals): the
 // interpolated normal is shorter than 1 between vertices, and the lighting sees it as it is.
 #include "chunks/basic_lighting.glsl"

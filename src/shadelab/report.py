@@ -131,10 +131,11 @@ def _figures(f: dict) -> str:
 # ------------------------------------------------------------------------- report.html
 
 def write_report(rows: list, outdir: Path | str, title: str = "shadelab image tests", mode: str | None = None,
-                 mode_why: str | None = None) -> Path:
+                 mode_why: str | None = None, intro: tuple = (), backends_link: bool = True) -> Path:
     """rows: dicts with name, verdict (pass|warn|fail), reason, command, figures (Comparison.to_json()),
     and new, reference, diff, flip: image paths relative to outdir (diff/flip may be None).
-    mode: the thresholds the run judged with (exact or portable) and why, shown under the title."""
+    mode: the thresholds the run judged with (exact or portable) and why, shown under the title;
+    intro: lines of text shown above the table; backends_link: link to backends.html."""
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
     order = {"fail": 0, "warn": 1, "pass": 2}
@@ -143,11 +144,13 @@ def write_report(rows: list, outdir: Path | str, title: str = "shadelab image te
     body = [f"<h1>{_e(title)}</h1>",
             f'<p class="summary" id="summary">{len(rows)} image tests: <b>{nfail} failed</b>, '
             f'{len(rows) - nfail} passed. Failed rows first. Hover over New or Reference to swap them. '
-            f'Diff is |new - reference| x 16. <a href="{BACKENDS_PAGE}">Backends side by side</a>.</p>',
+            f'Diff is |new - reference| x 16.'
+            + (f' <a href="{BACKENDS_PAGE}">Backends side by side</a>.' if backends_link else '') + '</p>',
             *([f'<p class="mode" id="mode" data-mode="{_e(mode)}"><b>{_e(mode)} mode</b>: {_e(mode_why or "")}. '
                + ("Every pixel judged against this stack's drift." if mode == "exact" else
                   "Pixels at edges judged apart: they may differ within the other image's neighbourhood, "
                   "their count bounded; every other pixel judged as in exact mode.") + "</p>"] if mode else []),
+            *(f'<p class="intro">{_e(line)}</p>' for line in intro),
             "<table id=\"tests\"><tr><th>Test</th><th>New</th><th>Reference</th><th>Diff x16</th>"
             "<th>FLIP</th><th>Figures</th></tr>"]
     for r in rows:
