@@ -38,7 +38,8 @@ def test_every_mode_the_issue_names_is_there_with_its_fields(atlas):
     named = {"gouraud-highlight", "mach-bands", "phong-vs-blinn", "shininess-zero", "dark-side-highlight",
              "unnormalised-normals", "sphere-poles", "outline-tessellation", "screen-linear-interpolation",
              "distance-factor", "shadow-light-height", "shadow-off-floor", "shadow-z-fighting",
-             "shadow-double-blend", "shadow-below-plane", "shadow-colour", "rounding-ties", "depth-precision"}
+             "shadow-double-blend", "shadow-below-plane", "shadow-colour", "rounding-ties", "depth-precision",
+             "mesh-creases"}
     assert named <= ids, named - ids
     out = atlas["out"]
     for e in atlas["json"]["modes"]:
@@ -219,3 +220,14 @@ def test_atlas_json_on_disk_matches(atlas):
     data = json.loads((atlas["out"] / "atlas.json").read_text())
     assert [m["id"] for m in data["modes"]] == list(atlas["modes"])
     assert Path(atlas["out"] / "index.html").read_text().count('class="card"') == len(atlas["modes"])
+
+
+def test_mesh_creases(atlas):
+    e = entry(atlas, "mesh-creases")
+    share = dict(zip(e["values"], e["measured"]))
+    prism = dict(zip(e["values"], series(e, "prism (all edges hard)")))
+    cube = dict(zip(e["values"], series(e, "cube")))
+    for rule in ("chapter+crease30", "angle+crease30", "area+crease30"):
+        assert prism[rule] == 0 and cube[rule] == 0, (rule, prism, cube)        # every hard edge split
+        assert share[rule] < share[rule.split("+")[0]], share                   # and the cylinder's rims too
+    assert share["chapter"] > 30 and prism["chapter"] > 30, (share, prism)    # smoothing across hard edges
