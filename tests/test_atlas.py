@@ -114,7 +114,7 @@ def test_shininess_zero(atlas):
         if v == "n=0 att":                                  # Mesa's (N.L)^(N.L)
             assert 0.4 * p <= m <= p, (v, m, p)
         else:
-            assert m <= 6, (v, m)                           # Gouraud's own error only
+            assert m <= 1, (v, m)                           # no other convention differs
     assert max(series(e, "legacy vs gl (1/255)")) <= 1
     assert sum(series(e, "NaN pixels, numpy float")) == 0
 

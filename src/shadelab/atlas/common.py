@@ -23,6 +23,20 @@ def render(s: Scene, backend: str = "gl", float_target: bool = False) -> np.ndar
     return np.ascontiguousarray(img.rgba[..., :3] if float_target else img.to_uint8()[..., :3])
 
 
+_plain: list = []
+
+
+def plain_gl(s: Scene) -> np.ndarray:
+    """The gl backend with the plain profile (the chapter's equations as written, without Mesa's
+    exactness, glsl/chunks/ only): uint8 (H, W, 3)."""
+    from shadelab.backends.gl import GLBackend
+    from shadelab.frame import build_frame
+
+    if not _plain:
+        _plain.append(GLBackend("egl", profile="plain"))
+    return np.ascontiguousarray(_plain[0].render(build_frame(s)).to_uint8()[..., :3])
+
+
 def truth(s: Scene, float_target: bool = False) -> np.ndarray:
     """The analytic ray-cast of the same scene: no axes (they have no exact form), and the exact
     shadow whatever the shadow pass's fixes (its shadow is cast once, on the floor, clipped)."""

@@ -9,7 +9,7 @@ import math
 import numpy as np
 
 from shadelab.atlas import Context, Result, mode
-from shadelab.atlas.common import covered, interior, pictures, render, scene, share_over, steps, truth
+from shadelab.atlas.common import covered, erode, interior, pictures, render, scene, share_over, steps, truth
 
 
 def half_diagonal(slices: int, stacks: int) -> float:
@@ -91,7 +91,8 @@ def mach_bands(ctx: Context) -> Result:
     for t in tess:
         s = dataclasses.replace(base, slices=t, stacks=t)
         g = render(s, float_target=True)[..., 0] * 255.0
-        d2 = np.abs(g[:, 2:] - 2 * g[:, 1:-1] + g[:, :-2])[inner[:, 1:-1]]
+        mine = inner & erode(covered(render(s)), 3)              # inside this faceted outline too
+        d2 = np.abs(g[:, 2:] - 2 * g[:, 1:-1] + g[:, :-2])[mine[:, 1:-1]]
         measured.append(float(np.percentile(d2, 99.5)))
         predicted.append(curvature * R * 2 * math.pi / t)
         if t == tess[0]:
@@ -165,48 +166,48 @@ def _lit_from(s, gamma_deg: float):
 # ---------------------------------------------------------------------- shininess-zero
 
 @mode("shininess-zero", "Shininess 0: the 0^0 conventions and Mesa's (N.L)^(N.L)", "5.2",
-      parameter="n, distance factor", metric="largest difference from the exact n-rule",
-      unit="1/255", threshold=2.0, fix="n > 0, or no attenuation with n = 0")
+      parameter="n, distance factor", metric="fixed-function GL against the chapter's rule (Gouraud)",
+      unit="1/255", threshold=2.0, fix="n > 0, or no attenuation with n = 0 (or --shading phong)")
 def shininess_zero(ctx: Context) -> Result:
     """(N.H)^n at n = 0 is 0^0 where N.H <= 0: GL takes the factor as 1 wherever N.L > 0. Mesa's
     fixed-function program, with an attenuated positional light, runs LIT with N.L in every lane
     and gives (N.L)^(N.L) instead (ffvertex_prog.c): as low as e^(-1/e) = 0.69 at N.L = 1/e.
-    Measured: gl (Gouraud, the fixed-function equivalent) against the analytic truth, which
-    follows the n-rule exactly, away from the outline and off the terminator's band (N.L >= 0.1);
-    predicted: the quirk's largest loss, 255 d (1 - e^(-1/e)) with d
-    the largest distance factor on the sphere, for n = 0 with attenuation, and only Gouraud's own
-    error (a few steps) otherwise. Series: legacy against gl, and NaN pixels of the numpy float
-    render (none: NaN never reaches a pixel)."""
+    Measured: the gl backend's exact profile (what equals fixed-function GL) against its plain
+    profile (the chapter's rule as written), both Gouraud on the same sphere, so the only
+    difference is the convention; predicted: the quirk's largest loss, 255 d (1 - e^(-1/e)) with d
+    the largest distance factor on the sphere, for n = 0 with attenuation, 0 otherwise. Series:
+    Gouraud against the analytic truth away from the terminator (the convention plus Gouraud's
+    own error), legacy against gl, and NaN pixels of the numpy float render (none ever)."""
+    from shadelab.atlas.common import plain_gl
+
     size = ctx.size
     att = (1.0, 0.0, 0.02)
     cases = [(0.0, None), (0.0, att), (1e-3, None), (1e-3, att), (0.5, None), (0.5, att), (1.0, None), (1.0, att)]
     if ctx.quick:
         cases = cases[:4]
     base = scene("specular", size, axes=False, marker=False)
-    values, measured, predicted, legacy, nans, band, worst, pics = [], [], [], [], [], [], {}, {}
+    values, measured, predicted, vs_truth, legacy, nans, worst, pics = [], [], [], [], [], [], {}, {}
     for n, k in cases:
         s = dataclasses.replace(base, shininess=n, **({"attenuation": k} if k else {}))
-        g, t = render(s), truth(s)
+        g, plain, t = render(s), plain_gl(s), truth(s)
         values.append(f"n={n:g}" + (" att" if k else ""))
-        d = steps(g, t)
-        inner = interior(g, t)
-        away = inner & (n_dot_l(s) >= 0.1)                    # off the terminator's band
-        measured.append(float(d[away].max()))
-        band.append(float(d[inner & ~away].max()))
+        measured.append(float(steps(g, plain)[interior(g, plain)].max()))
+        away = interior(g, t) & (n_dot_l(s) >= 0.1)                   # off the terminator's band
+        vs_truth.append(float(steps(g, t)[away].max()))
         legacy.append(float(steps(g, render(s, "legacy")).max()))
         nans.append(int(np.isnan(render(s, "numpy", float_target=True)).sum()))
         if k and n == 0.0:
-            predicted.append(255.0 * max_distance_factor(s) * (1 - math.exp(-1 / math.e)) + 3)
+            predicted.append(255.0 * max_distance_factor(s) * (1 - math.exp(-1 / math.e)))
             worst = {"value": values[-1], "max_steps": measured[-1]}
-            pics = pictures(t, g, render(dataclasses.replace(s, shading="phong", slices=128, stacks=128)))
+            pics = pictures(plain, g)
         else:
-            predicted.append(3.0)
+            predicted.append(0.0)
     return Result(values, measured, predicted, worst, pics,
-                  series={"legacy vs gl (1/255)": legacy, "NaN pixels, numpy float": nans,
-                          "Gouraud at the terminator band (1/255)": band},
-                  notes="Measured where N.L >= 0.1. Predicted for the other cases: Gouraud's own error (3/255). "
-                        "At n = 0 the factor is 1 on the whole lit side, a step of Ks Is at N.L = 0 that "
-                        "Gouraud smears across a triangle (the band series).")
+                  series={"Gouraud vs the truth, N.L >= 0.1 (1/255)": vs_truth, "legacy vs gl (1/255)": legacy,
+                          "NaN pixels, numpy float": nans},
+                  notes="Pictures: the chapter's rule (plain profile, truth column) against fixed-function GL's "
+                        "(N.L)^(N.L). At n = 0 the factor is 1 on the whole lit side: a step of Ks Is at "
+                        "N.L = 0 that Gouraud smears across a triangle.")
 
 
 def max_distance_factor(s) -> float:

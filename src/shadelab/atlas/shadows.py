@@ -109,7 +109,8 @@ def shadow_z_fighting(ctx: Context) -> Result:
     measured, predicted, d16, fixed, worst, pics = [], [], [], [], {}, {}
     for lift in lifts:
         s = shadow_scene(size, shadow_lift=float(lift))
-        shadow = black(truth(dataclasses.replace(s, shadow_lift=0.01))) & floor_region(s)
+        # gl's own shadow, drawn well in front of the floor: the pixels the shadow should win
+        shadow = black(render(dataclasses.replace(s, polygon_offset=(-4.0, -64.0)))) & floor_region(s)
         lost = {}
         for bits in (24, 16):
             g = render(dataclasses.replace(s, depth_bits=bits))
