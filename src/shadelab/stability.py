@@ -124,11 +124,9 @@ def z_fighting(s: Scene) -> str | None:
     if not _shadowed(s) or s.shadow_stencil or any(s.polygon_offset):
         return None
     far_floor = math.dist(s.eye, (0.0, s.floor_height, 0.0)) + s.floor_size * math.sqrt(2)
-    z = min(far_floor, s.far)
-    bits = s.depth_bits
-    step_eye = (s.far - s.near) * z * z / (s.far * s.near * ((1 << bits) - 1))
+    step_eye = depth_step(s, min(far_floor, s.far))
     if abs(s.shadow_lift) < step_eye:
-        return (f"the shadow's lift ({s.shadow_lift:g}) is below one {bits}-bit depth step at its far side "
+        return (f"the shadow's lift ({s.shadow_lift:g}) is below one {s.depth_bits}-bit depth step at its far side "
                 f"({step_eye:.2g} eye units): the floor shows through it; --polygon-offset -1,-1, "
                 f"--shadow-stencil, or a nearer far plane")
     return None
@@ -136,16 +134,20 @@ def z_fighting(s: Scene) -> str | None:
 
 # ---------------------------------------------------------------------- depth and tessellation
 
+def depth_step(s: Scene, z: float) -> float:
+    """The eye-space depth one step of the depth buffer spans at distance z: window depth
+    z_w = f (z - n) / (z (f - n)) has slope f n / ((f - n) z^2)."""
+    return (s.far - s.near) * z * z / (s.far * s.near * ((1 << s.depth_bits) - 1))
+
+
 @detector("depth-precision")
 def depth_precision(s: Scene) -> str | None:
     """A near/far ratio the depth buffer cannot resolve across the scene's objects."""
-    bits = s.depth_bits
-    D = math.hypot(*s.eye)
-    step_eye = (s.far - s.near) * D * D / (s.far * s.near * ((1 << bits) - 1))
+    step_eye = depth_step(s, math.hypot(*s.eye))
     gap = 0.1 * s.sphere_radius
     if step_eye > gap:
-        return (f"far/near = {s.far / s.near:.3g}: one {bits}-bit depth step is {step_eye:.2g} eye units at the "
-                f"scene's distance, more than a tenth of the sphere's radius: surfaces that close swap; "
+        return (f"far/near = {s.far / s.near:.3g}: one {s.depth_bits}-bit depth step is {step_eye:.2g} eye units "
+                f"at the scene's distance, more than a tenth of the sphere's radius: surfaces that close swap; "
                 f"move the near plane out")
     return None
 

@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from shadelab import files
+from shadelab.report import ONLOAD  # counts the images that resolved onto <body>
 
 if TYPE_CHECKING:
     from shadelab.atlas import Mode, Result
@@ -75,18 +76,6 @@ table.figs { border-collapse: collapse; font-size: 12px; margin-top: .4em; }
 table.figs td, table.figs th { border: 1px solid #ddd; padding: 2px 6px; }
 code { font-size: 12px; }
 """
-
-ONLOAD = """<script>
-window.addEventListener("load", function () {
-  var imgs = Array.prototype.slice.call(document.images);
-  var ok = imgs.filter(function (i) { return i.complete && i.naturalWidth > 0; });
-  var bad = imgs.filter(function (i) { return !(i.complete && i.naturalWidth > 0); });
-  document.body.setAttribute("data-images", String(imgs.length));
-  document.body.setAttribute("data-images-ok", String(ok.length));
-  document.body.setAttribute("data-images-broken", bad.map(function (i) { return i.getAttribute("src"); }).join(" "));
-  document.body.setAttribute("data-loaded", "yes");
-});
-</script>"""
 
 LABELS = {"truth": "truth", "method": "the chapter's method", "diff": "|difference| x16",
           "fixed": "fixed", "fixed_diff": "fixed: |difference| x16"}
