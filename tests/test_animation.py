@@ -22,7 +22,7 @@ def test_frames_are_the_renders_at_each_angle(tmp_path):
     for k, angle in enumerate((-30.0, -10.0, 10.0)):
         want = render("sphere", width=128, height=128, angle=angle)[..., :3]
         assert np.array_equal(read_png(tmp_path / f"f{k:03d}.png"), want), angle
-    assert r.stderr.strip().splitlines()[-1].startswith("sweep 3 frames: ")
+    assert r.stdout.strip().splitlines()[-1].startswith("sweep 3 frames: ") and r.stderr == ""
 
 
 @pytest.mark.parametrize("ext,tolerance", [(".gif", 12.0), (".mp4", 6.0)])

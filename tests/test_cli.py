@@ -90,10 +90,11 @@ def test_platform_osmesa_gives_identical_bytes(tmp_path, base):
     assert np.array_equal(read_png(tmp_path / "o.png").astype(int), base["shadow"])
 
 
-def test_time_prints_median_last_on_stderr(tmp_path):
+def test_time_prints_median_last_on_stdout(tmp_path):
     r = run_cli("render", "sphere", "--time", "3", "-o", tmp_path / "t.png")
     assert r.returncode == 0, r.stderr
-    last = r.stderr.strip().splitlines()[-1]
+    assert r.stderr == ""                       # stdout: what was asked; stderr: diagnostics only
+    last = r.stdout.strip().splitlines()[-1]
     assert last.startswith("median ") and last.endswith(" ms/frame")
     assert float(last.split()[1]) > 0
 

@@ -363,7 +363,7 @@ def test_auto_on_a_mesh_leaves_the_mesh_and_sizes_the_marker(tmp_path):
     r = run_cli("render", "sample:cube", "--tessellation", "auto", "--light", "1.5,1.5,1.5", "--size", "128x128",
                 "-o", tmp_path / "a.png")
     assert r.returncode == 0, r.stderr
-    assert r.stderr.startswith("tessellation (marker ") and "x" in r.stderr, r.stderr
+    assert r.stdout.startswith("tessellation (marker ") and "x" in r.stdout, r.stdout
 
 
 def test_degenerate_faces_are_skipped_and_counted_in_one_warning(tmp_path):

@@ -163,7 +163,7 @@ def test_cli_render_numpy_with_time(tmp_path):
     out = tmp_path / "s.png"
     r = run_cli("render", "sphere", "--backend", "numpy", "--size", "64x48", "--time", "2", "-o", out)
     assert r.returncode == 0, r.stderr
-    assert "ms/frame" in r.stderr and out.exists()
+    assert "ms/frame" in r.stdout and r.stderr == "" and out.exists()
     r = run_cli("render", "shadow", "--backend", "numpy", "--interpolation", "scanline", "--size", "64x64",
                 "-o", tmp_path / "t.png")
     assert r.returncode == 0, r.stderr

@@ -137,8 +137,8 @@ def test_cli_announces_the_choice_and_renders_with_it(tmp_path):
     auto, fixed = tmp_path / "auto.png", tmp_path / "fixed.png"
     r = run_cli("render", "specular", "--size", "256x256", "--tessellation", "auto", "-o", auto)
     assert r.returncode == 0, r.stderr
-    m = re.fullmatch(r"tessellation (\d+)x(\d+) \(marker (\d+)x(\d+)\)\n", r.stderr)
-    assert m, r.stderr
+    m = re.fullmatch(r"tessellation (\d+)x(\d+) \(marker (\d+)x(\d+)\)\n", r.stdout)
+    assert m and r.stderr == "", (r.stdout, r.stderr)
     r2 = run_cli("render", "specular", "--size", "256x256", "--tessellation", f"{m[1]}x{m[2]}", "--no-marker",
                  "-o", fixed)
     assert r2.returncode == 0, r2.stderr

@@ -86,7 +86,8 @@ def write_rgb8(path: str, rgb: np.ndarray) -> None:
 
 
 class Animation:
-    """One .gif or .mp4 file, streamed into a temporary file beside OUT and renamed at close()."""
+    """One .gif or .mp4 file, streamed into a temporary file beside OUT and renamed at close().
+    The temporary is made when the first frame is ready (a run killed before leaves nothing)."""
 
     float = False
     writers = 1   # one stream: frames go in order
@@ -96,10 +97,20 @@ class Animation:
         self.ext = self.path.suffix.lower()
         if self.ext == ".mp4" and (width % 2 or height % 2):
             raise UsageError(f"cannot write {path}: H.264 needs an even width and height, got {width}x{height}")
+        try:                         # the writer's libraries, checked before any rendering
+            import imageio.v2  # noqa: F401
+            if self.ext == ".mp4":
+                import imageio_ffmpeg
+                imageio_ffmpeg.get_ffmpeg_exe()
+        except (ImportError, RuntimeError) as e:
+            raise UsageError(f"cannot write {path}: {' '.join(str(e).split())}") from None
+        self._file = self.writer = None
+
+    def _open(self) -> None:
+        import imageio.v2 as iio
         self._file = files.atomic(self.path)
         tmp = self._file.__enter__()
         try:
-            import imageio.v2 as iio
             if self.ext == ".gif":
                 self.writer = iio.get_writer(tmp, format="GIF", mode="I", duration=1000 / FPS, loop=0)
             else:
@@ -107,9 +118,12 @@ class Animation:
                                              quality=8, macro_block_size=2, pixelformat="yuv420p")
         except (ImportError, OSError, RuntimeError, ValueError) as e:   # no ffmpeg, no pillow
             self._file.__exit__(type(e), e, None)
-            raise UsageError(f"cannot write {path}: {' '.join(str(e).split())}") from None
+            self._file = None
+            raise UsageError(f"cannot write {self.path}: {' '.join(str(e).split())}") from None
 
     def write(self, index: int, image: Image) -> None:
+        if self._file is None:
+            self._open()
         self.writer.append_data(rgb8(image))
 
     def close(self) -> None:
@@ -118,9 +132,11 @@ class Animation:
         except BaseException as e:
             self._file.__exit__(type(e), e, None)
             raise
-        self._file.__exit__(None, None, None)             # publish
+        self._file.__exit__(None, None, None)             # verify and publish
 
     def abort(self) -> None:
+        if self._file is None:
+            return
         try:
             self.writer.close()
         except (OSError, RuntimeError, ValueError):        # a stream that broke already
@@ -209,5 +225,5 @@ def run_sweep(args: argparse.Namespace, scene: Scene) -> int:
         output.abort()
         raise
     print(f"sweep {stats['frames']} frames: {stats['ms_per_frame']:.2f} ms/frame "
-          f"(rendering alone {stats['render_ms']:.2f} ms/frame)", file=sys.stderr)
+          f"(rendering alone {stats['render_ms']:.2f} ms/frame)")
     return 0

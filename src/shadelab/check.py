@@ -104,7 +104,7 @@ def run(args: argparse.Namespace) -> int:
     if (len(names) != 2 and not args.against) or not names or any(b not in BACKENDS for b in names):
         raise UsageError(f"--backends takes {wanted} of {', '.join(BACKENDS)} separated by commas, "
                          f"got {args.backends!r}")
-    scene = scene_for(args)
+    scene = scene_for(args, announce=not args.json)
     if args.against:
         target = read_rgb8(args.against)
         results = [against_image(scene, b, args.platform, target, args.against) for b in names]

@@ -7,13 +7,14 @@ and never an output file.
 from __future__ import annotations
 
 import argparse
+import signal
 import statistics
 import sys
 import time
 from typing import TYPE_CHECKING
 
 from shadelab import __version__
-from shadelab.errors import UsageError
+from shadelab.errors import Terminated, UsageError
 from shadelab.request import add_render_flags, parse_count, parse_sweep, scene_for
 
 if TYPE_CHECKING:
@@ -42,7 +43,7 @@ def build_parser() -> Parser:
                    help="render angulo = START, START+STEP, ... degrees (STOP excluded) to -o frames/%%03d.png, "
                         "out.gif or out.mp4")
     r.add_argument("--time", type=parse_count, metavar="N",
-                   help="render N more frames after the first and print the median ms/frame on stderr")
+                   help="render N more frames after the first and print the median ms/frame on stdout")
     r.add_argument("--strict", action="store_true",
                    help="exit 3 (the image still written) when the request falls into a known failure mode "
                         "(the `shadelab: warning:` lines; shadelab atlas measures them)")
@@ -82,7 +83,7 @@ def cmd_render(args: argparse.Namespace) -> int:
         out.abort()
         raise
     if args.time:
-        print(f"median {statistics.median(times):.2f} ms/frame", file=sys.stderr)
+        print(f"median {statistics.median(times):.2f} ms/frame")
     return 3 if warned and args.strict else 0
 
 
@@ -137,7 +138,20 @@ def _join_numeric_values(argv: list) -> list:
     return out
 
 
+def _terminate(signum: int, frame: object) -> None:
+    """SIGTERM and SIGINT: unwind (every temporary file goes on the way out); a second signal
+    during that is ignored."""
+    for sig in (signal.SIGTERM, signal.SIGINT):
+        signal.signal(sig, signal.SIG_IGN)
+    raise Terminated(signum)
+
+
 def main(argv: list[str] | None = None) -> int:
+    """Exit status: 0, 2 (bad input, one `shadelab: error:` line), 3 (--strict), a command's own
+    (check, compare: 1), 128 + N for signal N (SIGINT 130, SIGTERM 143)."""
+    import threading
+    own = threading.current_thread() is threading.main_thread()   # handlers: the main thread only
+    previous = {sig: signal.signal(sig, _terminate) for sig in (signal.SIGTERM, signal.SIGINT)} if own else {}
     try:
         argv = _join_numeric_values(list(sys.argv[1:] if argv is None else argv))
         args = build_parser().parse_args(argv)
@@ -148,6 +162,13 @@ def main(argv: list[str] | None = None) -> int:
     except UsageError as e:
         print(f"{PROG}: error: {e}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print(f"{PROG}: interrupted", file=sys.stderr)
-        return 130
+    except (KeyboardInterrupt, Terminated) as e:
+        signum = getattr(e, "signum", signal.SIGINT)
+        files = sys.modules.get("shadelab.files")
+        if files is not None:            # what a writer thread still had
+            files.remove_live_temporaries()
+        print(f"{PROG}: interrupted by {signal.Signals(signum).name}", file=sys.stderr)
+        return 128 + signum
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)

@@ -22,8 +22,9 @@ from functools import lru_cache
 import numpy as np
 
 from shadelab import geometry, glmath, meshes
+from shadelab.errors import UsageError
 from shadelab.geometry import Mesh
-from shadelab.scene import Scene
+from shadelab.scene import Scene, check_numbers
 
 
 @dataclass(frozen=True, eq=False)
@@ -258,8 +259,74 @@ def _v4(c) -> np.ndarray:
     return np.array(c + (1.0,) * (4 - len(c)), np.float32)
 
 
+# Every number a backend reads stays finite in float32 (shadelab.scene checks each input; these
+# bound what they make together): eye-space positions and the light within MAX_EYE, so that a
+# distance squared and summed (|VP|^2, normalize) stays finite; clip coordinates within MAX_CLIP,
+# so that clipping's differences and interpolations do.
+MAX_EYE = 1e18
+MAX_CLIP = 1e30
+
+
 def build_frame(s: Scene) -> Frame:
-    """Replay the chapter's paint body for scene s and record every draw with its state."""
+    """Replay the chapter's paint body for scene s and record every draw with its state; a
+    request whose numbers overflow float32 on the way is refused (`check_range`). The Scene is
+    checked in float32 again: the atlas, the bench and the sweep make theirs with dataclasses.replace."""
+    check_numbers(s)
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        try:
+            frame = _build_frame(s)
+        except np.linalg.LinAlgError:
+            raise UsageError("the modelview has no inverse in float32 (the camera's and the model's numbers "
+                             "are too far apart in magnitude)") from None
+        check_range(frame)
+    return frame
+
+
+def _corners(mesh: Mesh) -> np.ndarray:
+    """(8, 4) the homogeneous corners of the mesh's bounding box (cached in mesh.meta)."""
+    c = mesh.meta.get("bbox_corners")
+    if c is None:
+        P = np.asarray(mesh.positions, np.float64)
+        lo, hi = P.min(axis=0), P.max(axis=0)
+        c = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+        mesh.meta["bbox_corners"] = c
+    return c
+
+
+def check_range(frame: Frame) -> None:
+    """UsageError unless the frame's matrices and light are finite, the light (x, y, z / w) and
+    every lit draw within MAX_EYE in eye space, and every draw within MAX_CLIP in clip space.
+    The transforms are linear, so the bounding box's corners bound every vertex."""
+    light = frame.light
+    arrays = [frame.projection, frame.view, light.position, light.L, light.H]
+    for d in frame.draws:
+        arrays += [d.modelview, d.mvp, d.light0.position, d.light0.L, d.light0.H]
+        if d.normal_matrix is not None:
+            arrays.append(d.normal_matrix)
+    if not all(np.all(np.isfinite(a)) for a in arrays):
+        raise UsageError("the camera, light and model overflow float32 together (a matrix or the light "
+                         "in eye space is not finite)")
+    w = float(light.position[3])
+    point = np.abs(light.position[:3].astype(np.float64) / (w if w != 0 else 1.0))
+    if point.max() > MAX_EYE:
+        raise UsageError(f"light0 is {point.max():.3g} away in eye space, beyond {MAX_EYE:g}: its distances "
+                         "would overflow float32")
+    for d in frame.draws:
+        if len(d.mesh.positions) == 0:
+            continue
+        corners = _corners(d.mesh)
+        clip = np.abs(corners @ d.mvp.astype(np.float64).T).max()
+        if d.lit:
+            eye = np.abs(corners @ d.modelview.astype(np.float64).T)[:, :3].max()
+            if not eye <= MAX_EYE:
+                raise UsageError(f"the {d.name} reaches {eye:.3g} in eye space, beyond {MAX_EYE:g}: its "
+                                 "distances would overflow float32")
+        if not clip <= MAX_CLIP:
+            raise UsageError(f"the {d.name} reaches {clip:.3g} in clip space, beyond {MAX_CLIP:g} "
+                             "(float32 clipping would overflow)")
+
+
+def _build_frame(s: Scene) -> Frame:
     projection = glmath.perspective(s.fovy, s.width / s.height, s.near, s.far)
     view = glmath.look_at(s.eye, s.center, s.up)                 # Camera.OglViewTransformation()
     position = glmath.transform_point(view, s.light_position)    # iluminacion(): glLightfv

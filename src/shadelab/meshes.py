@@ -46,7 +46,7 @@ import numpy as np
 
 from shadelab.errors import UsageError
 from shadelab.geometry import Mesh
-from shadelab.scene import MESH_NORMALS, MESH_SUFFIXES, SAMPLE_PREFIX
+from shadelab.scene import MAX_COORDINATE, MESH_NORMALS, MESH_SUFFIXES, SAMPLE_PREFIX
 
 if TYPE_CHECKING:
     import trimesh
@@ -209,6 +209,7 @@ def read(path: str | os.PathLike) -> Polygons:
     if not np.all(np.isfinite(V[used])):
         bad = int(np.count_nonzero(~np.all(np.isfinite(V[used]), axis=1)))
         raise UsageError(f"mesh file {path}: {bad} vertices hold NaN or infinite coordinates")
+    check_coordinates(V[used], f"mesh file {path}")
     return polygons_from_triangles(str(path), V, F, FN, polygon_order=p.suffix.lower() in POLYGON_FORMATS)
 
 
@@ -404,6 +405,15 @@ def _indexed(key: np.ndarray, corner_N: np.ndarray, name: str, polys: Polygons) 
 # Scale, translate, fit to the unit sphere; the cached load with its one warning line
 # ---------------------------------------------------------------------------------------
 
+def check_coordinates(V: np.ndarray, what: str) -> None:
+    """Vertices reach GL in float32: at most scene.MAX_COORDINATE in magnitude (distances stay
+    finite in float32, as for the scene's own numbers)."""
+    far = float(np.abs(V).max()) if len(V) else 0.0
+    if not far <= MAX_COORDINATE:
+        raise UsageError(f"{what}: a vertex coordinate of {far:.3g} is beyond {MAX_COORDINATE:g} "
+                         "(distances would overflow float32)")
+
+
 def place(V: np.ndarray, scale: tuple = (1.0, 1.0, 1.0), translate: tuple = (0.0, 0.0, 0.0),
           fit: bool = False) -> np.ndarray:
     """V * scale + translate; with `fit`, first centred on its bounding box's centre and scaled
@@ -443,7 +453,12 @@ def _load(path: str, stamp: tuple, rule: str, crease: float | None, scale: tuple
           fit: bool) -> LoadedMesh:
     polys = read(path)
     if fit or scale != (1.0, 1.0, 1.0) or translate != (0.0, 0.0, 0.0):
-        polys = moved(polys, place(polys.positions, scale, translate, fit), scale)
+        V = place(polys.positions, scale, translate, fit)
+        check_coordinates(V, f"mesh {path} scaled and moved")
+        polys = moved(polys, V, scale)
+        if not np.all(polys.area > 0):
+            raise UsageError(f"mesh {path} scaled by {scale}: {int(np.count_nonzero(polys.area <= 0))} polygons "
+                             "have no area left in float32")
     if crease is not None and rule in ("face", "file"):
         raise UsageError(f"crease applies to the averaged normals (chapter, angle, area), not to normals = \"{rule}\"")
     mesh, cancelled = vertex_normals(polys, rule, crease)

@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 import math
 import re
+import struct
 from collections.abc import Callable
 from typing import TYPE_CHECKING
 
@@ -27,6 +28,7 @@ if TYPE_CHECKING:
     from shadelab.scene import Scene
 
 MAX_SWEEP_FRAMES = 10000   # --sweep-angle frames at most
+FLOAT32_TINY = 1.1754943508222875e-38   # the smallest normal float32 (scene.FLOAT32_TINY, without NumPy)
 
 # ------------------------------------------------------------------ value parsers
 
@@ -125,7 +127,17 @@ def parse_sweep(text: str) -> tuple:
         raise UsageError(f"--sweep-angle {text}: no angle from START towards STOP with this STEP")
     if count > MAX_SWEEP_FRAMES:
         raise UsageError(f"--sweep-angle {text}: {count} frames, at most {MAX_SWEEP_FRAMES}")
-    return tuple(start + k * step for k in range(count))
+    angles = tuple(start + k * step for k in range(count))
+    for a in angles[:2] + angles[-1:]:     # the extremes and the step: GL takes angulo as a float32
+        try:
+            a32 = struct.unpack("f", struct.pack("f", a))[0]
+        except OverflowError:
+            a32 = math.inf
+        if math.isinf(a32):
+            raise UsageError(f"--sweep-angle {text}: the angle {a:g} does not fit in float32")
+        if 0 < abs(a32) < FLOAT32_TINY:
+            raise UsageError(f"--sweep-angle {text}: the angle {a:g} is a subnormal number in float32")
+    return angles
 
 
 def parse_count(text: str) -> int:
@@ -214,8 +226,9 @@ def with_mesh_flags(scene: Scene, args: argparse.Namespace) -> Scene:
     return with_overrides(scene, mesh_normals=normals, mesh_crease=crease)
 
 
-def scene_for(args: argparse.Namespace) -> Scene:
-    """The scene named on the command line with the render flags applied."""
+def scene_for(args: argparse.Namespace, announce: bool = True) -> Scene:
+    """The scene named on the command line with the render flags applied; `announce`: print
+    what --tessellation auto chose on stdout (a command whose stdout is JSON passes False)."""
     from shadelab.scene import load_scene, with_overrides
 
     scene = load_scene(args.scene)
@@ -233,9 +246,10 @@ def scene_for(args: argparse.Namespace) -> Scene:
     budget = getattr(args, "error_budget", None)
     if budget is not None and not auto:
         raise UsageError("--error-budget applies to --tessellation auto only")
-    if auto:   # prints `tessellation SxT (marker SxT, floor NxN)` on stderr
+    if auto:   # prints `tessellation SxT (marker SxT, floor NxN)` on stdout
         from shadelab import tessellation
-        scene = tessellation.apply(scene, budget=tessellation.BUDGET if budget is None else budget / 100.0)
+        share = tessellation.BUDGET if budget is None else budget / 100.0
+        scene = tessellation.apply(scene, quiet=not announce, budget=share)
     scene = with_mesh_flags(scene, args)
     return scene
 

@@ -9,6 +9,8 @@ files restate each value the chapter relies on, with its source.
 from __future__ import annotations
 
 import math
+import os
+import stat
 import tomllib
 from dataclasses import dataclass, field, fields, replace
 from importlib import resources
@@ -26,6 +28,7 @@ VIEWERS = ("infinite", "local")
 INTERPOLATIONS = ("perspective", "scanline")  # GL smooth; the chapter's 5.3 scanline form (numpy backend)
 DEPTH_BITS = (16, 24)    # the depth buffer: GL_DEPTH_COMPONENT16 or 24 (GL_DEPTH24_STENCIL8 with the stencil)
 MAX_POLYGON_OFFSET = 1e4  # |factor| and |units| of glPolygonOffset
+MAX_SCENE_BYTES = 1 << 20  # a scene file is read whole up to 1 MiB (the shipped ones are under 4 KiB)
 BUILTIN = ("sphere", "shadow", "specular")
 MESH_NORMALS = ("chapter", "angle", "area", "face", "file")    # [mesh] normals (shadelab.meshes)
 MESH_SUFFIXES = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")   # read through trimesh
@@ -295,6 +298,12 @@ FLOAT32_MAX = float(np.finfo(np.float32).max)
 
 
 POSITIVE = ("fovy", "near", "far", "sphere_radius", "marker_radius", "floor_size")   # checked > 0 as read
+# Positions, sizes and directions: at most MAX_COORDINATE in magnitude, so that a difference of
+# two of them squared and summed over x, y, z (a distance, a normalisation) stays finite in float32
+# (3 x (2e18)^2 = 1.2e37 < 3.4e38)
+MAX_COORDINATE = 1e18
+GEOMETRIC = ("eye", "center", "up", "light_position", "sphere_radius", "marker_radius", "floor_height",
+             "floor_size", "shadow_lift", "mesh_translate", "mesh_scale")
 
 
 def check_float32(s: Scene) -> None:
@@ -316,12 +325,43 @@ def check_float32(s: Scene) -> None:
                                  "the GPU takes it as 0 and fixed-function GL does not; use 0 or a larger value")
             if f.name in POSITIVE and x32 == 0:
                 raise UsageError(f"{f.name} = {x:g} is 0 in float32, and it must be greater than 0")
+            if f.name in GEOMETRIC and x32 > MAX_COORDINATE:
+                raise UsageError(f"{f.name} = {x:g} is beyond {MAX_COORDINATE:g} in magnitude: its distances "
+                                 "would overflow float32")
+
+
+def check_view_float32(s: Scene) -> None:
+    """gluLookAt in float32 as GLU computes it (glmath.look_at): its normalize() leaves a vector
+    whose float32 length is 0 as it is, so the view direction and the side vector (view x up)
+    must keep a length in float32, or the view matrix is not a rotation."""
+    from shadelab import glmath
+
+    view = glmath.look_at(s.eye, s.center, s.up).astype(np.float64)
+    if not np.all(np.isfinite(view)):
+        raise UsageError("camera.eye, center and up overflow float32 in gluLookAt")
+    lengths = np.sqrt((view[:3, :3] ** 2).sum(axis=1))
+    if abs(lengths[2] - 1) > 1e-3:
+        raise UsageError("camera.eye and camera.center are too close in float32: the view direction has no length")
+    if abs(lengths[0] - 1) > 1e-3 or abs(lengths[1] - 1) > 1e-3:
+        raise UsageError("camera.up is parallel to the view direction in float32")
+
+
+def check_numbers(s: Scene) -> None:
+    """The float32 checks alone (shadelab.frame.build_frame runs them on every Scene, made by
+    validate or by dataclasses.replace): every number, near < far and the view, in float32."""
+    check_float32(s)
+    if not np.float32(s.near) < np.float32(s.far):
+        raise UsageError(f"camera.near ({s.near:g}) must be less than camera.far ({s.far:g}), in float32 too")
+    if sum(float(np.float32(k)) for k in s.attenuation) <= 0:
+        raise UsageError("light0.attenuation must not be all zero, in float32 too (the distance factor would be "
+                         "infinite)")
+    check_view_float32(s)
 
 
 def validate(s: Scene) -> Scene:
     """Checks that span several values (single values are checked as they are read), and every
     value in float32."""
-    check_float32(s)
+    check_float32(s)                       # each number first: the message names it
     if s.near >= s.far:
         raise UsageError(f"camera.near ({s.near:g}) must be less than camera.far ({s.far:g})")
     forward = [c - e for c, e in zip(s.center, s.eye)]
@@ -331,9 +371,9 @@ def validate(s: Scene) -> Scene:
              forward[0] * s.up[1] - forward[1] * s.up[0])
     if sum(x * x for x in cross) == 0:
         raise UsageError("camera.up must not be parallel to the view direction")
-    if sum(float(np.float32(k)) for k in s.attenuation) <= 0:
-        raise UsageError("light0.attenuation must not be all zero, in float32 too (the distance factor would be "
-                         "infinite)")
+    if sum(s.attenuation) <= 0:
+        raise UsageError("light0.attenuation must not be all zero (the distance factor would be infinite)")
+    check_numbers(s)                       # the same checks in float32, as GL takes the numbers
     if s.mesh_crease is not None and s.mesh_normals in ("face", "file"):
         raise UsageError(f"mesh.crease applies to the averaged normals (chapter, angle, area), "
                          f"not to normals = {s.mesh_normals!r}")
@@ -355,6 +395,40 @@ def validate_shadow_fixes(s: Scene) -> Scene:
     return s
 
 
+def read_scene_file(path: str) -> str:
+    """The text of a scene file: a regular file (a FIFO, a device or a directory is refused
+    before anything is read: opened without blocking, checked by fstat) of at most
+    MAX_SCENE_BYTES, in UTF-8."""
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | os.O_CLOEXEC)
+    except OSError as e:
+        raise UsageError(f"cannot read scene file {path}: {e.strerror or e}") from None
+    try:
+        mode = os.fstat(fd).st_mode
+        if not stat.S_ISREG(mode):
+            kind = ("a directory" if stat.S_ISDIR(mode) else "a FIFO" if stat.S_ISFIFO(mode)
+                    else "a device" if stat.S_ISCHR(mode) or stat.S_ISBLK(mode) else "not a regular file")
+            raise UsageError(f"cannot read scene file {path}: it is {kind}, not a regular file")
+        chunks, size = [], 0
+        while size <= MAX_SCENE_BYTES:
+            chunk = os.read(fd, MAX_SCENE_BYTES + 1 - size)
+            if not chunk:
+                break
+            chunks.append(chunk)
+            size += len(chunk)
+        data = b"".join(chunks)
+    except OSError as e:
+        raise UsageError(f"cannot read scene file {path}: {e.strerror or e}") from None
+    finally:
+        os.close(fd)
+    if len(data) > MAX_SCENE_BYTES:
+        raise UsageError(f"scene file {path} is larger than {MAX_SCENE_BYTES} bytes")
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError:
+        raise UsageError(f"cannot read scene file {path}: not UTF-8 text") from None
+
+
 def load_scene(name_or_path: str) -> Scene:
     """A built-in scene by name (sphere, shadow, specular) or a TOML file by path."""
     if name_or_path.startswith(SAMPLE_PREFIX) or Path(name_or_path).suffix.lower() in MESH_SUFFIXES:
@@ -367,12 +441,7 @@ def load_scene(name_or_path: str) -> Scene:
         if path.suffix != ".toml":
             raise UsageError(f"unknown scene {name_or_path!r} (built-in: {', '.join(BUILTIN)}; a .toml file; "
                              f"or a mesh file: {', '.join(MESH_SUFFIXES)})")
-        try:
-            text = path.read_text(encoding="utf-8")
-        except OSError as e:
-            raise UsageError(f"cannot read scene file {name_or_path}: {e.strerror or e}") from None
-        except UnicodeDecodeError:
-            raise UsageError(f"cannot read scene file {name_or_path}: not UTF-8 text") from None
+        text = read_scene_file(name_or_path)
         origin = str(path)
     try:
         data = tomllib.loads(text)

@@ -36,7 +36,6 @@ corners are lit and the light falls off across it non-linearly, so one quad cann
 from __future__ import annotations
 
 import math
-import sys
 
 import numpy as np
 
@@ -247,7 +246,7 @@ def _with(s: Scene, **changes) -> Scene:
 
 
 def apply(s: Scene, quiet: bool = False, budget: float = BUDGET) -> Scene:
-    """The scene with the automatic tessellation, announced on stderr as
+    """The scene with the automatic tessellation, announced on stdout as
     `tessellation SxT (marker SxT, floor NxN)`; a mesh scene keeps its mesh as the file has it
     and gets the marker and the floor only."""
     t = choose(s, budget)
@@ -255,5 +254,5 @@ def apply(s: Scene, quiet: bool = False, budget: float = BUDGET) -> Scene:
         extra = [f"marker {t['marker_slices']}x{t['marker_stacks']}"] if s.marker and s.lighting else []
         extra += [f"floor {t['floor_subdivisions']}x{t['floor_subdivisions']}"] if s.floor else []
         grid = "" if s.mesh_path else f" {t['slices']}x{t['stacks']}"
-        print(f"tessellation{grid}" + (f" ({', '.join(extra)})" if extra else ""), file=sys.stderr)
+        print(f"tessellation{grid}" + (f" ({', '.join(extra)})" if extra else ""))
     return _with(s, **t)

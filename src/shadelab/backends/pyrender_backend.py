@@ -107,7 +107,7 @@ class PyrenderBackend:
         light = frame.light
         ambient = np.asarray(frame.Ia_model[:3], np.float64) + np.asarray(light.Ia[:3], np.float64)
         scene = pr.Scene(bg_color=np.asarray(frame.clear_color, np.float64), ambient_light=ambient)
-        scene.add(_Camera(frame.projection), pose=np.eye(4))
+        scene.add(_Camera(frame.projection, frame.camera.near, frame.camera.far), pose=np.eye(4))
         lit = any(d.lit for d in frame.draws)
         for d in frame.draws:
             if d.mesh.primitive != "triangles":
@@ -158,7 +158,8 @@ class PyrenderBackend:
         pr = self.pyrender
         P = np.c_[d.mesh.positions.astype(np.float64), np.ones(len(d.mesh.positions))]
         P = P @ d.modelview.astype(np.float64).T
-        P = P[:, :3] / P[:, 3:4]
+        with np.errstate(divide="ignore", invalid="ignore"):   # w = 0: a vertex level with the light goes to
+            P = P[:, :3] / P[:, 3:4]                           # infinity, as the peer has no homogeneous clip
         normals = np.tile([0, 0, 1.0], (len(P), 1)).astype(np.float32)
         prim = pr.Primitive(positions=P.astype(np.float32), normals=normals,
                             indices=np.ascontiguousarray(d.mesh.indices, np.uint32), material=self._material(d),
@@ -214,14 +215,17 @@ def window_depth(linear: np.ndarray, frame: Frame) -> np.ndarray:
 class _Camera:
     """Built lazily as a pyrender Camera subclass that returns the frame's projection verbatim."""
 
-    def __new__(cls, projection):
+    def __new__(cls, projection, z_near, z_far):
         import pyrender
 
         class FrameCamera(pyrender.camera.Camera):
             def __init__(self, P):
                 P = P.astype(np.float64)
-                near = P[2, 3] / (P[2, 2] - 1.0)
-                far = P[2, 3] / (P[2, 2] + 1.0)
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    near = P[2, 3] / (P[2, 2] - 1.0)
+                    far = P[2, 3] / (P[2, 2] + 1.0)
+                if not 0 < near < far < np.inf:    # far/near beyond float32's P[2][2] (it rounds to -1)
+                    near, far = z_near, z_far
                 super().__init__(znear=near, zfar=far)
                 self.P = P
 

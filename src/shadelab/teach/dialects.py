@@ -236,7 +236,7 @@ def run(args: argparse.Namespace) -> int:
         args.scene = args.uniforms
         if args.shading is None and args.program in ("gouraud", "phong", "flat"):
             args.shading = args.program         # the program's own shading, unless asked otherwise
-        print(dumps(scene_uniforms(scene_for(args), args.program, args.profile)), file=out)
+        print(dumps(scene_uniforms(scene_for(args, announce=False), args.program, args.profile)), file=out)
         return 0
     stages = dict(zip(shaders.STAGES, shaders.program_shaders(args.program, args.dialect, args.profile)))
     chosen = [args.stage] if args.stage else list(shaders.STAGES)
