@@ -15,6 +15,7 @@ partial animation file and no partial frame file.
 
 from __future__ import annotations
 
+import contextlib
 import queue
 import re
 import sys
@@ -37,6 +38,10 @@ if TYPE_CHECKING:
 
 FPS = 25
 ANIMATIONS = (".gif", ".mp4")
+# imageio's Pillow plugin keeps every GIF frame until close() and quantises them all there:
+# measured 4.5-4.9 bytes per pixel per frame before close, 5.7-6.2 at its peak (128x128 x 500,
+# 256x256 x 200 frames). MP4 (ffmpeg's pipe) and frame files stay flat.
+GIF_BYTES_PER_PIXEL = 7
 _PATTERN = re.compile(r"%0?\d*d")
 
 
@@ -92,11 +97,18 @@ class Animation:
     float = False
     writers = 1   # one stream: frames go in order
 
-    def __init__(self, path: str, width: int, height: int):
+    def __init__(self, path: str, width: int, height: int, frames: int = 1):
         self.path = files.check_writable(path)
         self.ext = self.path.suffix.lower()
         if self.ext == ".mp4" and (width % 2 or height % 2):
             raise UsageError(f"cannot write {path}: H.264 needs an even width and height, got {width}x{height}")
+        if self.ext == ".gif":
+            from shadelab.backends.numpy_backend import memory_available
+            need, (have, what) = GIF_BYTES_PER_PIXEL * width * height * frames, memory_available()
+            if need > have:
+                raise UsageError(f"cannot write {path}: a GIF holds all its {frames} frames of {width}x{height} in "
+                                 f"memory until the last, about {need / 2**30:.1f} GiB, and {max(have, 0) / 2**30:.1f} "
+                                 f"GiB is available ({what}): write .mp4 or frames/%04d.png")
         try:                         # the writer's libraries, checked before any rendering
             import imageio.v2  # noqa: F401
             if self.ext == ".mp4":
@@ -115,7 +127,8 @@ class Animation:
                 self.writer = iio.get_writer(tmp, format="GIF", mode="I", duration=1000 / FPS, loop=0)
             else:
                 self.writer = iio.get_writer(tmp, format="FFMPEG", fps=FPS, codec="libx264",
-                                             quality=8, macro_block_size=2, pixelformat="yuv420p")
+                                             quality=8, macro_block_size=2, pixelformat="yuv420p",
+                                             ffmpeg_log_level="quiet")   # stderr: ours only
         except (ImportError, OSError, RuntimeError, ValueError) as e:   # no ffmpeg, no pillow
             self._file.__exit__(type(e), e, None)
             self._file = None
@@ -124,12 +137,20 @@ class Animation:
     def write(self, index: int, image: Image) -> None:
         if self._file is None:
             self._open()
-        self.writer.append_data(rgb8(image))
+        try:
+            self.writer.append_data(rgb8(image))
+        except (OSError, RuntimeError, ValueError) as e:   # ffmpeg gone (a full disk, a file-size limit)
+            raise UsageError(f"cannot write {self.path}: {_first_line(e)}") from None
 
     def close(self) -> None:
         try:
             self.writer.close()
+        except (OSError, RuntimeError, ValueError) as e:   # Pillow writes the whole GIF here
+            _drop(self.writer, closed=True)
+            self._file.__exit__(OSError, OSError(getattr(e, "errno", 0) or 0, _first_line(e)), None)
+            raise                                          # (__exit__ raised UsageError already)
         except BaseException as e:
+            _drop(self.writer, closed=True)
             self._file.__exit__(type(e), e, None)
             raise
         self._file.__exit__(None, None, None)             # verify and publish
@@ -137,6 +158,7 @@ class Animation:
     def abort(self) -> None:
         if self._file is None:
             return
+        _drop(self.writer, closed=False)                   # no GIF encoded just to be removed
         try:
             self.writer.close()
         except (OSError, RuntimeError, ValueError):        # a stream that broke already
@@ -144,9 +166,30 @@ class Animation:
         self._file.__exit__(RuntimeError, RuntimeError("aborted"), None)   # remove the temporary
 
 
-def open_output(path: str, width: int, height: int) -> Animation | FrameFiles:
+def _first_line(e: BaseException) -> str:
+    if isinstance(e, OSError) and e.strerror:
+        return e.strerror
+    lines = [" ".join(line.split()) for line in str(e).splitlines() if line.strip()]
+    return (lines[0] if lines else type(e).__name__)[:200]
+
+
+def _drop(writer: Any, closed: bool) -> None:
+    """Forget the frames imageio's Pillow writer still holds (a GIF is encoded at close), and
+    with `closed` mark it closed, so that it does not try again when it is collected (and print
+    that failure on stderr). ffmpeg's writer marks itself closed before it closes."""
+    plugin = getattr(writer, "instance", None)
+    frames = getattr(plugin, "images_to_write", None)
+    if frames is not None:
+        frames.clear()
+    if closed and "closed" in vars(writer):
+        writer.closed = True
+        with contextlib.suppress(Exception):   # its file's close fails again on a full disk
+            plugin.close()
+
+
+def open_output(path: str, width: int, height: int, frames: int = 1) -> Animation | FrameFiles:
     if Path(path).suffix.lower() in ANIMATIONS:
-        return Animation(path, width, height)
+        return Animation(path, width, height, frames)
     if "%" in path:
         return FrameFiles(path)
     raise UsageError(f"-o {path}: --sweep-angle writes a frame pattern (frames/%03d.png) or a .gif or .mp4 file")
@@ -216,7 +259,7 @@ def run_sweep(args: argparse.Namespace, scene: Scene) -> int:
     angles = args.sweep_angle
     if not args.output:
         raise UsageError("--sweep-angle needs -o: a frame pattern (frames/%03d.png) or a .gif or .mp4 file")
-    output = open_output(args.output, scene.width, scene.height)
+    output = open_output(args.output, scene.width, scene.height, len(angles))
     try:
         backend = get_backend(args.backend, args.platform)
         stats = sweep(scene, angles, backend, output, progress=sys.stderr.isatty())

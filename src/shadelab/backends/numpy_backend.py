@@ -2,15 +2,91 @@
 
 No GL at all: the same Frame the GL backend draws goes through rasterizer.render, stage by
 stage, and comes back as an Image like every other backend's.
+
+Before it renders, the request's memory need is estimated (`memory_estimate`) and compared with
+what the process may still use (`memory_available`); a request beyond it is refused up front
+with both figures, in one line, rather than thrash or die of the OOM killer half-way.
 """
 
 from __future__ import annotations
+
+import os
+import resource
 
 import numpy as np
 
 from shadelab import rasterizer
 from shadelab.backends import Image
+from shadelab.errors import UsageError
 from shadelab.frame import Frame
+
+# Peak bytes of rasterizer.render + Image.to_uint8, measured with tracemalloc and ru_maxrss on
+# this rasterizer (scripts/bench-numpy measures its peak too). Two peaks, one after the other:
+# while the geometry stages run and the image is filled, at most 1300 bytes per triangle (131k,
+# 524k and 2.1M triangles of the sphere at 256, 512 and 1024 slices: 163, 655 and 2601 MiB;
+# phong's wider varyings 183 MiB at 256) beside the float32 RGBA image (16 per pixel); once the
+# triangles are gone, the 8-bit conversion's temporaries, 48 per pixel in all (4096x4096 with
+# the 50x50 sphere: 769 MiB); and the tiles' fixed batch. Each figure is rounded up: 8192x8192
+# with the 1024x1024 sphere is estimated at 3.8 GiB, measured at 3.1 GiB resident.
+BYTES_PER_TRIANGLE = 1400
+BYTES_PER_PIXEL_IMAGE = 16
+BYTES_PER_PIXEL_PEAK = 52
+BYTES_FIXED = 64 << 20
+
+
+def memory_estimate(frame: Frame) -> int:
+    """Bytes the numpy backend needs for this frame at its peak (an upper bound, see above)."""
+    triangles = sum(len(d.mesh.indices) for d in frame.draws)
+    pixels = frame.width * frame.height
+    return max(BYTES_PER_TRIANGLE * triangles + BYTES_PER_PIXEL_IMAGE * pixels,
+               BYTES_PER_PIXEL_PEAK * pixels) + BYTES_FIXED
+
+
+def memory_available() -> tuple[int, str]:
+    """(bytes, what limits them): the least of the kernel's MemAvailable, the cgroup's
+    memory.max less memory.current, and RLIMIT_AS / RLIMIT_DATA less what the process holds."""
+    limits = []
+    try:
+        with open("/proc/meminfo") as f:
+            info = {line.split(":")[0]: int(line.split()[1]) * 1024 for line in f if line.split()[1:]}
+        limits.append((info["MemAvailable"], "MemAvailable"))
+    except (OSError, KeyError, ValueError):
+        pass
+    try:
+        with open("/sys/fs/cgroup/memory.max") as f:
+            cap = f.read().strip()
+        if cap != "max":
+            with open("/sys/fs/cgroup/memory.current") as f:
+                limits.append((int(cap) - int(f.read()), "the cgroup's memory.max"))
+    except (OSError, ValueError):
+        pass
+    status = {}
+    try:
+        with open("/proc/self/status") as f:
+            status = {line.split(":")[0]: int(line.split()[1]) * 1024 for line in f
+                      if line.split()[1:2] and line.split()[1].isdigit()}
+    except OSError:
+        pass
+    for res, name, held in ((resource.RLIMIT_AS, "RLIMIT_AS (ulimit -v)", "VmSize"),
+                            (resource.RLIMIT_DATA, "RLIMIT_DATA (ulimit -d)", "VmData")):
+        soft = resource.getrlimit(res)[0]
+        if soft != resource.RLIM_INFINITY:
+            limits.append((soft - status.get(held, 0), name))
+    if not limits:
+        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_AVPHYS_PAGES"), "free pages"
+    return min(limits)
+
+
+def check_memory(frame: Frame) -> int:
+    """The estimate, or UsageError when it exceeds what is available."""
+    need = memory_estimate(frame)
+    have, what = memory_available()
+    if need > have:
+        triangles = sum(len(d.mesh.indices) for d in frame.draws)
+        raise UsageError(f"the numpy backend needs about {need / 2**30:.1f} GiB for {frame.width}x{frame.height} "
+                         f"with {triangles} triangles, and {max(have, 0) / 2**30:.1f} GiB is available ({what}): "
+                         "use --backend gl, a smaller --size or a coarser --tessellation")
+    return need
 
 
 class NumpyBackend:
@@ -20,6 +96,7 @@ class NumpyBackend:
         self.platform = platform          # no context to create: the platform does not matter
 
     def render(self, frame: Frame, float_target: bool = False) -> Image:
+        check_memory(frame)
         # IEEE arithmetic on vertices the clipper then drops (1/w at w = 0 behind the eye, a near
         # plane of 1e-30) is no news for the user: NumPy's RuntimeWarnings stay off stderr
         # (shadelab.frame.check_range keeps NaN and inf out of the frame itself)
