@@ -46,7 +46,7 @@ import numpy as np
 
 from shadelab.errors import UsageError
 from shadelab.geometry import Mesh
-from shadelab.scene import MAX_COORDINATE, MESH_NORMALS, MESH_SUFFIXES, SAMPLE_PREFIX
+from shadelab.scene import FLOAT32_TINY, MAX_COORDINATE, MESH_NORMALS, MESH_SUFFIXES, SAMPLE_PREFIX
 
 if TYPE_CHECKING:
     import trimesh
@@ -406,12 +406,19 @@ def _indexed(key: np.ndarray, corner_N: np.ndarray, name: str, polys: Polygons) 
 # ---------------------------------------------------------------------------------------
 
 def check_coordinates(V: np.ndarray, what: str) -> None:
-    """Vertices reach GL in float32: at most scene.MAX_COORDINATE in magnitude (distances stay
-    finite in float32, as for the scene's own numbers)."""
-    far = float(np.abs(V).max()) if len(V) else 0.0
+    """Vertices reach GL in float32, checked as the scene's own numbers are (scene.check_float32):
+    at most scene.MAX_COORDINATE in magnitude (distances stay finite), and none a subnormal
+    float32 (llvmpipe takes it as 0, fixed-function GL does not)."""
+    V = np.abs(np.asarray(V, np.float64))
+    far = float(V.max()) if V.size else 0.0
     if not far <= MAX_COORDINATE:
         raise UsageError(f"{what}: a vertex coordinate of {far:.3g} is beyond {MAX_COORDINATE:g} "
                          "(distances would overflow float32)")
+    V32 = V.astype(np.float32)
+    tiny = (V32 > 0) & (V32 < FLOAT32_TINY)
+    if tiny.any():
+        raise UsageError(f"{what}: {int(tiny.any(axis=-1).sum())} vertices have a subnormal float32 coordinate "
+                         f"(below {FLOAT32_TINY:.3g}): the GPU takes it as 0 and fixed-function GL does not")
 
 
 def place(V: np.ndarray, scale: tuple = (1.0, 1.0, 1.0), translate: tuple = (0.0, 0.0, 0.0),
@@ -456,9 +463,6 @@ def _load(path: str, stamp: tuple, rule: str, crease: float | None, scale: tuple
         V = place(polys.positions, scale, translate, fit)
         check_coordinates(V, f"mesh {path} scaled and moved")
         polys = moved(polys, V, scale)
-        if not np.all(polys.area > 0):
-            raise UsageError(f"mesh {path} scaled by {scale}: {int(np.count_nonzero(polys.area <= 0))} polygons "
-                             "have no area left in float32")
     if crease is not None and rule in ("face", "file"):
         raise UsageError(f"crease applies to the averaged normals (chapter, angle, area), not to normals = \"{rule}\"")
     mesh, cancelled = vertex_normals(polys, rule, crease)
