@@ -394,7 +394,7 @@ def catalogue():
           suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow,
                                  HealthCheck.data_too_large, HealthCheck.filter_too_much])
 @given(case=cases())
-def test_every_command_line_ends_in_an_image_or_one_error_line(capfd, case):
+def test_every_command_line_ends_in_a_picture_or_one_error_line(capfd, case):
     folder = Path(tempfile.mkdtemp(prefix="shadelab-fuzz-"))
     try:
         argv = materialise(case, folder)

@@ -134,7 +134,7 @@ def test_verify_finds_a_file_cut_short(tmp_path, name):
             files.verify(path)
 
 
-def test_openimageio_errors_are_one_line():
+def test_oiio_errors_are_one_line():
     assert files._oiio_error("Write error at position 1\nWrite error at position 2\n") == "Write error at position 1"
 
 
@@ -203,7 +203,7 @@ def test_a_signal_during_a_render_leaves_nothing(tmp_path, sig, status):
     assert list(tmp_path.iterdir()) == []
 
 
-def test_sigterm_while_the_image_is_written_removes_the_temporary(tmp_path):
+def test_sigterm_while_the_png_is_written_removes_the_temporary(tmp_path):
     """8192x8192 PNG: OpenImageIO takes a second or more to encode it; the signal is handled as
     soon as the write returns to Python, and the temporary goes."""
     p = popen("render", "sphere", "--size", "8192x8192", "-o", tmp_path / "a.png")
@@ -339,7 +339,7 @@ def test_a_scene_file_at_the_size_limit_is_read(tmp_path):
 
 # ------------------------------------------------------------------ concurrency
 
-def test_eight_runs_to_one_path_leave_one_whole_image(tmp_path):
+def test_eight_runs_to_one_path_leave_one_whole_png(tmp_path):
     out = tmp_path / "same.png"
     procs = [popen("render", "sphere", "--size", "96x96", "--angle", "30", "-o", out) for _ in range(8)]
     results = [p.communicate(timeout=300) + (p.returncode,) for p in procs]

@@ -303,26 +303,27 @@ def check_range(frame: Frame) -> None:
         arrays += [d.modelview, d.mvp, d.light0.position, d.light0.L, d.light0.H]
         if d.normal_matrix is not None:
             arrays.append(d.normal_matrix)
-    if not all(np.all(np.isfinite(a)) for a in arrays):
+    if not np.isfinite(np.concatenate([np.ravel(a) for a in arrays])).all():
         raise UsageError("the camera, light and model overflow float32 together (a matrix or the light "
                          "in eye space is not finite)")
     w = float(light.position[3])
-    point = np.abs(light.position[:3].astype(np.float64) / (w if w != 0 else 1.0))
-    if point.max() > MAX_EYE:
-        raise UsageError(f"light0 is {point.max():.3g} away in eye space, beyond {MAX_EYE:g}: its distances "
+    point = float(np.abs(light.position[:3].astype(np.float64) / (w if w != 0 else 1.0)).max())
+    if point > MAX_EYE:
+        raise UsageError(f"light0 is {point:.3g} away in eye space, beyond {MAX_EYE:g}: its distances "
                          "would overflow float32")
-    for d in frame.draws:
-        if len(d.mesh.positions) == 0:
-            continue
-        corners = _corners(d.mesh)
-        clip = np.abs(corners @ d.mvp.astype(np.float64).T).max()
-        if d.lit:
-            eye = np.abs(corners @ d.modelview.astype(np.float64).T)[:, :3].max()
-            if not eye <= MAX_EYE:
-                raise UsageError(f"the {d.name} reaches {eye:.3g} in eye space, beyond {MAX_EYE:g}: its "
-                                 "distances would overflow float32")
-        if not clip <= MAX_CLIP:
-            raise UsageError(f"the {d.name} reaches {clip:.3g} in clip space, beyond {MAX_CLIP:g} "
+    draws = [d for d in frame.draws if len(d.mesh.positions)]
+    if not draws:
+        return
+    corners = np.stack([_corners(d.mesh) for d in draws])                          # (D, 8, 4)
+    clip = np.abs(corners @ np.stack([d.mvp for d in draws]).astype(np.float64).transpose(0, 2, 1)).max(axis=(1, 2))
+    eye = np.abs(corners @ np.stack([d.modelview for d in draws]).astype(np.float64).transpose(0, 2, 1))
+    eye = eye[..., :3].max(axis=(1, 2))
+    for d, e, c in zip(draws, eye, clip):
+        if d.lit and not e <= MAX_EYE:
+            raise UsageError(f"the {d.name} reaches {e:.3g} in eye space, beyond {MAX_EYE:g}: its "
+                             "distances would overflow float32")
+        if not c <= MAX_CLIP:
+            raise UsageError(f"the {d.name} reaches {c:.3g} in clip space, beyond {MAX_CLIP:g} "
                              "(float32 clipping would overflow)")
 
 

@@ -297,6 +297,7 @@ FLOAT32_TINY = float(np.finfo(np.float32).tiny)     # 1.18e-38: smaller magnitud
 FLOAT32_MAX = float(np.finfo(np.float32).max)
 
 
+_FIELD_NAMES = tuple(f.name for f in fields(Scene))
 POSITIVE = ("fovy", "near", "far", "sphere_radius", "marker_radius", "floor_size")   # checked > 0 as read
 # Positions, sizes and directions: at most MAX_COORDINATE in magnitude, so that a difference of
 # two of them squared and summed over x, y, z (a distance, a normalisation) stays finite in float32
@@ -310,24 +311,35 @@ def check_float32(s: Scene) -> None:
     """Every number of a Scene reaches GL or float32 NumPy as a float32: it must stay finite; a
     value that float32 keeps only as a subnormal is refused (llvmpipe flushes those to 0 in its
     shaders, real fixed-function GL keeps them: the backends would disagree, e.g. shininess
-    1e-40 against 0); one that rounds to 0 is the 0 it then is, except where 0 is refused."""
-    for f in fields(Scene):
-        v = getattr(s, f.name)
+    1e-40 against 0); one that rounds to 0 is the 0 it then is, except where 0 is refused.
+    (All at once in NumPy first: this runs on every frame; the loop below names the culprit.)"""
+    names, xs = [], []
+    for name in _FIELD_NAMES:
+        v = getattr(s, name)
         for x in (v if isinstance(v, tuple) else (v,)):
-            if isinstance(x, bool) or not isinstance(x, (int, float)):
-                continue
-            x32 = abs(float(np.float32(x))) if abs(x) <= FLOAT32_MAX else math.inf
-            if not math.isfinite(x32):
-                raise UsageError(f"{f.name} = {x:g} does not fit in float32, the number GL takes "
-                                 f"(at most {FLOAT32_MAX:.3g})")
-            if 0 < x32 < FLOAT32_TINY:
-                raise UsageError(f"{f.name} = {x:g} is a subnormal number in float32 (below {FLOAT32_TINY:.3g}): "
-                                 "the GPU takes it as 0 and fixed-function GL does not; use 0 or a larger value")
-            if f.name in POSITIVE and x32 == 0:
-                raise UsageError(f"{f.name} = {x:g} is 0 in float32, and it must be greater than 0")
-            if f.name in GEOMETRIC and x32 > MAX_COORDINATE:
-                raise UsageError(f"{f.name} = {x:g} is beyond {MAX_COORDINATE:g} in magnitude: its distances "
-                                 "would overflow float32")
+            if not isinstance(x, bool) and isinstance(x, (int, float)):
+                names.append(name)
+                xs.append(x)
+    a = np.abs(np.array(xs, np.float64))
+    with np.errstate(over="ignore"):
+        a32 = a.astype(np.float32)
+    positive = np.array([n in POSITIVE for n in names])
+    geometric = np.array([n in GEOMETRIC for n in names])
+    if not np.any((a > FLOAT32_MAX) | ~np.isfinite(a32) | ((a32 > 0) & (a32 < FLOAT32_TINY))
+                  | (positive & (a32 == 0)) | (geometric & (a32 > MAX_COORDINATE))):
+        return
+    for name, x in zip(names, xs):
+        x32 = abs(float(np.float32(x))) if abs(x) <= FLOAT32_MAX else math.inf
+        if not math.isfinite(x32):
+            raise UsageError(f"{name} = {x:g} does not fit in float32, the number GL takes (at most {FLOAT32_MAX:.3g})")
+        if 0 < x32 < FLOAT32_TINY:
+            raise UsageError(f"{name} = {x:g} is a subnormal number in float32 (below {FLOAT32_TINY:.3g}): "
+                             "the GPU takes it as 0 and fixed-function GL does not; use 0 or a larger value")
+        if name in POSITIVE and x32 == 0:
+            raise UsageError(f"{name} = {x:g} is 0 in float32, and it must be greater than 0")
+        if name in GEOMETRIC and x32 > MAX_COORDINATE:
+            raise UsageError(f"{name} = {x:g} is beyond {MAX_COORDINATE:g} in magnitude: its distances "
+                             "would overflow float32")
 
 
 def check_view_float32(s: Scene) -> None:
