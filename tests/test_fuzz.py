@@ -559,3 +559,20 @@ def test_numpy_warnings_stay_off_stderr(tmp_path):
                         str(tmp_path / "o.png")], capture_output=True, text=True, env=e, timeout=300)
     assert r.returncode == 0, r.stderr
     assert all(re.match(r"shadelab: warning: ", line) for line in r.stderr.splitlines()), r.stderr
+
+
+@pytest.mark.parametrize("change,word", [({"shininess": 1e-40}, "subnormal"), ({"angle": 1e39}, "float32"),
+                                         ({"near": 1.0, "far": 1.00000001}, "float32"),
+                                         ({"light_position": (1e19, 0.0, 0.0, 1.0)}, "1e+18"),
+                                         ({"attenuation": (0.0, 0.0, 1e-46)}, "all zero")])
+def test_scenes_made_by_replace_are_checked_when_framed(change, word):
+    """The atlas, the bench and the sweep make Scenes with dataclasses.replace, past validate():
+    build_frame checks each in float32 again."""
+    import dataclasses
+
+    from shadelab.errors import UsageError
+    from shadelab.frame import build_frame
+    from shadelab.scene import load_scene
+
+    with pytest.raises(UsageError, match=re.escape(word)):
+        build_frame(dataclasses.replace(load_scene("sphere"), **change))
