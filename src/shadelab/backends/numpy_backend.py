@@ -18,5 +18,6 @@ class NumpyBackend:
         self.platform = platform          # no context to create: the platform does not matter
 
     def render(self, frame: Frame, float_target: bool = False) -> Image:
-        rgba = rasterizer.render(frame, float_target=float_target, interpolation=frame.interpolation)
-        return Image(rgba, 32 if float_target else 8)   # rasterizer.render is top row first
+        pixels = rasterizer.render(frame, float_target=float_target, interpolation=frame.interpolation)
+        # rasterizer.render is top row first: RGBA32F as float32, RGBA8 as its bytes
+        return Image(pixels, 32) if float_target else Image(u8=pixels, bits=8)

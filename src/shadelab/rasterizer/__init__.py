@@ -43,7 +43,7 @@ stays bounded at any size) and only the fragments that survive the depth test ar
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -63,8 +63,12 @@ DEPTH_MAX = (1 << 24) - 1        # GL_DEPTH_COMPONENT24 (GL_DEPTH_COMPONENT16: 6
 ORDER_BITS = 38                  # depth key = depth24 << ORDER_BITS | (ORDER_MASK - draw order)
 ORDER_MASK = (1 << ORDER_BITS) - 1
 EMPTY = np.iinfo(np.int64).max   # key of a pixel no fragment reached (depth cleared to 1.0)
-TILE = 256                       # pixels on a side of one tile
-MAX_CANDIDATES = 1 << 20         # candidate fragments per batch: bounds memory at any size
+# what is in flight at once, so that memory stays bounded at any size and tessellation
+MAX_PRIMITIVES = 1 << 16         # primitives of one batch through the geometry stages (1-6)
+MAX_ROWS = 1 << 16               # triangle rows spanned at once (stage 7)
+MAX_FRAGMENTS = 1 << 19          # fragments depth-tested at once (stage 7)
+MAX_SHADED = 1 << 18             # visible fragments shaded at once (stages 8-10)
+MAX_KEPT = 1 << 17               # raster triangles whose setup is kept for shading, not made again
 
 
 # ==========================================================================================
@@ -367,38 +371,40 @@ def setup_triangles(tris: np.ndarray, src: np.ndarray, width: int, height: int,
 
 
 # ==========================================================================================
-# 7. Rasterising a tile: coverage and the depth test
+# 7. Rasterising: the covered pixels, row by row, and the depth test
 # ==========================================================================================
 
-def candidate_pixels(bbox: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Every pixel of every bounding box (inclusive bounds x0, x1, y0, y1):
-    (which box, px, py), vectorised with repeat and arange."""
-    w = bbox[:, 1] - bbox[:, 0] + 1
-    h = bbox[:, 3] - bbox[:, 2] + 1
-    n = np.where((w > 0) & (h > 0), w * h, 0)
-    which = np.repeat(np.arange(len(bbox)), n)
-    start = np.repeat(np.cumsum(n) - n, n)
-    local = np.arange(which.size, dtype=np.int64) - start
-    wr = np.repeat(w, n)
-    row = local // wr
-    px = np.repeat(bbox[:, 0], n) + (local - row * wr)
-    py = np.repeat(bbox[:, 2], n) + row
-    return which, px, py, n
+def spans(setup: Setup, tri: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The covered pixels of raster triangles `tri` on each row y of their bounding boxes, as
+    one run x0..x1 per row: (triangle, y, x0, x1), x1 < x0 where the row has none.
 
-
-def edge_test(A: np.ndarray, B: np.ndarray, C: np.ndarray, X: np.ndarray, Y: np.ndarray,
-              counts: np.ndarray | None = None) -> np.ndarray:
-    """Inside (all three edge functions >= 0) for candidates at fixed-point X, Y. A, B, C are the
-    per-primitive coefficients (P, 3); with `counts`, primitive p owns the next counts[p]
-    candidates (repeat, faster than gathering), otherwise A, B, C are already per candidate."""
-    spread = (lambda c: np.repeat(c, counts)) if counts is not None else (lambda c: c)
-    e_all = None
+    A pixel centre (X, Y) = 256 (px, py) is inside where all three edge functions
+    E_k = A_k X + B_k Y + C_k are >= 0. On one row each edge bounds px on one side: from the
+    left where A_k > 0 (px >= ceil(r / a)), from the right where A_k < 0 (px <= floor(r / a)),
+    with a = 256 A_k and r = -(B_k Y + C_k); where A_k = 0 it keeps the whole row or none.
+    In integers, so the run holds exactly the centres whose three edge tests pass."""
+    b = setup.bbox[tri]
+    rows = np.where(b[:, 1] >= b[:, 0], np.maximum(b[:, 3] - b[:, 2] + 1, 0), 0)
+    row_tri = np.repeat(tri, rows)
+    y = np.arange(row_tri.size) + np.repeat(b[:, 2] - (np.cumsum(rows) - rows), rows)
+    x0, x1 = np.repeat(b[:, 0], rows), np.repeat(b[:, 1], rows)
+    Y = y * FIXED_ONE
     for k in range(3):
-        e = spread(A[:, k]) * X
-        e += spread(B[:, k]) * Y
-        e += spread(C[:, k])
-        e_all = e if e_all is None else (e_all | e)     # the sign bit of the OR: any negative
-    return e_all >= 0
+        a = setup.A[row_tri, k] * FIXED_ONE
+        r = -(setup.B[row_tri, k] * Y + setup.C[row_tri, k])       # E_k >= 0  <=>  a px >= r
+        divisor = np.where(a == 0, 1, a)
+        x0 = np.where(a > 0, np.maximum(x0, -(-r // divisor)), x0)
+        x1 = np.where(a < 0, np.minimum(x1, r // divisor), x1)
+        x1 = np.where((a == 0) & (r > 0), x0 - 1, x1)               # parallel to the row, outside
+    return row_tri, y, x0, x1
+
+
+def run_pixels(row_tri: np.ndarray, y: np.ndarray, x0: np.ndarray, x1: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Every pixel of every run: (triangle, px, py), vectorised with repeat and arange."""
+    n = np.maximum(x1 - x0 + 1, 0)
+    t = np.repeat(row_tri, n)
+    px = np.arange(t.size) + np.repeat(x0 - (np.cumsum(n) - n), n)
+    return t, px, np.repeat(y, n)
 
 
 def depth_to_unorm(z: np.ndarray, bits: int = 24) -> np.ndarray:
@@ -411,42 +417,6 @@ def depth_to_unorm(z: np.ndarray, bits: int = 24) -> np.ndarray:
         return np.rint(z * f32(DEPTH_MAX)).astype(np.int64)
     magic = (z * f32(65535 / 65536)).astype(f32) + f32(1 << (23 - 16))
     return (magic.view(np.int32) & 0xFFFF).astype(np.int64)
-
-
-def tile_fragments(setup: Setup, tile: tuple, lo: int = 0, hi: int | None = None,
-                   depth_bits: int = 24) -> Iterator[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
-    """The fragments of raster triangles lo..hi-1 that cover pixels of the tile, in batches of a
-    bounded size: (raster triangle, px, py, depth as the buffer's unsigned integer)."""
-    tx0, tx1, ty0, ty1 = tile                            # inclusive pixel bounds
-    b = setup.bbox
-    own = b[lo:hi]
-    hit = (own[:, 0] <= tx1) & (own[:, 1] >= tx0) & (own[:, 2] <= ty1) & (own[:, 3] >= ty0) \
-        & (own[:, 0] <= own[:, 1]) & (own[:, 2] <= own[:, 3])
-    ids = np.nonzero(hit)[0] + lo
-    if ids.size == 0:
-        return
-    boxes = np.stack([np.maximum(b[ids, 0], tx0), np.minimum(b[ids, 1], tx1),
-                      np.maximum(b[ids, 2], ty0), np.minimum(b[ids, 3], ty1)], axis=1)
-    sizes = (boxes[:, 1] - boxes[:, 0] + 1) * (boxes[:, 3] - boxes[:, 2] + 1)
-    # batches of primitives with a bounded number of candidates each
-    is_line = ~np.isnan(setup.line[ids, 0])
-    sizes = np.where(is_line, 3 * (boxes[:, 1] - boxes[:, 0] + boxes[:, 3] - boxes[:, 2] + 2), sizes)
-    ends = np.cumsum(sizes)
-    batch_of = ends // MAX_CANDIDATES
-    for batch in np.unique(batch_of):
-        sel = np.nonzero(batch_of == batch)[0]
-        tri, lin = ids[sel[~is_line[sel]]], ids[sel[is_line[sel]]]
-        which, px, py, counts = candidate_pixels(boxes[sel[~is_line[sel]]])
-        inside = edge_test(setup.A[tri], setup.B[tri], setup.C[tri], px * FIXED_ONE, py * FIXED_ONE, counts)
-        t, px, py = tri[which[inside]], px[inside], py[inside]
-        if lin.size:
-            which, lx, ly = lines.line_candidate_pixels(setup.line[lin], boxes[sel[is_line[sel]]])
-            lt = lin[which]
-            inside = edge_test(setup.A[lt], setup.B[lt], setup.C[lt], lx * FIXED_ONE, ly * FIXED_ONE)
-            t = np.concatenate([t, lt[inside]])
-            px, py = np.concatenate([px, lx[inside]]), np.concatenate([py, ly[inside]])
-        # depth at the pixel centre (and glPolygonOffset's, in float32), as an unsigned integer
-        yield t, px, py, depth_to_unorm(fragment_depth(setup, t, px, py) + setup.z_offset[t], depth_bits)
 
 
 def fragment_depth(setup: Setup, t: np.ndarray, px: np.ndarray, py: np.ndarray) -> np.ndarray:
@@ -466,29 +436,103 @@ def fragment_depth(setup: Setup, t: np.ndarray, px: np.ndarray, py: np.ndarray) 
     return z
 
 
-def rasterize_tile(setup: Setup, order: np.ndarray, tile: tuple, depth_bits: int = 24) -> np.ndarray:
-    """Depth keys of the tile's pixels after all draws: (th, tw) int64, EMPTY where nothing.
-
-    Each covered pixel's fragment gets the key depth << 38 | (ORDER_MASK - order): the
-    smallest key is the nearest fragment and, among equal depths, the one drawn last, which is
-    what GL_LEQUAL in draw order leaves in the depth buffer."""
-    tx0, tx1, ty0, ty1 = tile                            # inclusive pixel bounds
-    th, tw = ty1 - ty0 + 1, tx1 - tx0 + 1
-    best = np.full(th * tw, EMPTY, np.int64)
-    for t, px, py, z in tile_fragments(setup, tile, depth_bits=depth_bits):
-        key = (z << ORDER_BITS) | (ORDER_MASK - order[t])
-        np.minimum.at(best, (py - ty0) * tw + (px - tx0), key)
-    return best.reshape(th, tw)
+def chunks(sizes: np.ndarray, limit: int) -> list[slice]:
+    """Consecutive runs of items whose sizes add up to about `limit` (one item may pass it)."""
+    starts = np.cumsum(sizes) - sizes
+    cuts = (np.flatnonzero(np.diff(starts // limit)) + 1).tolist()
+    edges = [0, *cuts, len(sizes)]
+    return [slice(a, b) for a, b in zip(edges[:-1], edges[1:])]
 
 
-def visible_fragments(best: np.ndarray, order_to_raster: np.ndarray,
-                      tile: tuple) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The winners of the depth test: pixel coordinates and raster-triangle index."""
-    tx0, tx1, ty0, ty1 = tile
-    rows, cols = np.nonzero(best != EMPTY)
-    order = ORDER_MASK - (best[rows, cols] & ORDER_MASK)
-    return cols + tx0, rows + ty0, order_to_raster[order]
+def fragments(setup: Setup, depth_bits: int = 24) -> Iterator[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
+    """The fragments of every raster triangle of `setup`, in chunks of at most about
+    MAX_FRAGMENTS, each chunk's triangles after the last one's: (raster triangle, px, py, depth
+    as the buffer's unsigned integer)."""
+    b = setup.bbox
+    heights = np.maximum(b[:, 3] - b[:, 2] + 1, 0)
+    tame = tame_triangles(setup)
+    offset = setup.z_offset.any()                          # glPolygonOffset on some triangle
+    for tris in chunks(heights, MAX_ROWS):
+        ids = np.arange(len(heights))[tris]
+        row_tri, y, x0, x1 = spans(setup, ids[tame[ids]])
+        parts = [run_pixels(row_tri[rows], y[rows], x0[rows], x1[rows])
+                 for rows in chunks(np.maximum(x1 - x0 + 1, 0), MAX_FRAGMENTS)]
+        if not tame[ids].all():
+            parts.append(wild_pixels(setup, ids[~tame[ids]]))
+        for t, px, py in parts:
+            if t.size == 0:
+                continue
+            z = fragment_depth(setup, t, px, py)
+            if offset:                                     # glPolygonOffset's, in float32
+                z = z + setup.z_offset[t]
+            yield t, px, py, depth_to_unorm(z, depth_bits)
 
+
+def tame_triangles(setup: Setup) -> np.ndarray:
+    """(T,) bool: no edge function of the triangle can overflow int64 on the screen
+    (|A|, |B| < 2^31, |C| < 2^62), so that spans() gives exactly the pixel-by-pixel test. The
+    others have a vertex at w = 0 (a NaN window position; the fixed point is garbage)."""
+    lim = lambda v, bits: ((v > -(1 << bits)) & (v < (1 << bits))).all(axis=1)
+    return lim(setup.A, 31) & lim(setup.B, 31) & lim(setup.C, 62)
+
+
+def wild_pixels(setup: Setup, tri: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The pixel-by-pixel edge test (integers wrapping as they do) for triangles that are not
+    tame: every pixel of the bounding box, or the three nearest a line in each column or row."""
+    is_line = ~np.isnan(setup.line[tri, 0])
+    tri, lin = tri[~is_line], tri[is_line]
+    which, px, py, counts = candidate_pixels(setup.bbox[tri])
+    inside = edge_test(setup.A[tri], setup.B[tri], setup.C[tri], px * FIXED_ONE, py * FIXED_ONE, counts)
+    t, px, py = tri[which[inside]], px[inside], py[inside]
+    if lin.size:
+        which, lx, ly = lines.line_candidate_pixels(setup.line[lin], setup.bbox[lin])
+        lt = lin[which]
+        inside = edge_test(setup.A[lt], setup.B[lt], setup.C[lt], lx * FIXED_ONE, ly * FIXED_ONE)
+        t, px, py = np.concatenate([t, lt[inside]]), np.concatenate([px, lx[inside]]), np.concatenate([py, ly[inside]])
+    return t, px, py
+
+
+def candidate_pixels(bbox: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Every pixel of every bounding box (inclusive bounds x0, x1, y0, y1):
+    (which box, px, py, pixels per box), vectorised with repeat and arange."""
+    w = bbox[:, 1] - bbox[:, 0] + 1
+    h = bbox[:, 3] - bbox[:, 2] + 1
+    n = np.where((w > 0) & (h > 0), w * h, 0)
+    which = np.repeat(np.arange(len(bbox)), n)
+    local = np.arange(which.size, dtype=np.int64) - np.repeat(np.cumsum(n) - n, n)
+    wr = np.repeat(w, n)
+    row = local // wr
+    return which, np.repeat(bbox[:, 0], n) + (local - row * wr), np.repeat(bbox[:, 2], n) + row, n
+
+
+def edge_test(A: np.ndarray, B: np.ndarray, C: np.ndarray, X: np.ndarray, Y: np.ndarray,
+              counts: np.ndarray | None = None) -> np.ndarray:
+    """Inside (all three edge functions >= 0) for candidates at fixed-point X, Y. A, B, C are the
+    per-primitive coefficients (P, 3); with `counts`, primitive p owns the next counts[p]
+    candidates, otherwise A, B, C are already per candidate."""
+    spread = (lambda c: np.repeat(c, counts)) if counts is not None else (lambda c: c)
+    e_all = None
+    for k in range(3):
+        e = spread(A[:, k]) * X
+        e += spread(B[:, k]) * Y
+        e += spread(C[:, k])
+        e_all = e if e_all is None else (e_all | e)     # the sign bit of the OR: any negative
+    return e_all >= 0
+
+
+def depth_test(best: np.ndarray, setup: Setup, first: int, width: int, depth_bits: int = 24) -> None:
+    """GL_LEQUAL in draw order for every fragment at once: each covered pixel keeps the smallest
+    key depth << 38 | (ORDER_MASK - order), order = first + the raster triangle's index: the
+    nearest fragment and, among equal depths, the one drawn last, which is what a sequence of
+    GL_LEQUAL tests leaves in the depth buffer. best: (H W,) int64, EMPTY where nothing yet."""
+    for t, px, py, z in fragments(setup, depth_bits):
+        np.minimum.at(best, py * width + px, (z << ORDER_BITS) | (ORDER_MASK - first - t))
+
+
+def visible_fragments(best: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The winners of the depth test: flat pixel index py W + px and the winner's order."""
+    pix = np.flatnonzero(best != EMPTY)
+    return pix, ORDER_MASK - (best[pix] & ORDER_MASK)
 
 # ==========================================================================================
 # 8. Interpolation at pixel centres
@@ -588,13 +632,6 @@ def to_unorm8(rgba: np.ndarray) -> np.ndarray:
 # The whole pipeline for one frame
 # ==========================================================================================
 
-@dataclass
-class Prepared:
-    """A frame after the geometry stages (1-6): every draw's raster triangles in draw order."""
-    setup: Setup
-    draw_start: np.ndarray     # (D + 1,) raster-triangle index where each draw begins
-
-
 def beyond_one_clip_plane(draw: Draw) -> bool:
     """Whole-draw rejection: the corners of the mesh's bounding box all lie beyond one clip
     plane (by a margin), so every vertex does and no primitive of the draw can reach the screen
@@ -607,76 +644,111 @@ def beyond_one_clip_plane(draw: Draw) -> bool:
     return any(bool(np.all(clip @ plane.astype(np.float64) < -margin)) for plane in clipping.CLIP_PLANES)
 
 
-def geometry_stages(frame: Frame) -> Prepared:
-    """Stages 1-6 for every draw of the frame, concatenated in draw order."""
-    parts, starts, n = [], [0], 0
-    k = 6                                                   # widest varyings (phong: P, N)
-    for draw in frame.draws:
-        if beyond_one_clip_plane(draw):
-            starts.append(n)                                # an empty draw: nothing to raster
-            continue
-        clip, varyings = vertex_stage(frame, draw)
-        user = None
-        if draw.clip_plane is not None:                     # the user clip distance rides along
-            varyings = np.concatenate([varyings, clip_distances(draw)[:, None]], axis=1)
-            user = 4 + varyings.shape[1] - 1
-        prims = assemble_primitives(draw, clip, varyings)
-        if draw.mesh.primitive == "lines":
-            segs, src = clipping.clip_lines(prims)
-            s = lines.setup_lines(segs, src, frame.width, frame.height)
-        else:
-            tris, src = clipping.clip_polygons(prims, user)
-            if user is not None:
-                tris = np.delete(tris, user, axis=2)
-            offset = draw.polygon_offset
-            s = setup_triangles(tris, src, frame.width, frame.height,
-                                None if offset is None else (offset.factor, offset.units), frame.depth_bits)
-        pad = k - s.varyings.shape[2]
-        if pad:
-            s.varyings = np.concatenate([s.varyings, np.zeros(s.varyings.shape[:2] + (pad,))], axis=2)
-        parts.append(s)
-        n += len(s.prim)
-        starts.append(n)
-    fields = Setup.__dataclass_fields__
-    setup = Setup(**{name: np.concatenate([getattr(p, name) for p in parts]) if parts else None
-                     for name in fields})
-    return Prepared(setup, np.array(starts))
+@dataclass(frozen=True)
+class Batch:
+    """Primitives lo..hi-1 of draw d: the geometry in flight at once (MAX_PRIMITIVES at most)."""
+    d: int
+    lo: int
+    hi: int
 
 
-def tiles(width: int, height: int, size: int = TILE) -> Iterator[tuple[int, int, int, int]]:
-    for y0 in range(0, height, size):
-        for x0 in range(0, width, size):
-            yield x0, min(x0 + size, width) - 1, y0, min(y0 + size, height) - 1
+def batches(frame: Frame) -> list[Batch]:
+    """The frame's primitives in draw order, in batches, skipping draws that cannot reach the
+    screen: a draw of up to MAX_PRIMITIVES primitives is one batch, a larger one several."""
+    out = []
+    for d, draw in enumerate(frame.draws):
+        n = len(draw.mesh.indices)
+        if n and not beyond_one_clip_plane(draw):
+            out += [Batch(d, lo, min(lo + MAX_PRIMITIVES, n)) for lo in range(0, n, MAX_PRIMITIVES)]
+    return out
+
+
+def batch_draw(frame: Frame, batch: Batch) -> Draw:
+    """The draw itself, or for part of a large draw the same draw of that part: its primitives
+    and the vertices they use (each vertex's results do not depend on its neighbours)."""
+    draw = frame.draws[batch.d]
+    indices = draw.mesh.indices
+    if batch.lo == 0 and batch.hi == len(indices):
+        return draw
+    used, local = np.unique(indices[batch.lo:batch.hi], return_inverse=True)
+    m = draw.mesh
+    part = replace(m, positions=m.positions[used], normals=None if m.normals is None else m.normals[used],
+                   indices=local.reshape(-1, indices.shape[1]).astype(indices.dtype))
+    return replace(draw, mesh=part)
+
+
+def geometry_stages(frame: Frame, draw: Draw) -> Setup:
+    """Stages 1-6 for one draw (or a batch of its primitives): its raster triangles in order."""
+    clip, varyings = vertex_stage(frame, draw)
+    user = None
+    if draw.clip_plane is not None:                         # the user clip distance rides along
+        varyings = np.concatenate([varyings, clip_distances(draw)[:, None]], axis=1)
+        user = 4 + varyings.shape[1] - 1
+    prims = assemble_primitives(draw, clip, varyings)
+    if draw.mesh.primitive == "lines":
+        segs, src = clipping.clip_lines(prims)
+        return lines.setup_lines(segs, src, frame.width, frame.height)
+    tris, src = clipping.clip_polygons(prims, user)
+    if user is not None:
+        tris = np.delete(tris, user, axis=2)
+    offset = draw.polygon_offset
+    return setup_triangles(tris, src, frame.width, frame.height,
+                           None if offset is None else (offset.factor, offset.units), frame.depth_bits)
+
+
+def clear_image(frame: Frame, float_target: bool) -> np.ndarray:
+    """glClear: the colour buffer, (H, W, 4), RGBA8 (uint8) or RGBA32F, top row first."""
+    clear = np.asarray(frame.clear_color, np.float64)
+    if float_target:
+        return np.tile(clear.astype(f32), (frame.height, frame.width, 1))
+    return np.tile(to_unorm8(clear), (frame.height, frame.width, 1))
+
+
+def write_pixels(image: np.ndarray, pix: np.ndarray, rgba: np.ndarray, float_target: bool) -> None:
+    """Stage 10 for fragments at flat pixel index py W + px (GL's row 0 at the bottom of the
+    image, top row first)."""
+    H, W = image.shape[:2]
+    rows = H - 1 - pix // W
+    image.reshape(-1, 4)[rows * W + pix % W] = rgba if float_target else to_unorm8(rgba)
 
 
 def render(frame: Frame, float_target: bool = False, interpolation: str = "perspective") -> np.ndarray:
-    """The frame as (H, W, 4) float32 RGBA, top row first (8-bit values unless float_target)."""
+    """The frame as (H, W, 4) RGBA, top row first: uint8 (an RGBA8 target) or, with
+    float_target, float32 (RGBA32F).
+
+    The geometry goes through in batches (stages 1-6), each rasterised into the frame's depth
+    keys (stage 7) as it comes; then only the winners are shaded (stages 8-10), batch by batch,
+    with each batch's setup kept from the first pass when the frame is small (MAX_KEPT raster
+    triangles) and made again otherwise, so that memory stays bounded at any size."""
     if interpolation not in INTERPOLATIONS:
         raise ValueError(f"unknown interpolation {interpolation!r}")
-    W, H = frame.width, frame.height
-    prepared = geometry_stages(frame)
-    setup, draw_start = prepared.setup, prepared.draw_start
-    clear = np.asarray(frame.clear_color, np.float64)
-    image = np.empty((H, W, 4), f32)
-    image[:] = clear if float_target else to_unorm8(clear) / f32(255)
-    if setup.prim is None:                                  # nothing reached the screen
-        return image
+    image = clear_image(frame, float_target)
+    work = batches(frame)
     if fragment_ops.in_draw_order(frame):                   # stencil or blending: fragment by fragment
-        return fragment_ops.render(frame, prepared, image, float_target, interpolation)
-    n = len(setup.prim)
-    order = np.arange(n, dtype=np.int64)                    # raster triangles are in draw order
-    for tile in tiles(W, H):
-        best = rasterize_tile(setup, order, tile, frame.depth_bits)       # stage 7
-        px, py, t = visible_fragments(best, order, tile)
-        if t.size == 0:
+        return fragment_ops.render(frame, work, image, float_target, interpolation)
+    W = frame.width
+    best = np.full(frame.height * W, EMPTY, np.int64)
+    kept, first, n = {}, [], 0
+    for b in work:                                          # stages 1-7
+        setup = geometry_stages(frame, batch_draw(frame, b))
+        depth_test(best, setup, n, W, frame.depth_bits)
+        first.append(n)
+        n += len(setup.prim)
+        if n <= MAX_KEPT:
+            kept[b] = setup
+    pix, order = visible_fragments(best)
+    owner = np.searchsorted(first, order, side="right") - 1 if len(work) > 1 else np.zeros(len(pix), np.intp)
+    for i, b in enumerate(work):                            # stages 8-10, the winners of each batch
+        mine = np.flatnonzero(owner == i) if len(work) > 1 else slice(None)
+        if len(pix[mine]) == 0:
             continue
-        draw_of = np.searchsorted(draw_start, t, side="right") - 1
-        for d in np.unique(draw_of):
-            m = draw_of == d
-            draw = frame.draws[d]
-            rgba = shade(frame, draw, setup, t[m], px[m], py[m], interpolation)   # stages 8, 9
-            rows = H - 1 - py[m]                                          # GL y up -> top row first
-            image[rows, px[m]] = rgba if float_target else to_unorm8(rgba) / f32(255)  # stage 10
+        draw = frame.draws[b.d]
+        setup = kept[b] if b in kept else geometry_stages(frame, batch_draw(frame, b))
+        p, t = pix[mine], order[mine] - first[i]
+        for part in chunks(np.ones(len(p), np.int64), MAX_SHADED):
+            pp = p[part]
+            rgba = shade(frame, draw, setup, t[part], pp % W, pp // W, interpolation)
+            write_pixels(image, pp, rgba, float_target)
     return image
 
 

@@ -5,8 +5,9 @@ A side path of the rasterizer's spine (shadelab.rasterizer, stage 7). The spine 
 visibility for all draws at once on packed depth keys, which is exact while GL_LEQUAL is the
 only test. Once a draw tests or writes the stencil, or blends, a pixel's result depends on the
 order of its fragments: this path replays the frame draw by draw over real depth, stencil and
-colour buffers (a tile at a time), and a stencil or blending draw fragment by fragment in
-primitive order: the k-th fragment of every pixel at once, k = 0, 1, ...
+colour buffers (each draw's fragments in consecutive parts of bounded size), and a stencil or
+blending draw fragment by fragment in primitive order: the k-th fragment of every pixel at
+once, k = 0, 1, ...
 """
 
 from __future__ import annotations
@@ -15,11 +16,21 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from shadelab.rasterizer import EMPTY, ORDER_BITS, ORDER_MASK, depth_to_unorm, shade, tile_fragments, tiles, to_unorm8
+from shadelab.rasterizer import (
+    EMPTY,
+    ORDER_BITS,
+    ORDER_MASK,
+    batch_draw,
+    depth_to_unorm,
+    fragments,
+    geometry_stages,
+    shade,
+    to_unorm8,
+)
 
 if TYPE_CHECKING:
     from shadelab.frame import Blend, Draw, Frame, Stencil
-    from shadelab.rasterizer import Prepared, Setup
+    from shadelab.rasterizer import Batch, Setup
 
 f32 = np.float32
 
@@ -90,27 +101,21 @@ def blend_float(b: Blend, src: np.ndarray, dst: np.ndarray) -> np.ndarray:
 
 # ------------------------------------------------------------------------- one draw
 
-def fragments(setup: Setup, tile: tuple, lo: int, hi: int, depth_bits: int):
-    parts = list(tile_fragments(setup, tile, lo, hi, depth_bits))
-    if not parts:
-        return None
-    return [np.concatenate(c) for c in zip(*parts)]
-
-
 def depth_tested(frame: Frame, draw: Draw, setup: Setup, frags, buffers, interpolation: str) -> None:
     """A draw with GL_LEQUAL alone: within the draw, the nearest fragment (the last of equals)
-    is what a sequence of GL_LEQUAL tests leaves; it passes if it is not behind the buffer."""
+    is what a sequence of GL_LEQUAL tests leaves; it passes if it is not behind the buffer.
+    The draw's fragments may come in consecutive parts: each part after the last is the same."""
     t, px, py, z, pix = frags
     depth, color = buffers["depth"], buffers["color"]
     best = np.full(len(depth), EMPTY, np.int64)
     np.minimum.at(best, pix, (z << ORDER_BITS) | (ORDER_MASK - t))
-    pix = np.nonzero(best != EMPTY)[0]
+    pix = np.flatnonzero(best != EMPTY)
     zq, t = best[pix] >> ORDER_BITS, ORDER_MASK - (best[pix] & ORDER_MASK)
     ok = zq <= depth[pix]
     pix, zq, t = pix[ok], zq[ok], t[ok]
     depth[pix] = zq
-    tw = buffers["tw"]
-    rgba = shade(frame, draw, setup, t, buffers["tx0"] + pix % tw, buffers["ty0"] + pix // tw, interpolation)
+    W = buffers["width"]
+    rgba = shade(frame, draw, setup, t, pix % W, pix // W, interpolation)
     color[pix] = buffers["write"](rgba)
 
 
@@ -143,36 +148,29 @@ def in_primitive_order(frame: Frame, draw: Draw, setup: Setup, frags, buffers, i
 
 # ------------------------------------------------------------------------- the frame
 
-def render(frame: Frame, prepared: Prepared, image: np.ndarray, float_target: bool,
+def render(frame: Frame, work: list[Batch], image: np.ndarray, float_target: bool,
            interpolation: str = "perspective") -> np.ndarray:
-    """The frame draw by draw over depth, stencil and colour buffers, a tile at a time; fills
-    `image` (H, W, 4), top row first, cleared already, and returns it."""
-    setup, starts = prepared.setup, prepared.draw_start
-    H = frame.height
+    """The frame draw by draw over depth, stencil and colour buffers, each draw's batches in
+    order and their fragments in consecutive parts; fills `image` (H, W, 4), top row first,
+    cleared already, and returns it."""
+    W, H = frame.width, frame.height
     far = depth_to_unorm(np.ones(1, f32), frame.depth_bits)[0]              # glClearDepth(1)
-    clear = np.asarray(frame.clear_color, np.float64)
-    for tile in tiles(frame.width, H):
-        tx0, tx1, ty0, ty1 = tile
-        th, tw = ty1 - ty0 + 1, tx1 - tx0 + 1
-        buffers = {"tx0": tx0, "ty0": ty0, "tw": tw,
-                   "depth": np.full(th * tw, far, np.int64),
-                   "stencil": np.zeros(th * tw, np.int64)}                   # glClearStencil(0)
-        if float_target:
-            buffers.update(color=np.tile(clear.astype(f32), (th * tw, 1)), blend=blend_float,
-                           write=lambda rgba: np.asarray(rgba, f32))
-        else:
-            buffers.update(color=np.tile(to_unorm8(clear).astype(np.int64), (th * tw, 1)), blend=blend_unorm8,
-                           write=lambda rgba: to_unorm8(rgba).astype(np.int64))
-        for d, draw in enumerate(frame.draws):
-            frags = fragments(setup, tile, starts[d], starts[d + 1], frame.depth_bits)
-            if frags is None:
-                continue
-            t, px, py, z = frags
-            frags = (t, px, py, z, (py - ty0) * tw + (px - tx0))
+    buffers = {"width": W, "depth": np.full(W * H, far, np.int64),
+               "stencil": np.zeros(W * H, np.int64)}                        # glClearStencil(0)
+    clear = image[::-1].reshape(-1, 4)                                      # GL y up: row 0 at the bottom
+    if float_target:
+        buffers.update(color=clear.copy(), blend=blend_float, write=lambda rgba: np.asarray(rgba, f32))
+    else:
+        buffers.update(color=clear.astype(np.int64), blend=blend_unorm8,
+                       write=lambda rgba: to_unorm8(rgba).astype(np.int64))
+    for b in work:
+        draw = frame.draws[b.d]
+        setup = geometry_stages(frame, batch_draw(frame, b))
+        for t, px, py, z in fragments(setup, frame.depth_bits):
+            frags = (t, px, py, z, py * W + px)
             if draw.stencil is None and draw.blend is None:
                 depth_tested(frame, draw, setup, frags, buffers, interpolation)
             else:
                 in_primitive_order(frame, draw, setup, frags, buffers, interpolation)
-        color = buffers["color"].reshape(th, tw, 4)[::-1]                    # GL y up -> top row first
-        image[H - 1 - ty1:H - ty0, tx0:tx1 + 1] = color if float_target else color / f32(255)
+    image[:] = buffers["color"].reshape(H, W, 4)[::-1]                     # top row first
     return image

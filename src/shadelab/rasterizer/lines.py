@@ -1,6 +1,7 @@
 """One-pixel lines as llvmpipe draws them (lp_setup_line.c): the diamond-exit parallelogram,
-set up as two triangles for the spine's edge tests, and the candidate pixels of a long line.
-A side path of the rasterizer's spine (shadelab.rasterizer, stages 6 and 7).
+set up as two triangles for the spine's edge tests (a long line's rows each hold a run of a
+pixel or two), and the candidate pixels of a line tested pixel by pixel. A side path of the
+rasterizer's spine (shadelab.rasterizer, stages 6 and 7).
 """
 
 from __future__ import annotations
@@ -124,9 +125,9 @@ def setup_lines(segs: np.ndarray, src: np.ndarray, width: int, height: int) -> S
 
 
 def line_candidate_pixels(line: np.ndarray, bbox: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """A long line's bounding box is mostly empty: along its major axis take the three pixels
-    nearest the line in each column (x-major) or row (y-major); the edge tests then decide
-    exactly as for a triangle. line: (L, 5) x1, y1, x2, y2, x-major; bbox clipped to the tile."""
+    """The candidate pixels of a line whose halves the spine tests pixel by pixel (rasterizer.
+    wild: a vertex at w = 0): along its major axis the three pixels nearest the line in each
+    column (x-major) or row (y-major). line: (L, 5) x1, y1, x2, y2, x-major; bbox (L, 4)."""
     x_major = line[:, 4] == 1
     lo = np.where(x_major, bbox[:, 0], bbox[:, 2])
     hi = np.where(x_major, bbox[:, 1], bbox[:, 3])
