@@ -67,11 +67,34 @@ def refuse_fragment_state(frame: Any, backend: str, clip: bool = True) -> None:
 _instances: dict = {}
 
 
+def keep_freed_memory() -> None:
+    """Let glibc's malloc keep the memory a frame frees for the next frame: blocks up to 32 MiB
+    from the heap rather than fresh mmap()s, and up to 256 MiB of free heap kept rather than
+    given back. A frame allocates and frees arrays of a few MiB at every stage; with glibc's
+    defaults each of them comes back as new pages the kernel faults in and zeroes (measured
+    here: 8 of 40 ms of a 512x512 numpy frame in the kernel). Elsewhere (no glibc) nothing."""
+    import ctypes
+    import ctypes.util
+
+    try:
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
+        mallopt = libc.mallopt
+    except (OSError, AttributeError):
+        return
+    M_TRIM_THRESHOLD, M_TOP_PAD, M_MMAP_THRESHOLD = -1, -2, -3      # malloc.h
+    mallopt(M_MMAP_THRESHOLD, 32 << 20)
+    mallopt(M_TRIM_THRESHOLD, 256 << 20)
+    mallopt(M_TOP_PAD, 16 << 20)
+
+
 def get_backend(name: str, platform: str = "egl") -> Any:
-    """One backend instance per (name, platform) per process: contexts and buffers are reused."""
+    """One backend instance per (name, platform) per process: contexts and buffers are reused
+    (and, from the first, freed memory: keep_freed_memory)."""
     from shadelab.errors import UsageError
 
     key = (name, platform)
+    if not _instances:
+        keep_freed_memory()
     if key not in _instances:
         if name not in REGISTRY:
             raise UsageError(f"unknown backend {name!r} (choose from {', '.join(BACKENDS)})")

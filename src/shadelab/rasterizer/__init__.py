@@ -183,7 +183,7 @@ def assemble_primitives(draw: Draw, clip: np.ndarray, varyings: np.ndarray) -> n
     the last one (GL's default convention)."""
     made_by_clipper = np.zeros((len(clip), 1))
     vertices = np.concatenate([clip.astype(np.float64), varyings, made_by_clipper], axis=1)
-    prims = vertices[draw.mesh.indices.astype(np.intp)]
+    prims = np.take(vertices, draw.mesh.indices.astype(np.intp), axis=0)
     if PROGRAMS[draw.program].flat:
         prims[:, :, 4:-1] = prims[:, -1:, 4:-1]
     return prims
@@ -208,17 +208,17 @@ def viewport_transform(clip: np.ndarray, width: int, height: int,
     code fuses the multiply-add (lp_build_fmuladd: one rounding), while the vertices the
     clipper makes get theirs in C, rounded twice (draw_pipe_clip.c). The last bit matters where
     a line's end sits on the edge of its pixel's diamond."""
-    clip = clip.astype(f32)
+    clip = np.asarray(clip, f32)
     inv_w = f32(1.0) / clip[..., 3]                       # the perspective divide: 1/w once
     ndc = clip[..., :3] * inv_w[..., None]                 # normalised device coordinates
     scale = np.array([width / 2, height / 2, 0.5], f32)    # viewport (0, 0, W, H), depth range [0, 1]
     translate = scale
-    fused = (ndc.astype(np.float64) * scale + translate).astype(f32)   # exact product, one rounding
+    window = (ndc.astype(np.float64) * scale + translate).astype(f32)  # exact product, one rounding
     if made_by_clipper is not None:
-        window = np.where(np.asarray(made_by_clipper, bool)[..., None], ndc * scale + translate, fused)
-    else:
-        window = fused
-    return window.astype(f32), inv_w.astype(np.float64)
+        made = np.asarray(made_by_clipper) != 0
+        if made.any():
+            window[made] = ndc[made] * scale + translate   # rounded twice
+    return window, inv_w.astype(np.float64)
 
 
 # ==========================================================================================
@@ -243,32 +243,30 @@ class Setup:
     B: np.ndarray
     C: np.ndarray
     bbox: np.ndarray     # (T, 4) int64 inclusive pixel bounds x0, x1, y0, y1
-    z_plane: np.ndarray  # (T, 3) float64 z_w = a x + b y + c at pixel centres
+    z_plane: np.ndarray | None  # (T, 3) float64 z_w = a x + b y + c at pixel centres (None: depth_plane)
     weights: np.ndarray  # (T, 3, 3) float64 screen-linear weight planes of the 3 vertices
     inv_w: np.ndarray    # (T, 3) 1/w of the interpolation vertices
-    window: np.ndarray   # (T, 3, 3) window positions of the interpolation vertices
+    window: np.ndarray   # (T, 3, 3) float32 window positions of the interpolation vertices
     varyings: np.ndarray  # (T, 3, k)
     prim: np.ndarray     # (T,) index of the source primitive in its draw
-    line: np.ndarray     # (T, 5) for the halves of a line: x1, y1, x2, y2 (window), x-major; else NaN
+    line: np.ndarray | None  # (T, 5) for the halves of a line: x1, y1, x2, y2 (window), x-major; None: triangles
     z_offset: np.ndarray  # (T,) float32 glPolygonOffset's offset added to every fragment's z_w (0: off)
     z_coef: np.ndarray   # (T, 3) float32 llvmpipe's a0, dz/dx, dz/dy (NaN for lines: z_plane)
 
 
 def edge_functions(X: np.ndarray, Y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Integer edge functions of triangles with fixed-point vertices X, Y (T, 3), ordered so
-    that their area is positive, with the tie rule folded into C so that "inside" is E >= 0
-    for all three.
+    """Integer edge functions of triangles with fixed-point vertices X, Y (T, 3), edge k from
+    vertex k to k + 1, negated for a clockwise triangle (the same as taking its vertices in
+    the other order), with the tie rule folded into C so that "inside" is E >= 0 for all three.
 
     A pixel centre exactly on an edge belongs to the triangle whose left or bottom edge it is
     in GL window coordinates, y up (llvmpipe's "top-left" rule, lp_setup_tri.c, in its own
     y-down terms, as an FBO's row 0 is its top). Returns A, B, C (T, 3) and the twice-signed area (T,)."""
     area = (X[:, 1] - X[:, 0]) * (Y[:, 2] - Y[:, 0]) - (X[:, 2] - X[:, 0]) * (Y[:, 1] - Y[:, 0])
-    cw = area < 0                                     # make every triangle counter-clockwise
-    X = np.where(cw[:, None], X[:, [0, 2, 1]], X)
-    Y = np.where(cw[:, None], Y[:, [0, 2, 1]], Y)
     Xa, Ya = X, Y
-    Xb, Yb = np.roll(X, -1, axis=1), np.roll(Y, -1, axis=1)      # edge k runs from vertex k to k+1
-    dx, dy = Xb - Xa, Yb - Ya
+    Xb, Yb = X[:, [1, 2, 0]], Y[:, [1, 2, 0]]                  # edge k runs from vertex k to k+1
+    cw = np.where(area < 0, -1, 1)[:, None]                   # clockwise: each edge the other way
+    dx, dy = (Xb - Xa) * cw, (Yb - Ya) * cw
     # E_k(P) = cross(b - a, P - a) = dx (Y - Ya) - dy (X - Xa) > 0 on the inside
     A = -dy
     B = dx
@@ -286,10 +284,12 @@ def bounding_boxes(X: np.ndarray, Y: np.ndarray, width: int, height: int) -> np.
     a pixel centre (a multiple of 256) exactly on the left or bottom side is in, on the right
     or top side out."""
     adj = 0                                            # bottom_edge_rule off for an FBO
-    x0 = (X.min(axis=1) + FIXED_ONE - 1) >> FIXED_ORDER
-    x1 = ((X.max(axis=1) + FIXED_ONE - 1) >> FIXED_ORDER) - 1
-    y0 = (Y.min(axis=1) + FIXED_ONE - 1 + adj) >> FIXED_ORDER
-    y1 = ((Y.max(axis=1) + FIXED_ONE - 1 + adj) >> FIXED_ORDER) - 1
+    lo = lambda V: np.minimum(np.minimum(V[:, 0], V[:, 1]), V[:, 2])
+    hi = lambda V: np.maximum(np.maximum(V[:, 0], V[:, 1]), V[:, 2])
+    x0 = (lo(X) + FIXED_ONE - 1) >> FIXED_ORDER
+    x1 = ((hi(X) + FIXED_ONE - 1) >> FIXED_ORDER) - 1
+    y0 = (lo(Y) + FIXED_ONE - 1 + adj) >> FIXED_ORDER
+    y1 = ((hi(Y) + FIXED_ONE - 1 + adj) >> FIXED_ORDER) - 1
     return np.stack([np.maximum(x0, 0), np.minimum(x1, width - 1),
                      np.maximum(y0, 0), np.minimum(y1, height - 1)], axis=1)
 
@@ -357,17 +357,25 @@ def setup_triangles(tris: np.ndarray, src: np.ndarray, width: int, height: int,
     X, Y = snap_to_fixed(window[:, :, 0]), snap_to_fixed(window[:, :, 1])
     A, B, C, area = edge_functions(X, Y)
     live = area > 0
-    weights = barycentric_planes(window)
-    z = window[:, :, 2].astype(np.float64)
-    z_plane = (weights * z[:, :, None]).sum(axis=1)                     # z_w is screen-linear
+    varyings = tris[:, :, 4:-1]
+    if not live.all():
+        A, B, C, X, Y, window, inv_w, varyings, src = (
+            v[live] for v in (A, B, C, X, Y, window, inv_w, varyings, src))
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         w = setup_order(window, X, Y)
         z_coef = depth_coefficients(w)
-        z_offset = polygon_offset(w, *offset, depth_bits) if offset is not None else np.zeros(len(tris), f32)
-    return Setup(A[live], B[live], C[live], bounding_boxes(X, Y, width, height)[live],
-                 z_plane[live], weights[live], inv_w[live], window[live].astype(np.float64),
-                 tris[live, :, 4:-1], src[live], np.full((int(live.sum()), 5), np.nan), z_offset[live],
-                 z_coef[live])
+        z_offset = polygon_offset(w, *offset, depth_bits) if offset is not None else np.zeros(len(w), f32)
+    return Setup(A, B, C, bounding_boxes(X, Y, width, height), None, barycentric_planes(window), inv_w,
+                 window, np.ascontiguousarray(varyings), src, None, z_offset, z_coef)
+
+
+def depth_plane(setup: Setup, t: np.ndarray) -> np.ndarray:
+    """(F, 3) z_w = a x + b y + c of raster triangles t: z_w is screen-linear, the sum of each
+    vertex's z_w times its weight plane (a line's is kept in its setup)."""
+    if setup.z_plane is not None:
+        return np.take(setup.z_plane, t, axis=0)
+    z = np.take(setup.window, t, axis=0)[:, :, 2:3].astype(np.float64)
+    return (np.take(setup.weights, t, axis=0) * z).sum(axis=1)
 
 
 # ==========================================================================================
@@ -382,21 +390,32 @@ def spans(setup: Setup, tri: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.nda
     E_k = A_k X + B_k Y + C_k are >= 0. On one row each edge bounds px on one side: from the
     left where A_k > 0 (px >= ceil(r / a)), from the right where A_k < 0 (px <= floor(r / a)),
     with a = 256 A_k and r = -(B_k Y + C_k); where A_k = 0 it keeps the whole row or none.
-    In integers, so the run holds exactly the centres whose three edge tests pass."""
-    b = setup.bbox[tri]
+    The quotient is taken in float64 and put right in integers (div_floor), so the run holds
+    exactly the centres whose three edge tests pass."""
+    b = np.take(setup.bbox, tri, axis=0)
     rows = np.where(b[:, 1] >= b[:, 0], np.maximum(b[:, 3] - b[:, 2] + 1, 0), 0)
     row_tri = np.repeat(tri, rows)
     y = np.arange(row_tri.size) + np.repeat(b[:, 2] - (np.cumsum(rows) - rows), rows)
     x0, x1 = np.repeat(b[:, 0], rows), np.repeat(b[:, 1], rows)
     Y = y * FIXED_ONE
     for k in range(3):
-        a = setup.A[row_tri, k] * FIXED_ONE
-        r = -(setup.B[row_tri, k] * Y + setup.C[row_tri, k])       # E_k >= 0  <=>  a px >= r
+        a = np.take(setup.A[:, k], row_tri) * FIXED_ONE
+        r = -(np.take(setup.B[:, k], row_tri) * Y + np.take(setup.C[:, k], row_tri))   # E_k >= 0 <=> a px >= r
         divisor = np.where(a == 0, 1, a)
-        x0 = np.where(a > 0, np.maximum(x0, -(-r // divisor)), x0)
-        x1 = np.where(a < 0, np.minimum(x1, r // divisor), x1)
+        x0 = np.where(a > 0, np.maximum(x0, -div_floor(-r, divisor)), x0)          # ceil(r / a)
+        x1 = np.where(a < 0, np.minimum(x1, div_floor(r, divisor)), x1)            # floor(r / a)
         x1 = np.where((a == 0) & (r > 0), x0 - 1, x1)               # parallel to the row, outside
     return row_tri, y, x0, x1
+
+
+def div_floor(n: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """floor(n / d) of int64 arrays, exactly: the float64 quotient (n and d exact in float64 on
+    a tame triangle, |n| < 2^53), off by at most one, is put right by the sign of n - q d."""
+    q = np.floor(n / d).astype(np.int64)
+    e = n - q * d                                       # the remainder: 0 <= e < |d| (d > 0), or
+    q -= np.where(d > 0, e < 0, e > 0)                  # d < e <= 0 (d < 0) when q is right
+    q += np.where(d > 0, e >= d, e <= d)
+    return q
 
 
 def run_pixels(row_tri: np.ndarray, y: np.ndarray, x0: np.ndarray, x1: np.ndarray) -> tuple[np.ndarray, ...]:
@@ -425,13 +444,13 @@ def fragment_depth(setup: Setup, t: np.ndarray, px: np.ndarray, py: np.ndarray) 
     in float64 (which holds the product exactly) and then rounded to float32; this decides the
     ties between coplanar layers, such as the two halves of the flattened sphere. A line's (and a
     sliver's whose float32 area vanished) from its plane."""
-    c = setup.z_coef[t].astype(np.float64)
+    a0, dzdx, dzdy = (np.take(setup.z_coef[:, k], t).astype(np.float64) for k in range(3))
     with np.errstate(invalid="ignore"):
-        zx = (c[:, 1] * px + c[:, 0]).astype(f32)
-        z = (c[:, 2] * py + zx).astype(f32)
+        zx = (dzdx * px + a0).astype(f32)
+        z = (dzdy * py + zx).astype(f32)
     plane = ~np.isfinite(z)
     if plane.any():
-        zp = setup.z_plane[t[plane]]
+        zp = depth_plane(setup, t[plane])
         z[plane] = zp[:, 0] * (px[plane] + 0.5) + zp[:, 1] * (py[plane] + 0.5) + zp[:, 2]
     return z
 
@@ -458,7 +477,7 @@ def fragments(setup: Setup, depth_bits: int = 24) -> Iterator[tuple[np.ndarray, 
         parts = [run_pixels(row_tri[rows], y[rows], x0[rows], x1[rows])
                  for rows in chunks(np.maximum(x1 - x0 + 1, 0), MAX_FRAGMENTS)]
         if not tame[ids].all():
-            parts.append(wild_pixels(setup, ids[~tame[ids]]))
+            parts += wild_pixels(setup, ids[~tame[ids]])
         for t, px, py in parts:
             if t.size == 0:
                 continue
@@ -469,27 +488,33 @@ def fragments(setup: Setup, depth_bits: int = 24) -> Iterator[tuple[np.ndarray, 
 
 
 def tame_triangles(setup: Setup) -> np.ndarray:
-    """(T,) bool: no edge function of the triangle can overflow int64 on the screen
-    (|A|, |B| < 2^31, |C| < 2^62), so that spans() gives exactly the pixel-by-pixel test. The
-    others have a vertex at w = 0 (a NaN window position; the fixed point is garbage)."""
+    """(T,) bool: the triangle's edge functions stay far inside int64 and float64's exact
+    integers on the screen (|A|, |B| < 2^30, |C| < 2^52; a visible triangle's are below 2^23
+    and 2^45), so that spans() gives exactly the pixel-by-pixel test. The others have a vertex
+    at w = 0 (a NaN window position: the fixed point is garbage, the integers wrap)."""
     lim = lambda v, bits: ((v > -(1 << bits)) & (v < (1 << bits))).all(axis=1)
-    return lim(setup.A, 31) & lim(setup.B, 31) & lim(setup.C, 62)
+    return lim(setup.A, 30) & lim(setup.B, 30) & lim(setup.C, 52)
 
 
-def wild_pixels(setup: Setup, tri: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def wild_pixels(setup: Setup, tri: np.ndarray) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
     """The pixel-by-pixel edge test (integers wrapping as they do) for triangles that are not
-    tame: every pixel of the bounding box, or the three nearest a line in each column or row."""
-    is_line = ~np.isnan(setup.line[tri, 0])
-    tri, lin = tri[~is_line], tri[is_line]
-    which, px, py, counts = candidate_pixels(setup.bbox[tri])
-    inside = edge_test(setup.A[tri], setup.B[tri], setup.C[tri], px * FIXED_ONE, py * FIXED_ONE, counts)
-    t, px, py = tri[which[inside]], px[inside], py[inside]
-    if lin.size:
-        which, lx, ly = lines.line_candidate_pixels(setup.line[lin], setup.bbox[lin])
-        lt = lin[which]
-        inside = edge_test(setup.A[lt], setup.B[lt], setup.C[lt], lx * FIXED_ONE, ly * FIXED_ONE)
-        t, px, py = np.concatenate([t, lt[inside]]), np.concatenate([px, lx[inside]]), np.concatenate([py, ly[inside]])
-    return t, px, py
+    tame: every pixel of the bounding box, a band of rows at a time, or for the halves of a
+    line the three pixels nearest it in each column or row. Parts of (triangle, px, py)."""
+    parts = []
+    if setup.line is not None:
+        which, px, py = lines.line_candidate_pixels(setup.line[tri], setup.bbox[tri])
+        t = tri[which]
+        inside = edge_test(setup.A[t], setup.B[t], setup.C[t], px * FIXED_ONE, py * FIXED_ONE)
+        return [(t[inside], px[inside], py[inside])]
+    for i in tri.tolist():
+        x0, x1, y0, y1 = setup.bbox[i].tolist()
+        band = max(1, MAX_FRAGMENTS // max(x1 - x0 + 1, 1))
+        for y in range(y0, y1 + 1, band):
+            _, px, py, counts = candidate_pixels(np.array([[x0, x1, y, min(y + band - 1, y1)]]))
+            inside = edge_test(setup.A[i:i + 1], setup.B[i:i + 1], setup.C[i:i + 1],
+                               px * FIXED_ONE, py * FIXED_ONE, counts)
+            parts.append((np.full(int(inside.sum()), i), px[inside], py[inside]))
+    return parts
 
 
 def candidate_pixels(bbox: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -540,7 +565,7 @@ def visible_fragments(best: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def screen_weights(setup: Setup, t: np.ndarray, px: np.ndarray, py: np.ndarray) -> np.ndarray:
     """Screen-linear barycentric weights (F, 3) at the pixel centres (px + 0.5, py + 0.5)."""
-    w = setup.weights[t]
+    w = np.take(setup.weights, t, axis=0)
     return w[:, :, 0] * (px + 0.5)[:, None] + w[:, :, 1] * (py + 0.5)[:, None] + w[:, :, 2]
 
 
@@ -594,13 +619,14 @@ def interpolate(setup: Setup, t: np.ndarray, px: np.ndarray, py: np.ndarray,
     """The varyings (F, k) of the visible fragments at their pixel centres."""
     lam = screen_weights(setup, t, px, py)
     if interpolation == "scanline":
-        W = scanline_weights(setup.window[t], px, py)
-        W = np.where(np.isnan(W), lam, W)            # a line, or a scanline that only grazes a vertex
-        is_line = ~np.isnan(setup.line[t, 0])
-        W = np.where(is_line[:, None], lam, W)
+        if setup.line is not None:                   # a line: along its major axis, screen-linear
+            W = lam
+        else:
+            W = scanline_weights(np.take(setup.window, t, axis=0).astype(np.float64), px, py)
+            W = np.where(np.isnan(W), lam, W)        # a scanline that only grazes a vertex
     else:
-        W = perspective_weights(lam, setup.inv_w[t])
-    return np.einsum("fi,fik->fk", W, setup.varyings[t])  # @eq 5.3 5.4 intensities, or normals
+        W = perspective_weights(lam, np.take(setup.inv_w, t, axis=0))
+    return np.einsum("fi,fik->fk", W, np.take(setup.varyings, t, axis=0))  # @eq 5.3 5.4 intensities, or normals
 
 
 # ==========================================================================================
@@ -708,8 +734,11 @@ def write_pixels(image: np.ndarray, pix: np.ndarray, rgba: np.ndarray, float_tar
     """Stage 10 for fragments at flat pixel index py W + px (GL's row 0 at the bottom of the
     image, top row first)."""
     H, W = image.shape[:2]
-    rows = H - 1 - pix // W
-    image.reshape(-1, 4)[rows * W + pix % W] = rgba if float_target else to_unorm8(rgba)
+    at = (H - 1 - pix // W) * W + pix % W
+    if float_target:
+        image.reshape(-1, 4)[at] = rgba
+    else:                                                   # RGBA8: a pixel is 4 bytes, one uint32
+        image.reshape(-1).view(np.uint32)[at] = to_unorm8(rgba).view(np.uint32).ravel()
 
 
 def render(frame: Frame, float_target: bool = False, interpolation: str = "perspective") -> np.ndarray:
@@ -737,15 +766,16 @@ def render(frame: Frame, float_target: bool = False, interpolation: str = "persp
         if n <= MAX_KEPT:
             kept[b] = setup
     pix, order = visible_fragments(best)
-    owner = np.searchsorted(first, order, side="right") - 1 if len(work) > 1 else np.zeros(len(pix), np.intp)
+    owner = np.searchsorted(first, order, side="right") - 1
     for i, b in enumerate(work):                            # stages 8-10, the winners of each batch
-        mine = np.flatnonzero(owner == i) if len(work) > 1 else slice(None)
-        if len(pix[mine]) == 0:
+        mine = owner == i
+        p, t = np.compress(mine, pix), np.compress(mine, order) - first[i]
+        if p.size == 0:
             continue
         draw = frame.draws[b.d]
         setup = kept[b] if b in kept else geometry_stages(frame, batch_draw(frame, b))
-        p, t = pix[mine], order[mine] - first[i]
-        for part in chunks(np.ones(len(p), np.int64), MAX_SHADED):
+        for lo in range(0, len(p), MAX_SHADED):
+            part = slice(lo, lo + MAX_SHADED)
             pp = p[part]
             rgba = shade(frame, draw, setup, t[part], pp % W, pp // W, interpolation)
             write_pixels(image, pp, rgba, float_target)

@@ -19,7 +19,7 @@ CLIP_PLANES = np.array([[-1, 0, 0, 1], [1, 0, 0, 1],      # right, left:   -w <=
 
 def clip_distance(clip: np.ndarray, plane: np.ndarray) -> np.ndarray:
     """dot(clip, plane) in float32, summed left to right as Mesa's dot4 sums it."""
-    c = clip[..., :4].astype(f32)
+    c = np.asarray(clip[..., :4], f32)
     return ((c[..., 0] * plane[0] + c[..., 1] * plane[1]) + c[..., 2] * plane[2]) + c[..., 3] * plane[3]
 
 
@@ -27,8 +27,9 @@ def outcodes(clip: np.ndarray, user: int | None = None) -> np.ndarray:
     """Bit p set where a vertex lies outside clip plane p. clip: (..., 4 + ...); `user`: the
     column holding a user clip distance (bit 6, negative outside), or None."""
     code = np.zeros(clip.shape[:-1], np.int64)
+    c = np.asarray(clip[..., :4], f32)
     for p, plane in enumerate(CLIP_PLANES):
-        code |= (clip_distance(clip, plane) < 0) << p
+        code |= (clip_distance(c, plane) < 0) << p
     if user is not None:
         code |= (clip[..., user] < 0) << len(CLIP_PLANES)
     return code

@@ -110,7 +110,7 @@ def setup_lines(segs: np.ndarray, src: np.ndarray, width: int, height: int) -> S
     z = window[:, :, 2].astype(np.float64)
     z_plane = weights[:, 0] * z[:, 0, None] + weights[:, 1] * z[:, 1, None]
     vary = np.concatenate([segs[:, :, 4:-1], segs[:, :1, 4:-1]], axis=1)
-    win3 = np.concatenate([window, window[:, :1]], axis=1).astype(np.float64)
+    win3 = np.concatenate([window, window[:, :1]], axis=1)
     iw3 = np.concatenate([inv_w, inv_w[:, :1]], axis=1)
     # the two triangles of one line follow each other in draw order
     inter = np.stack([np.arange(n), np.arange(n) + n], axis=1).ravel()
