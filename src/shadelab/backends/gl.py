@@ -3,7 +3,11 @@
 Every render sets all the state it depends on (viewport, depth test and function, no
 culling, provoking vertex, line width, every uniform of every draw, and per draw its stencil,
 blending, polygon offset and clip plane, on or off), so the same Frame gives the same bytes
-whatever was rendered before in this context.
+whatever was rendered before in this context. Work that cannot change the image is not done:
+a draw wholly beyond one clip plane (rasterizer.beyond_one_clip_plane: the marker at the
+light, off-screen in the chapter's scenes) is not sent, and a uniform is written only when its
+value differs from the one this backend last wrote into that program (a program keeps its
+uniforms, and only this backend writes them), whatever frame or program ran in between.
 
 moderngl 5.13 wraps blending (blend_func), polygon offset (polygon_offset, which also enables
 GL_POLYGON_OFFSET_FILL when non-zero) and glEnable of any enum (enable_direct), but has no
@@ -24,6 +28,7 @@ from shadelab.backends import Image
 from shadelab.contexts import GLCalls, create_moderngl_context
 from shadelab.frame import Draw, Frame
 from shadelab.geometry import Mesh
+from shadelab.rasterizer import beyond_one_clip_plane
 from shadelab.scene import SPECULAR_MODELS
 
 # GL enums moderngl does not name (glcorearb.h)
@@ -50,6 +55,7 @@ class GLBackend:
         self.ctx = create_moderngl_context(platform)
         self.gl = GLCalls(self.ctx.extra["loader"])
         self.programs: dict[str, moderngl.Program] = {}
+        self.uniforms: dict[str, tuple[set, dict]] = {}   # program -> (its uniform names, last written)
         self.buffers = weakref.WeakKeyDictionary()   # Mesh -> (vbo_P, vbo_N | None, ibo)
         self.targets: dict = {}
 
@@ -65,6 +71,7 @@ class GLBackend:
                 lines = [x for x in lines if x not in ("GLSL Compiler failed", "GLSL Linker failed",
                                                          "vertex_shader", "fragment_shader")]
                 raise shaders.ShaderError(f"the {name} program does not build: " + "; ".join(lines)) from None
+            self.uniforms[name] = (set(self.programs[name]), {})
         return self.programs[name]
 
     def vao(self, program_name: str, mesh: Mesh) -> moderngl.VertexArray:
@@ -124,8 +131,13 @@ class GLBackend:
                 self.gl.glStencilMask(0xFF)
                 self.gl.glClearStencil(0)
                 self.gl.glClear(GL["GL_STENCIL_BUFFER_BIT"])
+            state = None                              # this render has set no draw's state yet
             for d in frame.draws:
-                self._fragment_state(d)
+                if beyond_one_clip_plane(d):          # no primitive can reach the screen
+                    continue
+                if (d.stencil, d.blend, d.polygon_offset, d.clip_plane) != state:
+                    self._fragment_state(d)           # as the previous draw left it otherwise
+                    state = (d.stencil, d.blend, d.polygon_offset, d.clip_plane)
                 self._draw(frame, d)
             data = fbo.read(components=4, dtype="f4" if float_target else "f1")
         if float_target:
@@ -160,9 +172,13 @@ class GLBackend:
 
     def _draw(self, frame: Frame, d: Draw) -> None:
         prog = self.program(d.program)
+        names, written = self.uniforms[d.program]
         for name, value in uniform_values(frame, d, self.profile).items():
-            if name in prog:
-                set_uniform(prog[name], value)
+            if name in names:
+                key = uniform_key(value)
+                if written.get(name) != key:          # the program holds it already otherwise
+                    set_uniform(prog[name], value)
+                    written[name] = key
         vao = self.vao(d.program, d.mesh)
         mode = moderngl.LINES if d.mesh.primitive == "lines" else moderngl.TRIANGLES
         vao.render(mode)
@@ -195,6 +211,18 @@ def uniform_values(frame: Frame, d: Draw, profile: str = "exact") -> dict:
                 "mesa_shininess0_quirk": d.program in ("gouraud", "flat"),
             })
     return values
+
+
+def uniform_key(value) -> tuple:
+    """What set_uniform would write, comparable: the kind and the value (arrays as float32 bytes)."""
+    if isinstance(value, np.ndarray) and value.dtype == np.float32:
+        return ("array", value.shape, value.tobytes())
+    if isinstance(value, (bool, np.bool_)):
+        return ("bool", bool(value))
+    if isinstance(value, (int, float, np.floating)):
+        return (type(value).__name__, value)
+    a = np.asarray(value, np.float32)
+    return ("array", a.shape, a.tobytes())
 
 
 def set_uniform(u, value) -> None:

@@ -42,6 +42,7 @@ stays bounded at any size) and only the fragments that survive the depth test ar
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
@@ -387,11 +388,10 @@ def spans(setup: Setup, tri: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.nda
     one run x0..x1 per row: (triangle, y, x0, x1), x1 < x0 where the row has none.
 
     A pixel centre (X, Y) = 256 (px, py) is inside where all three edge functions
-    E_k = A_k X + B_k Y + C_k are >= 0. On one row each edge bounds px on one side: from the
-    left where A_k > 0 (px >= ceil(r / a)), from the right where A_k < 0 (px <= floor(r / a)),
-    with a = 256 A_k and r = -(B_k Y + C_k); where A_k = 0 it keeps the whole row or none.
-    The quotient is taken in float64 and put right in integers (div_floor), so the run holds
-    exactly the centres whose three edge tests pass."""
+    E_k = A_k X + B_k Y + C_k are >= 0. On one row E_k = a px + n with a = 256 A_k and
+    n = B_k Y + C_k, so each edge bounds px on one side: px >= -floor(n / a) where a > 0,
+    px <= floor(n / -a) where a < 0; where a = 0 it keeps the whole row (n >= 0) or none.
+    In integers (div_floor), so the run holds exactly the centres whose three tests pass."""
     b = np.take(setup.bbox, tri, axis=0)
     rows = np.where(b[:, 1] >= b[:, 0], np.maximum(b[:, 3] - b[:, 2] + 1, 0), 0)
     row_tri = np.repeat(tri, rows)
@@ -400,22 +400,20 @@ def spans(setup: Setup, tri: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.nda
     Y = y * FIXED_ONE
     for k in range(3):
         a = np.take(setup.A[:, k], row_tri) * FIXED_ONE
-        r = -(np.take(setup.B[:, k], row_tri) * Y + np.take(setup.C[:, k], row_tri))   # E_k >= 0 <=> a px >= r
-        divisor = np.where(a == 0, 1, a)
-        x0 = np.where(a > 0, np.maximum(x0, -div_floor(-r, divisor)), x0)          # ceil(r / a)
-        x1 = np.where(a < 0, np.minimum(x1, div_floor(r, divisor)), x1)            # floor(r / a)
-        x1 = np.where((a == 0) & (r > 0), x0 - 1, x1)               # parallel to the row, outside
+        n = np.take(setup.B[:, k], row_tri) * Y + np.take(setup.C[:, k], row_tri)
+        q = div_floor(n, np.maximum(np.abs(a), 1))
+        x0 = np.where(a > 0, np.maximum(x0, -q), x0)
+        x1 = np.where(a < 0, np.minimum(x1, q), x1)
+        x1 = np.where((a == 0) & (n < 0), x0 - 1, x1)               # parallel to the row, outside
     return row_tri, y, x0, x1
 
 
 def div_floor(n: np.ndarray, d: np.ndarray) -> np.ndarray:
-    """floor(n / d) of int64 arrays, exactly: the float64 quotient (n and d exact in float64 on
-    a tame triangle, |n| < 2^53), off by at most one, is put right by the sign of n - q d."""
+    """floor(n / d) for int64 arrays, d > 0, exactly: the float64 quotient (n and d exact in
+    float64 on a tame triangle) is off by at most one, which the remainder n - q d puts right."""
     q = np.floor(n / d).astype(np.int64)
-    e = n - q * d                                       # the remainder: 0 <= e < |d| (d > 0), or
-    q -= np.where(d > 0, e < 0, e > 0)                  # d < e <= 0 (d < 0) when q is right
-    q += np.where(d > 0, e >= d, e <= d)
-    return q
+    e = n - q * d                                        # 0 <= e < d when q is right
+    return q + (e >= d) - (e < 0)
 
 
 def run_pixels(row_tri: np.ndarray, y: np.ndarray, x0: np.ndarray, x1: np.ndarray) -> tuple[np.ndarray, ...]:
@@ -661,13 +659,28 @@ def to_unorm8(rgba: np.ndarray) -> np.ndarray:
 def beyond_one_clip_plane(draw: Draw) -> bool:
     """Whole-draw rejection: the corners of the mesh's bounding box all lie beyond one clip
     plane (by a margin), so every vertex does and no primitive of the draw can reach the screen
-    (the marker at the light, off-screen in the sphere scene). The output does not change."""
-    P = draw.mesh.positions
-    lo, hi = P.min(axis=0).astype(np.float64), P.max(axis=0).astype(np.float64)
-    corners = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
-    clip = corners @ np.asarray(draw.mvp, np.float64).T
+    (the marker at the light, off-screen in the sphere scene). The output does not change.
+    The gl backend skips such a draw too."""
+    clip = bounding_box_corners(draw.mesh) @ np.asarray(draw.mvp, np.float64).T       # (8, 4)
     margin = 1e-4 * (np.abs(clip).max() + 1.0)
-    return any(bool(np.all(clip @ plane.astype(np.float64) < -margin)) for plane in clipping.CLIP_PLANES)
+    return bool((clip @ PLANES_BY_COLUMN < -margin).all(axis=0).any())
+
+
+PLANES_BY_COLUMN = clipping.CLIP_PLANES.T.astype(np.float64)     # (4, 6): clip @ planes, one column each
+
+
+_corners: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def bounding_box_corners(mesh) -> np.ndarray:
+    """(8, 4) float64: the corners of the mesh's bounding box, w = 1 (kept per mesh)."""
+    corners = _corners.get(mesh)
+    if corners is None:
+        P = mesh.positions
+        lo, hi = P.min(axis=0).astype(np.float64), P.max(axis=0).astype(np.float64)
+        corners = _corners[mesh] = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0])
+                                             for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+    return corners
 
 
 @dataclass(frozen=True)
