@@ -77,11 +77,14 @@ MAX_KEPT = 1 << 17               # raster triangles whose setup is kept for shad
 # ==========================================================================================
 
 def transform_vertices(M: np.ndarray, P: np.ndarray) -> np.ndarray:
-    """M @ vec4(P, 1) for every vertex, float32, summed as a shader sums it:
-    ((M0 x + M1 y) + M2 z) + M3 (the columns of M)."""
+    """M @ vec4(P, 1) for every vertex, (V, 4) float32, summed as a shader sums it:
+    ((M0 x + M1 y) + M2 z) + M3 (the columns of M), one component at a time (column-major)."""
     M = np.asarray(M, f32)
-    P = np.asarray(P, f32)
-    return ((P[:, 0:1] * M[:, 0] + P[:, 1:2] * M[:, 1]) + P[:, 2:3] * M[:, 2]) + M[:, 3]
+    x, y, z = (np.asarray(P[:, i], f32) for i in range(3))
+    out = np.empty((len(x), 4), f32, order="F")
+    for k in range(4):
+        out[:, k] = ((x * M[k, 0] + y * M[k, 1]) + z * M[k, 2]) + M[k, 3]
+    return out
 
 
 def lighting_normals(draw: Draw) -> np.ndarray:
@@ -95,7 +98,10 @@ def lighting_normals(draw: Draw) -> np.ndarray:
         return N.astype(np.float64)
     M = draw.normal_matrix if draw.normal_matrix is not None else glmath.normal_matrix(draw.modelview)
     # normal_matrix * N in float32, column by column as the shader sums it
-    return ((N[:, 0:1] * M[:, 0] + N[:, 1:2] * M[:, 1]) + N[:, 2:3] * M[:, 2]).astype(np.float64)
+    out = np.empty((len(N), 3), np.float64, order="F")
+    for k in range(3):
+        out[:, k] = (N[:, 0] * M[k, 0] + N[:, 1] * M[k, 1]) + N[:, 2] * M[k, 2]
+    return out
 
 
 def eye_positions(draw: Draw) -> np.ndarray:
@@ -128,6 +134,7 @@ def interpolated_color(frame: Frame, draw: Draw, varyings: np.ndarray) -> np.nda
 
 def lit_fragments(frame: Frame, draw: Draw, varyings: np.ndarray) -> np.ndarray:
     """glsl/phong.frag: 5.4 renormalises the interpolated normal and lights the fragment."""
+    varyings = np.asfortranarray(varyings)     # column by column: each step runs along the fragments
     P, N = varyings[:, :3], normalize(varyings[:, 3:6])  # @eq 5.4 the interpolated normal, unit again
     return light0_color(P, N, draw.light0, draw.material, frame.Ia_model,
                         frame.local_viewer, frame.specular_model)
@@ -209,16 +216,16 @@ def viewport_transform(clip: np.ndarray, width: int, height: int,
     code fuses the multiply-add (lp_build_fmuladd: one rounding), while the vertices the
     clipper makes get theirs in C, rounded twice (draw_pipe_clip.c). The last bit matters where
     a line's end sits on the edge of its pixel's diamond."""
-    clip = np.asarray(clip, f32)
-    inv_w = f32(1.0) / clip[..., 3]                       # the perspective divide: 1/w once
-    ndc = clip[..., :3] * inv_w[..., None]                 # normalised device coordinates
-    scale = np.array([width / 2, height / 2, 0.5], f32)    # viewport (0, 0, W, H), depth range [0, 1]
-    translate = scale
-    window = (ndc.astype(np.float64) * scale + translate).astype(f32)  # exact product, one rounding
-    if made_by_clipper is not None:
-        made = np.asarray(made_by_clipper) != 0
-        if made.any():
-            window[made] = ndc[made] * scale + translate   # rounded twice
+    c = np.moveaxis(np.asarray(clip, f32), -1, 0)           # x, y, z, w: one array each
+    inv_w = f32(1.0) / c[3]                                 # the perspective divide: 1/w once
+    made = None if made_by_clipper is None else np.asarray(made_by_clipper) != 0
+    window = np.empty(c.shape[1:] + (3,), f32, order="F")
+    # viewport (0, 0, W, H), depth range [0, 1]: scale = translate = W/2, H/2, 1/2
+    for k, scale in enumerate(f32(v) for v in (width / 2, height / 2, 0.5)):
+        ndc = c[k] * inv_w                                  # normalised device coordinates
+        window[..., k] = (ndc.astype(np.float64) * scale + scale).astype(f32)   # exact product, one rounding
+        if made is not None and made.any():
+            window[..., k][made] = ndc[made] * scale + scale  # rounded twice
     return window, inv_w.astype(np.float64)
 
 
@@ -562,17 +569,26 @@ def visible_fragments(best: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 # ==========================================================================================
 
 def screen_weights(setup: Setup, t: np.ndarray, px: np.ndarray, py: np.ndarray) -> np.ndarray:
-    """Screen-linear barycentric weights (F, 3) at the pixel centres (px + 0.5, py + 0.5)."""
-    w = np.take(setup.weights, t, axis=0)
-    return w[:, :, 0] * (px + 0.5)[:, None] + w[:, :, 1] * (py + 0.5)[:, None] + w[:, :, 2]
+    """Screen-linear barycentric weights (F, 3) at the pixel centres (x, y) = (px + 0.5,
+    py + 0.5): lambda_i = a_i x + b_i y + c_i."""
+    a, b, c = (np.take(setup.weights[:, :, k], t, axis=0) for k in range(3))
+    lam = a * (px + 0.5)[:, None]
+    lam += b * (py + 0.5)[:, None]
+    lam += c
+    return lam
 
 
 def perspective_weights(lam: np.ndarray, inv_w: np.ndarray) -> np.ndarray:
     """GL "smooth": interpolate a/w and 1/w linearly in the screen, then divide (GL 2.1
-    section 3.5.1, equation 3.6)."""
+    section 3.5.1, equation 3.6); where the sum is 0 (a degenerate triangle) the screen weights."""
     q = lam * inv_w
-    s = q.sum(axis=1, keepdims=True)
-    return np.divide(q, s, out=lam.copy(), where=s != 0)
+    s = (q[:, 0] + q[:, 1]) + q[:, 2]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        W = q / s[:, None]
+    flat = s == 0
+    if flat.any():
+        W[flat] = lam[flat]
+    return W
 
 
 def scanline_weights(window: np.ndarray, px: np.ndarray, py: np.ndarray) -> np.ndarray:
@@ -727,7 +743,9 @@ def geometry_stages(frame: Frame, draw: Draw) -> Setup:
     if draw.mesh.primitive == "lines":
         segs, src = clipping.clip_lines(prims)
         return lines.setup_lines(segs, src, frame.width, frame.height)
-    tris, src = clipping.clip_polygons(prims, user)
+    vertices = clip if user is None else np.concatenate([clip, varyings[:, -1:].astype(f32)], axis=1)
+    codes = np.take(clipping.outcodes(vertices, None if user is None else 4), draw.mesh.indices, axis=0)
+    tris, src = clipping.clip_polygons(prims, user, codes)
     if user is not None:
         tris = np.delete(tris, user, axis=2)
     offset = draw.polygon_offset

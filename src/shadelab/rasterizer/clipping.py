@@ -44,10 +44,13 @@ def lerp_from_outside(out_v: np.ndarray, in_v: np.ndarray, t: np.ndarray) -> np.
     return new
 
 
-def clip_polygons(prims: np.ndarray, user: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+def clip_polygons(prims: np.ndarray, user: int | None = None,
+                  codes: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Clip triangles against the view volume; returns (triangles (T', 3, C), source index).
     `user`: the column of prims with each vertex's gl_ClipDistance[0], clipped against after
     the six planes (Mesa's plane order), where it is negative; interpolated like a varying.
+    `codes`: the outcodes of prims' vertices (T, 3) where they are known already (made once
+    per vertex of the mesh).
 
     Triangles inside every plane pass untouched, triangles outside one plane with all three
     vertices are dropped, and the rest are clipped as polygons (Sutherland-Hodgman, one plane at
@@ -55,7 +58,8 @@ def clip_polygons(prims: np.ndarray, user: int | None = None) -> tuple[np.ndarra
     from the vertex outside towards the one inside (Mesa's draw_pipe_clip.c), and every varying
     is interpolated linearly in clip space, as GL specifies.
     """
-    codes = outcodes(prims, user)                            # (T, 3)
+    if codes is None:
+        codes = outcodes(prims, user)                        # (T, 3)
     inside = (codes == 0).all(axis=1)
     culled = (codes[:, 0] & codes[:, 1] & codes[:, 2]) != 0
     crossing = ~inside & ~culled
