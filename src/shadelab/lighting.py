@@ -158,9 +158,11 @@ def light0_color(P: np.ndarray, N: np.ndarray, light0: Light, material: Material
     Ia, Id, Is = (np.asarray(x, np.float64)[:3] for x in (light0.Ia, light0.Id, light0.Is))
     Ia_model = np.asarray(Ia_model, np.float64)[:3]
 
-    I = ambient(Ka[:3], Ia_model) + Ke[:3]                         # @eq 5.1.2 scene ambient (+ emission)
-    I = (d[..., None] * ambient(Ka[:3], Ia)) + I                   # @eq 5.1.2 the light's ambient
-    I = (d * lambert(N, L))[..., None] * (Kd[:3] * Id) + I         # @eq 5.1.1 5.1.3 diffuse, d
-    I = (d * highlight)[..., None] * (Ks[:3] * Is) + I             # @eq 5.2.H 5.2.R the highlight
-    alpha = np.broadcast_to(Kd[3], I.shape[:-1])[..., None]
-    return np.clip(np.concatenate([I, alpha], axis=-1), 0.0, 1.0)
+    # I channel first, (3, ...): each line runs along the points, R, G and B one row each
+    rgb = lambda c: np.asarray(c)[:3].reshape((3,) + (1,) * d.ndim)
+    I = rgb(ambient(Ka[:3], Ia_model) + Ke[:3])                    # @eq 5.1.2 scene ambient (+ emission)
+    I = d * rgb(ambient(Ka[:3], Ia)) + I                           # @eq 5.1.2 the light's ambient
+    I = (d * lambert(N, L)) * rgb(Kd[:3] * Id) + I                 # @eq 5.1.1 5.1.3 diffuse, d
+    I = (d * highlight) * rgb(Ks[:3] * Is) + I                     # @eq 5.2.H 5.2.R the highlight
+    alpha = np.broadcast_to(Kd[3], I.shape[1:])[None]
+    return np.clip(np.moveaxis(np.concatenate([I, alpha]), 0, -1), 0.0, 1.0)   # (..., 4)

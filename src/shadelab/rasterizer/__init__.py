@@ -449,15 +449,21 @@ def fragment_depth(setup: Setup, t: np.ndarray, px: np.ndarray, py: np.ndarray) 
     in float64 (which holds the product exactly) and then rounded to float32; this decides the
     ties between coplanar layers, such as the two halves of the flattened sphere. A line's (and a
     sliver's whose float32 area vanished) from its plane."""
-    a0, dzdx, dzdy = (np.take(setup.z_coef[:, k], t).astype(np.float64) for k in range(3))
     with np.errstate(invalid="ignore"):
-        zx = (dzdx * px + a0).astype(f32)
-        z = (dzdy * py + zx).astype(f32)
+        z = coefficient_depth(setup, t, px, py)
     plane = ~np.isfinite(z)
     if plane.any():
         zp = depth_plane(setup, t[plane])
         z[plane] = zp[:, 0] * (px[plane] + 0.5) + zp[:, 1] * (py[plane] + 0.5) + zp[:, 2]
     return z
+
+
+def coefficient_depth(setup: Setup, t: np.ndarray, px: np.ndarray, py: np.ndarray) -> np.ndarray:
+    """fma(dz/dy, y, fma(dz/dx, x, a0)) from the setup's coefficients, float32 (F,); not finite
+    where they are not (a line, a sliver) or where it overflows."""
+    a0, dzdx, dzdy = (np.take(setup.z_coef[:, k], t).astype(np.float64) for k in range(3))
+    zx = (dzdx * px + a0).astype(f32)
+    return (dzdy * py + zx).astype(f32)
 
 
 def chunks(sizes: np.ndarray, limit: int) -> list[slice]:
@@ -468,16 +474,18 @@ def chunks(sizes: np.ndarray, limit: int) -> list[slice]:
     return [slice(a, b) for a, b in zip(edges[:-1], edges[1:])]
 
 
-def fragments(setup: Setup, depth_bits: int = 24) -> Iterator[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
-    """The fragments of every raster triangle of `setup`, in chunks of at most about
-    MAX_FRAGMENTS, each chunk's triangles after the last one's: (raster triangle, px, py, depth
-    as the buffer's unsigned integer)."""
-    b = setup.bbox
+def fragments(setup: Setup, depth_bits: int = 24,
+              tri: np.ndarray | None = None) -> Iterator[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
+    """The fragments of the raster triangles `tri` of `setup` (default all, in order), in chunks
+    of at most about MAX_FRAGMENTS, each chunk's triangles after the last one's: (raster
+    triangle, px, py, depth as the buffer's unsigned integer)."""
+    tri = np.arange(len(setup.prim)) if tri is None else tri
+    b = np.take(setup.bbox, tri, axis=0)
     heights = np.maximum(b[:, 3] - b[:, 2] + 1, 0)
     tame = tame_triangles(setup)
     offset = setup.z_offset.any()                          # glPolygonOffset on some triangle
     for tris in chunks(heights, MAX_ROWS):
-        ids = np.arange(len(heights))[tris]
+        ids = tri[tris]
         row_tri, y, x0, x1 = spans(setup, ids[tame[ids]])
         parts = [run_pixels(row_tri[rows], y[rows], x0[rows], x1[rows])
                  for rows in chunks(np.maximum(x1 - x0 + 1, 0), MAX_FRAGMENTS)]
@@ -554,9 +562,20 @@ def depth_test(best: np.ndarray, setup: Setup, first: int, width: int, depth_bit
     """GL_LEQUAL in draw order for every fragment at once: each covered pixel keeps the smallest
     key depth << 38 | (ORDER_MASK - order), order = first + the raster triangle's index: the
     nearest fragment and, among equal depths, the one drawn last, which is what a sequence of
-    GL_LEQUAL tests leaves in the depth buffer. best: (H W,) int64, EMPTY where nothing yet."""
-    for t, px, py, z in fragments(setup, depth_bits):
-        np.minimum.at(best, py * width + px, (z << ORDER_BITS) | (ORDER_MASK - first - t))
+    GL_LEQUAL tests leaves in the depth buffer. best: (H W,) int64, EMPTY where nothing yet.
+
+    The minimum does not depend on the order, so the triangles facing the camera go first and
+    those facing away that cannot pass any more are dropped whole (early_z.py)."""
+    away = early_z.facing_away(setup) if setup.line is None else np.zeros(len(setup.prim), bool)
+    back = np.flatnonzero(away)
+    parts = [None]                                          # all at once
+    if early_z.worth_it(setup, back):
+        parts = [np.flatnonzero(~away), back]
+    for ids in parts:
+        if ids is back:
+            ids = ids[~early_z.hidden(best, setup, ids, width, depth_bits)]
+        for t, px, py, z in fragments(setup, depth_bits, ids):
+            np.minimum.at(best, py * width + px, (z << ORDER_BITS) | (ORDER_MASK - first - t))
 
 
 def visible_fragments(best: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -571,10 +590,11 @@ def visible_fragments(best: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def screen_weights(setup: Setup, t: np.ndarray, px: np.ndarray, py: np.ndarray) -> np.ndarray:
     """Screen-linear barycentric weights (F, 3) at the pixel centres (x, y) = (px + 0.5,
     py + 0.5): lambda_i = a_i x + b_i y + c_i."""
-    a, b, c = (np.take(setup.weights[:, :, k], t, axis=0) for k in range(3))
-    lam = a * (px + 0.5)[:, None]
-    lam += b * (py + 0.5)[:, None]
-    lam += c
+    x, y = px + 0.5, py + 0.5
+    lam = np.empty((len(t), 3), order="F")                  # column-major: one array per vertex
+    for i in range(3):
+        a, b, c = (np.take(setup.weights[:, i, k], t) for k in range(3))
+        lam[:, i] = (a * x + b * y) + c
     return lam
 
 
@@ -639,8 +659,13 @@ def interpolate(setup: Setup, t: np.ndarray, px: np.ndarray, py: np.ndarray,
             W = scanline_weights(np.take(setup.window, t, axis=0).astype(np.float64), px, py)
             W = np.where(np.isnan(W), lam, W)        # a scanline that only grazes a vertex
     else:
-        W = perspective_weights(lam, np.take(setup.inv_w, t, axis=0))
-    return np.einsum("fi,fik->fk", W, np.take(setup.varyings, t, axis=0))  # @eq 5.3 5.4 intensities, or normals
+        W = perspective_weights(lam, np.stack([np.take(setup.inv_w[:, i], t) for i in range(3)]).T)
+    vary = setup.varyings
+    out = np.empty((len(t), vary.shape[2]), order="F")
+    for k in range(vary.shape[2]):                          # each varying: sum_i W_i v_i
+        v0, v1, v2 = (np.take(vary[:, i, k], t) for i in range(3))
+        out[:, k] = (W[:, 0] * v0 + W[:, 1] * v1) + W[:, 2] * v2   # @eq 5.3 5.4 intensities, or normals
+    return out
 
 
 # ==========================================================================================
@@ -769,7 +794,7 @@ def write_pixels(image: np.ndarray, pix: np.ndarray, rgba: np.ndarray, float_tar
     if float_target:
         image.reshape(-1, 4)[at] = rgba
     else:                                                   # RGBA8: a pixel is 4 bytes, one uint32
-        image.reshape(-1).view(np.uint32)[at] = to_unorm8(rgba).view(np.uint32).ravel()
+        image.reshape(-1).view(np.uint32)[at] = np.ascontiguousarray(to_unorm8(rgba)).view(np.uint32).ravel()
 
 
 def render(frame: Frame, float_target: bool = False, interpolation: str = "perspective") -> np.ndarray:
@@ -814,4 +839,4 @@ def render(frame: Frame, float_target: bool = False, interpolation: str = "persp
 
 
 # the side paths build on the stages above
-from shadelab.rasterizer import fragment_ops, lines  # noqa: E402
+from shadelab.rasterizer import early_z, fragment_ops, lines  # noqa: E402
