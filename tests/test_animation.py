@@ -107,3 +107,28 @@ def test_parse_sweep_counts_like_range():
     assert parse_sweep("0:360:90") == (0.0, 90.0, 180.0, 270.0)
     assert parse_sweep("10:-20:-10") == (10.0, 0.0, -10.0)
     assert len(parse_sweep("0:1:0.1")) == 10
+
+
+@pytest.mark.parametrize("size", [(1, 1), (97, 61), (512, 512)])
+def test_sweep_png_frames_decode_to_the_framebuffer(tmp_path, size):
+    """The sweep's own PNG writer (ISA-L's deflate, rows unfiltered): a valid 8-bit RGB PNG that
+    OpenImageIO (libpng) reads back to the framebuffer's exact RGB, with the Software text."""
+    import OpenImageIO as oiio
+
+    from shadelab import animate
+    from shadelab.backends import get_backend
+    from shadelab.frame import build_frame
+
+    w, h = size
+    image = get_backend("gl").render(build_frame(scene("shadow", width=w, height=h, angle=20.0)))
+    path = tmp_path / "f.png"
+    path.write_bytes(animate.png_rgb8(image.to_uint8()))
+    inp = oiio.ImageInput.open(str(path))
+    try:
+        spec = inp.spec()
+        assert (spec.width, spec.height, spec.nchannels) == (w, h, 3)
+        assert spec.get_string_attribute("Software") == "shadelab"
+        pixels = inp.read_image(oiio.UINT8)
+    finally:
+        inp.close()
+    assert np.array_equal(pixels, image.to_uint8()[..., :3])

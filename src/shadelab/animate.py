@@ -17,9 +17,11 @@ from __future__ import annotations
 
 import queue
 import re
+import struct
 import sys
 import threading
 import time
+import zlib
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -59,6 +61,9 @@ class FrameFiles:
         path = self.pattern % index
         if self.float:
             files.AtomicOutput(path).commit(image.rgba)
+        elif path.lower().endswith(".png"):
+            with files.atomic(path) as tmp:
+                tmp.write_bytes(png_rgb8(image.to_uint8()))
         else:
             write_rgb8(path, rgb8(image))
 
@@ -74,15 +79,44 @@ def rgb8(image: Image) -> np.ndarray:
     return np.ascontiguousarray(image.to_uint8()[..., :3])
 
 
-# PNG frames use libpng's SUB filter and zlib level 3 instead of the adaptive filter and level 6:
-# measured here on a 512x512 sphere frame, 2.3 ms instead of 7.2 ms for a file 1.6x larger
-# (16 KB), which is what lets the writer keep up with the renderer.
+# An 8-bit frame written through OpenImageIO (.tif; .png outside a sweep's frames): libpng's SUB
+# filter and zlib level 3 instead of the adaptive filter and level 6.
 FAST_PNG = {"png:compressionLevel": 3, "png:filter": 16}     # 16: PNG_FILTER_SUB
 
 
 def write_rgb8(path: str, rgb: np.ndarray) -> None:
     """An 8-bit frame through shadelab.files' atomic writer."""
     files.AtomicOutput(path).commit(rgb, FAST_PNG if path.lower().endswith(".png") else None)
+
+
+# PNG frames of a sweep: the framebuffer's RGB, rows unfiltered, deflated by ISA-L (the isal
+# package) at its level 1. Measured here on a 512x512 sphere frame: 0.14 ms for the deflate
+# (zlib level 1: 1.5 ms; OpenImageIO's libpng with FAST_PNG: 2.3 ms, which also holds the
+# interpreter while it opens and closes the file) and 17 KB per file (FAST_PNG: 16 KB): the
+# writer then takes a small part of the frame time instead of as much as the render.
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+
+
+def png_chunk(kind: bytes, data: bytes) -> bytes:
+    """length, type, data, CRC-32 of type and data (PNG spec, 5.3)."""
+    return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+
+
+def png_rgb8(rgba: np.ndarray) -> bytes:
+    """The PNG file of an RGBA8 frame's RGB (H, W, 4) uint8, top row first: IHDR (8-bit RGB),
+    the Software text OpenImageIO writes, one IDAT of the rows each after filter byte 0 (None)."""
+    from isal import isal_zlib
+
+    h, w = rgba.shape[:2]
+    rows = np.empty((h, 1 + 3 * w), np.uint8)
+    rows[:, 0] = 0                                              # filter type 0 before each row
+    rgb = rows[:, 1:].reshape(h, w, 3)
+    for c in range(3):                                          # a channel at a time: 4x faster than
+        rgb[..., c] = rgba[..., c]                              # copying 3 of every 4 bytes at once
+    return (PNG_SIGNATURE + png_chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0))
+            + png_chunk(b"tEXt", b"Software\0shadelab")
+            + png_chunk(b"IDAT", isal_zlib.compress(rows.tobytes(), 1))
+            + png_chunk(b"IEND", b""))
 
 
 class Animation:

@@ -150,7 +150,13 @@ def is_rotation(modelview: np.ndarray) -> bool:
     lengths = (c * c).sum(axis=1)
     return bool(abs(lengths[0] - lengths[1]) < 1e-6 and abs(lengths[0] - lengths[2]) < 1e-6
                 and abs(lengths[0] - 1) < 1e-6 and abs(c[0] @ c[1]) < 1e-6
-                and np.sum((np.cross(c[0], c[1]) - c[2]) ** 2) < 1e-12)
+                and np.sum((cross3(c[0], c[1]) - c[2]) ** 2) < 1e-12)
+
+
+def cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a x b of two 3-vectors, as np.cross computes it (a1 b2 - a2 b1, ...), without its
+    general-shape machinery."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
 
 
 def normal_matrix(modelview: np.ndarray) -> np.ndarray:
