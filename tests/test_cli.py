@@ -1,6 +1,9 @@
 """Every render flag, the output formats, --time, and bad input (exit 2, one line, no file)."""
 
 
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
@@ -299,3 +302,34 @@ def test_every_render_flag_has_help_with_its_units_or_range():
     assert "degrees" in helps["--sweep-angle"] and "3..1024" in helps["--tessellation"]
     r = run_cli("render", "--help")
     assert r.returncode == 0 and "--attenuation KC,KL,KQ" in r.stdout
+
+
+def test_each_command_word_is_where_cli_commands_says():
+    """build_parser(command) imports only that command's module: COMMANDS must name, for every
+    command word of COMMAND_MODULES, the module whose add_parser adds it."""
+    import argparse
+    import importlib
+
+    from shadelab.cli import COMMAND_MODULES, COMMANDS
+    found = {}
+    for module in COMMAND_MODULES:
+        sub = argparse.ArgumentParser().add_subparsers()
+        importlib.import_module(module).add_parser(sub)
+        found.update({word: module for word in sub.choices})
+    assert found == COMMANDS
+
+
+def test_render_does_not_import_the_other_commands(tmp_path):
+    """Cold start: `shadelab render` builds its parser without bench, the atlas, the teaching
+    tools, trimesh or matplotlib, and imports OpenImageIO only to write."""
+    code = ("import sys; from shadelab.cli import main; rc = main(['render', 'sphere', '--size', '32x32', '-o', "
+            f"{str(tmp_path / 's.png')!r}]); "
+            "print(' '.join(sorted(m for m in sys.modules if m.split('.')[0] in "
+            "('shadelab', 'trimesh', 'matplotlib', 'tqdm', 'OpenGL', 'scipy')))); sys.exit(rc)")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    loaded = set(r.stdout.split())
+    unwanted = {m for m in loaded if m.split(".")[0] in ("trimesh", "matplotlib", "tqdm", "OpenGL", "scipy")
+                or m.startswith(("shadelab.bench", "shadelab.atlas", "shadelab.teach", "shadelab.check",
+                                 "shadelab.compare", "shadelab.references", "shadelab.rasterizer"))}
+    assert not unwanted, sorted(unwanted)

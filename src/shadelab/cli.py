@@ -7,7 +7,7 @@ and never an output file.
 from __future__ import annotations
 
 import argparse
-import statistics
+import importlib
 import sys
 import time
 from typing import TYPE_CHECKING
@@ -29,7 +29,10 @@ class Parser(argparse.ArgumentParser):
 
 # ------------------------------------------------------------------ commands
 
-def build_parser() -> Parser:
+def build_parser(command: str | None = None) -> Parser:
+    """The whole command line; with `command` (a word of COMMANDS, or render / scenes) only the
+    module that command lives in is imported, so that `shadelab render` does not load every
+    command's module (bench's, the atlas', the teaching tools') before it starts."""
     p = Parser(prog=PROG, description="The basic lighting model, rendered headlessly.")
     p.add_argument("--version", action="version", version=f"{PROG} {__version__}")
     sub = p.add_subparsers(dest="command", required=True, parser_class=Parser)
@@ -48,8 +51,13 @@ def build_parser() -> Parser:
                         "(the `shadelab: warning:` lines; shadelab atlas measures them)")
 
     sub.add_parser("scenes", help="list the built-in scenes")
-    import importlib
-    for module in COMMAND_MODULES:
+    if command in ("render", "scenes"):
+        modules = []
+    elif command in COMMANDS:
+        modules = [COMMANDS[command]]
+    else:                              # no command, --help, or a mistyped one: every choice listed
+        modules = COMMAND_MODULES
+    for module in modules:
         importlib.import_module(module).add_parser(sub)
     return p
 
@@ -82,6 +90,7 @@ def cmd_render(args: argparse.Namespace) -> int:
         out.abort()
         raise
     if args.time:
+        import statistics
         print(f"median {statistics.median(times):.2f} ms/frame", file=sys.stderr)
     return 3 if warned and args.strict else 0
 
@@ -119,6 +128,11 @@ COMMAND_MODULES = [
     "shadelab.teach.explain",     # shadelab explain / docs: the chapter's equations -> lines
     "shadelab.teach.playground",  # shadelab playground: one self-contained WebGL2 page
 ]
+# the command words each module's add_parser names (tests/test_cli.py holds the two together)
+COMMANDS = {"check": "shadelab.check", "compare": "shadelab.compare", "bench": "shadelab.bench",
+            "chart": "shadelab.bench", "atlas": "shadelab.atlas", "shaders": "shadelab.teach.dialects",
+            "exercise": "shadelab.teach.exercises", "explain": "shadelab.teach.explain",
+            "docs": "shadelab.teach.explain", "playground": "shadelab.teach.playground"}
 
 
 # options whose value may start with "-" (argparse would take "-3,2,4" for an option)
@@ -140,7 +154,8 @@ def _join_numeric_values(argv: list) -> list:
 def main(argv: list[str] | None = None) -> int:
     try:
         argv = _join_numeric_values(list(sys.argv[1:] if argv is None else argv))
-        args = build_parser().parse_args(argv)
+        command = next((a for a in argv if not a.startswith("-")), None)
+        args = build_parser(command).parse_args(argv)
         builtin = {"render": cmd_render, "scenes": cmd_scenes}
         if args.command in builtin:
             return builtin[args.command](args)

@@ -16,6 +16,7 @@ ray-cast truth and the peers) and which of the chapter's matrix calls put it whe
 from __future__ import annotations
 
 import dataclasses
+import weakref
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -230,6 +231,33 @@ def sphere_mesh(radius: float, slices: int, stacks: int) -> Mesh:
 @lru_cache(maxsize=8)
 def floor_mesh(height: float, size: float, n: int, splits: tuple) -> Mesh:
     return geometry.floor_grid(height, size, n, list(splits))
+
+
+def beyond_one_clip_plane(draw: Draw) -> bool:
+    """Whole-draw rejection: the corners of the mesh's bounding box all lie beyond one clip
+    plane (by a margin), so every vertex does and no primitive of the draw can reach the screen
+    (the marker at the light, off-screen in the sphere scene). The gl and numpy backends skip
+    such a draw: the output does not change."""
+    clip = bounding_box_corners(draw.mesh) @ np.asarray(draw.mvp, np.float64).T       # (8, 4)
+    margin = 1e-4 * (np.abs(clip).max() + 1.0)
+    return bool((clip @ PLANES_BY_COLUMN < -margin).all(axis=0).any())
+
+
+PLANES_BY_COLUMN = glmath.CLIP_PLANES.T.astype(np.float64)     # (4, 6): clip @ planes, one column each
+
+
+_corners: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def bounding_box_corners(mesh) -> np.ndarray:
+    """(8, 4) float64: the corners of the mesh's bounding box, w = 1 (kept per mesh)."""
+    corners = _corners.get(mesh)
+    if corners is None:
+        P = mesh.positions
+        lo, hi = P.min(axis=0).astype(np.float64), P.max(axis=0).astype(np.float64)
+        corners = _corners[mesh] = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0])
+                                             for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+    return corners
 
 
 def outside_view_volume(mvp: np.ndarray, positions: np.ndarray) -> bool:

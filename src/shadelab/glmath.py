@@ -17,14 +17,28 @@ from collections.abc import Sequence
 
 import numpy as np
 
+
 # Mesa calls the C library's sinf/cosf, which are not always the correctly rounded value;
 # calling the same functions keeps glRotatef's matrix bit-identical.
-_libm = ctypes.CDLL(ctypes.util.find_library("m") or "libm.so.6")
+def _load_libm() -> ctypes.CDLL:
+    try:
+        return ctypes.CDLL("libm.so.6")           # glibc's, by its soname: no ldconfig run
+    except OSError:
+        return ctypes.CDLL(ctypes.util.find_library("m"))
+
+
+_libm = _load_libm()
 for _fn in (_libm.sinf, _libm.cosf):
     _fn.argtypes, _fn.restype = [ctypes.c_float], ctypes.c_float
 
 f32 = np.float32
 
+
+# the view volume -w <= x, y, z <= w as six planes: dot(plane, clip) >= 0 inside (Mesa's order)
+CLIP_PLANES = np.array([[-1, 0, 0, 1], [1, 0, 0, 1],      # right, left:   -w <= x <= w
+                        [0, -1, 0, 1], [0, 1, 0, 1],      # top, bottom:   -w <= y <= w
+                        [0, 0, 1, 1], [0, 0, -1, 1]],     # near, far:     -w <= z <= w
+                       np.float32)
 
 def identity() -> np.ndarray:
     return np.eye(4, dtype=np.float32)

@@ -217,8 +217,7 @@ def choose(s: Scene, budget: float = BUDGET) -> dict:
     out = {"slices": slices, "stacks": _stacks(slices) if not s.mesh_path else s.stacks}
     marker = MIN_SLICES
     if s.marker and s.lighting:                   # the marker's outline (it is one colour)
-        from shadelab.frame import build_frame
-        from shadelab.rasterizer import beyond_one_clip_plane
+        from shadelab.frame import beyond_one_clip_plane, build_frame
         d = build_frame(_with(s, slices=8, stacks=4, marker_slices=8, marker_stacks=4)).draws[-1]
         if not beyond_one_clip_plane(d):          # off-screen, any tessellation draws nothing
             world = np.linalg.inv(build_view(s)) @ d.modelview.astype(float)[:, 3]

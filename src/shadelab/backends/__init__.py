@@ -74,11 +74,9 @@ def keep_freed_memory() -> None:
     defaults each of them comes back as new pages the kernel faults in and zeroes (measured
     here: 8 of 40 ms of a 512x512 numpy frame in the kernel). Elsewhere (no glibc) nothing."""
     import ctypes
-    import ctypes.util
 
     try:
-        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
-        mallopt = libc.mallopt
+        mallopt = ctypes.CDLL("libc.so.6").mallopt           # glibc, by its soname
     except (OSError, AttributeError):
         return
     M_TRIM_THRESHOLD, M_TOP_PAD, M_MMAP_THRESHOLD = -1, -2, -3      # malloc.h

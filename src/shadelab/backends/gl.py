@@ -4,7 +4,7 @@ Every render sets all the state it depends on (viewport, depth test and function
 culling, provoking vertex, line width, every uniform of every draw, and per draw its stencil,
 blending, polygon offset and clip plane, on or off), so the same Frame gives the same bytes
 whatever was rendered before in this context. Work that cannot change the image is not done:
-a draw wholly beyond one clip plane (rasterizer.beyond_one_clip_plane: the marker at the
+a draw wholly beyond one clip plane (frame.beyond_one_clip_plane: the marker at the
 light, off-screen in the chapter's scenes) is not sent, and a uniform is written only when its
 value differs from the one this backend last wrote into that program (a program keeps its
 uniforms, and only this backend writes them), whatever frame or program ran in between.
@@ -26,9 +26,8 @@ import numpy as np
 from shadelab import shaders
 from shadelab.backends import Image
 from shadelab.contexts import GLCalls, create_moderngl_context
-from shadelab.frame import Draw, Frame
+from shadelab.frame import Draw, Frame, beyond_one_clip_plane
 from shadelab.geometry import Mesh
-from shadelab.rasterizer import beyond_one_clip_plane
 from shadelab.scene import SPECULAR_MODELS
 
 # GL enums moderngl does not name (glcorearb.h)

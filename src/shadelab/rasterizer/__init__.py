@@ -42,7 +42,6 @@ stays bounded at any size) and only the fragments that survive the depth test ar
 
 from __future__ import annotations
 
-import weakref
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
@@ -50,6 +49,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from shadelab import glmath
+from shadelab.frame import beyond_one_clip_plane
 from shadelab.lighting import light0_color, normalize
 from shadelab.rasterizer import clipping
 from shadelab.scene import INTERPOLATIONS
@@ -696,33 +696,6 @@ def to_unorm8(rgba: np.ndarray) -> np.ndarray:
 # ==========================================================================================
 # The whole pipeline for one frame
 # ==========================================================================================
-
-def beyond_one_clip_plane(draw: Draw) -> bool:
-    """Whole-draw rejection: the corners of the mesh's bounding box all lie beyond one clip
-    plane (by a margin), so every vertex does and no primitive of the draw can reach the screen
-    (the marker at the light, off-screen in the sphere scene). The output does not change.
-    The gl backend skips such a draw too."""
-    clip = bounding_box_corners(draw.mesh) @ np.asarray(draw.mvp, np.float64).T       # (8, 4)
-    margin = 1e-4 * (np.abs(clip).max() + 1.0)
-    return bool((clip @ PLANES_BY_COLUMN < -margin).all(axis=0).any())
-
-
-PLANES_BY_COLUMN = clipping.CLIP_PLANES.T.astype(np.float64)     # (4, 6): clip @ planes, one column each
-
-
-_corners: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
-
-
-def bounding_box_corners(mesh) -> np.ndarray:
-    """(8, 4) float64: the corners of the mesh's bounding box, w = 1 (kept per mesh)."""
-    corners = _corners.get(mesh)
-    if corners is None:
-        P = mesh.positions
-        lo, hi = P.min(axis=0).astype(np.float64), P.max(axis=0).astype(np.float64)
-        corners = _corners[mesh] = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0])
-                                             for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
-    return corners
-
 
 @dataclass(frozen=True)
 class Batch:

@@ -9,13 +9,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from shadelab.glmath import CLIP_PLANES
+
 f32 = np.float32
-
-CLIP_PLANES = np.array([[-1, 0, 0, 1], [1, 0, 0, 1],      # right, left:   -w <= x <= w
-                        [0, -1, 0, 1], [0, 1, 0, 1],      # top, bottom:   -w <= y <= w
-                        [0, 0, 1, 1], [0, 0, -1, 1]],     # near, far:     -w <= z <= w
-                       np.float32)
-
 
 def clip_distance(clip: np.ndarray, plane: np.ndarray) -> np.ndarray:
     """dot(clip, plane) in float32, summed left to right as Mesa's dot4 sums it."""
