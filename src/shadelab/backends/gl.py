@@ -41,6 +41,9 @@ GL = {"GL_NEVER": 0x0200, "GL_LESS": 0x0201, "GL_EQUAL": 0x0202, "GL_LEQUAL": 0x
       "GL_DEPTH_COMPONENT16": 0x81A5, "GL_DEPTH_COMPONENT24": 0x81A6, "GL_DEPTH24_STENCIL8": 0x88F0}
 
 
+CULL_FROM = 64     # primitives: a smaller draw costs less to send than to test
+
+
 class GLBackend:
     """profile: "exact" (default; glsl/exact/ over the chunks: equals real fixed-function GL) or
     "plain" (the chapter's equations as a student reads them); overrides: {glsl path: (label,
@@ -132,8 +135,8 @@ class GLBackend:
                 self.gl.glClear(GL["GL_STENCIL_BUFFER_BIT"])
             state = None                              # this render has set no draw's state yet
             for d in frame.draws:
-                if beyond_one_clip_plane(d):          # no primitive can reach the screen
-                    continue
+                if len(d.mesh.indices) >= CULL_FROM and beyond_one_clip_plane(d):
+                    continue                          # no primitive can reach the screen
                 if (d.stencil, d.blend, d.polygon_offset, d.clip_plane) != state:
                     self._fragment_state(d)           # as the previous draw left it otherwise
                     state = (d.stencil, d.blend, d.polygon_offset, d.clip_plane)
@@ -214,14 +217,14 @@ def uniform_values(frame: Frame, d: Draw, profile: str = "exact") -> dict:
 
 def uniform_key(value) -> tuple:
     """What set_uniform would write, comparable: the kind and the value (arrays as float32 bytes)."""
-    if isinstance(value, np.ndarray) and value.dtype == np.float32:
-        return ("array", value.shape, value.tobytes())
+    if type(value) is np.ndarray and value.dtype == np.float32:
+        return (value.shape, value.tobytes())
     if isinstance(value, (bool, np.bool_)):
         return ("bool", bool(value))
     if isinstance(value, (int, float, np.floating)):
         return (type(value).__name__, value)
     a = np.asarray(value, np.float32)
-    return ("array", a.shape, a.tobytes())
+    return (a.shape, a.tobytes())
 
 
 def set_uniform(u, value) -> None:

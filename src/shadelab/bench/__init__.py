@@ -144,7 +144,7 @@ def run_bench(args: argparse.Namespace) -> int:
     sweep.write_csv(out / "bench.csv", results)
     files.write_json(out / "machine.json", info)
     print(f"bench: {len(results)} rows in {info['wall_s']:.0f} s -> {out / 'bench.csv'}", file=sys.stderr)
-    summary = headline.headline(results)
+    summary = headline.headline(results, args.scenes, args.backends, args.quick)
     files.write_json(out / "summary.json", summary)
     for line in summary["lines"]:
         print(f"bench: {line}", file=sys.stderr)

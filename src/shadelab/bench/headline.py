@@ -1,10 +1,15 @@
 """The headline figures of the bench, measured side by side in one run: ratios of ms/frame
-between backends, the cold start of the command line, an angle sweep against its bare frames."""
+between backends rendering the same request in alternation, frame by frame (the machine is
+shared: what slows one slows the other), in rounds whose spread is reported; the numpy
+rasterizer's peak memory in a fresh process; an angle sweep against its bare frames; the cold
+start of the command line."""
 
 from __future__ import annotations
 
+import json
 import os
 import statistics
+import subprocess
 import sys
 import tempfile
 import time
@@ -12,30 +17,59 @@ import time
 from shadelab.errors import UsageError
 
 HEADLINE = ("sphere", 512, "50")   # the chapter's first demo, its window, its gluSphere(q, 1, 50, 50)
+RATIO_SCENES = ("sphere", "shadow", "specular")
+GOALS = {"numpy/gl": 6.0, "gl/legacy": 0.8, "sweep/bare": 1.3, "cold_render_s": 0.3, "numpy_peak_mib": 1024.0}
+# numpy's memory: 2048x2048, the specular sphere (2.5 units, about 1240 px across) as a
+# 1024 x 1024 gluSphere: two million triangles in flight
+MEMORY_REQUEST = ("specular", 2048, 1024)
 
 
-def headline(results: list) -> dict:
-    """The issue's figures, measured side by side in this run: the ratios of ms/frame on the
-    sphere scene at 512x512 with 50x50 (Gouraud; pyrender's PBR), the cold wall time of one
-    `shadelab render sphere` (a fresh process), and an angle sweep's ms/frame against the bare
-    frame time of the same renders."""
+def headline(results: list, scenes: tuple = RATIO_SCENES, backends: tuple = ("gl", "numpy", "legacy"),
+             quick: bool = True) -> dict:
+    """The issue's figures, measured side by side in this run: numpy/gl per scene and shading
+    and gl/legacy per scene at 512x512 (the chapter's scenes as they are: axes and marker on),
+    numpy's peak memory at 2048x2048 with a 1024x1024 sphere, an angle sweep's ms/frame against
+    the bare frames, the cold wall time of `shadelab render sphere`; and from the sweep's rows
+    gl against pyrender and --tessellation auto against the chapter's 50x50. A pair whose
+    backends are not both in `backends` is left out."""
     scene, size, tess = HEADLINE
     ms = {r["backend"]: r["ms_median"] for r in results
           if r["scene"] == scene and r["width"] == size and str(r["tessellation"]) == tess
           and r["shading"] in ("gouraud", "pbr")}
     out = {"ms_per_frame": ms, "lines": []}
 
-    def ratio(a, b, goal=None):
-        if a in ms and b in ms:
-            v = ms[a] / ms[b]
-            out[f"{a}/{b}"] = v
-            g = "" if goal is None else f" (goal <= {goal:g}: {'met' if v <= goal else 'missed'})"
-            out["lines"].append(f"{a}/{b} = {ms[a]:.2f} / {ms[b]:.2f} ms = {v:.3f}{g}  "
-                                f"[{scene} {size}x{size} {tess}x{tess}]")
+    def goal(key, v):
+        g = GOALS.get(key)
+        return "" if g is None else f" (goal <= {g:g}: {'met' if v <= g else 'missed'})"
 
-    ratio("gl", "pyrender", 0.25)
-    ratio("gl", "legacy", 1.0)
-    ratio("numpy", "gl")
+    if "gl" in ms and "pyrender" in ms:
+        v = ms["gl"] / ms["pyrender"]
+        out["gl/pyrender"] = v
+        out["lines"].append(f"gl/pyrender = {ms['gl']:.2f} / {ms['pyrender']:.2f} ms = {v:.3f} (goal <= 0.25: "
+                            f"{'met' if v <= 0.25 else 'missed'})  [{scene} {size}x{size} {tess}x{tess}, no axes]")
+    frames, rounds = (11, 3) if quick else (21, 5)
+    scenes = tuple(s for s in RATIO_SCENES if s in scenes)
+    if {"numpy", "gl"} <= set(backends):
+        out["numpy/gl"] = {}
+        for name in scenes:
+            for shading in ("gouraud", "phong"):
+                r = side_by_side("numpy", "gl", name, shading, frames=frames, rounds=rounds)
+                out["numpy/gl"][f"{name} {shading}"] = r
+                out["lines"].append(ratio_line("numpy/gl", f"{name} {shading}", r) + goal("numpy/gl", r["ratio"]))
+    if {"gl", "legacy"} <= set(backends):
+        out["gl/legacy"] = {}
+        for name in scenes:
+            r = side_by_side("gl", "legacy", name, None, frames=3 * frames, rounds=rounds)
+            out["gl/legacy"][name] = r
+            out["lines"].append(ratio_line("gl/legacy", name, r) + goal("gl/legacy", r["ratio"]))
+    if "numpy" in backends:
+        name, msize, mtess = MEMORY_REQUEST
+        m = numpy_peak_memory(name, msize, mtess)
+        out["numpy_peak_memory"] = m
+        peak = max(m["traced_peak_mib"], m["max_rss_mib"])
+        out["lines"].append(f"numpy peak memory {name} {msize}x{msize}, {mtess}x{mtess} sphere: traced "
+                            f"{m['traced_peak_mib']:.0f} MiB, max RSS {m['max_rss_mib']:.0f} MiB (before the render "
+                            f"{m['max_rss_before_mib']:.0f}), {m['render_s']:.1f} s" + goal("numpy_peak_mib", peak))
     out["auto_vs_50"] = auto_against_chapter(results)
     for a in out["auto_vs_50"]:
         out["lines"].append(
@@ -43,17 +77,96 @@ def headline(results: list) -> dict:
             f"{a['triangles_auto']} triangles against {a['triangles_50']}, {a['ms_auto']:.2f} against "
             f"{a['ms_50']:.2f} ms, within 2/255 {a['within2_auto']:.2%} against {a['within2_50']:.2%} "
             f"({'equal or better' if a['within2_auto'] >= a['within2_50'] - 1e-4 else 'worse'})")
-    cold = cold_render_seconds()
-    out["cold_render_s"] = cold
-    out["lines"].append(f"cold `shadelab render sphere`: {', '.join(f'{t:.2f}' for t in cold)} s "
-                        f"(median {statistics.median(cold):.2f}; goal <= 1.0: "
-                        f"{'met' if statistics.median(cold) <= 1.0 else 'missed'})")
-    sweep_ms, bare_ms = sweep_against_bare()
-    out.update({"sweep_ms_per_frame": sweep_ms, "bare_ms_per_frame": bare_ms, "sweep/bare": sweep_ms / bare_ms})
+    runs = [sweep_against_bare() for _ in range(3)]
+    ratios = [s / b for s, b, _ in runs]
+    sweep_ms, bare_ms, busy = (statistics.median(v) for v in zip(*runs))
+    parts = sweep_parts()
+    out.update({"sweep_ms_per_frame": sweep_ms, "bare_ms_per_frame": bare_ms, "sweep/bare": statistics.median(ratios),
+                "sweep/bare_runs": ratios, "sweep_cores_busy": busy, "sweep_parts_ms": parts})
     out["lines"].append(f"--sweep-angle 0:360:5 to PNG frames: {sweep_ms:.2f} ms/frame against {bare_ms:.2f} bare "
-                        f"= {sweep_ms / bare_ms:.2f}x "
-                        f"(goal <= 1.3: {'met' if sweep_ms / bare_ms <= 1.3 else 'missed'})")
+                        f"= {statistics.median(ratios):.2f}x (runs {', '.join(f'{v:.2f}' for v in ratios)})"
+                        + goal("sweep/bare", statistics.median(ratios)))
+    out["lines"].append(f"  a frame's parts, one at a time: {', '.join(f'{k} {v:.2f}' for k, v in parts.items())} ms "
+                        f"(sum / render = {sum(parts.values()) / parts['render']:.2f}: a single free core's bound); "
+                        f"cores busy during the sweep {busy:.2f} of {os.cpu_count()}")
+    cold = cold_render_seconds(5)
+    out["cold_render_s"] = cold
+    out["cold_render_s_median"] = statistics.median(cold)
+    out["lines"].append(f"cold `shadelab render sphere`: {', '.join(f'{t:.2f}' for t in cold)} s "
+                        f"(median {statistics.median(cold):.2f})" + goal("cold_render_s", statistics.median(cold)))
     return out
+
+
+def ratio_line(key: str, what: str, r: dict) -> str:
+    a, b = key.split("/")
+    return (f"{key} {what} 512x512 = {r[a + '_ms']:.2f} / {r[b + '_ms']:.2f} ms = {r['ratio']:.2f} "
+            f"(rounds {r['spread'][0]:.2f}..{r['spread'][1]:.2f})")
+
+
+def side_by_side(a: str, b: str, scene: str, shading: str | None, size: int = 512, frames: int = 11,
+                 rounds: int = 3) -> dict:
+    """Backends a and b on one request (the chapter's scene at size x size, axes and marker on;
+    `shading` or the scene's own), frame for frame in alternation after one untimed render each:
+    per round the median ms/frame of each and their ratio. Returns the medians over all frames,
+    the median of the rounds' ratios and their spread (min, max)."""
+    from shadelab.backends import get_backend
+    from shadelab.frame import build_frame
+    from shadelab.scene import load_scene, with_overrides
+
+    frame = build_frame(with_overrides(load_scene(scene), width=size, height=size, shading=shading))
+    backends = {a: get_backend(a, "egl"), b: get_backend(b, "egl")}
+    for backend in backends.values():
+        backend.render(frame)                   # programs, buffers, caches
+    times = {a: [], b: []}
+    ratios = []
+    for _ in range(rounds):
+        these = {a: [], b: []}
+        for _ in range(frames):
+            for name, backend in backends.items():
+                t0 = time.perf_counter()
+                backend.render(frame)
+                these[name].append((time.perf_counter() - t0) * 1000.0)
+        ratios.append(statistics.median(these[a]) / statistics.median(these[b]))
+        for name in times:
+            times[name] += these[name]
+    return {f"{a}_ms": statistics.median(times[a]), f"{b}_ms": statistics.median(times[b]),
+            "ratio": statistics.median(ratios), "spread": [min(ratios), max(ratios)], "rounds": ratios,
+            "frames_per_round": frames}
+
+
+MEMORY_PROBE = r"""
+import json, resource, sys, time, tracemalloc
+from shadelab.scene import load_scene, with_overrides
+from shadelab.frame import build_frame
+from shadelab.backends import get_backend
+name, size, tess, shading = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4]
+frame = build_frame(with_overrides(load_scene(name), width=size, height=size, slices=tess, stacks=tess,
+                                   shading=shading))
+backend = get_backend("numpy")
+before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+tracemalloc.start()
+t0 = time.perf_counter()
+backend.render(frame)
+seconds = time.perf_counter() - t0
+current, peak = tracemalloc.get_traced_memory()
+print(json.dumps({"traced_peak": peak, "maxrss_before": before * 1024, "render_s": seconds,
+                  "maxrss": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024}))
+"""
+
+
+def numpy_peak_memory(scene: str, size: int, tessellation: int, shading: str = "gouraud") -> dict:
+    """The numpy backend's peak memory for one render, in a fresh process: tracemalloc's peak of
+    the traced allocations during the render (NumPy's arrays included) and the process's maximum
+    resident set size (before the render: the interpreter, NumPy, the scene and its meshes)."""
+    r = subprocess.run([sys.executable, "-c", MEMORY_PROBE, scene, str(size), str(tessellation), shading],
+                       capture_output=True, text=True)
+    if r.returncode != 0:
+        raise UsageError(f"bench: the numpy memory probe failed: {r.stderr.strip().splitlines()[-1:]}")
+    m = json.loads(r.stdout)
+    mib = 2.0 ** 20
+    return {"scene": scene, "size": size, "tessellation": tessellation, "shading": shading,
+            "traced_peak_mib": m["traced_peak"] / mib, "max_rss_mib": m["maxrss"] / mib,
+            "max_rss_before_mib": m["maxrss_before"] / mib, "render_s": m["render_s"]}
 
 
 def auto_against_chapter(results: list) -> list:
@@ -77,12 +190,13 @@ def auto_against_chapter(results: list) -> list:
 
 
 def cold_render_seconds(runs: int = 3) -> list:
-    """Wall time of `python -m shadelab render sphere` in fresh processes."""
-    import subprocess
+    """Wall time of `python -m shadelab render sphere` in fresh processes, with the interpreter's
+    bytecode cache kept as an installation keeps it (the first run may still compile)."""
     times = []
     with tempfile.TemporaryDirectory() as d:
         env = dict(os.environ)
         env.pop("PYOPENGL_PLATFORM", None)
+        env.pop("PYTHONDONTWRITEBYTECODE", None)      # as installed: compiled modules are kept
         for _ in range(runs):
             t0 = time.perf_counter()
             r = subprocess.run([sys.executable, "-m", "shadelab", "render", "sphere", "-o", os.path.join(d, "s.png")],
@@ -95,7 +209,8 @@ def cold_render_seconds(runs: int = 3) -> list:
 
 def sweep_against_bare() -> tuple:
     """(ms/frame of a 72-frame angle sweep written as PNG frames, bare ms/frame of the same
-    renders) for the sphere scene at 512x512 on the gl backend, in this process."""
+    renders, the cores this process kept busy during the sweep) for the sphere scene at
+    512x512 on the gl backend, in this process."""
     from dataclasses import replace
 
     from shadelab import animate
@@ -116,6 +231,42 @@ def sweep_against_bare() -> tuple:
         bare.append((time.perf_counter() - t0) * 1000.0)
     with tempfile.TemporaryDirectory() as d:
         output = animate.FrameFiles(os.path.join(d, "%03d.png"))
+        before = os.times()
         stats = animate.sweep(base, angles, backend, output, progress=False)
-    return stats["ms_per_frame"], statistics.median(bare)
+        after = os.times()
+    busy = (after.user + after.system - before.user - before.system) / stats["wall_s"]
+    return stats["ms_per_frame"], statistics.median(bare), busy
 
+
+def sweep_parts() -> dict:
+    """What one frame of the sweep costs, part by part, one at a time in this thread (median
+    ms): the render, build_frame for the next angle, the PNG file's bytes, its atomic write.
+    Their sum against the render is the sweep/bare a single free core allows."""
+    from dataclasses import replace
+
+    from shadelab import animate, files
+    from shadelab.backends import get_backend
+    from shadelab.frame import build_frame
+    from shadelab.scene import load_scene
+
+    backend = get_backend("gl", "egl")
+    base = load_scene("sphere")
+    frame = build_frame(base)
+    image = backend.render(frame)
+    data = animate.png_rgb8(image.to_uint8())
+    parts = {}
+    with tempfile.TemporaryDirectory() as d:
+        def write(k):
+            with files.atomic(os.path.join(d, f"{k:03d}.png")) as tmp:
+                tmp.write_bytes(data)
+        for name, fn in (("render", lambda k: backend.render(frame)),
+                         ("build_frame", lambda k: build_frame(replace(base, angle=5.0 * k))),
+                         ("png_bytes", lambda k: animate.png_rgb8(image.to_uint8())),
+                         ("atomic_write", write)):
+            ts = []
+            for k in range(40):
+                t0 = time.perf_counter()
+                fn(k)
+                ts.append((time.perf_counter() - t0) * 1000.0)
+            parts[name] = statistics.median(ts)
+    return parts
