@@ -307,13 +307,14 @@ def barycentric_planes(window: np.ndarray) -> np.ndarray:
     the unsnapped window positions (as llvmpipe sets up its attribute planes)."""
     x = window[:, :, 0].astype(np.float64)
     y = window[:, :, 1].astype(np.float64)
-    j, k = [1, 2, 0], [2, 0, 1]
     area = (x[:, 1] - x[:, 0]) * (y[:, 2] - y[:, 0]) - (x[:, 2] - x[:, 0]) * (y[:, 1] - y[:, 0])
     area = np.where(area == 0, np.inf, area)          # degenerate in float: weights 0, see below
-    a = (y[:, j] - y[:, k]) / area[:, None]
-    b = (x[:, k] - x[:, j]) / area[:, None]
-    c = (x[:, j] * y[:, k] - x[:, k] * y[:, j]) / area[:, None]
-    planes = np.stack([a, b, c], axis=2)
+    planes = np.empty((len(x), 3, 3))
+    for i in range(3):                                # vertex i, and j, k the other two in turn
+        j, k = (i + 1) % 3, (i + 2) % 3
+        planes[:, i, 0] = (y[:, j] - y[:, k]) / area
+        planes[:, i, 1] = (x[:, k] - x[:, j]) / area
+        planes[:, i, 2] = (x[:, j] * y[:, k] - x[:, k] * y[:, j]) / area
     planes[np.isinf(area), :, 2] = 1.0 / 3.0
     return planes
 
@@ -322,9 +323,11 @@ def setup_order(window: np.ndarray, X: np.ndarray, Y: np.ndarray) -> np.ndarray:
     """The window positions (T, 3, 3) float32 in the vertex order llvmpipe's setup takes them:
     a clockwise triangle (in its fixed-point area) is set up as v1, v0, v2 (lp_setup_tri.c
     calc_fixed_position, triangle_both)."""
-    w = np.asarray(window, f32)
+    w = np.array(window, f32)
     llvm_area = (X[:, 0] - X[:, 1]) * (Y[:, 2] - Y[:, 0]) - (X[:, 2] - X[:, 0]) * (Y[:, 0] - Y[:, 1])
-    return np.where((llvm_area < 0)[:, None, None], w[:, [1, 0, 2]], w)
+    cw = np.flatnonzero(llvm_area < 0)
+    w[cw, 0], w[cw, 1] = window[cw, 1], window[cw, 0]
+    return w
 
 
 def depth_coefficients(w: np.ndarray) -> np.ndarray:
@@ -339,7 +342,7 @@ def depth_coefficients(w: np.ndarray) -> np.ndarray:
     dzdx = da01 * dy20 - da20 * dy01
     dzdy = da20 * dx01 - da01 * dx20
     a0 = w[:, 0, 2] - (dzdx * (w[:, 0, 0] - f32(0.5)) + dzdy * (w[:, 0, 1] - f32(0.5)))
-    return np.stack([a0, dzdx, dzdy], axis=1).astype(f32)
+    return np.stack([a0, dzdx, dzdy]).astype(f32).T              # (T, 3), one array per coefficient
 
 
 def polygon_offset(w: np.ndarray, factor: float, units: float, depth_bits: int = 24) -> np.ndarray:

@@ -56,12 +56,12 @@ def clip_polygons(prims: np.ndarray, user: int | None = None,
     """
     if codes is None:
         codes = outcodes(prims, user)                        # (T, 3)
-    inside = (codes == 0).all(axis=1)
+    inside = (codes[:, 0] | codes[:, 1] | codes[:, 2]) == 0
     culled = (codes[:, 0] & codes[:, 1] & codes[:, 2]) != 0
     crossing = ~inside & ~culled
-    keep_idx = np.nonzero(inside)[0]
+    keep_idx = np.flatnonzero(inside)
     if not crossing.any():
-        return prims[keep_idx], keep_idx
+        return (prims, keep_idx) if len(keep_idx) == len(prims) else (np.take(prims, keep_idx, axis=0), keep_idx)
     src = np.nonzero(crossing)[0]
     poly = np.zeros((len(src), 9, prims.shape[2]))            # a triangle clipped by 6 planes: <= 9
     poly[:, :3] = prims[src]
@@ -82,7 +82,7 @@ def clip_polygons(prims: np.ndarray, user: int | None = None,
         return prims[keep_idx], keep_idx
     tris = np.concatenate(tris)
     owner = np.concatenate(owner)
-    all_tris = np.concatenate([prims[keep_idx], tris])
+    all_tris = np.concatenate([np.take(prims, keep_idx, axis=0), tris])
     all_src = np.concatenate([keep_idx, owner])
     order = np.argsort(all_src, kind="stable")               # keep draw order
     return all_tris[order], all_src[order]
