@@ -769,8 +769,9 @@ def write_pixels(image: np.ndarray, pix: np.ndarray, rgba: np.ndarray, float_tar
     at = (H - 1 - pix // W) * W + pix % W
     if float_target:
         image.reshape(-1, 4)[at] = rgba
-    else:                                                   # RGBA8: a pixel is 4 bytes, one uint32
-        image.reshape(-1).view(np.uint32)[at] = np.ascontiguousarray(to_unorm8(rgba)).view(np.uint32).ravel()
+    else:                                                   # RGBA8: a pixel's 4 bytes as one word
+        q = to_unorm8(rgba).astype("<u4")
+        image.reshape(-1).view("<u4")[at] = (q[:, 0] | q[:, 1] << 8) | (q[:, 2] << 16 | q[:, 3] << 24)
 
 
 def render(frame: Frame, float_target: bool = False, interpolation: str = "perspective") -> np.ndarray:

@@ -32,6 +32,7 @@ if TYPE_CHECKING:
     from shadelab.rasterizer import Setup
 
 BLOCK = 2                 # the pyramid's finest blocks: 2^2 = 4 pixels on a side
+TOP = 4                   # the pyramid's coarsest blocks: 2^(2 + 4) = 64 pixels on a side
 MIN_TRIANGLES = 256       # fewer triangles facing away, or boxes covering fewer pixels:
 MIN_PIXELS = 1 << 16      # not worth a pyramid
 
@@ -115,7 +116,7 @@ def hidden(best: np.ndarray, setup: Setup, tri: np.ndarray, width: int, depth_bi
     tri, box = tri[some], box[some]
     x0, y0 = (int(box[:, k].min()) >> BLOCK << BLOCK for k in (0, 2))
     level = pyramid_level(box)
-    top = int(np.percentile(level, 99))                     # the rare larger box goes through
+    top = min(int(level.max()), TOP)                        # a larger box goes through untested
     levels = depth_pyramid(best, width, (x0, int(box[:, 1].max()), y0, int(box[:, 3].max())), top)
     near, finite = nearest_depth(setup, tri, depth_bits)
     far = farthest_kept(levels, box - np.array([x0, x0, y0, y0]), np.minimum(level, top))
