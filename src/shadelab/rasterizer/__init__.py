@@ -401,29 +401,26 @@ def spans(setup: Setup, tri: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.nda
     E_k = A_k X + B_k Y + C_k are >= 0. On one row E_k = a px + n with a = 256 A_k and
     n = B_k Y + C_k, so each edge bounds px on one side: px >= -floor(n / a) where a > 0,
     px <= floor(n / -a) where a < 0; where a = 0 it keeps the whole row (n >= 0) or none.
-    In integers (div_floor), so the run holds exactly the centres whose three tests pass."""
+
+    Exactly, in float64: on a tame triangle every integer here is below 2^53 and so exact,
+    products and sums included, and floor(n / d) is right: the quotient's rounding error is
+    below |n / d| 2^-53 < 1 / d, while a quotient that is not a whole number lies at least 1 / d
+    from one. So the run holds exactly the centres whose three edge tests pass."""
     b = np.take(setup.bbox, tri, axis=0)
     rows = np.where(b[:, 1] >= b[:, 0], np.maximum(b[:, 3] - b[:, 2] + 1, 0), 0)
     row_tri = np.repeat(tri, rows)
     y = np.arange(row_tri.size) + np.repeat(b[:, 2] - (np.cumsum(rows) - rows), rows)
-    x0, x1 = np.repeat(b[:, 0], rows), np.repeat(b[:, 1], rows)
-    Y = y * FIXED_ONE
-    for k in range(3):
-        a = np.take(setup.A[:, k], row_tri) * FIXED_ONE
-        n = np.take(setup.B[:, k], row_tri) * Y + np.take(setup.C[:, k], row_tri)
-        q = div_floor(n, np.maximum(np.abs(a), 1))
+    x0, x1 = np.repeat(b[:, 0], rows).astype(np.float64), np.repeat(b[:, 1], rows).astype(np.float64)
+    Y = (y * FIXED_ONE).astype(np.float64)
+    for k in range(3):                                  # the edge's coefficients, row by row
+        a, B, C = (np.repeat(np.take(E[:, k], tri).astype(np.float64), rows) for E in (setup.A, setup.B, setup.C))
+        a *= FIXED_ONE
+        n = B * Y + C
+        q = np.floor(n / np.maximum(np.abs(a), 1))
         x0 = np.where(a > 0, np.maximum(x0, -q), x0)
         x1 = np.where(a < 0, np.minimum(x1, q), x1)
         x1 = np.where((a == 0) & (n < 0), x0 - 1, x1)               # parallel to the row, outside
-    return row_tri, y, x0, x1
-
-
-def div_floor(n: np.ndarray, d: np.ndarray) -> np.ndarray:
-    """floor(n / d) for int64 arrays, d > 0, exactly: the float64 quotient (n and d exact in
-    float64 on a tame triangle) is off by at most one, which the remainder n - q d puts right."""
-    q = np.floor(n / d).astype(np.int64)
-    e = n - q * d                                        # 0 <= e < d when q is right
-    return q + (e >= d) - (e < 0)
+    return row_tri, y, x0.astype(np.int64), x1.astype(np.int64)
 
 
 def run_pixels(row_tri: np.ndarray, y: np.ndarray, x0: np.ndarray, x1: np.ndarray) -> tuple[np.ndarray, ...]:
