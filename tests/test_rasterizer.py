@@ -302,3 +302,75 @@ def test_a_draw_wholly_beyond_one_clip_plane_is_skipped_without_changing_the_pic
     near = build_frame(with_overrides(load_scene("sphere"), width=128, height=128,
                                       light_position=(1.5, 1.5, 1.5, 1.0)))
     assert not any(rasterizer.beyond_one_clip_plane(d) for d in near.draws)
+
+
+# ------------------------------------------------------------------ what is in flight at once
+
+def test_spans_hold_exactly_the_centres_whose_edge_tests_pass():
+    """Row runs (stage 7) against the pixel-by-pixel edge test over every bounding box, on random
+    triangles from sub-pixel slivers to ones far larger than the screen (their fixed-point
+    coordinates up to 2^20), and on random tame coefficients."""
+    rng = np.random.default_rng(5)
+    for scale, n in ((3, 3000), (40, 3000), (600, 1000), (1 << 20, 30)):
+        X = rng.integers(-scale, scale + W * 256, (n, 3))
+        Y = rng.integers(-scale, scale + H * 256, (n, 3))
+        A, B, C, area = R.edge_functions(X, Y)
+        live = area > 0
+        bbox = R.bounding_boxes(X, Y, W, H)[live]
+        setup = R.Setup(A[live], B[live], C[live], bbox, None, None, None, None, None, None, None,
+                        np.zeros(live.sum(), np.float32), None)
+        tri = np.arange(live.sum())
+        assert R.tame_triangles(setup).all()
+        t, px, py = R.run_pixels(*R.spans(setup, tri))
+        which, cx, cy, counts = R.candidate_pixels(bbox)
+        inside = R.edge_test(setup.A, setup.B, setup.C, cx * R.FIXED_ONE, cy * R.FIXED_ONE, counts)
+        want = set(zip(which[inside].tolist(), cx[inside].tolist(), cy[inside].tolist()))
+        assert set(zip(t.tolist(), px.tolist(), py.tolist())) == want
+        assert len(t) == len(want)                          # each pixel once
+
+
+@pytest.mark.parametrize("case", ["sphere", "specular phong", "shadow fixes", "light on the sphere", "scanline"])
+def test_batches_chunks_and_remade_setups_give_the_same_bytes(monkeypatch, case):
+    """The geometry in batches of primitives (each batch's vertices by themselves), setups made
+    again for shading instead of kept, fragments, rows and shaded fragments in small chunks: the
+    same bytes as one batch, as memory bounds at 2048x2048 need them."""
+    name, kw = {"sphere": ("sphere", {}), "specular phong": ("specular", {"shading": "phong"}),
+                "shadow fixes": ("shadow", {"shadow_stencil": True, "shadow_blend": True, "polygon_offset": (-1.0, -1.0)}),
+                "light on the sphere": ("shadow", {"light_position": (0.0, 0.0, 1.0, 1.0)}),
+                "scanline": ("shadow", {"interpolation": "scanline", "shading": "phong"})}[case]
+    frame = build_frame(scene(name, width=96, height=80, angle=25.0, **kw))
+    whole = get_backend("numpy").render(frame).to_uint8()
+    for name, value in (("MAX_PRIMITIVES", 700), ("MAX_KEPT", 1000), ("MAX_ROWS", 64), ("MAX_FRAGMENTS", 256),
+                        ("MAX_SHADED", 300)):
+        monkeypatch.setattr(R, name, value)
+    assert len(R.batches(frame)) > len(frame.draws)
+    assert np.array_equal(get_backend("numpy").render(frame).to_uint8(), whole)
+
+
+def test_early_depth_rejection_changes_no_key():
+    """Hidden back faces dropped whole (early_z.py) leave every depth key as the full test does,
+    and do drop most of the specular sphere's back faces."""
+    from shadelab.rasterizer import early_z
+
+    for name, kw in (("specular", {}), ("sphere", {"eye": (0.0, 0.0, 2.0)}), ("shadow", {"angle": 40.0})):
+        frame = build_frame(scene(name, width=256, height=256, **kw))
+        keys = []
+        for limit in (1, 10 ** 9):
+            early_z.MIN_TRIANGLES, early_z.MIN_PIXELS = limit, limit
+            best = np.full(frame.width * frame.height, R.EMPTY, np.int64)
+            first = 0
+            for b in R.batches(frame):
+                setup = R.geometry_stages(frame, R.batch_draw(frame, b))
+                R.depth_test(best, setup, first, frame.width, frame.depth_bits)
+                first += len(setup.prim)
+            keys.append(best)
+        early_z.MIN_TRIANGLES, early_z.MIN_PIXELS = 256, 1 << 16
+        assert np.array_equal(*keys), name
+    frame = build_frame(scene("specular", width=256, height=256))
+    setup = R.geometry_stages(frame, R.batch_draw(frame, R.batches(frame)[0]))
+    away = early_z.facing_away(setup)
+    best = np.full(256 * 256, R.EMPTY, np.int64)
+    for t, px, py, z in R.fragments(setup, 24, np.flatnonzero(~away)):
+        np.minimum.at(best, py * 256 + px, (z << R.ORDER_BITS) | (R.ORDER_MASK - t))
+    hidden = early_z.hidden(best, setup, np.flatnonzero(away), 256, 24)
+    assert hidden.mean() > 0.5, hidden.mean()

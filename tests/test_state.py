@@ -7,7 +7,7 @@ import itertools
 import numpy as np
 import pytest
 
-from conftest import read_png, render, run_cli
+from conftest import read_png, render, run_cli, scene
 
 REQUESTS = [
     ("sphere", {}),
@@ -57,3 +57,40 @@ def test_legacy_refuses_a_second_platform_in_one_process():
     get_backend("legacy", "egl")
     with pytest.raises(UsageError, match="one platform per process"):
         get_backend("legacy", "osmesa")
+
+
+def test_gl_skips_a_draw_beyond_one_clip_plane_without_changing_the_picture(monkeypatch):
+    """The marker at the light (5, 5, 5) is off-screen in every chapter scene: gl does not send
+    it, and each image equals the one with every draw sent."""
+    from shadelab.backends import get_backend, gl
+    from shadelab.frame import beyond_one_clip_plane, build_frame
+
+    backend = get_backend("gl")
+    for name in ("sphere", "shadow", "specular"):
+        frame = build_frame(scene(name, width=128, height=128))
+        assert [d.name for d in frame.draws if beyond_one_clip_plane(d)] == ["marker"], name
+        skipped = backend.render(frame).to_uint8().copy()
+        monkeypatch.setattr(gl, "beyond_one_clip_plane", lambda d: False)
+        assert np.array_equal(backend.render(frame).to_uint8(), skipped), name
+        monkeypatch.undo()
+
+
+def test_gl_uniforms_written_once_hold_whatever_ran_between():
+    """A uniform is written only when it differs from what the backend last wrote into that
+    program: renders of other programs, scenes and lights in between leave every request's
+    bytes as a fresh context gives them."""
+    from shadelab.backends import get_backend
+    from shadelab.backends.gl import GLBackend
+    from shadelab.frame import build_frame
+
+    requests = [("specular", dict(shading="phong", light_position=(1.0, 2.0, 3.0, 0.0))),
+                ("sphere", dict(attenuation=(1.0, 0.2, 0.0), shininess=5.0)),
+                ("shadow", dict(shading="flat", angle=30.0, shadow_blend=True)),
+                ("sphere", dict(viewer="local", specular_model="phong", shading="phong")),
+                ("specular", dict(shininess=0.0, attenuation=(1.0, 0.1, 0.05)))]
+    frames = [build_frame(scene(n, width=96, height=72, **kw)) for n, kw in requests]
+    shared = get_backend("gl")
+    seen = [shared.render(f).to_uint8().copy() for f in frames + frames[::-1]]
+    for k, f in enumerate(frames):
+        fresh = GLBackend("egl").render(f).to_uint8()
+        assert np.array_equal(seen[k], fresh) and np.array_equal(seen[-1 - k], fresh), requests[k]
