@@ -335,7 +335,8 @@ def test_batches_chunks_and_remade_setups_give_the_same_bytes(monkeypatch, case)
     again for shading instead of kept, fragments, rows and shaded fragments in small chunks: the
     same bytes as one batch, as memory bounds at 2048x2048 need them."""
     name, kw = {"sphere": ("sphere", {}), "specular phong": ("specular", {"shading": "phong"}),
-                "shadow fixes": ("shadow", {"shadow_stencil": True, "shadow_blend": True, "polygon_offset": (-1.0, -1.0)}),
+                "shadow fixes": ("shadow", {"shadow_stencil": True, "shadow_blend": True,
+                                            "polygon_offset": (-1.0, -1.0)}),
                 "light on the sphere": ("shadow", {"light_position": (0.0, 0.0, 1.0, 1.0)}),
                 "scanline": ("shadow", {"interpolation": "scanline", "shading": "phong"})}[case]
     frame = build_frame(scene(name, width=96, height=80, angle=25.0, **kw))
