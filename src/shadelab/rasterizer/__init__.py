@@ -15,10 +15,11 @@ Read it top to bottom, like tinyrenderer's our_gl.cpp. Each stage is one functio
     6. setup_triangles         integer edge functions with the left/bottom tie rule; planes for
                                depth and for the interpolation weights; glPolygonOffset's
                                per-triangle depth offset (1-pixel lines: lines.py)
-    7. rasterize_tile          candidate pixels in each bounding box, edge tests in integers,
-                               24- or 16-bit depth with GL_LEQUAL in draw order resolved on
-                               packed keys (with stencil or blending, in draw order fragment by
-                               fragment: fragment_ops.py)
+    7. spans, depth_test        the covered pixels row by row (each edge function bounds x on
+                               one side: exact integer runs), 24- or 16-bit depth with
+                               GL_LEQUAL in draw order resolved on packed keys (with stencil or
+                               blending, in draw order fragment by fragment: fragment_ops.py;
+                               hidden back faces dropped whole first: early_z.py)
     8. interpolate             perspective-correct weights at pixel centres (GL "smooth"), or the
                                chapter's scanline form, I_s = I_{s-1} + dI_s (5.3)
     9. fragment_stage          the program's fragment shader: Phong shading lights every visible
@@ -32,12 +33,15 @@ render() at the bottom runs them in order. To follow one triangle by hand:
     tri = assemble_primitives(draw, clip, I)[100:101]   # triangle 100: (1, 3, 4 + 4)
     tris, src = clipping.clip_polygons(tri)
     setup = setup_triangles(tris, src, frame.width, frame.height)
-    best = rasterize_tile(setup, np.arange(len(setup.prim)), (0, 511, 0, 511))
-    px, py, t = visible_fragments(best, np.arange(len(setup.prim)), (0, 511, 0, 511))
-    I_pixels = interpolate(setup, t, px, py)            # one colour per covered pixel
+    t, px, py = run_pixels(*spans(setup, np.arange(len(setup.prim))))   # its pixels
+    best = np.full(frame.width * frame.height, EMPTY); depth_test(best, setup, 0, frame.width)
+    pix, t = visible_fragments(best)
+    I_pixels = interpolate(setup, t, pix % frame.width, pix // frame.width)   # one colour per pixel
 
-Everything is vectorised over primitives and pixels, the image is processed in tiles (memory
-stays bounded at any size) and only the fragments that survive the depth test are shaded.
+Everything is vectorised over primitives and pixels, and only the fragments that survive the
+depth test are shaded. The geometry goes through in batches of primitives and fragments in
+chunks (MAX_PRIMITIVES and the others below), so memory stays bounded at any size and
+tessellation.
 """
 
 from __future__ import annotations
