@@ -263,7 +263,7 @@ class Setup:
     prim: np.ndarray     # (T,) index of the source primitive in its draw
     line: np.ndarray | None  # (T, 5) for the halves of a line: x1, y1, x2, y2 (window), x-major; None: triangles
     z_offset: np.ndarray  # (T,) float32 glPolygonOffset's offset added to every fragment's z_w (0: off)
-    z_coef: np.ndarray   # (T, 3) float32 llvmpipe's a0, dz/dx, dz/dy (NaN for lines: z_plane)
+    z_coef: np.ndarray   # (T, 3) llvmpipe's float32 a0, dz/dx, dz/dy, held in float64 (NaN for lines: z_plane)
 
 
 def edge_functions(X: np.ndarray, Y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -381,7 +381,7 @@ def setup_triangles(tris: np.ndarray, src: np.ndarray, width: int, height: int,
         z_coef = depth_coefficients(w)
         z_offset = polygon_offset(w, *offset, depth_bits) if offset is not None else np.zeros(len(w), f32)
     return Setup(A, B, C, bounding_boxes(X, Y, width, height), None, barycentric_planes(window), inv_w,
-                 window, np.ascontiguousarray(varyings), src, None, z_offset, z_coef)
+                 window, np.ascontiguousarray(varyings), src, None, z_offset, z_coef.astype(np.float64))
 
 
 def depth_plane(setup: Setup, t: np.ndarray) -> np.ndarray:
@@ -465,7 +465,7 @@ def fragment_depth(setup: Setup, t: np.ndarray, px: np.ndarray, py: np.ndarray) 
 def coefficient_depth(setup: Setup, t: np.ndarray, px: np.ndarray, py: np.ndarray) -> np.ndarray:
     """fma(dz/dy, y, fma(dz/dx, x, a0)) from the setup's coefficients, float32 (F,); not finite
     where they are not (a line, a sliver) or where it overflows."""
-    a0, dzdx, dzdy = (np.take(setup.z_coef[:, k], t).astype(np.float64) for k in range(3))
+    a0, dzdx, dzdy = (np.take(setup.z_coef[:, k], t) for k in range(3))   # float32 values, in float64
     zx = (dzdx * px + a0).astype(f32)
     return (dzdy * py + zx).astype(f32)
 

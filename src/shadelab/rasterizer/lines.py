@@ -121,7 +121,7 @@ def setup_lines(segs: np.ndarray, src: np.ndarray, width: int, height: int) -> S
     return Setup(A[sel], B[sel], C[sel], bounding_boxes(TX, TY, width, height)[sel],
                  z_plane[rep], weights[rep], iw3[rep], win3[rep], vary[rep], src[rep],
                  line[rep].astype(np.float64), np.zeros(len(sel), f32),   # glPolygonOffset: fill only
-                 np.full((len(sel), 3), np.nan, f32))
+                 np.full((len(sel), 3), np.nan))
 
 
 def line_candidate_pixels(line: np.ndarray, bbox: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
