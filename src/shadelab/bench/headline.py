@@ -68,8 +68,9 @@ def headline(results: list, scenes: tuple = RATIO_SCENES, backends: tuple = ("gl
         out["numpy_peak_memory"] = m
         peak = max(m["traced_peak_mib"], m["max_rss_mib"])
         out["lines"].append(f"numpy peak memory {name} {msize}x{msize}, {mtess}x{mtess} sphere: traced "
-                            f"{m['traced_peak_mib']:.0f} MiB, max RSS {m['max_rss_mib']:.0f} MiB (before the render "
-                            f"{m['max_rss_before_mib']:.0f}), {m['render_s']:.1f} s" + goal("numpy_peak_mib", peak))
+                            f"{m['traced_peak_mib']:.0f} MiB, peak RSS during the render {m['max_rss_mib']:.0f} MiB "
+                            f"(before it {m['max_rss_before_mib']:.0f}), {m['render_s']:.1f} s"
+                            + goal("numpy_peak_mib", peak))
     out["auto_vs_50"] = auto_against_chapter(results)
     for a in out["auto_vs_50"]:
         out["lines"].append(
@@ -139,25 +140,38 @@ import json, resource, sys, time, tracemalloc
 from shadelab.scene import load_scene, with_overrides
 from shadelab.frame import build_frame
 from shadelab.backends import get_backend
+
+
+def vm(key):
+    # the kernel's figure for this process image, in bytes (VmHWM: peak resident set)
+    for line in open("/proc/self/status"):
+        if line.startswith(key + ":"):
+            return int(line.split()[1]) * 1024
+
+
 name, size, tess, shading = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), sys.argv[4]
 frame = build_frame(with_overrides(load_scene(name), width=size, height=size, slices=tess, stacks=tess,
                                    shading=shading))
 backend = get_backend("numpy")
-before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+before = vm("VmHWM")                      # the interpreter, NumPy, the scene and its meshes
+with open("/proc/self/clear_refs", "w") as f:
+    f.write("5")                          # VmHWM from here: the render's own peak
 tracemalloc.start()
 t0 = time.perf_counter()
 backend.render(frame)
 seconds = time.perf_counter() - t0
 current, peak = tracemalloc.get_traced_memory()
-print(json.dumps({"traced_peak": peak, "maxrss_before": before * 1024, "render_s": seconds,
+print(json.dumps({"traced_peak": peak, "hwm_before": before, "render_s": seconds, "hwm": vm("VmHWM"),
                   "maxrss": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024}))
 """
 
 
 def numpy_peak_memory(scene: str, size: int, tessellation: int, shading: str = "gouraud") -> dict:
     """The numpy backend's peak memory for one render, in a fresh process: tracemalloc's peak of
-    the traced allocations during the render (NumPy's arrays included) and the process's maximum
-    resident set size (before the render: the interpreter, NumPy, the scene and its meshes)."""
+    the traced allocations during the render (NumPy's arrays included), and the kernel's peak
+    resident set (VmHWM) of the render, reset just before it, and of everything before it (the
+    interpreter, NumPy, the scene and its meshes). getrusage's ru_maxrss is not used: Linux
+    keeps it across exec, so a child reports at least the RSS its parent had."""
     r = subprocess.run([sys.executable, "-c", MEMORY_PROBE, scene, str(size), str(tessellation), shading],
                        capture_output=True, text=True)
     if r.returncode != 0:
@@ -165,8 +179,9 @@ def numpy_peak_memory(scene: str, size: int, tessellation: int, shading: str = "
     m = json.loads(r.stdout)
     mib = 2.0 ** 20
     return {"scene": scene, "size": size, "tessellation": tessellation, "shading": shading,
-            "traced_peak_mib": m["traced_peak"] / mib, "max_rss_mib": m["maxrss"] / mib,
-            "max_rss_before_mib": m["maxrss_before"] / mib, "render_s": m["render_s"]}
+            "traced_peak_mib": m["traced_peak"] / mib, "max_rss_mib": m["hwm"] / mib,
+            "max_rss_before_mib": m["hwm_before"] / mib, "ru_maxrss_mib": m["maxrss"] / mib,
+            "render_s": m["render_s"]}
 
 
 def auto_against_chapter(results: list) -> list:
