@@ -667,7 +667,11 @@ def interpolate(setup: Setup, t: np.ndarray, px: np.ndarray, py: np.ndarray,
     vary = setup.varyings
     out = np.empty((len(t), vary.shape[2]), order="F")
     for k in range(vary.shape[2]):                          # each varying: sum_i W_i v_i
-        v0, v1, v2 = (np.take(vary[:, i, k], t) for i in range(3))
+        column = vary[:, :, k]
+        if len(column) and (column == column.flat[0]).all():
+            v0 = v1 = v2 = column.flat[0]                   # the same at every vertex (an alpha, a colour)
+        else:
+            v0, v1, v2 = (np.take(column[:, i], t) for i in range(3))
         out[:, k] = (W[:, 0] * v0 + W[:, 1] * v1) + W[:, 2] * v2   # @eq 5.3 5.4 intensities, or normals
     return out
 
