@@ -329,7 +329,7 @@ def test_spans_hold_exactly_the_centres_whose_edge_tests_pass():
         assert len(t) == len(want)                          # each pixel once
 
 
-@pytest.mark.filterwarnings("ignore:invalid value encountered")      # the light on the sphere: w = 0
+@pytest.mark.filterwarnings("ignore:invalid value encountered", "ignore:divide by zero")   # w = 0
 @pytest.mark.parametrize("case", ["sphere", "specular phong", "shadow fixes", "light on the sphere", "scanline"])
 def test_batches_chunks_and_remade_setups_give_the_same_bytes(monkeypatch, case):
     """The geometry in batches of primitives (each batch's vertices by themselves), setups made
