@@ -17,14 +17,28 @@ from collections.abc import Sequence
 
 import numpy as np
 
+
 # Mesa calls the C library's sinf/cosf, which are not always the correctly rounded value;
 # calling the same functions keeps glRotatef's matrix bit-identical.
-_libm = ctypes.CDLL(ctypes.util.find_library("m") or "libm.so.6")
+def _load_libm() -> ctypes.CDLL:
+    try:
+        return ctypes.CDLL("libm.so.6")           # glibc's, by its soname: no ldconfig run
+    except OSError:
+        return ctypes.CDLL(ctypes.util.find_library("m"))
+
+
+_libm = _load_libm()
 for _fn in (_libm.sinf, _libm.cosf):
     _fn.argtypes, _fn.restype = [ctypes.c_float], ctypes.c_float
 
 f32 = np.float32
 
+
+# the view volume -w <= x, y, z <= w as six planes: dot(plane, clip) >= 0 inside (Mesa's order)
+CLIP_PLANES = np.array([[-1, 0, 0, 1], [1, 0, 0, 1],      # right, left:   -w <= x <= w
+                        [0, -1, 0, 1], [0, 1, 0, 1],      # top, bottom:   -w <= y <= w
+                        [0, 0, 1, 1], [0, 0, -1, 1]],     # near, far:     -w <= z <= w
+                       np.float32)
 
 def identity() -> np.ndarray:
     return np.eye(4, dtype=np.float32)
@@ -150,7 +164,13 @@ def is_rotation(modelview: np.ndarray) -> bool:
     lengths = (c * c).sum(axis=1)
     return bool(abs(lengths[0] - lengths[1]) < 1e-6 and abs(lengths[0] - lengths[2]) < 1e-6
                 and abs(lengths[0] - 1) < 1e-6 and abs(c[0] @ c[1]) < 1e-6
-                and np.sum((np.cross(c[0], c[1]) - c[2]) ** 2) < 1e-12)
+                and np.sum((cross3(c[0], c[1]) - c[2]) ** 2) < 1e-12)
+
+
+def cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a x b of two 3-vectors, as np.cross computes it (a1 b2 - a2 b1, ...), without its
+    general-shape machinery."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
 
 
 def normal_matrix(modelview: np.ndarray) -> np.ndarray:

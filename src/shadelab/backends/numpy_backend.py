@@ -101,5 +101,6 @@ class NumpyBackend:
         # plane of 1e-30) is no news for the user: NumPy's RuntimeWarnings stay off stderr
         # (shadelab.frame.check_range keeps NaN and inf out of the frame itself)
         with np.errstate(all="ignore"):
-            rgba = rasterizer.render(frame, float_target=float_target, interpolation=frame.interpolation)
-        return Image(rgba, 32 if float_target else 8)   # rasterizer.render is top row first
+            pixels = rasterizer.render(frame, float_target=float_target, interpolation=frame.interpolation)
+        # rasterizer.render is top row first: RGBA32F as float32, RGBA8 as its bytes
+        return Image(pixels, 32) if float_target else Image(u8=pixels, bits=8)

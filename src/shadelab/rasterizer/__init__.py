@@ -15,10 +15,11 @@ Read it top to bottom, like tinyrenderer's our_gl.cpp. Each stage is one functio
     6. setup_triangles         integer edge functions with the left/bottom tie rule; planes for
                                depth and for the interpolation weights; glPolygonOffset's
                                per-triangle depth offset (1-pixel lines: lines.py)
-    7. rasterize_tile          candidate pixels in each bounding box, edge tests in integers,
-                               24- or 16-bit depth with GL_LEQUAL in draw order resolved on
-                               packed keys (with stencil or blending, in draw order fragment by
-                               fragment: fragment_ops.py)
+    7. spans, depth_test        the covered pixels row by row (each edge function bounds x on
+                               one side: exact integer runs), 24- or 16-bit depth with
+                               GL_LEQUAL in draw order resolved on packed keys (with stencil or
+                               blending, in draw order fragment by fragment: fragment_ops.py;
+                               hidden back faces dropped whole first: early_z.py)
     8. interpolate             perspective-correct weights at pixel centres (GL "smooth"), or the
                                chapter's scanline form, I_s = I_{s-1} + dI_s (5.3)
     9. fragment_stage          the program's fragment shader: Phong shading lights every visible
@@ -32,23 +33,27 @@ render() at the bottom runs them in order. To follow one triangle by hand:
     tri = assemble_primitives(draw, clip, I)[100:101]   # triangle 100: (1, 3, 4 + 4)
     tris, src = clipping.clip_polygons(tri)
     setup = setup_triangles(tris, src, frame.width, frame.height)
-    best = rasterize_tile(setup, np.arange(len(setup.prim)), (0, 511, 0, 511))
-    px, py, t = visible_fragments(best, np.arange(len(setup.prim)), (0, 511, 0, 511))
-    I_pixels = interpolate(setup, t, px, py)            # one colour per covered pixel
+    t, px, py = run_pixels(*spans(setup, np.arange(len(setup.prim))))   # its pixels
+    best = np.full(frame.width * frame.height, EMPTY); depth_test(best, setup, 0, frame.width)
+    pix, t = visible_fragments(best)
+    I_pixels = interpolate(setup, t, pix % frame.width, pix // frame.width)   # one colour per pixel
 
-Everything is vectorised over primitives and pixels, the image is processed in tiles (memory
-stays bounded at any size) and only the fragments that survive the depth test are shaded.
+Everything is vectorised over primitives and pixels, and only the fragments that survive the
+depth test are shaded. The geometry goes through in batches of primitives and fragments in
+chunks (MAX_PRIMITIVES and the others below), so memory stays bounded at any size and
+tessellation.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from shadelab import glmath
+from shadelab.frame import beyond_one_clip_plane
 from shadelab.lighting import light0_color, normalize
 from shadelab.rasterizer import clipping
 from shadelab.scene import INTERPOLATIONS
@@ -63,8 +68,12 @@ DEPTH_MAX = (1 << 24) - 1        # GL_DEPTH_COMPONENT24 (GL_DEPTH_COMPONENT16: 6
 ORDER_BITS = 38                  # depth key = depth24 << ORDER_BITS | (ORDER_MASK - draw order)
 ORDER_MASK = (1 << ORDER_BITS) - 1
 EMPTY = np.iinfo(np.int64).max   # key of a pixel no fragment reached (depth cleared to 1.0)
-TILE = 256                       # pixels on a side of one tile
-MAX_CANDIDATES = 1 << 20         # candidate fragments per batch: bounds memory at any size
+# what is in flight at once, so that memory stays bounded at any size and tessellation
+MAX_PRIMITIVES = 1 << 16         # primitives of one batch through the geometry stages (1-6)
+MAX_ROWS = 1 << 16               # triangle rows spanned at once (stage 7)
+MAX_FRAGMENTS = 1 << 19          # fragments depth-tested at once (stage 7)
+MAX_SHADED = 1 << 18             # visible fragments shaded at once (stages 8-10)
+MAX_KEPT = 1 << 17               # raster triangles whose setup is kept for shading, not made again
 
 
 # ==========================================================================================
@@ -72,11 +81,14 @@ MAX_CANDIDATES = 1 << 20         # candidate fragments per batch: bounds memory 
 # ==========================================================================================
 
 def transform_vertices(M: np.ndarray, P: np.ndarray) -> np.ndarray:
-    """M @ vec4(P, 1) for every vertex, float32, summed as a shader sums it:
-    ((M0 x + M1 y) + M2 z) + M3 (the columns of M)."""
+    """M @ vec4(P, 1) for every vertex, (V, 4) float32, summed as a shader sums it:
+    ((M0 x + M1 y) + M2 z) + M3 (the columns of M), one component at a time (column-major)."""
     M = np.asarray(M, f32)
-    P = np.asarray(P, f32)
-    return ((P[:, 0:1] * M[:, 0] + P[:, 1:2] * M[:, 1]) + P[:, 2:3] * M[:, 2]) + M[:, 3]
+    x, y, z = (np.asarray(P[:, i], f32) for i in range(3))
+    out = np.empty((len(x), 4), f32, order="F")
+    for k in range(4):
+        out[:, k] = ((x * M[k, 0] + y * M[k, 1]) + z * M[k, 2]) + M[k, 3]
+    return out
 
 
 def lighting_normals(draw: Draw) -> np.ndarray:
@@ -90,7 +102,10 @@ def lighting_normals(draw: Draw) -> np.ndarray:
         return N.astype(np.float64)
     M = draw.normal_matrix if draw.normal_matrix is not None else glmath.normal_matrix(draw.modelview)
     # normal_matrix * N in float32, column by column as the shader sums it
-    return ((N[:, 0:1] * M[:, 0] + N[:, 1:2] * M[:, 1]) + N[:, 2:3] * M[:, 2]).astype(np.float64)
+    out = np.empty((len(N), 3), np.float64, order="F")
+    for k in range(3):
+        out[:, k] = (N[:, 0] * M[k, 0] + N[:, 1] * M[k, 1]) + N[:, 2] * M[k, 2]
+    return out
 
 
 def eye_positions(draw: Draw) -> np.ndarray:
@@ -123,6 +138,7 @@ def interpolated_color(frame: Frame, draw: Draw, varyings: np.ndarray) -> np.nda
 
 def lit_fragments(frame: Frame, draw: Draw, varyings: np.ndarray) -> np.ndarray:
     """glsl/phong.frag: 5.4 renormalises the interpolated normal and lights the fragment."""
+    varyings = np.asfortranarray(varyings)     # column by column: each step runs along the fragments
     P, N = varyings[:, :3], normalize(varyings[:, 3:6])  # @eq 5.4 the interpolated normal, unit again
     return light0_color(P, N, draw.light0, draw.material, frame.Ia_model,
                         frame.local_viewer, frame.specular_model)
@@ -179,7 +195,7 @@ def assemble_primitives(draw: Draw, clip: np.ndarray, varyings: np.ndarray) -> n
     the last one (GL's default convention)."""
     made_by_clipper = np.zeros((len(clip), 1))
     vertices = np.concatenate([clip.astype(np.float64), varyings, made_by_clipper], axis=1)
-    prims = vertices[draw.mesh.indices.astype(np.intp)]
+    prims = np.take(vertices, draw.mesh.indices.astype(np.intp), axis=0)
     if PROGRAMS[draw.program].flat:
         prims[:, :, 4:-1] = prims[:, -1:, 4:-1]
     return prims
@@ -204,17 +220,17 @@ def viewport_transform(clip: np.ndarray, width: int, height: int,
     code fuses the multiply-add (lp_build_fmuladd: one rounding), while the vertices the
     clipper makes get theirs in C, rounded twice (draw_pipe_clip.c). The last bit matters where
     a line's end sits on the edge of its pixel's diamond."""
-    clip = clip.astype(f32)
-    inv_w = f32(1.0) / clip[..., 3]                       # the perspective divide: 1/w once
-    ndc = clip[..., :3] * inv_w[..., None]                 # normalised device coordinates
-    scale = np.array([width / 2, height / 2, 0.5], f32)    # viewport (0, 0, W, H), depth range [0, 1]
-    translate = scale
-    fused = (ndc.astype(np.float64) * scale + translate).astype(f32)   # exact product, one rounding
-    if made_by_clipper is not None:
-        window = np.where(np.asarray(made_by_clipper, bool)[..., None], ndc * scale + translate, fused)
-    else:
-        window = fused
-    return window.astype(f32), inv_w.astype(np.float64)
+    c = np.moveaxis(np.asarray(clip, f32), -1, 0)           # x, y, z, w: one array each
+    inv_w = f32(1.0) / c[3]                                 # the perspective divide: 1/w once
+    made = None if made_by_clipper is None else np.asarray(made_by_clipper) != 0
+    window = np.empty(c.shape[1:] + (3,), f32, order="F")
+    # viewport (0, 0, W, H), depth range [0, 1]: scale = translate = W/2, H/2, 1/2
+    for k, scale in enumerate(f32(v) for v in (width / 2, height / 2, 0.5)):
+        ndc = c[k] * inv_w                                  # normalised device coordinates
+        window[..., k] = (ndc.astype(np.float64) * scale + scale).astype(f32)   # exact product, one rounding
+        if made is not None and made.any():
+            window[..., k][made] = ndc[made] * scale + scale  # rounded twice
+    return window, inv_w.astype(np.float64)
 
 
 # ==========================================================================================
@@ -239,32 +255,30 @@ class Setup:
     B: np.ndarray
     C: np.ndarray
     bbox: np.ndarray     # (T, 4) int64 inclusive pixel bounds x0, x1, y0, y1
-    z_plane: np.ndarray  # (T, 3) float64 z_w = a x + b y + c at pixel centres
+    z_plane: np.ndarray | None  # (T, 3) float64 z_w = a x + b y + c at pixel centres (None: depth_plane)
     weights: np.ndarray  # (T, 3, 3) float64 screen-linear weight planes of the 3 vertices
     inv_w: np.ndarray    # (T, 3) 1/w of the interpolation vertices
-    window: np.ndarray   # (T, 3, 3) window positions of the interpolation vertices
+    window: np.ndarray   # (T, 3, 3) float32 window positions of the interpolation vertices
     varyings: np.ndarray  # (T, 3, k)
     prim: np.ndarray     # (T,) index of the source primitive in its draw
-    line: np.ndarray     # (T, 5) for the halves of a line: x1, y1, x2, y2 (window), x-major; else NaN
+    line: np.ndarray | None  # (T, 5) for the halves of a line: x1, y1, x2, y2 (window), x-major; None: triangles
     z_offset: np.ndarray  # (T,) float32 glPolygonOffset's offset added to every fragment's z_w (0: off)
-    z_coef: np.ndarray   # (T, 3) float32 llvmpipe's a0, dz/dx, dz/dy (NaN for lines: z_plane)
+    z_coef: np.ndarray   # (T, 3) llvmpipe's float32 a0, dz/dx, dz/dy, held in float64 (NaN for lines: z_plane)
 
 
 def edge_functions(X: np.ndarray, Y: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Integer edge functions of triangles with fixed-point vertices X, Y (T, 3), ordered so
-    that their area is positive, with the tie rule folded into C so that "inside" is E >= 0
-    for all three.
+    """Integer edge functions of triangles with fixed-point vertices X, Y (T, 3), edge k from
+    vertex k to k + 1, negated for a clockwise triangle (the same as taking its vertices in
+    the other order), with the tie rule folded into C so that "inside" is E >= 0 for all three.
 
     A pixel centre exactly on an edge belongs to the triangle whose left or bottom edge it is
     in GL window coordinates, y up (llvmpipe's "top-left" rule, lp_setup_tri.c, in its own
     y-down terms, as an FBO's row 0 is its top). Returns A, B, C (T, 3) and the twice-signed area (T,)."""
     area = (X[:, 1] - X[:, 0]) * (Y[:, 2] - Y[:, 0]) - (X[:, 2] - X[:, 0]) * (Y[:, 1] - Y[:, 0])
-    cw = area < 0                                     # make every triangle counter-clockwise
-    X = np.where(cw[:, None], X[:, [0, 2, 1]], X)
-    Y = np.where(cw[:, None], Y[:, [0, 2, 1]], Y)
     Xa, Ya = X, Y
-    Xb, Yb = np.roll(X, -1, axis=1), np.roll(Y, -1, axis=1)      # edge k runs from vertex k to k+1
-    dx, dy = Xb - Xa, Yb - Ya
+    Xb, Yb = X[:, [1, 2, 0]], Y[:, [1, 2, 0]]                  # edge k runs from vertex k to k+1
+    cw = np.where(area < 0, -1, 1)[:, None]                   # clockwise: each edge the other way
+    dx, dy = (Xb - Xa) * cw, (Yb - Ya) * cw
     # E_k(P) = cross(b - a, P - a) = dx (Y - Ya) - dy (X - Xa) > 0 on the inside
     A = -dy
     B = dx
@@ -282,10 +296,12 @@ def bounding_boxes(X: np.ndarray, Y: np.ndarray, width: int, height: int) -> np.
     a pixel centre (a multiple of 256) exactly on the left or bottom side is in, on the right
     or top side out."""
     adj = 0                                            # bottom_edge_rule off for an FBO
-    x0 = (X.min(axis=1) + FIXED_ONE - 1) >> FIXED_ORDER
-    x1 = ((X.max(axis=1) + FIXED_ONE - 1) >> FIXED_ORDER) - 1
-    y0 = (Y.min(axis=1) + FIXED_ONE - 1 + adj) >> FIXED_ORDER
-    y1 = ((Y.max(axis=1) + FIXED_ONE - 1 + adj) >> FIXED_ORDER) - 1
+    lo = lambda V: np.minimum(np.minimum(V[:, 0], V[:, 1]), V[:, 2])
+    hi = lambda V: np.maximum(np.maximum(V[:, 0], V[:, 1]), V[:, 2])
+    x0 = (lo(X) + FIXED_ONE - 1) >> FIXED_ORDER
+    x1 = ((hi(X) + FIXED_ONE - 1) >> FIXED_ORDER) - 1
+    y0 = (lo(Y) + FIXED_ONE - 1 + adj) >> FIXED_ORDER
+    y1 = ((hi(Y) + FIXED_ONE - 1 + adj) >> FIXED_ORDER) - 1
     return np.stack([np.maximum(x0, 0), np.minimum(x1, width - 1),
                      np.maximum(y0, 0), np.minimum(y1, height - 1)], axis=1)
 
@@ -295,13 +311,14 @@ def barycentric_planes(window: np.ndarray) -> np.ndarray:
     the unsnapped window positions (as llvmpipe sets up its attribute planes)."""
     x = window[:, :, 0].astype(np.float64)
     y = window[:, :, 1].astype(np.float64)
-    j, k = [1, 2, 0], [2, 0, 1]
     area = (x[:, 1] - x[:, 0]) * (y[:, 2] - y[:, 0]) - (x[:, 2] - x[:, 0]) * (y[:, 1] - y[:, 0])
     area = np.where(area == 0, np.inf, area)          # degenerate in float: weights 0, see below
-    a = (y[:, j] - y[:, k]) / area[:, None]
-    b = (x[:, k] - x[:, j]) / area[:, None]
-    c = (x[:, j] * y[:, k] - x[:, k] * y[:, j]) / area[:, None]
-    planes = np.stack([a, b, c], axis=2)
+    planes = np.empty((len(x), 3, 3))
+    for i in range(3):                                # vertex i, and j, k the other two in turn
+        j, k = (i + 1) % 3, (i + 2) % 3
+        planes[:, i, 0] = (y[:, j] - y[:, k]) / area
+        planes[:, i, 1] = (x[:, k] - x[:, j]) / area
+        planes[:, i, 2] = (x[:, j] * y[:, k] - x[:, k] * y[:, j]) / area
     planes[np.isinf(area), :, 2] = 1.0 / 3.0
     return planes
 
@@ -310,9 +327,11 @@ def setup_order(window: np.ndarray, X: np.ndarray, Y: np.ndarray) -> np.ndarray:
     """The window positions (T, 3, 3) float32 in the vertex order llvmpipe's setup takes them:
     a clockwise triangle (in its fixed-point area) is set up as v1, v0, v2 (lp_setup_tri.c
     calc_fixed_position, triangle_both)."""
-    w = np.asarray(window, f32)
+    w = np.array(window, f32)
     llvm_area = (X[:, 0] - X[:, 1]) * (Y[:, 2] - Y[:, 0]) - (X[:, 2] - X[:, 0]) * (Y[:, 0] - Y[:, 1])
-    return np.where((llvm_area < 0)[:, None, None], w[:, [1, 0, 2]], w)
+    cw = np.flatnonzero(llvm_area < 0)
+    w[cw, 0], w[cw, 1] = window[cw, 1], window[cw, 0]
+    return w
 
 
 def depth_coefficients(w: np.ndarray) -> np.ndarray:
@@ -327,7 +346,7 @@ def depth_coefficients(w: np.ndarray) -> np.ndarray:
     dzdx = da01 * dy20 - da20 * dy01
     dzdy = da20 * dx01 - da01 * dx20
     a0 = w[:, 0, 2] - (dzdx * (w[:, 0, 0] - f32(0.5)) + dzdy * (w[:, 0, 1] - f32(0.5)))
-    return np.stack([a0, dzdx, dzdy], axis=1).astype(f32)
+    return np.stack([a0, dzdx, dzdy]).astype(f32).T              # (T, 3), one array per coefficient
 
 
 def polygon_offset(w: np.ndarray, factor: float, units: float, depth_bits: int = 24) -> np.ndarray:
@@ -353,52 +372,67 @@ def setup_triangles(tris: np.ndarray, src: np.ndarray, width: int, height: int,
     X, Y = snap_to_fixed(window[:, :, 0]), snap_to_fixed(window[:, :, 1])
     A, B, C, area = edge_functions(X, Y)
     live = area > 0
-    weights = barycentric_planes(window)
-    z = window[:, :, 2].astype(np.float64)
-    z_plane = (weights * z[:, :, None]).sum(axis=1)                     # z_w is screen-linear
+    varyings = tris[:, :, 4:-1]
+    if not live.all():
+        A, B, C, X, Y, window, inv_w, varyings, src = (
+            v[live] for v in (A, B, C, X, Y, window, inv_w, varyings, src))
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         w = setup_order(window, X, Y)
         z_coef = depth_coefficients(w)
-        z_offset = polygon_offset(w, *offset, depth_bits) if offset is not None else np.zeros(len(tris), f32)
-    return Setup(A[live], B[live], C[live], bounding_boxes(X, Y, width, height)[live],
-                 z_plane[live], weights[live], inv_w[live], window[live].astype(np.float64),
-                 tris[live, :, 4:-1], src[live], np.full((int(live.sum()), 5), np.nan), z_offset[live],
-                 z_coef[live])
+        z_offset = polygon_offset(w, *offset, depth_bits) if offset is not None else np.zeros(len(w), f32)
+    return Setup(A, B, C, bounding_boxes(X, Y, width, height), None, barycentric_planes(window), inv_w,
+                 window, np.ascontiguousarray(varyings), src, None, z_offset, z_coef.astype(np.float64))
+
+
+def depth_plane(setup: Setup, t: np.ndarray) -> np.ndarray:
+    """(F, 3) z_w = a x + b y + c of raster triangles t: z_w is screen-linear, the sum of each
+    vertex's z_w times its weight plane (a line's is kept in its setup)."""
+    if setup.z_plane is not None:
+        return np.take(setup.z_plane, t, axis=0)
+    z = np.take(setup.window, t, axis=0)[:, :, 2:3].astype(np.float64)
+    return (np.take(setup.weights, t, axis=0) * z).sum(axis=1)
 
 
 # ==========================================================================================
-# 7. Rasterising a tile: coverage and the depth test
+# 7. Rasterising: the covered pixels, row by row, and the depth test
 # ==========================================================================================
 
-def candidate_pixels(bbox: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Every pixel of every bounding box (inclusive bounds x0, x1, y0, y1):
-    (which box, px, py), vectorised with repeat and arange."""
-    w = bbox[:, 1] - bbox[:, 0] + 1
-    h = bbox[:, 3] - bbox[:, 2] + 1
-    n = np.where((w > 0) & (h > 0), w * h, 0)
-    which = np.repeat(np.arange(len(bbox)), n)
-    start = np.repeat(np.cumsum(n) - n, n)
-    local = np.arange(which.size, dtype=np.int64) - start
-    wr = np.repeat(w, n)
-    row = local // wr
-    px = np.repeat(bbox[:, 0], n) + (local - row * wr)
-    py = np.repeat(bbox[:, 2], n) + row
-    return which, px, py, n
+def spans(setup: Setup, tri: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The covered pixels of raster triangles `tri` on each row y of their bounding boxes, as
+    one run x0..x1 per row: (triangle, y, x0, x1), x1 < x0 where the row has none.
+
+    A pixel centre (X, Y) = 256 (px, py) is inside where all three edge functions
+    E_k = A_k X + B_k Y + C_k are >= 0. On one row E_k = a px + n with a = 256 A_k and
+    n = B_k Y + C_k, so each edge bounds px on one side: px >= -floor(n / a) where a > 0,
+    px <= floor(n / -a) where a < 0; where a = 0 it keeps the whole row (n >= 0) or none.
+
+    Exactly, in float64: on a tame triangle every integer here is below 2^53 and so exact,
+    products and sums included, and floor(n / d) is right: the quotient's rounding error is
+    below |n / d| 2^-53 < 1 / d, while a quotient that is not a whole number lies at least 1 / d
+    from one. So the run holds exactly the centres whose three edge tests pass."""
+    b = np.take(setup.bbox, tri, axis=0)
+    rows = np.where(b[:, 1] >= b[:, 0], np.maximum(b[:, 3] - b[:, 2] + 1, 0), 0)
+    row_tri = np.repeat(tri, rows)
+    y = np.arange(row_tri.size) + np.repeat(b[:, 2] - (np.cumsum(rows) - rows), rows)
+    x0, x1 = np.repeat(b[:, 0], rows).astype(np.float64), np.repeat(b[:, 1], rows).astype(np.float64)
+    Y = (y * FIXED_ONE).astype(np.float64)
+    for k in range(3):                                  # the edge's coefficients, row by row
+        a, B, C = (np.repeat(np.take(E[:, k], tri).astype(np.float64), rows) for E in (setup.A, setup.B, setup.C))
+        a *= FIXED_ONE
+        n = B * Y + C
+        q = np.floor(n / np.maximum(np.abs(a), 1))
+        x0 = np.where(a > 0, np.maximum(x0, -q), x0)
+        x1 = np.where(a < 0, np.minimum(x1, q), x1)
+        x1 = np.where((a == 0) & (n < 0), x0 - 1, x1)               # parallel to the row, outside
+    return row_tri, y, x0.astype(np.int64), x1.astype(np.int64)
 
 
-def edge_test(A: np.ndarray, B: np.ndarray, C: np.ndarray, X: np.ndarray, Y: np.ndarray,
-              counts: np.ndarray | None = None) -> np.ndarray:
-    """Inside (all three edge functions >= 0) for candidates at fixed-point X, Y. A, B, C are the
-    per-primitive coefficients (P, 3); with `counts`, primitive p owns the next counts[p]
-    candidates (repeat, faster than gathering), otherwise A, B, C are already per candidate."""
-    spread = (lambda c: np.repeat(c, counts)) if counts is not None else (lambda c: c)
-    e_all = None
-    for k in range(3):
-        e = spread(A[:, k]) * X
-        e += spread(B[:, k]) * Y
-        e += spread(C[:, k])
-        e_all = e if e_all is None else (e_all | e)     # the sign bit of the OR: any negative
-    return e_all >= 0
+def run_pixels(row_tri: np.ndarray, y: np.ndarray, x0: np.ndarray, x1: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Every pixel of every run: (triangle, px, py), vectorised with repeat and arange."""
+    n = np.maximum(x1 - x0 + 1, 0)
+    t = np.repeat(row_tri, n)
+    px = np.arange(t.size) + np.repeat(x0 - (np.cumsum(n) - n), n)
+    return t, px, np.repeat(y, n)
 
 
 def depth_to_unorm(z: np.ndarray, bits: int = 24) -> np.ndarray:
@@ -413,99 +447,172 @@ def depth_to_unorm(z: np.ndarray, bits: int = 24) -> np.ndarray:
     return (magic.view(np.int32) & 0xFFFF).astype(np.int64)
 
 
-def tile_fragments(setup: Setup, tile: tuple, lo: int = 0, hi: int | None = None,
-                   depth_bits: int = 24) -> Iterator[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
-    """The fragments of raster triangles lo..hi-1 that cover pixels of the tile, in batches of a
-    bounded size: (raster triangle, px, py, depth as the buffer's unsigned integer)."""
-    tx0, tx1, ty0, ty1 = tile                            # inclusive pixel bounds
-    b = setup.bbox
-    own = b[lo:hi]
-    hit = (own[:, 0] <= tx1) & (own[:, 1] >= tx0) & (own[:, 2] <= ty1) & (own[:, 3] >= ty0) \
-        & (own[:, 0] <= own[:, 1]) & (own[:, 2] <= own[:, 3])
-    ids = np.nonzero(hit)[0] + lo
-    if ids.size == 0:
-        return
-    boxes = np.stack([np.maximum(b[ids, 0], tx0), np.minimum(b[ids, 1], tx1),
-                      np.maximum(b[ids, 2], ty0), np.minimum(b[ids, 3], ty1)], axis=1)
-    sizes = (boxes[:, 1] - boxes[:, 0] + 1) * (boxes[:, 3] - boxes[:, 2] + 1)
-    # batches of primitives with a bounded number of candidates each
-    is_line = ~np.isnan(setup.line[ids, 0])
-    sizes = np.where(is_line, 3 * (boxes[:, 1] - boxes[:, 0] + boxes[:, 3] - boxes[:, 2] + 2), sizes)
-    ends = np.cumsum(sizes)
-    batch_of = ends // MAX_CANDIDATES
-    for batch in np.unique(batch_of):
-        sel = np.nonzero(batch_of == batch)[0]
-        tri, lin = ids[sel[~is_line[sel]]], ids[sel[is_line[sel]]]
-        which, px, py, counts = candidate_pixels(boxes[sel[~is_line[sel]]])
-        inside = edge_test(setup.A[tri], setup.B[tri], setup.C[tri], px * FIXED_ONE, py * FIXED_ONE, counts)
-        t, px, py = tri[which[inside]], px[inside], py[inside]
-        if lin.size:
-            which, lx, ly = lines.line_candidate_pixels(setup.line[lin], boxes[sel[is_line[sel]]])
-            lt = lin[which]
-            inside = edge_test(setup.A[lt], setup.B[lt], setup.C[lt], lx * FIXED_ONE, ly * FIXED_ONE)
-            t = np.concatenate([t, lt[inside]])
-            px, py = np.concatenate([px, lx[inside]]), np.concatenate([py, ly[inside]])
-        # depth at the pixel centre (and glPolygonOffset's, in float32), as an unsigned integer
-        yield t, px, py, depth_to_unorm(fragment_depth(setup, t, px, py) + setup.z_offset[t], depth_bits)
-
-
 def fragment_depth(setup: Setup, t: np.ndarray, px: np.ndarray, py: np.ndarray) -> np.ndarray:
     """z_w (F,) float32 at the pixel centres. A triangle's as llvmpipe evaluates it from its
     setup's coefficients: fma(dz/dy, y, fma(dz/dx, x, a0)) (lp_bld_interp.c), each multiply-add
     in float64 (which holds the product exactly) and then rounded to float32; this decides the
     ties between coplanar layers, such as the two halves of the flattened sphere. A line's (and a
     sliver's whose float32 area vanished) from its plane."""
-    c = setup.z_coef[t].astype(np.float64)
     with np.errstate(invalid="ignore"):
-        zx = (c[:, 1] * px + c[:, 0]).astype(f32)
-        z = (c[:, 2] * py + zx).astype(f32)
+        z = coefficient_depth(setup, t, px, py)
     plane = ~np.isfinite(z)
     if plane.any():
-        zp = setup.z_plane[t[plane]]
+        zp = depth_plane(setup, t[plane])
         z[plane] = zp[:, 0] * (px[plane] + 0.5) + zp[:, 1] * (py[plane] + 0.5) + zp[:, 2]
     return z
 
 
-def rasterize_tile(setup: Setup, order: np.ndarray, tile: tuple, depth_bits: int = 24) -> np.ndarray:
-    """Depth keys of the tile's pixels after all draws: (th, tw) int64, EMPTY where nothing.
-
-    Each covered pixel's fragment gets the key depth << 38 | (ORDER_MASK - order): the
-    smallest key is the nearest fragment and, among equal depths, the one drawn last, which is
-    what GL_LEQUAL in draw order leaves in the depth buffer."""
-    tx0, tx1, ty0, ty1 = tile                            # inclusive pixel bounds
-    th, tw = ty1 - ty0 + 1, tx1 - tx0 + 1
-    best = np.full(th * tw, EMPTY, np.int64)
-    for t, px, py, z in tile_fragments(setup, tile, depth_bits=depth_bits):
-        key = (z << ORDER_BITS) | (ORDER_MASK - order[t])
-        np.minimum.at(best, (py - ty0) * tw + (px - tx0), key)
-    return best.reshape(th, tw)
+def coefficient_depth(setup: Setup, t: np.ndarray, px: np.ndarray, py: np.ndarray) -> np.ndarray:
+    """fma(dz/dy, y, fma(dz/dx, x, a0)) from the setup's coefficients, float32 (F,); not finite
+    where they are not (a line, a sliver) or where it overflows."""
+    a0, dzdx, dzdy = (np.take(setup.z_coef[:, k], t) for k in range(3))   # float32 values, in float64
+    zx = (dzdx * px + a0).astype(f32)
+    return (dzdy * py + zx).astype(f32)
 
 
-def visible_fragments(best: np.ndarray, order_to_raster: np.ndarray,
-                      tile: tuple) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The winners of the depth test: pixel coordinates and raster-triangle index."""
-    tx0, tx1, ty0, ty1 = tile
-    rows, cols = np.nonzero(best != EMPTY)
-    order = ORDER_MASK - (best[rows, cols] & ORDER_MASK)
-    return cols + tx0, rows + ty0, order_to_raster[order]
+def chunks(sizes: np.ndarray, limit: int) -> list[slice]:
+    """Consecutive runs of items whose sizes add up to about `limit` (one item may pass it)."""
+    starts = np.cumsum(sizes) - sizes
+    cuts = (np.flatnonzero(np.diff(starts // limit)) + 1).tolist()
+    edges = [0, *cuts, len(sizes)]
+    return [slice(a, b) for a, b in zip(edges[:-1], edges[1:])]
 
+
+def fragments(setup: Setup, depth_bits: int = 24,
+              tri: np.ndarray | None = None) -> Iterator[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
+    """The fragments of the raster triangles `tri` of `setup` (default all, in order), in chunks
+    of at most about MAX_FRAGMENTS, each chunk's triangles after the last one's: (raster
+    triangle, px, py, depth as the buffer's unsigned integer)."""
+    tri = np.arange(len(setup.prim)) if tri is None else tri
+    b = np.take(setup.bbox, tri, axis=0)
+    heights = np.maximum(b[:, 3] - b[:, 2] + 1, 0)
+    tame = tame_triangles(setup)
+    offset = setup.z_offset.any()                          # glPolygonOffset on some triangle
+    for tris in chunks(heights, MAX_ROWS):
+        ids = tri[tris]
+        row_tri, y, x0, x1 = spans(setup, ids[tame[ids]])
+        parts = [run_pixels(row_tri[rows], y[rows], x0[rows], x1[rows])
+                 for rows in chunks(np.maximum(x1 - x0 + 1, 0), MAX_FRAGMENTS)]
+        if not tame[ids].all():
+            parts += wild_pixels(setup, ids[~tame[ids]])
+        for t, px, py in parts:
+            if t.size == 0:
+                continue
+            z = fragment_depth(setup, t, px, py)
+            if offset:                                     # glPolygonOffset's, in float32
+                z = z + setup.z_offset[t]
+            yield t, px, py, depth_to_unorm(z, depth_bits)
+
+
+def tame_triangles(setup: Setup) -> np.ndarray:
+    """(T,) bool: the triangle's edge functions stay far inside int64 and float64's exact
+    integers on the screen (|A|, |B| < 2^30, |C| < 2^52; a visible triangle's are below 2^23
+    and 2^45), so that spans() gives exactly the pixel-by-pixel test. The others have a vertex
+    at w = 0 (a NaN window position: the fixed point is garbage, the integers wrap)."""
+    lim = lambda v, bits: ((v > -(1 << bits)) & (v < (1 << bits))).all(axis=1)
+    return lim(setup.A, 30) & lim(setup.B, 30) & lim(setup.C, 52)
+
+
+def wild_pixels(setup: Setup, tri: np.ndarray) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """The pixel-by-pixel edge test (integers wrapping as they do) for triangles that are not
+    tame: every pixel of the bounding box, a band of rows at a time, or for the halves of a
+    line the three pixels nearest it in each column or row. Parts of (triangle, px, py)."""
+    parts = []
+    if setup.line is not None:
+        which, px, py = lines.line_candidate_pixels(setup.line[tri], setup.bbox[tri])
+        t = tri[which]
+        inside = edge_test(setup.A[t], setup.B[t], setup.C[t], px * FIXED_ONE, py * FIXED_ONE)
+        return [(t[inside], px[inside], py[inside])]
+    for i in tri.tolist():
+        x0, x1, y0, y1 = setup.bbox[i].tolist()
+        band = max(1, MAX_FRAGMENTS // max(x1 - x0 + 1, 1))
+        for y in range(y0, y1 + 1, band):
+            _, px, py, counts = candidate_pixels(np.array([[x0, x1, y, min(y + band - 1, y1)]]))
+            inside = edge_test(setup.A[i:i + 1], setup.B[i:i + 1], setup.C[i:i + 1],
+                               px * FIXED_ONE, py * FIXED_ONE, counts)
+            parts.append((np.full(int(inside.sum()), i), px[inside], py[inside]))
+    return parts
+
+
+def candidate_pixels(bbox: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Every pixel of every bounding box (inclusive bounds x0, x1, y0, y1):
+    (which box, px, py, pixels per box), vectorised with repeat and arange."""
+    w = bbox[:, 1] - bbox[:, 0] + 1
+    h = bbox[:, 3] - bbox[:, 2] + 1
+    n = np.where((w > 0) & (h > 0), w * h, 0)
+    which = np.repeat(np.arange(len(bbox)), n)
+    local = np.arange(which.size, dtype=np.int64) - np.repeat(np.cumsum(n) - n, n)
+    wr = np.repeat(w, n)
+    row = local // wr
+    return which, np.repeat(bbox[:, 0], n) + (local - row * wr), np.repeat(bbox[:, 2], n) + row, n
+
+
+def edge_test(A: np.ndarray, B: np.ndarray, C: np.ndarray, X: np.ndarray, Y: np.ndarray,
+              counts: np.ndarray | None = None) -> np.ndarray:
+    """Inside (all three edge functions >= 0) for candidates at fixed-point X, Y. A, B, C are the
+    per-primitive coefficients (P, 3); with `counts`, primitive p owns the next counts[p]
+    candidates, otherwise A, B, C are already per candidate."""
+    spread = (lambda c: np.repeat(c, counts)) if counts is not None else (lambda c: c)
+    e_all = None
+    for k in range(3):
+        e = spread(A[:, k]) * X
+        e += spread(B[:, k]) * Y
+        e += spread(C[:, k])
+        e_all = e if e_all is None else (e_all | e)     # the sign bit of the OR: any negative
+    return e_all >= 0
+
+
+def depth_test(best: np.ndarray, setup: Setup, first: int, width: int, depth_bits: int = 24) -> None:
+    """GL_LEQUAL in draw order for every fragment at once: each covered pixel keeps the smallest
+    key depth << 38 | (ORDER_MASK - order), order = first + the raster triangle's index: the
+    nearest fragment and, among equal depths, the one drawn last, which is what a sequence of
+    GL_LEQUAL tests leaves in the depth buffer. best: (H W,) int64, EMPTY where nothing yet.
+
+    The minimum does not depend on the order, so the triangles facing the camera go first and
+    those facing away that cannot pass any more are dropped whole (early_z.py)."""
+    away = early_z.facing_away(setup) if setup.line is None else np.zeros(len(setup.prim), bool)
+    back = np.flatnonzero(away)
+    parts = [None]                                          # all at once
+    if early_z.worth_it(setup, back):
+        parts = [np.flatnonzero(~away), back]
+    for ids in parts:
+        if ids is back:
+            ids = ids[~early_z.hidden(best, setup, ids, width, depth_bits)]
+        for t, px, py, z in fragments(setup, depth_bits, ids):
+            np.minimum.at(best, py * width + px, (z << ORDER_BITS) | (ORDER_MASK - first - t))
+
+
+def visible_fragments(best: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The winners of the depth test: flat pixel index py W + px and the winner's order."""
+    pix = np.flatnonzero(best != EMPTY)
+    return pix, ORDER_MASK - (best[pix] & ORDER_MASK)
 
 # ==========================================================================================
 # 8. Interpolation at pixel centres
 # ==========================================================================================
 
 def screen_weights(setup: Setup, t: np.ndarray, px: np.ndarray, py: np.ndarray) -> np.ndarray:
-    """Screen-linear barycentric weights (F, 3) at the pixel centres (px + 0.5, py + 0.5)."""
-    w = setup.weights[t]
-    return w[:, :, 0] * (px + 0.5)[:, None] + w[:, :, 1] * (py + 0.5)[:, None] + w[:, :, 2]
+    """Screen-linear barycentric weights (F, 3) at the pixel centres (x, y) = (px + 0.5,
+    py + 0.5): lambda_i = a_i x + b_i y + c_i."""
+    x, y = px + 0.5, py + 0.5
+    lam = np.empty((len(t), 3), order="F")                  # column-major: one array per vertex
+    for i in range(3):
+        a, b, c = (np.take(setup.weights[:, i, k], t) for k in range(3))
+        lam[:, i] = (a * x + b * y) + c
+    return lam
 
 
 def perspective_weights(lam: np.ndarray, inv_w: np.ndarray) -> np.ndarray:
     """GL "smooth": interpolate a/w and 1/w linearly in the screen, then divide (GL 2.1
-    section 3.5.1, equation 3.6)."""
+    section 3.5.1, equation 3.6); where the sum is 0 (a degenerate triangle) the screen weights."""
     q = lam * inv_w
-    s = q.sum(axis=1, keepdims=True)
-    return np.divide(q, s, out=lam.copy(), where=s != 0)
+    s = (q[:, 0] + q[:, 1]) + q[:, 2]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        W = q / s[:, None]
+    flat = s == 0
+    if flat.any():
+        W[flat] = lam[flat]
+    return W
 
 
 def scanline_weights(window: np.ndarray, px: np.ndarray, py: np.ndarray) -> np.ndarray:
@@ -550,13 +657,23 @@ def interpolate(setup: Setup, t: np.ndarray, px: np.ndarray, py: np.ndarray,
     """The varyings (F, k) of the visible fragments at their pixel centres."""
     lam = screen_weights(setup, t, px, py)
     if interpolation == "scanline":
-        W = scanline_weights(setup.window[t], px, py)
-        W = np.where(np.isnan(W), lam, W)            # a line, or a scanline that only grazes a vertex
-        is_line = ~np.isnan(setup.line[t, 0])
-        W = np.where(is_line[:, None], lam, W)
+        if setup.line is not None:                   # a line: along its major axis, screen-linear
+            W = lam
+        else:
+            W = scanline_weights(np.take(setup.window, t, axis=0).astype(np.float64), px, py)
+            W = np.where(np.isnan(W), lam, W)        # a scanline that only grazes a vertex
     else:
-        W = perspective_weights(lam, setup.inv_w[t])
-    return np.einsum("fi,fik->fk", W, setup.varyings[t])  # @eq 5.3 5.4 intensities, or normals
+        W = perspective_weights(lam, np.stack([np.take(setup.inv_w[:, i], t) for i in range(3)]).T)
+    vary = setup.varyings
+    out = np.empty((len(t), vary.shape[2]), order="F")
+    for k in range(vary.shape[2]):                          # each varying: sum_i W_i v_i
+        column = vary[:, :, k]
+        if len(column) and (column == column.flat[0]).all():
+            v0 = v1 = v2 = column.flat[0]                   # the same at every vertex (an alpha, a colour)
+        else:
+            v0, v1, v2 = (np.take(column[:, i], t) for i in range(3))
+        out[:, k] = (W[:, 0] * v0 + W[:, 1] * v1) + W[:, 2] * v2   # @eq 5.3 5.4 intensities, or normals
+    return out
 
 
 # ==========================================================================================
@@ -588,97 +705,120 @@ def to_unorm8(rgba: np.ndarray) -> np.ndarray:
 # The whole pipeline for one frame
 # ==========================================================================================
 
-@dataclass
-class Prepared:
-    """A frame after the geometry stages (1-6): every draw's raster triangles in draw order."""
-    setup: Setup
-    draw_start: np.ndarray     # (D + 1,) raster-triangle index where each draw begins
+@dataclass(frozen=True)
+class Batch:
+    """Primitives lo..hi-1 of draw d: the geometry in flight at once (MAX_PRIMITIVES at most)."""
+    d: int
+    lo: int
+    hi: int
 
 
-def beyond_one_clip_plane(draw: Draw) -> bool:
-    """Whole-draw rejection: the corners of the mesh's bounding box all lie beyond one clip
-    plane (by a margin), so every vertex does and no primitive of the draw can reach the screen
-    (the marker at the light, off-screen in the sphere scene). The output does not change."""
-    P = draw.mesh.positions
-    lo, hi = P.min(axis=0).astype(np.float64), P.max(axis=0).astype(np.float64)
-    corners = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
-    clip = corners @ np.asarray(draw.mvp, np.float64).T
-    margin = 1e-4 * (np.abs(clip).max() + 1.0)
-    return any(bool(np.all(clip @ plane.astype(np.float64) < -margin)) for plane in clipping.CLIP_PLANES)
+def batches(frame: Frame) -> list[Batch]:
+    """The frame's primitives in draw order, in batches, skipping draws that cannot reach the
+    screen: a draw of up to MAX_PRIMITIVES primitives is one batch, a larger one several."""
+    out = []
+    for d, draw in enumerate(frame.draws):
+        n = len(draw.mesh.indices)
+        if n and not beyond_one_clip_plane(draw):
+            out += [Batch(d, lo, min(lo + MAX_PRIMITIVES, n)) for lo in range(0, n, MAX_PRIMITIVES)]
+    return out
 
 
-def geometry_stages(frame: Frame) -> Prepared:
-    """Stages 1-6 for every draw of the frame, concatenated in draw order."""
-    parts, starts, n = [], [0], 0
-    k = 6                                                   # widest varyings (phong: P, N)
-    for draw in frame.draws:
-        if beyond_one_clip_plane(draw):
-            starts.append(n)                                # an empty draw: nothing to raster
-            continue
-        clip, varyings = vertex_stage(frame, draw)
-        user = None
-        if draw.clip_plane is not None:                     # the user clip distance rides along
-            varyings = np.concatenate([varyings, clip_distances(draw)[:, None]], axis=1)
-            user = 4 + varyings.shape[1] - 1
-        prims = assemble_primitives(draw, clip, varyings)
-        if draw.mesh.primitive == "lines":
-            segs, src = clipping.clip_lines(prims)
-            s = lines.setup_lines(segs, src, frame.width, frame.height)
-        else:
-            tris, src = clipping.clip_polygons(prims, user)
-            if user is not None:
-                tris = np.delete(tris, user, axis=2)
-            offset = draw.polygon_offset
-            s = setup_triangles(tris, src, frame.width, frame.height,
-                                None if offset is None else (offset.factor, offset.units), frame.depth_bits)
-        pad = k - s.varyings.shape[2]
-        if pad:
-            s.varyings = np.concatenate([s.varyings, np.zeros(s.varyings.shape[:2] + (pad,))], axis=2)
-        parts.append(s)
-        n += len(s.prim)
-        starts.append(n)
-    fields = Setup.__dataclass_fields__
-    setup = Setup(**{name: np.concatenate([getattr(p, name) for p in parts]) if parts else None
-                     for name in fields})
-    return Prepared(setup, np.array(starts))
+def batch_draw(frame: Frame, batch: Batch) -> Draw:
+    """The draw itself, or for part of a large draw the same draw of that part: its primitives
+    and the vertices they use (each vertex's results do not depend on its neighbours)."""
+    draw = frame.draws[batch.d]
+    indices = draw.mesh.indices
+    if batch.lo == 0 and batch.hi == len(indices):
+        return draw
+    used, local = np.unique(indices[batch.lo:batch.hi], return_inverse=True)
+    m = draw.mesh
+    part = replace(m, positions=m.positions[used], normals=None if m.normals is None else m.normals[used],
+                   indices=local.reshape(-1, indices.shape[1]).astype(indices.dtype))
+    return replace(draw, mesh=part)
 
 
-def tiles(width: int, height: int, size: int = TILE) -> Iterator[tuple[int, int, int, int]]:
-    for y0 in range(0, height, size):
-        for x0 in range(0, width, size):
-            yield x0, min(x0 + size, width) - 1, y0, min(y0 + size, height) - 1
+def geometry_stages(frame: Frame, draw: Draw) -> Setup:
+    """Stages 1-6 for one draw (or a batch of its primitives): its raster triangles in order."""
+    clip, varyings = vertex_stage(frame, draw)
+    user = None
+    if draw.clip_plane is not None:                         # the user clip distance rides along
+        varyings = np.concatenate([varyings, clip_distances(draw)[:, None]], axis=1)
+        user = 4 + varyings.shape[1] - 1
+    prims = assemble_primitives(draw, clip, varyings)
+    if draw.mesh.primitive == "lines":
+        segs, src = clipping.clip_lines(prims)
+        return lines.setup_lines(segs, src, frame.width, frame.height)
+    vertices = clip if user is None else np.concatenate([clip, varyings[:, -1:].astype(f32)], axis=1)
+    codes = np.take(clipping.outcodes(vertices, None if user is None else 4), draw.mesh.indices, axis=0)
+    tris, src = clipping.clip_polygons(prims, user, codes)
+    if user is not None:
+        tris = np.delete(tris, user, axis=2)
+    offset = draw.polygon_offset
+    return setup_triangles(tris, src, frame.width, frame.height,
+                           None if offset is None else (offset.factor, offset.units), frame.depth_bits)
+
+
+def clear_image(frame: Frame, float_target: bool) -> np.ndarray:
+    """glClear: the colour buffer, (H, W, 4), RGBA8 (uint8) or RGBA32F, top row first."""
+    clear = np.asarray(frame.clear_color, np.float64)
+    if float_target:
+        return np.tile(clear.astype(f32), (frame.height, frame.width, 1))
+    return np.tile(to_unorm8(clear), (frame.height, frame.width, 1))
+
+
+def write_pixels(image: np.ndarray, pix: np.ndarray, rgba: np.ndarray, float_target: bool) -> None:
+    """Stage 10 for fragments at flat pixel index py W + px (GL's row 0 at the bottom of the
+    image, top row first)."""
+    H, W = image.shape[:2]
+    at = (H - 1 - pix // W) * W + pix % W
+    if float_target:
+        image.reshape(-1, 4)[at] = rgba
+    else:                                                   # RGBA8: a pixel's 4 bytes as one word
+        q = to_unorm8(rgba).astype("<u4")
+        image.reshape(-1).view("<u4")[at] = (q[:, 0] | q[:, 1] << 8) | (q[:, 2] << 16 | q[:, 3] << 24)
 
 
 def render(frame: Frame, float_target: bool = False, interpolation: str = "perspective") -> np.ndarray:
-    """The frame as (H, W, 4) float32 RGBA, top row first (8-bit values unless float_target)."""
+    """The frame as (H, W, 4) RGBA, top row first: uint8 (an RGBA8 target) or, with
+    float_target, float32 (RGBA32F).
+
+    The geometry goes through in batches (stages 1-6), each rasterised into the frame's depth
+    keys (stage 7) as it comes; then only the winners are shaded (stages 8-10), batch by batch,
+    with each batch's setup kept from the first pass when the frame is small (MAX_KEPT raster
+    triangles) and made again otherwise, so that memory stays bounded at any size."""
     if interpolation not in INTERPOLATIONS:
         raise ValueError(f"unknown interpolation {interpolation!r}")
-    W, H = frame.width, frame.height
-    prepared = geometry_stages(frame)
-    setup, draw_start = prepared.setup, prepared.draw_start
-    clear = np.asarray(frame.clear_color, np.float64)
-    image = np.empty((H, W, 4), f32)
-    image[:] = clear if float_target else to_unorm8(clear) / f32(255)
-    if setup.prim is None:                                  # nothing reached the screen
-        return image
+    image = clear_image(frame, float_target)
+    work = batches(frame)
     if fragment_ops.in_draw_order(frame):                   # stencil or blending: fragment by fragment
-        return fragment_ops.render(frame, prepared, image, float_target, interpolation)
-    n = len(setup.prim)
-    order = np.arange(n, dtype=np.int64)                    # raster triangles are in draw order
-    for tile in tiles(W, H):
-        best = rasterize_tile(setup, order, tile, frame.depth_bits)       # stage 7
-        px, py, t = visible_fragments(best, order, tile)
-        if t.size == 0:
+        return fragment_ops.render(frame, work, image, float_target, interpolation)
+    W = frame.width
+    best = np.full(frame.height * W, EMPTY, np.int64)
+    kept, first, n = {}, [], 0
+    for b in work:                                          # stages 1-7
+        setup = geometry_stages(frame, batch_draw(frame, b))
+        depth_test(best, setup, n, W, frame.depth_bits)
+        first.append(n)
+        n += len(setup.prim)
+        if n <= MAX_KEPT:
+            kept[b] = setup
+    pix, order = visible_fragments(best)
+    owner = np.searchsorted(first, order, side="right") - 1
+    for i, b in enumerate(work):                            # stages 8-10, the winners of each batch
+        mine = owner == i
+        p, t = np.compress(mine, pix), np.compress(mine, order) - first[i]
+        if p.size == 0:
             continue
-        draw_of = np.searchsorted(draw_start, t, side="right") - 1
-        for d in np.unique(draw_of):
-            m = draw_of == d
-            draw = frame.draws[d]
-            rgba = shade(frame, draw, setup, t[m], px[m], py[m], interpolation)   # stages 8, 9
-            rows = H - 1 - py[m]                                          # GL y up -> top row first
-            image[rows, px[m]] = rgba if float_target else to_unorm8(rgba) / f32(255)  # stage 10
+        draw = frame.draws[b.d]
+        setup = kept[b] if b in kept else geometry_stages(frame, batch_draw(frame, b))
+        for lo in range(0, len(p), MAX_SHADED):
+            part = slice(lo, lo + MAX_SHADED)
+            pp = p[part]
+            rgba = shade(frame, draw, setup, t[part], pp % W, pp // W, interpolation)
+            write_pixels(image, pp, rgba, float_target)
     return image
 
 
 # the side paths build on the stages above
-from shadelab.rasterizer import fragment_ops, lines  # noqa: E402
+from shadelab.rasterizer import early_z, fragment_ops, lines  # noqa: E402

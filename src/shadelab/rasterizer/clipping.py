@@ -9,17 +9,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from shadelab.glmath import CLIP_PLANES
+
 f32 = np.float32
-
-CLIP_PLANES = np.array([[-1, 0, 0, 1], [1, 0, 0, 1],      # right, left:   -w <= x <= w
-                        [0, -1, 0, 1], [0, 1, 0, 1],      # top, bottom:   -w <= y <= w
-                        [0, 0, 1, 1], [0, 0, -1, 1]],     # near, far:     -w <= z <= w
-                       np.float32)
-
 
 def clip_distance(clip: np.ndarray, plane: np.ndarray) -> np.ndarray:
     """dot(clip, plane) in float32, summed left to right as Mesa's dot4 sums it."""
-    c = clip[..., :4].astype(f32)
+    c = np.asarray(clip[..., :4], f32)
     return ((c[..., 0] * plane[0] + c[..., 1] * plane[1]) + c[..., 2] * plane[2]) + c[..., 3] * plane[3]
 
 
@@ -27,8 +23,9 @@ def outcodes(clip: np.ndarray, user: int | None = None) -> np.ndarray:
     """Bit p set where a vertex lies outside clip plane p. clip: (..., 4 + ...); `user`: the
     column holding a user clip distance (bit 6, negative outside), or None."""
     code = np.zeros(clip.shape[:-1], np.int64)
+    c = np.asarray(clip[..., :4], f32)
     for p, plane in enumerate(CLIP_PLANES):
-        code |= (clip_distance(clip, plane) < 0) << p
+        code |= (clip_distance(c, plane) < 0) << p
     if user is not None:
         code |= (clip[..., user] < 0) << len(CLIP_PLANES)
     return code
@@ -43,10 +40,13 @@ def lerp_from_outside(out_v: np.ndarray, in_v: np.ndarray, t: np.ndarray) -> np.
     return new
 
 
-def clip_polygons(prims: np.ndarray, user: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+def clip_polygons(prims: np.ndarray, user: int | None = None,
+                  codes: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Clip triangles against the view volume; returns (triangles (T', 3, C), source index).
     `user`: the column of prims with each vertex's gl_ClipDistance[0], clipped against after
     the six planes (Mesa's plane order), where it is negative; interpolated like a varying.
+    `codes`: the outcodes of prims' vertices (T, 3) where they are known already (made once
+    per vertex of the mesh).
 
     Triangles inside every plane pass untouched, triangles outside one plane with all three
     vertices are dropped, and the rest are clipped as polygons (Sutherland-Hodgman, one plane at
@@ -54,13 +54,14 @@ def clip_polygons(prims: np.ndarray, user: int | None = None) -> tuple[np.ndarra
     from the vertex outside towards the one inside (Mesa's draw_pipe_clip.c), and every varying
     is interpolated linearly in clip space, as GL specifies.
     """
-    codes = outcodes(prims, user)                            # (T, 3)
-    inside = (codes == 0).all(axis=1)
+    if codes is None:
+        codes = outcodes(prims, user)                        # (T, 3)
+    inside = (codes[:, 0] | codes[:, 1] | codes[:, 2]) == 0
     culled = (codes[:, 0] & codes[:, 1] & codes[:, 2]) != 0
     crossing = ~inside & ~culled
-    keep_idx = np.nonzero(inside)[0]
+    keep_idx = np.flatnonzero(inside)
     if not crossing.any():
-        return prims[keep_idx], keep_idx
+        return (prims, keep_idx) if len(keep_idx) == len(prims) else (np.take(prims, keep_idx, axis=0), keep_idx)
     src = np.nonzero(crossing)[0]
     poly = np.zeros((len(src), 9, prims.shape[2]))            # a triangle clipped by 6 planes: <= 9
     poly[:, :3] = prims[src]
@@ -81,7 +82,7 @@ def clip_polygons(prims: np.ndarray, user: int | None = None) -> tuple[np.ndarra
         return prims[keep_idx], keep_idx
     tris = np.concatenate(tris)
     owner = np.concatenate(owner)
-    all_tris = np.concatenate([prims[keep_idx], tris])
+    all_tris = np.concatenate([np.take(prims, keep_idx, axis=0), tris])
     all_src = np.concatenate([keep_idx, owner])
     order = np.argsort(all_src, kind="stable")               # keep draw order
     return all_tris[order], all_src[order]

@@ -1,6 +1,7 @@
 """One-pixel lines as llvmpipe draws them (lp_setup_line.c): the diamond-exit parallelogram,
-set up as two triangles for the spine's edge tests, and the candidate pixels of a long line.
-A side path of the rasterizer's spine (shadelab.rasterizer, stages 6 and 7).
+set up as two triangles for the spine's edge tests (a long line's rows each hold a run of a
+pixel or two), and the candidate pixels of a line tested pixel by pixel. A side path of the
+rasterizer's spine (shadelab.rasterizer, stages 6 and 7).
 """
 
 from __future__ import annotations
@@ -109,7 +110,7 @@ def setup_lines(segs: np.ndarray, src: np.ndarray, width: int, height: int) -> S
     z = window[:, :, 2].astype(np.float64)
     z_plane = weights[:, 0] * z[:, 0, None] + weights[:, 1] * z[:, 1, None]
     vary = np.concatenate([segs[:, :, 4:-1], segs[:, :1, 4:-1]], axis=1)
-    win3 = np.concatenate([window, window[:, :1]], axis=1).astype(np.float64)
+    win3 = np.concatenate([window, window[:, :1]], axis=1)
     iw3 = np.concatenate([inv_w, inv_w[:, :1]], axis=1)
     # the two triangles of one line follow each other in draw order
     inter = np.stack([np.arange(n), np.arange(n) + n], axis=1).ravel()
@@ -120,13 +121,13 @@ def setup_lines(segs: np.ndarray, src: np.ndarray, width: int, height: int) -> S
     return Setup(A[sel], B[sel], C[sel], bounding_boxes(TX, TY, width, height)[sel],
                  z_plane[rep], weights[rep], iw3[rep], win3[rep], vary[rep], src[rep],
                  line[rep].astype(np.float64), np.zeros(len(sel), f32),   # glPolygonOffset: fill only
-                 np.full((len(sel), 3), np.nan, f32))
+                 np.full((len(sel), 3), np.nan))
 
 
 def line_candidate_pixels(line: np.ndarray, bbox: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """A long line's bounding box is mostly empty: along its major axis take the three pixels
-    nearest the line in each column (x-major) or row (y-major); the edge tests then decide
-    exactly as for a triangle. line: (L, 5) x1, y1, x2, y2, x-major; bbox clipped to the tile."""
+    """The candidate pixels of a line whose halves the spine tests pixel by pixel (rasterizer.
+    wild: a vertex at w = 0): along its major axis the three pixels nearest the line in each
+    column (x-major) or row (y-major). line: (L, 5) x1, y1, x2, y2, x-major; bbox (L, 4)."""
     x_major = line[:, 4] == 1
     lo = np.where(x_major, bbox[:, 0], bbox[:, 2])
     hi = np.where(x_major, bbox[:, 1], bbox[:, 3])
