@@ -16,7 +16,6 @@ ray-cast truth and the peers) and which of the chapter's matrix calls put it whe
 from __future__ import annotations
 
 import dataclasses
-import weakref
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -247,18 +246,15 @@ def beyond_one_clip_plane(draw: Draw) -> bool:
 PLANES_BY_COLUMN = glmath.CLIP_PLANES.T.astype(np.float64)     # (4, 6): clip @ planes, one column each
 
 
-_corners: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
-
-
-def bounding_box_corners(mesh) -> np.ndarray:
-    """(8, 4) float64: the corners of the mesh's bounding box, w = 1 (kept per mesh)."""
-    corners = _corners.get(mesh)
-    if corners is None:
-        P = mesh.positions
-        lo, hi = P.min(axis=0).astype(np.float64), P.max(axis=0).astype(np.float64)
-        corners = _corners[mesh] = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0])
-                                             for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
-    return corners
+def bounding_box_corners(mesh: Mesh) -> np.ndarray:
+    """(8, 4) float64: the homogeneous corners of the mesh's bounding box, w = 1 (cached in mesh.meta)."""
+    c = mesh.meta.get("bbox_corners")
+    if c is None:
+        P = np.asarray(mesh.positions, np.float64)
+        lo, hi = P.min(axis=0), P.max(axis=0)
+        c = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+        mesh.meta["bbox_corners"] = c
+    return c
 
 
 def outside_view_volume(mvp: np.ndarray, positions: np.ndarray) -> bool:
@@ -310,17 +306,6 @@ def build_frame(s: Scene) -> Frame:
     return frame
 
 
-def _corners(mesh: Mesh) -> np.ndarray:
-    """(8, 4) the homogeneous corners of the mesh's bounding box (cached in mesh.meta)."""
-    c = mesh.meta.get("bbox_corners")
-    if c is None:
-        P = np.asarray(mesh.positions, np.float64)
-        lo, hi = P.min(axis=0), P.max(axis=0)
-        c = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
-        mesh.meta["bbox_corners"] = c
-    return c
-
-
 def check_range(frame: Frame) -> None:
     """UsageError unless the frame's matrices and light are finite, the light (x, y, z / w) and
     every lit draw within MAX_EYE in eye space, and every draw within MAX_CLIP in clip space.
@@ -342,7 +327,7 @@ def check_range(frame: Frame) -> None:
     draws = [d for d in frame.draws if len(d.mesh.positions)]
     if not draws:
         return
-    corners = np.stack([_corners(d.mesh) for d in draws])                          # (D, 8, 4)
+    corners = np.stack([bounding_box_corners(d.mesh) for d in draws])                          # (D, 8, 4)
     clip = np.abs(corners @ np.stack([d.mvp for d in draws]).astype(np.float64).transpose(0, 2, 1)).max(axis=(1, 2))
     eye = np.abs(corners @ np.stack([d.modelview for d in draws]).astype(np.float64).transpose(0, 2, 1))
     eye = eye[..., :3].max(axis=(1, 2))
