@@ -16,6 +16,7 @@ ray-cast truth and the peers) and which of the chapter's matrix calls put it whe
 from __future__ import annotations
 
 import dataclasses
+import weakref
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -237,12 +238,16 @@ def beyond_one_clip_plane(draw: Draw) -> bool:
     """Whole-draw rejection: the corners of the mesh's bounding box all lie beyond one clip
     plane (by a margin), so every vertex does and no primitive of the draw can reach the screen
     (the marker at the light, off-screen in the sphere scene). The gl and numpy backends skip
-    such a draw: the output does not change."""
-    clip = bounding_box_corners(draw.mesh) @ np.asarray(draw.mvp, np.float64).T       # (8, 4)
-    margin = 1e-4 * (np.abs(clip).max() + 1.0)
-    return bool((clip @ PLANES_BY_COLUMN < -margin).all(axis=0).any())
+    such a draw: the output does not change. A Draw is frozen: the answer is kept with it."""
+    beyond = _beyond.get(draw)
+    if beyond is None:
+        clip = bounding_box_corners(draw.mesh) @ np.asarray(draw.mvp, np.float64).T       # (8, 4)
+        margin = 1e-4 * (np.abs(clip).max() + 1.0)
+        beyond = _beyond[draw] = bool((clip @ PLANES_BY_COLUMN < -margin).all(axis=0).any())
+    return beyond
 
 
+_beyond: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 PLANES_BY_COLUMN = glmath.CLIP_PLANES.T.astype(np.float64)     # (4, 6): clip @ planes, one column each
 
 

@@ -58,6 +58,7 @@ class GLBackend:
         self.gl = GLCalls(self.ctx.extra["loader"])
         self.programs: dict[str, moderngl.Program] = {}
         self.uniforms: dict[str, tuple[set, dict]] = {}   # program -> (its uniform names, last written)
+        self.draw_uniforms = weakref.WeakKeyDictionary()   # Draw -> (its Frame, [(name, key, value)])
         self.buffers = weakref.WeakKeyDictionary()   # Mesh -> (vbo_P, vbo_N | None, ibo)
         self.targets: dict = {}
 
@@ -175,12 +176,15 @@ class GLBackend:
     def _draw(self, frame: Frame, d: Draw) -> None:
         prog = self.program(d.program)
         names, written = self.uniforms[d.program]
-        for name, value in uniform_values(frame, d, self.profile).items():
-            if name in names:
-                key = uniform_key(value)
-                if written.get(name) != key:          # the program holds it already otherwise
-                    set_uniform(prog[name], value)
-                    written[name] = key
+        cached = self.draw_uniforms.get(d)            # Frame and Draw are frozen: made once per draw
+        if cached is None or cached[0]() is not frame:
+            items = [(name, uniform_key(value), value)
+                     for name, value in uniform_values(frame, d, self.profile).items() if name in names]
+            self.draw_uniforms[d] = cached = (weakref.ref(frame), items)
+        for name, key, value in cached[1]:
+            if written.get(name) != key:              # the program holds it already otherwise
+                set_uniform(prog[name], value)
+                written[name] = key
         vao = self.vao(d.program, d.mesh)
         mode = moderngl.LINES if d.mesh.primitive == "lines" else moderngl.TRIANGLES
         vao.render(mode)
