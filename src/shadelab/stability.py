@@ -96,7 +96,7 @@ def off_floor(s: Scene) -> str | None:
     reach = shadow_reach(s)
     if reach is None or reach <= s.floor_size:
         return None
-    return (f"the shadow reaches {reach - s.floor_size:.2g} past the floor's edge ({reach:.3g} against "
+    return (f"the shadow reaches {reach - s.floor_size:.3g} past the floor's edge ({reach:.3g} against "
             f"{s.floor_size:g}): drawn on nothing; --shadow-stencil keeps it on the floor")
 
 
