@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import re
 
@@ -103,6 +104,17 @@ def test_auto_keeps_the_mean_outline_error_within_a_third_of_a_pixel(size):
     auto = tessellation.apply(s, quiet=True)
     mean, worst = outline_error_px(auto, angles=(0.0, 25.0, 70.0))
     assert worst <= 1 / 3, (size, auto.slices, auto.stacks, mean, worst)
+
+
+@pytest.mark.parametrize("name", ["sphere", "shadow"])
+@pytest.mark.parametrize("size", [1024, 2048])
+def test_auto_keeps_the_outline_within_a_third_of_a_pixel_on_the_other_scenes(name, size):
+    """The chapter's other two spheres, tessellated for their own scene (the shadow demo's with
+    its floor), outline measured without the floor (whose blue would hide the sphere's edge)."""
+    from shadelab.atlas.geometry import outline_error_px
+    auto = tessellation.apply(scene(name, **PLAIN, width=size, height=size), quiet=True)
+    mean, worst = outline_error_px(dataclasses.replace(auto, floor=False, shadow=False), angles=(0.0, 25.0, 70.0))
+    assert worst <= 1 / 3, (name, size, auto.slices, auto.stacks, mean, worst)
 
 
 def test_auto_subdivides_a_gouraud_floor_to_the_budget():
