@@ -334,3 +334,15 @@ def test_render_does_not_import_the_other_commands(tmp_path):
                 or m.startswith(("shadelab.bench", "shadelab.atlas", "shadelab.teach", "shadelab.check",
                                  "shadelab.compare", "shadelab.references", "shadelab.rasterizer"))}
     assert not unwanted, sorted(unwanted)
+
+
+def test_a_closed_stdout_ends_quietly():
+    """`shadelab ... | head` whose reader has gone: exit 141 (128 + SIGPIPE), no traceback."""
+    import os
+    r, w = os.pipe()
+    os.close(r)
+    try:
+        p = subprocess.run([sys.executable, "-m", "shadelab", "scenes"], stdout=w, stderr=subprocess.PIPE, text=True)
+    finally:
+        os.close(w)
+    assert p.returncode == 141 and p.stderr == "", (p.returncode, p.stderr)

@@ -162,7 +162,7 @@ def _terminate(signum: int, frame: object) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     """Exit status: 0, 2 (bad input, one `shadelab: error:` line), 3 (--strict), a command's own
-    (check, compare: 1), 128 + N for signal N (SIGINT 130, SIGTERM 143)."""
+    (check, compare: 1), 128 + N for signal N (SIGINT 130, SIGTERM 143; a closed stdout: 141)."""
     import threading
     own = threading.current_thread() is threading.main_thread()   # handlers: the main thread only
     previous = {sig: signal.signal(sig, _terminate) for sig in (signal.SIGTERM, signal.SIGINT)} if own else {}
@@ -184,6 +184,10 @@ def main(argv: list[str] | None = None) -> int:
             files.remove_live_temporaries()
         print(f"{PROG}: interrupted by {signal.Signals(signum).name}", file=sys.stderr)
         return 128 + signum
+    except BrokenPipeError:              # stdout's reader left (| head): stop quietly, as SIGPIPE would
+        import os
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())   # no second error at exit's flush
+        return 128 + signal.SIGPIPE
     finally:
         for sig, handler in previous.items():
             signal.signal(sig, handler)
