@@ -10,7 +10,6 @@ OSMesaGetProcAddress as the loader, runs moderngl.
 from __future__ import annotations
 
 import ctypes
-import ctypes.util
 from typing import TYPE_CHECKING
 
 from shadelab.errors import UsageError
@@ -24,7 +23,10 @@ OSMESA_HINT = "install the Debian package libosmesa6 (Mesa OSMesa)"
 
 
 def _load_osmesa():
-    for name in ("libOSMesa.so.8", "libOSMesa.so.6", ctypes.util.find_library("OSMesa")):
+    from ctypes.util import find_library  # runs ldconfig: only after the sonames failed
+
+    for name in ("libOSMesa.so.8", "libOSMesa.so.6", None):
+        name = name or find_library("OSMesa")
         if not name:
             continue
         try:
@@ -90,7 +92,11 @@ def create_moderngl_context(platform: str = "egl") -> moderngl.Context:
     if platform == "egl":
         try:
             import glcontext
-            loader = glcontext.get_backend_by_name("egl")(glversion=330, mode="standalone")
+            egl = glcontext.get_backend_by_name("egl")
+            try:   # the sonames: glcontext's find_library runs ldconfig twice otherwise
+                loader = egl(glversion=330, mode="standalone", libgl="libGL.so.1", libegl="libEGL.so.1")
+            except Exception:
+                loader = egl(glversion=330, mode="standalone")
             ctx = moderngl.create_context(context=loader, require=330, standalone=True)
         except Exception as e:  # glcontext raises plain Exceptions for missing libs/devices
             raise UsageError(f"cannot create an EGL context ({_one_line(e)}): {EGL_HINT}") from None

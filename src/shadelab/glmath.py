@@ -11,7 +11,6 @@ Matrices are numpy (4, 4) float32 arrays indexed [row, col] (GL stores them colu
 from __future__ import annotations
 
 import ctypes
-import ctypes.util
 import math
 from collections.abc import Sequence
 
@@ -24,7 +23,8 @@ def _load_libm() -> ctypes.CDLL:
     try:
         return ctypes.CDLL("libm.so.6")           # glibc's, by its soname: no ldconfig run
     except OSError:
-        return ctypes.CDLL(ctypes.util.find_library("m"))
+        from ctypes.util import find_library  # runs ldconfig: only where the soname fails
+        return ctypes.CDLL(find_library("m"))
 
 
 _libm = _load_libm()

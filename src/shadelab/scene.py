@@ -13,7 +13,6 @@ import os
 import stat
 import tomllib
 from dataclasses import dataclass, field, fields, replace
-from importlib import resources
 from pathlib import Path
 
 import numpy as np
@@ -441,12 +440,15 @@ def read_scene_file(path: str) -> str:
         raise UsageError(f"cannot read scene file {path}: not UTF-8 text") from None
 
 
+SCENES_DIR = Path(__file__).parent / "scenes"      # the built-in scene files, beside this module
+
+
 def load_scene(name_or_path: str) -> Scene:
     """A built-in scene by name (sphere, shadow, specular) or a TOML file by path."""
     if name_or_path.startswith(SAMPLE_PREFIX) or Path(name_or_path).suffix.lower() in MESH_SUFFIXES:
         return mesh_scene(name_or_path)
     if name_or_path in BUILTIN:
-        text = resources.files("shadelab.scenes").joinpath(f"{name_or_path}.toml").read_text()
+        text = (SCENES_DIR / f"{name_or_path}.toml").read_text(encoding="utf-8")
         origin = f"{name_or_path}.toml"
     else:
         path = Path(name_or_path)
