@@ -69,13 +69,14 @@ def test_a_gif_that_would_not_fit_in_memory_is_refused_up_front(tmp_path):
 
 
 def test_numpy_at_8192_with_a_1024_sphere_is_refused_with_its_estimate(tmp_path):
-    """The estimate (3.8 GiB) against what a process limited to 3 GiB of address space has left."""
+    """The estimate (2.2 GiB) against what a process limited to 2 GiB of address space has left
+    (with 3 GiB it renders: 1.2 GB resident)."""
     out = tmp_path / "big.png"
     rss, rc, err = peak_rss(["render", "sphere", "--backend", "numpy", "--size", "8192x8192",
-                             "--tessellation", "1024", "-o", out], limit_as=3 << 30)
+                             "--tessellation", "1024", "-o", out], limit_as=2 << 30)
     lines = [line for line in err.splitlines() if not line.startswith("shadelab: warning: ")]
     assert rc == 2 and len(lines) == 1, err
-    assert "needs about 3.8 GiB for 8192x8192 with 2100010 triangles" in lines[0], lines
+    assert "needs about 2.2 GiB for 8192x8192 with 2100010 triangles" in lines[0], lines
     assert rss < 1 << 30 and list(tmp_path.iterdir()) == []          # refused before it rendered
 
 
@@ -93,7 +94,8 @@ print(json.dumps({"peak": tracemalloc.get_traced_memory()[1], "estimate": memory
 
 
 @pytest.mark.parametrize("size,slices,scene,shading", [(1024, 50, "sphere", "gouraud"), (128, 256, "sphere", "phong"),
-                                                       (256, 128, "shadow", "gouraud")])
+                                                       (256, 128, "shadow", "gouraud"), (64, 1024, "sphere", "phong"),
+                                                       (2048, 1024, "specular", "phong"), (4096, 50, "shadow", "gouraud")])
 def test_the_numpy_estimate_bounds_the_measured_peak(size, slices, scene, shading):
     """The estimate is an upper bound of the traced peak, and not a loose one (within 3x), on
     this rasterizer: if it changes its memory, re-measure the figures in numpy_backend.py."""

@@ -20,26 +20,26 @@ from shadelab.backends import Image
 from shadelab.errors import UsageError
 from shadelab.frame import Frame
 
-# Peak bytes of rasterizer.render + Image.to_uint8, measured with tracemalloc and ru_maxrss on
-# this rasterizer (scripts/bench-numpy measures its peak too). Two peaks, one after the other:
-# while the geometry stages run and the image is filled, at most 1300 bytes per triangle (131k,
-# 524k and 2.1M triangles of the sphere at 256, 512 and 1024 slices: 163, 655 and 2601 MiB;
-# phong's wider varyings 183 MiB at 256) beside the float32 RGBA image (16 per pixel); once the
-# triangles are gone, the 8-bit conversion's temporaries, 48 per pixel in all (4096x4096 with
-# the 50x50 sphere: 769 MiB); and the tiles' fixed batch. Each figure is rounded up: 8192x8192
-# with the 1024x1024 sphere is estimated at 3.8 GiB, measured at 3.1 GiB resident.
-BYTES_PER_TRIANGLE = 1400
-BYTES_PER_PIXEL_IMAGE = 16
-BYTES_PER_PIXEL_PEAK = 52
-BYTES_FIXED = 64 << 20
+# Peak bytes of rasterizer.render + Image.to_uint8, traced with tracemalloc in a fresh process
+# (the bench's numpy peak measures it too). The geometry runs in batches of primitives, so a
+# triangle costs only what stays per vertex and per primitive for the frame: at most 32 bytes
+# (2.1M triangles of a 1024x1024 sphere at 64x64, Phong: 131 MiB; at 512x512: 125 MiB). A pixel
+# costs the frame's buffers and the fragments' chunks: at most 32 bytes (8192x8192, the shadow
+# demo: 1625 MiB; 4096x4096: 413 MiB), 48 with a float target (4096x4096 specular Phong: 650 MiB);
+# and the batches' fixed part, 96 MiB (128x128 with a 256x256 sphere, Phong: 86 MiB). Each figure
+# is rounded up: 8192x8192 with the 1024x1024 sphere is estimated at 2.2 GiB, traced at 1.0 GiB.
+BYTES_PER_TRIANGLE = 32
+BYTES_PER_PIXEL = 32
+BYTES_PER_PIXEL_FLOAT = 48
+BYTES_FIXED = 96 << 20
 
 
-def memory_estimate(frame: Frame) -> int:
+def memory_estimate(frame: Frame, float_target: bool = False) -> int:
     """Bytes the numpy backend needs for this frame at its peak (an upper bound, see above)."""
     triangles = sum(len(d.mesh.indices) for d in frame.draws)
     pixels = frame.width * frame.height
-    return max(BYTES_PER_TRIANGLE * triangles + BYTES_PER_PIXEL_IMAGE * pixels,
-               BYTES_PER_PIXEL_PEAK * pixels) + BYTES_FIXED
+    return (BYTES_FIXED + BYTES_PER_TRIANGLE * triangles
+            + (BYTES_PER_PIXEL_FLOAT if float_target else BYTES_PER_PIXEL) * pixels)
 
 
 def memory_available() -> tuple[int, str]:
@@ -77,9 +77,9 @@ def memory_available() -> tuple[int, str]:
     return min(limits)
 
 
-def check_memory(frame: Frame) -> int:
+def check_memory(frame: Frame, float_target: bool = False) -> int:
     """The estimate, or UsageError when it exceeds what is available."""
-    need = memory_estimate(frame)
+    need = memory_estimate(frame, float_target)
     have, what = memory_available()
     if need > have:
         triangles = sum(len(d.mesh.indices) for d in frame.draws)
@@ -96,7 +96,7 @@ class NumpyBackend:
         self.platform = platform          # no context to create: the platform does not matter
 
     def render(self, frame: Frame, float_target: bool = False) -> Image:
-        check_memory(frame)
+        check_memory(frame, float_target)
         # IEEE arithmetic on vertices the clipper then drops (1/w at w = 0 behind the eye, a near
         # plane of 1e-30) is no news for the user: NumPy's RuntimeWarnings stay off stderr
         # (shadelab.frame.check_range keeps NaN and inf out of the frame itself)
