@@ -93,9 +93,11 @@ print(json.dumps({"peak": tracemalloc.get_traced_memory()[1], "estimate": memory
 """
 
 
-@pytest.mark.parametrize("size,slices,scene,shading", [(1024, 50, "sphere", "gouraud"), (128, 256, "sphere", "phong"),
-                                                       (256, 128, "shadow", "gouraud"), (64, 1024, "sphere", "phong"),
-                                                       (2048, 1024, "specular", "phong"), (4096, 50, "shadow", "gouraud")])
+ESTIMATED = [(1024, 50, "sphere", "gouraud"), (128, 256, "sphere", "phong"), (256, 128, "shadow", "gouraud"),
+             (64, 1024, "sphere", "phong"), (2048, 1024, "specular", "phong"), (4096, 50, "shadow", "gouraud")]
+
+
+@pytest.mark.parametrize("size,slices,scene,shading", ESTIMATED)
 def test_the_numpy_estimate_bounds_the_measured_peak(size, slices, scene, shading):
     """The estimate is an upper bound of the traced peak, and not a loose one (within 3x), on
     this rasterizer: if it changes its memory, re-measure the figures in numpy_backend.py."""
