@@ -388,7 +388,7 @@ def _build_frame(s: Scene) -> Frame:
              s.floor_color, s.lighting, stencil=FLOOR_STENCIL if stencil else None)
     if shadow_pass:
         # glDisable(GL_LIGHTING); glColor4f(0,0,0,0.9); myShadowMatrix(floor_equation, lightPos); gluSphere
-        plane = (0.0, 1.0, 0.0, -(s.floor_height + s.shadow_lift))
+        plane = s.shadow_plane
         M = glmath.mul(model, geometry.shadow_matrix(plane, s.light_position))
         shadow = Shadow(plane, tuple(s.light_position), sphere, model)
         factor, units = (float(v) for v in s.polygon_offset)

@@ -110,6 +110,12 @@ class Scene:
             return self.material_specular, self.shininess
         return (0.0, 0.0, 0.0, 1.0), 0.0
 
+    @property
+    def shadow_plane(self) -> tuple:
+        """The listing's floor_equation for myShadowMatrix, (0, 1, 0, -y): the floor's plane
+        lifted by shadow_lift, where the shadow is drawn (and, with shadow_clip, the caster cut)."""
+        return (0.0, 1.0, 0.0, -(self.floor_height + self.shadow_lift))
+
 
 # ------------------------------------------------------------------------------- checks
 

@@ -47,10 +47,6 @@ def _shadowed(s: Scene) -> bool:
     return bool(s.shadow and s.lighting and s.floor)
 
 
-def _plane(s: Scene) -> np.ndarray:
-    return np.array([0.0, 1.0, 0.0, -(s.floor_height + s.shadow_lift)])
-
-
 # ---------------------------------------------------------------------- the planar shadow
 
 @detector("shadow-light-height")
@@ -105,7 +101,7 @@ def shadow_reach(s: Scene) -> float | None:
     where the chapter's shadow pass projects), or None when there is none."""
     from shadelab import geometry
     L = np.asarray(s.light_position, float)
-    M = geometry.shadow_matrix(_plane(s), L).astype(float)
+    M = geometry.shadow_matrix(s.shadow_plane, L).astype(float)
     t, p = np.meshgrid(np.linspace(0, 2 * np.pi, 48), np.linspace(0, np.pi, 25))
     P = s.sphere_radius * np.stack([np.sin(p) * np.sin(t), np.sin(p) * np.cos(t), np.cos(p), np.ones_like(t)],
                                    -1).reshape(-1, 4)

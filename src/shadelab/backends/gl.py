@@ -138,9 +138,10 @@ class GLBackend:
             for d in frame.draws:
                 if len(d.mesh.indices) >= CULL_FROM and beyond_one_clip_plane(d):
                     continue                          # no primitive can reach the screen
-                if (d.stencil, d.blend, d.polygon_offset, d.clip_plane) != state:
+                wanted = (d.stencil, d.blend, d.polygon_offset, d.clip_plane)
+                if wanted != state:
                     self._fragment_state(d)           # as the previous draw left it otherwise
-                    state = (d.stencil, d.blend, d.polygon_offset, d.clip_plane)
+                    state = wanted
                 self._draw(frame, d)
             data = fbo.read(components=4, dtype="f4" if float_target else "f1")
         if float_target:

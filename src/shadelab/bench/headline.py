@@ -18,7 +18,8 @@ from shadelab.errors import UsageError
 
 HEADLINE = ("sphere", 512, "50")   # the chapter's first demo, its window, its gluSphere(q, 1, 50, 50)
 RATIO_SCENES = ("sphere", "shadow", "specular")
-GOALS = {"numpy/gl": 6.0, "gl/legacy": 0.8, "sweep/bare": 1.3, "cold_render_s": 0.3, "numpy_peak_mib": 1024.0}
+GOALS = {"gl/pyrender": 0.25, "numpy/gl": 6.0, "gl/legacy": 0.8, "sweep/bare": 1.3, "cold_render_s": 0.3,
+         "numpy_peak_mib": 1024.0}
 # numpy's memory: 2048x2048, the specular sphere (2.5 units, about 1240 px across) as a
 # 1024 x 1024 gluSphere: two million triangles in flight
 MEMORY_REQUEST = ("specular", 2048, 1024)
@@ -45,8 +46,8 @@ def headline(results: list, scenes: tuple = RATIO_SCENES, backends: tuple = ("gl
     if "gl" in ms and "pyrender" in ms:
         v = ms["gl"] / ms["pyrender"]
         out["gl/pyrender"] = v
-        out["lines"].append(f"gl/pyrender = {ms['gl']:.2f} / {ms['pyrender']:.2f} ms = {v:.3f} (goal <= 0.25: "
-                            f"{'met' if v <= 0.25 else 'missed'})  [{scene} {size}x{size} {tess}x{tess}, no axes]")
+        out["lines"].append(f"gl/pyrender = {ms['gl']:.2f} / {ms['pyrender']:.2f} ms = {v:.3f}{goal('gl/pyrender', v)}"
+                            f"  [{scene} {size}x{size} {tess}x{tess}, no axes]")
     frames, rounds = (11, 3) if quick else (21, 5)
     scenes = tuple(s for s in RATIO_SCENES if s in scenes)
     if {"numpy", "gl"} <= set(backends):
