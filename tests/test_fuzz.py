@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from shadelab import cli, files
@@ -480,6 +480,10 @@ def test_no_nan_reaches_a_pixel(backend, examples):
 
     @settings(max_examples=examples, deadline=None, suppress_health_check=list(HealthCheck))
     @given(name=st.sampled_from(["sphere", "shadow", "specular"]), f=FIELDS)
+    # found by this test: the eye in the plane of a floor 3.4e7 wide; the clipper's float32
+    # cancellation left a vertex at w = 0, and numpy's setup took its NaN window position
+    @example(name="shadow", f={"eye": (0.0, 0.0, 5.0), "stacks": 2, "slices": 3, "shadow_lift": 0.0,
+                               "floor_size": 33554435.0, "floor_height": 0.0})
     def one(name, f):
         if name != "shadow":
             f = {k: v for k, v in f.items() if not k.startswith(("floor", "shadow"))}

@@ -371,7 +371,9 @@ def setup_triangles(tris: np.ndarray, src: np.ndarray, width: int, height: int,
     window, inv_w = viewport_transform(tris[:, :, :4], width, height, tris[:, :, -1])
     X, Y = snap_to_fixed(window[:, :, 0]), snap_to_fixed(window[:, :, 1])
     A, B, C, area = edge_functions(X, Y)
-    live = area > 0
+    # a vertex the clipper left at w = 0 (float32 cancellation on huge coordinates) has no window
+    # position: its triangle draws nothing (its snapped edges would be garbage, not NaN)
+    live = (area > 0) & np.isfinite(window).all(axis=(1, 2))
     varyings = tris[:, :, 4:-1]
     if not live.all():
         A, B, C, X, Y, window, inv_w, varyings, src = (
