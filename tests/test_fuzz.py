@@ -484,6 +484,8 @@ def test_no_nan_reaches_a_pixel(backend, examples):
     # cancellation left a vertex at w = 0, and numpy's setup took its NaN window position
     @example(name="shadow", f={"eye": (0.0, 0.0, 5.0), "stacks": 2, "slices": 3, "shadow_lift": 0.0,
                                "floor_size": 33554435.0, "floor_height": 0.0})
+    # and a directional light with no direction (pyrender's light pose turned NaN)
+    @example(name="sphere", f={"light_position": (0.0, 0.0, 0.0, 0.0)})
     def one(name, f):
         if name != "shadow":
             f = {k: v for k, v in f.items() if not k.startswith(("floor", "shadow"))}

@@ -183,6 +183,9 @@ class PyrenderBackend:
             dist2 = float(np.sum((pose[:3, 3] - centre) ** 2)) or 1.0
             scene.add(pr.PointLight(color=color, intensity=strength * dist2 * np.pi), pose=pose)
         else:
+            if not np.any(p[:3]):                     # GL lights with L = (0, 0, 0) (Mesa normalises 0 to 0)
+                raise UsageError("the pyrender backend has no directional light without a direction "
+                                 "(light0 at (0, 0, 0, 0)); gl, legacy and numpy take L = (0, 0, 0) as GL does")
             z = p[:3] / np.linalg.norm(p[:3])         # pyrender's directional light shines down -z
             x = np.cross([0.0, 1.0, 0.0], z)
             x = x / np.linalg.norm(x) if np.linalg.norm(x) > 1e-9 else np.array([1.0, 0, 0])
