@@ -486,6 +486,8 @@ def test_no_nan_reaches_a_pixel(backend, examples):
                                "floor_size": 33554435.0, "floor_height": 0.0})
     # and a directional light with no direction (pyrender's light pose turned NaN)
     @example(name="sphere", f={"light_position": (0.0, 0.0, 0.0, 0.0)})
+    # and fovy 180 (cot 90 degrees is 6e-17: GL itself gave NaN inside the sphere with near 1e-30)
+    @example(name="sphere", f={"eye": (1.0, 0.0, 0.0), "fovy": 180.0, "near": 1e-30, "sphere_radius": 2.0})
     def one(name, f):
         if name != "shadow":
             f = {k: v for k, v in f.items() if not k.startswith(("floor", "shadow"))}

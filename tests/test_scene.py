@@ -57,3 +57,20 @@ def test_every_draw_carries_the_material_in_force():
     assert {d.name for d in f.draws} >= {"sphere", "floor", "shadow", "axes", "marker"}
     assert all(d.material.n == 32.0 and d.material.Ks[0] == 1.0 for d in f.draws), \
         [(d.name, d.material.n) for d in f.draws]
+
+
+def test_a_fovy_of_180_is_refused_on_both_roads(tmp_path):
+    """gluPerspective's cot(90 degrees) is 6e-17, no perspective: refused from a file and from
+    an override (179.9 still renders)."""
+    with pytest.raises(UsageError, match=r"fovy must be in \(0, 180\)"):
+        with_overrides(load_scene("sphere"), fovy=180.0)
+    p = tmp_path / "wide.toml"
+    p.write_text(load_scene_text("sphere").replace("fovy = 45.0", "fovy = 180.0"))
+    with pytest.raises(UsageError, match=r"fovy must be in \(0, 180\)"):
+        load_scene(str(p))
+    assert with_overrides(load_scene("sphere"), fovy=179.9).fovy == 179.9
+
+
+def load_scene_text(name):
+    from shadelab.scene import SCENES_DIR
+    return (SCENES_DIR / f"{name}.toml").read_text()

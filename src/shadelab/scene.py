@@ -119,14 +119,14 @@ class Scene:
 
 # ------------------------------------------------------------------------------- checks
 
-def _number(v, what, lo=-math.inf, hi=math.inf, lo_open=False):
+def _number(v, what, lo=-math.inf, hi=math.inf, lo_open=False, hi_open=False):
     if isinstance(v, bool) or not isinstance(v, (int, float)):
         raise UsageError(f"{what} must be a number, got {v!r}")
     v = float(v)
     if not math.isfinite(v):
         raise UsageError(f"{what} must be finite, got {v}")
-    if v < lo or v > hi or (lo_open and v == lo):
-        rng = f"({lo:g}, {hi:g}]" if lo_open else f"[{lo:g}, {hi:g}]"
+    if v < lo or v > hi or (lo_open and v == lo) or (hi_open and v == hi):
+        rng = f"{'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}"
         raise UsageError(f"{what} must be in {rng}, got {v:g}")
     return v
 
@@ -152,8 +152,8 @@ def _int(lo, hi):
     return check
 
 
-def _real(lo=-math.inf, hi=math.inf, lo_open=False):
-    return lambda v, what: _number(v, what, lo, hi, lo_open)
+def _real(lo=-math.inf, hi=math.inf, lo_open=False, hi_open=False):
+    return lambda v, what: _number(v, what, lo, hi, lo_open, hi_open)
 
 
 def _bool(v, what):
@@ -207,7 +207,7 @@ SCHEMA = {
     "output": {"size": (("width", "height"), _size), "clear_color": ("clear_color", _color4),
                "depth_bits": ("depth_bits", _depth_bits)},
     "camera": {"eye": ("eye", _vector(3)), "center": ("center", _vector(3)), "up": ("up", _vector(3)),
-               "fovy": ("fovy", _real(0, 180, lo_open=True)), "near": ("near", _real(0, lo_open=True)),
+               "fovy": ("fovy", _real(0, 180, lo_open=True, hi_open=True)), "near": ("near", _real(0, lo_open=True)),
                "far": ("far", _real(0, lo_open=True))},
     "light0": {"position": ("light_position", _vector(4)), "ambient": ("light_ambient", _color4),
                "diffuse": ("light_diffuse", _color4), "specular": ("light_specular", _color4),
@@ -381,6 +381,8 @@ def validate(s: Scene) -> Scene:
     check_float32(s)                       # each number first: the message names it
     if s.near >= s.far:
         raise UsageError(f"camera.near ({s.near:g}) must be less than camera.far ({s.far:g})")
+    if s.fovy >= 180:                      # gluPerspective's cot(fovy / 2) is 0 there: no perspective
+        raise UsageError(f"camera.fovy must be in (0, 180), got {s.fovy:g}")
     forward = [c - e for c, e in zip(s.center, s.eye)]
     if sum(x * x for x in forward) == 0:
         raise UsageError("camera.eye and camera.center must differ")
