@@ -355,8 +355,16 @@ def check_outcome(case: Case, folder: Path, status: int, out: str, err: str, cau
         files.verify(path)
         if name.endswith((".gif", ".mp4")):
             import imageio.v2 as iio
-            frames = [np.asarray(f) for f in iio.get_reader(path)]
-            assert len(frames) == case.frames and frames[0].shape[:2] == case.size[::-1], (len(frames), case.size)
+            reader = iio.get_reader(path)
+            frames = [np.asarray(f) for f in reader]
+            assert frames[0].shape[:2] == case.size[::-1], (frames[0].shape, case.size)
+            if name.endswith(".gif"):     # Pillow merges identical consecutive frames, adding their times
+                from shadelab.animate import FPS
+                times = [reader.get_meta_data(k)["duration"] for k in range(len(frames))]
+                assert all(t % (1000 / FPS) == 0 for t in times), times            # whole frames only
+                assert sum(times) == case.frames * 1000 / FPS and len(frames) <= case.frames, times
+            else:
+                assert len(frames) == case.frames, (len(frames), case.frames)
             continue
         inp = oiio.ImageInput.open(str(path))
         assert inp is not None, oiio.geterror()
