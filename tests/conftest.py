@@ -11,9 +11,12 @@ import numpy as np
 import pytest
 from hypothesis import settings
 
+# Fixed seeds everywhere by default, on a laptop as in CI: `scripts/test` gives the same verdict
+# every run. Random exploration is asked for: `scripts/test --hypothesis-profile=explore` (or
+# SHADELAB_EXPLORE=1); what it finds is kept as an @example once fixed.
 settings.register_profile("ci", derandomize=True, deadline=None, print_blob=True)
-settings.register_profile("dev", deadline=None)
-settings.load_profile("ci" if os.environ.get("CI") else "dev")
+settings.register_profile("explore", deadline=None, print_blob=True)
+settings.load_profile("explore" if os.environ.get("SHADELAB_EXPLORE") else "ci")
 
 ROOT = Path(__file__).resolve().parent.parent
 

@@ -6,7 +6,8 @@ stderr carries nothing else but `shadelab: warning:` lines, and no Python warnin
 (NumPy's RuntimeWarnings included). Informational lines (--time's median, the sweep's summary,
 --tessellation auto's choice) go to stdout, so they need no exception here.
 
-Cases: 300 in CI (the `ci` hypothesis profile, derandomized), SHADELAB_FUZZ=long for 3000.
+Cases: 300 with fixed seeds (the `ci` hypothesis profile, the default), SHADELAB_FUZZ=long for 3000;
+random seeds with `--hypothesis-profile=explore` (tests/conftest.py).
 SHADELAB_FUZZ_CATALOGUE=path.json writes the count of bad inputs tried, by kind, and of exits.
 """
 
@@ -478,11 +479,13 @@ FIELDS = st.fixed_dictionaries({}, optional={
                                               ("pyrender", 30)])
 def test_no_nan_reaches_a_pixel(backend, examples):
     """Scenes of any float32 magnitude, refused (UsageError) or rendered into a float target
-    with every pixel finite and no RuntimeWarning."""
+    with every pixel finite and no RuntimeWarning; a non-finite pixel only where the request was
+    warned of it (the eye on the sphere with a near plane float32 cannot resolve)."""
     from shadelab.backends import get_backend
     from shadelab.errors import UsageError
     from shadelab.frame import build_frame
     from shadelab.scene import load_scene, with_overrides
+    from shadelab.stability import findings
 
     counts = Counter()
 
@@ -496,6 +499,13 @@ def test_no_nan_reaches_a_pixel(backend, examples):
     @example(name="sphere", f={"light_position": (0.0, 0.0, 0.0, 0.0)})
     # and fovy 180 (cot 90 degrees is 6e-17: GL itself gave NaN inside the sphere with near 1e-30)
     @example(name="sphere", f={"eye": (1.0, 0.0, 0.0), "fovy": 180.0, "near": 1e-30, "sphere_radius": 2.0})
+    # and the shadow of a far light over a sphere of radius 1e-30: w' ~ 1e-30, so pyrender's flattened
+    # vertices went past float32 (overflow in the cast)
+    @example(name="shadow", f={"light_position": (0.0, 0.0, 1017814.0, 1.0), "sphere_radius": 1e-30})
+    # and the eye on a vertex of a 3x2 sphere with near 1e-8: gl and real fixed-function GL give NaN
+    # (warned as near-plane-resolution, the one case a non-finite pixel is allowed)
+    @example(name="sphere", f={"eye": (0.0, 0.0, 1.0), "center": (0.0, 1.0, 0.0), "slices": 3, "stacks": 2,
+                               "near": 1e-8})
     def one(name, f):
         if name != "shadow":
             f = {k: v for k, v in f.items() if not k.startswith(("floor", "shadow"))}
@@ -511,7 +521,9 @@ def test_no_nan_reaches_a_pixel(backend, examples):
                 return
         shown = [w for w in caught if not issubclass(w.category, QUIET)]
         assert not shown, [f"{w.message} ({w.filename}:{w.lineno})" for w in shown]
-        assert np.all(np.isfinite(rgba)), f
+        if not np.all(np.isfinite(rgba)):
+            assert "near-plane-resolution" in [x.mode for x in findings(s)], f
+            counts["warned"] += 1
         counts["rendered"] += 1
 
     one()

@@ -75,3 +75,14 @@ def test_numbers_that_do_not_survive_float32_are_bad_input(tmp_path, args):
     r = run_cli("render", "sphere", *args, "-o", tmp_path / "o.png")
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and r.stderr.startswith("shadelab: error: "), r.stderr
     assert "float32" in r.stderr and not (tmp_path / "o.png").exists()
+
+
+@pytest.mark.parametrize("near,warned", [(1e-8, True), (1e-6, False)])
+def test_the_eye_on_the_sphere_warns_of_a_near_plane_float32_cannot_resolve(tmp_path, near, warned):
+    """The eye on a vertex of a 3x2 sphere: near 1e-8 gives NaN in gl and real fixed-function GL."""
+    p = tmp_path / "eye.toml"
+    p.write_text(f"[camera]\neye = [0.0, 0.0, 1.0]\ncenter = [0.0, 1.0, 0.0]\nnear = {near!r}\n"
+                 "[sphere]\nslices = 3\nstacks = 2\n[output]\nsize = [16, 16]\n")
+    r = run_cli("render", p, "-o", tmp_path / "o.png")
+    assert r.returncode == 0, r.stderr
+    assert ("near-plane-resolution" in warnings_of(r)) == warned, r.stderr

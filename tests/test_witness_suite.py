@@ -1,5 +1,5 @@
 """The generated equivalence suite: GL --shading gouraud (and flat) against real fixed-function
-GL on hundreds of requests (hypothesis; derandomized in CI). Each case records the share of
+GL on hundreds of requests (hypothesis, fixed seeds unless explored). Each case records the share of
 pixels within 1/255, the largest difference and where it sits; the distribution over the whole
 suite is written to test-output/witness-suite.json."""
 

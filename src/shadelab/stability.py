@@ -148,6 +148,30 @@ def depth_precision(s: Scene) -> str | None:
     return None
 
 
+FLOAT32_EPS = 2.0 ** -23
+
+
+@detector("near-plane-resolution")
+def near_plane_resolution(s: Scene) -> str | None:
+    """A surface through the eye with a near plane below float32's resolution of its depths.
+
+    Clipping an edge that runs through the eye at w = near leaves a vertex with w = near beside
+    vertices with w ~ the sphere's depth; once near is below float32's step at that depth, the
+    rasteriser's 1/w plane cancels to 0 inside the triangle and a perspective-correct varying is
+    0/0 (llvmpipe's lp_setup_tri.c plane setup, and real fixed-function GL alike)."""
+    if s.mesh_path:
+        return None
+    d = math.dist(s.eye, (0.0, 0.0, 0.0))          # the sphere's centre, which glRotatef leaves in place
+    depth = d + s.sphere_radius
+    # a clipped vertex at w = near lands on screen when it is within near tan(fovy / 2) of the view axis
+    reach = s.near * (1.0 + math.tan(math.radians(s.fovy) / 2.0) * max(1.0, s.width / s.height))
+    if s.near < FLOAT32_EPS * depth and abs(d - s.sphere_radius) <= reach + FLOAT32_EPS * depth:
+        return (f"the eye is on the sphere's surface and the near plane ({s.near:g}) is below float32's step at "
+                f"its depth ({FLOAT32_EPS * depth:.2g}): the clipped triangles around the eye can interpolate "
+                f"0/0 (NaN pixels); move the near plane out to at least {FLOAT32_EPS * depth:.2g} or the eye off the surface")
+    return None
+
+
 @detector("outline-tessellation")
 def outline(s: Scene) -> str | None:
     """An outline coarser than a pixel for the asked size."""

@@ -158,10 +158,12 @@ class PyrenderBackend:
         pr = self.pyrender
         P = np.c_[d.mesh.positions.astype(np.float64), np.ones(len(d.mesh.positions))]
         P = P @ d.modelview.astype(np.float64).T
-        with np.errstate(divide="ignore", invalid="ignore"):   # w = 0: a vertex level with the light goes to
-            P = P[:, :3] / P[:, 3:4]                           # infinity, as the peer has no homogeneous clip
+        # w' = 0 (a vertex level with the light) or w' so small that x/w' is beyond float32: the vertex
+        # is at infinity, as the peer has no homogeneous clip
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            P = (P[:, :3] / P[:, 3:4]).astype(np.float32)
         normals = np.tile([0, 0, 1.0], (len(P), 1)).astype(np.float32)
-        prim = pr.Primitive(positions=P.astype(np.float32), normals=normals,
+        prim = pr.Primitive(positions=P, normals=normals,
                             indices=np.ascontiguousarray(d.mesh.indices, np.uint32), material=self._material(d),
                             mode=pr.constants.GLTF.TRIANGLES)
         return pr.Mesh([prim])
