@@ -286,16 +286,17 @@ def sweep(scene: Scene, angles: Sequence[float], backend: Any, output: FrameFile
             "ms_per_frame": 1000 * wall / len(angles)}
 
 
-def run_sweep(args: argparse.Namespace, scene: Scene) -> int:
-    """The render command with --sweep-angle (scene: with the command line's flags applied)."""
-    from shadelab.backends import get_backend
+def run_sweep(args: argparse.Namespace, scene: Scene) -> tuple[int, bool]:
+    """The render command with --sweep-angle (scene: with the command line's flags applied):
+    (exit status, whether the default backend gave way: shadelab.fallback)."""
+    from shadelab.fallback import open_backend
 
     angles = args.sweep_angle
     if not args.output:
         raise UsageError("--sweep-angle needs -o: a frame pattern (frames/%03d.png) or a .gif or .mp4 file")
     output = open_output(args.output, scene.width, scene.height, len(angles))
     try:
-        backend = get_backend(args.backend, args.platform)
+        backend, fell_back = open_backend(args)
         stats = sweep(scene, angles, backend, output, progress=sys.stderr.isatty())
         output.close()
     except BaseException:
@@ -303,4 +304,4 @@ def run_sweep(args: argparse.Namespace, scene: Scene) -> int:
         raise
     print(f"sweep {stats['frames']} frames: {stats['ms_per_frame']:.2f} ms/frame "
           f"(rendering alone {stats['render_ms']:.2f} ms/frame)")
-    return 0
+    return 0, fell_back

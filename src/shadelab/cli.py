@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING
 
 from shadelab import __version__
 from shadelab.errors import Terminated, UsageError
-from shadelab.request import add_render_flags, parse_count, parse_sweep, scene_for
+from shadelab.request import add_render_flags, parse_count, parse_sweep, resolve_backend_flags, scene_for
 
 if TYPE_CHECKING:
     from shadelab.scene import Scene
@@ -64,7 +64,7 @@ def build_parser(command: str | None = None) -> Parser:
 
 
 def cmd_render(args: argparse.Namespace) -> int:
-    from shadelab.backends import get_backend
+    from shadelab.fallback import open_backend
     from shadelab.files import AtomicOutput
     from shadelab.frame import build_frame
 
@@ -72,12 +72,12 @@ def cmd_render(args: argparse.Namespace) -> int:
     warned = warn(scene)
     if args.sweep_angle:   # the chapter's rotating angulo, one frame per angle (shadelab.animate)
         from shadelab.animate import run_sweep
-        status = run_sweep(args, scene)
-        return 3 if status == 0 and warned and args.strict else status
+        status, fell_back = run_sweep(args, scene)
+        return 3 if status == 0 and (warned or fell_back) and args.strict else status
     out = AtomicOutput(args.output or f"{scene.name}.png")   # fails now if unwritable
     try:
         frame = build_frame(scene)
-        backend = get_backend(args.backend, args.platform)
+        backend, fell_back = open_backend(args)   # gl on EGL, or the next road with a warning line
         float_target = out.kind == "float"
         image = backend.render(frame, float_target=float_target)
         if args.time:
@@ -93,7 +93,7 @@ def cmd_render(args: argparse.Namespace) -> int:
     if args.time:
         import statistics
         print(f"median {statistics.median(times):.2f} ms/frame")
-    return 3 if warned and args.strict else 0
+    return 3 if (warned or fell_back) and args.strict else 0
 
 
 def warn(scene: Scene) -> bool:
@@ -170,6 +170,7 @@ def main(argv: list[str] | None = None) -> int:
         argv = _join_numeric_values(list(sys.argv[1:] if argv is None else argv))
         command = next((a for a in argv if not a.startswith("-")), None)
         args = build_parser(command).parse_args(argv)
+        resolve_backend_flags(args)
         builtin = {"render": cmd_render, "scenes": cmd_scenes}
         if args.command in builtin:
             return builtin[args.command](args)

@@ -12,28 +12,13 @@ from __future__ import annotations
 import ctypes
 from typing import TYPE_CHECKING
 
+from shadelab import glprobe
 from shadelab.errors import UsageError
 
 if TYPE_CHECKING:
     import moderngl
 
 PLATFORMS = ("egl", "osmesa")
-EGL_HINT = "install the Debian packages libegl1 libegl-mesa0 libgl1-mesa-dri (Mesa EGL)"
-OSMESA_HINT = "install the Debian package libosmesa6 (Mesa OSMesa)"
-
-
-def _load_osmesa():
-    from ctypes.util import find_library  # runs ldconfig: only after the sonames failed
-
-    for name in ("libOSMesa.so.8", "libOSMesa.so.6", None):
-        name = name or find_library("OSMesa")
-        if not name:
-            continue
-        try:
-            return ctypes.CDLL(name)
-        except OSError:
-            continue
-    raise UsageError(f"OSMesa library not found: {OSMESA_HINT}")
 
 
 class OSMesaLoader:
@@ -45,8 +30,23 @@ class OSMesaLoader:
     MAJOR, MINOR = 0x36, 0x37
     RGBA, UNSIGNED_BYTE = 0x1908, 0x1401
 
+    @classmethod
+    def attributes(cls, core: bool = True) -> ctypes.Array:
+        """OSMesaCreateContextAttribs' list: RGBA, depth 24, stencil 8, and OpenGL 3.3 core or the
+        compatibility profile."""
+        if core:
+            attrs = [cls.FORMAT, cls.RGBA, cls.DEPTH_BITS, 24, cls.STENCIL_BITS, 8,
+                     cls.PROFILE, cls.CORE_PROFILE, cls.MAJOR, 3, cls.MINOR, 3, 0]
+        else:
+            attrs = [cls.FORMAT, cls.RGBA, cls.DEPTH_BITS, 24, cls.STENCIL_BITS, 8,
+                     cls.PROFILE, cls.COMPAT_PROFILE, 0]
+        return (ctypes.c_int * len(attrs))(*attrs)
+
     def __init__(self, core: bool = True):
-        lib = _load_osmesa()
+        try:
+            lib = glprobe.load_osmesa()
+        except glprobe.Stop:
+            raise glprobe.failure("osmesa") from None
         lib.OSMesaCreateContextAttribs.restype = ctypes.c_void_p
         lib.OSMesaCreateContextAttribs.argtypes = [ctypes.POINTER(ctypes.c_int), ctypes.c_void_p]
         lib.OSMesaMakeCurrent.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_uint,
@@ -54,16 +54,12 @@ class OSMesaLoader:
         lib.OSMesaGetProcAddress.restype = ctypes.c_void_p
         lib.OSMesaGetProcAddress.argtypes = [ctypes.c_char_p]
         lib.OSMesaDestroyContext.argtypes = [ctypes.c_void_p]
-        if core:
-            attrs = [self.FORMAT, self.RGBA, self.DEPTH_BITS, 24, self.STENCIL_BITS, 8,
-                     self.PROFILE, self.CORE_PROFILE, self.MAJOR, 3, self.MINOR, 3, 0]
-        else:
-            attrs = [self.FORMAT, self.RGBA, self.DEPTH_BITS, 24, self.STENCIL_BITS, 8,
-                     self.PROFILE, self.COMPAT_PROFILE, 0]
+        if core and glprobe.glsl_override_problem():   # OSMesa would crash: glprobe._probe_osmesa
+            raise glprobe.failure("osmesa")
         self._lib = lib
-        self._ctx = lib.OSMesaCreateContextAttribs((ctypes.c_int * len(attrs))(*attrs), None)
+        self._ctx = lib.OSMesaCreateContextAttribs(self.attributes(core), None)
         if not self._ctx:
-            raise UsageError("OSMesa could not create a context")
+            raise glprobe.failure("osmesa")
         self._buf = (ctypes.c_ubyte * 4)()
         self.__enter__()
 
@@ -90,26 +86,43 @@ def create_moderngl_context(platform: str = "egl") -> moderngl.Context:
     import moderngl
 
     if platform == "egl":
-        try:
-            import glcontext
-            egl = glcontext.get_backend_by_name("egl")
-            try:   # the sonames: glcontext's find_library runs ldconfig twice otherwise
-                loader = egl(glversion=330, mode="standalone", libgl="libGL.so.1", libegl="libEGL.so.1")
-            except Exception:
-                loader = egl(glversion=330, mode="standalone")
-            ctx = moderngl.create_context(context=loader, require=330, standalone=True)
-        except Exception as e:  # glcontext raises plain Exceptions for missing libs/devices
-            raise UsageError(f"cannot create an EGL context ({_one_line(e)}): {EGL_HINT}") from None
+        with glprobe.captured_stderr() as said:   # Mesa's loader warnings: folded into the cause
+            try:
+                import glcontext
+                egl = glcontext.get_backend_by_name("egl")
+                try:   # the sonames: glcontext's find_library runs ldconfig twice otherwise
+                    loader = egl(glversion=330, mode="standalone", libgl="libGL.so.1", libegl="libEGL.so.1")
+                except Exception:
+                    loader = egl(glversion=330, mode="standalone")
+                ctx = moderngl.create_context(context=loader, require=330, standalone=True)
+                error = None
+            except Exception as e:  # glcontext raises plain Exceptions for missing libs/devices
+                error = e
+        if error is not None:
+            raise glprobe.failure("egl", error) from None
+        glprobe.replay(said)
     elif platform == "osmesa":
         loader = OSMesaLoader(core=True)
         try:
             ctx = moderngl.create_context(context=loader, require=330)
         except Exception as e:
-            raise UsageError(f"cannot use the OSMesa context ({_one_line(e)})") from None
+            raise glprobe.failure("osmesa", e) from None
     else:
         raise UsageError(f"unknown platform {platform!r} (choose from {', '.join(PLATFORMS)})")
+    _require_glsl(loader, platform)
     ctx.extra = {"loader": loader}
     return ctx
+
+
+def _require_glsl(loader, platform: str) -> None:
+    """moderngl's require=330 checks GL_VERSION only; the shaders are #version 330, and
+    MESA_GLSL_VERSION_OVERRIDE lowers GL_SHADING_LANGUAGE_VERSION alone."""
+    get = ctypes.CFUNCTYPE(ctypes.c_char_p, ctypes.c_uint)(loader.load_opengl_function("glGetString"))
+    gl_version, glsl_version = ((get(name) or b"").decode(errors="replace")
+                                for name in (glprobe.GL_VERSION, glprobe.GL_SHADING_LANGUAGE_VERSION))
+    old = glprobe.too_old(gl_version, glsl_version)
+    if old:
+        raise glprobe.ContextError(f"cannot use the {'EGL' if platform == 'egl' else 'OSMesa'} context", *old)
 
 
 class GLCalls:
@@ -141,10 +154,6 @@ class GLCalls:
         return name.value
 
 
-def _one_line(e: BaseException) -> str:
-    return " ".join(str(e).split()) or type(e).__name__
-
-
 class CompatEGL:
     """A compatibility-profile context for real fixed-function GL through PyOpenGL:
     EGL device platform, eglBindAPI(EGL_OPENGL_API), no attributes, current surfaceless."""
@@ -159,11 +168,11 @@ class CompatEGL:
         count = EGL.EGLint()
         devices = (EGL.EGLDeviceEXT * 8)()
         if not eglQueryDevicesEXT(8, devices, ctypes.pointer(count)) or count.value < 1:
-            raise UsageError(f"no EGL device found: {EGL_HINT}")
+            raise glprobe.failure("egl")
         self.display = eglGetPlatformDisplayEXT(EGL_PLATFORM_DEVICE_EXT, devices[0], None)
         major, minor = EGL.EGLint(), EGL.EGLint()
         if not EGL.eglInitialize(self.display, ctypes.pointer(major), ctypes.pointer(minor)):
-            raise UsageError("eglInitialize failed on the EGL device")
+            raise glprobe.failure("egl")
         EGL.eglBindAPI(EGL.EGL_OPENGL_API)
         config, n = EGL.EGLConfig(), EGL.EGLint()
         attrs = (EGL.EGLint * 3)(EGL.EGL_SURFACE_TYPE, EGL.EGL_PBUFFER_BIT, EGL.EGL_NONE)

@@ -198,13 +198,25 @@ def add_render_flags(r: argparse.ArgumentParser, backend: bool = True) -> None:
     r.add_argument("--shadow-clip", action=argparse.BooleanOptionalAction, default=None,
                    help="clip the sphere at the shadow's plane before projecting it (gl_ClipDistance): no false "
                         "shadow from below the floor; gl and numpy only")
-    r.add_argument("--platform", choices=["egl", "osmesa"], default="egl",
+    r.add_argument("--platform", choices=["egl", "osmesa"],      # None: resolve_backend_flags
                    help="the headless Mesa context: egl (default) or osmesa")
     if backend:
         from shadelab.backends import BACKENDS
-        r.add_argument("--backend", choices=BACKENDS, default="gl",
+        r.add_argument("--backend", choices=BACKENDS,
                        help="gl (GLSL, default), legacy (fixed-function GL), numpy, analytic (ray-cast truth), "
                             "pyrender")
+
+
+def resolve_backend_flags(args: argparse.Namespace) -> None:
+    """--backend and --platform parse to None when left out, so that a render tells a choice the
+    user made (used as named) from the default (gl on EGL, which may give way: shadelab.fallback);
+    here the defaults are filled in, and `args.named` is whether either flag was given."""
+    if not hasattr(args, "platform"):
+        return
+    args.named = any(getattr(args, flag, None) is not None for flag in ("backend", "platform"))
+    args.platform = args.platform or "egl"
+    if hasattr(args, "backend"):
+        args.backend = args.backend or "gl"
 
 
 def add_mesh_flags(r: argparse.ArgumentParser) -> None:
