@@ -128,12 +128,13 @@ COMMAND_MODULES = [
     "shadelab.teach.exercises",   # shadelab exercise list | start | check
     "shadelab.teach.explain",     # shadelab explain / docs: the chapter's equations -> lines
     "shadelab.teach.playground",  # shadelab playground: one self-contained WebGL2 page
+    "shadelab.doctor",     # shadelab doctor: will it render here, and if not, why
 ]
 # the command words each module's add_parser names (tests/test_cli.py holds the two together)
 COMMANDS = {"check": "shadelab.check", "compare": "shadelab.compare", "bench": "shadelab.bench",
             "chart": "shadelab.bench", "atlas": "shadelab.atlas", "shaders": "shadelab.teach.dialects",
             "exercise": "shadelab.teach.exercises", "explain": "shadelab.teach.explain",
-            "docs": "shadelab.teach.explain", "playground": "shadelab.teach.playground"}
+            "docs": "shadelab.teach.explain", "playground": "shadelab.teach.playground", "doctor": "shadelab.doctor"}
 
 
 # options whose value may start with "-" (argparse would take "-3,2,4" for an option)

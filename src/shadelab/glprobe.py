@@ -253,14 +253,32 @@ def mesa_version(gl_version: str) -> str:
     return m.group(1) if m else ""
 
 
-def llvmpipe_threads() -> int:
-    """Threads of this process llvmpipe named: its rasterizer's "llvmpipe-N" (lp_rast.c
-    create_rast_threads, u_thread_setname)."""
+def threads() -> dict[str, str]:
+    """This process's threads: id -> name (/proc/self/task/ID/comm)."""
+    out = {}
     try:
-        return sum(1 for t in os.listdir("/proc/self/task")
-                   if Path(f"/proc/self/task/{t}/comm").read_text().startswith("llvmpipe-"))
+        for t in os.listdir("/proc/self/task"):
+            with contextlib.suppress(OSError):
+                out[t] = Path(f"/proc/self/task/{t}/comm").read_text().strip()
     except OSError:
-        return 0
+        pass
+    return out
+
+
+def llvmpipe_threads(before: dict[str, str]) -> int:
+    """The rasterizer threads started since `before` (threads()): llvmpipe names each
+    "llvmpipe-N" from inside the thread (lp_rast.c thread_function, u_thread_setname), so a
+    new thread still bearing the process's own name is waited for, a little."""
+    import time
+
+    own = Path("/proc/self/comm").read_text().strip() if os.path.exists("/proc/self/comm") else ""
+    new: dict[str, str] = {}
+    for _ in range(100):
+        new = {t: name for t, name in threads().items() if t not in before}
+        if all(name != own for name in new.values()):
+            break
+        time.sleep(0.002)
+    return sum(1 for name in new.values() if name.startswith("llvmpipe-"))
 
 
 # ------------------------------------------------------------------ EGL
@@ -361,7 +379,7 @@ def _probe_egl(p: Probe, platform: str) -> None:
         raise Stop("api", f"eglBindAPI(EGL_OPENGL_API) failed: {egl.error()}")
     core = (ctypes.c_int * 7)(EGL_CONTEXT_MAJOR_VERSION, 3, EGL_CONTEXT_MINOR_VERSION, 3,
                               EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT, EGL_NONE)
-    before = llvmpipe_threads()
+    before = threads()
     context = lib.eglCreateContext(display, config, None, core)
     failed = None if context else f"eglCreateContext (OpenGL 3.3 core) failed: {egl.error()}"
     if not context:        # what Mesa does give, for the cause: a context with no version asked
@@ -372,7 +390,7 @@ def _probe_egl(p: Probe, platform: str) -> None:
         if not lib.eglMakeCurrent(display, None, None, context):
             raise Stop("current", f"eglMakeCurrent (surfaceless) failed: {egl.error()}")
         _read_strings(p, egl.glGetString)
-        p.threads = llvmpipe_threads() - before
+        p.threads = llvmpipe_threads(before)
         lib.eglMakeCurrent(display, None, None, None)
     finally:
         lib.eglDestroyContext(display, context)
@@ -427,7 +445,7 @@ def _probe_osmesa(p: Probe) -> None:
     lib.OSMesaDestroyContext.argtypes = [ctypes.c_void_p]
     if glsl_override_problem():   # OSMesaCreateContextAttribs crashes (SIGSEGV) there with GLSL 1.20 and 1.30
         raise Stop("version", "MESA_GLSL_VERSION_OVERRIDE below 330")
-    before = llvmpipe_threads()
+    before = threads()
     context = lib.OSMesaCreateContextAttribs(OSMesaLoader.attributes(core=True), None)
     failed = None if context else "OSMesaCreateContextAttribs (OpenGL 3.3 core) returned NULL"
     if not context:
@@ -440,7 +458,7 @@ def _probe_osmesa(p: Probe) -> None:
             raise Stop("current", "OSMesaMakeCurrent failed")
         address = lib.OSMesaGetProcAddress(b"glGetString")
         _read_strings(p, ctypes.CFUNCTYPE(ctypes.c_char_p, ctypes.c_uint)(address) if address else None)
-        p.threads = llvmpipe_threads() - before
+        p.threads = llvmpipe_threads(before)
     finally:
         lib.OSMesaDestroyContext(context)
     if failed:
