@@ -269,7 +269,8 @@ def test_missing_osmesa_library_is_one_line(tmp_path):
                         "-o", str(tmp_path / "o.png")], capture_output=True, text=True)
     assert r.returncode == 2, r.stderr
     assert r.stderr.strip().splitlines() == [
-        "shadelab: error: OSMesa library not found: install the Debian package libosmesa6 (Mesa OSMesa)"]
+        "shadelab: error: cannot create an OSMesa context: libOSMesa.so.8 cannot be loaded (dlopen: not found); "
+        "reinstall it: sudo apt-get install --reinstall libosmesa6"]
     assert not (tmp_path / "o.png").exists()
 
 

@@ -99,7 +99,7 @@ def llvmpipe(probes: list[dict], cpu: dict) -> dict:
     """llvmpipe's rasterizer threads, counted in the probe's context, against the cores. llvmpipe
     starts one per CPU this process may run on, none on one CPU, LP_NUM_THREADS if set, at most
     LP_MAX_THREADS (src/gallium/drivers/llvmpipe/lp_screen.c llvmpipe_create_screen)."""
-    counted = next((p for p in probes if p["ok"] and "llvmpipe" in p["renderer"]), None)
+    counted = next((p for p in probes if p["ok"] and "llvmpipe" in p["renderer"] and p["threads"] is not None), None)
     threads = counted["threads"] if counted else None
     note = ""
     if threads is not None:
@@ -197,7 +197,7 @@ def facts() -> dict:
 def _context_line(p: dict) -> str:
     name = p["name"].replace("egl-", "EGL ")
     if p["ok"]:
-        threads = f", {p['threads']} llvmpipe threads" if p["threads"] else ""
+        threads = f", {p['threads']} llvmpipe threads" if p["threads"] is not None else ""
         return (f"  {name:15s} ok    {p['renderer']}; OpenGL {p['gl_version']}; GLSL {p['glsl_version']}; "
                 f"Mesa {p['mesa_version'] or '?'}{threads}")
     return f"  {name:15s} FAILS {p['cause']}" + (f"\n  {'':15s}       fix: {p['fix']}" if p["fix"] else "")
@@ -241,7 +241,8 @@ def report(f: dict) -> list[str]:
         if lp["note"]:
             lines.append(f"  note: {lp['note']}")
     else:
-        lines.append(f"llvmpipe: no llvmpipe context started; {c['online']} cores online, {c['usable']} usable")
+        lines.append(f"llvmpipe: threads not counted (no llvmpipe context started, or its screen was open before); "
+                     f"{c['online']} cores online, {c['usable']} usable")
     if f["environment"]:
         lines.append("environment: " + " ".join(f"{k}={v}" for k, v in f["environment"].items()))
     p = f["debian_packages"]

@@ -265,7 +265,7 @@ def threads() -> dict[str, str]:
     return out
 
 
-def llvmpipe_threads(before: dict[str, str]) -> int:
+def llvmpipe_threads(before: dict[str, str]) -> int | None:
     """The rasterizer threads started since `before` (threads()): llvmpipe names each
     "llvmpipe-N" from inside the thread (lp_rast.c thread_function, u_thread_setname), so a
     new thread still bearing the process's own name is waited for, a little."""
@@ -278,7 +278,10 @@ def llvmpipe_threads(before: dict[str, str]) -> int:
         if all(name != own for name in new.values()):
             break
         time.sleep(0.002)
-    return sum(1 for name in new.values() if name.startswith("llvmpipe-"))
+    started = sum(1 for name in new.values() if name.startswith("llvmpipe-"))
+    if not started and any(name.startswith("llvmpipe-") for name in before.values()):
+        return None       # a screen open before may have been reused, with its threads: not counted
+    return started
 
 
 # ------------------------------------------------------------------ EGL

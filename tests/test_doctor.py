@@ -1,0 +1,99 @@
+"""shadelab doctor on this machine, and under real faults in their own processes: each line names
+the cause that was found, and --json holds the same facts as the text."""
+
+import json
+import os
+import re
+from pathlib import Path
+
+from shadelab import doctor, glprobe
+
+from conftest import run_cli
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def doctor_json(env: dict) -> tuple[int, dict]:
+    r = run_cli("doctor", "--json", env=env)
+    assert r.returncode in (0, 1), r.stderr
+    return r.returncode, json.loads(r.stdout)
+
+
+def test_this_machine():
+    """Each in a fresh process, as a user runs it (llvmpipe's threads are counted as its first
+    context starts them)."""
+    status, facts = doctor_json({})
+    assert status == 0
+    r = run_cli("doctor")
+    assert r.returncode == 0 and r.stderr == "", r.stderr
+    text = r.stdout
+    assert text.splitlines() == doctor.report(facts)      # the text and --json: the same facts
+    assert "shadelab render: works here, with the gl backend on EGL (the default)" in text
+    assert facts["default_render"] == {**facts["default_render"], "ok": True, "uses": "the gl backend on EGL"}
+    probes = {p["name"]: p for p in facts["egl"]["probes"] + [facts["osmesa"]]}
+    assert set(probes) >= {"egl-device", "egl-surfaceless", "osmesa"}     # Mesa offers both headless platforms
+    for p in probes.values():
+        assert p["ok"], p
+        assert p["renderer"] in text and glprobe.version_of(p["glsl_version"]) >= (3, 30)
+        assert re.fullmatch(r"\d+\.\d+\.\d+\S*", p["mesa_version"]), p
+    # llvmpipe's threads as Mesa decides them (lp_screen.c): one per CPU this process may run on,
+    # none on one, LP_NUM_THREADS when set
+    usable = len(os.sched_getaffinity(0))
+    expected = int(os.environ.get("LP_NUM_THREADS", usable if usable > 1 else 0))
+    assert facts["llvmpipe"]["threads"] == min(expected, 32), facts["llvmpipe"]
+    assert f"llvmpipe: {facts['llvmpipe']['threads']} rasterizer threads" in text
+    mode = facts["image_tests"]["mode"]
+    assert mode in ("exact", "portable") and f"image tests: {mode} mode: " in text
+    assert facts["numpy_backend"]["ok"] and "numpy backend (no GL, --backend numpy): renders" in text
+    missing = facts["debian_packages"]["missing"]
+    assert ("Debian packages: all" in text) == (not missing)
+
+
+def test_missing_driver_path_is_named():
+    status, facts = doctor_json({"LIBGL_DRIVERS_PATH": "/nonexistent"})
+    assert status == 1
+    first = facts["default_render"]["roads"][0]
+    assert not first["ok"] and first["cause"].startswith("LIBGL_DRIVERS_PATH=/nonexistent: /nonexistent does not "
+                                                         "exist, and Mesa's loader looks for swrast_dri.so only there")
+    assert first["fix"].startswith("unset LIBGL_DRIVERS_PATH")
+    assert facts["default_render"]["uses"] == "the gl backend on OSMesa"
+    assert all(p["cause"] == first["cause"] and p["step"] == "initialize" for p in facts["egl"]["probes"])
+    assert any("swrast_dri.so" in x for p in facts["egl"]["probes"] for x in p["log"])   # Mesa's own words kept
+    assert facts["osmesa"]["ok"]
+    assert facts["image_tests"]["mode"] is None
+    text = "\n".join(doctor.report(facts))
+    assert f"does not start: {first['cause']}" in text and "falls back to the gl backend on OSMesa" in text
+
+
+def test_gl_version_override_is_named():
+    status, facts = doctor_json({"MESA_GL_VERSION_OVERRIDE": "3.0"})
+    assert status == 1
+    for p in facts["egl"]["probes"] + [facts["osmesa"]]:
+        assert not p["ok"] and p["gl_version"].startswith("3.0 Mesa"), p        # what the context Mesa gave says
+        assert "below 3.3" in p["cause"] and "MESA_GL_VERSION_OVERRIDE=3.0 caps it" in p["cause"]
+        assert p["fix"] == "unset MESA_GL_VERSION_OVERRIDE"
+    assert facts["default_render"]["uses"] == "the numpy backend (no GL)"
+    assert facts["environment"] == {**facts["environment"], "MESA_GL_VERSION_OVERRIDE": "3.0"}
+
+
+def test_unloadable_library_is_named(tmp_path):
+    d = tmp_path / "lib"
+    d.mkdir()
+    (d / "libEGL.so.1").write_text("not an ELF file\n")
+    status, facts = doctor_json({"LD_LIBRARY_PATH": str(d)})
+    assert status == 1
+    [probe] = facts["egl"]["probes"]
+    assert probe["step"] == "load"
+    assert probe["cause"].startswith(f"libEGL.so.1 cannot be loaded (dlopen: {d}/libEGL.so.1:")
+    assert probe["fix"] == f"{d}/libEGL.so.1 comes from LD_LIBRARY_PATH={d}: remove it from LD_LIBRARY_PATH"
+    assert facts["egl"]["platforms"] == {} and facts["osmesa"]["ok"]
+    assert facts["default_render"]["uses"] == "the gl backend on OSMesa"
+
+
+def test_packages_come_from_the_one_list():
+    """scripts/setup installs the packages of debian-packages.txt, the list doctor checks."""
+    setup = (ROOT / "scripts" / "setup").read_text()
+    assert "src/shadelab/debian-packages.txt" in setup and "libosmesa6" not in setup
+    names = [p for p, _, _ in glprobe.packages()]
+    assert {"libegl1", "libegl-mesa0", "libgl1-mesa-dri", "libosmesa6", "chromium", "glslang-tools"} <= set(names)
+    assert glprobe.package_of("libOSMesa.so.8") == "libosmesa6"
