@@ -223,10 +223,10 @@ def report(f: dict) -> list[str]:
              for n, v in egl["platforms"].items()]
     lines.append(f"  platforms: {', '.join(plats) or 'none'}")
     if egl["devices"]:
-        kinds = ["software (llvmpipe)" if "EGL_MESA_device_software" in d else
-                 "GPU (DRM)" if "EGL_EXT_device_drm" in d.split() else d or "?" for d in egl["devices"]]
-        lines.append(f"  devices: {len(kinds)}: " + "; ".join(f"{k}: {v}" for k, v in enumerate(kinds))
-                     + " (shadelab takes device 0)")
+        kinds = ["software, llvmpipe (EGL_MESA_device_software)" if "EGL_MESA_device_software" in d.split() else
+                 "a GPU (EGL_EXT_device_drm)" if "EGL_EXT_device_drm" in d.split() else d or "?"
+                 for d in egl["devices"]]
+        lines.append("  devices: " + "; ".join(f"{k} {v}" for k, v in enumerate(kinds)) + " (shadelab takes device 0)")
     lines += [_context_line(p) for p in egl["probes"]]
     lines.append("OSMesa")
     lines.append(_context_line(f["osmesa"]))
