@@ -83,6 +83,7 @@ def test_glsl_override_below_330_falls_back_rather_than_crash(tmp_path):
     (["--platform", "egl"], NO_DRIVERS, "LIBGL_DRIVERS_PATH=/nonexistent: /nonexistent does not exist"),
     (["--backend", "gl"], GL_30, 'GL_VERSION "3.0 Mesa'),
     (["--platform", "egl"], "broken libEGL", "libEGL.so.1 cannot be loaded (dlopen: "),
+    (["--backend", "legacy"], NO_DRIVERS, "LIBGL_DRIVERS_PATH=/nonexistent: /nonexistent does not exist"),
 ])
 def test_a_named_backend_or_platform_never_falls_back(tmp_path, flags, env, cause):
     out = tmp_path / "o.png"

@@ -159,6 +159,19 @@ class CompatEGL:
     EGL device platform, eglBindAPI(EGL_OPENGL_API), no attributes, current surfaceless."""
 
     def __init__(self):
+        with glprobe.captured_stderr() as said:    # Mesa's loader warnings: folded into the cause
+            try:
+                self._create()
+                error = None
+            except Exception as e:   # PyOpenGL raises EGLError (or fails to load libEGL) on its own
+                error = e
+        if isinstance(error, UsageError):
+            raise error
+        if error is not None:
+            raise glprobe.failure("egl", error) from None
+        glprobe.replay(said)
+
+    def _create(self) -> None:
         from OpenGL import EGL
         from OpenGL.EGL.EXT.device_base import eglQueryDevicesEXT
         from OpenGL.EGL.EXT.platform_base import eglGetPlatformDisplayEXT
@@ -168,11 +181,11 @@ class CompatEGL:
         count = EGL.EGLint()
         devices = (EGL.EGLDeviceEXT * 8)()
         if not eglQueryDevicesEXT(8, devices, ctypes.pointer(count)) or count.value < 1:
-            raise glprobe.failure("egl")
+            raise RuntimeError("no EGL device")
         self.display = eglGetPlatformDisplayEXT(EGL_PLATFORM_DEVICE_EXT, devices[0], None)
         major, minor = EGL.EGLint(), EGL.EGLint()
         if not EGL.eglInitialize(self.display, ctypes.pointer(major), ctypes.pointer(minor)):
-            raise glprobe.failure("egl")
+            raise RuntimeError("eglInitialize failed")
         EGL.eglBindAPI(EGL.EGL_OPENGL_API)
         config, n = EGL.EGLConfig(), EGL.EGLint()
         attrs = (EGL.EGLint * 3)(EGL.EGL_SURFACE_TYPE, EGL.EGL_PBUFFER_BIT, EGL.EGL_NONE)
