@@ -76,18 +76,21 @@ def test_gl_version_override_is_named():
     assert facts["environment"] == {**facts["environment"], "MESA_GL_VERSION_OVERRIDE": "3.0"}
 
 
-def test_unloadable_library_is_named(tmp_path):
+def test_unloadable_libraries_are_named(tmp_path):
+    """libEGL and libOSMesa (both its sonames) that dlopen refuses: each named with dlerror's words."""
     d = tmp_path / "lib"
     d.mkdir()
-    (d / "libEGL.so.1").write_text("not an ELF file\n")
+    for name in ("libEGL.so.1", "libOSMesa.so.8", "libOSMesa.so.6"):
+        (d / name).write_text("not an ELF file\n")
     status, facts = doctor_json({"LD_LIBRARY_PATH": str(d)})
     assert status == 1
     [probe] = facts["egl"]["probes"]
-    assert probe["step"] == "load"
-    assert probe["cause"].startswith(f"libEGL.so.1 cannot be loaded (dlopen: {d}/libEGL.so.1:")
-    assert probe["fix"] == f"{d}/libEGL.so.1 comes from LD_LIBRARY_PATH={d}: remove it from LD_LIBRARY_PATH"
-    assert facts["egl"]["platforms"] == {} and facts["osmesa"]["ok"]
-    assert facts["default_render"]["uses"] == "the gl backend on OSMesa"
+    osmesa = facts["osmesa"]
+    for p, lib in ((probe, "libEGL.so.1"), (osmesa, "libOSMesa.so.8")):
+        assert p["step"] == "load" and p["cause"].startswith(f"{lib} cannot be loaded (dlopen: {d}/{lib}: "), p
+        assert p["fix"] == f"{d}/{lib} comes from LD_LIBRARY_PATH={d}: remove it from LD_LIBRARY_PATH"
+    assert facts["egl"]["platforms"] == {}
+    assert facts["default_render"]["uses"] == "the numpy backend (no GL)" and facts["numpy_backend"]["ok"]
 
 
 def test_packages_come_from_the_one_list():

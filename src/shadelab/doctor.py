@@ -110,7 +110,7 @@ def llvmpipe(probes: list[dict], cpu: dict) -> dict:
         elif threads > cpu["usable"]:
             note = f"{threads} threads for {cpu['usable']} usable cores (LP_NUM_THREADS is set)"
     return {"threads": threads, "counted_in": counted["name"] if counted else None,
-            "LP_NUM_THREADS": os.environ.get("LP_NUM_THREADS"), "note": note, **{"cores": cpu}}
+            "LP_NUM_THREADS": os.environ.get("LP_NUM_THREADS"), "note": note, "cores": cpu}
 
 
 def debian_packages() -> dict:
