@@ -18,6 +18,7 @@ import contextlib
 import ctypes
 import os
 import re
+import sys
 import tempfile
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -101,6 +102,8 @@ def captured_stderr():
     """File descriptor 2 into a temporary file for the block (Mesa writes with fprintf(stderr));
     yields a list that holds the lines once the block ends."""
     lines: list[str] = []
+    with contextlib.suppress(AttributeError, OSError, ValueError):
+        sys.stderr.flush()               # what Python wrote before stays outside
     try:
         saved = os.dup(2)
     except OSError:                      # no stderr at all: nothing to capture
