@@ -40,7 +40,7 @@ def test_this_machine():
     # none on one, LP_NUM_THREADS when set
     usable = len(os.sched_getaffinity(0))
     expected = int(os.environ.get("LP_NUM_THREADS", usable if usable > 1 else 0))
-    assert facts["llvmpipe"]["threads"] == min(expected, 32), facts["llvmpipe"]
+    assert facts["llvmpipe"]["threads"] == min(expected, 32), facts["llvmpipe"]    # LP_MAX_THREADS, lp_limits.h
     assert f"llvmpipe: {facts['llvmpipe']['threads']} rasterizer threads" in text
     mode = facts["image_tests"]["mode"]
     assert mode in ("exact", "portable") and f"image tests: {mode} mode: " in text

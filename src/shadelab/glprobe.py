@@ -276,7 +276,7 @@ def llvmpipe_threads(before: dict[str, str]) -> int | None:
 
     own = Path("/proc/self/comm").read_text().strip() if os.path.exists("/proc/self/comm") else ""
     new: dict[str, str] = {}
-    for _ in range(100):
+    for _ in range(500):                 # a second at most, on a loaded machine
         new = {t: name for t, name in threads().items() if t not in before}
         if all(name != own for name in new.values()):
             break
