@@ -1,7 +1,8 @@
-// GL_FLAT: one colour per polygon, from its provoking vertex.
-flat in vec4 v_color;
+// GL_FLAT, fragment stage: one colour per polygon, from its provoking vertex.
+#include "chunks/flat_shading.glsl"
+
 out vec4 frag_color;
 
 void main() {
-    frag_color = v_color;
+    frag_color = shade_fragment();
 }

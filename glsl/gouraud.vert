@@ -1,7 +1,14 @@
 // 5.3 Gouraud shading, vertex stage: light each vertex (5.1-5.2); the rasteriser interpolates.
-// In the exact profile this is the fixed-function-equivalent path: light0 + colour material,
-// lit per vertex and clamped per vertex, exactly as GL_SMOOTH fixed-function GL does.
+// In the exact profile this is the fixed-function equivalent: light0 and colour material, lit
+// and clamped per vertex, as GL_SMOOTH fixed-function GL does.
 #include "chunks/transform.glsl"
+#include "chunks/light0.glsl"
+#include "exact/chunks/light0_cpu.glsl"
+#include "chunks/ambient.glsl"
+#include "chunks/lambert.glsl"
+#include "chunks/distance_factor.glsl"
+#include "chunks/specular_blinn.glsl"
+#include "chunks/specular_phong.glsl"
 #include "chunks/basic_lighting.glsl"
 #include "chunks/gouraud_shading.glsl"
 

@@ -1,8 +1,6 @@
 // 5.4 Phong shading, vertex stage: pass the eye-space position and normal on for
-// interpolation; the lighting happens per fragment. (The same main as gouraud.vert: only the
-// shading chunk differs.)
+// interpolation; the lighting happens per fragment.
 #include "chunks/transform.glsl"
-#include "chunks/basic_lighting.glsl"
 #include "chunks/phong_shading.glsl"
 
 void main() {

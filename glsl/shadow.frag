@@ -1,11 +1,15 @@
 // The shadow pass, fragment stage: lighting is disabled, the pixel takes the current colour
-// (the chapter's glColor4f(0, 0, 0, 0.9)); where --shadow-clip clips the caster at the plane,
-// the fragments below it are gone (clip_discard).
-#include "chunks/clip_discard.glsl"
-in vec4 v_color;
+// (the chapter's glColor4f(0, 0, 0, 0.9)). Where --shadow-clip clips the caster at the plane GL
+// has clipped the primitive already (gl_ClipDistance); GLSL ES 3.00 has no gl_ClipDistance, and
+// there the fragments below the plane are discarded (es300/chunks/clip_discard.glsl).
+#include "chunks/unlit.glsl"
+#include "es300/chunks/clip_discard.glsl"
+
 out vec4 frag_color;
 
 void main() {
+#ifdef GL_ES
     clip_discard();
-    frag_color = v_color;
+#endif
+    frag_color = shade_fragment();
 }

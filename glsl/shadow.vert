@@ -3,14 +3,12 @@
 // The chapter multiplies M onto the modelview (glMultMatrixf) and draws the sphere again with
 // lighting disabled in colour (0, 0, 0, 0.9); without blending the shadow is opaque black.
 // MVP here is projection * modelview * M, multiplied on the CPU in Mesa's float order.
+#include "chunks/transform.glsl"
+#include "chunks/unlit.glsl"
 #include "chunks/clip_plane.glsl"
-uniform mat4 MVP;
-uniform vec4 color;
-in vec3 in_P;
-out vec4 v_color;
 
 void main() {
-    v_color = color;
+    shade_vertex();
     clip_distance(in_P);                 // the caster's side of the plane, before M flattens it
     gl_Position = MVP * vec4(in_P, 1.0);
 }

@@ -1,7 +1,8 @@
-// Lighting disabled: the pixel takes the (interpolated, here constant) current colour.
-in vec4 v_color;
+// Lighting disabled, fragment stage: the pixel takes the interpolated current colour.
+#include "chunks/unlit.glsl"
+
 out vec4 frag_color;
 
 void main() {
-    frag_color = v_color;
+    frag_color = shade_fragment();
 }

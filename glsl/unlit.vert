@@ -1,10 +1,8 @@
-// Lighting disabled: the current colour passes through unlit (glDisable(GL_LIGHTING)).
-uniform mat4 MVP;
-uniform vec4 color;
-in vec3 in_P;
-out vec4 v_color;
+// Lighting disabled, vertex stage: the current colour passes through unlit.
+#include "chunks/transform.glsl"
+#include "chunks/unlit.glsl"
 
 void main() {
-    v_color = color;
+    shade_vertex();
     gl_Position = MVP * vec4(in_P, 1.0);
 }

@@ -1,17 +1,10 @@
 // 5.2 The basic lighting model for light0, per RGB channel:
-//   I = Ke + Ka Ia_model + d (Ka Ia + Kd Id max(N.L, 0) + Ks Is highlight)
+//   I = Ke + Ka Ia_model + d (Ka Ia + Id + Ks Is highlight),  Id = Kd Ii max(N.L, 0)  (5.1.1)
 // the chapter's  I = Ia Ka + [Ii Kd (L.N) + Ks (N.H)^n] / d  in OpenGL's terms (OpenGL 2.1
 // eq. 2.1): the scene's ambient Ia_model and the emission Ke stand outside the distance factor,
 // the light's own ambient Ia inside; highlight is Blinn's (N.H)^n or Phong's (R.V)^n; the result
-// is clamped to [0, 1]. (The gl backend renders glsl/exact/chunks/basic_lighting.glsl instead:
-// the same model, computed as Mesa computes it.)
-#include "chunks/light0.glsl"
-#include "chunks/ambient.glsl"
-#include "chunks/lambert.glsl"
-#include "chunks/distance_factor.glsl"
-#include "chunks/specular_blinn.glsl"
-#include "chunks/specular_phong.glsl"
-
+// is clamped to [0, 1]. It uses light0.glsl, ambient.glsl, lambert.glsl, distance_factor.glsl,
+// specular_blinn.glsl and specular_phong.glsl, which a program names before it.
 vec4 light0_color(vec3 P, vec3 N) {
     vec3 L;             // the unit vector from the point towards the light
     float d = 1.0;      // the distance factor (5.1.3); a directional light has none
@@ -23,9 +16,10 @@ vec4 light0_color(vec3 P, vec3 N) {
         L = normalize(light0.position.xyz);
     }
     vec3 V = local_viewer ? normalize(-P) : vec3(0.0, 0.0, 1.0);  // towards the viewer
-    float highlight = specular_model == 1 ? specular_phong(N, L, V, n) : specular_blinn(N, L, V, n);
+    float highlight = specular_model == PHONG ? specular_phong(N, L, V, n) : specular_blinn(N, L, V, n);
 
+    vec3 Id = Kd.rgb * light0.Ii * lambert(N, L);  // @eq 5.1.1 the diffuse the surface reflects
     vec3 I = Ke + ambient(Ka.rgb, Ia_model)  // @eq 5.2.H 5.2.R
-           + d * (ambient(Ka.rgb, light0.Ia) + Kd.rgb * light0.Id * lambert(N, L) + Ks * light0.Is * highlight);
+           + d * (ambient(Ka.rgb, light0.Ia) + Id + Ks * light0.Is * highlight);
     return clamp(vec4(I, Kd.a), 0.0, 1.0);
 }

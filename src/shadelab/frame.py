@@ -25,7 +25,7 @@ import numpy as np
 from shadelab import geometry, glmath, meshes
 from shadelab.errors import UsageError
 from shadelab.geometry import Mesh
-from shadelab.scene import Scene, check_numbers
+from shadelab.scene import SPECULAR_MODELS, Scene, check_numbers
 
 
 @dataclass(frozen=True, eq=False)
@@ -45,7 +45,7 @@ class Light:
     space carries its own light0 with L and H taken back to its object space."""
     position: np.ndarray     # (4,) eye space, as glLightfv stored it
     Ia: np.ndarray           # (4,) ambient
-    Id: np.ndarray           # (4,) diffuse
+    Ii: np.ndarray           # (4,) diffuse: the incident intensity Ii of Lambert's law (5.1.1)
     Is: np.ndarray           # (4,) specular
     k: np.ndarray            # (3,) constant, linear, quadratic attenuation
     L: np.ndarray            # (3,) unit direction to a directional light (w = 0)
@@ -185,7 +185,7 @@ class Frame:
     light: Light
     Ia_model: np.ndarray        # (4,) light-model ambient
     local_viewer: bool
-    specular_model: str         # one of scene.SPECULAR_MODELS
+    specular_model: int         # lighting.BLINN or lighting.PHONG, as glsl/chunks/light0.glsl
     shading: str                # one of scene.SHADINGS
     interpolation: str          # one of scene.INTERPOLATIONS (the numpy backend honours it)
     lighting: bool              # the chapter's flag l
@@ -409,5 +409,5 @@ def _build_frame(s: Scene) -> Frame:
 
     camera = Camera(tuple(s.eye), tuple(s.center), tuple(s.up), float(s.fovy), float(s.near), float(s.far))
     return Frame(s.width, s.height, camera, projection, view, tuple(s.clear_color), light, _v4(s.model_ambient),
-                 s.viewer == "local", s.specular_model, s.shading, s.interpolation, s.lighting, Ks, float(n),
-                 tuple(draws), s.depth_bits, 8 if stencil else 0)
+                 s.viewer == "local", SPECULAR_MODELS.index(s.specular_model), s.shading, s.interpolation,
+                 s.lighting, Ks, float(n), tuple(draws), s.depth_bits, 8 if stencil else 0)

@@ -1,16 +1,17 @@
 """The basic lighting model on the NumPy side: the twin of glsl/chunks/*.glsl, in float64.
 
-One function per GLSL function, same names, same symbols (N, L, V, H, R, Ia, Ka, Kd, Ks, n, d),
-so a student can read this file against glsl/chunks/ line by line (and light0_color against
-glsl/exact/chunks/basic_lighting.glsl, whose Mesa details it follows where they matter in
-float64). Every function takes arrays of any leading shape (..., 3): one vertex, all vertices
+One function per GLSL function, same names, same symbols (N, L, V, H, R, Ia, Ii, Is, Ka, Kd, Ks,
+n, d), so a student can read this file against glsl/chunks/ line by line (and light0_color
+against glsl/exact/chunks/basic_lighting.glsl, whose Mesa details it follows where they matter
+in float64). Every function takes arrays of any leading shape (..., 3): one vertex, all vertices
 of a mesh, or all visible fragments of an image. `shadelab exercise check` tests a student's
 GLSL against these functions; `# @eq` tags name the chapter's equation a line implements.
 
-    I = Ke + Ka Ia_model + d (Ka Ia + Kd Id max(N.L, 0) + f Ks Is max(cos, 0)^n)
+    I = Ke + Ka Ia_model + d (Ka Ia + Kd Ii max(N.L, 0) + f Ks Is max(cos, 0)^n)
 
-(OpenGL 2.1 eq. 2.1, per RGB channel; f = 1 only where N.L > 0; cos = N.H for Blinn, R.V
-for Phong; shininess 0 makes the highlight factor 1 wherever N.L > 0, as Mesa does.)
+(OpenGL 2.1 eq. 2.1, per RGB channel; Kd Ii max(N.L, 0) is the reflected diffuse Id of 5.1.1;
+f = 1 only where N.L > 0; cos = N.H for Blinn, R.V for Phong; shininess 0 makes the highlight
+factor 1 wherever N.L > 0, as Mesa does.)
 """
 
 from __future__ import annotations
@@ -21,6 +22,11 @@ import numpy as np
 
 if TYPE_CHECKING:
     from shadelab.frame import Light, Material
+
+# the specular model (5.2), numbered as glsl/chunks/light0.glsl numbers it (the uniform
+# specular_model) and in the order of scene.SPECULAR_MODELS' words
+BLINN = 0   # Blinn's (N.H)^n, fixed-function GL's
+PHONG = 1   # Phong's (R.V)^n
 
 
 def dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -98,16 +104,16 @@ def specular_phong(N: np.ndarray, L: np.ndarray, V: np.ndarray, n: np.ndarray | 
 # 5.1-5.2 The whole model for light0 -------------------------------------------------------
 
 def light0_color(P: np.ndarray, N: np.ndarray, light0: Light, material: Material, Ia_model: np.ndarray,
-                 local_viewer: bool, specular_model: str,
+                 local_viewer: bool, specular_model: int,
                  mesa_shininess0_quirk: bool = False) -> np.ndarray:
     """RGBA intensity at eye-space points P with normals N (both (..., 3)), clamped to [0, 1].
 
-    light0 is a frame.Light (position in eye space, Ia, Id, Is, k; for a directional light the
+    light0 is a frame.Light (position in eye space, Ia, Ii, Is, k; for a directional light the
     unit L and Blinn's H for the infinite viewer, which fixed-function GL computes once on the
     CPU, in the space the draw is lit in: a Draw's light0); material a frame.Material
-    (Ka, Kd, Ks, Ke, n); Ia_model the light model's ambient. The sum is built in the order of
-    basic_lighting.glsl (and Mesa's fixed-function program): scene colour, + ambient,
-    + diffuse, + specular.
+    (Ka, Kd, Ks, Ke, n); Ia_model the light model's ambient; specular_model BLINN or PHONG.
+    The sum is built in the order of exact/chunks/basic_lighting.glsl (Mesa's fixed-function
+    program): scene colour, + ambient, + diffuse, + specular.
 
     mesa_shininess0_quirk: as in basic_lighting.glsl, for the per-vertex programs that must
     equal real fixed-function GL: with n = 0 and a distance factor other than (1, 0, 0) on a
@@ -135,7 +141,7 @@ def light0_color(P: np.ndarray, N: np.ndarray, light0: Light, material: Material
 
     NdotL = dot(N, L)
     lit_side = NdotL > 0.0                        # f: no highlight on the dark side
-    if specular_model == "phong":
+    if specular_model == PHONG:
         cosine = phong_cosine(N, L, V)
     elif position[3] == 0.0 and not local_viewer:
         cosine = dot(N, np.asarray(light0.H, np.float64))   # H = normalize(L + V), once per light
@@ -155,14 +161,14 @@ def light0_color(P: np.ndarray, N: np.ndarray, light0: Light, material: Material
 
     Ka, Kd = np.asarray(material.Ka, np.float64), np.asarray(material.Kd, np.float64)
     Ks, Ke = np.asarray(material.Ks, np.float64), np.asarray(material.Ke, np.float64)
-    Ia, Id, Is = (np.asarray(x, np.float64)[:3] for x in (light0.Ia, light0.Id, light0.Is))
+    Ia, Ii, Is = (np.asarray(x, np.float64)[:3] for x in (light0.Ia, light0.Ii, light0.Is))
     Ia_model = np.asarray(Ia_model, np.float64)[:3]
 
     # I channel first, (3, ...): each line runs along the points, R, G and B one row each
     rgb = lambda c: np.asarray(c)[:3].reshape((3,) + (1,) * d.ndim)
     I = rgb(ambient(Ka[:3], Ia_model) + Ke[:3])                    # @eq 5.1.2 scene ambient (+ emission)
     I = d * rgb(ambient(Ka[:3], Ia)) + I                           # @eq 5.1.2 the light's ambient
-    I = (d * lambert(N, L)) * rgb(Kd[:3] * Id) + I                 # @eq 5.1.1 5.1.3 diffuse, d
+    I = (d * lambert(N, L)) * rgb(Kd[:3] * Ii) + I                 # @eq 5.1.1 5.1.3 diffuse Id, d
     I = (d * highlight) * rgb(Ks[:3] * Is) + I                     # @eq 5.2.H 5.2.R the highlight
     alpha = np.broadcast_to(Kd[3], I.shape[1:])[None]
     return np.clip(np.moveaxis(np.concatenate([I, alpha]), 0, -1), 0.0, 1.0)   # (..., 4)

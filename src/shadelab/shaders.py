@@ -1,8 +1,10 @@
 """Load the GLSL programs from glsl/ (the one source of truth), resolving #include.
 
 GLSL has no #include; like three.js's shader chunks we splice `#include "chunks/x.glsl"`
-in at load time, each chunk once per program stage. In a wheel glsl/ ships as shadelab/glsl;
-in a source checkout it is the repository's top-level glsl/.
+in at load time, each chunk once per program stage. Include lists are flat: a program stage
+(glsl/NAME.vert, NAME.frag, glsl/harness/) names every chunk it uses, in order, and a chunk
+includes nothing. In a wheel glsl/ ships as shadelab/glsl; in a source checkout it is the
+repository's top-level glsl/.
 
 A stage is assembled as
 
@@ -13,9 +15,13 @@ A stage is assembled as
 and every included path is looked up, first hit wins, in
 
     overrides (a student's file, shadelab exercise check)
-    glsl/exact/PATH                the exact profile: Mesa's exactness, apart from the chapter
+    glsl/exact/PATH                the exact profile's version of a piece (Mesa's sum)
     glsl/DIALECT/PATH              a dialect's own version of a piece (say, one 330-only line)
     glsl/PATH                      the chunks a student reads
+
+A path that starts with a layer (`exact/...`, `es300/...`) is that layer's addition: spliced
+where the layer is in force and nothing elsewhere, so the chunks a student reads hold no piece
+that exists only for Mesa's exactness or for one dialect.
 
 The "plain" profile is the chapter's equations as written; the "exact" profile (what the gl
 backend renders, so that it equals real fixed-function GL) adds the files in glsl/exact/.
@@ -45,6 +51,7 @@ PROGRAMS = {
     "unlit": ("unlit.vert", "unlit.frag"),
     "shadow": ("shadow.vert", "shadow.frag"),
 }
+DEBUG_PROGRAMS = ("phong_unnormalised",)
 STAGES = ("vertex", "fragment")
 DIALECTS = ("330", "es300")          # GLSL 3.30 core (Mesa, desktop GL); GLSL ES 3.00 (WebGL2)
 PROFILES = ("plain", "exact")        # the chapter's equations; + Mesa's fixed-function exactness
@@ -77,24 +84,38 @@ class Shader:
         return ("?", line)
 
 
+def layers(dialect: str, profile: str) -> list[str]:
+    """The overlay folders in force, first hit wins: the exact profile's, then the dialect's."""
+    return ([EXACT_DIR] if profile == "exact" else []) + [dialect]
+
+
 def resolve(rel: str, dialect: str = "330", profile: str = "exact", overrides: dict | None = None,
-            root: Path | None = None) -> tuple[str, str]:
-    """(label, text) of one glsl/ path under the lookup rule above."""
+            root: Path | None = None) -> tuple[str, str] | None:
+    """(label, text) of one glsl/ path under the lookup rule above; None for a layer's addition
+    where that layer is not in force."""
     root = root or glsl_dir()
     if overrides and rel in overrides:
         label, text = overrides[rel]
         return label, text
-    layers = ([EXACT_DIR] if profile == "exact" else []) + [dialect, ""]
-    for layer in layers:
+    in_force = layers(dialect, profile)
+    if rel.split("/", 1)[0] in (EXACT_DIR, *DIALECTS) and rel.split("/", 1)[0] not in in_force:
+        return None
+    for layer in in_force + [""]:
         p = root / layer / rel if layer else root / rel
         if p.is_file():
             return p.relative_to(root).as_posix(), p.read_text()
     raise FileNotFoundError(f"glsl/{rel} is missing (included by a shader)")
 
 
-def assemble(name: str, stage: str, dialect: str = "330", profile: str = "exact",
+def includes(text: str) -> list[str]:
+    """The paths a file's #include lines name, in order."""
+    return [m.group(1) for m in map(_INCLUDE.match, text.splitlines()) if m]
+
+
+def assemble(name: str, stage: str | None, dialect: str = "330", profile: str = "exact",
              overrides: dict | None = None, root: Path | None = None) -> Shader:
-    """The stage file `name` (or a chunk) with its prelude and its includes spliced in."""
+    """The stage file `name` with its prelude and its includes spliced in (stage None: no
+    prelude, the file alone with what it includes)."""
     if dialect not in DIALECTS:
         raise UsageError(f"unknown GLSL dialect {dialect!r} (choose from {', '.join(DIALECTS)})")
     if profile not in PROFILES:
@@ -105,25 +126,30 @@ def assemble(name: str, stage: str, dialect: str = "330", profile: str = "exact"
     files: list[str] = []
     seen: set[str] = set()
 
-    def splice(rel: str) -> None:
-        label, text = resolve(rel, dialect, profile, overrides, root)
+    def splice(rel: str, included: bool) -> None:
+        found = resolve(rel, dialect, profile, overrides, root)
+        if found is None:
+            return
+        label, text = found
         files.append(label)
         for k, line in enumerate(text.splitlines(), 1):
             m = _INCLUDE.match(line)
+            if m and included:
+                raise ShaderError(f"{label}:{k}: a chunk includes nothing (#include \"{m.group(1)}\"): the "
+                                  "program names every chunk it uses, in order")
             if m:
-                inc = m.group(1)
-                if inc not in seen:
-                    seen.add(inc)
-                    splice(inc)
+                if m.group(1) not in seen:
+                    seen.add(m.group(1))
+                    splice(m.group(1), True)
             else:
                 lines.append(line)
                 origins.append((label, k))
 
     if stage is not None:
-        splice(f"preludes/{dialect}.glsl")
-        splice(f"preludes/{stage}.glsl")
+        splice(f"preludes/{dialect}.glsl", False)
+        splice(f"preludes/{stage}.glsl", False)
     seen.add(name)
-    splice(name)
+    splice(name, False)
     return Shader("\n".join(lines) + "\n", tuple(origins), tuple(files))
 
 
@@ -151,14 +177,54 @@ def program_sources(program: str, dialect: str = "330", profile: str = "exact") 
     return vert.text, frag.text
 
 
+_DECLARED = re.compile(r"\b(?:struct|void|bool|int|float|[biu]?vec[234]|mat[234]|Light0)\s+(\w+)")
+_IDENTIFIER = re.compile(r"\b[A-Za-z_]\w*\b")
+
+
+def _code(text: str) -> str:
+    return "\n".join(line.split("//", 1)[0] for line in text.splitlines())
+
+
+def _declared_at_top(text: str) -> set[str]:
+    """The names a chunk gives the rest of a stage: its functions, uniforms, varyings, constants."""
+    return {m.group(1) for line in _code(text).splitlines() if line[:1].isalpha()
+            for m in [_DECLARED.search(line.replace("flat ", "").replace("const ", ""))] if m}
+
+
 def chunk(name: str, dialect: str = "330", profile: str = "plain") -> Shader:
-    """One chunk (`lambert` or `chunks/lambert.glsl`) with the chunks it includes, no prelude:
-    the piece to paste into a shader of one's own."""
+    """One chunk (`lambert` or `chunks/lambert.glsl`) with the chunks it needs, no prelude: the
+    piece to paste into a shader of one's own. It needs a chunk that declares a name it uses
+    (and what that one needs); they come in the order the first program naming it lists them."""
     rel = name if "/" in name or name.endswith(".glsl") else f"chunks/{name}.glsl"
     try:
-        return assemble(rel, None, dialect, profile)
+        found = resolve(rel, dialect, profile)
     except FileNotFoundError:
-        raise UsageError(f"no chunk {name!r} in glsl/ (shadelab shaders --list names them)") from None
+        found = None
+    if found is None:
+        raise UsageError(f"no chunk {name!r} in glsl/ (shadelab shaders --list names them)")
+    listed: list[str] = []
+    for stage_files in PROGRAMS.values():
+        for stage_file in stage_files:
+            names = includes(resolve(stage_file, dialect, profile)[1])
+            if rel in names:
+                listed = names[:names.index(rel)]
+                break
+        if listed:
+            break
+    texts = {r: t for r in listed if (t := resolve(r, dialect, profile)) is not None}
+    provides = {r: _declared_at_top(t[1]) for r, t in texts.items()}
+    needed, wanted = set(), [found[1]]
+    while wanted:
+        text = _code(wanted.pop())
+        used = set(_IDENTIFIER.findall(text)) - {m.group(1) for m in _DECLARED.finditer(text)}
+        for r, names in provides.items():
+            if r not in needed and used & names:
+                needed.add(r)
+                wanted.append(texts[r][1])
+    pieces = [r for r in listed if r in needed] + [rel]
+    body = "\n".join(f'#include "{r}"' for r in pieces) + "\n"
+    pasted = assemble("--chunk", None, dialect, profile, {"--chunk": ("--chunk", body)})
+    return Shader(pasted.text, pasted.origins, pasted.files[1:])
 
 
 def chunk_names() -> list[str]:

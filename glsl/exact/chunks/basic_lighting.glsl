@@ -1,18 +1,16 @@
 // The exact profile's light0_color: the same model as chunks/basic_lighting.glsl (5.1-5.2),
-//   I = Ke + Ka Ia_model + d (Ka Ia + Kd Id max(N.L, 0) + f Ks Is max(cos, 0)^n),
+//   I = Ke + Ka Ia_model + d (Ka Ia + Kd Ii max(N.L, 0) + f Ks Is max(cos, 0)^n),
 // computed the way Mesa's fixed-function vertex program computes it (ffvertex_prog.c
 // build_lighting), so that the gl backend equals real fixed-function GL bit for bit:
 // - the sum in Mesa's order: scene colour, then + ambient, + diffuse, + specular;
 // - L by RSQ of VP.VP, and the distance factor skipped when it is exactly (1, 0, 0);
-// - a directional light's L and H (infinite viewer) computed once on the CPU (light0.L, .H);
+// - a directional light's L and H (infinite viewer) computed once on the CPU (light0_L, _H);
 // - with n = 0 and an attenuated positional light, Mesa skips its n = 0 shortcut and runs
 //   LIT with N.L in every lane: the highlight factor is (N.L)^(N.L) instead of 1
 //   (mesa_shininess0_quirk, set for the per-vertex programs; tests/test_equivalence.py).
-// It replaces chunks/basic_lighting.glsl in the exact profile (shadelab.shaders).
+// It replaces chunks/basic_lighting.glsl in the exact profile (shadelab.shaders) and uses
+// light0.glsl, exact/chunks/light0_cpu.glsl, ambient.glsl and lambert.glsl.
 uniform bool mesa_shininess0_quirk;
-#include "chunks/light0.glsl"
-#include "chunks/ambient.glsl"
-#include "chunks/lambert.glsl"
 
 // 5.1.3 as Mesa builds it: inv_dist = RSQ(VP.VP), (1, dist, dist^2) with 1 = inv_dist * dist,
 // so that a light exactly on a vertex (dist = 0) gives the same NaN there as fixed-function GL.
@@ -42,16 +40,16 @@ vec4 light0_color(vec3 P, vec3 N) {
         if (light0.k != vec3(1.0, 0.0, 0.0))   // GL skips the factor when it is exactly 1
             d = mesa_distance_factor(light0.k, inv_dist);
     } else {
-        L = light0.L;                                            // normalize(position.xyz)
+        L = light0_L;                                            // normalize(position.xyz)
     }
     vec3 V = local_viewer ? normalize(-P) : vec3(0.0, 0.0, 1.0);
 
     float NdotL = dot(N, L);
     float cosine;
-    if (specular_model == 1)
+    if (specular_model == PHONG)
         cosine = phong_cosine(N, L, V);
     else if (light0.position.w == 0.0 && !local_viewer)
-        cosine = dot(N, light0.H);                               // H = normalize(L + V), once
+        cosine = dot(N, light0_H);                               // H = normalize(L + V), once
     else
         cosine = blinn_cosine(N, L, V);
     float highlight = 0.0;
@@ -67,7 +65,7 @@ vec4 light0_color(vec3 P, vec3 N) {
 
     vec3 I = ambient(Ka.rgb, Ia_model) + Ke;  // @eq 5.1.2
     I = lit.x * ambient(Ka.rgb, light0.Ia) + I;  // @eq 5.1.2 5.1.3
-    I = lit.y * (Kd.rgb * light0.Id) + I;  // @eq 5.1.1 5.1.3
+    I = lit.y * (Kd.rgb * light0.Ii) + I;  // @eq 5.1.1 5.1.3
     I = lit.z * (Ks * light0.Is) + I;  // @eq 5.2.H 5.2.R
     return clamp(vec4(I, Kd.a), 0.0, 1.0);
 }

@@ -28,7 +28,6 @@ from shadelab.backends import Image
 from shadelab.contexts import GLCalls, create_moderngl_context
 from shadelab.frame import Draw, Frame, beyond_one_clip_plane
 from shadelab.geometry import Mesh
-from shadelab.scene import SPECULAR_MODELS
 
 # GL enums moderngl does not name (glcorearb.h)
 GL = {"GL_NEVER": 0x0200, "GL_LESS": 0x0201, "GL_EQUAL": 0x0202, "GL_LEQUAL": 0x0203, "GL_GREATER": 0x0204,
@@ -41,6 +40,8 @@ GL = {"GL_NEVER": 0x0200, "GL_LESS": 0x0201, "GL_EQUAL": 0x0202, "GL_LEQUAL": 0x
       "GL_DEPTH_COMPONENT16": 0x81A5, "GL_DEPTH_COMPONENT24": 0x81A6, "GL_DEPTH24_STENCIL8": 0x88F0}
 
 
+# a draw lit in object space uses its normals as given (Mesa ffvertex_prog.c get_transformed_normal)
+OBJECT_SPACE_NORMAL_MATRIX = np.eye(3, dtype=np.float32)
 CULL_FROM = 64     # primitives: a smaller draw costs less to send than to test
 
 
@@ -193,8 +194,9 @@ class GLBackend:
 
 def uniform_values(frame: Frame, d: Draw, profile: str = "exact") -> dict:
     """Every uniform a draw's program reads, by its GLSL name (a uniform and the field that
-    feeds it share a name). The exact profile adds what glsl/exact/ reads: a directional
-    light's CPU-made L and H, object-space lighting and Mesa's shininess-0 quirk."""
+    feeds it share a name; light0_L is light0.L). The exact profile adds what glsl/exact/ reads:
+    a directional light's CPU-made L and H, Mesa's shininess-0 quirk, and for a draw that GL
+    lights in object space the identity as the normal matrix (its light0 is in object space)."""
     values = {"MVP": d.mvp, "color": d.color,
               "clip_plane": d.clip_plane.plane if d.clip_plane is not None else (0.0, 0.0, 0.0, 1.0)}
     if d.lit:
@@ -204,19 +206,20 @@ def uniform_values(frame: Frame, d: Draw, profile: str = "exact") -> dict:
             "normal_matrix": d.normal_matrix,
             "use_current_normal": d.current_normal is not None,
             "current_normal": d.current_normal if d.current_normal is not None else (0.0, 0.0, 1.0),
-            "light0.position": light.position, "light0.Ia": light.Ia[:3], "light0.Id": light.Id[:3],
+            "light0.position": light.position, "light0.Ia": light.Ia[:3], "light0.Ii": light.Ii[:3],
             "light0.Is": light.Is[:3], "light0.k": light.k,
             "Ia_model": frame.Ia_model[:3], "local_viewer": frame.local_viewer,
-            "specular_model": SPECULAR_MODELS.index(frame.specular_model),
+            "specular_model": frame.specular_model,
             "Ka": m.Ka, "Kd": m.Kd, "Ks": m.Ks[:3], "Ke": m.Ke[:3], "n": m.n,
         })
         if profile == "exact":
             values.update({
-                "light0.L": light.L, "light0.H": light.H,
-                "object_space": d.light_space == "object",
+                "light0_L": light.L, "light0_H": light.H,
                 # per-vertex programs are the fixed-function equivalent: Mesa's n = 0 quirk too
                 "mesa_shininess0_quirk": d.program in ("gouraud", "flat"),
             })
+            if d.light_space == "object":
+                values["normal_matrix"] = OBJECT_SPACE_NORMAL_MATRIX
     return values
 
 

@@ -36,6 +36,7 @@ import numpy as np
 from shadelab.backends import Image
 from shadelab.errors import UsageError
 from shadelab.frame import Draw, Floor, Frame, PolygonMesh, Shadow, Sphere
+from shadelab.lighting import BLINN
 
 if TYPE_CHECKING:
     from OpenGL.GLU.quadrics import GLUQuadric
@@ -98,7 +99,7 @@ class LegacyBackend:
         from OpenGL import GL, GLU
         if frame.shading == "phong":
             raise UsageError("the legacy backend has no --shading phong: fixed-function GL lights per vertex")
-        if frame.specular_model != "blinn":
+        if frame.specular_model != BLINN:
             raise UsageError("the legacy backend has only --specular-model blinn (fixed-function GL's half vector)")
         if any(d.clip_plane is not None for d in frame.draws):
             raise UsageError("the legacy backend has no --shadow-clip: a fixed-function clip plane tests eye "
@@ -206,7 +207,7 @@ def iluminacion(f: Frame) -> None:
     GL.glEnable(GL.GL_DEPTH_TEST)
     GL.glFrontFace(GL.GL_CCW)
     GL.glLightfv(GL.GL_LIGHT0, GL.GL_AMBIENT, f.light.Ia)           # @eq 5.1.2 ambientLight
-    GL.glLightfv(GL.GL_LIGHT0, GL.GL_DIFFUSE, f.light.Id)           # @eq 5.1.1 diffuseLight: Ii
+    GL.glLightfv(GL.GL_LIGHT0, GL.GL_DIFFUSE, f.light.Ii)           # @eq 5.1.1 diffuseLight: Ii
     GL.glLightfv(GL.GL_LIGHT0, GL.GL_POSITION, f.light.lightPos)    # lightPos
     GL.glEnable(GL.GL_LIGHT0)
     GL.glEnable(GL.GL_COLOR_MATERIAL)

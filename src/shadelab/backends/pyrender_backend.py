@@ -170,9 +170,9 @@ class PyrenderBackend:
         pr = self.pyrender
         light = frame.light
         p = np.asarray(light.position, np.float64)
-        Id = np.asarray(light.Id[:3], np.float64)
-        strength = float(Id.max()) or 1.0
-        color = Id / strength
+        Ii = np.asarray(light.Ii[:3], np.float64)
+        strength = float(Ii.max()) or 1.0
+        color = Ii / strength
         pose = np.eye(4)
         if p[3] != 0:
             # a point light's radiance falls off as 1/d^2: scale it so that the scene's first

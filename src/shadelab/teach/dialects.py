@@ -9,9 +9,10 @@
 The dialect prelude gives the #version line (glsl/preludes/): 330 is GLSL 3.30 core (desktop GL,
 Mesa), es300 is GLSL ES 3.00 (WebGL2: `#version 300 es`, highp floats and ints). A piece that
 one dialect lacks gets that dialect's own file in glsl/DIALECT/ under the same path (say
-glsl/es300/chunks/x.glsl for a 330-only line), or an `#ifdef GL_ES` inside the chunk: GLSL ES
-compilers define GL_ES. The profile is "plain" (the chapter's equations, what a student reads)
-or "exact" (glsl/exact/ over it: Mesa's fixed-function exactness; the gl backend renders it).
+glsl/es300/chunks/x.glsl for a 330-only line); a piece only one dialect needs is named by a
+program as DIALECT/PATH and spliced in that dialect alone (GLSL ES compilers also define GL_ES
+for a call to it). The profile is "plain" (the chapter's equations, what a student reads) or
+"exact" (glsl/exact/ over it: Mesa's fixed-function exactness; the gl backend renders it).
 
 Also here: `validate` (glslangValidator, Khronos' reference front end) and
 `profile_difference` (the exact profile against the plain one, rendered by the gl backend).
@@ -223,9 +224,11 @@ def run(args: argparse.Namespace) -> int:
         print("chunks (glsl/chunks/, what a student reads):", file=out)
         for name in shaders.chunk_names():
             print(f"  {name:16s} {_first_comment((root / 'chunks' / f'{name}.glsl').read_text())}", file=out)
-        print("exact profile (glsl/exact/, replaces the chunk of the same path in the gl backend):", file=out)
+        print("exact profile (glsl/exact/, what the gl backend renders):", file=out)
         for p in sorted((root / shaders.EXACT_DIR).rglob("*.glsl")):
-            print(f"  {p.relative_to(root).as_posix()}", file=out)
+            rel = p.relative_to(root / shaders.EXACT_DIR).as_posix()
+            what = f"replaces {rel}" if (root / rel).is_file() else "adds to the chunks"
+            print(f"  {p.relative_to(root).as_posix():36s} {what}", file=out)
         print(f"dialects: {', '.join(shaders.DIALECTS)} (glsl/preludes/)", file=out)
         return 0
     if not args.program:

@@ -309,13 +309,13 @@ def _specular(kind: str) -> ExerciseSamples:
 
 # 5.2 the whole model: light0_color -------------------------------------------------------
 
-def _light(position, Ia=0.3, Id=0.7, Is=1.0, k=(1.0, 0.0, 0.0)):
+def _light(position, Ia=0.3, Ii=0.7, Is=1.0, k=(1.0, 0.0, 0.0)):
     from shadelab import glmath
     from shadelab.frame import Light
 
     p = np.array(position, np.float32)
     v4 = lambda x: np.array((x, x, x, 1.0), np.float32)
-    return Light(p, v4(Ia), v4(Id), v4(Is), np.array(k, np.float32), glmath.normalize3(p[:3]),
+    return Light(p, v4(Ia), v4(Ii), v4(Is), np.array(k, np.float32), glmath.normalize3(p[:3]),
                  glmath.infinite_half_vector(p[:3]), p)
 
 
@@ -331,7 +331,7 @@ class Batch:
     Ke: tuple = (0.0, 0.0, 0.0)
     Ia_model: float = 0.2
     local_viewer: bool = False
-    specular_model: int = 0
+    specular_model: int = lighting.BLINN
 
     def material(self):
         from shadelab.frame import Material
@@ -342,7 +342,7 @@ class Batch:
     def uniforms(self) -> dict:
         L = self.light0
         m = self.material()
-        return {"light0.position": L.position, "light0.Ia": L.Ia[:3], "light0.Id": L.Id[:3], "light0.Is": L.Is[:3],
+        return {"light0.position": L.position, "light0.Ia": L.Ia[:3], "light0.Ii": L.Ii[:3], "light0.Is": L.Is[:3],
                 "light0.k": L.k, "Ia_model": np.full(3, self.Ia_model, np.float32), "local_viewer": self.local_viewer,
                 "specular_model": self.specular_model, "Ka": m.Ka, "Kd": m.Kd, "Ks": m.Ks[:3], "Ke": m.Ke[:3],
                 "n": m.n}
@@ -356,10 +356,10 @@ BATCHES = (
     Batch("an attenuated light, a local viewer, Phong's (R.V)^n, emission",
           _light((3.0, 2.0, -3.0, 1.0), k=(1.0, 0.1, 0.05)),
           (0.2, 0.4, 0.6, 1.0), (0.3, 0.5, 0.7, 0.8), (0.9, 0.8, 0.7), 16.0, Ke=(0.1, 0.05, 0.0),
-          local_viewer=True, specular_model=1),
+          local_viewer=True, specular_model=lighting.PHONG),
     Batch("a directional light, shininess 0", _light((1.0, 2.0, 3.0, 0.0)),
           (0.0, 0.6, 0.2, 1.0), (0.0, 0.6, 0.2, 1.0), (0.5, 0.5, 0.5), 0.0),
-    Batch("a bright light: the sum goes over 1", _light((0.0, 4.0, -2.0, 1.0), Ia=0.6, Id=1.0),
+    Batch("a bright light: the sum goes over 1", _light((0.0, 4.0, -2.0, 1.0), Ia=0.6, Ii=1.0),
           (1.0, 0.8, 0.2, 1.0), (1.0, 0.8, 0.2, 1.0), (1.0, 1.0, 1.0), 8.0, Ia_model=0.6),
 )
 
@@ -387,9 +387,8 @@ def _per_batch(s: Samples, fn: Callable) -> np.ndarray:
 
 
 def _expected_light0_color(s: Samples) -> np.ndarray:
-    from shadelab.scene import SPECULAR_MODELS
     return _per_batch(s, lambda P, N, b: lighting.light0_color(
-        P, N, b.light0, b.material(), np.full(4, b.Ia_model), b.local_viewer, SPECULAR_MODELS[b.specular_model]))
+        P, N, b.light0, b.material(), np.full(4, b.Ia_model), b.local_viewer, b.specular_model))
 
 
 def basic_model(P: np.ndarray, N: np.ndarray, b: Batch, clamp: bool = True, d_on_all: bool = False,
@@ -400,7 +399,7 @@ def basic_model(P: np.ndarray, N: np.ndarray, b: Batch, clamp: bool = True, d_on
     pos = np.asarray(b.light0.position, np.float64)
     m = b.material()
     Ka, Kd, Ks, Ke = (np.asarray(x, np.float64) for x in (m.Ka, m.Kd, m.Ks, m.Ke))
-    Ia, Id, Is = (np.asarray(x, np.float64)[:3] for x in (b.light0.Ia, b.light0.Id, b.light0.Is))
+    Ia, Ii, Is = (np.asarray(x, np.float64)[:3] for x in (b.light0.Ia, b.light0.Ii, b.light0.Is))
     if pos[3] != 0:
         VP = pos[:3] / pos[3] - P
         dist = np.sqrt(dot(VP, VP))
@@ -411,9 +410,9 @@ def basic_model(P: np.ndarray, N: np.ndarray, b: Batch, clamp: bool = True, d_on
         L = np.broadcast_to(normalize(pos[:3]), P.shape)
         d = np.ones(len(P))
     V = normalize(-P) if b.local_viewer and not infinite_only else np.broadcast_to([0.0, 0.0, 1.0], P.shape)
-    spec = lighting.specular_phong if b.specular_model == 1 and not blinn_only else lighting.specular_blinn
+    spec = lighting.specular_phong if b.specular_model == lighting.PHONG and not blinn_only else lighting.specular_blinn
     h = spec(N, L, V, m.n)
-    inner = (0 if no_light_ambient else lighting.ambient(Ka[:3], Ia)) + Kd[:3] * Id * lighting.lambert(N, L)[:, None] \
+    inner = (0 if no_light_ambient else lighting.ambient(Ka[:3], Ia)) + Kd[:3] * Ii * lighting.lambert(N, L)[:, None] \
         + Ks[:3] * Is * h[:, None]
     outer = Ke[:3] + (0 if no_model_ambient else lighting.ambient(Ka[:3], np.full(3, b.Ia_model)))
     I = d[:, None] * (outer + inner) if d_on_all else outer + d[:, None] * inner
@@ -433,7 +432,7 @@ BASIC_LIGHTING = ExerciseSamples(
              "outside it", _mistake(d_on_all=True)),
      Mistake("the scene's ambient Ka Ia_model is missing (5.1.2)", _mistake(no_model_ambient=True)),
      Mistake("the light's own ambient Ka Ia is missing (5.1.2)", _mistake(no_light_ambient=True)),
-     Mistake("specular_model == 1 asks for Phong's (R.V)^n: specular_phong", _mistake(blinn_only=True)),
+     Mistake("specular_model == PHONG asks for Phong's (R.V)^n: specular_phong", _mistake(blinn_only=True)),
      Mistake("local_viewer: V = normalize(-P), towards the eye at the origin, instead of (0, 0, 1)",
              _mistake(infinite_only=True)),
      Mistake("L is a unit vector: normalize(light0.position.xyz / light0.position.w - P)",

@@ -56,7 +56,7 @@ EXERCISES = {e.name: e for e in (
              (("sphere", {"shading": "gouraud"}), ("shadow", {"shading": "gouraud"}),
               ("specular", {"shading": "phong"}))),
     Exercise("distance_factor", "5.1.3", "the distance factor d = 1 / (kc + kl dist + kq dist^2)",
-             {"distance_factor": "5.1.3 the distance factor, I = Ia Ka + Id Kd (L.N) / d: return OpenGL's "
+             {"distance_factor": "5.1.3 the distance factor, I = Ia Ka + Ii Kd (L.N) / d: return OpenGL's "
                                  "multiplier 1 / (kc + kl dist + kq dist^2), with k = (kc, kl, kq)."},
              (("shadow", {"shading": "gouraud"}), ("shadow", {"attenuation": (1.0, 0.05, 0.01)}),
               ("sphere", {"attenuation": (0.5, 0.1, 0.02), "shading": "phong"}))),
@@ -71,11 +71,11 @@ EXERCISES = {e.name: e for e in (
              (("specular", {"shading": "gouraud", "specular_model": "phong"}),
               ("specular", {"shading": "phong", "specular_model": "phong"}))),
     Exercise("basic_lighting", "5.2", "the whole model for light0: ambient + diffuse + specular, with d",
-             {"light0_color": "5.2 the basic lighting model, I = Ke + Ka Ia_model + d (Ka Ia + Kd Id max(N.L, 0) "
+             {"light0_color": "5.2 the basic lighting model, I = Ke + Ka Ia_model + d (Ka Ia + Kd Ii max(N.L, 0) "
                               "+ Ks Is highlight), clamped to [0, 1], alpha Kd.a. L: the unit vector towards "
                               "light0.position (w = 0: a direction, no distance factor); d = distance_factor(light0.k, "
                               "dist) for a positional light; V = normalize(-P) with local_viewer, else (0, 0, 1); "
-                              "highlight = specular_phong(N, L, V, n) when specular_model == 1, else specular_blinn."},
+                              "highlight = specular_phong(N, L, V, n) when specular_model == PHONG, else specular_blinn."},
              (("sphere", {"shading": "gouraud"}), ("shadow", {"shading": "gouraud"}),
               ("specular", {"shading": "phong"}),
               ("specular", {"shading": "phong", "specular_model": "phong", "viewer": "local",
@@ -130,8 +130,10 @@ def stub(ex: Exercise) -> str:
 
 
 def programs_using(chunk_rel: str) -> list[str]:
-    return [p for p in shaders.PROGRAMS
-            if any(chunk_rel in s.files for s in shaders.program_shaders(p, "330", "plain"))]
+    """The programs that name the chunk, debug programs aside (a student's own varyings need not
+    match what those read)."""
+    return [p for p in shaders.PROGRAMS if p not in shaders.DEBUG_PROGRAMS
+            and any(chunk_rel in s.files for s in shaders.program_shaders(p, "330", "plain"))]
 
 
 # ------------------------------------------------------------------ check
