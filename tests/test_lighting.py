@@ -1,6 +1,6 @@
 """The lighting equation at chosen pixels, computed by hand from the chapter's formula:
 
-  I = Ka Ia_model + d (Ka Ia + Kd Id max(N.L, 0) + f Ks Is max(cos, 0)^n),  per RGB channel
+  I = Ka Ia_model + d (Ka Ia + Kd Ii max(N.L, 0) + f Ks Is max(cos, 0)^n),  per RGB channel
 
 on a lit floor (N = (0, 1, 0) exactly everywhere, so nothing depends on tessellation).
 Each pixel centre is cast back onto the floor with an independent float64 camera."""
@@ -71,7 +71,7 @@ def by_hand(P, *, light, attenuation=(1, 0, 0), specular=(1, 1, 1, 1), shininess
             viewer="infinite", model="blinn"):
     K = np.array([0.6, 0.5, 0.9])
     Ia_model, Ia = np.array([0.2, 0.25, 0.3]), np.array([0.3, 0.2, 0.1])
-    Id, Is = np.array([0.7, 0.6, 0.5]), np.array([0.9, 0.8, 1.0])
+    Ii, Is = np.array([0.7, 0.6, 0.5]), np.array([0.9, 0.8, 1.0])
     Ks = np.array(specular[:3])
     N = np.array([0.0, 1.0, 0.0])
     light = np.array(light, float)
@@ -92,7 +92,7 @@ def by_hand(P, *, light, attenuation=(1, 0, 0), specular=(1, 1, 1, 1), shininess
         cos = R @ V
     f = 1.0 if NL > 0 else 0.0
     highlight = f * (1.0 if shininess == 0 else max(cos, 0.0) ** shininess)
-    I = K * Ia_model + d * (K * Ia + K * Id * max(NL, 0.0) + Ks * Is * highlight)
+    I = K * Ia_model + d * (K * Ia + K * Ii * max(NL, 0.0) + Ks * Is * highlight)
     return np.clip(I, 0, 1)
 
 

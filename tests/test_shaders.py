@@ -59,16 +59,107 @@ def test_every_line_maps_back_to_its_file(profile):
                 assert (GLSL / f).read_text().splitlines()[k - 1] == line
 
 
-def test_the_exact_profile_replaces_three_chunks_and_nothing_else():
+def test_the_exact_overlay_replaces_basic_lighting_and_otherwise_adds():
     exact = {p.relative_to(GLSL / "exact").as_posix() for p in (GLSL / "exact").rglob("*.glsl")}
-    assert exact == {"chunks/basic_lighting.glsl", "chunks/light0.glsl", "chunks/transform.glsl"}
+    replaced = {rel for rel in exact if (GLSL / rel).is_file()}
+    assert replaced == {"chunks/basic_lighting.glsl"}, "Mesa's sum replaces the chapter's; nothing else is a copy"
+    assert exact - replaced == {"chunks/light0_cpu.glsl"}, "one exact-only chunk: CPU-made L and H, object space"
     plain_v, _ = shaders.program_shaders("gouraud", "330", "plain")
     exact_v, _ = shaders.program_shaders("gouraud", "330", "exact")
     assert "exact/chunks/basic_lighting.glsl" in exact_v.files and "chunks/basic_lighting.glsl" in plain_v.files
-    # the chapter's chunks carry none of Mesa's exactness
-    for name in ("basic_lighting", "light0", "transform", "specular_blinn", "specular_phong", "distance_factor"):
-        text = (GLSL / "chunks" / f"{name}.glsl").read_text()
-        assert not re.search(r"mesa_shininess0_quirk|object_space|light0\.L\b|light0\.H\b|inv_dist", text), name
+    assert "exact/chunks/light0_cpu.glsl" in exact_v.files and not any(f.startswith("exact/") for f in plain_v.files)
+    # the chapter's chunks carry none of Mesa's exactness, nor any dialect's piece
+    for path in (GLSL / "chunks").glob("*.glsl"):
+        text = path.read_text()
+        assert not re.search(r"mesa_shininess0_quirk|object_space|light0_[LH]\b|inv_dist|discard;", text), path.name
+
+
+def test_a_layers_addition_is_spliced_where_that_layer_is_in_force_only():
+    for dialect in shaders.DIALECTS:
+        for profile in shaders.PROFILES:
+            vert, frag = shaders.program_shaders("gouraud", dialect, profile)
+            assert ("exact/chunks/light0_cpu.glsl" in vert.files) == (profile == "exact")
+            _, shadow_frag = shaders.program_shaders("shadow", dialect, profile)
+            assert ("es300/chunks/clip_discard.glsl" in shadow_frag.files) == (dialect == "es300")
+            assert ("discard;" in shadow_frag.text) == (dialect == "es300")
+
+
+def _stage_files():
+    return sorted({f for pair in shaders.PROGRAMS.values() for f in pair}
+                  | {p.relative_to(GLSL).as_posix() for p in (GLSL / "harness").glob("*.vert")})
+
+
+@pytest.mark.parametrize("path", sorted(p.relative_to(GLSL).as_posix() for p in GLSL.rglob("*.glsl")))
+def test_a_chunk_includes_nothing(path):
+    assert not shaders.includes((GLSL / path).read_text()), path
+
+
+@pytest.mark.parametrize("profile", shaders.PROFILES)
+@pytest.mark.parametrize("dialect", shaders.DIALECTS)
+def test_a_program_names_every_chunk_it_uses_in_order(dialect, profile):
+    """Flat include lists: what a stage splices is its preludes, itself and the chunks it names."""
+    for stage_file in _stage_files():
+        stage = "vertex" if stage_file.endswith(".vert") else "fragment"
+        shader = shaders.assemble(stage_file, stage, dialect, profile)
+        named = [shaders.resolve(r, dialect, profile) for r in shaders.includes((GLSL / stage_file).read_text())]
+        assert list(shader.files[3:]) == [label for label, _ in filter(None, named)], (stage_file, shader.files)
+
+
+def test_a_nested_include_is_refused_with_its_file_and_line():
+    text = '#include "chunks/ambient.glsl"\n' + (GLSL / "chunks" / "lambert.glsl").read_text()
+    with pytest.raises(shaders.ShaderError, match=r"my_lambert\.glsl:1: a chunk includes nothing"):
+        shaders.program_shaders("gouraud", "330", "plain", {"chunks/lambert.glsl": ("my_lambert.glsl", text)})
+
+
+def test_every_program_is_in_the_same_pattern():
+    """Each stage's main hands the work to a shading chunk, shade_vertex and shade_fragment, and
+    the varyings are the shading chunk's (the debug program lights phong_shading.glsl's
+    unnormalised v_P, v_N itself)."""
+    for program, (vert, frag) in shaders.PROGRAMS.items():
+        v, f = ((GLSL / x).read_text() for x in (vert, frag))
+        assert re.search(r"^    shade_vertex\(", v, re.M) and "    gl_Position = MVP * vec4(in_P, 1.0);" in v, vert
+        if program not in shaders.DEBUG_PROGRAMS:
+            assert "    frag_color = shade_fragment();" in f, frag
+        declared = re.findall(r"^(?:flat\s+)?(?:in|out|uniform)\s+\w+\s+(\w+)", v + f, re.M)
+        assert declared == ["frag_color"], (program, declared)
+
+
+def test_a_chunk_to_paste_comes_with_the_chunks_it_needs():
+    assert shaders.chunk("lambert").files == ("chunks/lambert.glsl",)
+    assert shaders.chunk("basic_lighting").files == tuple(f"chunks/{x}.glsl" for x in (
+        "light0", "ambient", "lambert", "distance_factor", "specular_blinn", "specular_phong", "basic_lighting"))
+    assert shaders.chunk("basic_lighting", profile="exact").files == (
+        "chunks/light0.glsl", "exact/chunks/light0_cpu.glsl", "chunks/ambient.glsl", "chunks/lambert.glsl",
+        "exact/chunks/basic_lighting.glsl")
+    assert shaders.chunk("gouraud_shading").files[-2:] == ("chunks/basic_lighting.glsl", "chunks/gouraud_shading.glsl")
+    for name in shaders.chunk_names():          # each one compiles as a stage of its own would see it
+        assert shaders.chunk(name).text.count("#include") == 0
+
+
+def test_the_specular_model_has_one_encoding_on_both_sides():
+    from shadelab import lighting
+    from shadelab.frame import build_frame
+    from shadelab.scene import SPECULAR_MODELS, load_scene, with_overrides
+    text = (GLSL / "chunks" / "light0.glsl").read_text()
+    glsl = {m.group(1): int(m.group(2)) for m in re.finditer(r"const int (BLINN|PHONG) = (\d+);", text)}
+    assert glsl == {"BLINN": lighting.BLINN, "PHONG": lighting.PHONG}
+    assert [SPECULAR_MODELS.index(w) for w in ("blinn", "phong")] == [lighting.BLINN, lighting.PHONG]
+    frame = build_frame(with_overrides(load_scene("specular"), specular_model="phong"))
+    assert frame.specular_model == lighting.PHONG
+    from shadelab.backends.gl import uniform_values
+    assert uniform_values(frame, frame.draws[0])["specular_model"] == lighting.PHONG
+
+
+def test_an_object_space_draw_gets_the_identity_normal_matrix_in_the_exact_profile_only():
+    from shadelab.backends.gl import uniform_values
+    from shadelab.frame import build_frame
+    from shadelab.scene import load_scene, with_overrides
+    frame = build_frame(with_overrides(load_scene("sphere"), light_position=(1.0, 2.0, 3.0, 0.0), shading="gouraud"))
+    d = frame.draws[0]
+    assert d.light_space == "object" and not np.array_equal(d.normal_matrix, np.eye(3))
+    assert np.array_equal(uniform_values(frame, d, "exact")["normal_matrix"], np.eye(3))
+    assert uniform_values(frame, d, "plain")["normal_matrix"] is d.normal_matrix
+    assert np.array_equal(uniform_values(frame, d, "exact")["light0_L"], d.light0.L)
 
 
 def test_the_gl_backend_renders_the_exact_profile():
@@ -129,7 +220,7 @@ def test_uniforms_are_the_ones_the_gl_backend_sets(capsys):
     data = json.loads(capsys.readouterr().out)
     assert [d["name"] for d in data["draws"]] == ["sphere", "marker"]
     u = data["draws"][0]["uniforms"]
-    assert u["n"] == 64.0 and u["Ks"] == [1.0, 1.0, 1.0] and "light0.L" not in u   # plain: no CPU-made L
+    assert u["n"] == 64.0 and u["Ks"] == [1.0, 1.0, 1.0] and "light0_L" not in u   # plain: no CPU-made L
     from shadelab import glmath
     view = glmath.look_at((4.0, 3.0, 9.0), (0, 0, 0), (0, 1, 0))
     assert np.array_equal(np.float32(u["light0.position"]), glmath.transform_point(view, (2, 3, 4, 1)))

@@ -80,8 +80,8 @@ MISTAKES = [   # (exercise, old, new, words the hint must hold)
      "the factor divides"),
     ("basic_lighting", "return clamp(vec4(I, Kd.a), 0.0, 1.0);", "return vec4(I, Kd.a);", "no clamp"),
     ("basic_lighting",
-     "float highlight = specular_model == 1 ? specular_phong(N, L, V, n) : specular_blinn(N, L, V, n);",
-     "float highlight = specular_blinn(N, L, V, n);", "specular_model == 1"),
+     "float highlight = specular_model == PHONG ? specular_phong(N, L, V, n) : specular_blinn(N, L, V, n);",
+     "float highlight = specular_blinn(N, L, V, n);", "specular_model == PHONG"),
     ("basic_lighting", "L = normalize(VP);", "L = VP;", "L is a unit vector"),
     ("phong_shading", "return light0_color(v_P, normalize(v_N));", "return light0_color(v_P, v_N);",
      "normalize(v_N)"),
@@ -111,9 +111,10 @@ EQUIVALENT = [
      "    vec3 H = (L + V) * inversesqrt(dot(L + V, L + V));\n    float c = max(dot(H, N), 0.0);\n"
      "    return n > 0.0 ? exp(n * log(c)) : 1.0;"),
     ("specular_phong", "vec3 R = reflect(-L, N);", "vec3 R = 2.0 * dot(N, L) * N - L;"),
-    ("basic_lighting", "    vec3 I = Ke + ambient(Ka.rgb, Ia_model)  // @eq 5.2.H 5.2.R\n"
-     "           + d * (ambient(Ka.rgb, light0.Ia) + Kd.rgb * light0.Id * lambert(N, L) + Ks * light0.Is * highlight);",
-     "    vec3 diffuse = Kd.rgb * light0.Id * lambert(N, L);\n    vec3 specular = Ks * light0.Is * highlight;\n"
+    ("basic_lighting", "    vec3 Id = Kd.rgb * light0.Ii * lambert(N, L);  // @eq 5.1.1 the reflected diffuse\n"
+     "    vec3 I = Ke + ambient(Ka.rgb, Ia_model)  // @eq 5.2.H 5.2.R\n"
+     "           + d * (ambient(Ka.rgb, light0.Ia) + Id + Ks * light0.Is * highlight);",
+     "    vec3 diffuse = Kd.rgb * light0.Ii * lambert(N, L);\n    vec3 specular = Ks * light0.Is * highlight;\n"
      "    vec3 I = d * (Ka.rgb * light0.Ia + diffuse + specular) + Ka.rgb * Ia_model + Ke;"),
     ("phong_shading", "return light0_color(v_P, normalize(v_N));", "vec3 N = v_N / length(v_N);\n"
      "    return light0_color(v_P, N);"),

@@ -18,7 +18,7 @@ vec4 light0_color(vec3 P, vec3 N) {
     vec3 V = local_viewer ? normalize(-P) : vec3(0.0, 0.0, 1.0);  // towards the viewer
     float highlight = specular_model == PHONG ? specular_phong(N, L, V, n) : specular_blinn(N, L, V, n);
 
-    vec3 Id = Kd.rgb * light0.Ii * lambert(N, L);  // @eq 5.1.1 the diffuse the surface reflects
+    vec3 Id = Kd.rgb * light0.Ii * lambert(N, L);  // @eq 5.1.1 the reflected diffuse
     vec3 I = Ke + ambient(Ka.rgb, Ia_model)  // @eq 5.2.H 5.2.R
            + d * (ambient(Ka.rgb, light0.Ia) + Id + Ks * light0.Is * highlight);
     return clamp(vec4(I, Kd.a), 0.0, 1.0);

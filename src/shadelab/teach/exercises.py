@@ -75,7 +75,8 @@ EXERCISES = {e.name: e for e in (
                               "+ Ks Is highlight), clamped to [0, 1], alpha Kd.a. L: the unit vector towards "
                               "light0.position (w = 0: a direction, no distance factor); d = distance_factor(light0.k, "
                               "dist) for a positional light; V = normalize(-P) with local_viewer, else (0, 0, 1); "
-                              "highlight = specular_phong(N, L, V, n) when specular_model == PHONG, else specular_blinn."},
+                              "highlight = specular_phong(N, L, V, n) when specular_model == PHONG, "
+                              "else specular_blinn."},
              (("sphere", {"shading": "gouraud"}), ("shadow", {"shading": "gouraud"}),
               ("specular", {"shading": "phong"}),
               ("specular", {"shading": "phong", "specular_model": "phong", "viewer": "local",

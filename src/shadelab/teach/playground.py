@@ -59,6 +59,7 @@ def page_data() -> dict:
 
     return {
         "programs": shaders.PROGRAMS,
+        "dialects": shaders.DIALECTS,
         "scenes": {name: dataclasses.asdict(load_scene(name)) for name in BUILTIN},
         "axes_lines": [x for v in geometry.AXIS_LINES for x in v],
         "arrowheads": [x for v in geometry.ARROWHEADS for x in v],

@@ -11,9 +11,10 @@ const F = Math.fround;
 const DATA = JSON.parse(document.getElementById("shadelab-data").textContent);
 
 // ============================================================================================
-// 1. The include rule (src/shadelab/shaders.py): prelude, stage define, flat #include lists,
-//    each chunk once per stage; a path is looked up in the editor's overrides, then glsl/exact/
-//    (the exact profile), then glsl/DIALECT/, then glsl/.
+// 1. The include rule (src/shadelab/shaders.py): prelude, stage define, flat #include lists
+//    (a chunk includes nothing), each chunk once per stage; a path is looked up in the editor's
+//    overrides, then glsl/exact/ (the exact profile), then glsl/DIALECT/, then glsl/; a path
+//    that starts with a layer (exact/, es300/) is spliced only where that layer is in force.
 // ============================================================================================
 
 const GLSL = {};
@@ -21,29 +22,38 @@ for (const el of document.querySelectorAll('script[type="x-shader/x-glsl"]')) GL
 const INCLUDE = /^\s*#include\s+"([^"]+)"\s*$/;
 const LOG_LINE = /(^|[^\w.:/])0:(\d+)\b/g;
 
+const LAYERS = ["exact", ...DATA.dialects];
+
 function resolve(rel, dialect, profile, overrides) {
   if (overrides && rel in overrides) return [rel + " (edited)", overrides[rel]];
-  const layers = (profile === "exact" ? ["exact/"] : []).concat([dialect + "/", ""]);
-  for (const layer of layers) if ((layer + rel) in GLSL) return [layer + rel, GLSL[layer + rel]];
+  const inForce = (profile === "exact" ? ["exact"] : []).concat([dialect]);
+  const head = rel.split("/")[0];
+  if (LAYERS.includes(head) && !inForce.includes(head)) return null;
+  for (const layer of inForce.map(x => x + "/").concat([""]))
+    if ((layer + rel) in GLSL) return [layer + rel, GLSL[layer + rel]];
   throw new Error("glsl/" + rel + " is missing (included by a shader)");
 }
 
 function assemble(name, stage, dialect, profile, overrides) {
   const lines = [], origins = [], files = [], seen = new Set([name]);
-  function splice(rel) {
-    const [label, text] = resolve(rel, dialect, profile, overrides);
+  function splice(rel, included) {
+    const found = resolve(rel, dialect, profile, overrides);
+    if (found === null) return;
+    const [label, text] = found;
     files.push(label);
     const src = text.split("\n");
     if (src.length && src[src.length - 1] === "") src.pop();           // Python's splitlines()
     src.forEach((line, k) => {
       const m = INCLUDE.exec(line);
+      if (m && included)
+        throw new Error(`${label}:${k + 1}: a chunk includes nothing (#include "${m[1]}"): the program names every chunk it uses, in order`);
       if (m) {
-        if (!seen.has(m[1])) { seen.add(m[1]); splice(m[1]); }
+        if (!seen.has(m[1])) { seen.add(m[1]); splice(m[1], true); }
       } else { lines.push(line); origins.push([label, k + 1]); }
     });
   }
-  if (stage) { splice("preludes/" + dialect + ".glsl"); splice("preludes/" + stage + ".glsl"); }
-  splice(name);
+  if (stage) { splice("preludes/" + dialect + ".glsl", false); splice("preludes/" + stage + ".glsl", false); }
+  splice(name, false);
   return {text: lines.join("\n") + "\n", origins, files};
 }
 
@@ -275,7 +285,7 @@ function buildFrame(s) {
   const projection = M.perspective(s.fovy, s.width / s.height, s.near, s.far);
   const view = M.lookAt(s.eye, s.center, s.up);
   const position = M.transformPoint(view, s.light_position);            // iluminacion(): glLightfv
-  const light = {position, Ia: v4(s.light_ambient), Id: v4(s.light_diffuse), Is: v4(s.light_specular),
+  const light = {position, Ia: v4(s.light_ambient), Ii: v4(s.light_diffuse), Is: v4(s.light_specular),
                  k: Float32Array.from(s.attenuation), L: M.normalize3(position), H: M.infiniteHalfVector(position)};
   const [KsList, n] = s.specular ? [s.material_specular, s.shininess] : [[0, 0, 0, 1], 0];   // Especular
   const Ks = v4(KsList);
@@ -328,6 +338,7 @@ function buildFrame(s) {
 }
 
 // the uniforms of a draw (backends/gl.py uniform_values), by GLSL name
+const IDENTITY3 = Float32Array.from([1, 0, 0, 0, 1, 0, 0, 0, 1]);   // object space: normals as given
 function uniformValues(frame, d, profile) {
   const values = {MVP: d.mvp, color: d.color};
   if (!d.lit) return values;
@@ -335,15 +346,15 @@ function uniformValues(frame, d, profile) {
   Object.assign(values, {
     MV: d.modelview, normal_matrix: d.normal_matrix, use_current_normal: d.current_normal !== null,
     current_normal: d.current_normal || Float32Array.from([0, 0, 1]),
-    "light0.position": L.position, "light0.Ia": L.Ia.slice(0, 3), "light0.Id": L.Id.slice(0, 3),
+    "light0.position": L.position, "light0.Ia": L.Ia.slice(0, 3), "light0.Ii": L.Ii.slice(0, 3),
     "light0.Is": L.Is.slice(0, 3), "light0.k": L.k, Ia_model: frame.Ia_model.slice(0, 3),
     local_viewer: frame.local_viewer, specular_model: frame.specular_model === "phong" ? 1 : 0,
     Ka: m.Ka, Kd: m.Kd, Ks: m.Ks.slice(0, 3), Ke: m.Ke.slice(0, 3), n: m.n,
   });
   if (profile === "exact") Object.assign(values, {
-    "light0.L": L.L, "light0.H": L.H, object_space: d.light_space === "object",
+    light0_L: L.L, light0_H: L.H,
     mesa_shininess0_quirk: d.program === "gouraud" || d.program === "flat",
-  });
+  }, d.light_space === "object" ? {normal_matrix: IDENTITY3} : {});
   return values;
 }
 
