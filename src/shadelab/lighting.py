@@ -31,8 +31,8 @@ PHONG = 1   # Phong's (R.V)^n
 
 def dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """a.b over the last axis, summed as (a0 b0 + a2 b2) + a1 b1: the order NumPy's einsum sums
-    three terms in (two lanes), which every render so far was made with; written out, it no
-    longer depends on the arrays' memory layout or the NumPy build."""
+    three terms in (two lanes), which the reference renders hold; written out, it does not
+    depend on the arrays' memory layout or the NumPy build."""
     return (a[..., 0] * b[..., 0] + a[..., 2] * b[..., 2]) + a[..., 1] * b[..., 1]
 
 
