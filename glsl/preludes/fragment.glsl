@@ -1,2 +1,2 @@
-// The fragment stage: chunks that serve both stages (gouraud_shading, phong_shading) test this
+// The fragment stage: the shading chunks, which serve both stages (gouraud_shading, ...), test this
 #define FRAGMENT_STAGE

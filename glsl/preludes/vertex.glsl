@@ -1,2 +1,2 @@
-// The vertex stage: chunks that serve both stages (gouraud_shading, phong_shading) test this
+// The vertex stage: the shading chunks, which serve both stages (gouraud_shading, ...), test this
 #define VERTEX_STAGE
