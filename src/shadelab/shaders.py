@@ -97,8 +97,8 @@ def resolve(rel: str, dialect: str = "330", profile: str = "exact", overrides: d
     if overrides and rel in overrides:
         label, text = overrides[rel]
         return label, text
-    in_force = layers(dialect, profile)
-    if rel.split("/", 1)[0] in (EXACT_DIR, *DIALECTS) and rel.split("/", 1)[0] not in in_force:
+    in_force, head = layers(dialect, profile), rel.split("/", 1)[0]
+    if head in (EXACT_DIR, *DIALECTS) and head not in in_force:
         return None
     for layer in in_force + [""]:
         p = root / layer / rel if layer else root / rel
@@ -177,7 +177,8 @@ def program_sources(program: str, dialect: str = "330", profile: str = "exact") 
     return vert.text, frag.text
 
 
-_DECLARED = re.compile(r"\b(?:struct|void|bool|int|float|[biu]?vec[234]|mat[234]|Light0)\s+(\w+)")
+_LOCAL = re.compile(r"\b(?:bool|int|float|[biu]?vec[234]|mat[234])\s+(\w+)")   # a parameter or local
+_TOP_NAME = re.compile(r"(\w+)\s*[(;=\[{]")     # the name a top-level declaration gives a stage
 _IDENTIFIER = re.compile(r"\b[A-Za-z_]\w*\b")
 
 
@@ -186,9 +187,10 @@ def _code(text: str) -> str:
 
 
 def _declared_at_top(text: str) -> set[str]:
-    """The names a chunk gives the rest of a stage: its functions, uniforms, varyings, constants."""
-    return {m.group(1) for line in _code(text).splitlines() if line[:1].isalpha()
-            for m in [_DECLARED.search(line.replace("flat ", "").replace("const ", ""))] if m}
+    """The names a chunk gives the rest of a stage: its structs, functions, uniforms, varyings
+    and constants (declared at the start of a line; bodies and members are indented)."""
+    return {m.group(1) for line in _code(text).splitlines() if line[:1].isalpha() for m in [_TOP_NAME.search(line)]
+            if m}
 
 
 def chunk(name: str, dialect: str = "330", profile: str = "plain") -> Shader:
@@ -202,21 +204,14 @@ def chunk(name: str, dialect: str = "330", profile: str = "plain") -> Shader:
         found = None
     if found is None:
         raise UsageError(f"no chunk {name!r} in glsl/ (shadelab shaders --list names them)")
-    listed: list[str] = []
-    for stage_files in PROGRAMS.values():
-        for stage_file in stage_files:
-            names = includes(resolve(stage_file, dialect, profile)[1])
-            if rel in names:
-                listed = names[:names.index(rel)]
-                break
-        if listed:
-            break
+    lists = (includes(resolve(f, dialect, profile)[1]) for pair in PROGRAMS.values() for f in pair)
+    listed = next((names[:names.index(rel)] for names in lists if rel in names), [])
     texts = {r: t for r in listed if (t := resolve(r, dialect, profile)) is not None}
     provides = {r: _declared_at_top(t[1]) for r, t in texts.items()}
     needed, wanted = set(), [found[1]]
     while wanted:
         text = _code(wanted.pop())
-        used = set(_IDENTIFIER.findall(text)) - {m.group(1) for m in _DECLARED.finditer(text)}
+        used = set(_IDENTIFIER.findall(text)) - {m.group(1) for m in _LOCAL.finditer(text)}
         for r, names in provides.items():
             if r not in needed and used & names:
                 needed.add(r)
