@@ -45,7 +45,10 @@ from shadelab.errors import UsageError
 if TYPE_CHECKING:
     from shadelab.scene import Scene
 
+# The repository root when shadelab runs from a checkout (src/shadelab, editable or not). An installed
+# wheel ships the package and glsl/ only: the reference set stays in the repository.
 ROOT = Path(__file__).resolve().parent.parent.parent
+IN_CHECKOUT = Path(__file__).resolve().parent.parent.name == "src" and (ROOT / "pyproject.toml").is_file()
 MANIFEST = "manifest.json"
 STEP = 1.0 / 255.0
 EXACT, PORTABLE = "exact", "portable"
@@ -72,9 +75,20 @@ def reference_requests() -> list[dict]:
     return [{"name": n, "scene": s, "overrides": o, "backend": "gl", "platform": "egl"} for n, s, o in reqs]
 
 
+def has_reference_set() -> bool:
+    """Whether reference_dir() names a directory: SHADELAB_REFERENCE_DIR, or a checkout's reference_images/."""
+    return bool(os.environ.get("SHADELAB_REFERENCE_DIR")) or IN_CHECKOUT
+
+
 def reference_dir() -> Path:
-    """SHADELAB_REFERENCE_DIR when set (tests point it at a copy), else reference_images/."""
-    return Path(os.environ.get("SHADELAB_REFERENCE_DIR") or ROOT / "reference_images")
+    """SHADELAB_REFERENCE_DIR when set (tests point it at a copy), else the checkout's reference_images/.
+    An installed shadelab has neither: a command that needs the set is refused with one line."""
+    if os.environ.get("SHADELAB_REFERENCE_DIR"):
+        return Path(os.environ["SHADELAB_REFERENCE_DIR"])
+    if IN_CHECKOUT:
+        return ROOT / "reference_images"
+    raise UsageError("this needs the reference images (reference_images/ of a shadelab checkout), which an "
+                     "installed shadelab does not ship: run it from a checkout, or set SHADELAB_REFERENCE_DIR=DIR")
 
 
 def _cli_flags(overrides: dict) -> list[str]:
@@ -502,7 +516,7 @@ def mesa_report() -> str:
     """One line: the renderer and Mesa here, whether the manifest's references were made with the
     same, and so which mode the image tests use here."""
     here = environment()
-    manifest = load_manifest()
+    manifest = load_manifest() if has_reference_set() else {}
     made = manifest.get("drift", {}).get("environment", {})
     line = f"Mesa {here['mesa_version'] or '?'} ({here['renderer']})"
     if not made:

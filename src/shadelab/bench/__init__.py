@@ -130,6 +130,9 @@ def run_sensitivity(args: argparse.Namespace, out: Path) -> int:
 
 
 def run_bench(args: argparse.Namespace) -> int:
+    if args.sensitivity:
+        from shadelab import references
+        references.reference_dir()          # the manifest's thresholds are what it measures: refused before any file
     out = _out_dir(args.out, create=True)
     if args.meshes:
         return run_mesh_bench(out, args.quick)

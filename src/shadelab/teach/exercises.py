@@ -255,11 +255,12 @@ def _same(a: dict) -> bool:
 
 def _reference(scene_name: str, overrides: dict) -> tuple[np.ndarray | None, str, str]:
     """(pixels, where they come from, name) of the reference for a request: the reference set's
-    image when it holds that request, else None (the caller renders the exact profile)."""
+    image when it holds that request, else None (the caller renders the exact profile; so does an
+    installed shadelab, which has no reference set)."""
     from shadelab import references
     from shadelab.check import read_rgb8
 
-    for r in references.reference_requests():
+    for r in references.reference_requests() if references.has_reference_set() else ():
         ov = {k: tuple(v) if isinstance(v, list) else v for k, v in r["overrides"].items()}
         if r["scene"] == scene_name and ov == overrides:
             path = references.reference_dir() / f"{r['name']}.png"
