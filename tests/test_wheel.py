@@ -164,7 +164,7 @@ def exercise_passes(cwd: Path, steps: list, outs: list, tmp: Path) -> None:
 
 def refused_in_one_line(cwd: Path, steps: list, outs: list, tmp: Path) -> None:
     err = outs[-1].stderr.strip().splitlines()
-    assert len(err) == 1 and err[0].startswith("shadelab: error: ") and "reference images" in err[0], err
+    assert len(err) == 1 and err[0].startswith("shadelab: error: bench --sensitivity needs the reference images"), err
     assert not (cwd / "b").exists()
 
 

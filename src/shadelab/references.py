@@ -80,14 +80,14 @@ def has_reference_set() -> bool:
     return bool(os.environ.get("SHADELAB_REFERENCE_DIR")) or IN_CHECKOUT
 
 
-def reference_dir() -> Path:
+def reference_dir(what: str = "this") -> Path:
     """SHADELAB_REFERENCE_DIR when set (tests point it at a copy), else the checkout's reference_images/.
     An installed shadelab has neither: a command that needs the set is refused with one line."""
     if os.environ.get("SHADELAB_REFERENCE_DIR"):
         return Path(os.environ["SHADELAB_REFERENCE_DIR"])
     if IN_CHECKOUT:
         return ROOT / "reference_images"
-    raise UsageError("this needs the reference images (reference_images/ of a shadelab checkout), which an "
+    raise UsageError(f"{what} needs the reference images (reference_images/ of a shadelab checkout), which an "
                      "installed shadelab does not ship: run it from a checkout, or set SHADELAB_REFERENCE_DIR=DIR")
 
 

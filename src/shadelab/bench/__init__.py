@@ -132,7 +132,8 @@ def run_sensitivity(args: argparse.Namespace, out: Path) -> int:
 def run_bench(args: argparse.Namespace) -> int:
     if args.sensitivity:
         from shadelab import references
-        references.reference_dir()          # the manifest's thresholds are what it measures: refused before any file
+        # it measures against the manifest's thresholds: refused before any file where there is none
+        references.reference_dir("bench --sensitivity")
     out = _out_dir(args.out, create=True)
     if args.meshes:
         return run_mesh_bench(out, args.quick)

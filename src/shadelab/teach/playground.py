@@ -209,7 +209,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     if args.measure:
         from shadelab import references
-        references.reference_dir()          # refused before the measuring where there is no manifest to record in
+        # refused before the measuring where there is no manifest to record the figures in
+        references.reference_dir("playground --measure")
         result = measure()
         record(result)
         print(f"recorded {MANIFEST_KEY}: min within 2/255 {result['min_within2']:.4%}, max {result['max_steps']}/255")
