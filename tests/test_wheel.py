@@ -162,10 +162,13 @@ def exercise_passes(cwd: Path, steps: list, outs: list, tmp: Path) -> None:
     assert lines[-1] == "PASS" and "renders: ok" in lines, lines
 
 
-def refused_in_one_line(cwd: Path, steps: list, outs: list, tmp: Path) -> None:
-    err = outs[-1].stderr.strip().splitlines()
-    assert len(err) == 1 and err[0].startswith("shadelab: error: bench --sensitivity needs the reference images"), err
-    assert not (cwd / "b").exists()
+def refused_in_one_line(what: str, output: str):
+    """One line naming WHAT and the reference set, no OUTPUT written."""
+    def check(cwd: Path, steps: list, outs: list, tmp: Path) -> None:
+        err = outs[-1].stderr.strip().splitlines()
+        assert len(err) == 1 and err[0].startswith(f"shadelab: error: {what} needs the reference images"), err
+        assert not (cwd / output).exists()
+    return check
 
 
 # (id, steps: [(exit status, *argv), ...] run in order in one empty folder, check(cwd, steps, outs, tmp))
@@ -194,7 +197,10 @@ CASES = [
      page_like_checkout("pg.html", "<script", "<style", "float lambert(vec3 N, vec3 L)")),
     ("atlas-quick", [(0, "atlas", "--quick")], html_page("atlas/index.html", min_links=10)),
     # needs the reference set, which the wheel does not ship: one line, exit 2, nothing written
-    ("bench-sensitivity", [(2, "bench", "--sensitivity", "--out", "b")], refused_in_one_line),
+    ("bench-sensitivity", [(2, "bench", "--sensitivity", "--out", "b")],
+     refused_in_one_line("bench --sensitivity", "b")),
+    ("playground-measure", [(2, "playground", "--measure")],
+     refused_in_one_line("playground --measure", "playground.html")),
     # `shadelab doctor` goes here, one line: ("doctor", [(0, "doctor")], <its check>),
 ]
 
