@@ -171,6 +171,15 @@ def refused_in_one_line(what: str, output: str):
     return check
 
 
+def doctor_reports(cwd: Path, steps: list, outs: list, tmp: Path) -> None:
+    """The installed doctor finds the default render working, with the facts its --json gives."""
+    import json
+    text, facts = outs[0].stdout, json.loads(outs[1].stdout)
+    assert text.splitlines()[0].startswith("shadelab render: works here"), text
+    assert "llvmpipe" in text and "numpy backend" in text, text
+    assert isinstance(facts, dict) and facts, facts
+
+
 # (id, steps: [(exit status, *argv), ...] run in order in one empty folder, check(cwd, steps, outs, tmp))
 CASES = [
     ("render-sphere", [(0, "render", "sphere", "-o", "sphere.png")], png_like_checkout("sphere.png", "sphere")),
@@ -201,7 +210,7 @@ CASES = [
      refused_in_one_line("bench --sensitivity", "b")),
     ("playground-measure", [(2, "playground", "--measure")],
      refused_in_one_line("playground --measure", "playground.html")),
-    # `shadelab doctor` goes here, one line: ("doctor", [(0, "doctor")], <its check>),
+    ("doctor", [(0, "doctor"), (0, "doctor", "--json")], doctor_reports),
 ]
 
 
