@@ -39,13 +39,16 @@ class Verdict:
     failed: int
     first: str = ""                   # the first failing input, in words
     hints: list = field(default_factory=list)
+    mistakes: list = field(default_factory=list)   # the ids of the hinted mistakes
+    first_index: int | None = None    # the index of the first failing input
 
 
 @dataclass(frozen=True)
 class Mistake:
+    id: str                           # a stable name, for tests and the playground
     hint: str
     model: Callable | None = None     # (samples) -> what the mistake computes
-    shows_on: Callable | None = None  # (samples) -> mask of inputs where an undefined result shows
+    explains: Callable | None = None  # (samples) -> mask of inputs where an undefined result may show
 
 
 # ------------------------------------------------------------------ running GLSL on the GPU
@@ -108,19 +111,23 @@ def judge(ex: ExerciseSamples, samples: Samples, got: np.ndarray) -> Verdict:
     if verdict.passed:
         return verdict
     i = int(np.flatnonzero(~ok)[0])
+    verdict.first_index = i
     verdict.first = (f"{samples.category[i]} gives {_num(got[i])}, expected {_num(expected[i])}: "
                      f"{ex.call(samples, i)}")
     for m in ex.mistakes:
-        if m.model is not None:
-            model = m.model(samples)
-            shows = ~close(model, expected)                     # where this mistake changes the result
-            if shows.any() and close(got[shows], model[shows]).all():
-                verdict.hints.append(m.hint)
-        else:
-            where = m.shows_on(samples)
-            if where.any() and (~ok[where]).all():
-                verdict.hints.append(m.hint)
+        if matches(m, samples, got, ok):
+            verdict.hints.append(m.hint)
+            verdict.mistakes.append(m.id)
     return verdict
+
+
+def matches(m: Mistake, samples: Samples, got: np.ndarray, ok: np.ndarray) -> bool:
+    """The rule for a hint (lesson_data's docstring states it for a port): with a model, the
+    student's output equals the model's on every sampled input; without one, every failing
+    input is one the mistake explains (and at least one fails)."""
+    if m.model is not None:
+        return bool(close(got, m.model(samples)).all())
+    return bool((~ok).any() and not (~ok & ~m.explains(samples)).any())
 
 
 # ------------------------------------------------------------------ the sampled inputs
@@ -166,14 +173,27 @@ def _lambert_samples() -> Samples:
     return Samples({"N": N, "L": L}, np.array(cat))
 
 
+def _NL(s: Samples) -> np.ndarray:
+    return dot(s.inputs["N"], s.inputs["L"])
+
+
 LAMBERT = ExerciseSamples(
     "lambert", 1, _lambert_samples,
     lambda s: lighting.lambert(s.inputs["N"], s.inputs["L"]),
     lambda s, i: f"lambert(N={_vec(s.inputs['N'][i])}, L={_vec(s.inputs['L'][i])})",
-    (Mistake("no N.L > 0 guard: where the light is behind the surface (N.L < 0) Lambert's term is 0, "
-             "max(N.L, 0), not N.L", lambda s: dot(s.inputs["N"], s.inputs["L"])),
-     Mistake("abs(N.L): the side facing away from the light is lit as if it faced it; Lambert's term is "
-             "max(N.L, 0)", lambda s: np.abs(dot(s.inputs["N"], s.inputs["L"])))))
+    (Mistake("no_guard", "no N.L > 0 guard: where the light is behind the surface (N.L < 0) Lambert's term is 0, "
+             "max(N.L, 0), not N.L", _NL),
+     Mistake("abs", "abs(N.L): the side facing away from the light is lit as if it faced it; Lambert's term is "
+             "max(N.L, 0)", lambda s: np.abs(_NL(s))),
+     Mistake("flipped", "the sign of N or of L is flipped: your result is max(-N.L, 0), lit where the light is "
+             "behind the surface; L points from the surface towards the light and N out of the surface",
+             lambda s: np.maximum(-_NL(s), 0.0)),
+     Mistake("min", "min for max: min(N.L, 0) is 0 on the lit side and negative on the dark side; the guard is "
+             "max(N.L, 0)", lambda s: np.minimum(_NL(s), 0.0)),
+     Mistake("half_lambert", "0.5 N.L + 0.5 is the wrapped (\"half\") Lambert of later games, not 5.1.1: the dark "
+             "side must be 0, max(N.L, 0)", lambda s: 0.5 * _NL(s) + 0.5),
+     Mistake("step", "the guard without the cosine: 1 wherever N.L > 0; Lambert's term falls off as N.L, "
+             "max(N.L, 0)", lambda s: (_NL(s) > 0).astype(np.float64))))
 
 
 # 5.1.3 distance_factor -------------------------------------------------------------------
@@ -196,17 +216,27 @@ def _attenuation(k: np.ndarray, dist: np.ndarray) -> np.ndarray:
     return k[:, 0] + k[:, 1] * dist + k[:, 2] * dist * dist
 
 
+def _k_dist(s: Samples) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    return s.inputs["k"][:, 0], s.inputs["k"][:, 1], s.inputs["k"][:, 2], s.inputs["dist"][:, 0]
+
+
+def _no_linear(s: Samples) -> np.ndarray:
+    kc, _, kq, dist = _k_dist(s)
+    return 1.0 / (kc + kq * dist * dist)
+
+
 DISTANCE_FACTOR = ExerciseSamples(
     "distance_factor", 1, _distance_samples,
     lambda s: lighting.distance_factor(s.inputs["k"], s.inputs["dist"][:, 0]),
     lambda s, i: f"distance_factor(k={_vec(s.inputs['k'][i])}, dist={_num(s.inputs['dist'][i])})",
-    (Mistake("the factor divides: d = 1 / (kc + kl dist + kq dist^2), the reciprocal",
+    (Mistake("no_reciprocal", "the factor divides: d = 1 / (kc + kl dist + kq dist^2), the reciprocal",
              lambda s: _attenuation(s.inputs["k"], s.inputs["dist"][:, 0])),
-     Mistake("kq multiplies dist^2, not dist: d = 1 / (kc + kl dist + kq dist^2)",
+     Mistake("kq_dist", "kq multiplies dist^2, not dist: d = 1 / (kc + kl dist + kq dist^2)",
              lambda s: 1.0 / (s.inputs["k"][:, 0]
                               + (s.inputs["k"][:, 1] + s.inputs["k"][:, 2]) * s.inputs["dist"][:, 0])),
-     Mistake("k is (kc, kl, kq) in that order: k.x constant, k.y linear, k.z quadratic",
-             lambda s: 1.0 / _attenuation(s.inputs["k"][:, ::-1], s.inputs["dist"][:, 0]))))
+     Mistake("k_order", "k is (kc, kl, kq) in that order: k.x constant, k.y linear, k.z quadratic",
+             lambda s: 1.0 / _attenuation(s.inputs["k"][:, ::-1], s.inputs["dist"][:, 0])),
+     Mistake("no_linear", "the linear term kl dist is missing: d = 1 / (kc + kl dist + kq dist^2)", _no_linear)))
 
 
 # 5.2 the highlights ----------------------------------------------------------------------
@@ -275,31 +305,49 @@ def _specular(kind: str) -> ExerciseSamples:
     def no_guard(s):
         return _power(cosine(s), args(s)[3], True)
 
-    mistakes = [Mistake(f"no N.L > 0 guard: there is no highlight where the light is behind the surface "
+    def lit(s):
+        return dot(s.inputs["N"], s.inputs["L"]) > 0
+
+    def swapped_pow(s):
+        n = args(s)[3]
+        with np.errstate(divide="ignore"):
+            p = np.where(n == 0, 1.0, np.power(n, np.maximum(cosine(s), 0.0)))
+        return np.where(lit(s), p, 0.0)
+
+    mistakes = [Mistake("no_guard", f"no N.L > 0 guard: there is no highlight where the light is behind the surface "
                         f"(f = 0 where N.L <= 0), whatever {cos_name} is", no_guard)]
     if kind == "blinn":
         mistakes.append(Mistake(
+            "unnormalised_H",
             "un-normalised H: H = (L + V) / |L + V| is a unit vector; N.(L + V) is |L + V| times too large",
-            lambda s: _power(dot(s.inputs["N"], s.inputs["L"] + s.inputs["V"]), args(s)[3],
-                             dot(s.inputs["N"], s.inputs["L"]) > 0)))
+            lambda s: _power(dot(s.inputs["N"], s.inputs["L"] + s.inputs["V"]), args(s)[3], lit(s))))
         mistakes.append(Mistake(
-            "Phong's R.V instead of Blinn's N.H: this chunk is Blinn's half vector, H = (L + V) / |L + V|",
+            "flipped_V", "H = normalize(L - V): V points from the surface towards the eye, so H = (L + V) / |L + V|",
+            lambda s: _power(dot(s.inputs["N"], normalize(s.inputs["L"] - s.inputs["V"])), args(s)[3], lit(s))))
+        mistakes.append(Mistake(
+            "phong", "Phong's R.V instead of Blinn's N.H: this chunk is Blinn's half vector, H = (L + V) / |L + V|",
             lambda s: lighting.specular_phong(*args(s))))
     else:
         mistakes.append(Mistake(
-            "reflect(L, N) sign: GLSL's reflect(I, N) reflects an incoming direction, I - 2 (N.I) N; the light "
-            "arrives along -L, so R = reflect(-L, N) = 2 (N.L) N - L",
-            lambda s: _power(-lighting.phong_cosine(*args(s)[:3]), args(s)[3], dot(s.inputs["N"], s.inputs["L"]) > 0)))
+            "reflect_sign",
+            "the sign of R (or of V) is flipped: GLSL's reflect(I, N) reflects an incoming direction, I - 2 (N.I) N; "
+            "the light arrives along -L, so R = reflect(-L, N) = 2 (N.L) N - L, and V points from the surface "
+            "towards the eye",
+            lambda s: _power(-lighting.phong_cosine(*args(s)[:3]), args(s)[3], lit(s))))
         mistakes.append(Mistake(
-            "Blinn's N.H instead of Phong's R.V: this chunk is Phong's reflection vector, R = 2 (N.L) N - L",
+            "blinn", "Blinn's N.H instead of Phong's R.V: this chunk is Phong's reflection vector, R = 2 (N.L) N - L",
             lambda s: lighting.specular_blinn(*args(s))))
     mistakes.append(Mistake(
+        "swapped_pow", f"pow(n, {cos_name}): pow(x, y) is x^y, so the highlight is pow({cos_name}, n)", swapped_pow))
+    mistakes.append(Mistake(
+        "pow00",
         f"pow(0, 0): GLSL leaves pow(x, y) undefined for x = 0, y <= 0 (llvmpipe gives 0); with shininess 0 the "
         f"highlight is x^0 = 1 on the lit side even where max({cos_name}, 0) = 0: test n == 0",
-        shows_on=lambda s: (args(s)[3] == 0) & (dot(s.inputs["N"], s.inputs["L"]) > 0) & (cosine(s) <= 0)))
+        explains=lambda s: (args(s)[3] == 0) & lit(s) & (cosine(s) <= 0)))
     mistakes.append(Mistake(
+        "pow_negative",
         f"pow of a negative number: GLSL leaves pow(x, y) undefined for x < 0; clamp first, max({cos_name}, 0)",
-        shows_on=lambda s: (args(s)[3] > 0) & (dot(s.inputs["N"], s.inputs["L"]) > 0) & (cosine(s) < 0)))
+        explains=lambda s: (args(s)[3] > 0) & lit(s) & (cosine(s) < 0)))
     return ExerciseSamples(
         f"specular_{kind}", 1, lambda: _specular_samples(kind), lambda s: fn(*args(s)),
         lambda s, i: (f"specular_{kind}(N={_vec(s.inputs['N'][i])}, L={_vec(s.inputs['L'][i])}, "
@@ -394,7 +442,9 @@ def _expected_light0_color(s: Samples) -> np.ndarray:
 
 def basic_model(P: np.ndarray, N: np.ndarray, b: Batch, clamp: bool = True, d_on_all: bool = False,
                 no_model_ambient: bool = False, no_light_ambient: bool = False, blinn_only: bool = False,
-                infinite_only: bool = False, unnormalised_L: bool = False, d_divides: bool = False) -> np.ndarray:
+                infinite_only: bool = False, unnormalised_L: bool = False, d_divides: bool = False,
+                flipped_L: bool = False, flipped_V: bool = False, position_as_direction: bool = False,
+                alpha_one: bool = False) -> np.ndarray:
     """chunks/basic_lighting.glsl composed from lighting.py's functions, with one mistake made
     on request (all off: lighting.light0_color, tests/test_teach_exercises.py checks it)."""
     pos = np.asarray(b.light0.position, np.float64)
@@ -405,19 +455,23 @@ def basic_model(P: np.ndarray, N: np.ndarray, b: Batch, clamp: bool = True, d_on
         VP = pos[:3] / pos[3] - P
         dist = np.sqrt(dot(VP, VP))
         L = VP if unnormalised_L else VP / dist[:, None]
+        if position_as_direction:
+            L = np.broadcast_to(normalize(pos[:3]), P.shape)
         d = lighting.distance_factor(np.asarray(b.light0.k, np.float64), dist)
         d = 1.0 / d if d_divides else d
     else:
         L = np.broadcast_to(normalize(pos[:3]), P.shape)
         d = np.ones(len(P))
+    L = -L if flipped_L else L
     V = normalize(-P) if b.local_viewer and not infinite_only else np.broadcast_to([0.0, 0.0, 1.0], P.shape)
+    V = -V if flipped_V else V
     spec = lighting.specular_phong if b.specular_model == 1 and not blinn_only else lighting.specular_blinn
     h = spec(N, L, V, m.n)
     inner = (0 if no_light_ambient else lighting.ambient(Ka[:3], Ia)) + Kd[:3] * Id * lighting.lambert(N, L)[:, None] \
         + Ks[:3] * Is * h[:, None]
     outer = Ke[:3] + (0 if no_model_ambient else lighting.ambient(Ka[:3], np.full(3, b.Ia_model)))
     I = d[:, None] * (outer + inner) if d_on_all else outer + d[:, None] * inner
-    rgba = np.concatenate([I, np.full((len(P), 1), Kd[3])], axis=1)
+    rgba = np.concatenate([I, np.full((len(P), 1), 1.0 if alpha_one else Kd[3])], axis=1)
     return np.clip(rgba, 0.0, 1.0) if clamp else rgba
 
 
@@ -428,17 +482,27 @@ def _mistake(**flag) -> Callable:
 BASIC_LIGHTING = ExerciseSamples(
     "basic_lighting", 4, _basic_samples, _expected_light0_color,
     lambda s, i: f"light0_color(P={_vec(s.inputs['P'][i])}, N={_vec(s.inputs['N'][i])})",
-    (Mistake("no clamp: each channel of I is clamped to [0, 1], as fixed-function GL clamps it", _mistake(clamp=False)),
-     Mistake("the distance factor d multiplies the light's terms only; Ke and the scene's ambient Ka Ia_model stay "
-             "outside it", _mistake(d_on_all=True)),
-     Mistake("the scene's ambient Ka Ia_model is missing (5.1.2)", _mistake(no_model_ambient=True)),
-     Mistake("the light's own ambient Ka Ia is missing (5.1.2)", _mistake(no_light_ambient=True)),
-     Mistake("specular_model == 1 asks for Phong's (R.V)^n: specular_phong", _mistake(blinn_only=True)),
-     Mistake("local_viewer: V = normalize(-P), towards the eye at the origin, instead of (0, 0, 1)",
+    (Mistake("no_clamp", "no clamp: each channel of I is clamped to [0, 1], as fixed-function GL clamps it",
+             _mistake(clamp=False)),
+     Mistake("d_on_all", "the distance factor d multiplies the light's terms only; Ke and the scene's ambient "
+             "Ka Ia_model stay outside it", _mistake(d_on_all=True)),
+     Mistake("no_model_ambient", "the scene's ambient Ka Ia_model is missing (5.1.2)", _mistake(no_model_ambient=True)),
+     Mistake("no_light_ambient", "the light's own ambient Ka Ia is missing (5.1.2)", _mistake(no_light_ambient=True)),
+     Mistake("blinn_only", "specular_model == 1 asks for Phong's (R.V)^n: specular_phong", _mistake(blinn_only=True)),
+     Mistake("infinite_viewer", "local_viewer: V = normalize(-P), towards the eye at the origin, instead of (0, 0, 1)",
              _mistake(infinite_only=True)),
-     Mistake("L is a unit vector: normalize(light0.position.xyz / light0.position.w - P)",
+     Mistake("unnormalised_L", "L is a unit vector: normalize(light0.position.xyz / light0.position.w - P)",
              _mistake(unnormalised_L=True)),
-     Mistake("distance_factor() is already 1 / (kc + kl dist + kq dist^2): multiply by it", _mistake(d_divides=True))))
+     Mistake("d_divides", "distance_factor() is already 1 / (kc + kl dist + kq dist^2): multiply by it",
+             _mistake(d_divides=True)),
+     Mistake("flipped_L", "L points from the light to the point: L is the unit vector from the point towards the "
+             "light, normalize(light0.position.xyz / light0.position.w - P)", _mistake(flipped_L=True)),
+     Mistake("flipped_V", "V points from the eye to the point: V is towards the viewer, normalize(-P) with "
+             "local_viewer, else (0, 0, 1)", _mistake(flipped_V=True)),
+     Mistake("position_as_direction", "a positional light (w != 0) is a point, not a direction: L = "
+             "normalize(light0.position.xyz / light0.position.w - P), which changes over the surface",
+             _mistake(position_as_direction=True)),
+     Mistake("alpha_one", "the lit alpha is Kd.a, the diffuse coefficient's alpha, not 1", _mistake(alpha_one=True))))
 
 
 FUNCTIONS = {e.name: e for e in (LAMBERT, DISTANCE_FACTOR, _specular("blinn"), _specular("phong"), BASIC_LIGHTING)}
@@ -450,3 +514,108 @@ def evaluate(name: str, ctx, overrides: dict) -> tuple[Verdict, Samples, np.ndar
     samples = ex.make()
     got = run_harness(ctx, name, overrides, samples, ex.components)
     return judge(ex, samples, got), samples, got
+
+
+# ------------------------------------------------------------------ the data a port judges with
+
+LESSON_SCHEMA = 1
+PHONG_SHADING_MISTAKES = (   # judged per pixel by shadelab.teach.exercises.phong_shading_samples
+    ("per_vertex", "lighting per vertex where per fragment was asked: the pixels equal Gouraud shading (5.3); "
+                   "move light0_color into shade_fragment and pass P and N on from shade_vertex"),
+    ("unnormalised_N", "the interpolated normal is shorter than 1 between the vertices: normalize(v_N) before "
+                       "lighting the fragment"),
+)
+
+
+def _json_value(v: object) -> object:
+    if isinstance(v, (bool, np.bool_)):
+        return bool(v)
+    if isinstance(v, (int, np.integer)):
+        return int(v)
+    if isinstance(v, (float, np.floating)):
+        return float(v)
+    return np.asarray(v, np.float64).tolist()
+
+
+def _rows(a: np.ndarray) -> list:
+    """(S, k) as a list of S lists of k floats, every one finite (JSON has no NaN)."""
+    a = np.asarray(a, np.float64).reshape(len(a), -1)
+    assert np.isfinite(a).all(), "a sampled value or a model output is not finite"
+    return a.tolist()
+
+
+def lesson_data(name: str) -> dict:
+    """Everything a port (the playground's lesson mode) needs to judge exercise `name` as
+    `shadelab exercise check` judges its sampled inputs; JSON-serialisable. Schema 1:
+
+        schema       1
+        name         "lambert"; section "5.1.1"; summary: one line
+        formula      the formula to write, text ("max(N.L, 0)")
+        why          [two lines of text]
+        stub         the text `shadelab exercise start NAME` writes (the student's file)
+        chunk        the glsl/ path the student's file replaces ("chunks/lambert.glsl")
+        harness      the glsl/ path of the vertex shader that runs it ("harness/lambert.vert"), or
+                     null (phong_shading: judged per pixel by the CLI only; samples is null)
+        varying      the transform-feedback output of the harness ("result"), `components` floats
+        components   1 (a float) or 4 (a vec4)
+        tolerance    {"rtol": r, "atol": a}
+        samples      {attributes: {"sample_N": [[x, y, z], ...], ...}  one row per input, S rows
+                      category:   [S strings], the class of each input, for people
+                      calls:      [S strings], the call in words ("lambert(N=(...), L=(...))")
+                      batch:      [S ints] or null: input i runs under uniforms[batch[i]]
+                      uniforms:   [{GLSL uniform name: number | bool | [numbers]}, ...] ([] if none)
+                      expected:   [S lists of `components` floats], lighting.py in float64}
+        mistakes     [{id, hint,
+                       model:    [S lists of `components` floats]: what the mistake computes, or null
+                       explains: [S bools] (model null): inputs where its undefined result may show}]
+
+    The judging rule, with got[i] the harness's float32 output for input i, as float64:
+      close(a, b) at i  <=>  for every component c: a[i][c] is finite and
+                             |a[i][c] - b[i][c]| <= atol + rtol * |b[i][c]|
+      ok[i]  = close(got, expected) at i; the exercise passes when ok[i] for every i; else the
+      first failing input is the smallest i with not ok[i].
+      A failing answer gets the hint of each mistake m, in list order, for which
+        m.model is not null and close(got, m.model) at every i, or
+        m.model is null and m.explains[i] for every i with not ok[i].
+      A passing answer gets no hint.
+    """
+    from shadelab.teach.exercises import exercise, stub
+
+    ex = exercise(name)
+    out = {"schema": LESSON_SCHEMA, "name": ex.name, "section": ex.equation, "summary": ex.summary,
+           "formula": ex.formula, "why": list(ex.why), "stub": stub(ex), "chunk": f"chunks/{ex.name}.glsl",
+           "tolerance": {"rtol": RTOL, "atol": ATOL}}
+    if name not in FUNCTIONS:
+        return {**out, "harness": None, "varying": None, "components": None, "samples": None,
+                "mistakes": [{"id": i, "hint": h, "model": None, "explains": None} for i, h in PHONG_SHADING_MISTAKES]}
+    fn = FUNCTIONS[name]
+    s = fn.make()
+    count = len(s.category)
+    samples = {"attributes": {f"sample_{k}": _rows(v) for k, v in s.inputs.items()},
+               "category": [str(c) for c in s.category], "calls": [fn.call(s, i) for i in range(count)],
+               "batch": None if s.batch is None else [int(b) for b in s.batch],
+               "uniforms": [{k: _json_value(v) for k, v in b.items()} for b in s.batches],
+               "expected": _rows(fn.expected(s))}
+    mistakes = [{"id": m.id, "hint": m.hint, "model": _rows(m.model(s)) if m.model is not None else None,
+                 "explains": None if m.model is not None else [bool(x) for x in m.explains(s)]}
+                for m in fn.mistakes]
+    return {**out, "harness": f"harness/{ex.name}.vert", "varying": "result", "components": fn.components,
+            "samples": samples, "mistakes": mistakes}
+
+
+def judge_data(data: dict, got: list) -> dict:
+    """lesson_data's judging rule on plain lists, as a port runs it: {passed, failed, first, mistakes}."""
+    tol = data["tolerance"]
+
+    def close(a, b):
+        a, b = np.asarray(a, np.float64), np.asarray(b, np.float64)
+        with np.errstate(invalid="ignore"):
+            return (np.isfinite(a) & (np.abs(a - b) <= tol["atol"] + tol["rtol"] * np.abs(b))).all(axis=1)
+
+    ok = close(got, data["samples"]["expected"])
+    if ok.all():
+        return {"passed": True, "failed": 0, "first": None, "mistakes": []}
+    hinted = [m["id"] for m in data["mistakes"]
+              if (m["model"] is not None and close(got, m["model"]).all())
+              or (m["model"] is None and np.asarray(m["explains"])[~ok].all())]
+    return {"passed": False, "failed": int((~ok).sum()), "first": int(np.flatnonzero(~ok)[0]), "mistakes": hinted}

@@ -47,6 +47,8 @@ class Exercise:
     summary: str
     todo: dict                # function name -> what to compute (the chapter's formula)
     renders: tuple            # (scene, overrides): the requests it is rendered with
+    formula: str = ""         # the formula to write, in text
+    why: tuple = ()           # two lines: why the formula is what it is
 
 
 EXERCISES = {e.name: e for e in (
@@ -54,22 +56,41 @@ EXERCISES = {e.name: e for e in (
              {"lambert": "5.1.1 Lambert's law, Id = Ii Kd (L.N): return the diffuse factor N.L for unit N and L, "
                          "and 0 where the light is behind the surface."},
              (("sphere", {"shading": "gouraud"}), ("shadow", {"shading": "gouraud"}),
-              ("specular", {"shading": "phong"}))),
+              ("specular", {"shading": "phong"})),
+             "max(N.L, 0)",
+             ("A matte surface scatters light equally in every direction; the light it receives per unit area "
+              "falls off as the cosine of the angle between N and L.",
+              "Where the light is behind the surface (N.L < 0) it receives none: the term is 0, never negative.")),
     Exercise("distance_factor", "5.1.3", "the distance factor d = 1 / (kc + kl dist + kq dist^2)",
              {"distance_factor": "5.1.3 the distance factor, I = Ia Ka + Id Kd (L.N) / d: return OpenGL's "
                                  "multiplier 1 / (kc + kl dist + kq dist^2), with k = (kc, kl, kq)."},
              (("shadow", {"shading": "gouraud"}), ("shadow", {"attenuation": (1.0, 0.05, 0.01)}),
-              ("sphere", {"attenuation": (0.5, 0.1, 0.02), "shading": "phong"}))),
+              ("sphere", {"attenuation": (0.5, 0.1, 0.02), "shading": "phong"})),
+             "d = 1 / (kc + kl dist + kq dist^2)",
+             ("A light further away lights less: the chapter divides the light's terms by a factor that grows "
+              "with the distance.",
+              "OpenGL stores its reciprocal, a multiplier d, with a constant, a linear and a quadratic coefficient "
+              "k = (kc, kl, kq).")),
     Exercise("specular_blinn", "5.2", "Blinn's highlight (N.H)^n, H = (L + V) / |L + V|",
              {"specular_blinn": "5.2 Blinn's highlight (N.H)^n with the half vector H = (L + V) / |L + V|: 0 where "
                                 "N.L <= 0 (the light behind the surface), and x^0 = 1 for n = 0."},
              (("specular", {"shading": "gouraud"}), ("specular", {"shading": "phong"}),
-              ("specular", {"light_position": (-3.0, 4.0, 5.0, 1.0)}))),
+              ("specular", {"light_position": (-3.0, 4.0, 5.0, 1.0)})),
+             "(N.H)^n with H = (L + V) / |L + V|; 0 where N.L <= 0; 1 for n = 0",
+             ("A shiny surface reflects most light near the mirror direction; the half vector H lies halfway "
+              "between L and V and equals N exactly there.",
+              "(N.H)^n falls off from that direction faster the larger the shininess n; no light reaches a "
+              "surface facing away from it.")),
     Exercise("specular_phong", "5.2", "Phong's highlight (R.V)^n, R = 2 (N.L) N - L",
              {"specular_phong": "5.2 Phong's highlight (R.V)^n with the reflection vector R = 2 (N.L) N - L: 0 where "
                                 "N.L <= 0 (the light behind the surface), and x^0 = 1 for n = 0."},
              (("specular", {"shading": "gouraud", "specular_model": "phong"}),
-              ("specular", {"shading": "phong", "specular_model": "phong"}))),
+              ("specular", {"shading": "phong", "specular_model": "phong"})),
+             "(R.V)^n with R = 2 (N.L) N - L; 0 where N.L <= 0; 1 for n = 0",
+             ("A shiny surface reflects most light along the mirror direction R of L about N; the eye sees the "
+              "highlight when V is near R.",
+              "(R.V)^n falls off from R faster the larger the shininess n; no light reaches a surface facing "
+              "away from it.")),
     Exercise("basic_lighting", "5.2", "the whole model for light0: ambient + diffuse + specular, with d",
              {"light0_color": "5.2 the basic lighting model, I = Ke + Ka Ia_model + d (Ka Ia + Kd Id max(N.L, 0) "
                               "+ Ks Is highlight), clamped to [0, 1], alpha Kd.a. L: the unit vector towards "
@@ -79,10 +100,20 @@ EXERCISES = {e.name: e for e in (
              (("sphere", {"shading": "gouraud"}), ("shadow", {"shading": "gouraud"}),
               ("specular", {"shading": "phong"}),
               ("specular", {"shading": "phong", "specular_model": "phong", "viewer": "local",
-                            "attenuation": (1.0, 0.02, 0.01)}))),
+                            "attenuation": (1.0, 0.02, 0.01)})),
+             "I = Ke + Ka Ia_model + d (Ka Ia + Kd Id max(N.L, 0) + Ks Is highlight), clamped to [0, 1]",
+             ("The light at a point is the sum of what every term reflects: the scene's ambient, the light's "
+              "ambient, its diffuse and its specular parts.",
+              "Only the light's own terms fade with distance (d); the sum is clamped to [0, 1], as the frame "
+              "buffer holds no more.")),
     Exercise("phong_shading", "5.4", "move the lighting from the vertex to the fragment shader (Gouraud -> Phong)",
              {}, (("sphere", {"shading": "phong"}), ("shadow", {"shading": "phong"}),
-                  ("specular", {"shading": "phong"}))),
+                  ("specular", {"shading": "phong"})),
+             "light0_color(v_P, normalize(v_N)) in shade_fragment",
+             ("Gouraud shading lights the vertices and interpolates colours, so a highlight between vertices is "
+              "lost or smeared.",
+              "Phong shading interpolates the normal and lights every fragment; the interpolated normal is "
+              "shorter than 1, so normalize it.")),
 )}
 
 PHONG_TODO = """// TODO 5.4: this chunk still lights each vertex and interpolates the colour: Gouraud shading (5.3).
