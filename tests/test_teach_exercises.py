@@ -73,7 +73,7 @@ MISTAKES = [   # (exercise, old, new, words the hint must hold)
     ("specular_blinn", "    if (dot(N, L) <= 0.0)\n        return 0.0;\n", "", "no N.L > 0 guard"),
     ("specular_blinn", "vec3 H = normalize(L + V);", "vec3 H = L + V;", "un-normalised H"),
     ("specular_blinn", "return n == 0.0 ? 1.0 : pow(NdotH, n);", "return pow(NdotH, n);", "pow(0, 0)"),
-    ("specular_phong", "vec3 R = reflect(-L, N);", "vec3 R = reflect(L, N);", "reflect(L, N) sign"),
+    ("specular_phong", "vec3 R = reflect(-L, N);", "vec3 R = reflect(L, N);", "the sign of R"),
     ("specular_phong", "return n == 0.0 ? 1.0 : pow(RdotV, n);", "return pow(RdotV, n);", "pow(0, 0)"),
     ("specular_phong", "    if (dot(N, L) <= 0.0)\n        return 0.0;\n", "", "no N.L > 0 guard"),
     ("distance_factor", "1.0 / (k.x + k.y * dist + k.z * dist * dist)", "k.x + k.y * dist + k.z * dist * dist",
