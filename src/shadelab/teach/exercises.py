@@ -185,10 +185,45 @@ def _student(ex: Exercise, folder: Path) -> tuple[Path, dict]:
     return path, {f"chunks/{ex.name}.glsl": (str(path), text)}
 
 
-def compile_step(ex: Exercise, overrides: dict, gl) -> Step:
-    from shadelab.teach.dialects import validate
+def validate_es300(overrides: dict, stages: list[tuple[str, str, shaders.Shader]]) -> list[str]:
+    """glslangValidator (Khronos' reference front end) on the GLSL ES 3.00 text of each stage, in
+    one run: the error lines, in the student's file and line (empty when every stage compiles)."""
+    import shutil
+    import subprocess
+    import tempfile
 
-    lines, ok = [], True
+    exe = shutil.which("glslangValidator")
+    if not exe:
+        raise UsageError("glslangValidator is missing: apt-get install glslang-tools")
+    if not stages:
+        return []
+    named, seen = {}, set()
+    for label, stage, sh in stages:
+        if sh.text not in seen:
+            seen.add(sh.text)
+            named[f"{len(named)}.{'vert' if stage == 'vertex' else 'frag'}"] = (label, sh)
+    with tempfile.TemporaryDirectory() as tmp:
+        for fname, (_, sh) in named.items():
+            Path(tmp, fname).write_text(sh.text)
+        r = subprocess.run([exe, *named], cwd=tmp, capture_output=True, text=True)
+    if r.returncode == 0:
+        return []
+    errors, current = [], None
+    for line in (r.stdout + r.stderr).splitlines():
+        if line.strip() in named:
+            current = named[line.strip()]
+        elif current and line.startswith("ERROR: ") and "compilation terminated" not in line \
+                and "compilation errors" not in line and "No code generated" not in line:
+            text = shaders.map_log(line[len("ERROR: "):].strip(), current[1])
+            if text not in errors:
+                errors.append(text)
+    return errors or [" ".join((r.stdout + r.stderr).split())[:300]]
+
+
+def compile_step(ex: Exercise, overrides: dict, gl) -> Step:
+    """The student's file compiled in every program that includes it, on Mesa (GLSL 3.30) and as
+    GLSL ES 3.00 (WebGL2): code that one of them refuses fails, the error at the student's line."""
+    lines = []
     rel = f"chunks/{ex.name}.glsl"
     programs = programs_using(rel)
     for p in programs:
@@ -196,31 +231,56 @@ def compile_step(ex: Exercise, overrides: dict, gl) -> Step:
             with gl.ctx:
                 gl.program(p)
         except shaders.ShaderError as e:
-            ok = False
-            lines.append(str(e))
-            break
-    if ok:
-        with gl.ctx:
-            renderer = gl.ctx.info["GL_RENDERER"]
-        warnings = []
-        for p in programs:
-            for stage, sh in zip(shaders.STAGES, shaders.program_shaders(p, "es300", "plain", overrides)):
-                good, log = validate(sh, stage)
-                if not good:
-                    warnings.append(f"warning: as GLSL ES 3.00 (WebGL2) the {p} {stage} stage does not compile: "
-                                    + "; ".join(x for x in log.splitlines() if "ERROR" in x)[:400])
-        lines.append(f"compiles in {', '.join(programs)} (GLSL 3.30 on {renderer})"
-                     + ("" if warnings else "; valid GLSL ES 3.00 too"))
-        lines += warnings[:1]
-    return Step("compile", ok, lines)
+            return Step("compile", False, [str(e)])
+    stages = [(p, stage, sh) for p in programs
+              for stage, sh in zip(shaders.STAGES, shaders.program_shaders(p, "es300", "plain", overrides))
+              if overrides[rel][0] in sh.files]
+    if ex.name in FUNCTION_EXERCISES:
+        stages.append((f"harness/{ex.name}.vert", "vertex",
+                       shaders.assemble(f"harness/{ex.name}.vert", "vertex", "es300", "plain", overrides)))
+    errors = validate_es300(overrides, stages)
+    if errors:
+        return Step("compile", False, ["compiles as GLSL 3.30 (desktop GL) but not as GLSL ES 3.00, which WebGL2 "
+                                       "and the playground run (GLSL ES converts no int to a float: 0.0, not 0):"]
+                    + errors[:4])
+    with gl.ctx:
+        renderer = gl.ctx.info["GL_RENDERER"]
+    lines.append(f"compiles in {', '.join(programs)} (GLSL 3.30 on {renderer}) and as GLSL ES 3.00 (WebGL2)")
+    return Step("compile", True, lines)
 
 
-def samples_step(ex: Exercise, overrides: dict, gl) -> Step:
+FUNCTION_EXERCISES = ("lambert", "distance_factor", "specular_blinn", "specular_phong", "basic_lighting")
+
+
+def _failing_rows(verdict, samples, got, expected, call, limit: int = 5) -> list[dict]:
+    from shadelab.teach.evaluate import _num, close
+
+    bad = np.flatnonzero(~close(got, expected))[:limit]
+    return [{"index": int(i), "category": str(samples.category[i]), "call": call(samples, i),
+             "got": _num(got[i]), "expected": _num(expected[i])} for i in bad]
+
+
+def samples_step(ex: Exercise, overrides: dict, gl, detail: dict | None = None) -> Step:
+    """The function run on its sampled inputs; `detail`, when given, receives the verdict as data."""
     from shadelab.teach import evaluate
 
     if ex.name == "phong_shading":
-        return phong_shading_samples(overrides, gl)
-    verdict, _, _ = evaluate.evaluate(ex.name, gl.ctx, overrides)
+        step = phong_shading_samples(overrides, gl)
+        if detail is not None:
+            detail.update({"passed": step.passed, "count": None, "failed": None, "first": None, "first_index": None,
+                           "mistakes": [i for i, h in evaluate.PHONG_SHADING_MISTAKES
+                                        if f"hint: {h}" in step.lines],
+                           "hints": [x[len("hint: "):] for x in step.lines if x.startswith("hint: ")],
+                           "failing": []})
+        return step
+    verdict, samples, got = evaluate.evaluate(ex.name, gl.ctx, overrides)
+    if detail is not None:
+        fn = evaluate.FUNCTIONS[ex.name]
+        detail.update({"passed": verdict.passed, "count": verdict.count, "failed": verdict.failed,
+                       "first": verdict.first or None, "first_index": verdict.first_index,
+                       "mistakes": verdict.mistakes, "hints": verdict.hints,
+                       "failing": [] if verdict.passed else
+                       _failing_rows(verdict, samples, got, fn.expected(samples), fn.call)})
     if verdict.passed:
         return Step("samples", True, [f"{verdict.count} sampled inputs match lighting.py"])
     lines = [f"{verdict.failed} of {verdict.count} sampled inputs differ from lighting.py; the first: {verdict.first}"]
@@ -270,12 +330,13 @@ def phong_shading_samples(overrides: dict, gl) -> Step:
     if ok:
         return Step("samples", True, ["per-fragment lighting matches lighting.py on every pixel of a coarse sphere "
                                       f"({len(PHONG_SAMPLE_REQUESTS)} requests)"])
+    from shadelab.teach.evaluate import PHONG_SHADING_MISTAKES
+
+    hints = dict(PHONG_SHADING_MISTAKES)
     if per_vertex:
-        lines.append("hint: lighting per vertex where per fragment was asked: the pixels equal Gouraud shading "
-                     "(5.3); move light0_color into shade_fragment and pass P and N on from shade_vertex")
+        lines.append(f"hint: {hints['per_vertex']}")
     if unit_length:
-        lines.append("hint: the interpolated normal is shorter than 1 between the vertices: normalize(v_N) "
-                     "before lighting the fragment")
+        lines.append(f"hint: {hints['unnormalised_N']}")
     return Step("samples", False, lines)
 
 
@@ -284,9 +345,9 @@ def _same(a: dict) -> bool:
     return a["within1"] >= 0.999 and a["max_diff"] <= 3
 
 
-def _reference(scene_name: str, overrides: dict) -> tuple[np.ndarray | None, str, str]:
-    """(pixels, where they come from, name) of the reference for a request: the reference set's
-    image when it holds that request, else None (the caller renders the exact profile)."""
+def _reference(scene_name: str, overrides: dict) -> tuple[np.ndarray | None, str, str, Path | None]:
+    """(pixels, where they come from, name, file) of the reference for a request: the reference
+    set's image when it holds that request, else None (the caller renders the exact profile)."""
     from shadelab import references
     from shadelab.check import read_rgb8
 
@@ -295,77 +356,170 @@ def _reference(scene_name: str, overrides: dict) -> tuple[np.ndarray | None, str
         if r["scene"] == scene_name and ov == overrides:
             path = references.reference_dir() / f"{r['name']}.png"
             if path.is_file():
-                return read_rgb8(str(path)), f"reference_images/{r['name']}.png", r["name"]
-    return None, "the gl backend's exact profile, rendered now", ""
+                return read_rgb8(str(path)), f"reference_images/{r['name']}.png", r["name"], path
+    return None, "the gl backend's exact profile, rendered now", "", None
+
+
+def _exact_twin(gl):
+    """A gl backend of the exact profile on the student's backend's own context (one context per
+    check): the programs, vertex arrays and uniform caches are its own, the framebuffers shared."""
+    import copy
+    import weakref
+
+    twin = copy.copy(gl)
+    twin.profile, twin.overrides = "exact", None
+    twin.programs, twin.uniforms = {}, {}
+    twin.draw_uniforms, twin.buffers = weakref.WeakKeyDictionary(), weakref.WeakKeyDictionary()
+    return twin
+
+
+def _diff_image(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """|a - b| x 16, clamped: what a person can see of a difference of a few 1/255 steps."""
+    return np.minimum(np.abs(a.astype(np.int16) - b.astype(np.int16)) * 16, 255).astype(np.uint8)
+
+
+def _psnr(a: np.ndarray, b: np.ndarray) -> float | None:
+    mse = float(np.mean((a.astype(np.float64) - b.astype(np.float64)) ** 2))
+    return None if mse == 0 else 10.0 * np.log10(255.0 ** 2 / mse)
 
 
 def render_step(ex: Exercise, gl, report_dir: Path) -> tuple[Step, list]:
-    from shadelab import compare as C
-    from shadelab.backends import get_backend
+    """The chapter's scenes rendered with the student's file against the chapter's pictures (the
+    reference set's, or the exact profile rendered now on the same context); judged at RENDER_BAR."""
+    import shutil
+
+    from shadelab.check import agreement
+    from shadelab.files import AtomicOutput
     from shadelab.frame import build_frame
     from shadelab.references import _cli_flags
     from shadelab.scene import load_scene, with_overrides
 
-    rows, lines, ok = [], [], True
+    rows, lines, ok, twin = [], [], True, None
     (report_dir / "images").mkdir(parents=True, exist_ok=True)
     for scene_name, overrides in ex.renders:
         scene = with_overrides(load_scene(scene_name), **overrides)
         frame = build_frame(scene)
         new = gl.render(frame).to_uint8()[..., :3]
-        ref, made, ref_name = _reference(scene_name, overrides)
+        ref, made, ref_name, ref_file = _reference(scene_name, overrides)
         if ref is None:
-            ref = get_backend("gl", gl.platform).render(frame).to_uint8()[..., :3]
+            twin = twin or _exact_twin(gl)
+            ref = twin.render(frame).to_uint8()[..., :3]
         flags = " ".join(_cli_flags(overrides))
         name = ref_name or f"{scene_name} {flags}".strip()
         slug = re.sub(r"[^\w.-]+", "-", name).strip("-")
-        A, B = C.buf_from_array(new), C.buf_from_array(ref)
-        c = C.compare_bufs(A, B, C.Thresholds(**RENDER_BAR), "new", "reference")
-        files = {k: f"images/{slug}.{k}.png" for k in ("new", "reference", "diff", "flip")}
-        C.write_pixels(report_dir / files["new"], new)
-        C.write_pixels(report_dir / files["reference"], ref)
-        C.write_pixels(report_dir / files["diff"], C.diff_pixels(A, B))
-        C.write_pixels(report_dir / files["flip"], C.flip_pixels(A, B))
-        rows.append({"name": name, "verdict": "pass" if c.passed else "fail", "reason": c.summary(),
-                     "command": f"shadelab render {scene_name} {flags}".strip(), "made": f"reference: {made}",
-                     "figures": c.to_json(), **files})
-        ok = ok and c.passed
-        within1 = 1.0 - (c.nfail or 0) / max(c.npixels, 1)
-        lines.append(f"{'pass' if c.passed else 'FAIL'} {name}: {within1:.2%} of pixels within 1/255, max "
-                     f"{(c.maxerror or 0) * 255:.0f}/255, FLIP mean {c.flip_mean or 0:.4f}")
+        a = agreement(new, ref)
+        passed = _same(a)
+        files = {k: f"images/{slug}.{k}.png" for k in ("yours", "chapter", "difference")}
+        AtomicOutput(str(report_dir / files["yours"])).commit(new)
+        if ref_file is not None:
+            shutil.copyfile(ref_file, report_dir / files["chapter"])
+        else:
+            AtomicOutput(str(report_dir / files["chapter"])).commit(ref)
+        AtomicOutput(str(report_dir / files["difference"])).commit(_diff_image(new, ref))
+        x, y = a["max_at"]
+        off = 1.0 - a["within1"]
+        if passed:
+            words = (f"Equal to the chapter's picture: {a['within1']:.2%} of the pixels within 1/255, the largest "
+                     f"difference {a['max_diff']}/255.")
+        else:
+            words = (f"{off:.2%} of the pixels differ by more than 1/255 (the bar: 0.1%, and none by more than "
+                     f"3/255); the largest difference is {a['max_diff']}/255, at pixel ({x}, {y}) from the top "
+                     f"left: yours {tuple(int(v) for v in new[y, x])}, the chapter's "
+                     f"{tuple(int(v) for v in ref[y, x])}.")
+        psnr = _psnr(new, ref)
+        figures = {"pixels": a["pixels"], "more than 1/255 off (nfail)": int(round(off * a["pixels"])),
+                   "within 1/255": f"{a['within1']:.4%}", "within 2/255": f"{a['within2']:.4%}",
+                   "largest difference": f"{a['max_diff']}/255 at ({x}, {y})",
+                   "PSNR": "infinite (equal)" if psnr is None else f"{psnr:.2f} dB",
+                   "the bar": "99.9% within 1/255, none beyond 3/255"}
+        rows.append({"name": name, "passed": passed, "words": words, "figures": figures,
+                     "command": f"shadelab render {scene_name} {flags}".strip(), "made": made,
+                     "within1": a["within1"], "max_diff": a["max_diff"], **files})
+        ok = ok and passed
+        lines.append(f"{'pass' if passed else 'FAIL'} {name}: {a['within1']:.2%} of pixels within 1/255, max "
+                     f"{a['max_diff']}/255")
     return Step("renders", ok, lines), rows
 
 
-def check(name: str, folder: str | Path = DEFAULT_DIR, platform: str = "egl", out=None) -> int:
-    from shadelab import report
-    from shadelab.backends.gl import GLBackend
+_BODY = re.compile(r"^(\w+)\s+(\w+)\s*\([^)]*\)\s*\{\s*$")
 
-    out = out or sys.stdout
+
+def _bodies(text: str) -> dict:
+    """function name -> its body without comments and blank space (a top-level `}` ends it)."""
+    out, current = {}, None
+    for line in text.splitlines():
+        m = _BODY.match(line)
+        if m:
+            current = m.group(2)
+            out[current] = ""
+        elif current is not None:
+            if line.startswith("}"):
+                current = None
+            else:
+                out[current] += "".join(line.split("//")[0].split())
+    return out
+
+
+def untouched(ex: Exercise, text: str) -> list[str]:
+    """The functions of the student's file whose body is still the stub's."""
+    stubbed = _bodies(stub(ex))
+    names = ex.todo or {"shade_fragment": ""}
+    return [f for f, body in _bodies(text).items() if f in names and stubbed.get(f) == body]
+
+
+def check_result(name: str, folder: str | Path = DEFAULT_DIR, platform: str = "egl") -> dict:
+    """Compile, sample and render the student's DIR/NAME.glsl; write the report; the verdict as data:
+
+        {exercise, section, formula, file, passed, report,
+         steps: [{name: compile|samples|renders, passed, lines: [text]}],
+         samples: {passed, count, failed, first, first_index, mistakes: [ids], hints: [text],
+                   failing: [{index, category, call, got, expected}]} or null (no compile),
+         renders: [{name, passed, within1, max_diff, command}]}
+    """
+    from shadelab.backends.gl import GLBackend
+    from shadelab.teach import student_report
+
     ex = exercise(name)
     folder = Path(folder)
     path, overrides = _student(ex, folder)
     gl = GLBackend(platform, profile="plain", overrides=overrides)
-    print(f"exercise {ex.name} ({ex.equation}, {ex.summary}): {path}", file=out)
     steps = [compile_step(ex, overrides, gl)]
-    rows = []
+    rows, detail = [], None
     report_dir = folder / f"{ex.name}-report"
     if steps[0].passed:
-        steps.append(samples_step(ex, overrides, gl))
+        detail = {}
+        steps.append(samples_step(ex, overrides, gl, detail))
         render, rows = render_step(ex, gl, report_dir)
         steps.append(render)
     passed = all(s.passed for s in steps)
-    if "TODO" in path.read_text() and not passed:
-        steps[-1].lines.append(f"note: {path.name} still holds its TODO")
-    for s in steps:
-        print(f"{s.name}: {'ok' if s.passed else 'FAIL'}", file=out)
-        for line in s.lines:
+    stubbed = untouched(ex, overrides[f"chunks/{ex.name}.glsl"][1])
+    if stubbed and not passed:
+        steps[-1].lines.append(f"note: {', '.join(stubbed)} in {path.name} is still the stub: fill in its TODO")
+    result = {"exercise": ex.name, "section": ex.equation, "formula": ex.formula, "file": str(path),
+              "passed": passed, "steps": [{"name": s.name, "passed": s.passed, "lines": s.lines} for s in steps],
+              "samples": detail,
+              "renders": [{k: r[k] for k in ("name", "passed", "within1", "max_diff", "command")} for r in rows]}
+    result["report"] = str(student_report.write(result, rows, report_dir))
+    return result
+
+
+def check(name: str, folder: str | Path = DEFAULT_DIR, platform: str = "egl", out=None,
+          as_json: bool = False) -> int:
+    out = out or sys.stdout
+    result = check_result(name, folder, platform)
+    if as_json:
+        import json
+        print(json.dumps(result, indent=1), file=out)
+        return 0 if result["passed"] else 1
+    ex = exercise(name)
+    print(f"exercise {ex.name} ({ex.equation}, {ex.summary}): {result['file']}", file=out)
+    for s in result["steps"]:
+        print(f"{s['name']}: {'ok' if s['passed'] else 'FAIL'}", file=out)
+        for line in s["lines"]:
             print(f"  {line}", file=out)
-    intro = [f"{ex.name} ({ex.equation}): {path}"] + [f"{s.name}: {'ok' if s.passed else 'FAIL'}: {line}"
-                                                       for s in steps for line in s.lines]
-    page = report.write_report(rows, report_dir, title=f"shadelab exercise {ex.name}: "
-                               f"{'pass' if passed else 'FAIL'}", intro=intro, backends_link=False)
-    print(f"report: {page}", file=out)
-    print("PASS" if passed else "FAIL", file=out)
-    return 0 if passed else 1
+    print(f"report: {result['report']}", file=out)
+    print("PASS" if result["passed"] else "FAIL", file=out)
+    return 0 if result["passed"] else 1
 
 
 # ------------------------------------------------------------------------ the command
@@ -383,6 +537,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
             v.add_argument("--force", action="store_true", help="overwrite DIR/NAME.glsl")
         else:
             v.add_argument("--platform", choices=["egl", "osmesa"], default="egl", help="the headless Mesa context")
+            v.add_argument("--json", action="store_true", help="print the verdict as JSON (for the playground)")
     e.set_defaults(run=run)
 
 
@@ -403,4 +558,4 @@ def run(args: argparse.Namespace) -> int:
         print(f"{path}: fill in the TODO, then: shadelab exercise check {ex.name}"
               + ("" if args.dir == DEFAULT_DIR else f" {args.dir}"))
         return 0
-    return check(args.name, args.dir, args.platform)
+    return check(args.name, args.dir, args.platform, as_json=args.json)
