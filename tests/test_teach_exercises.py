@@ -133,16 +133,67 @@ def test_check_renders_against_the_references_and_writes_the_report(tmp_path, ca
     assert "pass sphere-gouraud" in out and out.rstrip().endswith("PASS")
     report = tmp_path / "lambert-report"
     page = (report / "report.html").read_text()
-    for kind in ("new", "reference", "diff", "flip"):
+    for kind in ("yours", "chapter", "difference"):
         assert (report / "images" / f"sphere-gouraud.{kind}.png").is_file()
-    assert "reference_images/sphere-gouraud.png" in page
+        assert f"images/sphere-gouraud.{kind}.png" in page
+    assert "reference_images/sphere-gouraud.png" in page and "<details>" in page
 
 
-def test_check_of_the_stub_exits_1(tmp_path, capsys):
+def test_check_of_the_stub_exits_1_and_says_it_is_the_stub(tmp_path, capsys):
     assert main(["exercise", "start", "basic_lighting", str(tmp_path)]) == 0
     assert main(["exercise", "check", "basic_lighting", str(tmp_path)]) == 1
     out = capsys.readouterr().out
-    assert "FAIL sphere-gouraud" in out and "still holds its TODO" in out
+    assert "FAIL sphere-gouraud" in out and "note: light0_color in basic_lighting.glsl is still the stub" in out
+
+
+def test_no_stub_note_once_the_body_is_written_though_the_todo_comment_stays(tmp_path, capsys):
+    assert main(["exercise", "start", "lambert", str(tmp_path)]) == 0
+    path = tmp_path / "lambert.glsl"
+    path.write_text(path.read_text().replace("return 0.0;", "return max(dot(N, -L), 0.0);"))
+    assert "TODO" in path.read_text()
+    capsys.readouterr()
+    assert main(["exercise", "check", "lambert", str(tmp_path)]) == 1
+    out = capsys.readouterr().out
+    assert "still the stub" not in out and "TODO" not in out and "hint: the sign of N or of L is flipped" in out
+
+
+def test_code_that_is_not_glsl_es_300_fails_at_the_students_line(tmp_path, capsys):
+    """max(float, int) compiles on desktop GLSL 3.30 (implicit conversion) but not in GLSL ES 3.00."""
+    text = (CHUNKS / "lambert.glsl").read_text().replace("max(dot(N, L), 0.0)", "max(dot(N, L), 0)")
+    (tmp_path / "lambert.glsl").write_text(text)
+    assert main(["exercise", "check", "lambert", str(tmp_path)]) == 1
+    out = capsys.readouterr().out
+    line = 1 + text.splitlines().index(next(x for x in text.splitlines() if "max(dot(N, L), 0)" in x))
+    assert "compile: FAIL" in out and f"{tmp_path}/lambert.glsl:{line}: 'max'" in out, out
+    assert "not as GLSL ES 3.00" in out and "samples:" not in out
+
+
+def test_json_gives_the_verdict_as_data(tmp_path, capsys):
+    import json
+
+    text = (CHUNKS / "lambert.glsl").read_text().replace("max(dot(N, L), 0.0)", "abs(dot(N, L))")
+    (tmp_path / "lambert.glsl").write_text(text)
+    assert main(["exercise", "check", "lambert", str(tmp_path), "--json"]) == 1
+    r = json.loads(capsys.readouterr().out)
+    dark = int((E._NL(E._lambert_samples()) < 0).sum())
+    assert r["passed"] is False and r["samples"]["mistakes"] == ["abs"] and r["samples"]["failed"] == dark
+    assert r["samples"]["first_index"] == 40 and [s["name"] for s in r["steps"]] == ["compile", "samples", "renders"]
+    assert all(not x["passed"] for x in r["renders"]) and r["report"].endswith("report.html")
+
+
+def test_the_student_report_fits_a_1280_px_window(tmp_path):
+    from shadelab.teach.browser import Browser
+
+    text = (CHUNKS / "lambert.glsl").read_text().replace("max(dot(N, L), 0.0)", "max(dot(N, -L), 0.0)")
+    (tmp_path / "lambert.glsl").write_text(text)
+    assert main(["exercise", "check", "lambert", str(tmp_path)]) == 1
+    with Browser() as b:
+        page = b.open((tmp_path / "lambert-report" / "report.html").as_uri(), 1280, 900)
+        width = page.evaluate("document.documentElement.scrollWidth")
+        images = page.evaluate("Array.from(document.images).map(i => i.complete && i.naturalWidth > 0)")
+        hint = page.evaluate("document.querySelector('.hint').innerText")
+    assert width <= 1280 and images and all(images)
+    assert "sign of N or of L is flipped" in hint
 
 
 def test_compile_errors_come_in_the_students_own_line_numbers(tmp_path, capsys):

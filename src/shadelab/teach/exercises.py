@@ -255,7 +255,9 @@ FUNCTION_EXERCISES = ("lambert", "distance_factor", "specular_blinn", "specular_
 def _failing_rows(verdict, samples, got, expected, call, limit: int = 5) -> list[dict]:
     from shadelab.teach.evaluate import _num, close
 
-    bad = np.flatnonzero(~close(got, expected))[:limit]
+    bad = np.flatnonzero(~close(got, expected))
+    first = [int(bad[samples.category[bad] == c][0]) for c in dict.fromkeys(samples.category[bad])]  # one per class
+    bad = sorted((first + [int(i) for i in bad if i not in first])[:limit])
     return [{"index": int(i), "category": str(samples.category[i]), "call": call(samples, i),
              "got": _num(got[i]), "expected": _num(expected[i])} for i in bad]
 

@@ -19,10 +19,13 @@ def _e(x: object) -> str:
     return html.escape(str(x), quote=True)
 
 
-def _step_rows(steps: list) -> str:
+def _step_rows(steps: list, samples: dict | None) -> str:
     rows = []
     for s in steps:
-        lines = "".join(f"<li>{_e(x)}</li>" for x in s["lines"] if not x.startswith("hint:"))
+        shown = s["lines"]
+        if s["name"] == "samples" and samples and samples.get("count") and not s["passed"]:
+            shown = [f"{samples['failed']} of {samples['count']} sampled inputs give the wrong value (below)"]
+        lines = "".join(f"<li>{_e(x)}</li>" for x in shown if not x.startswith("hint:"))
         mark = "ok" if s["passed"] else "wrong"
         rows.append(f'<li class="{mark}"><b>{_e(s["name"])}</b>: {"ok" if s["passed"] else "not yet"}'
                     f"<ul>{lines}</ul></li>")
@@ -73,14 +76,15 @@ def page(result: dict, rows: list) -> str:
     samples = result.get("samples")
     first = ""
     if samples and not samples["passed"]:
-        first = (f"<p>{_e(samples['failed'])} of {_e(samples['count'])} sampled inputs give the wrong value. "
+        first = ("<h2>What is wrong</h2>"
+                 f"<p>{_e(samples['failed'])} of {_e(samples['count'])} sampled inputs give the wrong value. "
                  f"The first: <b>{_e(samples['first'])}</b></p>")
     return TEMPLATE.read_text().format(
         title=_e(f"{result['exercise']}: {'pass' if result['passed'] else 'not yet'}"),
         verdict_class="ok" if result["passed"] else "wrong",
         verdict=_e("Your function matches the chapter." if result["passed"] else "Not yet: something differs."),
         exercise=_e(result["exercise"]), section=_e(result["section"]), formula=_e(result["formula"]),
-        file=_e(result["file"]), steps=_step_rows(result["steps"]), first=first,
+        file=_e(result["file"]), steps=_step_rows(result["steps"], samples), first=first,
         inputs=_inputs_table(samples), hints=_hints(samples, result["steps"]),
         renders=_renders(rows) or "<p>The scenes are rendered once your function compiles.</p>")
 
