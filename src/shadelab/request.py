@@ -95,6 +95,16 @@ def parse_tessellation(text: str) -> str | tuple[int, int]:
     return slices, stacks
 
 
+def parse_shading(text: str) -> str:
+    """--shading: where the lighting is computed (5.3 / 5.4); the highlight's model is another flag."""
+    if text in SHADINGS:
+        return text
+    if text in SPECULAR_MODELS:
+        raise UsageError(f"--shading takes {', '.join(SHADINGS)} (where the lighting is computed: per vertex, per "
+                         f"fragment, per face); {text} is a highlight, (N.H)^n or (R.V)^n: --specular-model {text}")
+    raise UsageError(f"--shading takes {', '.join(SHADINGS)}, got {text!r}")
+
+
 def parse_number(flag: str, lo: float = -math.inf, hi: float = math.inf) -> Callable[[str], float]:
     def parse(text: str) -> float:
         try:
@@ -166,7 +176,7 @@ def add_render_flags(r: argparse.ArgumentParser, backend: bool = True) -> None:
                    help="draw ejes(), the three axes and their arrowheads")
     r.add_argument("--marker", action=argparse.BooleanOptionalAction, default=None,
                    help="draw puntos(), the small sphere at the light's position")
-    r.add_argument("--shading", choices=SHADINGS,
+    r.add_argument("--shading", type=parse_shading, metavar="|".join(SHADINGS),
                    help="gouraud (5.3, lit vertices, as fixed-function GL), phong (5.4, lit fragments) or flat")
     r.add_argument("--specular-model", choices=SPECULAR_MODELS,
                    help="blinn: (N.H)^n, as GL; phong: (R.V)^n (5.2)")
@@ -251,6 +261,50 @@ def scene_for(args: argparse.Namespace, announce: bool = True) -> Scene:
         share = tessellation.BUDGET if budget is None else budget / 100.0
         scene = tessellation.apply(scene, quiet=not announce, budget=share)
     scene = with_mesh_flags(scene, args)
+    warn_flags(args, scene)
     return scene
+
+
+# the Scene field each render flag sets, for the flags that can change nothing (stability.flag_findings)
+_FLAG_FIELDS = {"light": "light_position", "shininess": "shininess", "specular": "specular",
+                "specular_model": "specular_model", "viewer": "viewer", "attenuation": "attenuation",
+                "shading": "shading", "marker": "marker", "interpolation": "interpolation",
+                "shadow_stencil": "shadow_stencil", "shadow_blend": "shadow_blend",
+                "polygon_offset": "polygon_offset", "shadow_clip": "shadow_clip"}
+
+
+def _depth_bits_unchanged(args: argparse.Namespace, scene: Scene) -> list[str]:
+    """--depth-bits decides which surface is in front only where two come within one depth step of
+    each other: whether that happens is seen by rendering the request with the scene's own depth."""
+    from shadelab.backends import get_backend
+    from shadelab.frame import build_frame
+    from shadelab.scene import load_scene, with_overrides
+
+    own = load_scene(args.scene).depth_bits
+    if own == scene.depth_bits or scene.shadow_stencil:
+        return []
+    backend = get_backend(args.backend, args.platform)
+    a = backend.render(build_frame(scene)).to_uint8()
+    b = backend.render(build_frame(with_overrides(scene, depth_bits=own))).to_uint8()
+    if (a != b).any():
+        return []
+    return [f"shadelab: warning: flag-depth-unchanged: --depth-bits {scene.depth_bits} changes no pixel of this "
+            f"picture: no two surfaces in it come within one {scene.depth_bits}-bit depth step of each other where "
+            f"they overlap (it is the scene's {own} bits that the picture shows)"]
+
+
+def warn_flags(args: argparse.Namespace, scene: Scene) -> list[str]:
+    """One `shadelab: warning:` line on stderr per reason a given flag cannot change the picture."""
+    import sys
+
+    from shadelab.stability import flag_findings
+
+    given = {field for dest, field in _FLAG_FIELDS.items() if getattr(args, dest, None) is not None}
+    lines = [f.line() for f in flag_findings(scene, given, getattr(args, "backend", None))] if given else []
+    if getattr(args, "depth_bits", None) is not None and getattr(args, "backend", None):
+        lines += _depth_bits_unchanged(args, scene)
+    for line in lines:
+        print(line, file=sys.stderr)
+    return lines
 
 
