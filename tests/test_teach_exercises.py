@@ -133,9 +133,11 @@ def test_check_renders_against_the_references_and_writes_the_report(tmp_path, ca
     assert "pass sphere-gouraud" in out and out.rstrip().endswith("PASS")
     report = tmp_path / "lambert-report"
     page = (report / "report.html").read_text()
-    for kind in ("yours", "chapter", "difference"):
+    for kind in ("yours", "chapter"):
         assert (report / "images" / f"sphere-gouraud.{kind}.png").is_file()
         assert f"images/sphere-gouraud.{kind}.png" in page
+    assert not (report / "images" / "sphere-gouraud.difference.png").exists()     # equal: nothing to show
+    assert "no pixel differs" in page
     assert "reference_images/sphere-gouraud.png" in page and "<details>" in page
 
 
@@ -187,6 +189,7 @@ def test_the_student_report_fits_a_1280_px_window(tmp_path):
     text = (CHUNKS / "lambert.glsl").read_text().replace("max(dot(N, L), 0.0)", "max(dot(N, -L), 0.0)")
     (tmp_path / "lambert.glsl").write_text(text)
     assert main(["exercise", "check", "lambert", str(tmp_path)]) == 1
+    assert (tmp_path / "lambert-report" / "images" / "sphere-gouraud.difference.png").is_file()
     with Browser() as b:
         page = b.open((tmp_path / "lambert-report" / "report.html").as_uri(), 1280, 900)
         width = page.evaluate("document.documentElement.scrollWidth")

@@ -185,68 +185,90 @@ def _student(ex: Exercise, folder: Path) -> tuple[Path, dict]:
     return path, {f"chunks/{ex.name}.glsl": (str(path), text)}
 
 
-def validate_es300(overrides: dict, stages: list[tuple[str, str, shaders.Shader]]) -> list[str]:
+class ES300Validation:
     """glslangValidator (Khronos' reference front end) on the GLSL ES 3.00 text of each stage, in
-    one run: the error lines, in the student's file and line (empty when every stage compiles)."""
-    import shutil
-    import subprocess
-    import tempfile
+    one run, started at once and read by `errors()`: it runs while Mesa compiles."""
 
-    exe = shutil.which("glslangValidator")
-    if not exe:
-        raise UsageError("glslangValidator is missing: apt-get install glslang-tools")
-    if not stages:
-        return []
-    named, seen = {}, set()
-    for label, stage, sh in stages:
-        if sh.text not in seen:
-            seen.add(sh.text)
-            named[f"{len(named)}.{'vert' if stage == 'vertex' else 'frag'}"] = (label, sh)
-    with tempfile.TemporaryDirectory() as tmp:
-        for fname, (_, sh) in named.items():
-            Path(tmp, fname).write_text(sh.text)
-        r = subprocess.run([exe, *named], cwd=tmp, capture_output=True, text=True)
-    if r.returncode == 0:
-        return []
-    errors, current = [], None
-    for line in (r.stdout + r.stderr).splitlines():
-        if line.strip() in named:
-            current = named[line.strip()]
-        elif current and line.startswith("ERROR: ") and "compilation terminated" not in line \
-                and "compilation errors" not in line and "No code generated" not in line:
-            text = shaders.map_log(line[len("ERROR: "):].strip(), current[1])
-            if text not in errors:
-                errors.append(text)
-    return errors or [" ".join((r.stdout + r.stderr).split())[:300]]
+    def __init__(self, stages: list[tuple[str, str, shaders.Shader]]):
+        import shutil
+        import subprocess
+        import tempfile
+
+        exe = shutil.which("glslangValidator")
+        if not exe:
+            raise UsageError("glslangValidator is missing: apt-get install glslang-tools")
+        self.named, seen = {}, set()
+        for label, stage, sh in stages:
+            if sh.text not in seen:
+                seen.add(sh.text)
+                self.named[f"{len(self.named)}.{'vert' if stage == 'vertex' else 'frag'}"] = (label, sh)
+        self.tmp = tempfile.TemporaryDirectory(prefix="shadelab-es300-")
+        for fname, (_, sh) in self.named.items():
+            Path(self.tmp.name, fname).write_text(sh.text)
+        self.proc = subprocess.Popen([exe, *self.named], cwd=self.tmp.name, stdout=subprocess.PIPE,
+                                     stderr=subprocess.STDOUT, text=True) if self.named else None
+
+    def errors(self) -> list[str]:
+        """The error lines, in the student's file and line (empty when every stage compiles)."""
+        if self.proc is None:
+            return []
+        log, _ = self.proc.communicate()
+        self.tmp.cleanup()
+        if self.proc.returncode == 0:
+            return []
+        errors, current = [], None
+        for line in log.splitlines():
+            if line.strip() in self.named:
+                current = self.named[line.strip()]
+            elif current and line.startswith("ERROR: ") and "compilation terminated" not in line \
+                    and "compilation errors" not in line and "No code generated" not in line:
+                text = shaders.map_log(line[len("ERROR: "):].strip(), current[1])
+                if text not in errors:
+                    errors.append(text)
+        return errors or [" ".join(log.split())[:300]]
+
+
+def rendered_programs(ex: Exercise) -> list[str]:
+    """The programs holding the student's chunk that the check renders with (the shading of each
+    request), in order."""
+    from shadelab.scene import load_scene
+
+    using = programs_using(f"chunks/{ex.name}.glsl")
+    shadings = dict.fromkeys(ov.get("shading") or load_scene(scene).shading for scene, ov in ex.renders)
+    return [p for p in shadings if p in using]
 
 
 def compile_step(ex: Exercise, overrides: dict, gl) -> Step:
-    """The student's file compiled in every program that includes it, on Mesa (GLSL 3.30) and as
-    GLSL ES 3.00 (WebGL2): code that one of them refuses fails, the error at the student's line."""
-    lines = []
+    """The student's file compiled on Mesa (GLSL 3.30) in the programs the check renders with (and
+    the harness, when its function runs), and as GLSL ES 3.00 (WebGL2) in every program that
+    includes it: code that one of them refuses fails, the error at the student's line."""
     rel = f"chunks/{ex.name}.glsl"
-    programs = programs_using(rel)
+    label = overrides[rel][0]
+    stages = [(p, stage, sh) for p in programs_using(rel)
+              for stage, sh in zip(shaders.STAGES, shaders.program_shaders(p, "es300", "plain", overrides))
+              if label in sh.files]
+    if ex.name in FUNCTION_EXERCISES:
+        stages.append((f"harness/{ex.name}.vert", "vertex",
+                       shaders.assemble(f"harness/{ex.name}.vert", "vertex", "es300", "plain", overrides)))
+    es300 = ES300Validation(stages)
+    programs = rendered_programs(ex)
     for p in programs:
         try:
             with gl.ctx:
                 gl.program(p)
         except shaders.ShaderError as e:
+            es300.errors()
             return Step("compile", False, [str(e)])
-    stages = [(p, stage, sh) for p in programs
-              for stage, sh in zip(shaders.STAGES, shaders.program_shaders(p, "es300", "plain", overrides))
-              if overrides[rel][0] in sh.files]
-    if ex.name in FUNCTION_EXERCISES:
-        stages.append((f"harness/{ex.name}.vert", "vertex",
-                       shaders.assemble(f"harness/{ex.name}.vert", "vertex", "es300", "plain", overrides)))
-    errors = validate_es300(overrides, stages)
+    errors = es300.errors()
     if errors:
         return Step("compile", False, ["compiles as GLSL 3.30 (desktop GL) but not as GLSL ES 3.00, which WebGL2 "
                                        "and the playground run (GLSL ES converts no int to a float: 0.0, not 0):"]
                     + errors[:4])
     with gl.ctx:
         renderer = gl.ctx.info["GL_RENDERER"]
-    lines.append(f"compiles in {', '.join(programs)} (GLSL 3.30 on {renderer}) and as GLSL ES 3.00 (WebGL2)")
-    return Step("compile", True, lines)
+    es_programs = list(dict.fromkeys(x[0] for x in stages))
+    return Step("compile", True, [f"compiles in {', '.join(programs)} (GLSL 3.30 on {renderer}) and in "
+                                  f"{', '.join(es_programs)} as GLSL ES 3.00 (WebGL2)"])
 
 
 FUNCTION_EXERCISES = ("lambert", "distance_factor", "specular_blinn", "specular_phong", "basic_lighting")
@@ -375,6 +397,15 @@ def _exact_twin(gl):
     return twin
 
 
+def _agreement(a: np.ndarray, b: np.ndarray) -> dict:
+    """shadelab.check.agreement's figures of two (H, W, 3) uint8 images, without its histogram."""
+    d = (np.maximum(a, b) - np.minimum(a, b)).max(axis=-1)
+    y, x = np.unravel_index(int(np.argmax(d)), d.shape)
+    n = d.size
+    return {"pixels": int(n), "within1": 1.0 - int(np.count_nonzero(d > 1)) / n,
+            "within2": 1.0 - int(np.count_nonzero(d > 2)) / n, "max_diff": int(d[y, x]), "max_at": [int(x), int(y)]}
+
+
 def _diff_image(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """|a - b| x 16, clamped: what a person can see of a difference of a few 1/255 steps."""
     return np.minimum(np.abs(a.astype(np.int16) - b.astype(np.int16)) * 16, 255).astype(np.uint8)
@@ -389,8 +420,8 @@ def render_step(ex: Exercise, gl, report_dir: Path) -> tuple[Step, list]:
     """The chapter's scenes rendered with the student's file against the chapter's pictures (the
     reference set's, or the exact profile rendered now on the same context); judged at RENDER_BAR."""
     import shutil
+    from concurrent.futures import ThreadPoolExecutor
 
-    from shadelab.check import agreement
     from shadelab.files import AtomicOutput
     from shadelab.frame import build_frame
     from shadelab.references import _cli_flags
@@ -398,6 +429,12 @@ def render_step(ex: Exercise, gl, report_dir: Path) -> tuple[Step, list]:
 
     rows, lines, ok, twin = [], [], True, None
     (report_dir / "images").mkdir(parents=True, exist_ok=True)
+    writer = ThreadPoolExecutor(max_workers=1)       # the PNGs are written while the next request renders
+    writes = []
+
+    def write(rel: str, pixels: np.ndarray) -> None:
+        writes.append(writer.submit(AtomicOutput(str(report_dir / rel)).commit, pixels))
+
     for scene_name, overrides in ex.renders:
         scene = with_overrides(load_scene(scene_name), **overrides)
         frame = build_frame(scene)
@@ -409,15 +446,19 @@ def render_step(ex: Exercise, gl, report_dir: Path) -> tuple[Step, list]:
         flags = " ".join(_cli_flags(overrides))
         name = ref_name or f"{scene_name} {flags}".strip()
         slug = re.sub(r"[^\w.-]+", "-", name).strip("-")
-        a = agreement(new, ref)
-        passed = _same(a)
+        a = _agreement(new, ref)
+        passed = bool(_same(a))
         files = {k: f"images/{slug}.{k}.png" for k in ("yours", "chapter", "difference")}
-        AtomicOutput(str(report_dir / files["yours"])).commit(new)
+        write(files["yours"], new)
         if ref_file is not None:
             shutil.copyfile(ref_file, report_dir / files["chapter"])
         else:
-            AtomicOutput(str(report_dir / files["chapter"])).commit(ref)
-        AtomicOutput(str(report_dir / files["difference"])).commit(_diff_image(new, ref))
+            write(files["chapter"], ref)
+        if a["max_diff"]:
+            write(files["difference"], _diff_image(new, ref))
+        else:                          # equal pixels: no black picture to write, the page says so
+            files["difference"] = None
+            (report_dir / f"images/{slug}.difference.png").unlink(missing_ok=True)
         x, y = a["max_at"]
         off = 1.0 - a["within1"]
         if passed:
@@ -440,6 +481,9 @@ def render_step(ex: Exercise, gl, report_dir: Path) -> tuple[Step, list]:
         ok = ok and passed
         lines.append(f"{'pass' if passed else 'FAIL'} {name}: {a['within1']:.2%} of pixels within 1/255, max "
                      f"{a['max_diff']}/255")
+    for w in writes:
+        w.result()
+    writer.shutdown()
     return Step("renders", ok, lines), rows
 
 

@@ -63,8 +63,10 @@ def _renders(rows: list) -> str:
             f'<figure><img src="{_e(r["yours"])}" alt="yours"><figcaption>yours</figcaption></figure>'
             f'<figure><img src="{_e(r["chapter"])}" alt="the chapter\'s"><figcaption>the chapter\'s</figcaption>'
             f"</figure>"
-            f'<figure><img src="{_e(r["difference"])}" alt="|difference|"><figcaption>|difference| x16'
-            f"</figcaption></figure></div>"
+            + (f'<figure><img src="{_e(r["difference"])}" alt="|difference|"><figcaption>|difference| x16'
+               f"</figcaption></figure>" if r["difference"] else
+               '<figure><div class="nodiff">no pixel differs</div><figcaption>|difference|</figcaption></figure>')
+            + "</div>"
             f"<details><summary>figures</summary><table class=figures>{figures}</table>"
             f"<p class=small>the render: <code>{_e(r['command'])}</code>; the chapter's picture: "
             f"{_e(r['made'])}</p></details></section>")
