@@ -126,7 +126,33 @@ EQUIVALENT = [
                         "vec3 N = v_N / length(v_N);\n    return light0_color(v_P, N);")]),
     ("phong_shading", [("return light0_color(v_P, normalize(v_N));",
                         "return light0_color(v_P, v_N * inversesqrt(dot(v_N, v_N)));")]),
+    ("phong_shading", [("return light0_color(v_P, normalize(v_N));",
+                        "vec3 N = normalize(v_N);\n    vec4 I = light0_color(v_P, N);\n    return I;")]),
+    ("phong_shading", [("return light0_color(v_P, normalize(v_N));",
+                        "return light0_color(v_P, normalize(2.0 * v_N));")]),
+    ("phong_shading", [("v_P = P;", "v_P = vec3(P);")]),
+    ("phong_shading", [("return light0_color(v_P, normalize(v_N));",
+                        "return light0_color(v_P, normalize(v_N)).rgba;")]),
 ]
+
+PHONG_MISTAKES = [   # (mistake id, edits): 5.4 as a student gets it wrong
+    ("unnormalised_N", [("return light0_color(v_P, normalize(v_N));", "return light0_color(v_P, v_N);")]),
+    ("object_space", [("v_P = P;", "v_P = in_P;"), ("v_N = N;", "v_N = in_N;")]),
+]
+
+
+@pytest.mark.parametrize("mistake,edits", PHONG_MISTAKES, ids=[m[0] for m in PHONG_MISTAKES])
+def test_a_phong_shading_mistake_gets_its_hint_and_no_other(mistake, edits):
+    step = phong_step(variant("phong_shading", edits))
+    hints = dict(E.PHONG_SHADING_MISTAKES)
+    assert not step.passed
+    assert [x for x in step.lines if x.startswith("hint:")] == [f"hint: {hints[mistake]}"], step.lines
+
+
+def test_the_phong_shading_stub_is_lighting_per_vertex():
+    step = phong_step(X.stub(X.exercise("phong_shading")))
+    hints = dict(E.PHONG_SHADING_MISTAKES)
+    assert [x for x in step.lines if x.startswith("hint:")] == [f"hint: {hints['per_vertex']}"], step.lines
 
 
 def variant(name: str, edits: list) -> str:
@@ -202,7 +228,7 @@ def test_an_equivalent_rewrite_passes_with_no_hint(gl, name, edits):
 
 
 def test_six_equivalent_rewrites_per_function():
-    counts = {n: sum(e[0] == n for e in EQUIVALENT) for n in E.FUNCTIONS}
+    counts = {n: sum(e[0] == n for e in EQUIVALENT) for n in X.EXERCISES}
     assert min(counts.values()) >= 6, counts
 
 

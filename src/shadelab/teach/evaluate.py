@@ -524,6 +524,9 @@ PHONG_SHADING_MISTAKES = (   # judged per pixel by shadelab.teach.exercises.phon
                    "move light0_color into shade_fragment and pass P and N on from shade_vertex"),
     ("unnormalised_N", "the interpolated normal is shorter than 1 between the vertices: normalize(v_N) before "
                        "lighting the fragment"),
+    ("object_space", "lighting in the wrong space: in_P and in_N are the model's own (object-space) coordinates, "
+                     "but the light and the viewer are in eye space; pass on the eye-space P and N that "
+                     "shade_vertex receives"),
 )
 
 

@@ -313,54 +313,69 @@ def samples_step(ex: Exercise, overrides: dict, gl, detail: dict | None = None) 
 
 
 PHONG_SAMPLE_REQUESTS = (("specular", {"shininess": 32.0}), ("sphere", {}))
+# the mistakes of 5.4 run for real: (id in evaluate.PHONG_SHADING_MISTAKES, edits of the real chunk)
+PHONG_SHADING_MODELS = (
+    ("unnormalised_N", (("normalize(v_N)", "v_N"),)),
+    ("object_space", (("v_P = P;", "v_P = in_P;"), ("v_N = N;", "v_N = in_N;"))),
+)
+
+
+def _twin(gl, profile: str, overrides: dict | None):
+    """A gl backend of another profile or shader text on `gl`'s own context (one context per
+    check): the programs, vertex arrays and uniform caches are its own, the framebuffers shared."""
+    import copy
+    import weakref
+
+    twin = copy.copy(gl)
+    twin.profile, twin.overrides = profile, overrides
+    twin.programs, twin.uniforms = {}, {}
+    twin.draw_uniforms, twin.buffers = weakref.WeakKeyDictionary(), weakref.WeakKeyDictionary()
+    return twin
 
 
 def phong_shading_samples(overrides: dict, gl) -> Step:
     """5.4 sampled per pixel: a coarse sphere (12 x 8) at 128 x 128, the student's phong program
-    against the NumPy rasterizer, which lights every fragment with lighting.py."""
+    against the NumPy rasterizer, which lights every fragment with lighting.py. A mistake's hint is
+    given when the student's pixels equal that mistake's (run for real) on every request."""
     from shadelab.backends import get_backend
-    from shadelab.backends.gl import GLBackend
-    from shadelab.check import agreement
     from shadelab.frame import build_frame
     from shadelab.scene import load_scene, with_overrides
+    from shadelab.teach.evaluate import PHONG_SHADING_MISTAKES
 
     numpy_backend = get_backend("numpy", "egl")
     real = (shaders.glsl_dir() / "chunks" / "phong_shading.glsl").read_text()
-    unnormalised = None               # the real chunk without normalize(v_N), run for real
-    per_vertex = unit_length = True   # does every failing request match the mistake?
-    lines, ok = [], True
+    lines, frames, got = [], [], []
     for scene_name, extra in PHONG_SAMPLE_REQUESTS:
         scene = with_overrides(load_scene(scene_name), width=128, height=128, shading="phong", slices=12, stacks=8,
                                axes=False, marker=False, **extra)
         frame = build_frame(scene)
-        got = gl.render(frame).to_uint8()[..., :3]
+        frames.append((scene, frame))
+        got.append(gl.render(frame).to_uint8()[..., :3])
         expected = numpy_backend.render(frame).to_uint8()[..., :3]
-        if _same(agreement(got, expected)):
+        a = _agreement(got[-1], expected)
+        if _same(a):
             continue
-        ok = False
-        a = agreement(got, expected)
         x, y = a["max_at"]
         command = (f"shadelab render {scene_name} --shading phong --tessellation 12x8 --size 128x128 --no-axes "
                    f"--no-marker" + (" --shininess 32" if extra else ""))
         lines.append(f"{scene_name}: {1 - a['within1']:.2%} of the pixels differ from lighting.py per fragment; the "
-                     f"worst: pixel ({x}, {y}) of `{command}` gives {tuple(int(v) for v in got[y, x])}, expected "
+                     f"worst: pixel ({x}, {y}) of `{command}` gives {tuple(int(v) for v in got[-1][y, x])}, expected "
                      f"{tuple(int(v) for v in expected[y, x])}")
-        gouraud = numpy_backend.render(build_frame(with_overrides(scene, shading="gouraud"))).to_uint8()[..., :3]
-        per_vertex = per_vertex and _same(agreement(got, gouraud))
-        if unnormalised is None:
-            wrong = real.replace("normalize(v_N)", "v_N")
-            unnormalised = GLBackend(gl.platform, "plain", {"chunks/phong_shading.glsl": ("", wrong)})
-        unit_length = unit_length and _same(agreement(got, unnormalised.render(frame).to_uint8()[..., :3]))
-    if ok:
+    if not lines:
         return Step("samples", True, ["per-fragment lighting matches lighting.py on every pixel of a coarse sphere "
                                       f"({len(PHONG_SAMPLE_REQUESTS)} requests)"])
-    from shadelab.teach.evaluate import PHONG_SHADING_MISTAKES
-
+    models = {"per_vertex": lambda scene, frame: numpy_backend.render(
+        build_frame(with_overrides(scene, shading="gouraud"))).to_uint8()[..., :3]}
+    for mistake, edits in PHONG_SHADING_MODELS:
+        wrong = real
+        for old, new in edits:
+            wrong = wrong.replace(old, new)
+        backend = _twin(gl, "plain", {"chunks/phong_shading.glsl": (f"the {mistake} mistake", wrong)})
+        models[mistake] = lambda scene, frame, b=backend: b.render(frame).to_uint8()[..., :3]
     hints = dict(PHONG_SHADING_MISTAKES)
-    if per_vertex:
-        lines.append(f"hint: {hints['per_vertex']}")
-    if unit_length:
-        lines.append(f"hint: {hints['unnormalised_N']}")
+    for mistake, model in models.items():
+        if all(_same(_agreement(g, model(scene, frame))) for g, (scene, frame) in zip(got, frames)):
+            lines.append(f"hint: {hints[mistake]}")
     return Step("samples", False, lines)
 
 
@@ -382,19 +397,6 @@ def _reference(scene_name: str, overrides: dict) -> tuple[np.ndarray | None, str
             if path.is_file():
                 return read_rgb8(str(path)), f"reference_images/{r['name']}.png", r["name"], path
     return None, "the gl backend's exact profile, rendered now", "", None
-
-
-def _exact_twin(gl):
-    """A gl backend of the exact profile on the student's backend's own context (one context per
-    check): the programs, vertex arrays and uniform caches are its own, the framebuffers shared."""
-    import copy
-    import weakref
-
-    twin = copy.copy(gl)
-    twin.profile, twin.overrides = "exact", None
-    twin.programs, twin.uniforms = {}, {}
-    twin.draw_uniforms, twin.buffers = weakref.WeakKeyDictionary(), weakref.WeakKeyDictionary()
-    return twin
 
 
 def _agreement(a: np.ndarray, b: np.ndarray) -> dict:
@@ -441,7 +443,7 @@ def render_step(ex: Exercise, gl, report_dir: Path) -> tuple[Step, list]:
         new = gl.render(frame).to_uint8()[..., :3]
         ref, made, ref_name, ref_file = _reference(scene_name, overrides)
         if ref is None:
-            twin = twin or _exact_twin(gl)
+            twin = twin or _twin(gl, "exact", None)
             ref = twin.render(frame).to_uint8()[..., :3]
         flags = " ".join(_cli_flags(overrides))
         name = ref_name or f"{scene_name} {flags}".strip()
