@@ -1,22 +1,26 @@
-"""shadelab exercise list | start NAME [DIR] | check NAME [DIR]: write the chapter's lighting yourself.
+"""shadelab exercise list | start NAME [DIR] | check NAME [DIR] [--json]: write the chapter's lighting yourself.
 
 `start` writes DIR/NAME.glsl (DIR defaults to exercises/): the chunk glsl/chunks/NAME.glsl with
 its function bodies replaced by a stub and a TODO giving the chapter's formula. `check` splices
 the student's file in place of that chunk, then
 
-1. compiles every program that includes it on Mesa (errors in the student's own line numbers)
-   and validates it as GLSL ES 3.00 (a warning where WebGL2 would refuse it);
+1. compiles it on Mesa (GLSL 3.30) in the programs the check renders with, and as GLSL ES 3.00
+   (WebGL2, glslangValidator) in every program that includes it: code either refuses fails, with
+   the error in the student's own file and line;
 2. runs the function for real on sampled inputs (glsl/harness/, transform feedback) against
-   lighting.py and names the first failing input and, where the results match one, the classic
-   mistake (shadelab.teach.evaluate); phong_shading, a whole stage move, is sampled per pixel
-   on a coarse sphere against the NumPy rasterizer's per-fragment lighting;
+   lighting.py and names the first failing input and, where the results equal one, the classic
+   mistake (shadelab.teach.evaluate, whose lesson_data gives the same samples and rule to the
+   playground); phong_shading, a whole stage move, is sampled per pixel on a coarse sphere
+   against the NumPy rasterizer's per-fragment lighting;
 3. renders the chapter's scenes with it against the references (reference_images/, or the gl
-   backend's exact render where the set has no such request) and writes DIR/NAME-report/
-   report.html with New | Reference | Diff x16 | FLIP.
+   backend's exact profile on the same context where the set has no such request) and writes
+   DIR/NAME-report/report.html for the student (shadelab.teach.student_report): yours | the
+   chapter's | |difference|, the failing inputs, the hint.
 
-Exit 0 when everything passes, 1 when something fails, 2 for bad input (an unknown exercise, a
-missing file). A render passes at the project's bar for equal images: 99.9% of pixels within
-1/255 and none beyond 3/255 (the exact and plain profiles agree to that on these requests).
+`--json` prints the verdict as data (check_result's docstring gives its keys). Exit 0 when
+everything passes, 1 when something fails, 2 for bad input (an unknown exercise, a missing file).
+A render passes at the project's bar for equal images: 99.9% of pixels within 1/255 and none
+beyond 3/255 (the exact and plain profiles agree to that on these requests).
 """
 
 from __future__ import annotations
