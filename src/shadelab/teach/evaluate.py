@@ -580,7 +580,15 @@ def lesson_data(name: str) -> dict:
       A failing answer gets the hint of each mistake m, in list order, for which
         m.model is not null and close(got, m.model) at every i, or
         m.model is null and m.explains[i] for every i with not ok[i].
-      A passing answer gets no hint.
+      A passing answer gets no hint. (judge_data below runs this rule on these lists; tests check
+      it against judge() and `shadelab exercise check --json`'s samples.mistakes.)
+
+    Running the harness in WebGL2: assemble `harness` for GLSL ES 3.00 with the student's text in
+    place of `chunk` (the include rule of shadelab.shaders), link it with any fragment shader,
+    capture `varying` by transform feedback (RASTERIZER_DISCARD, POINTS, one vertex per input)
+    with each attribute from samples.attributes; with batch, draw each batch's inputs (they are
+    consecutive) under its uniforms. phong_shading has no harness: its mistakes (model and
+    explains null) are judged per pixel by the CLI only.
     """
     from shadelab.teach.exercises import exercise, stub
 

@@ -252,7 +252,7 @@ def compile_step(ex: Exercise, overrides: dict, gl) -> Step:
               for stage, sh in zip(shaders.STAGES, shaders.program_shaders(p, "es300", "plain", overrides))
               if label in sh.files]
     if ex.name in FUNCTION_EXERCISES:
-        stages.append((f"harness/{ex.name}.vert", "vertex",
+        stages.append(("the sample harness", "vertex",
                        shaders.assemble(f"harness/{ex.name}.vert", "vertex", "es300", "plain", overrides)))
     es300 = ES300Validation(stages)
     programs = rendered_programs(ex)
