@@ -280,8 +280,10 @@ def _depth_bits_unchanged(args: argparse.Namespace, scene: Scene) -> list[str]:
     from shadelab.frame import build_frame
     from shadelab.scene import load_scene, with_overrides
 
+    from shadelab.stability import refused
+
     own = load_scene(args.scene).depth_bits
-    if own == scene.depth_bits or scene.shadow_stencil:
+    if own == scene.depth_bits or scene.shadow_stencil or refused(scene, args.backend):
         return []
     backend = get_backend(args.backend, args.platform)
     a = backend.render(build_frame(scene)).to_uint8()
