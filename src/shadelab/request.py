@@ -279,7 +279,6 @@ def _depth_bits_unchanged(args: argparse.Namespace, scene: Scene) -> list[str]:
     from shadelab.backends import get_backend
     from shadelab.frame import build_frame
     from shadelab.scene import load_scene, with_overrides
-
     from shadelab.stability import refused
 
     own = load_scene(args.scene).depth_bits
