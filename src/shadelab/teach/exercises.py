@@ -405,6 +405,8 @@ def _reference(scene_name: str, overrides: dict) -> tuple[np.ndarray | None, str
 
 def _agreement(a: np.ndarray, b: np.ndarray) -> dict:
     """shadelab.check.agreement's figures of two (H, W, 3) uint8 images, without its histogram."""
+    if np.array_equal(a, b):
+        return {"pixels": a.shape[0] * a.shape[1], "within1": 1.0, "within2": 1.0, "max_diff": 0, "max_at": [0, 0]}
     d = (np.maximum(a, b) - np.minimum(a, b)).max(axis=-1)
     y, x = np.unravel_index(int(np.argmax(d)), d.shape)
     n = d.size
@@ -418,7 +420,10 @@ def _diff_image(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def _psnr(a: np.ndarray, b: np.ndarray) -> float | None:
-    mse = float(np.mean((a.astype(np.float64) - b.astype(np.float64)) ** 2))
+    if np.array_equal(a, b):
+        return None
+    d = a.astype(np.int32) - b.astype(np.int32)
+    mse = float(np.mean(d * d))
     return None if mse == 0 else 10.0 * np.log10(255.0 ** 2 / mse)
 
 
