@@ -102,6 +102,25 @@ def test_a_flag_changes_the_picture_or_says_why_not(render, scene, flag, words):
     new = [x for x in err.splitlines() if x not in base_err.splitlines()]
     said = any(x.startswith(("shadelab: warning:", "shadelab: error:")) for x in new)
     assert said or got != base, f"{scene} {' '.join(words)} gives the default's bytes and no warning"
+    if any(x.startswith("shadelab: warning: flag-") for x in new):     # "changes nothing" must be true
+        assert got == base, new
+
+
+COMBINATIONS = [   # (scene, flags, the warning's mode): a flag that another flag makes moot
+    ("specular", ["--no-specular", "--shininess", "10"], "flag-specular-off"),
+    ("specular", ["--no-specular", "--specular-model", "phong"], "flag-specular-off"),
+    ("specular", ["--no-lighting", "--light=1,2,3"], "flag-lighting-off"),
+    ("shadow", ["--no-lighting", "--shadow-blend"], "flag-lighting-off"),
+    ("sphere", ["--no-lighting", "--shading", "phong"], "flag-lighting-off"),
+]
+
+
+@pytest.mark.parametrize("scene,words,mode", COMBINATIONS, ids=[" ".join(c[1]) for c in COMBINATIONS])
+def test_a_flag_made_moot_by_another_says_so_and_changes_nothing(render, scene, words, mode):
+    alone, _ = render(scene, words[:1])
+    got, err = render(scene, words)
+    assert f"shadelab: warning: {mode}: " in err, err
+    assert got == alone
 
 
 def test_boolean_flags_are_tried_at_the_value_the_scene_lacks():
