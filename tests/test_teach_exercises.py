@@ -177,8 +177,7 @@ def test_json_gives_the_verdict_as_data(tmp_path, capsys):
     (tmp_path / "lambert.glsl").write_text(text)
     assert main(["exercise", "check", "lambert", str(tmp_path), "--json"]) == 1
     r = json.loads(capsys.readouterr().out)
-    dark = int((E._NL(E._lambert_samples()) < 0).sum())
-    assert r["passed"] is False and r["samples"]["mistakes"] == ["abs"] and r["samples"]["failed"] == dark
+    assert r["passed"] is False and r["samples"]["mistakes"] == ["abs"] and r["samples"]["failed"] == 40
     assert r["samples"]["first_index"] == 40 and [s["name"] for s in r["steps"]] == ["compile", "samples", "renders"]
     assert all(not x["passed"] for x in r["renders"]) and r["report"].endswith("report.html")
 
@@ -217,6 +216,14 @@ def test_bad_input_exits_2_with_one_line(tmp_path, capsys):
 def test_the_mistake_models_start_from_lighting_light0_color():
     s = E._basic_samples()
     assert np.allclose(E._per_batch(s, E.basic_model), E._expected_light0_color(s), rtol=0, atol=1e-6)
+
+
+def test_each_lambert_input_is_of_its_class():
+    s = E._lambert_samples()
+    NL = E._NL(s)
+    for label, ok in (("N.L > 0", NL > 0.02), ("N.L < 0", NL < -0.02), ("N.L = 0", NL == 0),
+                      ("N = L", np.isclose(NL, 1.0, atol=1e-6))):
+        assert ok[s.category == label].all() and (s.category == label).sum() >= 2, label
 
 
 def test_samples_cover_the_cases_the_hints_need():

@@ -166,8 +166,8 @@ def _lambert_samples() -> Samples:
     N, L = _unit(rng, 400), _unit(rng, 400)
     c = np.einsum("ij,ij->i", N, L)
     lit, dark = np.flatnonzero(c > 0.02)[:40], np.flatnonzero(c < -0.02)[:40]
-    N = np.concatenate([N[lit], N[dark], [[0, 0, 1], [0, 1, 0]], N[lit[:2]]])
-    L = np.concatenate([L[lit], L[dark], [[1, 0, 0], [0, 0, -1]], N[lit[:2]]])
+    N, L = (np.concatenate([N[lit], N[dark], [[0, 0, 1], [0, 1, 0]], N[lit[:2]]]),
+            np.concatenate([L[lit], L[dark], [[1, 0, 0], [0, 0, -1]], N[lit[:2]]]))
     cat = ["N.L > 0"] * len(lit) + ["N.L < 0"] * len(dark) + ["N.L = 0"] * 2 + ["N = L"] * 2
     N, L = _f32(N, L)
     return Samples({"N": N, "L": L}, np.array(cat))
