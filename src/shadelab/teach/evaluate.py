@@ -5,9 +5,12 @@ student's chunk spliced in place of glsl/chunks/NAME.glsl) that writes its resul
 sample to a buffer by transform feedback, on the same llvmpipe context as the renders. The
 expected values are lighting.py's, in float64, from the same float32 inputs. Where a result is
 off, the first failing input is named with its class ("N.L < 0 gives 0.37, expected 0"), and
-a hint names the classic mistake the results match: each mistake has a model (lighting.py's
-functions with the mistake made), or, where GLSL leaves the result undefined (pow(0, 0)), the
-set of inputs it shows on.
+a hint names the classic mistake the results equal: each mistake has a model (lighting.py's
+functions with the mistake made) that the results must equal on every input, or, where GLSL
+leaves the result undefined (pow(0, 0)), the set of inputs it explains, which must hold every
+failing input. An answer that is wrong in another way too gets no hint: a wrong diagnosis
+misleads more than none. `lesson_data` gives the samples, the expected values, the models and
+the rule to a port (the playground's lesson mode).
 """
 
 from __future__ import annotations
