@@ -149,3 +149,12 @@ def test_shading_blinn_names_the_specular_model_flag(capsys):
     assert main(["render", "sphere", "--shading", "blinn"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("shadelab: error: ") and "--specular-model blinn" in err[0], err
+
+
+def test_strict_counts_a_flag_that_changes_nothing(tmp_path):
+    from shadelab.cli import main
+
+    assert main(["render", "sphere", "--size", "16x16", "--shininess", "64", "-o", str(tmp_path / "a.png")]) == 0
+    assert main(["render", "sphere", "--size", "16x16", "--shininess", "64", "--strict",
+                 "-o", str(tmp_path / "b.png")]) == 3
+    assert (tmp_path / "b.png").read_bytes() == (tmp_path / "a.png").read_bytes()

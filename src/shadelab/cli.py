@@ -69,7 +69,7 @@ def cmd_render(args: argparse.Namespace) -> int:
     from shadelab.frame import build_frame
 
     scene = scene_for(args)
-    warned = warn(scene)
+    warned = warn(scene) or bool(args.flag_warnings)
     if args.sweep_angle:   # the chapter's rotating angulo, one frame per angle (shadelab.animate)
         from shadelab.animate import run_sweep
         status = run_sweep(args, scene)

@@ -261,7 +261,7 @@ def scene_for(args: argparse.Namespace, announce: bool = True) -> Scene:
         share = tessellation.BUDGET if budget is None else budget / 100.0
         scene = tessellation.apply(scene, quiet=not announce, budget=share)
     scene = with_mesh_flags(scene, args)
-    warn_flags(args, scene)
+    args.flag_warnings = warn_flags(args, scene)      # --strict counts them (cli.cmd_render)
     return scene
 
 
