@@ -76,6 +76,10 @@ MISTAKES = [
     ("basic_lighting", "flipped_V", [(BL_V, "vec3 V = local_viewer ? normalize(P) : vec3(0.0, 0.0, -1.0);")]),
     ("basic_lighting", "position_as_direction", [(BL_L, "L = normalize(light0.position.xyz);")]),
     ("basic_lighting", "alpha_one", [(BL_RET, "return clamp(vec4(I, 1.0), 0.0, 1.0);")]),
+    ("basic_lighting", "clamp_light_only", [(BL_IA, "    vec3 I = Ke + ambient(Ka.rgb, Ia_model) + clamp("),
+                                            (BL_I, BL_I.replace("+ d * (", "d * (").replace(
+                                                "highlight);", "highlight), 0.0, 1.0);")),
+                                            (BL_RET, "return vec4(I, Kd.a);")]),
 ]
 
 # (exercise, [(old, new), ...]): rewrites that compute the same function

@@ -447,7 +447,7 @@ def basic_model(P: np.ndarray, N: np.ndarray, b: Batch, clamp: bool = True, d_on
                 no_model_ambient: bool = False, no_light_ambient: bool = False, blinn_only: bool = False,
                 infinite_only: bool = False, unnormalised_L: bool = False, d_divides: bool = False,
                 flipped_L: bool = False, flipped_V: bool = False, position_as_direction: bool = False,
-                alpha_one: bool = False) -> np.ndarray:
+                alpha_one: bool = False, clamp_light_only: bool = False) -> np.ndarray:
     """chunks/basic_lighting.glsl composed from lighting.py's functions, with one mistake made
     on request (all off: lighting.light0_color, tests/test_teach_exercises.py checks it)."""
     pos = np.asarray(b.light0.position, np.float64)
@@ -473,6 +473,8 @@ def basic_model(P: np.ndarray, N: np.ndarray, b: Batch, clamp: bool = True, d_on
     inner = (0 if no_light_ambient else lighting.ambient(Ka[:3], Ia)) + Kd[:3] * Id * lighting.lambert(N, L)[:, None] \
         + Ks[:3] * Is * h[:, None]
     outer = Ke[:3] + (0 if no_model_ambient else lighting.ambient(Ka[:3], np.full(3, b.Ia_model)))
+    if clamp_light_only:                           # the light's terms clamped, the sum not
+        return np.concatenate([outer + np.clip(d[:, None] * inner, 0.0, 1.0), np.full((len(P), 1), Kd[3])], axis=1)
     I = d[:, None] * (outer + inner) if d_on_all else outer + d[:, None] * inner
     rgba = np.concatenate([I, np.full((len(P), 1), 1.0 if alpha_one else Kd[3])], axis=1)
     return np.clip(rgba, 0.0, 1.0) if clamp else rgba
@@ -505,7 +507,10 @@ BASIC_LIGHTING = ExerciseSamples(
      Mistake("position_as_direction", "a positional light (w != 0) is a point, not a direction: L = "
              "normalize(light0.position.xyz / light0.position.w - P), which changes over the surface",
              _mistake(position_as_direction=True)),
-     Mistake("alpha_one", "the lit alpha is Kd.a, the diffuse coefficient's alpha, not 1", _mistake(alpha_one=True))))
+     Mistake("alpha_one", "the lit alpha is Kd.a, the diffuse coefficient's alpha, not 1", _mistake(alpha_one=True)),
+     Mistake("clamp_light_only", "the clamp is in the wrong place: clamping the light's terms d (...) leaves the sum "
+             "with Ke and Ka Ia_model above 1; clamp the whole I, clamp(vec4(I, Kd.a), 0.0, 1.0)",
+             _mistake(clamp_light_only=True))))
 
 
 FUNCTIONS = {e.name: e for e in (LAMBERT, DISTANCE_FACTOR, _specular("blinn"), _specular("phong"), BASIC_LIGHTING)}
