@@ -53,6 +53,8 @@ MISTAKES = [
     ("specular_blinn", "unnormalised_H", [(H, "vec3 H = L + V;")]),
     ("specular_blinn", "flipped_V", [(H, "vec3 H = normalize(L - V);")]),
     ("specular_blinn", "phong", [(H, "vec3 H = reflect(-L, N);"), (NDOTH, "float NdotH = max(dot(H, V), 0.0);")]),
+    ("specular_blinn", "flipped_L", [(GUARD, "    if (dot(N, -L) <= 0.0)\n        return 0.0;\n"),
+                                     (H, "vec3 H = normalize(V - L);")]),
     ("specular_blinn", "swapped_pow", [(POW_B, "return n == 0.0 ? 1.0 : pow(n, NdotH);")]),
     ("specular_blinn", "pow00", [(POW_B, "return pow(NdotH, n);")]),
     ("specular_blinn", "pow_negative", [(NDOTH, "float NdotH = dot(N, H);")]),
@@ -60,6 +62,8 @@ MISTAKES = [
     ("specular_phong", "reflect_sign", [(R, "vec3 R = reflect(L, N);")]),
     ("specular_phong", "reflect_sign", [(RDOTV, "float RdotV = max(dot(R, -V), 0.0);")]),
     ("specular_phong", "blinn", [(R, "vec3 R = normalize(L + V);"), (RDOTV, "float RdotV = max(dot(N, R), 0.0);")]),
+    ("specular_phong", "flipped_L", [(GUARD, "    vec3 toLight = -L;\n    if (dot(N, toLight) <= 0.0)\n"
+                                             "        return 0.0;\n"), (R, "vec3 R = reflect(-toLight, N);")]),
     ("specular_phong", "swapped_pow", [(POW_P, "return n == 0.0 ? 1.0 : pow(n, RdotV);")]),
     ("specular_phong", "pow00", [(POW_P, "return pow(RdotV, n);")]),
     ("specular_phong", "pow_negative", [(RDOTV, "float RdotV = dot(R, V);")]),

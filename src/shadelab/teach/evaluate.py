@@ -341,6 +341,11 @@ def _specular(kind: str) -> ExerciseSamples:
             "blinn", "Blinn's N.H instead of Phong's R.V: this chunk is Phong's reflection vector, R = 2 (N.L) N - L",
             lambda s: lighting.specular_blinn(*args(s))))
     mistakes.append(Mistake(
+        "flipped_L", "L is taken from the light to the point: L is the unit vector from the surface towards the "
+        "light, so the lit side is N.L > 0" + (" and H = (L + V) / |L + V|" if kind == "blinn" else
+                                                " and R = 2 (N.L) N - L"),
+        lambda s: fn(s.inputs["N"], -s.inputs["L"], s.inputs["V"], s.inputs["n"][:, 0])))
+    mistakes.append(Mistake(
         "swapped_pow", f"pow(n, {cos_name}): pow(x, y) is x^y, so the highlight is pow({cos_name}, n)", swapped_pow))
     mistakes.append(Mistake(
         "pow00",
