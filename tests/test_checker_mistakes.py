@@ -55,6 +55,8 @@ MISTAKES = [
     ("specular_blinn", "phong", [(H, "vec3 H = reflect(-L, N);"), (NDOTH, "float NdotH = max(dot(H, V), 0.0);")]),
     ("specular_blinn", "flipped_L", [(GUARD, "    if (dot(N, -L) <= 0.0)\n        return 0.0;\n"),
                                      (H, "vec3 H = normalize(V - L);")]),
+    ("specular_blinn", "flipped_N", [(GUARD, "    vec3 Nin = -N;\n    if (dot(Nin, L) <= 0.0)\n        return 0.0;\n"),
+                                     (NDOTH, "float NdotH = max(dot(Nin, H), 0.0);")]),
     ("specular_blinn", "swapped_pow", [(POW_B, "return n == 0.0 ? 1.0 : pow(n, NdotH);")]),
     ("specular_blinn", "pow00", [(POW_B, "return pow(NdotH, n);")]),
     ("specular_blinn", "pow_negative", [(NDOTH, "float NdotH = dot(N, H);")]),
@@ -64,6 +66,8 @@ MISTAKES = [
     ("specular_phong", "blinn", [(R, "vec3 R = normalize(L + V);"), (RDOTV, "float RdotV = max(dot(N, R), 0.0);")]),
     ("specular_phong", "flipped_L", [(GUARD, "    vec3 toLight = -L;\n    if (dot(N, toLight) <= 0.0)\n"
                                              "        return 0.0;\n"), (R, "vec3 R = reflect(-toLight, N);")]),
+    ("specular_phong", "flipped_N", [(GUARD, "    if (dot(-N, L) <= 0.0)\n        return 0.0;\n"),
+                                     (R, "vec3 R = reflect(-L, -N);")]),
     ("specular_phong", "swapped_pow", [(POW_P, "return n == 0.0 ? 1.0 : pow(n, RdotV);")]),
     ("specular_phong", "pow00", [(POW_P, "return pow(RdotV, n);")]),
     ("specular_phong", "pow_negative", [(RDOTV, "float RdotV = dot(R, V);")]),

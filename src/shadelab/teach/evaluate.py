@@ -346,6 +346,9 @@ def _specular(kind: str) -> ExerciseSamples:
                                                 " and R = 2 (N.L) N - L"),
         lambda s: fn(s.inputs["N"], -s.inputs["L"], s.inputs["V"], s.inputs["n"][:, 0])))
     mistakes.append(Mistake(
+        "flipped_N", "N points into the surface: N is the outward unit normal, so the lit side is N.L > 0",
+        lambda s: fn(-s.inputs["N"], s.inputs["L"], s.inputs["V"], s.inputs["n"][:, 0])))
+    mistakes.append(Mistake(
         "swapped_pow", f"pow(n, {cos_name}): pow(x, y) is x^y, so the highlight is pow({cos_name}, n)", swapped_pow))
     mistakes.append(Mistake(
         "pow00",
