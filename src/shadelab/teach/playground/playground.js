@@ -576,11 +576,216 @@ const State = {
 };
 
 // ============================================================================================
-// 7. The page: canvas, views (Gouraud | Phong | |difference| x16), chunk editor, compile log
+// 7. The pixel inspector: the chapter's equations again, in JavaScript and float32 (Math.fround
+//    after every operation, as a GPU's float32 ALU), from the same frame data the draws used:
+//    which triangle GL rasterised at the pixel, its perspective-correct barycentric weights, and
+//    light0_color (chunks/basic_lighting.glsl, the plain profile) at the vertices (Gouraud, 5.3)
+//    or at the pixel with the interpolated normal (Phong, 5.4)
 // ============================================================================================
+
+const V3 = {
+  of: a => [F(a[0]), F(a[1]), F(a[2])],
+  add: (a, b) => [F(a[0] + b[0]), F(a[1] + b[1]), F(a[2] + b[2])],
+  sub: (a, b) => [F(a[0] - b[0]), F(a[1] - b[1]), F(a[2] - b[2])],
+  mul: (a, b) => [F(a[0] * b[0]), F(a[1] * b[1]), F(a[2] * b[2])],
+  scale: (a, s) => [F(a[0] * s), F(a[1] * s), F(a[2] * s)],
+  dot: (a, b) => F(F(F(a[0] * b[0]) + F(a[1] * b[1])) + F(a[2] * b[2])),
+  length: a => F(Math.sqrt(V3.dot(a, a))),
+  normalize: a => V3.scale(a, F(1 / F(Math.sqrt(V3.dot(a, a))))),     // GLSL: v * inversesqrt(dot(v, v))
+  neg: a => [-a[0], -a[1], -a[2]],
+};
+
+function mat4Vec(m, v) {           // GLSL m * v for [row][col] m, float32
+  const out = [0, 0, 0, 0];
+  for (let r = 0; r < 4; r++)
+    out[r] = F(F(F(F(m[r * 4] * v[0]) + F(m[r * 4 + 1] * v[1])) + F(m[r * 4 + 2] * v[2])) + F(m[r * 4 + 3] * v[3]));
+  return out;
+}
+function mat3Vec(m, v) {
+  return [0, 1, 2].map(r => F(F(F(m[r * 3] * v[0]) + F(m[r * 3 + 1] * v[1])) + F(m[r * 3 + 2] * v[2])));
+}
+
+// light0_color(P, N) of chunks/basic_lighting.glsl, every term kept for the read-out
+function light0Color(u, P, N) {
+  const pos = u["light0.position"];
+  let L, d = F(1), dist = null;
+  if (pos[3] !== 0) {
+    const VP = V3.sub([0, 1, 2].map(i => F(pos[i] / pos[3])), P);
+    L = V3.normalize(VP);
+    dist = V3.length(VP);
+    const k = u["light0.k"];
+    d = F(1 / F(F(k[0] + F(k[1] * dist)) + F(F(k[2] * dist) * dist)));
+  } else L = V3.normalize(V3.of(pos));
+  const V = u.local_viewer ? V3.normalize(V3.neg(P)) : [0, 0, 1];
+  const NdotL = V3.dot(N, L), n = F(u.n), lambert = Math.max(NdotL, 0);
+  const H = V3.normalize(V3.add(L, V));
+  const R = V3.sub(V3.scale(N, F(2 * NdotL)), L);                   // reflect(-L, N) = 2 (N.L) N - L
+  const phong = u.specular_model === 1;
+  const cosine = phong ? V3.dot(R, V) : V3.dot(N, H);
+  const highlight = NdotL <= 0 ? 0 : n === 0 ? 1 : F(Math.pow(Math.max(cosine, 0), n));
+  const Ka = V3.of(u.Ka), Kd = V3.of(u.Kd);
+  const ambient = V3.add(V3.add(V3.of(u.Ke), V3.mul(Ka, V3.of(u.Ia_model))), V3.scale(V3.mul(Ka, V3.of(u["light0.Ia"])), d));
+  const diffuse = V3.scale(V3.scale(V3.mul(Kd, V3.of(u["light0.Id"])), lambert), d);
+  const specular = V3.scale(V3.scale(V3.mul(V3.of(u.Ks), V3.of(u["light0.Is"])), highlight), d);
+  const raw = V3.add(V3.add(ambient, diffuse), specular);
+  const I = raw.map(x => Math.min(Math.max(x, 0), 1)).concat([Math.min(Math.max(u.Kd[3], 0), 1)]);
+  return {P, N, L, V, H, R, NdotL, cosine, cosineName: phong ? "R.V" : "N.H", highlight, n, d, dist,
+          ambient, diffuse, specular, I};
+}
+
+const Inspector = {
+  // the clip-space vertices of a draw, once per frame
+  clip(frame, d) {
+    frame.clipCache = frame.clipCache || new Map();
+    if (!frame.clipCache.has(d)) {
+      const p = d.mesh.positions, out = new Float64Array(p.length / 3 * 4);
+      for (let i = 0; i < p.length / 3; i++) out.set(mat4Vec(d.mvp, [p[3 * i], p[3 * i + 1], p[3 * i + 2], 1]), 4 * i);
+      frame.clipCache.set(d, out);
+    }
+    return frame.clipCache.get(d);
+  },
+
+  // the triangle GL shows at pixel (x, y) (top row 0), by its depth test (LEQUAL, draws in order):
+  // for the sample point's NDC (px, py), the clip-space weights b solve
+  //   sum b_i (x_i - px w_i) = 0, sum b_i (y_i - py w_i) = 0, sum b_i = 1,
+  // which are the perspective-correct weights GL interpolates with (GL ES 3.0 section 3.6.1);
+  // the pixel is inside where every b_i >= 0 and inside the near and far planes
+  hit(frame, x, y) {
+    const W = frame.width, Hh = frame.height;
+    const px = (x + 0.5) / W * 2 - 1, py = (Hh - 1 - y + 0.5) / Hh * 2 - 1;
+    let best = null, depth = 1;
+    for (const d of frame.draws) {
+      if (d.mesh.primitive !== "triangles") continue;
+      const c = this.clip(frame, d), T = d.mesh.indices;
+      let near = null;
+      for (let t = 0; t < T.length; t += 3) {
+        const i = [T[t], T[t + 1], T[t + 2]];
+        const a = i.map(k => c[4 * k] - px * c[4 * k + 3]), b = i.map(k => c[4 * k + 1] - py * c[4 * k + 3]);
+        // b0 a0 + b1 a1 + b2 a2 = 0 and the same with b, sum = 1: Cramer on the 2x2 after b2 = 1 - b0 - b1
+        const m00 = a[0] - a[2], m01 = a[1] - a[2], m10 = b[0] - b[2], m11 = b[1] - b[2];
+        const det = m00 * m11 - m01 * m10;
+        if (det === 0) continue;
+        const w0 = (-a[2] * m11 + b[2] * m01) / det, w1 = (-m00 * b[2] + m10 * a[2]) / det, w2 = 1 - w0 - w1;
+        if (w0 < 0 || w1 < 0 || w2 < 0) continue;
+        const w = [w0, w1, w2];
+        const cw = w.reduce((s, v, j) => s + v * c[4 * i[j] + 3], 0);
+        const cz = w.reduce((s, v, j) => s + v * c[4 * i[j] + 2], 0);
+        if (cw <= 0 || cz < -cw || cz > cw) continue;
+        const z = (cz / cw) * 0.5 + 0.5;
+        if (!near || z <= near.z) near = {z, tri: i, weights: w, t: t / 3};
+      }
+      if (near && near.z <= depth) { depth = near.z; best = Object.assign(near, {draw: d}); }
+    }
+    return best;
+  },
+
+  // everything the read-out shows at pixel (x, y)
+  at(frame, x, y, profile = "plain") {
+    const h = this.hit(frame, x, y);
+    if (!h) return {x, y, hit: false, I: frame.clear.slice(0, 3), what: "the clear colour"};
+    const d = h.draw, u = uniformValues(frame, d, "plain"), out = {x, y, hit: true, draw: d.name, program: d.program,
+      triangle: h.t, vertices: h.tri, weights: h.weights, profile};
+    if (!d.lit) return Object.assign(out, {I: Array.from(d.color.slice(0, 3)), what: "unlit: its colour"});
+    const pos = d.mesh.positions, nor = d.mesh.normals;
+    const vertex = k => {
+      const P = mat4Vec(d.modelview, [pos[3 * k], pos[3 * k + 1], pos[3 * k + 2], 1]).slice(0, 3);
+      const n0 = d.current_normal ? Array.from(d.current_normal) : [nor[3 * k], nor[3 * k + 1], nor[3 * k + 2]];
+      return {P, N: mat3Vec(d.normal_matrix, n0)};
+    };
+    const vs = h.tri.map(vertex), w = h.weights.map(F);
+    const mix = get => [0, 1, 2].map(c => F(F(F(w[0] * get(0)[c]) + F(w[1] * get(1)[c])) + F(w[2] * get(2)[c])));
+    const P = mix(j => vs[j].P), Nraw = mix(j => vs[j].N);
+    if (d.program === "phong") {
+      const N = V3.normalize(Nraw), lit = light0Color(u, P, N);
+      return Object.assign(out, lit, {Ninterpolated: Nraw, Nlength: V3.length(Nraw), what: "Phong: lit at the pixel"});
+    }
+    const lits = vs.map(v => light0Color(u, v.P, v.N));
+    if (d.program === "flat") {       // GL's provoking vertex: the last of the triangle
+      return Object.assign(out, lits[2], {vertexLights: lits, what: "flat: the last vertex's intensity"});
+    }
+    const I = mix(j => lits[j].I).concat([lits[0].I[3]]);
+    const shown = light0Color(u, P, V3.normalize(Nraw));   // the vectors drawn at the pixel itself
+    return Object.assign(out, {P, N: shown.N, L: shown.L, V: shown.V, H: shown.H, R: shown.R,
+      cosineName: shown.cosineName, n: shown.n, vertexLights: lits, I,
+      ambient: mix(j => lits[j].ambient), diffuse: mix(j => lits[j].diffuse), specular: mix(j => lits[j].specular),
+      NdotL: lits.reduce((s, l, j) => s + w[j] * l.NdotL, 0), cosine: lits.reduce((s, l, j) => s + w[j] * l.cosine, 0),
+      highlight: lits.reduce((s, l, j) => s + w[j] * l.highlight, 0), d: lits.reduce((s, l, j) => s + w[j] * l.d, 0),
+      what: "Gouraud: lit at the three vertices, mixed by the weights"});
+  },
+
+  // N, L, V, H, R as arrows from the point, projected as GL projects (eye space -> window)
+  arrows(frame, r) {
+    const project = p => {
+      const c = mat4Vec(frame.projection, [p[0], p[1], p[2], 1]);
+      return [(c[0] / c[3] * 0.5 + 0.5) * frame.width, (0.5 - c[1] / c[3] * 0.5) * frame.height];
+    };
+    const from = project(r.P), len = 0.6;
+    return ARROW_KEYS.map(([key, colour]) => ({key, colour, from,
+      to: project(V3.add(r.P, V3.scale(r[key], len)))}));
+  },
+};
+const ARROW_KEYS = [["N", "#ffe14d"], ["L", "#ff8c1a"], ["V", "#4dd2ff"], ["H", "#ff4df0"], ["R", "#66ff66"]];
+
+// ============================================================================================
+// 8. Lessons (?lesson=NAME): an exercise's stub in the editor and the sampled-input check of
+//    `shadelab exercise check` in the page (DATA.lessons: written out of shadelab.teach.evaluate)
+// ============================================================================================
+
+const Lessons = {
+  init(app, name) {
+    const sel = app.$("lesson"), lessons = DATA.lessons || {};
+    for (const [key, l] of Object.entries(lessons)) {
+      const o = document.createElement("option");
+      o.value = key;
+      o.textContent = `${l.equation} ${key}: ${l.summary}`;
+      sel.appendChild(o);
+    }
+    sel.addEventListener("change", () => {
+      const q = new URLSearchParams(location.search);
+      if (sel.value) q.set("lesson", sel.value); else q.delete("lesson");
+      location.search = q.toString();
+    });
+    if (!name) return;
+    if (!(name in lessons)) throw new Error(`lesson=${name}: one of ${Object.keys(lessons).join(", ")}`);
+    sel.value = name;
+  },
+  pair(app) { return [["a", "gouraud", null], ["b", "phong", null]]; },
+  query() { return App.lesson ? "&lesson=" + encodeURIComponent(App.lesson.name) : ""; },
+  changed(app) {},
+};
+
+// ============================================================================================
+// 9. The page: canvas and its inspector, the error banner, lessons, the chunk editor, the views
+// ============================================================================================
+
+const STORE = "shadelab-playground:";
+const STUDENT_DIRS = /^chunks\//;          // what the chunk menu lists unless "show all"
+const ERROR_LINE = /^(ERROR|WARNING): (.+?):(\d+): (.*)$/;
+
+function uniqueErrors(results) {   // one entry per distinct message, with the programs and stages it came from
+  const byText = new Map();
+  for (const r of results) {
+    if (r.ok) continue;
+    for (const raw of r.log.split("\n")) {
+      let line = raw.trim(), stage = "";
+      const s = /^(vertex|fragment|link): (.*)$/.exec(line);
+      if (s) { stage = s[1]; line = s[2].trim(); }
+      if (!line || /compilation errors?\.\s+No code generated/i.test(line)) continue;
+      const m = ERROR_LINE.exec(line);
+      const e = byText.get(line) || {text: line, file: m ? m[2].replace(/ \(edited\)$/, "") : null,
+                                     line: m ? Number(m[3]) : null, message: m ? m[4] : line, where: []};
+      e.where.push(r.program + (stage ? " " + stage : ""));
+      byText.set(line, e);
+    }
+  }
+  return [...byText.values()];
+}
 
 const App = {
   overrides: {},
+  lesson: null,
+  errors: [],
+  timing: {},
   init() {
     const $ = id => document.getElementById(id);
     this.$ = $;
@@ -588,8 +793,11 @@ const App = {
     try { this.state = State.fromURL(location.search); }
     catch (e) { urlError = "URL: " + e.message; this.state = State.fromScene("sphere"); this.state.bare = false; }
     document.body.classList.toggle("bare", this.state.bare);
-    const canvas = $("canvas");
-    this.renderer = Renderer.create(canvas);
+    this.renderer = Renderer.create($("canvas"));
+    if (!this.state.bare) {                  // a bare page is a render request: no stored edits
+      this.overrides = this.stored();
+      Lessons.init(this, new URLSearchParams(location.search).get("lesson"));
+    }
     this.build();
     if (urlError) { $("log").textContent = urlError + "\n" + $("log").textContent; $("log").classList.add("error"); }
     if (!this.state.bare) this.controls();
@@ -597,9 +805,27 @@ const App = {
     document.body.dataset.ready = "yes";
   },
 
+  stored() {
+    try { return JSON.parse(localStorage.getItem(STORE + "edits") || "{}"); } catch (e) { return {}; }
+  },
+  store() {
+    if (this.state.bare) return;
+    const keep = Object.assign({}, this.overrides);
+    if (this.lesson) delete keep[this.lesson.chunk];
+    try {
+      localStorage.setItem(STORE + "edits", JSON.stringify(keep));
+      if (this.lesson) {
+        const text = this.overrides[this.lesson.chunk];
+        if (text === undefined || text === this.lesson.stub) localStorage.removeItem(STORE + "lesson:" + this.lesson.name);
+        else localStorage.setItem(STORE + "lesson:" + this.lesson.name, text);
+      }
+    } catch (e) { /* storage off (a private window): edits last until reload */ }
+  },
+
   build() {     // compile every program; keep the last good set when an edit breaks one
     const c = this.renderer.compile(this.state.profile, this.overrides);
     const log = this.$("log");
+    this.errors = c.ok ? [] : uniqueErrors(c.results);
     if (c.ok) {
       this.renderer.use(c.built);
       log.textContent = `compiled ${c.results.length} programs as GLSL ES 3.00 (${this.state.profile} profile)`;
@@ -609,43 +835,188 @@ const App = {
       log.textContent = c.results.filter(r => !r.ok).map(r => `${r.program}: ${r.log}`).join("\n");
       log.classList.add("error");
     }
+    if (!this.state.bare) { this.banner(); this.gutter(); }
     return c;
   },
 
-  draw() {
-    const st = this.state, canvas = this.$("canvas");
+  banner() {    // above the canvas: each distinct error once, a click takes the editor to its line
+    const b = this.$("banner"), stale = this.errors.length > 0 && Object.keys(this.renderer.programs).length > 0;
+    this.$("picture").classList.toggle("stale", stale);
+    b.hidden = !this.errors.length;
+    b.textContent = "";
+    if (!this.errors.length) return;
+    const head = document.createElement("b");
+    head.textContent = `${this.errors.length === 1 ? "1 error" : this.errors.length + " errors"}: not compiled` +
+      (stale ? "; the picture below is the last one that compiled" : "");
+    b.appendChild(head);
+    for (const e of this.errors) {
+      const row = document.createElement("div");
+      row.className = "error";
+      const a = document.createElement(e.file ? "a" : "span");
+      a.textContent = e.file ? `${e.file}:${e.line}` : "";
+      if (e.file) a.addEventListener("click", () => this.goto(e.file, e.line));
+      row.appendChild(a);
+      row.appendChild(document.createTextNode((e.file ? ": " : "") + e.message +
+        (e.where.length > 1 ? `  (${e.where.length} programs and stages)` : `  (${e.where[0]})`)));
+      b.appendChild(row);
+    }
+  },
+
+  goto(file, line) {
+    const $ = this.$;
+    if ($("chunk").value !== file) {
+      if (![...$("chunk").options].some(o => o.value === file)) { $("show-all").checked = true; this.menu(); }
+      $("chunk").value = file;
+      this.load();
+    }
+    const ed = $("editor"), lines = ed.value.split("\n");
+    const start = lines.slice(0, line - 1).reduce((s, l) => s + l.length + 1, 0);
+    ed.focus();
+    ed.setSelectionRange(start, start + (lines[line - 1] || "").length);
+    ed.scrollTop = Math.max(0, (line - 5) * 16);
+    this.gutter();
+  },
+
+  gutter() {    // the line numbers, the error lines of the file shown marked
+    const $ = this.$, ed = $("editor"), g = $("gutter");
+    if (!ed) return;
+    const count = ed.value.split("\n").length, file = $("chunk").value;
+    const bad = new Set(this.errors.filter(e => e.file === file).map(e => e.line));
+    g.innerHTML = "";
+    for (let k = 1; k <= count; k++) {
+      const s = document.createElement("span");
+      s.textContent = k;
+      if (bad.has(k)) { s.className = "err"; s.title = this.errors.filter(e => e.file === file && e.line === k).map(e => e.message).join("\n"); }
+      g.appendChild(s);
+      g.appendChild(document.createTextNode("\n"));
+    }
+    g.scrollTop = ed.scrollTop;
+    g.style.height = ed.clientHeight + "px";
+  },
+
+  draw(views = true) {
+    const t0 = performance.now(), st = this.state, canvas = this.$("canvas");
     const [w, h] = st.size;
     if (canvas.width !== w || canvas.height !== h) { canvas.width = w; canvas.height = h; }
     canvas.style.width = w + "px"; canvas.style.height = h + "px";
     if (!Object.keys(this.renderer.programs).length) return;
     this.frame = buildFrame(State.scene(st));
+    const t1 = performance.now();
     this.renderer.render(this.frame, st.profile, null);
+    const t2 = performance.now();
+    this.timing = {frame: t1 - t0, render: t2 - t1};
     if (!st.bare) {
       this.$("command").textContent = State.command(st);
-      history.replaceState(null, "", State.toURL(st));
-      this.views();
+      this.specularControls();
+      this.inspect(this.picked);
+      clearTimeout(this.urlTimer);          // the URL and the views follow when the slider rests
+      this.urlTimer = setTimeout(() => history.replaceState(null, "", State.toURL(this.state) + Lessons.query()), 150);
+      clearTimeout(this.viewTimer);
+      if (views === true) this.views();
+      else this.viewTimer = setTimeout(() => this.views(), 150);
     }
   },
 
-  views() {     // Gouraud | Phong | |difference| x 16 of the same request, side by side
+  specularControls() {   // a demo that sets no specular material (Ks = 0) has no highlight to tune
+    const s = SCENES[this.state.scene], none = s.material_specular.slice(0, 3).every(v => v === 0);
+    const why = `the ${this.state.scene} demo sets no specular material (Ks = 0, 0, 0): there is no highlight ` +
+                "to change here; the third demo, specular, has one";
+    for (const id of ["brillo", "especular", "specular-model"]) {
+      this.$(id).disabled = none;
+      const label = this.$(id + "-label");
+      label.classList.toggle("disabled", none);
+      label.title = none ? why : "";
+    }
+  },
+
+  views() {     // two renders side by side, |difference| x 16, and a split view with a slider
     const st = this.state, r = this.renderer, [w, h] = st.size, images = {};
-    for (const shading of ["gouraud", "phong"]) {
+    const pair = Lessons.pair(this);
+    for (const [key, shading, built] of pair) {
       const frame = buildFrame(State.scene(st, shading));
+      const keep = r.programs;
+      if (built) r.programs = built;
       r.render(frame, st.profile, r.target(w, h));
-      images[shading] = r.read(frame);
+      r.programs = keep;
+      images[key] = r.read(frame);
     }
     const diff = new Uint8ClampedArray(w * h * 4);
     for (let i = 0; i < diff.length; i += 4) {
-      for (let c = 0; c < 3; c++) diff[i + c] = Math.abs(images.gouraud[i + c] - images.phong[i + c]) * 16;
+      for (let c = 0; c < 3; c++) diff[i + c] = Math.abs(images.a[i + c] - images.b[i + c]) * 16;
       diff[i + 3] = 255;
     }
     images.difference = diff;
-    for (const v of ["gouraud", "phong", "difference"]) {
+    this.images = images;
+    for (const v of ["a", "b", "difference"]) {
       const c = this.$("view-" + v);
       c.width = w; c.height = h;
       c.getContext("2d").putImageData(new ImageData(images[v], w, h), 0, 0);
     }
+    this.split();
     r.gl.bindFramebuffer(r.gl.FRAMEBUFFER, null);
+  },
+
+  split() {     // the first image left of the slider, the second right of it
+    if (!this.images) return;
+    const [w, h] = this.state.size, c = this.$("view-split"), k = Math.round(Number(this.$("split").value) / 100 * w);
+    c.width = w; c.height = h;
+    const px = new Uint8ClampedArray(this.images.b);
+    for (let y = 0; y < h; y++) px.set(this.images.a.subarray(y * w * 4, (y * w + k) * 4), y * w * 4);
+    for (let y = 0; y < h && k > 0 && k < w; y++) px.set([255, 255, 255, 255], (y * w + k) * 4);
+    c.getContext("2d").putImageData(new ImageData(px, w, h), 0, 0);
+  },
+
+  inspect(p) {  // the read-out and the arrows at the picked pixel, from the frame just drawn
+    const o = this.$("overlay"), [w, h] = this.state.size;
+    if (o.width !== w || o.height !== h) { o.width = w; o.height = h; }
+    const g = o.getContext("2d");
+    g.clearRect(0, 0, w, h);
+    if (!p || !this.frame) return null;
+    const r = Inspector.at(this.frame, p[0], p[1], this.state.profile);
+    this.$("inspector").innerHTML = inspectorHTML(r, this.state.profile);
+    g.strokeStyle = "#fff"; g.lineWidth = 1;
+    g.strokeRect(p[0] - 3.5, p[1] - 3.5, 8, 8);
+    if (r.hit && r.N) for (const a of Inspector.arrows(this.frame, r)) drawArrow(g, a);
+    return r;
+  },
+
+  load() {
+    const $ = this.$, f = $("chunk").value;
+    $("editor").value = this.overrides[f] ?? (this.lesson && f === this.lesson.chunk ? this.lesson.stub : GLSL[f]);
+    this.gutter();
+  },
+
+  menu() {      // the chunks a student reads; the rest (preludes, harnesses, dialects, exact/) behind "show all"
+    const $ = this.$, sel = $("chunk"), was = sel.value, all = $("show-all").checked;
+    sel.innerHTML = "";
+    const groups = {};
+    for (const path of Object.keys(GLSL).sort()) {
+      const student = STUDENT_DIRS.test(path);
+      if (!student && !all) continue;
+      const dir = student ? "chunks: the chapter's equations" : path.includes("/") ? path.split("/")[0] + "/" : "programs";
+      if (!groups[dir]) { groups[dir] = document.createElement("optgroup"); groups[dir].label = dir; }
+      const o = document.createElement("option");
+      o.value = path;
+      o.textContent = path + (path in this.overrides ? " (edited)" : "");
+      groups[dir].appendChild(o);
+    }
+    for (const g of Object.values(groups)) sel.appendChild(g);
+    sel.value = [...sel.options].some(o => o.value === was) ? was : "chunks/basic_lighting.glsl";
+  },
+
+  edited() {    // the editor's text becomes the file's override (none where it is the file itself)
+    const $ = this.$, f = $("chunk").value, text = $("editor").value;
+    const base = this.lesson && f === this.lesson.chunk ? null : GLSL[f];
+    if (text === base) delete this.overrides[f]; else this.overrides[f] = text;
+    this.store();
+    const opt = [...$("chunk").options].find(o => o.value === f);
+    if (opt) opt.textContent = f + (f in this.overrides ? " (edited)" : "");
+  },
+
+  recompile() {
+    this.edited();
+    if (this.build().ok) this.draw();
+    Lessons.changed(this);
   },
 
   controls() {
@@ -653,56 +1024,68 @@ const App = {
     const bind = (id, get, set, event = "input") => {
       const el = $(id);
       set(el);
-      el.addEventListener(event, () => { get(el); this.draw(); });
+      el.addEventListener(event, () => { get(el); this.draw(event !== "input"); });
     };
     const sceneSel = $("scene");
     sceneSel.value = st.scene;
     sceneSel.addEventListener("change", () => {
       const keep = {size: this.state.size, profile: this.state.profile};
       this.state = Object.assign(State.fromScene(sceneSel.value), keep, {bare: false});
+      this.picked = null;
       this.sync();
       this.draw();
     });
-    ["x", "y", "z"].forEach((axis, i) => bind("light-" + axis, el => { st.light[i] = Number(el.value); this.sync(); },
+    ["x", "y", "z"].forEach((axis, i) => bind("light-" + axis, el => { this.state.light[i] = Number(el.value); this.sync(); },
                                                el => { el.value = st.light[i]; }));
-    bind("light-w", el => { st.light[3] = Number(el.value); }, el => { el.value = String(st.light[3]); }, "change");
-    bind("brillo", el => { st.brillo = Number(el.value); this.sync(); }, el => { el.value = st.brillo; });
-    bind("especular", el => { st.especular = el.checked; }, el => { el.checked = st.especular; }, "change");
-    bind("lighting", el => { st.lighting = el.checked; }, el => { el.checked = st.lighting; }, "change");
-    bind("shading", el => { st.shading = el.value; }, el => { el.value = st.shading; }, "change");
-    bind("specular-model", el => { st.specular_model = el.value; }, el => { el.value = st.specular_model; }, "change");
-    bind("angle", el => { st.angle = Number(el.value); this.sync(); }, el => { el.value = st.angle; });
+    bind("light-w", el => { this.state.light[3] = Number(el.value); }, el => { el.value = String(st.light[3]); }, "change");
+    bind("brillo", el => { this.state.brillo = Number(el.value); this.sync(); }, el => { el.value = st.brillo; });
+    bind("especular", el => { this.state.especular = el.checked; }, el => { el.checked = st.especular; }, "change");
+    bind("lighting", el => { this.state.lighting = el.checked; }, el => { el.checked = st.lighting; }, "change");
+    bind("shading", el => { this.state.shading = el.value; }, el => { el.value = st.shading; }, "change");
+    bind("specular-model", el => { this.state.specular_model = el.value; }, el => { el.value = st.specular_model; }, "change");
+    bind("angle", el => { this.state.angle = Number(el.value); this.sync(); }, el => { el.value = st.angle; });
     bind("tessellation", el => {
       const m = /^(\d+)(?:x(\d+))?$/.exec(el.value.trim());
       const t = m && [+m[1], +(m[2] || m[1])];
-      if (t && t[0] >= 3 && t[1] >= 2 && t[0] <= 1024 && t[1] <= 1024) st.tessellation = t;
+      if (t && t[0] >= 3 && t[1] >= 2 && t[0] <= 1024 && t[1] <= 1024) this.state.tessellation = t;
     }, el => { el.value = st.tessellation.join("x"); }, "change");
-    bind("axes", el => { st.axes = el.checked; }, el => { el.checked = st.axes; }, "change");
-    bind("marker", el => { st.marker = el.checked; }, el => { el.checked = st.marker; }, "change");
+    bind("axes", el => { this.state.axes = el.checked; }, el => { el.checked = st.axes; }, "change");
+    bind("marker", el => { this.state.marker = el.checked; }, el => { el.checked = st.marker; }, "change");
     bind("size", el => {
       const m = /^(\d+)x(\d+)$/.exec(el.value.trim());
-      if (m && +m[1] >= 1 && +m[2] >= 1 && +m[1] <= 4096 && +m[2] <= 4096) st.size = [+m[1], +m[2]];
+      if (m && +m[1] >= 1 && +m[2] >= 1 && +m[1] <= 4096 && +m[2] <= 4096) { this.state.size = [+m[1], +m[2]]; this.picked = null; }
     }, el => { el.value = st.size.join("x"); }, "change");
-    bind("profile", el => { st.profile = el.value; this.build(); }, el => { el.value = st.profile; }, "change");
-    // the chunk editor
-    const files = $("chunk");
-    for (const path of Object.keys(GLSL).sort()) {
-      const o = document.createElement("option");
-      o.value = o.textContent = path;
-      files.appendChild(o);
-    }
-    files.value = "chunks/basic_lighting.glsl";
-    const load = () => { $("editor").value = this.overrides[files.value] ?? GLSL[files.value]; };
-    files.addEventListener("change", load);
-    load();
-    $("compile").addEventListener("click", () => {
-      this.overrides[files.value] = $("editor").value;
-      if (this.build().ok) this.draw();
+    bind("profile", el => { this.state.profile = el.value; this.build(); }, el => { el.value = st.profile; }, "change");
+    $("split").addEventListener("input", () => this.split());
+    $("canvas").addEventListener("click", e => {
+      const c = $("canvas"), box = c.getBoundingClientRect();
+      this.picked = [Math.floor((e.clientX - box.left) * c.width / box.width),
+                     Math.floor((e.clientY - box.top) * c.height / box.height)];
+      this.inspect(this.picked);
     });
+    // the chunk editor: line numbers, compile as you type, edits kept in the browser's storage
+    this.menu();
+    if (this.lesson) $("chunk").value = this.lesson.chunk;
+    $("chunk").addEventListener("change", () => this.load());
+    $("show-all").addEventListener("change", () => { this.menu(); this.load(); });
+    this.load();
+    const ed = $("editor");
+    ed.addEventListener("scroll", () => { $("gutter").scrollTop = ed.scrollTop; });
+    ed.addEventListener("input", () => {
+      this.gutter();
+      clearTimeout(this.typing);
+      if ($("live").checked) this.typing = setTimeout(() => this.recompile(), 400);
+    });
+    new ResizeObserver(() => { $("gutter").style.height = ed.clientHeight + "px"; }).observe(ed);
+    $("compile").addEventListener("click", () => { clearTimeout(this.typing); this.recompile(); });
     $("reset").addEventListener("click", () => {
-      delete this.overrides[files.value];
-      load();
+      clearTimeout(this.typing);
+      delete this.overrides[$("chunk").value];
+      this.store();
+      this.menu();
+      this.load();
       if (this.build().ok) this.draw();
+      Lessons.changed(this);
     });
     this.sync();
   },
@@ -720,9 +1103,48 @@ const App = {
   },
 };
 
+function drawArrow(g, a) {
+  const [x0, y0] = a.from, [x1, y1] = a.to, dx = x1 - x0, dy = y1 - y0, len = Math.hypot(dx, dy);
+  g.strokeStyle = g.fillStyle = a.colour;
+  g.lineWidth = 2;
+  g.beginPath(); g.moveTo(x0, y0); g.lineTo(x1, y1); g.stroke();
+  if (len > 1) {
+    const ux = dx / len, uy = dy / len, s = Math.min(8, len / 2);
+    g.beginPath(); g.moveTo(x1, y1);
+    g.lineTo(x1 - s * ux + s * 0.5 * uy, y1 - s * uy - s * 0.5 * ux);
+    g.lineTo(x1 - s * ux - s * 0.5 * uy, y1 - s * uy + s * 0.5 * ux);
+    g.closePath(); g.fill();
+  } else { g.beginPath(); g.arc(x0, y0, 4, 0, 2 * Math.PI); g.stroke(); }   // along the line of sight
+  g.font = "bold 12px sans-serif";
+  g.fillText(a.key, x1 + 4, y1 - 4);
+}
+
+function inspectorHTML(r, profile) {
+  const f = v => (Math.abs(v) < 5e-5 ? 0 : v).toFixed(4), vec = v => "(" + Array.from(v).slice(0, 3).map(f).join(", ") + ")";
+  const b = v => Array.from(v).slice(0, 3).map(x => (x * 255).toFixed(1));
+  const esc = s => String(s).replace(/[&<>]/g, c => ({"&": "&amp;", "<": "&lt;", ">": "&gt;"})[c]);
+  let h = `<p><b>pixel (${r.x}, ${r.y})</b>: ${esc(r.hit ? r.draw + ", " : "")}${esc(r.what)}</p>`;
+  if (profile !== "plain") h += `<p class="hint">the read-out follows the plain profile's equations</p>`;
+  if (!r.hit || !r.N) return h + `<p>I = ${b(r.I).join(", ")} (of 255)</p>`;
+  h += "<table><tr><th></th><th>x</th><th>y</th><th>z</th></tr>";
+  for (const [k, c] of ARROW_KEYS) h += `<tr><th><span class="key" style="background:${c}"></span>${k}</th>${Array.from(r[k]).map(v => `<td>${f(v)}</td>`).join("")}</tr>`;
+  h += "</table>";
+  h += `<p>N.L = ${f(r.NdotL)} &nbsp; ${r.cosineName} = ${f(r.cosine)} &nbsp; (${r.cosineName})^${r.n} = ${f(r.highlight)} &nbsp; d = ${f(r.d)}</p>`;
+  h += "<table><tr><th>of 255</th><th>R</th><th>G</th><th>B</th></tr>";
+  for (const k of ["ambient", "diffuse", "specular"]) h += `<tr><th>${k}</th>${b(r[k]).map(v => `<td>${v}</td>`).join("")}</tr>`;
+  h += `<tr><th><b>I</b> (clamped)</th>${b(r.I).map(v => `<td><b>${v}</b></td>`).join("")}</tr></table>`;
+  if (r.vertexLights && r.program === "gouraud") {
+    h += "<p>Gouraud (5.3): the three vertex intensities, mixed by the weights</p><table><tr><th>vertex</th><th>weight</th><th>R</th><th>G</th><th>B</th></tr>";
+    r.vertexLights.forEach((l, j) => { h += `<tr><th>${r.vertices[j]}</th><td>${f(r.weights[j])}</td>${b(l.I).map(v => `<td>${v}</td>`).join("")}</tr>`; });
+    h += "</table>";
+  }
+  if (r.Ninterpolated) h += `<p>Phong (5.4): N interpolated ${vec(r.Ninterpolated)}, length ${f(r.Nlength)}; normalised ${vec(r.N)}</p>`;
+  return h;
+}
+
 // for tests and for the curious: the pipeline's steps, callable from the console
 window.shadelab = {assemble, mapLog, M, gluSphere, floorQuad, shadowMatrix, buildFrame, uniformValues, State, Renderer,
-                   App, compileAll() {     // every program in both profiles: [{program, profile, ok, log}]
+                   App, Inspector, light0Color, uniqueErrors, compileAll() {     // every program in both profiles
                      return ["plain", "exact"].flatMap(p => {
                        const c = Renderer.compile(p, {});
                        for (const b of Object.values(c.built)) Renderer.gl.deleteProgram(b.prog);
