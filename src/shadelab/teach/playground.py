@@ -9,7 +9,11 @@ Nothing is fetched: no network. The URL sets every control:
 
     ?scene=S&size=WxH&shading=gouraud|phong|flat&specular_model=blinn|phong&light=x,y,z[,w]
      &brillo=0..128&especular=0|1&lighting=0|1&angle=DEG&tessellation=N|SxT&axes=0|1&marker=0|1
-     &profile=plain|exact&bare=1
+     &profile=plain|exact&bare=1&lesson=NAME
+
+`lesson=NAME` opens an exercise of `shadelab exercise`: its stub in the editor, and the same
+sampled-input check as `shadelab exercise check` run in the page (WebGL2 transform feedback on the
+harness), judged by the rule of shadelab.teach.evaluate.lesson_data on the data it writes out.
 
 `bare=1` shows the canvas alone at the top left, W x H CSS pixels, for tests. `--measure` opens
 the page in headless Chromium (SwiftShader) for each request of DRIFT_REQUESTS, compares the canvas
@@ -53,6 +57,24 @@ def glsl_files() -> dict[str, str]:
             for p in sorted(root.rglob("*")) if p.suffix in (".glsl", ".vert", ".frag")}
 
 
+def lessons() -> dict:
+    """Every exercise's lesson_data (the checker's own samples, expected values, tolerance and
+    mistake models, written out of shadelab.teach.evaluate), in the chapter's order, each with the
+    first request `shadelab exercise check` renders it with (the scene a lesson opens on)."""
+    from shadelab.teach.evaluate import lesson_data
+    from shadelab.teach.exercises import EXERCISES
+
+    def order(name: str) -> tuple:
+        return tuple(int(x) for x in EXERCISES[name].equation.split("."))
+
+    out = {}
+    for name in sorted(EXERCISES, key=order):     # a stable sort: the menu keeps EXERCISES' order within 5.2
+        scene, overrides = EXERCISES[name].renders[0]
+        view = {k: v for k, v in overrides.items() if k in ("shading", "specular_model")}
+        out[name] = {**lesson_data(name), "opens": {"scene": scene, **view}}
+    return out
+
+
 def page_data() -> dict:
     from shadelab import geometry
     from shadelab.scene import BUILTIN, load_scene
@@ -62,6 +84,7 @@ def page_data() -> dict:
         "scenes": {name: dataclasses.asdict(load_scene(name)) for name in BUILTIN},
         "axes_lines": [x for v in geometry.AXIS_LINES for x in v],
         "arrowheads": [x for v in geometry.ARROWHEADS for x in v],
+        "lessons": lessons(),
     }
 
 

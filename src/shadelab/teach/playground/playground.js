@@ -737,22 +737,190 @@ const Lessons = {
     for (const [key, l] of Object.entries(lessons)) {
       const o = document.createElement("option");
       o.value = key;
-      o.textContent = `${l.equation} ${key}: ${l.summary}`;
+      o.textContent = `${l.section} ${key}: ${l.formula}`;
       sel.appendChild(o);
     }
     sel.addEventListener("change", () => {
       const q = new URLSearchParams(location.search);
       if (sel.value) q.set("lesson", sel.value); else q.delete("lesson");
+      if (sel.value) for (const k of ["scene", "shading", "specular_model"]) q.delete(k);   // the lesson's own view
       location.search = q.toString();
     });
     if (!name) return;
     if (!(name in lessons)) throw new Error(`lesson=${name}: one of ${Object.keys(lessons).join(", ")}`);
+    const l = lessons[name];
     sel.value = name;
+    app.lesson = {name, chunk: l.chunk, stub: l.stub, data: l};
+    let text = null;
+    try { text = localStorage.getItem(STORE + "lesson:" + name); } catch (e) { /* storage off */ }
+    app.overrides[l.chunk] = text ?? l.stub;
+    const q = new URLSearchParams(location.search);
+    if (!q.has("scene")) {                    // the first request the checker renders the exercise with
+      const keep = {size: app.state.size, profile: app.state.profile, bare: false};
+      app.state = Object.assign(State.fromScene(l.opens.scene), keep);
+      if (l.opens.shading) app.state.shading = l.opens.shading;
+      if (l.opens.specular_model) app.state.specular_model = l.opens.specular_model;
+    }
+    document.body.classList.add("lesson");
+    app.$("lesson-card").hidden = false;
+    app.$("lesson-formula").textContent = `${l.section} ${l.summary}: ${l.formula}`;
+    app.$("lesson-why").textContent = l.why.join("\n");
+    app.$("lesson-why").style.whiteSpace = "pre-line";
+    app.$("check").addEventListener("click", () => this.show(app, this.check(app)));
+    for (const [id, text2] of [["caption-a", "yours"], ["caption-b", "the chapter's"],
+                               ["caption-split-a", "yours"], ["caption-split-b", "the chapter's"]])
+      app.$(id).textContent = text2;
   },
-  pair(app) { return [["a", "gouraud", null], ["b", "phong", null]]; },
+
+  // the views: Gouraud | Phong of the request, or in a lesson yours | the chapter's (no edits)
+  pair(app) {
+    if (!app.lesson) return [["a", "gouraud", null], ["b", "phong", null]];
+    if (!this.chapters || this.chaptersProfile !== app.state.profile) {
+      if (this.chapters) for (const p of Object.values(this.chapters)) app.renderer.gl.deleteProgram(p.prog);
+      this.chapters = app.renderer.compile(app.state.profile, {}).built;
+      this.chaptersProfile = app.state.profile;
+    }
+    return [["a", app.state.shading, null], ["b", app.state.shading, this.chapters]];
+  },
   query() { return App.lesson ? "&lesson=" + encodeURIComponent(App.lesson.name) : ""; },
-  changed(app) {},
+  changed(app) { if (app.lesson) this.show(app, this.check(app)); },
+
+  // the harness (glsl/harness/NAME.vert, the editor's text in place of the chunk) at every sampled
+  // input, captured by transform feedback: (S * components) float32, as evaluate.run_harness
+  run(app, l, overrides) {
+    const gl = app.renderer.gl, s = l.samples, S = s.category.length, comp = l.components;
+    const vert = assemble(l.harness, "vertex", "es300", "plain", overrides);
+    const frag = "#version 300 es\nprecision highp float;\nout vec4 c;\nvoid main() { c = vec4(0.0); }\n";
+    const prog = gl.createProgram(), logs = [];
+    for (const [type, text] of [[gl.VERTEX_SHADER, vert.text], [gl.FRAGMENT_SHADER, frag]]) {
+      const sh = gl.createShader(type);
+      gl.shaderSource(sh, text);
+      gl.compileShader(sh);
+      if (!gl.getShaderParameter(sh, gl.COMPILE_STATUS)) logs.push(mapLog(gl.getShaderInfoLog(sh), vert).trim());
+      gl.attachShader(prog, sh);
+      gl.deleteShader(sh);
+    }
+    gl.transformFeedbackVaryings(prog, [l.varying], gl.SEPARATE_ATTRIBS);
+    if (!logs.length) gl.linkProgram(prog);
+    if (logs.length || !gl.getProgramParameter(prog, gl.LINK_STATUS)) {
+      const log = logs.join("\n") || gl.getProgramInfoLog(prog);
+      gl.deleteProgram(prog);
+      throw new Error(log);
+    }
+    gl.useProgram(prog);
+    const vao = gl.createVertexArray(), made = [];
+    gl.bindVertexArray(vao);
+    for (const [name, rows] of Object.entries(s.attributes)) {
+      const loc = gl.getAttribLocation(prog, name);
+      if (loc < 0) continue;                   // an input the function never reads
+      const b = gl.createBuffer();
+      made.push(b);
+      gl.bindBuffer(gl.ARRAY_BUFFER, b);
+      gl.bufferData(gl.ARRAY_BUFFER, Float32Array.from(rows.flat()), gl.STATIC_DRAW);
+      gl.enableVertexAttribArray(loc);
+      gl.vertexAttribPointer(loc, rows[0].length, gl.FLOAT, false, 0, 0);
+    }
+    const uniforms = {};
+    for (let i = 0; i < gl.getProgramParameter(prog, gl.ACTIVE_UNIFORMS); i++) {
+      const u = gl.getActiveUniform(prog, i);
+      uniforms[u.name] = {type: u.type, loc: gl.getUniformLocation(prog, u.name)};
+    }
+    const result = gl.createBuffer();
+    gl.bindBuffer(gl.TRANSFORM_FEEDBACK_BUFFER, result);
+    gl.bufferData(gl.TRANSFORM_FEEDBACK_BUFFER, S * comp * 4, gl.STATIC_READ);
+    gl.bindBuffer(gl.TRANSFORM_FEEDBACK_BUFFER, null);
+    const tf = gl.createTransformFeedback();
+    gl.enable(gl.RASTERIZER_DISCARD);
+    let first = 0;
+    while (first < S) {                        // one run per batch of inputs that share their uniforms
+      const batch = s.batch ? s.batch[first] : null;
+      let end = first + 1;
+      while (end < S && s.batch && s.batch[end] === batch) end++;
+      if (batch !== null)
+        for (const [k, v] of Object.entries(s.uniforms[batch])) if (k in uniforms) app.renderer.setUniform(uniforms[k], v);
+      gl.bindTransformFeedback(gl.TRANSFORM_FEEDBACK, tf);
+      gl.bindBufferRange(gl.TRANSFORM_FEEDBACK_BUFFER, 0, result, first * comp * 4, (end - first) * comp * 4);
+      gl.beginTransformFeedback(gl.POINTS);
+      gl.drawArrays(gl.POINTS, first, end - first);
+      gl.endTransformFeedback();
+      gl.bindBufferBase(gl.TRANSFORM_FEEDBACK_BUFFER, 0, null);
+      gl.bindTransformFeedback(gl.TRANSFORM_FEEDBACK, null);
+      first = end;
+    }
+    gl.disable(gl.RASTERIZER_DISCARD);
+    const got = new Float32Array(S * comp);
+    gl.bindBuffer(gl.COPY_READ_BUFFER, result);
+    gl.getBufferSubData(gl.COPY_READ_BUFFER, 0, got);
+    gl.bindBuffer(gl.COPY_READ_BUFFER, null);
+    gl.bindVertexArray(null);
+    for (const b of made) gl.deleteBuffer(b);
+    gl.deleteBuffer(result); gl.deleteTransformFeedback(tf); gl.deleteVertexArray(vao); gl.deleteProgram(prog);
+    const rows = [];
+    for (let i = 0; i < S; i++) rows.push(Array.from(got.subarray(i * comp, (i + 1) * comp)));
+    return rows;
+  },
+
+  // lesson_data's judging rule, as stated in its docstring (shadelab.teach.evaluate.judge_data)
+  judge(l, got) {
+    const {rtol, atol} = l.tolerance;
+    const close = (a, b, i) => a[i].every((x, c) => Number.isFinite(x) && Math.abs(x - b[i][c]) <= atol + rtol * Math.abs(b[i][c]));
+    const S = got.length, ok = [];
+    for (let i = 0; i < S; i++) ok.push(close(got, l.samples.expected, i));
+    if (ok.every(Boolean)) return {passed: true, failed: 0, first: null, mistakes: [], count: S};
+    const mistakes = l.mistakes.filter(m => m.model !== null
+      ? got.every((_, i) => close(got, m.model, i))
+      : ok.every((o, i) => o || m.explains[i])).map(m => m.id);
+    return {passed: false, failed: ok.filter(o => !o).length, first: ok.indexOf(false), mistakes, count: S};
+  },
+
+  check(app) {      // {compiled, passed, failed, count, first, mistakes, text, hints}
+    const l = app.lesson.data;
+    if (app.errors.length) return {compiled: false, passed: false, text: "does not compile: see the errors above the picture", hints: []};
+    if (!l.harness) return {compiled: true, passed: null, hints: [],
+      text: "this lesson is judged per pixel: compare yours with the chapter's below; shadelab exercise check " +
+            l.name + " runs the full check"};
+    let got;
+    try { got = this.run(app, l, app.overrides); }
+    catch (e) { return {compiled: false, passed: false, text: "the check's harness does not compile: " + e.message, hints: []}; }
+    const v = Object.assign({compiled: true}, this.judge(l, got));
+    const s = l.samples, num = x => x.length === 1 ? fmt4g(x[0]) : "(" + x.map(fmt4g).join(", ") + ")";
+    v.got = got;
+    // the words of `shadelab exercise check` (exercises.samples_step, evaluate.judge)
+    v.text = v.passed ? `${v.count} sampled inputs match lighting.py` :
+      `${v.failed} of ${v.count} sampled inputs differ from lighting.py; the first: ${s.category[v.first]} gives ` +
+      `${num(got[v.first])}, expected ${num(s.expected[v.first])}: ${s.calls[v.first]}`;
+    v.hints = v.mistakes.map(id => l.mistakes.find(m => m.id === id).hint);
+    if (!v.passed && /TODO/.test(app.overrides[l.chunk] || ""))    // as exercises.check notes it
+      v.note = `note: ${l.name}.glsl still holds its TODO`;
+    return v;
+  },
+
+  show(app, v) {
+    const el = app.$("verdict"), hints = app.$("hints");
+    el.textContent = (v.passed === true ? "pass: " : v.passed === false ? "FAIL: " : "") + v.text;
+    el.className = v.passed === true ? "pass" : v.passed === false ? "fail" : "";
+    hints.innerHTML = "";
+    for (const h of v.hints) { const li = document.createElement("li"); li.textContent = "hint: " + h; hints.appendChild(li); }
+    if (v.note) { const li = document.createElement("li"); li.className = "note"; li.textContent = v.note; hints.appendChild(li); }
+    this.last = v;
+  },
 };
+
+function pyG(v, p) {   // Python's f"{v:.{p}g}"
+  if (!Number.isFinite(v)) return Number.isNaN(v) ? "nan" : v > 0 ? "inf" : "-inf";
+  if (v === 0) return Object.is(v, -0) ? "-0" : "0";
+  const e = Number(v.toExponential(p - 1).split("e")[1]);
+  if (e < -4 || e >= p) {
+    const [m, x] = v.toExponential(p - 1).split("e");
+    const mant = m.includes(".") ? m.replace(/0+$/, "").replace(/\.$/, "") : m;
+    return mant + "e" + (x[0] === "-" ? "-" : "+") + x.replace(/^[+-]/, "").padStart(2, "0");
+  }
+  const t = v.toFixed(Math.max(0, p - 1 - e));
+  return t.includes(".") ? t.replace(/0+$/, "").replace(/\.$/, "") : t;
+}
+function fmt4g(v) {   // evaluate._num for one number
+  return Math.abs(v) >= 1e-4 || v === 0 || !Number.isFinite(v) ? pyG(v, 4) : Math.abs(v) < 5e-8 ? "0" : pyG(v, 2);
+}
 
 // ============================================================================================
 // 9. The page: canvas and its inspector, the error banner, lessons, the chunk editor, the views
@@ -796,12 +964,14 @@ const App = {
     this.renderer = Renderer.create($("canvas"));
     if (!this.state.bare) {                  // a bare page is a render request: no stored edits
       this.overrides = this.stored();
-      Lessons.init(this, new URLSearchParams(location.search).get("lesson"));
+      try { Lessons.init(this, new URLSearchParams(location.search).get("lesson")); }
+      catch (e) { urlError = "URL: " + e.message; }
     }
     this.build();
     if (urlError) { $("log").textContent = urlError + "\n" + $("log").textContent; $("log").classList.add("error"); }
     if (!this.state.bare) this.controls();
     this.draw();
+    if (this.lesson) Lessons.changed(this);
     document.body.dataset.ready = "yes";
   },
 
@@ -1144,7 +1314,7 @@ function inspectorHTML(r, profile) {
 
 // for tests and for the curious: the pipeline's steps, callable from the console
 window.shadelab = {assemble, mapLog, M, gluSphere, floorQuad, shadowMatrix, buildFrame, uniformValues, State, Renderer,
-                   App, Inspector, light0Color, uniqueErrors, compileAll() {     // every program in both profiles
+                   App, Inspector, Lessons, light0Color, uniqueErrors, compileAll() {     // every program in both profiles
                      return ["plain", "exact"].flatMap(p => {
                        const c = Renderer.compile(p, {});
                        for (const b of Object.values(c.built)) Renderer.gl.deleteProgram(b.prog);
