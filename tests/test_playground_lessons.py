@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import json
 import re
-import statistics
 from pathlib import Path
 
 import pytest
@@ -55,7 +54,7 @@ def cli_samples(gl, name: str, text: str) -> X.Step:
 def open_lesson(browser, url, name):
     page = browser.open(url + f"?lesson={name}", 1280, 900)
     page.evaluate(PG.WAIT_READY)
-    page.evaluate(f"(() => {{ localStorage.clear(); document.getElementById('reset').click(); return 1; }})()")
+    page.evaluate("(() => { localStorage.clear(); document.getElementById('reset').click(); return 1; })()")
     return page
 
 
@@ -110,7 +109,8 @@ def test_the_page_gives_the_verdict_and_hints_of_exercise_check(browser, page_ur
 
 def test_the_lambert_mistakes_get_their_own_hints(browser, page_url):
     page = open_lesson(browser, page_url, "lambert")
-    hints = {label: page.evaluate(TYPE_AND_CHECK + f"({json.dumps(text)})")["mistakes"] for label, text in texts("lambert")}
+    hints = {label: page.evaluate(TYPE_AND_CHECK + f"({json.dumps(text)})")["mistakes"]
+             for label, text in texts("lambert")}
     page.close()
     assert hints["abs()"] == ["abs"] and hints["the flipped L"] == ["flipped"], hints
     assert hints["the real chunk"] == []
