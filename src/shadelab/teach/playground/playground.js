@@ -737,7 +737,8 @@ const Lessons = {
     for (const [key, l] of Object.entries(lessons)) {
       const o = document.createElement("option");
       o.value = key;
-      o.textContent = `${l.section} ${key}: ${l.formula}`;
+      o.textContent = `${l.section} ${key}`;
+      o.title = l.formula;
       sel.appendChild(o);
     }
     sel.addEventListener("change", () => {
@@ -763,7 +764,11 @@ const Lessons = {
     }
     document.body.classList.add("lesson");
     app.$("lesson-card").hidden = false;
-    app.$("lesson-formula").textContent = `${l.section} ${l.summary}: ${l.formula}`;
+    app.$("lesson-formula").innerHTML = "";
+    const head = document.createElement("b"), code = document.createElement("code");
+    head.textContent = `${l.section} ${l.summary}`;
+    code.textContent = l.formula;
+    app.$("lesson-formula").append(head, document.createElement("br"), "write: ", code);
     app.$("lesson-why").textContent = l.why.join("\n");
     app.$("lesson-why").style.whiteSpace = "pre-line";
     app.$("check").addEventListener("click", () => this.show(app, this.check(app)));
@@ -939,8 +944,9 @@ function uniqueErrors(results) {   // one entry per distinct message, with the p
       const s = /^(vertex|fragment|link): (.*)$/.exec(line);
       if (s) { stage = s[1]; line = s[2].trim(); }
       if (!line || /compilation errors?\.\s+No code generated/i.test(line)) continue;
+      line = line.replace(/^(ERROR|WARNING): (.+?) \(edited\):/, "$1: $2:");
       const m = ERROR_LINE.exec(line);
-      const e = byText.get(line) || {text: line, file: m ? m[2].replace(/ \(edited\)$/, "") : null,
+      const e = byText.get(line) || {text: raw.trim().replace(/^(vertex|fragment|link): /, ""), file: m ? m[2] : null,
                                      line: m ? Number(m[3]) : null, message: m ? m[4] : line, where: []};
       e.where.push(r.program + (stage ? " " + stage : ""));
       byText.set(line, e);
@@ -1002,7 +1008,7 @@ const App = {
       log.classList.remove("error");
     } else {
       for (const p of Object.values(c.built)) this.renderer.gl.deleteProgram(p.prog);
-      log.textContent = c.results.filter(r => !r.ok).map(r => `${r.program}: ${r.log}`).join("\n");
+      log.textContent = this.errors.map(e => `${e.text}  (${e.where.join(", ")})`).join("\n");
       log.classList.add("error");
     }
     if (!this.state.bare) { this.banner(); this.gutter(); }
@@ -1026,10 +1032,23 @@ const App = {
       a.textContent = e.file ? `${e.file}:${e.line}` : "";
       if (e.file) a.addEventListener("click", () => this.goto(e.file, e.line));
       row.appendChild(a);
+      const prev = this.previousLine(e);
       row.appendChild(document.createTextNode((e.file ? ": " : "") + e.message +
+        (prev ? ` (line ${prev} ends without ';'?)` : "") +
         (e.where.length > 1 ? `  (${e.where.length} programs and stages)` : `  (${e.where[0]})`)));
       b.appendChild(row);
     }
+  },
+
+  // a syntax error at a line's first token is often the previous line's missing ';'
+  previousLine(e) {
+    if (!e.file || !/syntax error/.test(e.message)) return null;
+    const text = (this.overrides[e.file] ?? GLSL[e.file] ?? "").split("\n");
+    let k = e.line - 2;
+    while (k >= 0 && /^\s*(\/\/.*)?$/.test(text[k])) k--;
+    const token = /'([^']*)'/.exec(e.message), here = (text[e.line - 1] || "").trim();
+    if (k < 0 || !token || !here.startsWith(token[1])) return null;
+    return /[;{}]\s*(\/\/.*)?$|^\s*#/.test(text[k]) ? null : k + 1;
   },
 
   goto(file, line) {
@@ -1051,12 +1070,12 @@ const App = {
     const $ = this.$, ed = $("editor"), g = $("gutter");
     if (!ed) return;
     const count = ed.value.split("\n").length, file = $("chunk").value;
-    const bad = new Set(this.errors.filter(e => e.file === file).map(e => e.line));
+    const bad = new Set(this.errors.filter(e => e.file === file).flatMap(e => [e.line, this.previousLine(e)]));
     g.innerHTML = "";
     for (let k = 1; k <= count; k++) {
       const s = document.createElement("span");
       s.textContent = k;
-      if (bad.has(k)) { s.className = "err"; s.title = this.errors.filter(e => e.file === file && e.line === k).map(e => e.message).join("\n"); }
+      if (bad.has(k)) { s.className = "err"; s.title = this.errors.filter(e => e.file === file).map(e => `${e.line}: ${e.message}`).join("\n"); }
       g.appendChild(s);
       g.appendChild(document.createTextNode("\n"));
     }
@@ -1143,6 +1162,11 @@ const App = {
     g.clearRect(0, 0, w, h);
     if (!p || !this.frame) return null;
     const r = Inspector.at(this.frame, p[0], p[1], this.state.profile);
+    const gl = this.renderer.gl, px = new Uint8Array(4);
+    gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+    gl.readPixels(p[0], h - 1 - p[1], 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, px);
+    r.rendered = Array.from(px.slice(0, 3));
+    r.edited = Object.keys(this.overrides).length > 0;
     this.$("inspector").innerHTML = inspectorHTML(r, this.state.profile);
     g.strokeStyle = "#fff"; g.lineWidth = 1;
     g.strokeRect(p[0] - 3.5, p[1] - 3.5, 8, 8);
@@ -1295,14 +1319,18 @@ function inspectorHTML(r, profile) {
   const esc = s => String(s).replace(/[&<>]/g, c => ({"&": "&amp;", "<": "&lt;", ">": "&gt;"})[c]);
   let h = `<p><b>pixel (${r.x}, ${r.y})</b>: ${esc(r.hit ? r.draw + ", " : "")}${esc(r.what)}</p>`;
   if (profile !== "plain") h += `<p class="hint">the read-out follows the plain profile's equations</p>`;
-  if (!r.hit || !r.N) return h + `<p>I = ${b(r.I).join(", ")} (of 255)</p>`;
+  if (r.edited) h += `<p class="hint">the read-out is the chapter's equations; the picture is your edited chunks'</p>`;
+  if (!r.hit || !r.N) return h + `<p>I = ${b(r.I).join(", ")} (of 255)` +
+    (r.rendered ? `; the pixel drawn: ${r.rendered.join(", ")}` : "") + "</p>";
   h += "<table><tr><th></th><th>x</th><th>y</th><th>z</th></tr>";
   for (const [k, c] of ARROW_KEYS) h += `<tr><th><span class="key" style="background:${c}"></span>${k}</th>${Array.from(r[k]).map(v => `<td>${f(v)}</td>`).join("")}</tr>`;
   h += "</table>";
   h += `<p>N.L = ${f(r.NdotL)} &nbsp; ${r.cosineName} = ${f(r.cosine)} &nbsp; (${r.cosineName})^${r.n} = ${f(r.highlight)} &nbsp; d = ${f(r.d)}</p>`;
   h += "<table><tr><th>of 255</th><th>R</th><th>G</th><th>B</th></tr>";
   for (const k of ["ambient", "diffuse", "specular"]) h += `<tr><th>${k}</th>${b(r[k]).map(v => `<td>${v}</td>`).join("")}</tr>`;
-  h += `<tr><th><b>I</b> (clamped)</th>${b(r.I).map(v => `<td><b>${v}</b></td>`).join("")}</tr></table>`;
+  h += `<tr><th><b>I</b> (clamped)</th>${b(r.I).map(v => `<td><b>${v}</b></td>`).join("")}</tr>`;
+  if (r.rendered) h += `<tr><th>the pixel drawn</th>${r.rendered.map(v => `<td>${v}</td>`).join("")}</tr>`;
+  h += "</table>";
   if (r.vertexLights && r.program === "gouraud") {
     h += "<p>Gouraud (5.3): the three vertex intensities, mixed by the weights</p><table><tr><th>vertex</th><th>weight</th><th>R</th><th>G</th><th>B</th></tr>";
     r.vertexLights.forEach((l, j) => { h += `<tr><th>${r.vertices[j]}</th><td>${f(r.weights[j])}</td>${b(l.I).map(v => `<td>${v}</td>`).join("")}</tr>`; });
