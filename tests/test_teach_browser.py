@@ -198,3 +198,39 @@ def test_the_recorded_drift_is_its_own_source_in_the_manifest():
     assert not any(r["console"] for r in drift["requests"])
     assert {r["command"].split()[2] for r in drift["requests"]} == {"sphere", "shadow", "specular"}
     assert set(manifest["images"]) == {r["name"] for r in references.reference_requests()}   # left as they were
+
+
+SLIDER_BAR_MS = 33.0    # a slider's redraw at 512 x 512 in headless Chromium (SwiftShader)
+SLIDER_MOVES = """(async (id, moves) => { const A = shadelab.App, gl = A.renderer.gl, el = document.getElementById(id);
+  const lo = Number(el.min), hi = Number(el.max), out = [], px = new Uint8Array(4);
+  for (let k = 0; k < moves; k++) {
+    await new Promise(r => requestAnimationFrame(r));
+    const t0 = performance.now();
+    el.value = String(lo + (hi - lo) * ((k * 7) % moves) / moves);
+    el.dispatchEvent(new Event('input'));
+    // a one-pixel read waits until SwiftShader has drawn the whole frame (gl.finish alone may not)
+    gl.bindFramebuffer(gl.FRAMEBUFFER, null);
+    gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, px);
+    out.push({ms: performance.now() - t0, frame: A.timing.frame, submit: A.timing.render});
+  }
+  let t = performance.now(); A.views(); gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, px);
+  const views = performance.now() - t;
+  t = performance.now(); A.draw(true); gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, px);
+  return {moves: out, views, both: performance.now() - t}; })"""
+
+
+@pytest.mark.parametrize("query,slider", [("scene=sphere", "light-x"), ("scene=shadow", "angle"),
+                                          ("scene=specular&shading=phong", "brillo")])
+def test_a_slider_redraws_within_33_ms_at_512(browser, page_url, query, slider):
+    page = open_ready(browser, page_url + f"?{query}&size=512x512", 1280, 900)
+    r = page.evaluate(SLIDER_MOVES + f"({json.dumps(slider)}, 43)")
+    page.close()
+    ms = sorted(m["ms"] for m in r["moves"][3:])          # three moves to warm SwiftShader's shader cache
+    median, p90 = ms[len(ms) // 2], ms[int(len(ms) * 0.9)]
+    js = max(m["frame"] + m["submit"] for m in r["moves"][3:])
+    print(f"{query} {slider}: redraw median {median:.1f} ms, 90th percentile {p90:.1f} ms, max {ms[-1]:.1f} ms "
+          f"(JavaScript: the frame and the draw calls at most {js:.1f} ms; the rest is SwiftShader drawing); "
+          f"the views (two more renders, read back, |difference|), deferred until the slider rests: "
+          f"{r['views']:.1f} ms; the canvas and the views at once: {r['both']:.1f} ms")
+    # the bar on the median: the machine's other work (2 cores, shared) adds outliers of its own
+    assert median <= SLIDER_BAR_MS, ms
