@@ -5,7 +5,10 @@ glsl/ by the same include rule as shaders.py, builds gluSphere and the matrices 
 geometry.py and glmath.py do, lets the URL set every control, maps its editor's compile errors to
 chunk lines, and its canvas matches `shadelab render` of the same request (at least 99.5% of pixels
 within 2/255, axes and marker off; the drift is recorded in reference_images/manifest.json under
-"playground_drift" by `shadelab playground --measure`)."""
+"playground_drift" by `shadelab playground --measure`). Its controls: a compile error shows once, above
+the canvas, with its line marked; edits survive a reload and compile as you type; the chunk menu lists
+chunks/ (the rest behind "show all"); the specular controls are off where the demo has no specular
+material; a slider redraws within 33 ms at 512 x 512 (timed, the figure printed)."""
 
 from __future__ import annotations
 
@@ -234,3 +237,73 @@ def test_a_slider_redraws_within_33_ms_at_512(browser, page_url, query, slider):
           f"{r['views']:.1f} ms; the canvas and the views at once: {r['both']:.1f} ms")
     # the bar on the median: the machine's other work (2 cores, shared) adds outliers of its own
     assert median <= SLIDER_BAR_MS, ms
+
+
+def test_a_compile_error_shows_once_above_the_canvas_with_its_line_marked(browser, page_url):
+    page = open_ready(browser, page_url + "?scene=sphere", 1280, 1000)
+    r = page.evaluate("""(() => { const $ = id => document.getElementById(id);
+      const before = $('canvas').getBoundingClientRect().top;
+      $('chunk').value = 'chunks/basic_lighting.glsl'; $('chunk').dispatchEvent(new Event('change'));
+      $('editor').value = $('editor').value.replace('return clamp(vec4(I, Kd.a), 0.0, 1.0);',
+                                                    'return clamp(vec4(I, Kd.a), 0.0, 1.0)');
+      $('compile').click();
+      const b = $('banner').getBoundingClientRect(), c = $('canvas').getBoundingClientRect();
+      return {rows: [...$('banner').querySelectorAll('.error')].map(e => e.textContent),
+              log: $('log').textContent.split('\\n'), banner: [b.top, b.bottom], canvas: c.top, before,
+              marked: [...$('gutter').querySelectorAll('.err')].map(s => Number(s.textContent)),
+              stale: $('picture').classList.contains('stale')}; })()""")
+    lines = (shaders.glsl_dir() / "chunks/basic_lighting.glsl").read_text().splitlines()
+    semicolon = next(k for k, x in enumerate(lines, 1) if x.strip().startswith("return clamp("))
+    assert len(r["rows"]) == 1 and len(r["log"]) == 1, r          # one missing ';': one line, not one per stage
+    assert r["rows"][0].startswith("chunks/basic_lighting.glsl:")
+    assert f"line {semicolon} ends without ';'" in r["rows"][0]
+    assert semicolon in r["marked"], r
+    assert 0 <= r["banner"][0] and r["banner"][1] <= r["canvas"] < 1000, r     # above the picture, in the window
+    assert r["stale"]
+    page.evaluate("(() => { document.getElementById('reset').click(); return 1; })()")
+    assert page.evaluate("document.getElementById('banner').hidden")
+    page.close()
+
+
+def test_the_editor_keeps_edits_over_a_reload_and_compiles_as_you_type(browser, page_url):
+    page = open_ready(browser, page_url + "?scene=sphere&size=64x64")
+    page.evaluate("""new Promise(ok => { const $ = id => document.getElementById(id); localStorage.clear();
+      $('chunk').value = 'chunks/ambient.glsl'; $('chunk').dispatchEvent(new Event('change'));
+      $('editor').value = $('editor').value.replace('return Ka * Ia;', 'return 0.5 * Ka * Ia;');
+      $('editor').dispatchEvent(new Event('input'));
+      setTimeout(() => ok(1), 1000); })""")
+    assert page.evaluate("'chunks/ambient.glsl' in shadelab.App.overrides")          # compiled with no click
+    page.close()
+    again = open_ready(browser, page_url + "?scene=sphere&size=64x64")
+    assert "0.5 * Ka * Ia" in again.evaluate("shadelab.App.overrides['chunks/ambient.glsl'] || ''")
+    bare = open_ready(browser, page_url + "?scene=sphere&size=64x64&bare=1", 64, 64)
+    assert bare.evaluate("Object.keys(shadelab.App.overrides).length") == 0     # a render request: no edits
+    bare.close()
+    again.evaluate("""(() => { const $ = id => document.getElementById(id);
+      $('chunk').value = 'chunks/ambient.glsl'; $('chunk').dispatchEvent(new Event('change'));
+      $('reset').click(); return 1; })()""")
+    assert again.evaluate("localStorage.getItem('shadelab-playground:edits')") == "{}"
+    again.close()
+
+
+def test_the_chunk_menu_lists_what_a_student_reads_and_the_rest_behind_show_all(browser, page_url):
+    page = open_ready(browser, page_url + "?scene=specular&size=64x64")
+    short = page.evaluate("[...document.getElementById('chunk').options].map(o => o.value)")
+    page.evaluate("(() => { const a = document.getElementById('show-all'); a.checked = true; "
+                  "a.dispatchEvent(new Event('change')); return 1; })()")
+    full = page.evaluate("[...document.getElementById('chunk').options].map(o => o.value)")
+    page.close()
+    assert short == sorted(p for p in PG.glsl_files() if p.startswith("chunks/")), short
+    assert not any(p.startswith(("harness/", "preludes/", "exact/", "es300/")) for p in short)
+    assert sorted(full) == sorted(PG.glsl_files())
+
+
+def test_the_specular_controls_are_off_where_the_demo_has_no_specular_material(browser, page_url):
+    for name in ("sphere", "shadow", "specular"):
+        page = open_ready(browser, page_url + f"?scene={name}&size=64x64")
+        r = page.evaluate("""['brillo', 'especular', 'specular-model'].map(id => [document.getElementById(id).disabled,
+                              document.getElementById(id + '-label').title])""")
+        page.close()
+        none = not any(load_scene(name).material_specular[:3])
+        assert all(d == none for d, _ in r), (name, r)
+        assert all(("no specular material" in t) == none for _, t in r), (name, r)

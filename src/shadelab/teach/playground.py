@@ -15,6 +15,11 @@ Nothing is fetched: no network. The URL sets every control:
 sampled-input check as `shadelab exercise check` run in the page (WebGL2 transform feedback on the
 harness), judged by the rule of shadelab.teach.evaluate.lesson_data on the data it writes out.
 
+A click on the canvas inspects that pixel: N, L, V, H and R drawn as arrows over the picture and
+the terms of I beside it, re-computed in the page in float32 from the frame the draws used (the
+triangle under the pixel and its perspective-correct weights; Gouraud: the three vertex intensities
+mixed; Phong: the interpolated normal before and after normalisation).
+
 `bare=1` shows the canvas alone at the top left, W x H CSS pixels, for tests. `--measure` opens
 the page in headless Chromium (SwiftShader) for each request of DRIFT_REQUESTS, compares the canvas
 with `shadelab render` of the same request and records the figures in reference_images/manifest.json
