@@ -1322,15 +1322,15 @@ function inspectorHTML(r, profile) {
   if (r.edited) h += `<p class="hint">the read-out is the chapter's equations; the picture is your edited chunks'</p>`;
   if (!r.hit || !r.N) return h + `<p>I = ${b(r.I).join(", ")} (of 255)` +
     (r.rendered ? `; the pixel drawn: ${r.rendered.join(", ")}` : "") + "</p>";
-  h += "<table><tr><th></th><th>x</th><th>y</th><th>z</th></tr>";
+  h += '<div class="row"><table><tr><th>eye space</th><th>x</th><th>y</th><th>z</th></tr>';
   for (const [k, c] of ARROW_KEYS) h += `<tr><th><span class="key" style="background:${c}"></span>${k}</th>${Array.from(r[k]).map(v => `<td>${f(v)}</td>`).join("")}</tr>`;
   h += "</table>";
+  const terms = ["<table><tr><th>of 255</th><th>R</th><th>G</th><th>B</th></tr>"];
+  for (const k of ["ambient", "diffuse", "specular"]) terms.push(`<tr><th>${k}</th>${b(r[k]).map(v => `<td>${v}</td>`).join("")}</tr>`);
+  terms.push(`<tr><th><b>I</b> (clamped)</th>${b(r.I).map(v => `<td><b>${v}</b></td>`).join("")}</tr>`);
+  if (r.rendered) terms.push(`<tr><th>the pixel drawn</th>${r.rendered.map(v => `<td>${v}</td>`).join("")}</tr>`);
+  h += terms.join("") + "</table></div>";
   h += `<p>N.L = ${f(r.NdotL)} &nbsp; ${r.cosineName} = ${f(r.cosine)} &nbsp; (${r.cosineName})^${r.n} = ${f(r.highlight)} &nbsp; d = ${f(r.d)}</p>`;
-  h += "<table><tr><th>of 255</th><th>R</th><th>G</th><th>B</th></tr>";
-  for (const k of ["ambient", "diffuse", "specular"]) h += `<tr><th>${k}</th>${b(r[k]).map(v => `<td>${v}</td>`).join("")}</tr>`;
-  h += `<tr><th><b>I</b> (clamped)</th>${b(r.I).map(v => `<td><b>${v}</b></td>`).join("")}</tr>`;
-  if (r.rendered) h += `<tr><th>the pixel drawn</th>${r.rendered.map(v => `<td>${v}</td>`).join("")}</tr>`;
-  h += "</table>";
   if (r.vertexLights && r.program === "gouraud") {
     h += "<p>Gouraud (5.3): the three vertex intensities, mixed by the weights</p><table><tr><th>vertex</th><th>weight</th><th>R</th><th>G</th><th>B</th></tr>";
     r.vertexLights.forEach((l, j) => { h += `<tr><th>${r.vertices[j]}</th><td>${f(r.weights[j])}</td>${b(l.I).map(v => `<td>${v}</td>`).join("")}</tr>`; });
