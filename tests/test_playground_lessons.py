@@ -8,6 +8,8 @@ survive a reload, "reset" brings the stub back, and a slider redraws within the 
 
 from __future__ import annotations
 
+import contextlib
+import io
 import json
 import re
 from pathlib import Path
@@ -15,6 +17,7 @@ from pathlib import Path
 import pytest
 
 from shadelab import shaders
+from shadelab.cli import main
 from shadelab.teach import exercises as X
 from shadelab.teach import playground as PG
 from shadelab.teach.browser import Browser
@@ -34,21 +37,23 @@ def page_url(tmp_path_factory):
     return PG.write(tmp_path_factory.mktemp("playground") / "playground.html").as_uri()
 
 
-@pytest.fixture(scope="module")
-def gl():
-    from shadelab.backends.gl import GLBackend
-    return GLBackend("egl", "plain")
-
-
 def variant(name: str, old: str, new: str) -> str:
     text = (CHUNKS / f"{name}.glsl").read_text()
     assert old in text, (name, old)
     return text.replace(old, new)
 
 
-def cli_samples(gl, name: str, text: str) -> X.Step:
-    """What `shadelab exercise check NAME` says of the text at its samples step."""
-    return X.samples_step(X.exercise(name), {f"chunks/{name}.glsl": (f"exercises/{name}.glsl", text)}, gl)
+def exercise_check(tmp_path, name: str, text: str) -> dict:
+    """`shadelab exercise check NAME DIR --json` on the text, as a student runs it."""
+    folder = tmp_path / f"{name}-{abs(hash(text))}"
+    folder.mkdir()
+    (folder / f"{name}.glsl").write_text(text)
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        code = main(["exercise", "check", name, str(folder), "--json"])
+    result = json.loads(out.getvalue())
+    assert code == (0 if result["passed"] else 1)
+    return result
 
 
 def open_lesson(browser, url, name):
@@ -83,26 +88,32 @@ def texts(name: str) -> list[tuple[str, str]]:
 
 
 @pytest.mark.parametrize("name", ["lambert", "specular_phong"])
-def test_the_page_gives_the_verdict_and_hints_of_exercise_check(browser, page_url, gl, name):
+def test_the_page_gives_the_verdict_and_hints_of_exercise_check(browser, page_url, tmp_path, name):
     page = open_lesson(browser, page_url, name)
     assert page.evaluate("document.getElementById('editor').value") == X.stub(X.exercise(name))
     assert page.evaluate("document.getElementById('chunk').value") == f"chunks/{name}.glsl"
     seen = []
     for label, text in texts(name):
         got = page.evaluate(TYPE_AND_CHECK + f"({json.dumps(text)})")
-        step = cli_samples(gl, name, text)
+        cli = exercise_check(tmp_path, name, text)
+        samples = next(s for s in cli["steps"] if s["name"] == "samples")
+        note = [x for s in cli["steps"] for x in s["lines"] if x.startswith("note: ")]
         assert got["banner"] == "", (label, got["banner"])
-        print(f"{name}, {label}: page {got['verdict']!r} {got['hints']}; cli {step.lines}")
-        assert got["passed"] == step.passed, (label, got, step.lines)
-        assert got["text"] == step.lines[0], (label, got["text"], step.lines[0])
-        assert got["hints"] == [x for x in step.lines if x.startswith("hint: ")], (label, got["hints"], step.lines)
-        assert got["verdict_class"] == ("pass" if step.passed else "fail")
-        seen.append((label, step.passed, len(got["hints"]), got["note"]))
-    assert [p for _, p, _, _ in seen] == [False] * (len(seen) - 1) + [True]
-    # the stub: the check's note that the TODO is still there (its answer, 0, is no listed mistake);
+        print(f"{name}, {label}: page {got['verdict']!r} {got['hints']} {got['note']!r}; "
+              f"exercise check --json {samples['lines']} {note}")
+        assert got["passed"] == cli["samples"]["passed"] == samples["passed"], (label, got, samples)
+        assert got["text"] == samples["lines"][0], (label, got["text"], samples["lines"][0])
+        assert got["mistakes"] == cli["samples"]["mistakes"], (label, got["mistakes"], cli["samples"])
+        assert got["hints"] == [f"hint: {h}" for h in cli["samples"]["hints"]], (label, got["hints"])
+        assert [got["note"]] == note if note else not got["note"], (label, got["note"], note)
+        assert got["verdict_class"] == ("pass" if samples["passed"] else "fail")
+        seen.append((label, samples["passed"], len(got["hints"]), got["note"], cli["passed"]))
+    assert [p for _, p, _, _, _ in seen] == [False] * (len(seen) - 1) + [True]
+    assert seen[-1][4], "the real chunk passes the whole check, renders too"
+    # the stub: the check's note that its body is still the stub's (its answer is no listed mistake);
     # every mistake: at least one hint
-    assert seen[0][3] == f"note: {name}.glsl still holds its TODO"
-    assert all(h >= 1 and not note for _, _, h, note in seen[1:-1]), seen
+    assert seen[0][3] == f"note: {name} in {name}.glsl is still the stub: fill in its TODO"
+    assert all(h >= 1 and not note for _, _, h, note, _ in seen[1:-1]), seen
     assert not PG.console_problems(page.console()), page.console()
     page.close()
 

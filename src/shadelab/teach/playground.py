@@ -67,7 +67,7 @@ def lessons() -> dict:
     mistake models, written out of shadelab.teach.evaluate), in the chapter's order, each with the
     first request `shadelab exercise check` renders it with (the scene a lesson opens on)."""
     from shadelab.teach.evaluate import lesson_data
-    from shadelab.teach.exercises import EXERCISES
+    from shadelab.teach.exercises import EXERCISES, stub, untouched
 
     def order(name: str) -> tuple:
         return tuple(int(x) for x in EXERCISES[name].equation.split("."))
@@ -76,7 +76,9 @@ def lessons() -> dict:
     for name in sorted(EXERCISES, key=order):     # a stable sort: the menu keeps EXERCISES' order within 5.2
         scene, overrides = EXERCISES[name].renders[0]
         view = {k: v for k, v in overrides.items() if k in ("shading", "specular_model")}
-        out[name] = {**lesson_data(name), "opens": {"scene": scene, **view}}
+        out[name] = {**lesson_data(name), "opens": {"scene": scene, **view},
+                     # the functions check's note watches (exercises.untouched): all of them in the stub
+                     "stub_functions": untouched(EXERCISES[name], stub(EXERCISES[name]))}
     return out
 
 

@@ -895,8 +895,9 @@ const Lessons = {
       `${v.failed} of ${v.count} sampled inputs differ from lighting.py; the first: ${s.category[v.first]} gives ` +
       `${num(got[v.first])}, expected ${num(s.expected[v.first])}: ${s.calls[v.first]}`;
     v.hints = v.mistakes.map(id => l.mistakes.find(m => m.id === id).hint);
-    if (!v.passed && /TODO/.test(app.overrides[l.chunk] || ""))    // as exercises.check notes it
-      v.note = `note: ${l.name}.glsl still holds its TODO`;
+    const stubbed = untouched(l, app.overrides[l.chunk] || "");
+    if (!v.passed && stubbed.length)                // as exercises.check_result notes it
+      v.note = `note: ${stubbed.join(", ")} in ${l.name}.glsl is still the stub: fill in its TODO`;
     return v;
   },
 
@@ -910,6 +911,28 @@ const Lessons = {
     this.last = v;
   },
 };
+
+// exercises._bodies and untouched(): a function's body without comments and blank space, and the
+// functions of the student's text whose body is still the stub's
+const BODY = /^(\w+)\s+(\w+)\s*\([^)]*\)\s*\{\s*$/;
+function bodies(text) {
+  const out = {};
+  let current = null;
+  for (const line of text.split(/\r\n|\r|\n/)) {
+    const m = BODY.exec(line);
+    if (m) { current = m[2]; out[current] = ""; }
+    else if (current !== null) {
+      if (line.startsWith("}")) current = null;
+      else out[current] += line.split("//")[0].replace(/\s+/g, "");
+    }
+  }
+  return out;
+}
+function untouched(l, text) {
+  const stubbed = bodies(l.stub);
+  return Object.entries(bodies(text)).filter(([f, body]) => l.stub_functions.includes(f) && stubbed[f] === body)
+    .map(([f]) => f);
+}
 
 function pyG(v, p) {   // Python's f"{v:.{p}g}"
   if (!Number.isFinite(v)) return Number.isNaN(v) ? "nan" : v > 0 ? "inf" : "-inf";
