@@ -157,3 +157,14 @@ def test_a_lesson_page_is_one_file_and_keeps_its_edits_over_a_reload(browser, tm
     assert again.evaluate("document.getElementById('editor').value") == X.stub(X.exercise("lambert"))
     assert again.evaluate("localStorage.getItem('shadelab-playground:lesson:lambert')") is None
     again.close()
+
+
+@pytest.mark.parametrize("name", ["distance_factor", "specular_blinn", "basic_lighting"])
+def test_every_lesson_with_a_harness_passes_its_chunk_and_fails_its_stub_in_the_page(browser, page_url, name):
+    page = open_lesson(browser, page_url, name)
+    stub = page.evaluate(TYPE_AND_CHECK + f"({json.dumps(X.stub(X.exercise(name)))})")
+    real = page.evaluate(TYPE_AND_CHECK + f"({json.dumps((CHUNKS / f'{name}.glsl').read_text())})")
+    assert not PG.console_problems(page.console()), page.console()
+    page.close()
+    assert stub["passed"] is False and stub["note"], stub
+    assert real["passed"] is True and real["text"].endswith("sampled inputs match lighting.py"), real
