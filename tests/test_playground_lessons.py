@@ -168,3 +168,20 @@ def test_every_lesson_with_a_harness_passes_its_chunk_and_fails_its_stub_in_the_
     page.close()
     assert stub["passed"] is False and stub["note"], stub
     assert real["passed"] is True and real["text"].endswith("sampled inputs match lighting.py"), real
+
+
+def test_phong_shading_is_judged_per_pixel_with_the_hints_of_exercise_check(browser, page_url, tmp_path):
+    real = (CHUNKS / "phong_shading.glsl").read_text()
+    page = open_lesson(browser, page_url, "phong_shading")
+    for label, text in (("the stub (Gouraud)", X.stub(X.exercise("phong_shading"))),
+                        ("no normalize", real.replace("normalize(v_N)", "v_N")), ("the real chunk", real)):
+        got = page.evaluate(TYPE_AND_CHECK + f"({json.dumps(text)})")
+        cli = exercise_check(tmp_path, "phong_shading", text)
+        print(f"phong_shading, {label}: page {got['verdict']!r} {got['mistakes']}; "
+              f"exercise check --json {cli['samples']['passed']} {cli['samples']['mistakes']}")
+        assert got["passed"] == cli["samples"]["passed"], (label, got, cli["samples"])
+        assert got["mistakes"] == cli["samples"]["mistakes"], (label, got["mistakes"], cli["samples"])
+        assert got["hints"] == [f"hint: {h}" for h in cli["samples"]["hints"]]
+    assert got["passed"] is True
+    assert not PG.console_problems(page.console()), page.console()
+    page.close()

@@ -62,12 +62,17 @@ def glsl_files() -> dict[str, str]:
             for p in sorted(root.rglob("*")) if p.suffix in (".glsl", ".vert", ".frag")}
 
 
+# the coarse sphere exercises.phong_shading_samples lights per pixel
+PIXEL_CHECK = {"width": 128, "height": 128, "shading": "phong", "slices": 12, "stacks": 8, "axes": False,
+               "marker": False}
+
+
 def lessons() -> dict:
     """Every exercise's lesson_data (the checker's own samples, expected values, tolerance and
     mistake models, written out of shadelab.teach.evaluate), in the chapter's order, each with the
     first request `shadelab exercise check` renders it with (the scene a lesson opens on)."""
     from shadelab.teach.evaluate import lesson_data
-    from shadelab.teach.exercises import EXERCISES, stub, untouched
+    from shadelab.teach.exercises import EXERCISES, PHONG_SAMPLE_REQUESTS, stub, untouched
 
     def order(name: str) -> tuple:
         return tuple(int(x) for x in EXERCISES[name].equation.split("."))
@@ -79,6 +84,9 @@ def lessons() -> dict:
         out[name] = {**lesson_data(name), "opens": {"scene": scene, **view},
                      # the functions check's note watches (exercises.untouched): all of them in the stub
                      "stub_functions": untouched(EXERCISES[name], stub(EXERCISES[name]))}
+        if out[name]["harness"] is None:         # judged per pixel (exercises.phong_shading_samples)
+            out[name]["pixel_requests"] = [{"scene": scene, **PIXEL_CHECK, **extra}
+                                           for scene, extra in PHONG_SAMPLE_REQUESTS]
     return out
 
 

@@ -351,6 +351,10 @@ function uniformValues(frame, d, profile) {
 // 5. WebGL2: programs, buffers, one draw per Draw
 // ============================================================================================
 
+// the programs a frame of this page draws (buildFrame); the others of shaders.PROGRAMS (a debug
+// switch of the atlas) are compiled and reported, but a failure there keeps no picture from showing
+const DRAWN = new Set(["gouraud", "phong", "flat", "unlit", "shadow"]);
+
 const Renderer = {
   create(canvas) {
     // no antialiasing (one sample, as the references), the buffer kept for reading back, and no
@@ -402,7 +406,7 @@ const Renderer = {
       r.ok = true;
       built[name] = {prog, uniforms, vert, frag};
     }
-    return {built, results, ok: results.every(r => r.ok)};
+    return {built, results, ok: results.every(r => r.ok || !DRAWN.has(r.program))};
   },
 
   use(built) {
@@ -881,9 +885,7 @@ const Lessons = {
   check(app) {      // {compiled, passed, failed, count, first, mistakes, text, hints}
     const l = app.lesson.data;
     if (app.errors.length) return {compiled: false, passed: false, text: "does not compile: see the errors above the picture", hints: []};
-    if (!l.harness) return {compiled: true, passed: null, hints: [],
-      text: "this lesson is judged per pixel: compare yours with the chapter's below; shadelab exercise check " +
-            l.name + " runs the full check"};
+    if (!l.harness) return this.pixelCheck(app, l);
     let got;
     try { got = this.run(app, l, app.overrides); }
     catch (e) { return {compiled: false, passed: false, text: "the check's harness does not compile: " + e.message, hints: []}; }
@@ -901,6 +903,50 @@ const Lessons = {
     return v;
   },
 
+  // 5.4 judged per pixel, as exercises.phong_shading_samples: a coarse sphere at 128 x 128 with your
+  // phong program against the chapter's (in this page, where the CLI takes the NumPy rasterizer's
+  // per-fragment lighting); the hints where every failing request equals Gouraud shading, or the
+  // chapter's chunk without normalize(v_N)
+  pixelCheck(app, l) {
+    const r = app.renderer, keep = r.programs;
+    const sets = {yours: r.compile("plain", app.overrides).built, chapter: r.compile("plain", {}).built,
+                  unnormalised: r.compile("plain", {[l.chunk]: GLSL[l.chunk].replace("normalize(v_N)", "v_N")}).built};
+    const shot = (set, scene) => {
+      const frame = buildFrame(scene);
+      r.programs = set;
+      r.render(frame, "plain", r.target(frame.width, frame.height));
+      return r.read(frame);
+    };
+    const lines = [], hinted = {per_vertex: true, unnormalised_N: true};
+    let passed = true;
+    for (const q of l.pixel_requests) {
+      const st = State.fromScene(q.scene), scene = State.scene(st);
+      Object.assign(scene, {width: q.width, height: q.height, shading: q.shading, slices: q.slices, stacks: q.stacks,
+                            axes: q.axes, marker: q.marker}, "shininess" in q ? {shininess: q.shininess} : {});
+      const got = shot(sets.yours, scene), expected = shot(sets.chapter, scene);
+      const a = agreement(got, expected, q.width);
+      if (same(a)) continue;
+      passed = false;
+      const [x, y] = a.max_at, k = (y * q.width + x) * 4;
+      lines.push(`${q.scene}: ${((1 - a.within1) * 100).toFixed(2)}% of the pixels differ from the chapter's Phong ` +
+                 `shading; the worst: pixel (${x}, ${y}) gives (${got.slice(k, k + 3).join(", ")}), expected ` +
+                 `(${expected.slice(k, k + 3).join(", ")})`);
+      hinted.per_vertex = hinted.per_vertex && same(agreement(got, shot(sets.chapter, Object.assign({}, scene, {shading: "gouraud"})), q.width));
+      hinted.unnormalised_N = hinted.unnormalised_N && same(agreement(got, shot(sets.unnormalised, scene), q.width));
+    }
+    r.programs = keep;
+    r.gl.bindFramebuffer(r.gl.FRAMEBUFFER, null);
+    for (const set of Object.values(sets)) for (const p of Object.values(set)) r.gl.deleteProgram(p.prog);
+    const v = {compiled: true, passed, count: l.pixel_requests.length, failed: lines.length, first: null,
+               mistakes: passed ? [] : l.mistakes.filter(m => hinted[m.id]).map(m => m.id)};
+    v.text = passed ? `per-fragment lighting matches the chapter's on every pixel of a coarse sphere ` +
+                      `(${l.pixel_requests.length} requests)` : lines.join("; ");
+    v.hints = v.mistakes.map(id => l.mistakes.find(m => m.id === id).hint);
+    const stubbed = untouched(l, app.overrides[l.chunk] || "");
+    if (!passed && stubbed.length) v.note = `note: ${stubbed.join(", ")} in ${l.name}.glsl is still the stub: fill in its TODO`;
+    return v;
+  },
+
   show(app, v) {
     const el = app.$("verdict"), hints = app.$("hints");
     el.textContent = (v.passed === true ? "pass: " : v.passed === false ? "FAIL: " : "") + v.text;
@@ -911,6 +957,20 @@ const Lessons = {
     this.last = v;
   },
 };
+
+// check.agreement (per pixel, the largest channel difference) and exercises._same (99.9% within
+// 1/255, none beyond 3/255), on two RGBA images of the same size, top row first
+function agreement(a, b, width) {
+  let within1 = 0, max = -1, at = [0, 0];
+  const n = a.length / 4;
+  for (let i = 0; i < n; i++) {
+    const d = Math.max(Math.abs(a[4 * i] - b[4 * i]), Math.abs(a[4 * i + 1] - b[4 * i + 1]), Math.abs(a[4 * i + 2] - b[4 * i + 2]));
+    if (d <= 1) within1++;
+    if (d > max) { max = d; at = [i % width, Math.floor(i / width)]; }
+  }
+  return {within1: within1 / n, max_diff: max, max_at: at};
+}
+const same = a => a.within1 >= 0.999 && a.max_diff <= 3;
 
 // exercises._bodies and untouched(): a function's body without comments and blank space, and the
 // functions of the student's text whose body is still the stub's
@@ -1024,10 +1084,13 @@ const App = {
   build() {     // compile every program; keep the last good set when an edit breaks one
     const c = this.renderer.compile(this.state.profile, this.overrides);
     const log = this.$("log");
-    this.errors = c.ok ? [] : uniqueErrors(c.results);
+    this.errors = c.ok ? [] : uniqueErrors(c.results.filter(r => DRAWN.has(r.program)));
     if (c.ok) {
       this.renderer.use(c.built);
-      log.textContent = `compiled ${c.results.length} programs as GLSL ES 3.00 (${this.state.profile} profile)`;
+      const off = c.results.filter(r => !r.ok);
+      log.textContent = `compiled ${c.results.length - off.length} programs as GLSL ES 3.00 (${this.state.profile} profile)` +
+        off.map(r => `\nwarning: ${r.program}, which this page never draws, does not build: ` +
+                     uniqueErrors([r]).map(e => e.text).join("; ")).join("");
       log.classList.remove("error");
     } else {
       for (const p of Object.values(c.built)) this.renderer.gl.deleteProgram(p.prog);
@@ -1298,6 +1361,7 @@ const App = {
     $("reset").addEventListener("click", () => {
       clearTimeout(this.typing);
       delete this.overrides[$("chunk").value];
+      if (this.lesson && $("chunk").value === this.lesson.chunk) this.overrides[this.lesson.chunk] = this.lesson.stub;
       this.store();
       this.menu();
       this.load();
