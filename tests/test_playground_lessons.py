@@ -185,3 +185,11 @@ def test_phong_shading_is_judged_per_pixel_with_the_hints_of_exercise_check(brow
     assert got["passed"] is True
     assert not PG.console_problems(page.console()), page.console()
     page.close()
+
+
+def test_an_unknown_lesson_is_one_clear_line(browser, page_url):
+    page = browser.open(page_url + "?lesson=teapot", 1280, 900)
+    page.evaluate(PG.WAIT_READY)
+    log = page.evaluate("document.getElementById('log').textContent")
+    page.close()
+    assert log.startswith("URL: lesson=teapot: one of lambert, "), log

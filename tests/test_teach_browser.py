@@ -13,6 +13,7 @@ material; a slider redraws within 33 ms at 512 x 512 (timed, the figure printed)
 from __future__ import annotations
 
 import json
+import os
 import re
 
 import numpy as np
@@ -234,7 +235,8 @@ def test_a_slider_redraws_within_33_ms_at_512(browser, page_url, query, slider):
     print(f"{query} {slider}: redraw median {median:.1f} ms, 90th percentile {p90:.1f} ms, max {ms[-1]:.1f} ms "
           f"(JavaScript: the frame and the draw calls at most {js:.1f} ms; the rest is SwiftShader drawing); "
           f"the views (two more renders, read back, |difference|), deferred until the slider rests: "
-          f"{r['views']:.1f} ms; the canvas and the views at once: {r['both']:.1f} ms")
+          f"{r['views']:.1f} ms; the canvas and the views at once: {r['both']:.1f} ms; this machine's load average "
+          f"{os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     # the bar on the median: the machine's other work (2 cores, shared) adds outliers of its own
     assert median <= SLIDER_BAR_MS, ms
 
