@@ -1,22 +1,26 @@
-"""shadelab exercise list | start NAME [DIR] | check NAME [DIR]: write the chapter's lighting yourself.
+"""shadelab exercise list | start NAME [DIR] | check NAME [DIR] [--json]: write the chapter's lighting yourself.
 
 `start` writes DIR/NAME.glsl (DIR defaults to exercises/): the chunk glsl/chunks/NAME.glsl with
 its function bodies replaced by a stub and a TODO giving the chapter's formula. `check` splices
 the student's file in place of that chunk, then
 
-1. compiles every program that includes it on Mesa (errors in the student's own line numbers)
-   and validates it as GLSL ES 3.00 (a warning where WebGL2 would refuse it);
+1. compiles it on Mesa (GLSL 3.30) in the programs the check renders with, and as GLSL ES 3.00
+   (WebGL2, glslangValidator) in every program that includes it: code either refuses fails, with
+   the error in the student's own file and line;
 2. runs the function for real on sampled inputs (glsl/harness/, transform feedback) against
-   lighting.py and names the first failing input and, where the results match one, the classic
-   mistake (shadelab.teach.evaluate); phong_shading, a whole stage move, is sampled per pixel
-   on a coarse sphere against the NumPy rasterizer's per-fragment lighting;
+   lighting.py and names the first failing input and, where the results equal one, the classic
+   mistake (shadelab.teach.evaluate, whose lesson_data gives the same samples and rule to the
+   playground); phong_shading, a whole stage move, is sampled per pixel on a coarse sphere
+   against the NumPy rasterizer's per-fragment lighting;
 3. renders the chapter's scenes with it against the references (reference_images/, or the gl
-   backend's exact render where the set has no such request) and writes DIR/NAME-report/
-   report.html with New | Reference | Diff x16 | FLIP.
+   backend's exact profile on the same context where the set has no such request) and writes
+   DIR/NAME-report/report.html for the student (shadelab.teach.student_report): yours | the
+   chapter's | |difference|, the failing inputs, the hint.
 
-Exit 0 when everything passes, 1 when something fails, 2 for bad input (an unknown exercise, a
-missing file). A render passes at the project's bar for equal images: 99.9% of pixels within
-1/255 and none beyond 3/255 (the exact and plain profiles agree to that on these requests).
+`--json` prints the verdict as data (check_result's docstring gives its keys). Exit 0 when
+everything passes, 1 when something fails, 2 for bad input (an unknown exercise, a missing file).
+A render passes at the project's bar for equal images: 99.9% of pixels within 1/255 and none
+beyond 3/255 (the exact and plain profiles agree to that on these requests).
 """
 
 from __future__ import annotations
@@ -185,68 +189,90 @@ def _student(ex: Exercise, folder: Path) -> tuple[Path, dict]:
     return path, {f"chunks/{ex.name}.glsl": (str(path), text)}
 
 
-def validate_es300(overrides: dict, stages: list[tuple[str, str, shaders.Shader]]) -> list[str]:
+class ES300Validation:
     """glslangValidator (Khronos' reference front end) on the GLSL ES 3.00 text of each stage, in
-    one run: the error lines, in the student's file and line (empty when every stage compiles)."""
-    import shutil
-    import subprocess
-    import tempfile
+    one run, started at once and read by `errors()`: it runs while Mesa compiles."""
 
-    exe = shutil.which("glslangValidator")
-    if not exe:
-        raise UsageError("glslangValidator is missing: apt-get install glslang-tools")
-    if not stages:
-        return []
-    named, seen = {}, set()
-    for label, stage, sh in stages:
-        if sh.text not in seen:
-            seen.add(sh.text)
-            named[f"{len(named)}.{'vert' if stage == 'vertex' else 'frag'}"] = (label, sh)
-    with tempfile.TemporaryDirectory() as tmp:
-        for fname, (_, sh) in named.items():
-            Path(tmp, fname).write_text(sh.text)
-        r = subprocess.run([exe, *named], cwd=tmp, capture_output=True, text=True)
-    if r.returncode == 0:
-        return []
-    errors, current = [], None
-    for line in (r.stdout + r.stderr).splitlines():
-        if line.strip() in named:
-            current = named[line.strip()]
-        elif current and line.startswith("ERROR: ") and "compilation terminated" not in line \
-                and "compilation errors" not in line and "No code generated" not in line:
-            text = shaders.map_log(line[len("ERROR: "):].strip(), current[1])
-            if text not in errors:
-                errors.append(text)
-    return errors or [" ".join((r.stdout + r.stderr).split())[:300]]
+    def __init__(self, stages: list[tuple[str, str, shaders.Shader]]):
+        import shutil
+        import subprocess
+        import tempfile
+
+        exe = shutil.which("glslangValidator")
+        if not exe:
+            raise UsageError("glslangValidator is missing: apt-get install glslang-tools")
+        self.named, seen = {}, set()
+        for label, stage, sh in stages:
+            if sh.text not in seen:
+                seen.add(sh.text)
+                self.named[f"{len(self.named)}.{'vert' if stage == 'vertex' else 'frag'}"] = (label, sh)
+        self.tmp = tempfile.TemporaryDirectory(prefix="shadelab-es300-")
+        for fname, (_, sh) in self.named.items():
+            Path(self.tmp.name, fname).write_text(sh.text)
+        self.proc = subprocess.Popen([exe, *self.named], cwd=self.tmp.name, stdout=subprocess.PIPE,
+                                     stderr=subprocess.STDOUT, text=True) if self.named else None
+
+    def errors(self) -> list[str]:
+        """The error lines, in the student's file and line (empty when every stage compiles)."""
+        if self.proc is None:
+            return []
+        log, _ = self.proc.communicate()
+        self.tmp.cleanup()
+        if self.proc.returncode == 0:
+            return []
+        errors, current = [], None
+        for line in log.splitlines():
+            if line.strip() in self.named:
+                current = self.named[line.strip()]
+            elif current and line.startswith("ERROR: ") and "compilation terminated" not in line \
+                    and "compilation errors" not in line and "No code generated" not in line:
+                text = shaders.map_log(line[len("ERROR: "):].strip(), current[1])
+                if text not in errors:
+                    errors.append(text)
+        return errors or [" ".join(log.split())[:300]]
+
+
+def rendered_programs(ex: Exercise) -> list[str]:
+    """The programs holding the student's chunk that the check renders with (the shading of each
+    request), in order."""
+    from shadelab.scene import load_scene
+
+    using = programs_using(f"chunks/{ex.name}.glsl")
+    shadings = dict.fromkeys(ov.get("shading") or load_scene(scene).shading for scene, ov in ex.renders)
+    return [p for p in shadings if p in using]
 
 
 def compile_step(ex: Exercise, overrides: dict, gl) -> Step:
-    """The student's file compiled in every program that includes it, on Mesa (GLSL 3.30) and as
-    GLSL ES 3.00 (WebGL2): code that one of them refuses fails, the error at the student's line."""
-    lines = []
+    """The student's file compiled on Mesa (GLSL 3.30) in the programs the check renders with (and
+    the harness, when its function runs), and as GLSL ES 3.00 (WebGL2) in every program that
+    includes it: code that one of them refuses fails, the error at the student's line."""
     rel = f"chunks/{ex.name}.glsl"
-    programs = programs_using(rel)
+    label = overrides[rel][0]
+    stages = [(p, stage, sh) for p in programs_using(rel)
+              for stage, sh in zip(shaders.STAGES, shaders.program_shaders(p, "es300", "plain", overrides))
+              if label in sh.files]
+    if ex.name in FUNCTION_EXERCISES:
+        stages.append(("the sample harness", "vertex",
+                       shaders.assemble(f"harness/{ex.name}.vert", "vertex", "es300", "plain", overrides)))
+    es300 = ES300Validation(stages)
+    programs = rendered_programs(ex)
     for p in programs:
         try:
             with gl.ctx:
                 gl.program(p)
         except shaders.ShaderError as e:
+            es300.errors()
             return Step("compile", False, [str(e)])
-    stages = [(p, stage, sh) for p in programs
-              for stage, sh in zip(shaders.STAGES, shaders.program_shaders(p, "es300", "plain", overrides))
-              if overrides[rel][0] in sh.files]
-    if ex.name in FUNCTION_EXERCISES:
-        stages.append((f"harness/{ex.name}.vert", "vertex",
-                       shaders.assemble(f"harness/{ex.name}.vert", "vertex", "es300", "plain", overrides)))
-    errors = validate_es300(overrides, stages)
+    errors = es300.errors()
     if errors:
         return Step("compile", False, ["compiles as GLSL 3.30 (desktop GL) but not as GLSL ES 3.00, which WebGL2 "
                                        "and the playground run (GLSL ES converts no int to a float: 0.0, not 0):"]
                     + errors[:4])
     with gl.ctx:
         renderer = gl.ctx.info["GL_RENDERER"]
-    lines.append(f"compiles in {', '.join(programs)} (GLSL 3.30 on {renderer}) and as GLSL ES 3.00 (WebGL2)")
-    return Step("compile", True, lines)
+    es_programs = list(dict.fromkeys(x[0] for x in stages))
+    return Step("compile", True, [f"compiles in {', '.join(programs)} (GLSL 3.30 on {renderer}) and in "
+                                  f"{', '.join(es_programs)} as GLSL ES 3.00 (WebGL2)"])
 
 
 FUNCTION_EXERCISES = ("lambert", "distance_factor", "specular_blinn", "specular_phong", "basic_lighting")
@@ -291,54 +317,69 @@ def samples_step(ex: Exercise, overrides: dict, gl, detail: dict | None = None) 
 
 
 PHONG_SAMPLE_REQUESTS = (("specular", {"shininess": 32.0}), ("sphere", {}))
+# the mistakes of 5.4 run for real: (id in evaluate.PHONG_SHADING_MISTAKES, edits of the real chunk)
+PHONG_SHADING_MODELS = (
+    ("unnormalised_N", (("normalize(v_N)", "v_N"),)),
+    ("object_space", (("v_P = P;", "v_P = in_P;"), ("v_N = N;", "v_N = in_N;"))),
+)
+
+
+def _twin(gl, profile: str, overrides: dict | None):
+    """A gl backend of another profile or shader text on `gl`'s own context (one context per
+    check): the programs, vertex arrays and uniform caches are its own, the framebuffers shared."""
+    import copy
+    import weakref
+
+    twin = copy.copy(gl)
+    twin.profile, twin.overrides = profile, overrides
+    twin.programs, twin.uniforms = {}, {}
+    twin.draw_uniforms, twin.buffers = weakref.WeakKeyDictionary(), weakref.WeakKeyDictionary()
+    return twin
 
 
 def phong_shading_samples(overrides: dict, gl) -> Step:
     """5.4 sampled per pixel: a coarse sphere (12 x 8) at 128 x 128, the student's phong program
-    against the NumPy rasterizer, which lights every fragment with lighting.py."""
+    against the NumPy rasterizer, which lights every fragment with lighting.py. A mistake's hint is
+    given when the student's pixels equal that mistake's (run for real) on every request."""
     from shadelab.backends import get_backend
-    from shadelab.backends.gl import GLBackend
-    from shadelab.check import agreement
     from shadelab.frame import build_frame
     from shadelab.scene import load_scene, with_overrides
+    from shadelab.teach.evaluate import PHONG_SHADING_MISTAKES
 
     numpy_backend = get_backend("numpy", "egl")
     real = (shaders.glsl_dir() / "chunks" / "phong_shading.glsl").read_text()
-    unnormalised = None               # the real chunk without normalize(v_N), run for real
-    per_vertex = unit_length = True   # does every failing request match the mistake?
-    lines, ok = [], True
+    lines, frames, got = [], [], []
     for scene_name, extra in PHONG_SAMPLE_REQUESTS:
         scene = with_overrides(load_scene(scene_name), width=128, height=128, shading="phong", slices=12, stacks=8,
                                axes=False, marker=False, **extra)
         frame = build_frame(scene)
-        got = gl.render(frame).to_uint8()[..., :3]
+        frames.append((scene, frame))
+        got.append(gl.render(frame).to_uint8()[..., :3])
         expected = numpy_backend.render(frame).to_uint8()[..., :3]
-        if _same(agreement(got, expected)):
+        a = _agreement(got[-1], expected)
+        if _same(a):
             continue
-        ok = False
-        a = agreement(got, expected)
         x, y = a["max_at"]
         command = (f"shadelab render {scene_name} --shading phong --tessellation 12x8 --size 128x128 --no-axes "
                    f"--no-marker" + (" --shininess 32" if extra else ""))
         lines.append(f"{scene_name}: {1 - a['within1']:.2%} of the pixels differ from lighting.py per fragment; the "
-                     f"worst: pixel ({x}, {y}) of `{command}` gives {tuple(int(v) for v in got[y, x])}, expected "
+                     f"worst: pixel ({x}, {y}) of `{command}` gives {tuple(int(v) for v in got[-1][y, x])}, expected "
                      f"{tuple(int(v) for v in expected[y, x])}")
-        gouraud = numpy_backend.render(build_frame(with_overrides(scene, shading="gouraud"))).to_uint8()[..., :3]
-        per_vertex = per_vertex and _same(agreement(got, gouraud))
-        if unnormalised is None:
-            wrong = real.replace("normalize(v_N)", "v_N")
-            unnormalised = GLBackend(gl.platform, "plain", {"chunks/phong_shading.glsl": ("", wrong)})
-        unit_length = unit_length and _same(agreement(got, unnormalised.render(frame).to_uint8()[..., :3]))
-    if ok:
+    if not lines:
         return Step("samples", True, ["per-fragment lighting matches lighting.py on every pixel of a coarse sphere "
                                       f"({len(PHONG_SAMPLE_REQUESTS)} requests)"])
-    from shadelab.teach.evaluate import PHONG_SHADING_MISTAKES
-
+    models = {"per_vertex": lambda scene, frame: numpy_backend.render(
+        build_frame(with_overrides(scene, shading="gouraud"))).to_uint8()[..., :3]}
+    for mistake, edits in PHONG_SHADING_MODELS:
+        wrong = real
+        for old, new in edits:
+            wrong = wrong.replace(old, new)
+        backend = _twin(gl, "plain", {"chunks/phong_shading.glsl": (f"the {mistake} mistake", wrong)})
+        models[mistake] = lambda scene, frame, b=backend: b.render(frame).to_uint8()[..., :3]
     hints = dict(PHONG_SHADING_MISTAKES)
-    if per_vertex:
-        lines.append(f"hint: {hints['per_vertex']}")
-    if unit_length:
-        lines.append(f"hint: {hints['unnormalised_N']}")
+    for mistake, model in models.items():
+        if all(_same(_agreement(g, model(scene, frame))) for g, (scene, frame) in zip(got, frames)):
+            lines.append(f"hint: {hints[mistake]}")
     return Step("samples", False, lines)
 
 
@@ -362,17 +403,13 @@ def _reference(scene_name: str, overrides: dict) -> tuple[np.ndarray | None, str
     return None, "the gl backend's exact profile, rendered now", "", None
 
 
-def _exact_twin(gl):
-    """A gl backend of the exact profile on the student's backend's own context (one context per
-    check): the programs, vertex arrays and uniform caches are its own, the framebuffers shared."""
-    import copy
-    import weakref
-
-    twin = copy.copy(gl)
-    twin.profile, twin.overrides = "exact", None
-    twin.programs, twin.uniforms = {}, {}
-    twin.draw_uniforms, twin.buffers = weakref.WeakKeyDictionary(), weakref.WeakKeyDictionary()
-    return twin
+def _agreement(a: np.ndarray, b: np.ndarray) -> dict:
+    """shadelab.check.agreement's figures of two (H, W, 3) uint8 images, without its histogram."""
+    d = (np.maximum(a, b) - np.minimum(a, b)).max(axis=-1)
+    y, x = np.unravel_index(int(np.argmax(d)), d.shape)
+    n = d.size
+    return {"pixels": int(n), "within1": 1.0 - int(np.count_nonzero(d > 1)) / n,
+            "within2": 1.0 - int(np.count_nonzero(d > 2)) / n, "max_diff": int(d[y, x]), "max_at": [int(x), int(y)]}
 
 
 def _diff_image(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -389,8 +426,8 @@ def render_step(ex: Exercise, gl, report_dir: Path) -> tuple[Step, list]:
     """The chapter's scenes rendered with the student's file against the chapter's pictures (the
     reference set's, or the exact profile rendered now on the same context); judged at RENDER_BAR."""
     import shutil
+    from concurrent.futures import ThreadPoolExecutor
 
-    from shadelab.check import agreement
     from shadelab.files import AtomicOutput
     from shadelab.frame import build_frame
     from shadelab.references import _cli_flags
@@ -398,26 +435,36 @@ def render_step(ex: Exercise, gl, report_dir: Path) -> tuple[Step, list]:
 
     rows, lines, ok, twin = [], [], True, None
     (report_dir / "images").mkdir(parents=True, exist_ok=True)
+    writer = ThreadPoolExecutor(max_workers=1)       # the PNGs are written while the next request renders
+    writes = []
+
+    def write(rel: str, pixels: np.ndarray) -> None:
+        writes.append(writer.submit(AtomicOutput(str(report_dir / rel)).commit, pixels))
+
     for scene_name, overrides in ex.renders:
         scene = with_overrides(load_scene(scene_name), **overrides)
         frame = build_frame(scene)
         new = gl.render(frame).to_uint8()[..., :3]
         ref, made, ref_name, ref_file = _reference(scene_name, overrides)
         if ref is None:
-            twin = twin or _exact_twin(gl)
+            twin = twin or _twin(gl, "exact", None)
             ref = twin.render(frame).to_uint8()[..., :3]
         flags = " ".join(_cli_flags(overrides))
         name = ref_name or f"{scene_name} {flags}".strip()
         slug = re.sub(r"[^\w.-]+", "-", name).strip("-")
-        a = agreement(new, ref)
-        passed = _same(a)
+        a = _agreement(new, ref)
+        passed = bool(_same(a))
         files = {k: f"images/{slug}.{k}.png" for k in ("yours", "chapter", "difference")}
-        AtomicOutput(str(report_dir / files["yours"])).commit(new)
+        write(files["yours"], new)
         if ref_file is not None:
             shutil.copyfile(ref_file, report_dir / files["chapter"])
         else:
-            AtomicOutput(str(report_dir / files["chapter"])).commit(ref)
-        AtomicOutput(str(report_dir / files["difference"])).commit(_diff_image(new, ref))
+            write(files["chapter"], ref)
+        if a["max_diff"]:
+            write(files["difference"], _diff_image(new, ref))
+        else:                          # equal pixels: no black picture to write, the page says so
+            files["difference"] = None
+            (report_dir / f"images/{slug}.difference.png").unlink(missing_ok=True)
         x, y = a["max_at"]
         off = 1.0 - a["within1"]
         if passed:
@@ -440,6 +487,9 @@ def render_step(ex: Exercise, gl, report_dir: Path) -> tuple[Step, list]:
         ok = ok and passed
         lines.append(f"{'pass' if passed else 'FAIL'} {name}: {a['within1']:.2%} of pixels within 1/255, max "
                      f"{a['max_diff']}/255")
+    for w in writes:
+        w.result()
+    writer.shutdown()
     return Step("renders", ok, lines), rows
 
 
