@@ -174,7 +174,9 @@ def test_phong_shading_is_judged_per_pixel_with_the_hints_of_exercise_check(brow
     real = (CHUNKS / "phong_shading.glsl").read_text()
     page = open_lesson(browser, page_url, "phong_shading")
     for label, text in (("the stub (Gouraud)", X.stub(X.exercise("phong_shading"))),
-                        ("no normalize", real.replace("normalize(v_N)", "v_N")), ("the real chunk", real)):
+                        ("no normalize", real.replace("normalize(v_N)", "v_N")),
+                        ("object space", real.replace("v_P = P;", "v_P = in_P;").replace("v_N = N;", "v_N = in_N;")),
+                        ("the real chunk", real)):
         got = page.evaluate(TYPE_AND_CHECK + f"({json.dumps(text)})")
         cli = exercise_check(tmp_path, "phong_shading", text)
         print(f"phong_shading, {label}: page {got['verdict']!r} {got['mistakes']}; "

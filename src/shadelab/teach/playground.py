@@ -72,7 +72,7 @@ def lessons() -> dict:
     mistake models, written out of shadelab.teach.evaluate), in the chapter's order, each with the
     first request `shadelab exercise check` renders it with (the scene a lesson opens on)."""
     from shadelab.teach.evaluate import lesson_data
-    from shadelab.teach.exercises import EXERCISES, PHONG_SAMPLE_REQUESTS, stub, untouched
+    from shadelab.teach.exercises import EXERCISES, PHONG_SAMPLE_REQUESTS, PHONG_SHADING_MODELS, stub, untouched
 
     def order(name: str) -> tuple:
         return tuple(int(x) for x in EXERCISES[name].equation.split("."))
@@ -87,6 +87,10 @@ def lessons() -> dict:
         if out[name]["harness"] is None:         # judged per pixel (exercises.phong_shading_samples)
             out[name]["pixel_requests"] = [{"scene": scene, **PIXEL_CHECK, **extra}
                                            for scene, extra in PHONG_SAMPLE_REQUESTS]
+            # each mistake as the check runs it: the chapter's chunk with these edits (per_vertex:
+            # the chapter's Gouraud shading)
+            out[name]["pixel_models"] = [{"id": m, "edits": [list(e) for e in edits]}
+                                         for m, edits in PHONG_SHADING_MODELS]
     return out
 
 

@@ -905,43 +905,50 @@ const Lessons = {
 
   // 5.4 judged per pixel, as exercises.phong_shading_samples: a coarse sphere at 128 x 128 with your
   // phong program against the chapter's (in this page, where the CLI takes the NumPy rasterizer's
-  // per-fragment lighting); the hints where every failing request equals Gouraud shading, or the
-  // chapter's chunk without normalize(v_N)
+  // per-fragment lighting); a mistake's hint where your pixels equal that mistake's on every
+  // request (per_vertex: the chapter's Gouraud shading; the others: the chapter's chunk with the
+  // check's own edits, run for real)
   pixelCheck(app, l) {
-    const r = app.renderer, keep = r.programs;
-    const sets = {yours: r.compile("plain", app.overrides).built, chapter: r.compile("plain", {}).built,
-                  unnormalised: r.compile("plain", {[l.chunk]: GLSL[l.chunk].replace("normalize(v_N)", "v_N")}).built};
+    const r = app.renderer, keep = r.programs, sets = {yours: app.overrides, chapter: {}};
+    for (const m of l.pixel_models)
+      sets[m.id] = {[l.chunk]: m.edits.reduce((text, [a, b]) => text.split(a).join(b), GLSL[l.chunk])};
+    const built = {};
+    for (const [k, o] of Object.entries(sets)) built[k] = r.compile("plain", o).built;
     const shot = (set, scene) => {
       const frame = buildFrame(scene);
       r.programs = set;
       r.render(frame, "plain", r.target(frame.width, frame.height));
       return r.read(frame);
     };
-    const lines = [], hinted = {per_vertex: true, unnormalised_N: true};
-    let passed = true;
+    const lines = [], shots = [];
     for (const q of l.pixel_requests) {
-      const st = State.fromScene(q.scene), scene = State.scene(st);
-      Object.assign(scene, {width: q.width, height: q.height, shading: q.shading, slices: q.slices, stacks: q.stacks,
-                            axes: q.axes, marker: q.marker}, "shininess" in q ? {shininess: q.shininess} : {});
-      const got = shot(sets.yours, scene), expected = shot(sets.chapter, scene);
+      const scene = Object.assign(State.scene(State.fromScene(q.scene)), {width: q.width, height: q.height,
+        shading: q.shading, slices: q.slices, stacks: q.stacks, axes: q.axes, marker: q.marker},
+        "shininess" in q ? {shininess: q.shininess} : {});
+      const got = shot(built.yours, scene), expected = shot(built.chapter, scene);
+      shots.push([scene, got]);
       const a = agreement(got, expected, q.width);
       if (same(a)) continue;
-      passed = false;
       const [x, y] = a.max_at, k = (y * q.width + x) * 4;
       lines.push(`${q.scene}: ${((1 - a.within1) * 100).toFixed(2)}% of the pixels differ from the chapter's Phong ` +
                  `shading; the worst: pixel (${x}, ${y}) gives (${got.slice(k, k + 3).join(", ")}), expected ` +
                  `(${expected.slice(k, k + 3).join(", ")})`);
-      hinted.per_vertex = hinted.per_vertex && same(agreement(got, shot(sets.chapter, Object.assign({}, scene, {shading: "gouraud"})), q.width));
-      hinted.unnormalised_N = hinted.unnormalised_N && same(agreement(got, shot(sets.unnormalised, scene), q.width));
+    }
+    const passed = lines.length === 0, mistakes = [];
+    if (!passed) {
+      const models = {per_vertex: scene => shot(built.chapter, Object.assign({}, scene, {shading: "gouraud"}))};
+      for (const m of l.pixel_models) models[m.id] = scene => shot(built[m.id], scene);
+      for (const m of l.mistakes)
+        if (models[m.id] && shots.every(([scene, got]) => same(agreement(got, models[m.id](scene), scene.width))))
+          mistakes.push(m.id);
     }
     r.programs = keep;
     r.gl.bindFramebuffer(r.gl.FRAMEBUFFER, null);
-    for (const set of Object.values(sets)) for (const p of Object.values(set)) r.gl.deleteProgram(p.prog);
-    const v = {compiled: true, passed, count: l.pixel_requests.length, failed: lines.length, first: null,
-               mistakes: passed ? [] : l.mistakes.filter(m => hinted[m.id]).map(m => m.id)};
+    for (const set of Object.values(built)) for (const p of Object.values(set)) r.gl.deleteProgram(p.prog);
+    const v = {compiled: true, passed, count: l.pixel_requests.length, failed: lines.length, first: null, mistakes};
     v.text = passed ? `per-fragment lighting matches the chapter's on every pixel of a coarse sphere ` +
                       `(${l.pixel_requests.length} requests)` : lines.join("; ");
-    v.hints = v.mistakes.map(id => l.mistakes.find(m => m.id === id).hint);
+    v.hints = mistakes.map(id => l.mistakes.find(m => m.id === id).hint);
     const stubbed = untouched(l, app.overrides[l.chunk] || "");
     if (!passed && stubbed.length) v.note = `note: ${stubbed.join(", ")} in ${l.name}.glsl is still the stub: fill in its TODO`;
     return v;
