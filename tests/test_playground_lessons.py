@@ -156,7 +156,14 @@ def test_a_lesson_page_is_one_file_and_keeps_its_edits_over_a_reload(browser, tm
     again.evaluate("document.getElementById('reset').click()")
     assert again.evaluate("document.getElementById('editor').value") == X.stub(X.exercise("lambert"))
     assert again.evaluate("localStorage.getItem('shadelab-playground:lesson:lambert')") is None
+    # the playground's own edits stay out of a lesson (the check runs the student's file alone)
+    again.evaluate("localStorage.setItem('shadelab-playground:edits', JSON.stringify({'chunks/ambient.glsl': 'x'}))")
     again.close()
+    other = browser.open(url + "?lesson=specular_phong", 1280, 900)
+    other.evaluate(PG.WAIT_READY)
+    assert other.evaluate("Object.keys(shadelab.App.overrides)") == ["chunks/specular_phong.glsl"]
+    assert other.evaluate("localStorage.getItem('shadelab-playground:edits')") == '{"chunks/ambient.glsl":"x"}'
+    other.close()
 
 
 @pytest.mark.parametrize("name", ["distance_factor", "specular_blinn", "basic_lighting"])

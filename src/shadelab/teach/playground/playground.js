@@ -887,7 +887,7 @@ const Lessons = {
     if (app.errors.length) return {compiled: false, passed: false, text: "does not compile: see the errors above the picture", hints: []};
     if (!l.harness) return this.pixelCheck(app, l);
     let got;
-    try { got = this.run(app, l, app.overrides); }
+    try { got = this.run(app, l, {[l.chunk]: app.overrides[l.chunk]}); }    // the student's file alone, as the CLI
     catch (e) { return {compiled: false, passed: false, text: "the check's harness does not compile: " + e.message, hints: []}; }
     const v = Object.assign({compiled: true}, this.judge(l, got));
     const s = l.samples, num = x => x.length === 1 ? fmt4g(x[0]) : "(" + x.map(fmt4g).join(", ") + ")";
@@ -909,7 +909,7 @@ const Lessons = {
   // request (per_vertex: the chapter's Gouraud shading; the others: the chapter's chunk with the
   // check's own edits, run for real)
   pixelCheck(app, l) {
-    const r = app.renderer, keep = r.programs, sets = {yours: app.overrides, chapter: {}};
+    const r = app.renderer, keep = r.programs, sets = {yours: {[l.chunk]: app.overrides[l.chunk]}, chapter: {}};
     for (const m of l.pixel_models)
       sets[m.id] = {[l.chunk]: m.edits.reduce((text, [a, b]) => text.split(a).join(b), GLSL[l.chunk])};
     const built = {};
@@ -1059,7 +1059,7 @@ const App = {
     document.body.classList.toggle("bare", this.state.bare);
     this.renderer = Renderer.create($("canvas"));
     if (!this.state.bare) {                  // a bare page is a render request: no stored edits
-      this.overrides = this.stored();
+      this.overrides = new URLSearchParams(location.search).get("lesson") ? {} : this.stored();
       try { Lessons.init(this, new URLSearchParams(location.search).get("lesson")); }
       catch (e) { urlError = "URL: " + e.message; }
     }
@@ -1074,13 +1074,11 @@ const App = {
   stored() {
     try { return JSON.parse(localStorage.getItem(STORE + "edits") || "{}"); } catch (e) { return {}; }
   },
-  store() {
+  store() {      // a lesson keeps its own file; the playground's other edits are kept outside lessons
     if (this.state.bare) return;
-    const keep = Object.assign({}, this.overrides);
-    if (this.lesson) delete keep[this.lesson.chunk];
     try {
-      localStorage.setItem(STORE + "edits", JSON.stringify(keep));
-      if (this.lesson) {
+      if (!this.lesson) localStorage.setItem(STORE + "edits", JSON.stringify(this.overrides));
+      else {
         const text = this.overrides[this.lesson.chunk];
         if (text === undefined || text === this.lesson.stub) localStorage.removeItem(STORE + "lesson:" + this.lesson.name);
         else localStorage.setItem(STORE + "lesson:" + this.lesson.name, text);
