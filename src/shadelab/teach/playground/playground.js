@@ -232,7 +232,7 @@ function floorQuad(height, size, split) {
   const n = Float32Array.from([0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0]);
   const faces = split === "fan" ? [0, 1, 2, 0, 2, 3] : [0, 1, 3, 1, 2, 3];
   return {positions: p, normals: n, indices: Uint32Array.from(faces), primitive: "triangles",
-          lastNormal: n.slice(9), name: "floor"};
+          lastNormal: n.slice(9), name: `floor (${split})`};
 }
 
 const AXES = {positions: Float32Array.from(DATA.axes_lines), normals: null, indices: Uint32Array.from([0, 1, 2, 3, 4, 5]),
@@ -683,9 +683,20 @@ const Inspector = {
     return best;
   },
 
+  // the hit again where no draw's geometry moved (a light or material slider): same meshes, same MVPs
+  cachedHit(frame, x, y) {
+    const key = [x, y, frame.width, frame.height].concat(frame.draws.map(d => d.mesh.name + ":" + d.mvp.join(","))).join(";");
+    if (!this.last || this.last.key !== key) {
+      const h = this.hit(frame, x, y);
+      this.last = {key, h: h && Object.assign({}, h, {index: frame.draws.indexOf(h.draw)})};
+    }
+    const h = this.last.h;
+    return h && Object.assign({}, h, {draw: frame.draws[h.index]});
+  },
+
   // everything the read-out shows at pixel (x, y)
   at(frame, x, y, profile = "plain") {
-    const h = this.hit(frame, x, y);
+    const h = this.cachedHit(frame, x, y);
     if (!h) return {x, y, hit: false, I: frame.clear.slice(0, 3), what: "the clear colour"};
     const d = h.draw, u = uniformValues(frame, d, "plain"), out = {x, y, hit: true, draw: d.name, program: d.program,
       triangle: h.t, vertices: h.tri, weights: h.weights, profile};
