@@ -102,6 +102,25 @@ def test_a_flag_changes_the_picture_or_says_why_not(render, scene, flag, words):
     new = [x for x in err.splitlines() if x not in base_err.splitlines()]
     said = any(x.startswith(("shadelab: warning:", "shadelab: error:")) for x in new)
     assert said or got != base, f"{scene} {' '.join(words)} gives the default's bytes and no warning"
+    if any(x.startswith("shadelab: warning: flag-") for x in new):     # "changes nothing" must be true
+        assert got == base, new
+
+
+COMBINATIONS = [   # (scene, flags, the warning's mode): a flag that another flag makes moot
+    ("specular", ["--no-specular", "--shininess", "10"], "flag-specular-off"),
+    ("specular", ["--no-specular", "--specular-model", "phong"], "flag-specular-off"),
+    ("specular", ["--no-lighting", "--light=1,2,3"], "flag-lighting-off"),
+    ("shadow", ["--no-lighting", "--shadow-blend"], "flag-lighting-off"),
+    ("sphere", ["--no-lighting", "--shading", "phong"], "flag-lighting-off"),
+]
+
+
+@pytest.mark.parametrize("scene,words,mode", COMBINATIONS, ids=[" ".join(c[1]) for c in COMBINATIONS])
+def test_a_flag_made_moot_by_another_says_so_and_changes_nothing(render, scene, words, mode):
+    alone, _ = render(scene, words[:1])
+    got, err = render(scene, words)
+    assert f"shadelab: warning: {mode}: " in err, err
+    assert got == alone
 
 
 def test_boolean_flags_are_tried_at_the_value_the_scene_lacks():
@@ -130,3 +149,12 @@ def test_shading_blinn_names_the_specular_model_flag(capsys):
     assert main(["render", "sphere", "--shading", "blinn"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("shadelab: error: ") and "--specular-model blinn" in err[0], err
+
+
+def test_strict_counts_a_flag_that_changes_nothing(tmp_path):
+    from shadelab.cli import main
+
+    assert main(["render", "sphere", "--size", "16x16", "--shininess", "64", "-o", str(tmp_path / "a.png")]) == 0
+    assert main(["render", "sphere", "--size", "16x16", "--shininess", "64", "--strict",
+                 "-o", str(tmp_path / "b.png")]) == 3
+    assert (tmp_path / "b.png").read_bytes() == (tmp_path / "a.png").read_bytes()

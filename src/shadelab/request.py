@@ -261,7 +261,7 @@ def scene_for(args: argparse.Namespace, announce: bool = True) -> Scene:
         share = tessellation.BUDGET if budget is None else budget / 100.0
         scene = tessellation.apply(scene, quiet=not announce, budget=share)
     scene = with_mesh_flags(scene, args)
-    warn_flags(args, scene)
+    args.flag_warnings = warn_flags(args, scene)      # --strict counts them (cli.cmd_render)
     return scene
 
 
@@ -279,9 +279,10 @@ def _depth_bits_unchanged(args: argparse.Namespace, scene: Scene) -> list[str]:
     from shadelab.backends import get_backend
     from shadelab.frame import build_frame
     from shadelab.scene import load_scene, with_overrides
+    from shadelab.stability import refused
 
     own = load_scene(args.scene).depth_bits
-    if own == scene.depth_bits or scene.shadow_stencil:
+    if own == scene.depth_bits or scene.shadow_stencil or refused(scene, args.backend):
         return []
     backend = get_backend(args.backend, args.platform)
     a = backend.render(build_frame(scene)).to_uint8()
