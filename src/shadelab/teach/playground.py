@@ -9,7 +9,16 @@ Nothing is fetched: no network. The URL sets every control:
 
     ?scene=S&size=WxH&shading=gouraud|phong|flat&specular_model=blinn|phong&light=x,y,z[,w]
      &brillo=0..128&especular=0|1&lighting=0|1&angle=DEG&tessellation=N|SxT&axes=0|1&marker=0|1
-     &profile=plain|exact&bare=1
+     &profile=plain|exact&bare=1&lesson=NAME
+
+`lesson=NAME` opens an exercise of `shadelab exercise`: its stub in the editor, and the same
+sampled-input check as `shadelab exercise check` run in the page (WebGL2 transform feedback on the
+harness), judged by the rule of shadelab.teach.evaluate.lesson_data on the data it writes out.
+
+A click on the canvas inspects that pixel: N, L, V, H and R drawn as arrows over the picture and
+the terms of I beside it, re-computed in the page in float32 from the frame the draws used (the
+triangle under the pixel and its perspective-correct weights; Gouraud: the three vertex intensities
+mixed; Phong: the interpolated normal before and after normalisation).
 
 `bare=1` shows the canvas alone at the top left, W x H CSS pixels, for tests. `--measure` opens
 the page in headless Chromium (SwiftShader) for each request of DRIFT_REQUESTS, compares the canvas
@@ -53,6 +62,38 @@ def glsl_files() -> dict[str, str]:
             for p in sorted(root.rglob("*")) if p.suffix in (".glsl", ".vert", ".frag")}
 
 
+# the coarse sphere exercises.phong_shading_samples lights per pixel
+PIXEL_CHECK = {"width": 128, "height": 128, "shading": "phong", "slices": 12, "stacks": 8, "axes": False,
+               "marker": False}
+
+
+def lessons() -> dict:
+    """Every exercise's lesson_data (the checker's own samples, expected values, tolerance and
+    mistake models, written out of shadelab.teach.evaluate), in the chapter's order, each with the
+    first request `shadelab exercise check` renders it with (the scene a lesson opens on)."""
+    from shadelab.teach.evaluate import lesson_data
+    from shadelab.teach.exercises import EXERCISES, PHONG_SAMPLE_REQUESTS, PHONG_SHADING_MODELS, stub, untouched
+
+    def order(name: str) -> tuple:
+        return tuple(int(x) for x in EXERCISES[name].equation.split("."))
+
+    out = {}
+    for name in sorted(EXERCISES, key=order):     # a stable sort: the menu keeps EXERCISES' order within 5.2
+        scene, overrides = EXERCISES[name].renders[0]
+        view = {k: v for k, v in overrides.items() if k in ("shading", "specular_model")}
+        out[name] = {**lesson_data(name), "opens": {"scene": scene, **view},
+                     # the functions check's note watches (exercises.untouched): all of them in the stub
+                     "stub_functions": untouched(EXERCISES[name], stub(EXERCISES[name]))}
+        if out[name]["harness"] is None:         # judged per pixel (exercises.phong_shading_samples)
+            out[name]["pixel_requests"] = [{"scene": scene, **PIXEL_CHECK, **extra}
+                                           for scene, extra in PHONG_SAMPLE_REQUESTS]
+            # each mistake as the check runs it: the chapter's chunk with these edits (per_vertex:
+            # the chapter's Gouraud shading)
+            out[name]["pixel_models"] = [{"id": m, "edits": [list(e) for e in edits]}
+                                         for m, edits in PHONG_SHADING_MODELS]
+    return out
+
+
 def page_data() -> dict:
     from shadelab import geometry
     from shadelab.scene import BUILTIN, load_scene
@@ -63,6 +104,7 @@ def page_data() -> dict:
         "scenes": {name: dataclasses.asdict(load_scene(name)) for name in BUILTIN},
         "axes_lines": [x for v in geometry.AXIS_LINES for x in v],
         "arrowheads": [x for v in geometry.ARROWHEADS for x in v],
+        "lessons": lessons(),
     }
 
 
