@@ -27,11 +27,10 @@ RDOTV = "float RdotV = max(dot(R, V), 0.0);"
 POW_P = "return n == 0.0 ? 1.0 : pow(RdotV, n);"
 BL_L = "L = normalize(VP);"
 BL_V = "vec3 V = local_viewer ? normalize(-P) : vec3(0.0, 0.0, 1.0);"
-BL_I = ("           + d * (ambient(Ka.rgb, light0.Ia) + Kd.rgb * light0.Id * lambert(N, L) "
-        "+ Ks * light0.Is * highlight);")
+BL_I = "           + d * (ambient(Ka.rgb, light0.Ia) + Id + Ks * light0.Is * highlight);"
 BL_IA = "    vec3 I = Ke + ambient(Ka.rgb, Ia_model)"
 BL_RET = "return clamp(vec4(I, Kd.a), 0.0, 1.0);"
-BL_H = "float highlight = specular_model == 1 ? specular_phong(N, L, V, n) : specular_blinn(N, L, V, n);"
+BL_H = "float highlight = specular_model == PHONG ? specular_phong(N, L, V, n) : specular_blinn(N, L, V, n);"
 BL_D = "d = distance_factor(light0.k, length(VP));"
 
 # (exercise, mistake id, [(old, new), ...]): the mistake as a student writes it
@@ -122,7 +121,7 @@ EQUIVALENT = [
     ("specular_phong", [(POW_P, "if (n == 0.0)\n        return 1.0;\n    return pow(RdotV, n);")]),
     ("specular_phong", [(GUARD, "    float NdotL = dot(N, L);\n    if (NdotL <= 0.0)\n        return 0.0;\n"),
                         (R, "vec3 R = 2.0 * NdotL * N - L;")]),
-    ("basic_lighting", [(BL_IA, "    vec3 diffuse = Kd.rgb * light0.Id * lambert(N, L);\n"
+    ("basic_lighting", [(BL_IA, "    vec3 diffuse = Kd.rgb * light0.Ii * max(dot(N, L), 0.0);\n"
                                 "    vec3 specular = Ks * light0.Is * highlight;\n"
                                 "    vec3 I = d * (Ka.rgb * light0.Ia + diffuse + specular) + Ka.rgb * Ia_model + Ke;\n"
                                 "    vec3 unused = Ke"),
@@ -133,7 +132,7 @@ EQUIVALENT = [
     ("basic_lighting", [(BL_L, "L = VP / length(VP);"), (BL_D, "d = 1.0 / (light0.k.x + light0.k.y * length(VP) "
                                                               "+ light0.k.z * dot(VP, VP));")]),
     ("basic_lighting", [(BL_H, "float highlight = specular_blinn(N, L, V, n);\n"
-                               "    if (specular_model == 1)\n        highlight = specular_phong(N, L, V, n);")]),
+                               "    if (specular_model == PHONG)\n        highlight = specular_phong(N, L, V, n);")]),
     ("phong_shading", [("return light0_color(v_P, normalize(v_N));",
                         "vec3 N = v_N / length(v_N);\n    return light0_color(v_P, N);")]),
     ("phong_shading", [("return light0_color(v_P, normalize(v_N));",

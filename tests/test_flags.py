@@ -14,7 +14,7 @@ import pytest
 
 from shadelab.cli import build_parser
 from shadelab.errors import UsageError
-from shadelab.request import scene_for
+from shadelab.request import resolve_backend_flags, scene_for
 
 SCENES = ("sphere", "shadow", "specular")
 SIZE = ["--size", "64x64"]
@@ -80,6 +80,7 @@ def render():
         err = io.StringIO()
         with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
             args = parser.parse_args(["render", scene, *SIZE, *words])
+            resolve_backend_flags(args)          # as cli.main does: the default backend filled in
             try:
                 s = scene_for(args)
             except UsageError as e:
