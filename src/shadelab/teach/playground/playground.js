@@ -640,7 +640,7 @@ function light0Color(u, P, N) {
   const highlight = NdotL <= 0 ? 0 : n === 0 ? 1 : F(Math.pow(Math.max(cosine, 0), n));
   const Ka = V3.of(u.Ka), Kd = V3.of(u.Kd);
   const ambient = V3.add(V3.add(V3.of(u.Ke), V3.mul(Ka, V3.of(u.Ia_model))), V3.scale(V3.mul(Ka, V3.of(u["light0.Ia"])), d));
-  const diffuse = V3.scale(V3.scale(V3.mul(Kd, V3.of(u["light0.Id"])), lambert), d);
+  const diffuse = V3.scale(V3.scale(V3.mul(Kd, V3.of(u["light0.Ii"])), lambert), d);
   const specular = V3.scale(V3.scale(V3.mul(V3.of(u.Ks), V3.of(u["light0.Is"])), highlight), d);
   const raw = V3.add(V3.add(ambient, diffuse), specular);
   const I = raw.map(x => Math.min(Math.max(x, 0), 1)).concat([Math.min(Math.max(u.Kd[3], 0), 1)]);
