@@ -1,9 +1,10 @@
-"""The NumPy rasterizer stage by stage (src/shadelab/rasterizer.py), each rule measured
+"""The NumPy rasterizer stage by stage (src/shadelab/rasterizer/), each rule measured
 against real llvmpipe through the gl backend where llvmpipe is the authority: snapping and the
 tie rule, clipping, 24-bit depth with GL_LEQUAL, 1-pixel lines, output rounding; and the
 chapter's scanline Gouraud form against screen-linear barycentric interpolation."""
 
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -12,7 +13,7 @@ from shadelab import rasterizer as R
 from shadelab.backends import get_backend
 from shadelab.frame import build_frame
 from shadelab.geometry import Mesh
-from shadelab.rasterizer import clipping
+from shadelab.rasterizer import batching, clipping, fallback, fragment_ops, interpolation, spans, triangles, winners
 
 from conftest import agreement, render, scene
 
@@ -48,7 +49,7 @@ def both(frame):
 def test_snap_rounds_half_to_even_on_the_256_grid():
     # x_w - 0.5 = k / 256 + 1/512 exactly: ties go to the even neighbour
     x = np.array([0.5, 0.5 + 1 / 512, 0.5 + 3 / 512, 1.5, 10.5 - 1 / 512], np.float32)
-    assert R.snap_to_fixed(x).tolist() == [0, 0, 2, 256, 2560 - 0]
+    assert triangles.snap_to_fixed(x).tolist() == [0, 0, 2, 256, 2560 - 0]
 
 
 def test_pixel_centres_on_shared_edges_are_drawn_exactly_once():
@@ -177,7 +178,8 @@ def test_output_rounding_is_round_half_even_of_float32_times_255():
                         colors=[(0.5 / 255, 1.5 / 255, 2.5 / 255, 1)])
     gl, nb = both(frame)
     assert (gl == nb).all()
-    assert nb[0, 0, :3].tolist() == R.to_unorm8(np.array([0.5, 1.5, 2.5], np.float32) / np.float32(255)).tolist()
+    want = fragment_ops.to_unorm8(np.array([0.5, 1.5, 2.5], np.float32) / np.float32(255))
+    assert nb[0, 0, :3].tolist() == want.tolist()
 
 
 # ------------------------------------------------------------------ 8. the chapter's scanline form
@@ -190,10 +192,10 @@ def test_scanline_equals_screen_linear_barycentric_interpolation():
     px = rng.integers(0, 100, 5000).astype(np.float64)
     py = rng.integers(0, 100, 5000).astype(np.float64)
     # keep the fragments inside their triangle (the scanline meets two edges there)
-    planes = R.barycentric_planes(window)
+    planes = triangles.barycentric_planes(window)
     lam = planes[:, :, 0] * (px + 0.5)[:, None] + planes[:, :, 1] * (py + 0.5)[:, None] + planes[:, :, 2]
     inside = (lam >= 0).all(axis=1)
-    W = R.scanline_weights(window[inside], px[inside], py[inside])
+    W = interpolation.scanline_weights(window[inside], px[inside], py[inside])
     assert inside.sum() > 300
     assert np.allclose(W, lam[inside], rtol=0, atol=1e-9)
 
@@ -212,7 +214,7 @@ def scanline_span(Ia, Ib, xa: float, xb: float, x_first: float, count: int) -> n
 
 def test_the_chapters_increments_equal_the_rasterizers_scanline_weights():
     """5.3: along a scanline, I_a and I_b from the two edges it crosses, then I_s = I_{s-1} + dI_s
-    from pixel to pixel, give what rasterizer.scanline_weights gives at each pixel centre."""
+    from pixel to pixel, give what interpolation.scanline_weights gives at each pixel centre."""
     window = np.array([[[3.2, 2.1, 0.0], [44.7, 9.6, 0.0], [20.3, 41.9, 0.0]]])
     I = np.array([[0.9, 0.1, 0.3], [0.2, 0.7, 0.3], [0.4, 0.4, 1.0]])
     ys = 20.5                                                    # the scanline through row 20
@@ -225,7 +227,7 @@ def test_the_chapters_increments_equal_the_rasterizers_scanline_weights():
     (xa, Ia), (xb, Ib) = sorted([(xa, Ia), (xb, Ib)], key=lambda e: e[0])
     xs = np.arange(np.ceil(xa - 0.5), np.floor(xb - 0.5) + 1) + 0.5
     span = scanline_span(Ia, Ib, xa, xb, xs[0], len(xs))
-    W = R.scanline_weights(np.repeat(window, len(xs), axis=0), xs - 0.5, np.full(len(xs), 20.0))
+    W = interpolation.scanline_weights(np.repeat(window, len(xs), axis=0), xs - 0.5, np.full(len(xs), 20.0))
     assert len(xs) > 10
     assert np.allclose(span, W @ I, rtol=0, atol=1e-12)
 
@@ -294,14 +296,14 @@ def test_a_draw_wholly_beyond_one_clip_plane_is_skipped_without_changing_the_pic
     from shadelab.frame import build_frame
     from shadelab.scene import load_scene, with_overrides
     frame = build_frame(with_overrides(load_scene("sphere"), width=128, height=128))
-    assert [d.name for d in frame.draws if rasterizer.beyond_one_clip_plane(d)] == ["marker"]
+    assert [d.name for d in frame.draws if batching.beyond_one_clip_plane(d)] == ["marker"]
     fast = rasterizer.render(frame)
-    monkeypatch.setattr(rasterizer, "beyond_one_clip_plane", lambda draw: False)
+    monkeypatch.setattr(batching, "beyond_one_clip_plane", lambda draw: False)
     assert np.array_equal(fast, rasterizer.render(frame))
     # on-screen, the marker is drawn
     near = build_frame(with_overrides(load_scene("sphere"), width=128, height=128,
                                       light_position=(1.5, 1.5, 1.5, 1.0)))
-    assert not any(rasterizer.beyond_one_clip_plane(d) for d in near.draws)
+    assert not any(batching.beyond_one_clip_plane(d) for d in near.draws)
 
 
 # ------------------------------------------------------------------ what is in flight at once
@@ -314,16 +316,17 @@ def test_spans_hold_exactly_the_centres_whose_edge_tests_pass():
     for scale, n in ((3, 3000), (40, 3000), (600, 1000), (1 << 20, 30)):
         X = rng.integers(-scale, scale + W * 256, (n, 3))
         Y = rng.integers(-scale, scale + H * 256, (n, 3))
-        A, B, C, area = R.edge_functions(X, Y)
+        A, B, C, area = triangles.edge_functions(X, Y)
         live = area > 0
-        bbox = R.bounding_boxes(X, Y, W, H)[live]
-        setup = R.Setup(A[live], B[live], C[live], bbox, None, None, None, None, None, None, None,
+        bbox = triangles.bounding_boxes(X, Y, W, H)[live]
+        setup = triangles.Setup(A[live], B[live], C[live], bbox, None, None, None, None, None, None, None,
                         np.zeros(live.sum(), np.float32), None)
         tri = np.arange(live.sum())
-        assert R.tame_triangles(setup).all()
-        t, px, py = R.run_pixels(*R.spans(setup, tri))
-        which, cx, cy, counts = R.candidate_pixels(bbox)
-        inside = R.edge_test(setup.A, setup.B, setup.C, cx * R.FIXED_ONE, cy * R.FIXED_ONE, counts)
+        assert fallback.tame_triangles(setup).all()
+        t, px, py = spans.run_pixels(*spans.row_spans(setup, tri))
+        which, cx, cy, counts = fallback.candidate_pixels(bbox)
+        one = triangles.FIXED_ONE
+        inside = fallback.edge_test(setup.A, setup.B, setup.C, cx * one, cy * one, counts)
         want = set(zip(which[inside].tolist(), cx[inside].tolist(), cy[inside].tolist()))
         assert set(zip(t.tolist(), px.tolist(), py.tolist())) == want
         assert len(t) == len(want)                          # each pixel once
@@ -344,12 +347,24 @@ def test_batches_chunks_and_remade_setups_give_the_same_bytes(monkeypatch, case)
     whole = get_backend("numpy").render(frame).to_uint8()
     for name, value in (("MAX_PRIMITIVES", 700), ("MAX_KEPT", 1000), ("MAX_ROWS", 64), ("MAX_FRAGMENTS", 256),
                         ("MAX_SHADED", 300)):
-        monkeypatch.setattr(R, name, value)
-    assert len(R.batches(frame)) > len(frame.draws)
+        monkeypatch.setattr(batching, name, value)
+    assert len(batching.batches(frame)) > len(frame.draws)
     assert np.array_equal(get_backend("numpy").render(frame).to_uint8(), whole)
 
 
-def test_early_depth_rejection_changes_no_key():
+def depth_keys(frame):
+    """The frame's depth keys after the winners-only pass's stages 1-7."""
+    keys, first = winners.cleared_keys(frame), 0
+    for b in batching.batches(frame):
+        setup = R.geometry_stages(frame, batching.batch_draw(frame, b))
+        for tri in winners.front_then_back(keys, setup, frame.width, frame.depth_bits):
+            for t, px, py, z in R.fragments(setup, frame.depth_bits, tri):
+                winners.keep_nearest(keys, py * frame.width + px, z, first + t)
+        first += len(setup.prim)
+    return keys
+
+
+def test_early_depth_rejection_changes_no_key(monkeypatch):
     """Hidden back faces dropped whole (early_z.py) leave every depth key as the full test does,
     and do drop most of the specular sphere's back faces."""
     from shadelab.rasterizer import early_z
@@ -358,21 +373,71 @@ def test_early_depth_rejection_changes_no_key():
         frame = build_frame(scene(name, width=256, height=256, **kw))
         keys = []
         for limit in (1, 10 ** 9):
-            early_z.MIN_TRIANGLES, early_z.MIN_PIXELS = limit, limit
-            best = np.full(frame.width * frame.height, R.EMPTY, np.int64)
-            first = 0
-            for b in R.batches(frame):
-                setup = R.geometry_stages(frame, R.batch_draw(frame, b))
-                R.depth_test(best, setup, first, frame.width, frame.depth_bits)
-                first += len(setup.prim)
-            keys.append(best)
-        early_z.MIN_TRIANGLES, early_z.MIN_PIXELS = 256, 1 << 16
+            monkeypatch.setattr(early_z, "MIN_TRIANGLES", limit)
+            monkeypatch.setattr(early_z, "MIN_PIXELS", limit)
+            keys.append(depth_keys(frame))
         assert np.array_equal(*keys), name
+    monkeypatch.undo()
     frame = build_frame(scene("specular", width=256, height=256))
-    setup = R.geometry_stages(frame, R.batch_draw(frame, R.batches(frame)[0]))
+    setup = R.geometry_stages(frame, batching.batch_draw(frame, batching.batches(frame)[0]))
     away = early_z.facing_away(setup)
-    best = np.full(256 * 256, R.EMPTY, np.int64)
+    keys = winners.cleared_keys(frame)
     for t, px, py, z in R.fragments(setup, 24, np.flatnonzero(~away)):
-        np.minimum.at(best, py * 256 + px, (z << R.ORDER_BITS) | (R.ORDER_MASK - t))
-    hidden = early_z.hidden(best, setup, np.flatnonzero(away), 256, 24)
+        winners.keep_nearest(keys, py * 256 + px, z, t)
+    hidden = early_z.hidden(keys, setup, np.flatnonzero(away), 256, 24)
     assert hidden.mean() > 0.5, hidden.mean()
+
+
+# ------------------------------------------------------------------ the winners-only pass, the plain loop
+
+FORWARD_CASES = {
+    "sphere": ("sphere", {}),
+    "specular phong": ("specular", {"shading": "phong", "angle": 30.0}),
+    "flat, 16-bit depth, offset": ("shadow", {"shading": "flat", "depth_bits": 16, "polygon_offset": (-1.0, -1.0)}),
+    "clip plane, scanline": ("shadow", {"shadow_clip": True, "interpolation": "scanline"}),
+    "light on the sphere": ("shadow", {"light_position": (0.0, 0.0, 1.0, 1.0)}),
+    "camera inside": ("sphere", {"eye": (0.0, 0.0, 0.3), "shading": "phong"}),
+}
+
+
+@pytest.mark.filterwarnings("ignore:invalid value encountered", "ignore:divide by zero")   # w = 0
+@pytest.mark.parametrize("case", list(FORWARD_CASES))
+@pytest.mark.parametrize("float_target", [False, True])
+def test_the_winners_only_pass_gives_the_plain_loops_bytes(case, float_target):
+    """render_winners is an optimisation of render_forward: on frames whose only per-fragment
+    test is GL_LEQUAL (lines, clipping, flat shading, a vertex at w = 0 included) the same bytes,
+    while the plain loop shades every fragment that passes at its turn."""
+    name, kw = FORWARD_CASES[case]
+    frame = build_frame(scene(name, width=120, height=90, **kw))
+    assert winners.order_free(frame)
+    ways = [f(frame, fragment_ops.clear_image(frame, float_target), float_target, frame.interpolation)
+            for f in (R.render_forward, R.render_winners)]
+    assert ways[0].dtype == ways[1].dtype and ways[0].tobytes() == ways[1].tobytes()
+    assert len(np.unique(ways[0].reshape(-1, 4), axis=0)) > 1        # a picture, not a cleared frame
+
+
+# ------------------------------------------------------------------ the package's shape
+
+RASTERIZER = Path(R.__file__).parent
+
+
+def test_the_submodules_import_no_name_from_the_spine():
+    """The spine (__init__.py) imports its submodules; a submodule imports other submodules
+    only, never a name defined in the spine, so that no import goes round in a circle."""
+    import ast
+
+    submodules = {p.stem for p in RASTERIZER.glob("*.py")} - {"__init__"}
+    for stem in sorted(submodules):
+        tree = ast.parse((RASTERIZER / f"{stem}.py").read_text())
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom) and node.module == "shadelab.rasterizer":
+                assert {a.name for a in node.names} <= submodules, (stem, [a.name for a in node.names])
+            if isinstance(node, ast.Import):
+                assert all(a.name != "shadelab.rasterizer" for a in node.names), stem
+
+
+def test_the_spine_fits_on_a_screen_and_no_module_is_long():
+    """The spine at most 350 lines, every file of the rasterizer at most 400."""
+    lengths = {p.name: len(p.read_text().splitlines()) for p in RASTERIZER.glob("*.py")}
+    assert lengths["__init__.py"] <= 350, lengths
+    assert max(lengths.values()) <= 400, lengths

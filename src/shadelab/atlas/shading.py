@@ -325,7 +325,7 @@ def screen_linear(ctx: Context) -> Result:
     Measured with the numpy rasterizer, --interpolation scanline against perspective, Gouraud, on
     the floor's pixels."""
     from shadelab.frame import build_frame
-    from shadelab.rasterizer import lit_vertices, transform_vertices
+    from shadelab.rasterizer.programs import lit_vertices, transform_vertices
 
     size = ctx.size
     scales = ctx.pick([0.45, 0.6, 0.8, 1.0, 1.5, 2.5], [0.45, 0.8, 1.5])

@@ -1,7 +1,7 @@
-"""Early depth rejection of whole triangles: a side path of the rasterizer's spine
-(shadelab.rasterizer, stage 7) that changes no pixel, only the work.
+"""Early depth rejection of whole triangles: a side path of the winners-only pass
+(winners.py, the spine's stage 7) that changes no pixel, only the work.
 
-The spine resolves visibility on packed keys with a minimum, which does not depend on the
+The winners-only pass resolves visibility on packed keys with a minimum, which does not depend on the
 order the fragments come in. So the triangles facing the camera go first; then a triangle
 facing away is dropped whole when even its nearest fragment is farther than every depth
 already kept under its bounding box. That is exact, not a guess:
@@ -9,7 +9,7 @@ already kept under its bounding box. That is exact, not a guess:
 - a fragment's depth fma(dz/dy, y, fma(dz/dx, x, a0)), rounded to float32 at each step and
   converted to the buffer's integer, is monotone in x for a fixed y and in y for a fixed x, so
   over the bounding box it is smallest at one of the four corner pixels (evaluated exactly as
-  the fragments will be: rasterizer.coefficient_depth; finite at the corners, it is finite
+  the fragments will be: depth.coefficient_depth; finite at the corners, it is finite
   everywhere between them);
 - the keys only ever decrease, so a depth strictly greater than the largest kept depth under
   the box (a max pyramid over blocks of 4 x 4 pixels and up, an empty pixel counting as
@@ -26,10 +26,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from shadelab.rasterizer import ORDER_BITS, coefficient_depth, depth_to_unorm
+from shadelab.rasterizer.depth import ORDER_BITS, coefficient_depth, depth_to_unorm
 
 if TYPE_CHECKING:
-    from shadelab.rasterizer import Setup
+    from shadelab.rasterizer.triangles import Setup
 
 BLOCK = 2                 # the pyramid's finest blocks: 2^2 = 4 pixels on a side
 TOP = 4                   # the pyramid's coarsest blocks: 2^(2 + 4) = 64 pixels on a side

@@ -1,38 +1,29 @@
-"""Per-fragment operations in draw order (GL 2.1 chapter 4.1): the stencil test, the depth
-test against a 16- or 24-bit depth buffer, and blending in llvmpipe's 8-bit fixed point.
+"""Per-fragment operations in draw order (GL 2.1 chapter 4.1) and the write to the framebuffer
+(the spine's stage 10): the stencil test, the depth test against a 16- or 24-bit depth buffer,
+blending in llvmpipe's 8-bit fixed point, and the conversion of colour to RGBA8.
 
-A side path of the rasterizer's spine (shadelab.rasterizer, stage 7). The spine resolves
-visibility for all draws at once on packed depth keys, which is exact while GL_LEQUAL is the
-only test. Once a draw tests or writes the stencil, or blends, a pixel's result depends on the
-order of its fragments: this path replays the frame draw by draw over real depth, stencil and
-colour buffers (each draw's fragments in consecutive parts of bounded size), and a stencil or
-blending draw fragment by fragment in primitive order: the k-th fragment of every pixel at
-once, k = 0, 1, ...
+The spine's forward loop hands over each draw's fragments in consecutive parts of bounded size
+with the draw's shader (stages 8 and 9). A draw with GL_LEQUAL alone keeps, within each part,
+the nearest fragment of each pixel (the last of equals) and shades it where it passes; a draw
+that tests or writes the stencil, or blends, goes fragment by fragment in primitive order: the
+k-th fragment of every pixel at once, k = 0, 1, ...
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from shadelab.rasterizer import (
-    EMPTY,
-    ORDER_BITS,
-    ORDER_MASK,
-    batch_draw,
-    depth_to_unorm,
-    fragments,
-    geometry_stages,
-    shade,
-    to_unorm8,
-)
+from shadelab.rasterizer.depth import EMPTY, ORDER_BITS, ORDER_MASK, depth_keys, depth_to_unorm
 
 if TYPE_CHECKING:
     from shadelab.frame import Blend, Draw, Frame, Stencil
-    from shadelab.rasterizer import Batch, Setup
 
 f32 = np.float32
+Shader = Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]   # (t, px, py) -> RGBA (F, 4)
 
 # glStencilFunc(func, ref, mask): the test (ref & mask) func (stencil & mask)
 STENCIL_FUNCS = {
@@ -86,9 +77,9 @@ def blend_factor(name: str, src: np.ndarray, one) -> np.ndarray:
 def blend_unorm8(b: Blend, src: np.ndarray, dst: np.ndarray) -> np.ndarray:
     """C = src_factor Cs + dst_factor Cd (GL_FUNC_ADD) on an RGBA8 target as llvmpipe blends it
     (lp_bld_blend_aos.c lp_build_blend_aos, lp_bld_blend.c lp_build_blend): the fragment
-    converted to 8 bits first, each term an 8-bit lp_build_mul_norm, the sum saturated. Measured
-    here: this matches every value of 256 alphas x 256 destinations x 3 channels; a float model
-    of the same blend matched 75% of them."""
+    converted to 8 bits first, each term an 8-bit lp_build_mul_norm, the sum saturated, which a
+    float model of the same blend is not (tests/test_shadow_fixes.py compares every alpha and
+    destination with llvmpipe's)."""
     return np.minimum(mul_unorm8(src, blend_factor(b.src, src, 255))
                       + mul_unorm8(dst, blend_factor(b.dst, src, 255)), 255)
 
@@ -99,37 +90,105 @@ def blend_float(b: Blend, src: np.ndarray, dst: np.ndarray) -> np.ndarray:
     return src * blend_factor(b.src, src, f32(1)) + dst * blend_factor(b.dst, src, f32(1))
 
 
-# ------------------------------------------------------------------------- one draw
+# ------------------------------------------------------------------------- the framebuffer
 
-def depth_tested(frame: Frame, draw: Draw, setup: Setup, frags, buffers, interpolation: str) -> None:
-    """A draw with GL_LEQUAL alone: within the draw, the nearest fragment (the last of equals)
-    is what a sequence of GL_LEQUAL tests leaves; it passes if it is not behind the buffer.
-    The draw's fragments may come in consecutive parts: each part after the last is the same."""
-    t, px, py, z, pix = frags
-    depth, color = buffers["depth"], buffers["color"]
+def to_unorm8(rgba: np.ndarray) -> np.ndarray:
+    """llvmpipe's float -> 8-bit conversion: clip(round_half_even(float32(c) * 255)), uint8."""
+    return np.clip(np.rint(np.asarray(rgba, f32) * f32(255)), 0, 255).astype(np.uint8)
+
+
+def clear_image(frame: Frame, float_target: bool) -> np.ndarray:
+    """glClear: the colour buffer, (H, W, 4), RGBA8 (uint8) or RGBA32F, top row first."""
+    clear = np.asarray(frame.clear_color, np.float64)
+    if float_target:
+        return np.tile(clear.astype(f32), (frame.height, frame.width, 1))
+    return np.tile(to_unorm8(clear), (frame.height, frame.width, 1))
+
+
+def write_pixels(image: np.ndarray, pix: np.ndarray, rgba: np.ndarray, float_target: bool) -> None:
+    """Colour written for fragments at flat pixel index py W + px (GL's row 0 at the bottom of
+    the image, top row first), with no test: the winners-only pass has made them already."""
+    H, W = image.shape[:2]
+    at = (H - 1 - pix // W) * W + pix % W
+    if float_target:
+        image.reshape(-1, 4)[at] = rgba
+    else:                                                   # RGBA8: a pixel's 4 bytes as one word
+        q = to_unorm8(rgba).astype("<u4")
+        image.reshape(-1).view("<u4")[at] = (q[:, 0] | q[:, 1] << 8) | (q[:, 2] << 16 | q[:, 3] << 24)
+
+
+@dataclass
+class Buffers:
+    """The depth, stencil and colour buffers of the forward loop, flat index py W + px (GL's
+    row 0 at the bottom). Colour is RGBA8 as int64 or RGBA32F."""
+    width: int
+    depth: np.ndarray       # (H W,) int64, the buffer's integer
+    stencil: np.ndarray     # (H W,) int64, 8 bits
+    color: np.ndarray       # (H W, 4)
+    blend: Callable         # blend_unorm8 or blend_float
+    write: Callable         # RGBA (F, 4) float -> the colour buffer's values
+
+
+def cleared_buffers(frame: Frame, image: np.ndarray, float_target: bool) -> Buffers:
+    """glClearDepth(1), glClearStencil(0), and `image` (cleared already, top row first) as the
+    colour buffer."""
+    W, H = frame.width, frame.height
+    far = depth_to_unorm(np.ones(1, f32), frame.depth_bits)[0]
+    clear = image[::-1].reshape(-1, 4)                                      # GL y up: row 0 at the bottom
+    if float_target:
+        return Buffers(W, np.full(W * H, far, np.int64), np.zeros(W * H, np.int64), clear.copy(),
+                       blend_float, lambda rgba: np.asarray(rgba, f32))
+    return Buffers(W, np.full(W * H, far, np.int64), np.zeros(W * H, np.int64), clear.astype(np.int64),
+                   blend_unorm8, lambda rgba: to_unorm8(rgba).astype(np.int64))
+
+
+def to_image(buffers: Buffers, image: np.ndarray) -> np.ndarray:
+    """The colour buffer into `image` (H, W, 4), top row first; returns it."""
+    H, W = image.shape[:2]
+    image[:] = buffers.color.reshape(H, W, 4)[::-1]
+    return image
+
+
+# ------------------------------------------------------------------------- one part of a draw
+
+def per_fragment(draw: Draw, buffers: Buffers, t: np.ndarray, px: np.ndarray, py: np.ndarray, z: np.ndarray,
+                 shader: Shader) -> None:
+    """The per-fragment operations of one part of a draw's fragments (raster triangle t, pixel
+    px, py, buffer depth z), in draw order after the parts before it; `shader` colours them."""
+    if draw.stencil is None and draw.blend is None:
+        depth_tested(buffers, t, py * buffers.width + px, z, shader)
+    else:
+        in_primitive_order(draw, buffers, t, px, py, z, shader)
+
+
+def depth_tested(buffers: Buffers, t: np.ndarray, pix: np.ndarray, z: np.ndarray, shader: Shader) -> None:
+    """GL_LEQUAL alone: within the part, the nearest fragment of each pixel (the last of equals)
+    is what a sequence of GL_LEQUAL tests leaves; it passes if it is not behind the buffer, and
+    only those are shaded."""
+    depth, color = buffers.depth, buffers.color
     best = np.full(len(depth), EMPTY, np.int64)
-    np.minimum.at(best, pix, (z << ORDER_BITS) | (ORDER_MASK - t))
+    np.minimum.at(best, pix, depth_keys(z, t))
     pix = np.flatnonzero(best != EMPTY)
     zq, t = best[pix] >> ORDER_BITS, ORDER_MASK - (best[pix] & ORDER_MASK)
     ok = zq <= depth[pix]
     pix, zq, t = pix[ok], zq[ok], t[ok]
     depth[pix] = zq
-    W = buffers["width"]
-    rgba = shade(frame, draw, setup, t, pix % W, pix // W, interpolation)
-    color[pix] = buffers["write"](rgba)
+    W = buffers.width
+    color[pix] = buffers.write(shader(t, pix % W, pix // W))
 
 
-def in_primitive_order(frame: Frame, draw: Draw, setup: Setup, frags, buffers, interpolation: str) -> None:
-    """A draw with the stencil test or blending: every pixel's fragments in primitive order,
-    the k-th fragment of all pixels at once; each one tested against the stencil, then the
-    depth (GL_LEQUAL), the stencil updated, depth written and colour blended where both pass."""
-    t, px, py, z, pix = frags
+def in_primitive_order(draw: Draw, buffers: Buffers, t: np.ndarray, px: np.ndarray, py: np.ndarray,
+                       z: np.ndarray, shader: Shader) -> None:
+    """The stencil test or blending: every pixel's fragments in primitive order, the k-th
+    fragment of all pixels at once; each one tested against the stencil, then the depth
+    (GL_LEQUAL), the stencil updated, depth written and colour blended where both pass."""
+    pix = py * buffers.width + px
     order = np.lexsort((t, pix))
     t, px, py, z, pix = t[order], px[order], py[order], z[order], pix[order]
     first = np.r_[True, pix[1:] != pix[:-1]]
     rank = np.arange(len(pix)) - np.maximum.accumulate(np.where(first, np.arange(len(pix)), 0))
-    src = buffers["write"](shade(frame, draw, setup, t, px, py, interpolation))
-    depth, stencil, color = buffers["depth"], buffers["stencil"], buffers["color"]
+    src = buffers.write(shader(t, px, py))
+    depth, stencil, color = buffers.depth, buffers.stencil, buffers.color
     for k in range(int(rank.max()) + 1):
         sel = rank == k
         p, zk = pix[sel], z[sel]
@@ -142,35 +201,5 @@ def in_primitive_order(frame: Frame, draw: Draw, setup: Setup, frags, buffers, i
         depth[p] = zk[ok]
         c = src[sel][ok]
         if draw.blend is not None:
-            c = buffers["blend"](draw.blend, c, color[p])
+            c = buffers.blend(draw.blend, c, color[p])
         color[p] = c
-
-
-# ------------------------------------------------------------------------- the frame
-
-def render(frame: Frame, work: list[Batch], image: np.ndarray, float_target: bool,
-           interpolation: str = "perspective") -> np.ndarray:
-    """The frame draw by draw over depth, stencil and colour buffers, each draw's batches in
-    order and their fragments in consecutive parts; fills `image` (H, W, 4), top row first,
-    cleared already, and returns it."""
-    W, H = frame.width, frame.height
-    far = depth_to_unorm(np.ones(1, f32), frame.depth_bits)[0]              # glClearDepth(1)
-    buffers = {"width": W, "depth": np.full(W * H, far, np.int64),
-               "stencil": np.zeros(W * H, np.int64)}                        # glClearStencil(0)
-    clear = image[::-1].reshape(-1, 4)                                      # GL y up: row 0 at the bottom
-    if float_target:
-        buffers.update(color=clear.copy(), blend=blend_float, write=lambda rgba: np.asarray(rgba, f32))
-    else:
-        buffers.update(color=clear.astype(np.int64), blend=blend_unorm8,
-                       write=lambda rgba: to_unorm8(rgba).astype(np.int64))
-    for b in work:
-        draw = frame.draws[b.d]
-        setup = geometry_stages(frame, batch_draw(frame, b))
-        for t, px, py, z in fragments(setup, frame.depth_bits):
-            frags = (t, px, py, z, py * W + px)
-            if draw.stencil is None and draw.blend is None:
-                depth_tested(frame, draw, setup, frags, buffers, interpolation)
-            else:
-                in_primitive_order(frame, draw, setup, frags, buffers, interpolation)
-    image[:] = buffers["color"].reshape(H, W, 4)[::-1]                     # top row first
-    return image

@@ -1,14 +1,21 @@
 """One-pixel lines as llvmpipe draws them (lp_setup_line.c): the diamond-exit parallelogram,
-set up as two triangles for the spine's edge tests (a long line's rows each hold a run of a
-pixel or two), and the candidate pixels of a line tested pixel by pixel. A side path of the
-rasterizer's spine (shadelab.rasterizer, stages 6 and 7).
+set up as two raster triangles (the spine's stage 6 for lines), which the triangles' row runs
+rasterise (a long line's rows each hold a run of a pixel or two), and the candidate pixels
+of a line that the exact fallback tests pixel by pixel (fallback.py).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from shadelab.rasterizer import FIXED_ONE, Setup, bounding_boxes, edge_functions, snap_to_fixed, viewport_transform
+from shadelab.rasterizer.triangles import (
+    FIXED_ONE,
+    Setup,
+    bounding_boxes,
+    edge_functions,
+    snap_to_fixed,
+    viewport_transform,
+)
 
 f32 = np.float32
 
@@ -125,9 +132,10 @@ def setup_lines(segs: np.ndarray, src: np.ndarray, width: int, height: int) -> S
 
 
 def line_candidate_pixels(line: np.ndarray, bbox: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The candidate pixels of a line whose halves the spine tests pixel by pixel (rasterizer.
-    wild: a vertex at w = 0): along its major axis the three pixels nearest the line in each
-    column (x-major) or row (y-major). line: (L, 5) x1, y1, x2, y2, x-major; bbox (L, 4)."""
+    """The candidate pixels of a line whose halves the exact fallback tests pixel by pixel
+    (fallback.wild_pixels: a vertex at w = 0): along its major axis the three pixels nearest
+    the line in each column (x-major) or row (y-major). line: (L, 5) x1, y1, x2, y2, x-major;
+    bbox (L, 4). Returns (which line, px, py)."""
     x_major = line[:, 4] == 1
     lo = np.where(x_major, bbox[:, 0], bbox[:, 2])
     hi = np.where(x_major, bbox[:, 1], bbox[:, 3])
