@@ -122,13 +122,13 @@ def test_generated_scenes_agree_with_gl_and_never_give_nan(s):
 
 
 def light_on_a_vertex(frame) -> bool:
-    from shadelab import rasterizer
+    from shadelab.rasterizer import programs
     p = frame.light.position
     if p[3] == 0:
         return False
     for d in frame.draws:
         if d.lit:
-            P = rasterizer.transform_vertices(d.modelview, d.mesh.positions)[:, :3]
+            P = programs.transform_vertices(d.modelview, d.mesh.positions)[:, :3]
             if (np.linalg.norm(P - p[:3] / p[3], axis=1) < 1e-4).any():
                 return True
     return False

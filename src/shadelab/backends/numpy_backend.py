@@ -20,14 +20,12 @@ from shadelab.backends import Image
 from shadelab.errors import UsageError
 from shadelab.frame import Frame
 
-# Peak bytes of rasterizer.render + Image.to_uint8, traced with tracemalloc in a fresh process
-# (the bench's numpy peak measures it too). The geometry runs in batches of primitives, so a
-# triangle costs only what stays per vertex and per primitive for the frame: at most 32 bytes
-# (2.1M triangles of a 1024x1024 sphere at 64x64, Phong: 131 MiB; at 512x512: 125 MiB). A pixel
-# costs the frame's buffers and the fragments' chunks: at most 32 bytes (8192x8192, the shadow
-# demo: 1625 MiB; 4096x4096: 413 MiB), 48 with a float target (4096x4096 specular Phong: 650 MiB);
-# and the batches' fixed part, 96 MiB (128x128 with a 256x256 sphere, Phong: 86 MiB). Each figure
-# is rounded up: 8192x8192 with the 1024x1024 sphere is estimated at 2.2 GiB, traced at 1.0 GiB.
+# Peak bytes of rasterizer.render + Image.to_uint8, each an upper bound of the peak tracemalloc
+# traces in a fresh process (tests/test_long_runs.py holds the estimate between that peak and
+# three times it over sizes and tessellations; scripts/bench-numpy prints the peak). The geometry
+# runs in batches of primitives (rasterizer/batching.py), so a triangle costs only what stays per
+# vertex and per primitive for the frame; a pixel costs the frame's buffers and the fragments'
+# chunks, more with a float target; and the batches in flight a fixed part.
 BYTES_PER_TRIANGLE = 32
 BYTES_PER_PIXEL = 32
 BYTES_PER_PIXEL_FLOAT = 48

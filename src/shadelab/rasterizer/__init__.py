@@ -141,7 +141,7 @@ def geometry_stages(frame: Frame, draw: Draw) -> Setup:
     if draw.mesh.primitive == "lines":
         segs, src = clipping.clip_lines(prims)                              # 3
         return lines.setup_lines(segs, src, frame.width, frame.height)      # 4-6
-    tris, src = clip_triangles(draw, clip, varyings, prims, user)                   # 3
+    tris, src = clip_triangles(draw, clip, varyings, prims, user)           # 3
     offset = draw.polygon_offset
     return setup_triangles(tris, src, frame.width, frame.height,            # 4-6
                            None if offset is None else (offset.factor, offset.units), frame.depth_bits)
@@ -167,11 +167,11 @@ def fragments(setup: Setup, depth_bits: int = 24,
     tame = fallback.tame_triangles(setup)
     for rows_of in batching.chunks(heights, batching.MAX_ROWS):
         ids = tri[rows_of]
-        row_tri, y, x0, x1 = row_spans(setup, ids[tame[ids]])                   # exact runs, row by row
+        row_tri, y, x0, x1 = row_spans(setup, ids[tame[ids]])               # exact runs, row by row
         parts = [run_pixels(row_tri[rows], y[rows], x0[rows], x1[rows])
                  for rows in batching.chunks(np.maximum(x1 - x0 + 1, 0), batching.MAX_FRAGMENTS)]
         if not tame[ids].all():
-            parts += fallback.wild_pixels(setup, ids[~tame[ids]])            # pixel by pixel
+            parts += fallback.wild_pixels(setup, ids[~tame[ids]])           # pixel by pixel
         for t, px, py in parts:
             if t.size:
                 yield t, px, py, buffer_depth(setup, t, px, py, depth_bits)
@@ -187,7 +187,7 @@ def shade(frame: Frame, draw: Draw, setup: Setup, t: np.ndarray, px: np.ndarray,
     shaded by the draw's program: RGBA (F, 4). GL_FLAT's varyings are the same at every vertex."""
     program = PROGRAMS[draw.program]
     varyings = interpolate(setup, t, px, py, "perspective" if program.flat else interpolation)   # 8
-    return program.frag(frame, draw, varyings)                                                  # 9
+    return program.frag(frame, draw, varyings)                                                # 9
 
 
 # ==========================================================================================
@@ -216,7 +216,7 @@ def render_forward(frame: Frame, image: np.ndarray, float_target: bool = False,
         setup = geometry_stages(frame, batching.batch_draw(frame, b))      # 1-6
         shader = partial(shade, frame, draw, setup, interpolation=interpolation)   # 8-9
         for t, px, py, z in fragments(setup, frame.depth_bits):            # 7
-            fragment_ops.per_fragment(draw, buffers, t, px, py, z, shader)  # 10, shading on the way
+            fragment_ops.per_fragment(draw, buffers, t, px, py, z, shader)  # 8-10: shaded, tested, written
     return fragment_ops.to_image(buffers, image)
 
 
@@ -231,7 +231,7 @@ def render_winners(frame: Frame, image: np.ndarray, float_target: bool = False,
     work = batching.batches(frame)
     keys = winners.cleared_keys(frame)
     kept, first, n = {}, [], 0
-    for b in work:                                                          # 1-7: the nearest of each pixel
+    for b in work:                                                          # 1-7: each pixel's nearest
         setup = geometry_stages(frame, batching.batch_draw(frame, b))
         for tri in winners.front_then_back(keys, setup, W, bits):
             for t, px, py, z in fragments(setup, bits, tri):
@@ -240,7 +240,7 @@ def render_winners(frame: Frame, image: np.ndarray, float_target: bool = False,
         n += len(setup.prim)
         if n <= batching.MAX_KEPT:
             kept[b] = setup
-    for i, pix, t in winners.winners_by_batch(keys, first):                # 8-10 for the winners only
+    for i, pix, t in winners.winners_by_batch(keys, first):                 # 8-10: the winners only
         b = work[i]
         draw = frame.draws[b.d]
         setup = kept[b] if b in kept else geometry_stages(frame, batching.batch_draw(frame, b))
