@@ -85,7 +85,7 @@ def blend_unorm8(b: Blend, src: np.ndarray, dst: np.ndarray) -> np.ndarray:
 
 
 def blend_float(b: Blend, src: np.ndarray, dst: np.ndarray) -> np.ndarray:
-    """The same on an RGBA32F target: float32 products and sum (not measured bit for bit)."""
+    """The same on an RGBA32F target: float32 products and sum (not compared with llvmpipe bit for bit)."""
     src = src.astype(f32)
     return src * blend_factor(b.src, src, f32(1)) + dst * blend_factor(b.dst, src, f32(1))
 

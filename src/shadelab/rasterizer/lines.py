@@ -68,9 +68,9 @@ def diamond_exit_quads(p1: np.ndarray, p2: np.ndarray) -> tuple[np.ndarray, np.n
     xo_s = np.where(fix_s, np.where(swap_x, -x1d - half, -x1d + half), zero)   # shift of original v1
     xo_e = np.where(fix_e, np.where(swap_x, -x2d - half, -x2d + half), zero)   # shift of original v2
     yo_s, yo_e = xo_s * dydx, xo_e * dydx
-    # y-major: ends shift along y. Which pixel-centre ties the raster keeps at each end was
-    # measured against llvmpipe with line ends on the half-pixel grid: the source reads one
-    # bottom_edge_rule for both ends; llvmpipe 22.3.6 behaves as below (start >=, end <=)
+    # y-major: ends shift along y. The pixel-centre ties kept at each end are llvmpipe 22.3.6's
+    # for line ends on the half-pixel grid (start >=, end <=; tests/test_rasterizer.py draws
+    # such lines), although lp_setup_line.c reads one bottom_edge_rule for both ends
     swap_y = dy > 0
     will_start = np.where(swap_y, y1d >= 0, y1d < 0)
     will_end = np.where(swap_y, y2d <= 0, y2d > 0)
