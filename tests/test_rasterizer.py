@@ -359,7 +359,7 @@ def depth_keys(frame):
         setup = R.geometry_stages(frame, batching.batch_draw(frame, b))
         for tri in winners.front_then_back(keys, setup, frame.width, frame.depth_bits):
             for t, px, py, z in R.fragments(setup, frame.depth_bits, tri):
-                winners.keep_nearest(keys, py * frame.width + px, z, first + t)
+                winners.keep_nearest(keys, py * frame.width + px, z, t, first)
         first += len(setup.prim)
     return keys
 
@@ -383,7 +383,7 @@ def test_early_depth_rejection_changes_no_key(monkeypatch):
     away = early_z.facing_away(setup)
     keys = winners.cleared_keys(frame)
     for t, px, py, z in R.fragments(setup, 24, np.flatnonzero(~away)):
-        winners.keep_nearest(keys, py * 256 + px, z, t)
+        winners.keep_nearest(keys, py * 256 + px, z, t, 0)
     hidden = early_z.hidden(keys, setup, np.flatnonzero(away), 256, 24)
     assert hidden.mean() > 0.5, hidden.mean()
 

@@ -235,7 +235,7 @@ def render_winners(frame: Frame, image: np.ndarray, float_target: bool = False,
         setup = geometry_stages(frame, batching.batch_draw(frame, b))
         for tri in winners.front_then_back(keys, setup, W, bits):
             for t, px, py, z in fragments(setup, bits, tri):
-                winners.keep_nearest(keys, py * W + px, z, n + t)
+                winners.keep_nearest(keys, py * W + px, z, t, n)
         first.append(n)
         n += len(setup.prim)
         if n <= batching.MAX_KEPT:

@@ -138,6 +138,6 @@ def buffer_depth(setup: Setup, t: np.ndarray, px: np.ndarray, py: np.ndarray, bi
     return depth_to_unorm(z, bits)
 
 
-def depth_keys(z: np.ndarray, order: np.ndarray) -> np.ndarray:
-    """(F,) int64 the depth key of fragments with buffer depths z and draw orders `order`."""
-    return (z << ORDER_BITS) | (ORDER_MASK - order)
+def depth_keys(z: np.ndarray, t: np.ndarray, first: int = 0) -> np.ndarray:
+    """(F,) int64 the depth key of fragments with buffer depths z and draw orders first + t."""
+    return (z << ORDER_BITS) | (ORDER_MASK - first - t)

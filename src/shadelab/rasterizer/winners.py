@@ -50,10 +50,11 @@ def front_then_back(keys: np.ndarray, setup: Setup, width: int, depth_bits: int)
     yield back[~early_z.hidden(keys, setup, back, width, depth_bits)]
 
 
-def keep_nearest(keys: np.ndarray, pix: np.ndarray, z: np.ndarray, order: np.ndarray) -> None:
-    """GL_LEQUAL for fragments at flat pixels `pix` with buffer depths z and draw orders `order`
-    (the raster triangle's index in the frame): each pixel keeps its smallest key."""
-    np.minimum.at(keys, pix, depth_keys(z, order))
+def keep_nearest(keys: np.ndarray, pix: np.ndarray, z: np.ndarray, t: np.ndarray, first: int) -> None:
+    """GL_LEQUAL for fragments at flat pixels `pix` with buffer depths z, of raster triangles t
+    of a batch whose first raster triangle is the frame's first-th: each pixel keeps its
+    smallest key."""
+    np.minimum.at(keys, pix, depth_keys(z, t, first))
 
 
 def visible_fragments(keys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
