@@ -1,14 +1,21 @@
 """One-pixel lines as llvmpipe draws them (lp_setup_line.c): the diamond-exit parallelogram,
-set up as two triangles for the spine's edge tests (a long line's rows each hold a run of a
-pixel or two), and the candidate pixels of a line tested pixel by pixel. A side path of the
-rasterizer's spine (shadelab.rasterizer, stages 6 and 7).
+set up as two raster triangles (the spine's stage 6 for lines), which the triangles' row runs
+rasterise (a long line's rows each hold a run of a pixel or two), and the candidate pixels
+of a line that the exact fallback tests pixel by pixel (fallback.py).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from shadelab.rasterizer import FIXED_ONE, Setup, bounding_boxes, edge_functions, snap_to_fixed, viewport_transform
+from shadelab.rasterizer.triangles import (
+    FIXED_ONE,
+    Setup,
+    bounding_boxes,
+    edge_functions,
+    snap_to_fixed,
+    viewport_transform,
+)
 
 f32 = np.float32
 
@@ -61,9 +68,9 @@ def diamond_exit_quads(p1: np.ndarray, p2: np.ndarray) -> tuple[np.ndarray, np.n
     xo_s = np.where(fix_s, np.where(swap_x, -x1d - half, -x1d + half), zero)   # shift of original v1
     xo_e = np.where(fix_e, np.where(swap_x, -x2d - half, -x2d + half), zero)   # shift of original v2
     yo_s, yo_e = xo_s * dydx, xo_e * dydx
-    # y-major: ends shift along y. Which pixel-centre ties the raster keeps at each end was
-    # measured against llvmpipe with line ends on the half-pixel grid: the source reads one
-    # bottom_edge_rule for both ends; llvmpipe 22.3.6 behaves as below (start >=, end <=)
+    # y-major: ends shift along y. The pixel-centre ties kept at each end are llvmpipe 22.3.6's
+    # for line ends on the half-pixel grid (start >=, end <=; tests/test_rasterizer.py draws
+    # such lines), although lp_setup_line.c reads one bottom_edge_rule for both ends
     swap_y = dy > 0
     will_start = np.where(swap_y, y1d >= 0, y1d < 0)
     will_end = np.where(swap_y, y2d <= 0, y2d > 0)
@@ -125,9 +132,10 @@ def setup_lines(segs: np.ndarray, src: np.ndarray, width: int, height: int) -> S
 
 
 def line_candidate_pixels(line: np.ndarray, bbox: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The candidate pixels of a line whose halves the spine tests pixel by pixel (rasterizer.
-    wild: a vertex at w = 0): along its major axis the three pixels nearest the line in each
-    column (x-major) or row (y-major). line: (L, 5) x1, y1, x2, y2, x-major; bbox (L, 4)."""
+    """The candidate pixels of a line whose halves the exact fallback tests pixel by pixel
+    (fallback.wild_pixels: a vertex at w = 0): along its major axis the three pixels nearest
+    the line in each column (x-major) or row (y-major). line: (L, 5) x1, y1, x2, y2, x-major;
+    bbox (L, 4). Returns (which line, px, py)."""
     x_major = line[:, 4] == 1
     lo = np.where(x_major, bbox[:, 0], bbox[:, 2])
     hi = np.where(x_major, bbox[:, 1], bbox[:, 3])
