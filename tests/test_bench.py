@@ -183,3 +183,10 @@ def test_bench_sensitivity_writes_csv_json_and_chart(tmp_path):
     assert "sensitivity: sphere-lighting-off" in r.stderr
     r = run_cli("bench", "--sensitivity", "--references", "nope", "--out", tmp_path)
     assert r.returncode == 2 and r.stderr.startswith("shadelab: error: --references") and r.stderr.count("\n") == 1
+
+
+def test_the_mesh_speed_rows_time_every_stage_of_a_small_mesh():
+    """bench --meshes's speed rows on a small torus: the numpy geometry stages of every draw, timed."""
+    from shadelab.bench.meshes import speed_rows
+    r = speed_rows(triangles=2000, size=64, frames=3)
+    assert r["triangles"] >= 2000 and 0 < r["numpy_geometry_ms"] and 0 < r["gl_ms"]

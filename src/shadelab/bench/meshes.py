@@ -120,7 +120,8 @@ def speed_rows(triangles: int = 100_000, size: int = 512, frames: int = 10) -> d
     gl.render(little)
     out["gl_128_ms"] = _median_ms(lambda: gl.render(little), frames)
     out["gl_empty_ms"] = _median_ms(lambda: gl.render(empty), frames)
-    out["numpy_geometry_ms"] = _median_ms(lambda: rasterizer.geometry_stages(frame), max(3, frames // 2))
+    out["numpy_geometry_ms"] = _median_ms(lambda: [rasterizer.geometry_stages(frame, d) for d in frame.draws],
+                                          max(3, frames // 2))
     out["numpy_raster_ms"] = out["numpy_ms"] - out["numpy_geometry_ms"]
     numpy_backend.render(little)
     out["numpy_128_ms"] = _median_ms(lambda: numpy_backend.render(little), max(3, frames // 2))
