@@ -54,12 +54,17 @@ def _md():
 # ------------------------------------------------------------------ the equation blocks
 
 def _code(lines, lang: str) -> str:
-    return "".join(f'<div class="where">{html.escape(x.file)}:{x.line}</div>'
-                   f'<pre><code class="{lang}">{html.escape(x.code.strip())}</code></pre>' for x in lines)
+    """The lines in one block, each under its file:line."""
+    if not lines:
+        return ""
+    return (f'<pre><code class="{lang}">'
+            + "\n".join(f'<span class="where">{html.escape(x.file)}:{x.line}</span>\n{html.escape(x.code.strip())}'
+                        for x in lines) + "</code></pre>")
 
 
-def equation_html(eq_id: str, tags: dict | None = None) -> str:
-    """One equation: its formula, then its GLSL, NumPy and GL lines as the files hold them now."""
+def equation_html(eq_id: str, tags: dict | None = None, formula: bool = True) -> str:
+    """One equation: its formula (unless the page shows it already), then its GLSL, NumPy and GL
+    lines as the files hold them now."""
     from shadelab.teach import explain
 
     tags = explain.scan() if tags is None else tags
@@ -68,7 +73,8 @@ def equation_html(eq_id: str, tags: dict | None = None) -> str:
         raise UsageError(f"docs: no equation {eq_id!r} (the chapter's are "
                          f"{', '.join(x.id for x in explain.EQUATIONS)})")
     sides = tags.get(e.id, {})
-    parts = [f'<div class="equation" id="eq-{e.id}"><div class="formula">{e.mathml}</div>']
+    parts = [f'<div class="equation" id="eq-{e.id}">'
+             + (f'<div class="formula">{e.mathml}</div>' if formula else "")]
     names = {"GLSL": "GLSL (glsl/)", "NumPy": "NumPy (src/shadelab/)", "GL": "fixed-function GL call"}
     for side in explain.SIDES:
         lines = sides.get(side, [])
@@ -158,8 +164,8 @@ def render_markdown(source: Path, root: Path, names: dict[Path, str], tags: dict
 
     def directive(m: re.Match) -> str:
         kind, arg = m.group(1), m.group(2)
-        if kind == "equation":
-            return equation_html(arg, tags)
+        if kind == "equation":         # the Markdown shows the formula just above (tests/test_docs.py)
+            return equation_html(arg, tags, formula=False)
         if kind == "glsl":
             return glsl_html(arg)
         raise UsageError(f"{source}: unknown directive shadelab:{kind}")
@@ -206,7 +212,7 @@ math[display="block"] { margin: .5em 0; overflow-x: auto; }
 .equation { background: #fff; border: 1px solid #d4d8dd; border-radius: 6px; padding: .5em 1em; margin: .6em 0 1.2em; }
 .equation .formula { font-size: 1.15em; }
 .equation .label { font-weight: 600; font-size: 13px; color: #3c4a5a; margin-top: .5em; }
-.where { font-size: 12px; color: #667; }
+.where { font-size: 11.5px; color: #778; }
 .none { color: #666; font-style: italic; margin: .2em 0; }
 details { margin: .2em 0 .6em; } summary { cursor: pointer; color: #2a5b8f; font-size: 14px; }
 figure { margin: 1em 0; } figcaption { font-size: 13px; color: #555; }
@@ -316,19 +322,19 @@ def vectors_svg() -> str:
     R = (2 * nl * N[0] - L[0], 2 * nl * N[1] - L[1])
     h = (L[0] + V[0], L[1] + V[1])
     H = (h[0] / math.hypot(*h), h[1] / math.hypot(*h))
-    ox, oy, k = 260.0, 250.0, 170.0
+    ox, oy, k = 280.0, 250.0, 165.0
     colours = {"N": "#222", "L": "#d08700", "V": "#1f6fd1", "R": "#b03060", "H": "#2e8b57"}
     words = {"N": "N: the surface normal", "L": "L: towards the light", "V": "V: towards the eye",
              "R": "R: L mirrored about N", "H": "H: halfway between L and V"}
-    parts = ['<svg xmlns="http://www.w3.org/2000/svg" width="520" height="300" viewBox="0 0 520 300" '
+    parts = ['<svg xmlns="http://www.w3.org/2000/svg" width="560" height="300" viewBox="0 0 560 300" '
              'font-family="sans-serif" font-size="15">',
              '<title>N, L, V, R and H at a point P of a surface</title>',
              '<defs>' + "".join(f'<marker id="a{n}" viewBox="0 0 10 10" refX="9" refY="5" markerWidth="7" '
                                 f'markerHeight="7" orient="auto-start-reverse"><path d="M0,0 L10,5 L0,10 z" '
                                 f'fill="{c}"/></marker>' for n, c in colours.items()) + "</defs>",
-             '<rect x="0" y="0" width="520" height="300" fill="#fff"/>',
-             f'<path d="M20,{oy} L500,{oy}" stroke="#888" stroke-width="2"/>',
-             f'<path d="M20,{oy} L500,{oy} L500,{oy + 40} L20,{oy + 40} z" fill="#e8ecf1"/>',
+             '<rect x="0" y="0" width="560" height="300" fill="#fff"/>',
+             f'<path d="M20,{oy} L540,{oy}" stroke="#888" stroke-width="2"/>',
+             f'<path d="M20,{oy} L540,{oy} L540,{oy + 40} L20,{oy + 40} z" fill="#e8ecf1"/>',
              f'<text x="30" y="{oy + 28}" fill="#556">surface</text>',
              f'<circle cx="{ox}" cy="{oy}" r="4" fill="#222"/><text x="{ox + 8}" y="{oy + 20}">P</text>']
     for name, (x, y) in (("N", N), ("L", L), ("V", V), ("R", R), ("H", H)):
@@ -340,7 +346,7 @@ def vectors_svg() -> str:
         parts.append(f'<text x="{tx:.1f}" y="{ty + 5:.1f}" fill="{colours[name]}" font-weight="bold" '
                      f'text-anchor="middle">{name}</text>')
     for i, name in enumerate(("N", "L", "V", "R", "H")):
-        parts.append(f'<text x="{380 if i < 3 else 20}" y="{20 + 20 * (i if i < 3 else i - 3)}" '
+        parts.append(f'<text x="{20 if i < 3 else 350}" y="{20 + 20 * (i if i < 3 else i - 3)}" '
                      f'fill="{colours[name]}">{words[name]}</text>')
     parts.append("</svg>")
     return "\n".join(parts) + "\n"
