@@ -9,9 +9,11 @@ registered with `@mode`; `run_atlas` runs them and writes
 
     DIR/atlas.json   {"machine": {...}, "modes": [one entry per mode, see Entry.to_json]}
     DIR/atlas.csv    one row per mode and parameter value
-    DIR/MODE/        the pictures (truth | method | |difference| x16 at the worst value, and the
-                     fixed version where there is a fix) and chart.png
-    DIR/index.html   one card per mode (shadelab.atlas.page)
+    DIR/MODE/        the pictures (truth | method | where they differ, at the worst value, and the
+                     fixed version where there is a fix), chart.png, and worst.toml (the scene of
+                     the method's picture)
+    DIR/index.html   one card per mode, in the chapter's order (shadelab.atlas.page)
+    DIR/playground.html   the playground, which the cards link to at their setups
 
 Every mode has a test in tests/test_atlas.py that checks the measured figure against its
 prediction or stated bound, so the atlas checks itself.
@@ -67,6 +69,10 @@ class Result:
     series: dict = field(default_factory=dict)
     ms: dict = field(default_factory=dict)
     notes: str = ""
+    said: str = ""                 # the worst case's figures in words, with their units
+    scene: object = None           # the Scene of the method's picture (its command and worst.toml)
+    backend: str = "gl"            # ... and the backend it was rendered with
+    units: dict = field(default_factory=dict)   # {series label: unit} where a series is not in `unit`
 
 
 @dataclass(frozen=True)
@@ -82,23 +88,52 @@ class Mode:
     fix: str | None
     run: Callable[[Context], Result]
     log_x: bool = False
+    lesson: str = ""               # one sentence, in plain words, of what the pictures show
+    formula: str = ""              # the prediction's formula (TeX subset of shadelab.teach.mathml)
 
 
 MODES: dict[str, Mode] = {}
 
 
 def mode(id: str, title: str, equation: str, parameter: str, metric: str, unit: str,
-         threshold: float | None, fix: str | None = None, log_x: bool = False) -> Callable:
+         threshold: float | None, fix: str | None = None, log_x: bool = False, lesson: str = "",
+         formula: str = "") -> Callable:
     """Register a mode's run function under `id` (its test: tests/test_atlas.py::test_<id>)."""
     def register(fn: Callable[[Context], Result]) -> Callable[[Context], Result]:
         test = f"tests/test_atlas.py::test_{id.replace('-', '_')}"
-        MODES[id] = Mode(id, title, equation, parameter, metric, unit, threshold, test, fix, fn, log_x)
+        MODES[id] = Mode(id, title, equation, parameter, metric, unit, threshold, test, fix, fn, log_x,
+                         lesson, formula)
         return fn
     return register
 
 
+# The lesson order: the chapter's sections, then the shadow demo, then precision.
+CHAPTERS = (
+    ("5.1", "5.1 Diffuse and ambient light, the distance factor", ("distance-factor",)),
+    ("5.2", "5.2 The highlight", ("phong-vs-blinn", "shininess-zero", "dark-side-highlight")),
+    ("5.3", "5.3 Gouraud shading", ("gouraud-highlight", "mach-bands", "screen-linear-interpolation",
+                                    "mesh-creases", "sphere-poles", "outline-tessellation")),
+    ("5.4", "5.4 Phong shading", ("unnormalised-normals",)),
+    ("shadow", "The shadow demo: the planar projected shadow", (
+        "shadow-light-height", "shadow-off-floor", "shadow-z-fighting", "shadow-double-blend", "shadow-below-plane",
+        "shadow-colour")),
+    ("precision", "Precision: the numbers themselves", ("rounding-ties", "depth-precision")),
+)
+ORDER = tuple(m for _, _, ids in CHAPTERS for m in ids)
+
+
+def chapter_of(mode_id: str) -> tuple[str, str]:
+    """(key, heading) of the part of the lesson a mode belongs to."""
+    return next((key, title) for key, title, ids in CHAPTERS if mode_id in ids)
+
+
 def _load_modes() -> None:
     from shadelab.atlas import geometry, meshes, precision, shading, shadows  # noqa: F401  (registers)
+    known = {m: MODES[m] for m in ORDER if m in MODES}
+    rest = {k: v for k, v in MODES.items() if k not in known}
+    MODES.clear()
+    MODES.update(known)
+    MODES.update(rest)                  # a mode missing from ORDER goes last (tests/test_atlas.py fails it)
 
 
 # ------------------------------------------------------------------------------ running
@@ -124,17 +159,21 @@ def run_mode(m: Mode, quick: bool, out: Path) -> dict:
     t0 = time.perf_counter()
     r = m.run(Context(quick, d))
     seconds = time.perf_counter() - t0
-    pictures = []
+    pictures, captions = [], {}
     for label, px in r.pictures.items():
         files.AtomicOutput(d / f"{label}.png").commit(np.ascontiguousarray(px[..., :3]))
         pictures.append(f"{m.id}/{label}.png")
+        captions[f"{m.id}/{label}.png"] = getattr(r.pictures, "captions", {}).get(label, label)
     chart = page.chart(m, r, d / "chart.png")
+    reproduce = page.reproduce(r, m.id, d)
     return _finite({
         "id": m.id, "title": m.title, "equation": m.equation, "parameter": m.parameter,
         "values": r.values, "metric": m.metric, "unit": m.unit, "measured": r.measured,
         "predicted": r.predicted, "threshold": m.threshold, "worst": r.worst, "pictures": pictures,
         "chart": str(chart.relative_to(out)), "test": m.test, "fix": m.fix, "fix_measured": r.fix_measured,
         "series": r.series, "ms_per_frame": r.ms, "notes": r.notes, "seconds": round(seconds, 2),
+        "captions": captions, "lesson": m.lesson, "formula": m.formula, "said": r.said, "units": r.units,
+        "chapter": chapter_of(m.id)[0] if m.id in ORDER else "", **reproduce,
     })
 
 
@@ -167,6 +206,8 @@ def run_atlas(ids: list[str], quick: bool, out: Path, progress: bool) -> dict:
                          "threshold": e["threshold"] if e["threshold"] is not None else ""})
     files.write_csv(out / "atlas.csv", rows, ("id", "parameter", "value", "measured", "predicted",
                                                "fix_measured", "threshold", "unit"))
+    from shadelab.teach import playground
+    playground.write(out / "playground.html")          # the cards' links open it at their setups
     page.write_index(atlas, out / "index.html")
     return atlas
 

@@ -97,13 +97,63 @@ def interior(*images: np.ndarray, clear=(0.0, 0.0, 0.0), pixels: int = 2) -> np.
     return erode(m, pixels)
 
 
-def pictures(truth_img: np.ndarray, method_img: np.ndarray, fixed_img: np.ndarray | None = None) -> dict:
-    out = {"truth": to8(truth_img), "method": to8(method_img), "diff": diff16(truth_img, method_img)}
-    if fixed_img is not None:
-        out["fixed"] = to8(fixed_img)
-        out["fixed_diff"] = diff16(truth_img, fixed_img)
+class Pictures(dict):
+    """{label: (H, W, 3) uint8} with a caption per label (what the page writes under each)."""
+
+    def __init__(self, *args, **kw):
+        super().__init__(*args, **kw)
+        self.captions: dict[str, str] = {}
+
+
+def gain_for(a: np.ndarray, b: np.ndarray) -> int:
+    """The power of two (1..64) that brings the largest difference of a and b near full scale:
+    the part that is wrong stands out however small it is."""
+    largest = float(steps(a, b).max())
+    if largest <= 0:
+        return 1
+    return int(min(64, max(1, 2 ** int(np.floor(np.log2(255.0 / largest))))))
+
+
+def scaled_diff(a: np.ndarray, b: np.ndarray, gain: int) -> np.ndarray:
+    a = a.astype(np.float64) / (255.0 if a.dtype == np.uint8 else 1.0)
+    b = b.astype(np.float64) / (255.0 if b.dtype == np.uint8 else 1.0)
+    return np.clip(np.rint(np.abs(a - b) * gain * 255), 0, 255).astype(np.uint8)
+
+
+def marked(base: np.ndarray, wrong: np.ndarray) -> np.ndarray:
+    """`base` dimmed to a third, with the pixels of `wrong` in magenta: where a count of wrong
+    pixels comes from."""
+    out = (to8(base).astype(np.float64) / 3).astype(np.uint8)
+    out[wrong] = (255, 0, 255)
     return out
 
 
-__all__ = ["STEP", "covered", "diff16", "erode", "interior", "pictures", "render", "scene", "share_over",
-           "steps", "to8", "truth"]
+def pictures(truth_img: np.ndarray, method_img: np.ndarray, fixed_img: np.ndarray | None = None,
+             wrong: np.ndarray | None = None, fixed_wrong: np.ndarray | None = None) -> Pictures:
+    """truth | method | where they differ (| fixed | where the fix differs). The difference is
+    |truth - method| scaled by gain_for (the scale in its caption), or, where a mode counts
+    wrong pixels (`wrong`, a mask), those pixels marked on the dimmed truth."""
+    out = Pictures(truth=to8(truth_img), method=to8(method_img))
+    out.captions.update(truth="truth", method="the chapter's method")
+    if wrong is not None:
+        out["diff"] = marked(truth_img, wrong)
+        out.captions["diff"] = f"wrong pixels ({int(wrong.sum())}) in magenta"
+    else:
+        g = gain_for(truth_img, method_img)
+        out["diff"] = scaled_diff(truth_img, method_img, g)
+        out.captions["diff"] = f"|difference| x{g}"
+    if fixed_img is not None:
+        out["fixed"] = to8(fixed_img)
+        out.captions["fixed"] = "fixed"
+        if fixed_wrong is not None:
+            out["fixed_diff"] = marked(truth_img, fixed_wrong)
+            out.captions["fixed_diff"] = f"fixed: wrong pixels ({int(fixed_wrong.sum())}) in magenta"
+        else:
+            g = gain_for(truth_img, method_img)        # the method's scale, so the two compare
+            out["fixed_diff"] = scaled_diff(truth_img, fixed_img, g)
+            out.captions["fixed_diff"] = f"fixed: |difference| x{g}"
+    return out
+
+
+__all__ = ["STEP", "Pictures", "covered", "diff16", "erode", "gain_for", "interior", "marked", "pictures", "render",
+           "scene", "share_over", "steps", "to8", "truth"]

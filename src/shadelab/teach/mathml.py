@@ -19,7 +19,8 @@ GREEK = {name: chr(code) for name, code in (
     ("lambda", 0x3BB), ("mu", 0x3BC), ("pi", 0x3C0), ("rho", 0x3C1), ("sigma", 0x3C3), ("phi", 0x3C6),
     ("omega", 0x3C9), ("Delta", 0x394))}
 OPERATORS = {"cdot": "\u00b7", "times": "\u00d7", "le": "\u2264", "ge": "\u2265", "ne": "\u2260",
-             "approx": "\u2248", "lvert": "|", "rvert": "|", "to": "\u2192", "pm": "\u00b1", "infty": "\u221e", "sum": "\u2211",
+             "approx": "\u2248", "lvert": "|", "rvert": "|",
+             "to": "\u2192", "pm": "\u00b1", "infty": "\u221e", "sum": "\u2211",
              "quad": None, ",": None}
 FUNCTIONS = ("max", "min", "cos", "sin", "exp", "tan", "arccos", "ln")
 TOKEN = re.compile(r"\\text\{[^}]*\}|\\[A-Za-z]+|\\,|\\\{|\\\}|\\\||[A-Za-z]|\d+(?:\.\d+)?|\S")
