@@ -37,7 +37,12 @@ def mean_gap_bound_px(R: float, delta: float) -> float:
 @mode("outline-tessellation", "The faceted outline: along quad diagonals, not only edges", "5.3 (polygons)",
       parameter="image size (px)", metric="mean outline error of the chapter's 50 x 50", unit="px",
       threshold=1 / 3, fix="--tessellation auto (slices x stacks from the outline along diagonals)",
-      log_x=True)
+      log_x=True,
+      lesson="The sphere's outline is a polygon, not a circle: at larger image sizes the chapter's 50 x 50 "
+             "triangles show as flat steps along the edge (magenta: pixels covered by one outline and not the "
+             "other).",
+      formula=r"\text{mean gap} \le \frac{2}{3} R (1 - \cos(\delta / 2)), \quad \delta = "
+              r"\sqrt{(2 \pi / \text{slices})^2 + (\pi / \text{stacks})^2} \quad (R: \text{radius in pixels})")
 def outline_tessellation(ctx: Context) -> Result:
     """A gluSphere's outline is a polygon inscribed in the true circle. Where it runs along a
     quad's diagonal the chord spans the quad's diagonal angle, delta = hypot(2 pi / slices,
@@ -53,6 +58,7 @@ def outline_tessellation(ctx: Context) -> Result:
 
     sizes = ctx.pick([256, 512, 1024, 2048], [256, 512, 1024])
     measured, predicted, edges, fixed, auto_slices, ms50, msauto, worst, pics = [], [], [], [], [], [], [], {}, {}
+    shown, said = None, ""
     old_rule = []
     gl = get_backend("gl")
     for size in sizes:
@@ -80,18 +86,29 @@ def outline_tessellation(ctx: Context) -> Result:
             worst = {"value": size, "mean_px": mean, "worst_angle_px": most, "auto": f"{sl}x{st}",
                      "auto_mean_px": fixed[-1]}
             crop = slice(size // 2 - size // 8, size // 2 + size // 8)
-            t_img = truth(s)[crop, crop]
-            pics = pictures(t_img, render(s)[crop, crop], render(auto)[crop, crop])
+            t_img, m_img, a_img = truth(s)[crop, crop], render(s)[crop, crop], render(auto)[crop, crop]
+            pics = pictures(t_img, m_img, a_img, wrong=covered(t_img) != covered(m_img),
+                            fixed_wrong=covered(t_img) != covered(a_img))
+            shown = s
+            said = (f"At {size} x {size} px the 50 x 50 sphere's outline is on average {mean:.2f} px from the true "
+                    f"circle ({most:.2f} px at the worst angle; predicted at most {predicted[-1]:.2f} px); "
+                    f"--tessellation auto picks {sl} x {st} and brings it to {fixed[-1]:.2f} px.")
     return Result(sizes, measured, predicted, worst, pics, fixed,
                   series={"predicted for edges only": edges, "auto: slices": auto_slices,
                           "the edges-only rule (auto before), measured": old_rule},
-                  ms={"50x50": ms50, "auto": msauto},
-                  notes="Pictures: the middle quarter of the largest size (the outline at the top right).")
+                  ms={"50x50": ms50, "auto": msauto}, units={"auto: slices": "slices"}, said=said, scene=shown,
+                  notes="Pictures: the middle quarter of the largest size (the outline at the top right); the "
+                        "command renders the whole image.")
 
 
 @mode("sphere-poles", "gluSphere's poles: fans, and stacks > slices", "5.3 (vertex normals)",
       parameter="stacks (slices 16)", metric="pixels where real GLU and shadelab's gluSphere differ",
-      unit="px", threshold=0.0, fix="keep stacks <= slices (GLU reads sinCache2a[stacks] uninitialised)")
+      unit="px", threshold=0.0,
+      fix="keep stacks <= slices: beyond it, real GLU takes the bottom pole's normal from a table entry it never "
+          "filled (quad.c: sinCache2a[stacks]), so what it draws there is not defined",
+      lesson="The sphere seen from below, its pole facing the camera: shadelab's gluSphere and the system's real "
+             "GLU draw the same pixels while stacks \u2264 slices; beyond that, GLU reads a value it never wrote "
+             "and the pole's shading is whatever was in memory.")
 def sphere_poles(ctx: Context) -> Result:
     """gluSphere's bottom fan takes its apex normal from sinCache2a[stacks] (quad.c), a
     off-by-one index that is defined only up to `slices`: with stacks > slices GLU reads an entry
@@ -102,7 +119,7 @@ def sphere_poles(ctx: Context) -> Result:
     fan's thin triangles are no worse than the quads."""
     size = ctx.size
     stacks = ctx.pick([4, 8, 12, 16, 20, 24, 32], [4, 8, 16, 24, 32])
-    measured, predicted, cap, band, worst, pics = [], [], [], [], {}, {}
+    measured, predicted, cap, band, worst, pics, shown = [], [], [], [], {}, {}, None
     for st in stacks:
         s = scene("sphere", size, axes=False, marker=False, slices=16, stacks=st, angle=180.0,
                   light_position=(3.0, 2.5, 6.0, 1.0))
@@ -120,6 +137,11 @@ def sphere_poles(ctx: Context) -> Result:
         if st == stacks[-1]:
             worst = {"value": st, "px": measured[-1]}
             pics = pictures(t, g, w)
-    return Result(stacks, measured, predicted, worst, pics,
+            shown = s
+    said = (f"With 16 slices and {stacks[-1]} stacks real GLU and shadelab's gluSphere differ in {measured[-1]} "
+            f"pixels; with at most 16 stacks in {max(m for v, m in zip(stacks, measured) if v <= 16)}.")
+    return Result(stacks, measured, predicted, worst, pics, said=said, scene=shown,
                   series={"Gouraud cap over 2/255 (%)": cap, "Gouraud rim over 2/255 (%)": band},
+                  units={"Gouraud cap over 2/255 (%)": "% of the cap or rim",
+                         "Gouraud rim over 2/255 (%)": "% of the cap or rim"},
                   notes="The third picture is the witness (real GLU); 'fixed' here means the other road.")

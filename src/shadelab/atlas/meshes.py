@@ -12,7 +12,11 @@ RULES = ("chapter", "angle", "area", "chapter+crease30", "angle+crease30", "area
 
 @mode("mesh-creases", "Averaged vertex normals smooth across hard edges", "5.3",
       parameter="vertex-normal rule", metric="surface off by more than 2/255 (cylinder with hard rims)",
-      unit="% of the area", threshold=0.0, fix="a crease angle (crease = 30): split the vertices at sharp edges")
+      unit="% of the area", threshold=0.0, fix="a crease angle (crease = 30): split the vertices at sharp edges",
+      lesson="A cylinder with hard rims: averaging the normals of the faces around each vertex (5.3's first step) "
+             "rounds the rims off, so the caps and the side blend into each other; splitting the vertices at sharp "
+             "edges keeps them hard.",
+      formula=r"N_v = \frac{\sum_k N_k}{|\sum_k N_k|}")
 def mesh_creases(ctx: Context) -> Result:
     """5.3's first step averages the normals of the polygons sharing a vertex, N_v = sum N_k /
     |sum N_k|, whatever the angle between them: at a cube's corner or a cylinder's rim the average
@@ -35,7 +39,11 @@ def mesh_creases(ctx: Context) -> Result:
     chapter = render(dataclasses.replace(s, mesh_normals="chapter"))
     creased = render(dataclasses.replace(s, mesh_normals="chapter", mesh_crease=30.0))
     worst = {"value": "area", "cylinder_pct": figures["cylinder"][2], "chapter_pct": figures["cylinder"][0]}
+    said = (f"With the chapter's average {figures['cylinder'][0]:.0f}% of the cylinder's surface is off by more than "
+            f"2/255 against its faces' own shading; split at 30 degrees, {figures['cylinder'][3]:.0f}% (its side, "
+            "which is meant to be smooth). On the prism, whose every edge is hard, the crease leaves none.")
     return Result(list(RULES), figures["cylinder"], [None] * 6, worst, pictures(face, chapter, creased),
+                  said=said, scene=dataclasses.replace(s, mesh_normals="chapter"),
                   series={"prism (all edges hard)": figures["prism"], "cube": figures["cube"],
                           "prism predicted": predicted},
                   notes="The cylinder's residual with the crease is its side, which is meant to be smooth; "

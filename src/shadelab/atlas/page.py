@@ -98,7 +98,9 @@ PLAYGROUND_FIELDS = {"width", "height", "shading", "specular_model", "light_posi
 
 
 def _num(v) -> str:
-    return f"{float(v):g}"
+    """The shortest text that reads back as the same float."""
+    short = f"{float(v):g}"
+    return short if float(short) == float(v) else repr(float(v))
 
 
 def flags_for(s, base) -> list[str] | None:
@@ -230,7 +232,7 @@ h2.chapter { font-size: 1.3em; margin: 1.6em 0 .4em; border-bottom: 2px solid #c
 .card figure img { width: 200px; height: 200px; image-rendering: pixelated; display: block; background: #000; }
 .card img.chart { max-width: 100%; display: block; margin-top: .5em; }
 .card pre { background: #f0f2f5; border: 1px solid #dde1e6; border-radius: 4px; padding: .45em .7em;
-            overflow-x: auto; margin: .2em 0 .4em; font-size: 12.5px; }
+            white-space: pre-wrap; overflow-wrap: anywhere; margin: .2em 0 .4em; font-size: 12.5px; }
 table.figs { border-collapse: collapse; font-size: 12.5px; margin-top: .4em; }
 table.figs td, table.figs th { border: 1px solid #ddd; padding: 2px 7px; text-align: right; }
 table.figs th { background: #f0f2f5; }

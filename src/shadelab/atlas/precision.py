@@ -10,10 +10,15 @@ from shadelab.atlas import Context, Result, mode
 from shadelab.atlas.common import covered, pictures, render, scene, truth
 
 
-@mode("rounding-ties", "The ambient plateau sits on 127.5 exactly: one ulp flips it", "5.1.2",
-      parameter="light ambient Ia, float32 ulps from 0.3", metric="sphere pixels that change",
+@mode("rounding-ties", "The dark side sits exactly halfway between two 8-bit levels: the smallest change flips it",
+      "5.1.2", parameter="light ambient Ia, in float32 steps (ulps) from 0.3", metric="sphere pixels that change",
       unit="% of the sphere", threshold=None,
-      fix="none needed: say it; an image test must allow one step (the exact thresholds do, at 1.5/255)")
+      fix="none needed, but an image test must allow one step of 1/255 (the exact mode's thresholds do)",
+      lesson="On the sphere's dark side only ambient light is left, 0.2 + 0.3 = 0.5, exactly halfway between the "
+             "8-bit levels 127 and 128; moving the light's ambient by the smallest step a 32-bit float can take "
+             "(an ulp, a unit in the last place) moves that whole region by 1/255 (magenta).",
+      formula=r"K_a (I_{a,model} + I_a) = 0.2 + 0.3 = 0.5 = \frac{127.5}{255} \to 128 \quad "
+              r"(\text{a tie, rounded to even})")
 def rounding_ties(ctx: Context) -> Result:
     """On the dark side (N.L <= 0) the red sphere shows ambient only: Ka Ia_model + Ka Ia =
     0.2 + 0.3 = 0.5, i.e. 127.5/255, which llvmpipe rounds half to even (128). Predicted: the
@@ -28,7 +33,7 @@ def rounding_ties(ctx: Context) -> Result:
     sphere = covered(ref)
     exact = render(base, float_target=True)
     plateau = sphere & (exact[..., 0] == np.float32(0.5)) & (exact[..., 1] == 0.0)
-    measured, predicted, worst, pics = [], [], {}, {}
+    measured, predicted, worst, pics, shown, said = [], [], {}, {}, None, ""
     for k in ulps:
         Ia = np.float32(0.3)
         for _ in range(abs(k)):
@@ -41,15 +46,23 @@ def rounding_ties(ctx: Context) -> Result:
         if not worst or (measured[-1] > worst["changed_pct"]):
             worst = {"value": k, "changed_pct": measured[-1], "changed_px": int(changed.sum()),
                      "plateau_px": int(plateau.sum())}
-            pics = pictures(ref, img)
-    return Result(ulps, measured, predicted, worst, pics,
+            pics = pictures(ref, img, wrong=changed)
+            shown = dataclasses.replace(base, light_ambient=(float(Ia),) * 3 + (1.0,))
+            said = (f"Moving the light's ambient {k:+d} float32 steps from 0.3 changes {measured[-1]:.1f}% of the "
+                    f"sphere ({int(changed.sum())} pixels) by 1/255; the dark side's plateau holds "
+                    f"{int(plateau.sum())} pixels. One step below 0.3 changes nothing: the sum is then a tie too.")
+    return Result(ulps, measured, predicted, worst, pics, said=said, scene=shown,
                   notes="One ulp of one input moves thousands of pixels by 1/255: bit-exact references "
                         "are exact about rounding too, so a portable image test excuses 1/255 there.")
 
 
 @mode("depth-precision", "Depth resolution against the near/far ratio", "5.3 (hidden surfaces)",
       parameter="far/near", metric="visible-surface pixels wrong against the truth", unit="% of pixels",
-      threshold=0.0, fix="keep far/near small (move the near plane out); --depth-bits 24", log_x=True)
+      threshold=0.0, fix="keep far/near small (move the near plane out); --depth-bits 24", log_x=True,
+      lesson="The shadow scene with the near plane pulled ever closer to the eye: far away the depth buffer's steps "
+             "grow until the floor, the shadow and the sphere can no longer be told apart, and the wrong surface "
+             "shows (magenta).",
+      formula=r"\Delta z_{eye} \ge \frac{(f - n) z^2}{f n 2^{24}} \quad (n, f: \text{the near and far planes})")
 def depth_precision(ctx: Context) -> Result:
     """The shadow scene with the near plane pulled in (far 100). A 24-bit window depth
     z_w = f (z - n) / (z (f - n)) resolves eye-space gaps no finer than (f - n) z^2 / (f n 2^24);
@@ -59,7 +72,7 @@ def depth_precision(ctx: Context) -> Result:
     (sphere red, floor blue, shadow black) differs from the truth's, away from the truth's edges."""
     size = ctx.size
     nears = ctx.pick([0.1, 1e-2, 1e-3, 1e-4, 1e-5, 1e-6], [0.1, 1e-3, 1e-5])
-    measured, predicted, worst, pics = [], [], {}, {}
+    measured, predicted, worst, pics, shown, said = [], [], {}, {}, None, ""
     for near in nears:
         s = scene("shadow", size, axes=False, marker=False, near=near, clear_color=GREY)
         t = truth(s)
@@ -71,8 +84,12 @@ def depth_precision(ctx: Context) -> Result:
         predicted.append(100.0 * (at_risk(s) & inner).sum() / inner.sum())
         if not worst or measured[-1] > worst["wrong_pct"]:
             worst = {"value": s.far / near, "near": near, "wrong_pct": measured[-1], "wrong_px": int(wrong.sum())}
-            pics = pictures(t, g)
-    return Result([100.0 / n for n in nears], measured, predicted, worst, pics)
+            pics = pictures(t, g, wrong=wrong)
+            shown = s
+            said = (f"With the near plane at {near:g} (far/near = {s.far / near:.0e}) {measured[-1]:.2f}% of the "
+                    f"pixels show the wrong surface ({int(wrong.sum())} pixels; predicted at most "
+                    f"{predicted[-1]:.2f}%).")
+    return Result([100.0 / n for n in nears], measured, predicted, worst, pics, said=said, scene=shown)
 
 
 GREY = (0.5, 0.5, 0.5, 1.0)    # a clear colour the shadow's black can be told from

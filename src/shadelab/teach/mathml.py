@@ -55,8 +55,9 @@ class _Parser:
 
     def atom(self) -> str:
         tok = self.take()
-        if tok.startswith("\\text{"):
-            return f"<mtext>{html.escape(tok[6:-1])}</mtext>"
+        if tok.startswith("\\text{"):         # spaces at its ends are kept (MathML would drop them)
+            words = html.escape(tok[6:-1])
+            return f"<mtext>{words.replace(' ', chr(160)) if words != words.strip() else words}</mtext>"
         if tok.startswith("\\") and len(tok) > 1 and tok[1:].isalpha():
             name = tok[1:]
             if name == "frac":
@@ -87,6 +88,8 @@ class _Parser:
             inner = self.row(until="}")
             self.take()
             return f"<mrow>{inner}</mrow>"
+        if tok in "()[]":                      # a plain bracket keeps its size; \\left( \\right) stretch
+            return f'<mo stretchy="false">{tok}</mo>'
         return f"<mo>{html.escape(tok)}</mo>"
 
     def row(self, until: str | None = None) -> str:
