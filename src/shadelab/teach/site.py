@@ -154,6 +154,9 @@ def _target(url: str, source: Path, root: Path, names: dict[Path, str]) -> str:
     images = (root / "docs" / "images").resolve()
     if resolved.is_relative_to(images):
         return "images/" + resolved.relative_to(images).as_posix() + (f"#{anchor}" if anchor else "")
+    if resolved.is_file() and resolved.is_relative_to(root.resolve()):
+        # another file of the repository (LICENSE, CHANGELOG.md): the site carries a copy
+        return "files/" + resolved.relative_to(root.resolve()).as_posix()
     return url
 
 
@@ -260,6 +263,8 @@ def build(out: Path, atlas: Path | None = None, root: Path = REPO) -> list[Path]
     from shadelab.teach import explain, playground
 
     pages = sources(root)
+    if atlas is not None and not (atlas / "index.html").is_file():
+        raise UsageError(f"--atlas {atlas}: no index.html there (shadelab atlas --out {atlas} makes one)")
     names = {p.resolve(): f"{name}.html" for name, p in pages.items()}
     out.mkdir(parents=True, exist_ok=True)
     images = root / "docs" / "images"
@@ -268,8 +273,6 @@ def build(out: Path, atlas: Path | None = None, root: Path = REPO) -> list[Path]
     playground.write(out / "playground.html")
     extras = [("Playground", "playground.html")]
     if atlas is not None:
-        if not (atlas / "index.html").is_file():
-            raise UsageError(f"--atlas {atlas}: no index.html there (shadelab atlas --out {atlas} makes one)")
         if (out / "atlas").resolve() != atlas.resolve():
             shutil.copytree(atlas, out / "atlas", dirs_exist_ok=True)
     if (out / "atlas" / "index.html").is_file():
@@ -280,6 +283,9 @@ def build(out: Path, atlas: Path | None = None, root: Path = REPO) -> list[Path]
     rendered[EQUATIONS_PAGE] = ("The chapter's equations and their lines", equations_body(tags))
     for name, (title, body) in rendered.items():
         files.write_text(out / f"{name}.html", _page(title, body, _nav(titles, name, extras)))
+        for rel in re.findall(r'href="files/([^"#]+)"', body):
+            (out / "files" / rel).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(root / html.unescape(rel), out / "files" / html.unescape(rel))
     return [out / f"{name}.html" for name in rendered]
 
 
@@ -301,9 +307,10 @@ def equations_body(tags: dict) -> str:
 
 
 def _page(title: str, body: str, nav: str) -> str:
+    full = title if title == "shadelab" else f"{title} - shadelab"
     return (f'<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
             f'<meta name="viewport" content="width=device-width, initial-scale=1">'
-            f"<title>{html.escape(title)}: shadelab</title><style>{STYLE}</style></head>\n<body>"
+            f"<title>{html.escape(full)}</title><style>{STYLE}</style></head>\n<body>"
             f"{nav}<main>\n{body}</main>{ONLOAD}</body></html>\n")
 
 
