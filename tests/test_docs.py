@@ -27,9 +27,16 @@ PENDING = {"architecture.md", "ci.md", "install.md"}
 
 
 def readme_commands() -> list[str]:
-    """Every line of the README's ```sh blocks: the commands a reader copies."""
+    """Every line of the README's ```sh blocks: the commands a reader copies (with a comment
+    "# exits N ..." where the README says a command exits N as written)."""
     blocks = re.findall(r"^```sh\n(.*?)^```", README.read_text(), re.S | re.M)
     return [line.strip() for b in blocks for line in b.splitlines() if line.strip() and not line.startswith("#")]
+
+
+def expected_status(command: str) -> tuple[str, int]:
+    code, _, comment = command.partition("#")
+    m = re.match(r"\s*exits (\d+)", comment)
+    return code.strip(), int(m.group(1)) if m else 0
 
 
 def test_the_readme_fits_on_a_screen_and_shows_the_three_pictures():
@@ -92,10 +99,11 @@ def test_every_readme_command_runs_as_written(fresh_copy, command):
     """In README order, in one fresh copy (a later command may read an earlier one's file).
     `scripts/test` is the suite itself: it runs here with --collect-only, which sets the machine
     up and loads every test module, without running the suite inside itself."""
-    line = command + (" --collect-only -q" if command == "scripts/test" else "")
+    code, status = expected_status(command)
+    line = code + (" --collect-only -q" if code == "scripts/test" else "")
     env = {k: v for k, v in os.environ.items() if not k.startswith(("PYTEST", "COV_"))}
     r = subprocess.run(["bash", "-c", line], cwd=fresh_copy, capture_output=True, text=True, timeout=600, env=env)
-    assert r.returncode == 0, f"{command}: exit {r.returncode}\n{r.stdout[-2000:]}\n{r.stderr[-2000:]}"
+    assert r.returncode == status, f"{command}: exit {r.returncode}\n{r.stdout[-2000:]}\n{r.stderr[-2000:]}"
     assert "Traceback" not in r.stderr, r.stderr
 
 
