@@ -4,6 +4,7 @@ stated bound, and the page in a real headless Chromium."""
 
 from __future__ import annotations
 
+import base64
 import json
 import re
 import shutil
@@ -13,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import read_png, run_cli
+from conftest import run_cli
 
 
 @pytest.fixture(scope="module")
@@ -74,11 +75,97 @@ def test_the_page_loads_in_headless_chromium(atlas, tmp_path):
     assert body.get("data-loaded") == "yes"
     n, ok = int(body["data-images"]), int(body["data-images-ok"])
     assert n >= 3 * len(atlas["modes"]) and ok == n, body.get("data-images-broken")
-    shot = tmp_path / "atlas.png"
-    r = subprocess.run([exe, *flags, f"--screenshot={shot}", "--window-size=1200,1600", url], capture_output=True,
-                       text=True, timeout=180)
-    px = read_png(shot)[..., :3]
-    assert px.shape[:2] == (1600, 1200) and len(np.unique(px.reshape(-1, 3), axis=0)) > 32
+
+
+def test_the_cards_are_lessons_in_chromium(atlas, tmp_path):
+    """Every card, in the chapter's order, has its sentence, its formula laid out (or says there
+    is none in closed form), at least three pictures that load, its figures in words with no raw
+    key, the command, a playground link or the reason there is none, and its chart; every link
+    resolves; each card's screenshot at 1280 px shows it whole, with no horizontal overflow; every
+    playground link opens the playground with no complaint about its URL."""
+    from shadelab import atlas as A
+    from shadelab.teach import playground as PG
+    from shadelab.teach.browser import Browser, png_pixels
+
+    out = atlas["out"]
+    order = [e["id"] for e in atlas["json"]["modes"]]
+    assert order == [m for m in A.ORDER if m in order]                      # the chapter's order
+    raw_keys = {k for e in atlas["json"]["modes"] for k in e["worst"] if "_" in k}
+    with Browser() as b:
+        page = b.open((out / "index.html").as_uri(), 1280, 900)
+        page.evaluate("new Promise(ok => { const f = () => document.body.dataset.loaded === 'yes' ? ok(1) "
+                      ": setTimeout(f, 50); f(); })")
+        assert page.evaluate("document.documentElement.scrollWidth") <= 1280
+        cards = page.evaluate("""Array.from(document.querySelectorAll('.card')).map(c => {
+            const r = c.getBoundingClientRect();
+            const math = c.querySelector('.formula math');
+            return {id: c.id, lesson: (c.querySelector('p.lesson') || {}).textContent || '',
+              formula: c.querySelector('.formula').textContent, math: !!math,
+              math_laid: math ? math.getBoundingClientRect().width > 0 : false,
+              figures: Array.from(c.querySelectorAll('figure img')).map(i => i.complete && i.naturalWidth > 0),
+              said: (c.querySelector('p.said') || {}).textContent || '',
+              command: (c.querySelector('pre.command') || {}).textContent || '',
+              play: (c.querySelector('a.playground') || {}).href || '',
+              noplay: (c.querySelector('.no-playground') || {}).textContent || '',
+              chart: !!c.querySelector('img.chart') && c.querySelector('img.chart').naturalWidth > 0,
+              x: r.left + window.scrollX, y: r.top + window.scrollY, w: r.width, h: r.height,
+              sw: c.scrollWidth, cw: c.clientWidth}; })""")
+        assert [c["id"] for c in cards] == order
+        for c in cards:
+            e = atlas["modes"][c["id"]]
+            assert len(c["lesson"]) > 60 and c["lesson"].rstrip().endswith("."), c["id"]
+            assert (c["math"] and c["math_laid"]) or (not e["formula"] and "none in closed form" in c["formula"]), c
+            assert len(c["figures"]) >= 3 and all(c["figures"]), c["id"]
+            assert len(c["said"]) > 40 and not any(k in c["said"] for k in raw_keys), (c["id"], c["said"])
+            assert re.search(r"\d", c["said"]) and e["unit"].split()[0] in c["said"] + e["unit"], c["said"]
+            assert c["command"] == e["command"], c["id"]
+            assert c["play"] or len(c["noplay"]) > 20, c["id"]
+            assert c["chart"] and c["sw"] <= c["cw"] + 1 and c["x"] + c["w"] <= 1280, c
+            shot = b.call("Page.captureScreenshot", {"format": "png", "captureBeyondViewport": True, "clip": {
+                "x": c["x"], "y": c["y"], "width": c["w"], "height": c["h"], "scale": 1}}, page.session)
+            png = base64.b64decode(shot["data"])
+            (tmp_path / f"{c['id']}.png").write_bytes(png)
+            px = png_pixels(png)
+            assert px.shape[1] == round(c["w"]) and len(np.unique(px.reshape(-1, 3), axis=0)) > 32, c["id"]
+        hrefs = page.evaluate("Array.from(document.querySelectorAll('a')).map(a => a.getAttribute('href'))")
+        ids = set(page.evaluate("Array.from(document.querySelectorAll('[id]')).map(e => e.id)"))
+        for h in hrefs:
+            if h.startswith("#"):
+                assert h[1:] in ids, h
+            else:
+                assert (out / h.split("?")[0].split("#")[0]).is_file(), h
+        page.close()
+        plays = [c["play"] for c in cards if c["play"]]
+        assert plays, "no card links the playground"
+        for url in plays:
+            p = b.open(url, 1280, 900)
+            p.evaluate(PG.WAIT_READY)
+            assert not p.evaluate("document.getElementById('log').textContent").startswith("URL:"), url
+            p.close()
+
+
+def test_every_mode_has_its_place_in_the_lesson(atlas):
+    from shadelab import atlas as A
+    assert set(atlas["modes"]) <= set(A.ORDER), set(atlas["modes"]) - set(A.ORDER)
+    assert len(A.ORDER) == len(set(A.ORDER))
+
+
+def test_each_chart_keeps_the_metric_alone_on_its_axis(atlas):
+    """The first panel holds the metric and only series in its unit; the metric is not squashed
+    against them (its largest value at least a twentieth of the panel's); other units have panels
+    of their own. outline-tessellation's slices and ms/frame are among those."""
+    for e in atlas["json"]["modes"]:
+        units = e["units"]
+        first = [e["measured"], e["predicted"] or [], e["fix_measured"] or []]
+        first += [y for label, y in e["series"].items() if units.get(label, e["unit"]) == e["unit"]]
+        values = [abs(v) for ys in first for v in ys if isinstance(v, (int, float))]
+        if e["threshold"] is not None:
+            values.append(abs(e["threshold"]))
+        top = max(values, default=0)
+        measured = max((abs(v) for v in e["measured"] if isinstance(v, (int, float))), default=0)
+        assert measured == 0 or measured >= top / 20, (e["id"], measured, top)
+    o = atlas["modes"]["outline-tessellation"]
+    assert o["units"]["auto: slices"] == "slices" and o["ms_per_frame"]
 
 
 # ---------------------------------------------------------------------- one test per mode

@@ -26,6 +26,19 @@ def _unit_of(label: str, r: Result, unit: str) -> str:
     return r.units.get(label, unit)
 
 
+def panels(m: Mode, r: Result) -> tuple[dict[str, list], dict[str, dict[str, list]]]:
+    """The series beside the metric on its own axis (those in the metric's unit), and the others
+    by unit ({unit: {label: values}}), ms/frame among them: one panel each."""
+    same: dict[str, list] = {}
+    others: dict[str, dict[str, list]] = {}
+    for label, y in r.series.items():
+        u = _unit_of(label, r, m.unit)
+        (same if u == m.unit else others.setdefault(u, {}))[label] = y
+    if r.ms:
+        others["ms/frame"] = dict(r.ms)
+    return same, others
+
+
 def chart(m: Mode, r: Result, path: Path) -> Path:
     """The metric alone on its axis (measured, predicted, fixed, the threshold, and further
     series in the same unit); every series in another unit in a panel of its own below, one panel
@@ -35,16 +48,10 @@ def chart(m: Mode, r: Result, path: Path) -> Path:
     import matplotlib.pyplot as plt
 
     x = list(range(len(r.values))) if any(isinstance(v, str) for v in r.values) else r.values
-    others: dict[str, dict[str, list]] = {}
-    same: dict[str, list] = {}
-    for label, y in r.series.items():
-        u = _unit_of(label, r, m.unit)
-        (same if u == m.unit else others.setdefault(u, {}))[label] = y
-    if r.ms:
-        others["ms/frame"] = {f"{label}": y for label, y in r.ms.items()}
-    panels = 1 + len(others)
-    fig, axes = plt.subplots(panels, 1, figsize=(8.6, 3.3 + 2.3 * (panels - 1)), sharex=True,
-                             gridspec_kw={"height_ratios": [1.5] + [1] * (panels - 1)}, squeeze=False)
+    same, others = panels(m, r)
+    panels_n = 1 + len(others)
+    fig, axes = plt.subplots(panels_n, 1, figsize=(8.6, 3.3 + 2.3 * (panels_n - 1)), sharex=True,
+                             gridspec_kw={"height_ratios": [1.5] + [1] * (panels_n - 1)}, squeeze=False)
     axes = axes[:, 0]
 
     def line(ax, y, **kw):
@@ -183,7 +190,8 @@ def reproduce(r: Result, mode_id: str, d: Path) -> dict:
 
     s = r.scene
     if s is None:
-        return {"command": "", "playground": "", "playground_why": "no single render makes this picture"}
+        return {"command": "", "playground": "", "playground_why": "no render flag draws this picture (the notes say "
+                "what does)"}
     files.write_text(d / "worst.toml", scene_toml(s))
     backend = "" if r.backend == "gl" else f" --backend {r.backend}"
     try:
