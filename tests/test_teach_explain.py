@@ -1,7 +1,7 @@
 """The chapter's equations mapped to lines: every equation has a tagged line on the GLSL, NumPy and
 fixed-function GL sides (where fixed-function GL has no such thing, the equation says why, and no GL
 line claims it); every tag names a known equation; shadelab explain and shadelab docs print them.
-(The docs page in headless Chromium: tests/test_teach_browser.py.)"""
+(The site in headless Chromium: tests/test_docs.py and tests/test_teach_browser.py.)"""
 
 import re
 
@@ -72,3 +72,22 @@ def test_docs_writes_one_static_page(tmp_path, capsys):
     page = (tmp_path / X.DOCS_PAGE).read_text()
     assert page.count("<math") == len(IDS) and page.count('class="equation"') == len(IDS)
     assert not re.search(r'(src|href)="(https?:)?//', page), "the page must not reach the network"
+
+
+def test_lambert_is_written_as_the_code_computes_it():
+    e = next(x for x in X.EQUATIONS if x.id == "5.1.1")
+    assert "max(N.L, 0)" in e.text and r"\max(N \cdot L, 0)" in e.tex
+    assert '<mi mathvariant="normal">max</mi>' in e.mathml
+
+
+def test_explain_puts_the_students_lines_first_and_names_the_others(capsys):
+    assert main(["explain", "5.1.1"]) == 0
+    out = capsys.readouterr().out
+    glsl = out.split("GLSL:")[1].split("NumPy:")[0]
+    assert glsl.index("glsl/chunks/lambert.glsl") < glsl.index("glsl/exact/")
+    assert re.search(r"glsl/exact/\S+:\d+  \(the exact profile", glsl), glsl
+    assert main(["explain", "5.3"]) == 0
+    numpy_side = capsys.readouterr().out.split("NumPy:")[1].split("GL:")[0]
+    first = numpy_side.strip().splitlines()[0]
+    assert "rasterizer/" in first and "interpolation" not in first     # the lighting step, first
+    assert "(the rasterizer's interpolation)" in numpy_side
