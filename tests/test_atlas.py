@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import base64
 import json
+import math
 import re
 import shutil
 import subprocess
@@ -148,12 +149,16 @@ def test_every_mode_has_its_place_in_the_lesson(atlas):
     from shadelab import atlas as A
     assert set(atlas["modes"]) <= set(A.ORDER), set(atlas["modes"]) - set(A.ORDER)
     assert len(A.ORDER) == len(set(A.ORDER))
+    from shadelab.teach.mathml import mathml
+    for m in A.MODES.values():
+        assert m.lesson and (not m.formula or "\\" not in mathml(m.formula)), m.id    # every command known
 
 
 def test_each_chart_keeps_the_metric_alone_on_its_axis(atlas):
     """The first panel holds the metric and only series in its unit; the metric is not squashed
     against them (its largest value at least a twentieth of the panel's); other units have panels
     of their own. outline-tessellation's slices and ms/frame are among those."""
+    from shadelab.atlas import page
     for e in atlas["json"]["modes"]:
         units = e["units"]
         first = [e["measured"], e["predicted"] or [], e["fix_measured"] or []]
@@ -161,9 +166,14 @@ def test_each_chart_keeps_the_metric_alone_on_its_axis(atlas):
         values = [abs(v) for ys in first for v in ys if isinstance(v, (int, float))]
         if e["threshold"] is not None:
             values.append(abs(e["threshold"]))
-        top = max(values, default=0)
-        measured = max((abs(v) for v in e["measured"] if isinstance(v, (int, float))), default=0)
-        assert measured == 0 or measured >= top / 20, (e["id"], measured, top)
+        scale, t = page.y_scale(e["measured"], values)
+        if scale == "linear":
+            f = abs
+        else:      # matplotlib's symlog: linear below t, one unit per decade above
+            f = lambda y, t=t: abs(y) / t if abs(y) <= t else 1 + math.log10(abs(y) / t)
+        top = max(map(f, values), default=0)
+        measured = max((f(v) for v in e["measured"] if isinstance(v, (int, float))), default=0)
+        assert measured == 0 or measured >= top / 20, (e["id"], scale, measured, top)
     o = atlas["modes"]["outline-tessellation"]
     assert o["units"]["auto: slices"] == "slices" and o["ms_per_frame"]
 

@@ -120,11 +120,19 @@ def scaled_diff(a: np.ndarray, b: np.ndarray, gain: int) -> np.ndarray:
     return np.clip(np.rint(np.abs(a - b) * gain * 255), 0, 255).astype(np.uint8)
 
 
+FEW = 200          # fewer wrong pixels than this are marked 3x3, so that each one shows on the page
+
+
 def marked(base: np.ndarray, wrong: np.ndarray) -> np.ndarray:
     """`base` dimmed to a third, with the pixels of `wrong` in magenta: where a count of wrong
-    pixels comes from."""
+    pixels comes from (each a 3x3 mark when there are few)."""
     out = (to8(base).astype(np.float64) / 3).astype(np.uint8)
-    out[wrong] = (255, 0, 255)
+    mark = wrong.copy()
+    if 0 < wrong.sum() < FEW:
+        for dy in (-1, 0, 1):
+            for dx in (-1, 0, 1):
+                mark |= np.roll(np.roll(wrong, dy, axis=0), dx, axis=1)
+    out[mark] = (255, 0, 255)
     return out
 
 
@@ -137,7 +145,8 @@ def pictures(truth_img: np.ndarray, method_img: np.ndarray, fixed_img: np.ndarra
     out.captions.update(truth="truth", method="the chapter's method")
     if wrong is not None:
         out["diff"] = marked(truth_img, wrong)
-        out.captions["diff"] = f"wrong pixels ({int(wrong.sum())}) in magenta"
+        few = ", each marked 3x3" if 0 < wrong.sum() < FEW else ""
+        out.captions["diff"] = f"wrong pixels ({int(wrong.sum())}) in magenta{few}"
     else:
         g = gain_for(truth_img, method_img)
         out["diff"] = scaled_diff(truth_img, method_img, g)

@@ -39,6 +39,17 @@ def panels(m: Mode, r: Result) -> tuple[dict[str, list], dict[str, dict[str, lis
     return same, others
 
 
+def y_scale(measured: list, beside: list) -> tuple[str, float]:
+    """("linear", 0) when the metric spans at least a twentieth of its panel's height; else
+    ("symlog", t): linear below t (a tenth of the metric's smallest positive value), logarithmic
+    above, so that a bound far above the metric leaves the metric readable."""
+    ms = [abs(v) for v in measured if isinstance(v, (int, float))]
+    top = max([abs(v) for v in beside if isinstance(v, (int, float))] + ms, default=0.0)
+    if not ms or max(ms) == 0 or max(ms) >= top / 20:
+        return "linear", 0.0
+    return "symlog", min(v for v in ms if v > 0) / 10
+
+
 def chart(m: Mode, r: Result, path: Path) -> Path:
     """The metric alone on its axis (measured, predicted, fixed, the threshold, and further
     series in the same unit); every series in another unit in a panel of its own below, one panel
@@ -70,7 +81,11 @@ def chart(m: Mode, r: Result, path: Path) -> Path:
         line(ax, y, marker=".", color=f"C{k + 4}", alpha=0.85, label=label)
     if m.threshold is not None:
         ax.axhline(m.threshold, color="grey", ls=":", lw=1.5, label=f"threshold {m.threshold:.3g} {m.unit}")
-    ax.set_ylabel(_wrap(f"{m.unit}", 22))
+    beside = [v for ys in (r.predicted or [], r.fix_measured or [], *same.values()) for v in ys]
+    scale, linthresh = y_scale(r.measured, beside + ([m.threshold] if m.threshold is not None else []))
+    if scale == "symlog":
+        ax.set_yscale("symlog", linthresh=linthresh)
+    ax.set_ylabel(_wrap(f"{m.unit}" + (" (log above " + f"{linthresh:.2g})" if scale == "symlog" else ""), 22))
     ax.set_title(_wrap(f"{m.metric} ({m.unit})", 80), fontsize=9.5)
     k = 0
     for axo, (unit, group) in zip(axes[1:], others.items()):

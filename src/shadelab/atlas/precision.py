@@ -17,7 +17,7 @@ from shadelab.atlas.common import covered, pictures, render, scene, truth
       lesson="On the sphere's dark side only ambient light is left, 0.2 + 0.3 = 0.5, exactly halfway between the "
              "8-bit levels 127 and 128; moving the light's ambient by the smallest step a 32-bit float can take "
              "(an ulp, a unit in the last place) moves that whole region by 1/255 (magenta).",
-      formula=r"K_a (I_{a,model} + I_a) = 0.2 + 0.3 = 0.5 = \frac{127.5}{255} \to 128 \quad "
+      formula=r"K_a (I_{a,\text{model}} + I_a) = 0.2 + 0.3 = 0.5 = \frac{127.5}{255} \to 128 \quad "
               r"(\text{a tie, rounded to even})")
 def rounding_ties(ctx: Context) -> Result:
     """On the dark side (N.L <= 0) the red sphere shows ambient only: Ka Ia_model + Ka Ia =
@@ -62,7 +62,7 @@ def rounding_ties(ctx: Context) -> Result:
       lesson="The shadow scene with the near plane pulled ever closer to the eye: far away the depth buffer's steps "
              "grow until the floor, the shadow and the sphere can no longer be told apart, and the wrong surface "
              "shows (magenta).",
-      formula=r"\Delta z_{eye} \ge \frac{(f - n) z^2}{f n 2^{24}} \quad (n, f: \text{the near and far planes})")
+      formula=r"\Delta z_{\text{eye}} \ge \frac{(f - n) z^2}{f n 2^{24}} \quad (n, f: \text{the near and far planes})")
 def depth_precision(ctx: Context) -> Result:
     """The shadow scene with the near plane pulled in (far 100). A 24-bit window depth
     z_w = f (z - n) / (z (f - n)) resolves eye-space gaps no finer than (f - n) z^2 / (f n 2^24);

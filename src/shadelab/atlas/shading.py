@@ -200,7 +200,7 @@ def _lit_from(s, gamma_deg: float):
       lesson="Shininess 0 with an attenuated light: the highlight factor should be 1 on the whole lit side, but "
              "real OpenGL (Mesa) computes (N\u00b7L) to the power N\u00b7L there, so parts of the lit side come "
              "out darker than the chapter's rule says.",
-      formula=r"(N \cdot L)^{N \cdot L} \ge e^{-1/e}, \quad \text{loss} \le 255 \, d_{max} (1 - e^{-1/e})")
+      formula=r"(N \cdot L)^{N \cdot L} \ge e^{-1/e}, \quad \text{loss} \le 255 \, d_{\max} (1 - e^{-1/e})")
 def shininess_zero(ctx: Context) -> Result:
     """(N.H)^n at n = 0 is 0^0 where N.H <= 0: GL takes the factor as 1 wherever N.L > 0. Mesa's
     fixed-function program, with an attenuated positional light, runs LIT with N.L in every lane

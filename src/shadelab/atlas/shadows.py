@@ -36,7 +36,7 @@ def floor_region(s) -> np.ndarray:
       lesson="The light lowered to the sphere's top and below it: the shadow matrix assumes the light is above "
              "everything it shadows and throws the points above the light through infinity, but OpenGL clips them "
              "where w' = 0, so the shadow stays right but for a few pixels along its outline (magenta).",
-      formula=r"P' = M_{shadow} P, \quad w' \le 0 \text{ where } P "
+      formula=r"P' = M_{\text{shadow}} P, \quad w' \le 0 \text{ where } P "
               r"\text{ is at or above the light}")
 def shadow_light_height(ctx: Context) -> Result:
     """myShadowMatrix maps P to where the ray from the light through P meets the plane, with
@@ -77,7 +77,7 @@ def shadow_light_height(ctx: Context) -> Result:
       fix="--shadow-stencil: the floor writes the stencil, the shadow draws only on it",
       lesson="A low light throws the shadow past the edge of the floor: on the chapter's black background it "
              "hides, on this grey one it shows (magenta); the stencil keeps it on the floor.",
-      formula=r"N_{off} = N_{\text{shadow on the whole plane}} - N_{\text{shadow on the floor}}")
+      formula=r"N_{\text{off}} = N_{\text{shadow on the whole plane}} - N_{\text{shadow on the floor}}")
 def shadow_off_floor(ctx: Context) -> Result:
     """The shadow matrix flattens the sphere onto the whole plane, not onto the floor quad: a
     low light throws the shadow past the floor's edge, where the chapter's black background hides
@@ -111,7 +111,7 @@ def shadow_off_floor(ctx: Context) -> Result:
       log_x=True,
       lesson="The shadow lifted ever less above the floor: once the gap is below one step of the depth buffer the "
              "floor wins some of the shadow's pixels (magenta) and the shadow breaks into speckle.",
-      formula=r"\text{at risk where } z_{floor} - z_{shadow} < \frac{1}{2^{24} - 1}")
+      formula=r"\text{at risk where } z_{\text{floor}} - z_{\text{shadow}} < \frac{1}{2^{24} - 1}")
 def shadow_z_fighting(ctx: Context) -> Result:
     """The chapter lifts the shadow's plane 0.01 above the floor. Under GL_LEQUAL the shadow,
     drawn after the floor, wins exact ties, and llvmpipe rounds both depths from float, so a
@@ -242,7 +242,7 @@ def shadow_below_plane(ctx: Context) -> Result:
           "draw the marker unlit (glDisable(GL_LIGHTING)) or emissive",
       lesson="A real shadow keeps the ambient light: the floor under the sphere should be dark blue, not black "
              "(magenta: the shadow's pixels); and the light's marker, lit from inside, shows grey instead of white.",
-      formula=r"K_a (I_{a,model} + I_a) = (0, 0, 1) \times 0.5 \to 128/255 \text{ of blue}")
+      formula=r"K_a (I_{a,\text{model}} + I_a) = (0, 0, 1) \times 0.5 \to 128/255 \text{ of blue}")
 def shadow_colour(ctx: Context) -> Result:
     """A shadowed floor is not black: the light's diffuse is gone but the ambient stays, Ka (Ia_model
     + Ia) = (0, 0, 1) x 0.5 for the blue floor: predicted error 255 x 0.5 = 128 (rounded from 127.5).

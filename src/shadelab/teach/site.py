@@ -271,7 +271,7 @@ def build(out: Path, atlas: Path | None = None, root: Path = REPO) -> list[Path]
     if images.is_dir():
         shutil.copytree(images, out / "images", dirs_exist_ok=True)
     playground.write(out / "playground.html")
-    extras = [("Playground", "playground.html")]
+    extras = [("Equations", f"{EQUATIONS_PAGE}.html"), ("Playground", "playground.html")]
     if atlas is not None:
         if (out / "atlas").resolve() != atlas.resolve():
             shutil.copytree(atlas, out / "atlas", dirs_exist_ok=True)
