@@ -137,10 +137,13 @@ def marked(base: np.ndarray, wrong: np.ndarray) -> np.ndarray:
 
 
 def pictures(truth_img: np.ndarray, method_img: np.ndarray, fixed_img: np.ndarray | None = None,
-             wrong: np.ndarray | None = None, fixed_wrong: np.ndarray | None = None) -> Pictures:
+             wrong: np.ndarray | None = None, fixed_wrong: np.ndarray | None = None,
+             names: dict | None = None) -> Pictures:
     """truth | method | where they differ (| fixed | where the fix differs). The difference is
     |truth - method| scaled by gain_for (the scale in its caption), or, where a mode counts
-    wrong pixels (`wrong`, a mask), those pixels marked on the dimmed truth."""
+    wrong pixels (`wrong`, a mask), those pixels marked on the dimmed truth. `names`: captions
+    for truth, method or fixed where they are not the analytic truth, the chapter's method and
+    its fix."""
     out = Pictures(truth=to8(truth_img), method=to8(method_img))
     out.captions.update(truth="truth", method="the chapter's method")
     if wrong is not None:
@@ -161,6 +164,7 @@ def pictures(truth_img: np.ndarray, method_img: np.ndarray, fixed_img: np.ndarra
             g = gain_for(truth_img, method_img)        # the method's scale, so the two compare
             out["fixed_diff"] = scaled_diff(truth_img, fixed_img, g)
             out.captions["fixed_diff"] = f"fixed: |difference| x{g}"
+    out.captions.update(names or {})
     return out
 
 

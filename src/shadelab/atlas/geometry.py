@@ -85,8 +85,14 @@ def outline_tessellation(ctx: Context) -> Result:
         if size == sizes[-1]:
             worst = {"value": size, "mean_px": mean, "worst_angle_px": most, "auto": f"{sl}x{st}",
                      "auto_mean_px": fixed[-1]}
-            crop = slice(size // 2 - size // 8, size // 2 + size // 8)
-            t_img, m_img, a_img = truth(s)[crop, crop], render(s)[crop, crop], render(auto)[crop, crop]
+            t_full = truth(s)
+            rows, cols = np.nonzero(covered(t_full))
+            top = int(rows.min())                                   # the outline's top, where it is level
+            mid = int(np.median(cols[rows == top]))
+            h = size // 16
+            ry = slice(max(top - h, 0), max(top - h, 0) + 2 * h)
+            rx = slice(max(mid - h, 0), max(mid - h, 0) + 2 * h)
+            t_img, m_img, a_img = t_full[ry, rx], render(s)[ry, rx], render(auto)[ry, rx]
             pics = pictures(t_img, m_img, a_img, wrong=covered(t_img) != covered(m_img),
                             fixed_wrong=covered(t_img) != covered(a_img))
             shown = s
@@ -97,7 +103,7 @@ def outline_tessellation(ctx: Context) -> Result:
                   series={"predicted for edges only": edges, "auto: slices": auto_slices,
                           "the edges-only rule (auto before), measured": old_rule},
                   ms={"50x50": ms50, "auto": msauto}, units={"auto: slices": "slices"}, said=said, scene=shown,
-                  notes="Pictures: the middle quarter of the largest size (the outline at the top right); the "
+                  notes="Pictures: a square of one eighth of the largest size around the top of the outline; the "
                         "command renders the whole image.")
 
 
@@ -136,7 +142,7 @@ def sphere_poles(ctx: Context) -> Result:
         band.append(100 * share_over(g, t, 2.0, inner & (r > 0.6 * rmax)))
         if st == stacks[-1]:
             worst = {"value": st, "px": measured[-1]}
-            pics = pictures(t, g, w)
+            pics = pictures(t, g, w, names={"method": "shadelab's gluSphere (gl)", "fixed": "real GLU (the witness)"})
             shown = s
     said = (f"With 16 slices and {stacks[-1]} stacks real GLU and shadelab's gluSphere differ in {measured[-1]} "
             f"pixels; with at most 16 stacks in {max(m for v, m in zip(stacks, measured) if v <= 16)}.")

@@ -42,7 +42,9 @@ def mesh_creases(ctx: Context) -> Result:
     said = (f"With the chapter's average {figures['cylinder'][0]:.0f}% of the cylinder's surface is off by more than "
             f"2/255 against its faces' own shading; split at 30 degrees, {figures['cylinder'][3]:.0f}% (its side, "
             "which is meant to be smooth). On the prism, whose every edge is hard, the crease leaves none.")
-    return Result(list(RULES), figures["cylinder"], [None] * 6, worst, pictures(face, chapter, creased),
+    pics = pictures(face, chapter, creased, names={"truth": "face normals", "method": "the chapter's average",
+                                                   "fixed": "split at 30 degrees"})
+    return Result(list(RULES), figures["cylinder"], [None] * 6, worst, pics,
                   said=said, scene=dataclasses.replace(s, mesh_normals="chapter"),
                   series={"prism (all edges hard)": figures["prism"], "cube": figures["cube"],
                           "prism predicted": predicted},

@@ -75,8 +75,8 @@ def chart(m: Mode, r: Result, path: Path) -> Path:
     if r.predicted and any(p is not None for p in r.predicted):
         line(ax, r.predicted, ls="--", marker="x", color="black", label="predicted")
     if r.fix_measured:
-        line(ax, r.fix_measured, marker="s", color="tab:green", label=f"fixed: {m.fix.split(':')[0]}" if m.fix
-             else "fixed")
+        line(ax, r.fix_measured, marker="s", color="tab:green", label=f"fixed: {m.fix.split(':')[0].split(' (')[0]}"
+             if m.fix else "fixed")
     for k, (label, y) in enumerate(same.items()):
         line(ax, y, marker=".", color=f"C{k + 4}", alpha=0.85, label=label)
     if m.threshold is not None:
@@ -276,6 +276,13 @@ def _fmt(v) -> str:
     return str(v)
 
 
+def _amount(v, unit: str) -> str:
+    """A figure with its unit as a person writes it: 2/255, 0.5 px, 1 % of the image."""
+    if unit == "1/255":
+        return f"{_fmt(v)}/255"
+    return f"{_fmt(v)} {unit}"
+
+
 def card(e: dict) -> str:
     from shadelab.teach.mathml import mathml
 
@@ -293,7 +300,7 @@ def card(e: dict) -> str:
     formula = (f'<div class="formula"><span class="label">The prediction</span>{mathml(e["formula"])}</div>'
                if e.get("formula") else '<div class="formula"><span class="label">The prediction</span>'
                "<p>none in closed form: the exact picture is the figure.</p></div>")
-    threshold = (f" The threshold is {_fmt(e['threshold'])} {_e(unit)}." if e["threshold"] is not None else "")
+    threshold = (f" The threshold is {_e(_amount(e['threshold'], unit))}." if e["threshold"] is not None else "")
     said = f'<p class="said"><span class="part">The figures.</span> {_e(e.get("said", ""))}{threshold}</p>'
     command = (f'<p class="part">Reproduce the method\'s picture (in the atlas folder):</p>'
                f'<pre class="command">{_e(e["command"])}</pre>' if e.get("command") else "")

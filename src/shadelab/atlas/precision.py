@@ -46,14 +46,14 @@ def rounding_ties(ctx: Context) -> Result:
         if not worst or (measured[-1] > worst["changed_pct"]):
             worst = {"value": k, "changed_pct": measured[-1], "changed_px": int(changed.sum()),
                      "plateau_px": int(plateau.sum())}
-            pics = pictures(ref, img, wrong=changed)
+            pics = pictures(ref, img, wrong=changed, names={"truth": "Ia = 0.3", "method": f"Ia {k:+d} float32 steps"})
             shown = dataclasses.replace(base, light_ambient=(float(Ia),) * 3 + (1.0,))
             said = (f"Moving the light's ambient {k:+d} float32 steps from 0.3 changes {measured[-1]:.1f}% of the "
                     f"sphere ({int(changed.sum())} pixels) by 1/255; the dark side's plateau holds "
                     f"{int(plateau.sum())} pixels. One step below 0.3 changes nothing: the sum is then a tie too.")
     return Result(ulps, measured, predicted, worst, pics, said=said, scene=shown,
-                  notes="One ulp of one input moves thousands of pixels by 1/255: bit-exact references "
-                        "are exact about rounding too, so a portable image test excuses 1/255 there.")
+                  notes="One float32 step of one input moves a whole region by 1/255: bit-exact references "
+                        "are exact about rounding too, so an image test must excuse 1/255 there.")
 
 
 @mode("depth-precision", "Depth resolution against the near/far ratio", "5.3 (hidden surfaces)",

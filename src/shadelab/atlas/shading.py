@@ -166,7 +166,8 @@ def phong_vs_blinn(ctx: Context) -> Result:
         if g == SHOWN_GAMMA:          # the highlight faces the eye, and 4n no longer fits
             s = _lit_from(scene("specular", size, axes=False, marker=False, shininess=n), g)
             shown = dataclasses.replace(s, specular_model="blinn", shininess=4 * n)
-            pics = pictures(truth(dataclasses.replace(s, specular_model="phong")), truth(shown))
+            pics = pictures(truth(dataclasses.replace(s, specular_model="phong")), truth(shown),
+                            names={"truth": "Phong, n = 16", "method": "Blinn, 4n = 64"})
             worst = {"value": g, "k": measured[-1], "rms_at_4n": rms4[-1]}
             said = (f"With the light {g}\u00b0 from the eye, the Blinn exponent that best matches Phong's n = 16 is "
                     f"{measured[-1]:.2f} n (predicted: 4 n); at 4 n the two highlights differ by {rms4[-1]:.1f}/255 "
@@ -233,7 +234,8 @@ def shininess_zero(ctx: Context) -> Result:
         if k and n == 0.0:
             predicted.append(255.0 * max_distance_factor(s) * (1 - math.exp(-1 / math.e)))
             worst = {"value": values[-1], "max_steps": measured[-1]}
-            pics = pictures(plain, g)
+            pics = pictures(plain, g, names={"truth": "the chapter's rule (factor 1)",
+                                             "method": "fixed-function GL (Mesa)"})
             shown = s
         else:
             predicted.append(0.0)
@@ -355,7 +357,7 @@ def unnormalised_normals(ctx: Context) -> Result:
                 predicted.append(255.0 * max(1 - math.cos(a) ** n, 0.7 * (1 - math.cos(a))))
                 if t == tess[0]:
                     worst = {"value": t, "loss": loss}
-                    pics = pictures(good, bad)
+                    pics = pictures(good, bad, names={"truth": "renormalised", "method": "not renormalised"})
             else:
                 series["n = 16"].append(loss)
     said = (f"At {tess[0]} x {tess[0]} the highlight (n = 64) loses up to {measured[0]:.0f}/255 without the "
@@ -409,7 +411,8 @@ def screen_linear(ctx: Context) -> Result:
         predicted.append(bound + 1.0)          # + one step: both renders round to 8 bits
         if not worst or measured[-1] > worst["max_steps"]:
             worst = {"value": k, "max_steps": measured[-1]}
-            pics = pictures(persp, scan)
+            pics = pictures(persp, scan, names={"truth": "perspective-correct (GL)",
+                                                "method": "the chapter's scanline form"})
             shown, said = dataclasses.replace(s, interpolation="scanline"), (
                 f"At {k:g} times the demo's camera distance the two differ by up to {measured[-1]:.0f}/255 on the "
                 f"floor (predicted at most {predicted[-1]:.0f}/255); on the sphere by at most "

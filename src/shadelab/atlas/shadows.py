@@ -186,7 +186,8 @@ def shadow_double_blend(ctx: Context) -> Result:
         ratio.append(float(np.median(st[shadow] / lit[shadow])) if shadow.any() else None)
         if a == angles[0]:
             worst = {"value": a, "twice_pct": measured[-1], "stencil_ratio": ratio[-1]}
-            pics = pictures(render(dataclasses.replace(s, shadow_stencil=True)), render(s), wrong=twice)
+            pics = pictures(render(dataclasses.replace(s, shadow_stencil=True)), render(s), wrong=twice,
+                            names={"truth": "with the stencil: once", "method": "blended twice"})
             shown, said = s, (f"At angulo {a:g} {measured[-1]:.0f}% of the shadow is blended twice (16-bit depth: "
                               f"{twice16[-1]:.0f}%); with the stencil none is, and a shadowed pixel keeps "
                               f"{100 * ratio[-1]:.0f}% of the lit floor.")
@@ -265,6 +266,8 @@ def shadow_colour(ctx: Context) -> Result:
             f"128/255); the marker is {err_marker:.0f}/255 short of white (predicted 127/255).")
     return Result(["shadow on the floor", "the light's marker"], [err_shadow, err_marker], [128.0, 127.0],
                   {"value": "shadow on the floor", "error": err_shadow, "marker_px": int(marker.sum())},
-                  pictures(ambient_only, g, wrong=shadow), said=said, scene=s,
+                  pictures(ambient_only, g, wrong=shadow, names={"truth": "the floor lit by ambient only",
+                                                                 "method": "the chapter's black shadow"}),
+                  said=said, scene=s,
                   notes="Pictures: the floor lit by ambient light only (truth column) against the chapter's black "
                         "shadow.")
