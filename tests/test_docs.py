@@ -232,3 +232,21 @@ def test_the_tex_subset():
     assert "<msub><mi>K</mi><mi>d</mi></msub>" in mathml("K_d")
     with pytest.raises(ValueError):
         mathml(r"\nosuchcommand")
+
+
+def test_an_atlas_run_goes_into_the_site(tmp_path):
+    """`shadelab docs --atlas DIR` carries the run, its playground and pictures; the nav links it
+    from every page, and every link of the copied atlas resolves in the site."""
+    from shadelab import atlas as A
+    A._load_modes()
+    run = tmp_path / "atlas"
+    A.run_atlas(["shadow-colour"], quick=True, out=run, progress=False)
+    out = tmp_path / "site"
+    pages = site.build(out, atlas=run)
+    for p in pages:
+        assert 'href="atlas/index.html"' in p.read_text(), p.name
+    index = out / "atlas" / "index.html"
+    for url in links(index):
+        path = urlparse(url).path
+        if path:
+            assert (index.parent / unquote(path)).is_file(), url
