@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import run_cli
+from conftest import read_png, run_cli
 
 
 @pytest.fixture(scope="module")
@@ -143,6 +143,36 @@ def test_the_cards_are_lessons_in_chromium(atlas, tmp_path):
             p.evaluate(PG.WAIT_READY)
             assert not p.evaluate("document.getElementById('log').textContent").startswith("URL:"), url
             p.close()
+
+
+def test_each_cards_command_reproduces_its_picture(atlas):
+    """The command on a card, run as written in the atlas folder, renders the method's picture:
+    the same bytes, or (outline-tessellation shows a crop) an image the picture is cut from."""
+    import shlex
+    from pathlib import Path as P
+
+    shadelab = P(__file__).resolve().parent.parent / ".venv" / "bin" / "shadelab"
+    out = atlas["out"]
+    ran = 0
+    for e in atlas["json"]["modes"]:
+        if not e["command"]:
+            assert e["id"] == "unnormalised-normals", e["id"]        # the one drawn by a debug program
+            continue
+        args = shlex.split(e["command"])
+        assert args[0] == "shadelab"
+        r = subprocess.run([str(shadelab), *args[1:]], cwd=out, capture_output=True, text=True, timeout=300)
+        assert r.returncode == 0 and "error" not in r.stderr, (e["id"], r.stderr)
+        got = read_png(out / args[args.index("-o") + 1])[..., :3]
+        method = read_png(out / e["id"] / "method.png")[..., :3]
+        if got.shape == method.shape:
+            assert np.array_equal(got, method), e["id"]
+        else:
+            h, w = method.shape[:2]
+            hits = [(y, x) for y in range(got.shape[0] - h + 1) for x in range(0, got.shape[1] - w + 1)
+                    if np.array_equal(got[y, x, :], method[0, 0]) and np.array_equal(got[y:y + h, x:x + w], method)]
+            assert hits, e["id"]
+        ran += 1
+    assert ran >= len(atlas["json"]["modes"]) - 1
 
 
 def test_every_mode_has_its_place_in_the_lesson(atlas):

@@ -85,6 +85,8 @@ def chart(m: Mode, r: Result, path: Path) -> Path:
     scale, linthresh = y_scale(r.measured, beside + ([m.threshold] if m.threshold is not None else []))
     if scale == "symlog":
         ax.set_yscale("symlog", linthresh=linthresh)
+        if min(v for v in [*r.measured, *beside] if isinstance(v, (int, float))) >= 0:
+            ax.set_ylim(bottom=0, top=2 * max(v for v in [*r.measured, *beside] if isinstance(v, (int, float))))
     ax.set_ylabel(_wrap(f"{m.unit}" + (" (log above " + f"{linthresh:.2g})" if scale == "symlog" else ""), 22))
     ax.set_title(_wrap(f"{m.metric} ({m.unit})", 80), fontsize=9.5)
     k = 0
@@ -297,8 +299,8 @@ def card(e: dict) -> str:
     captions = e.get("captions", {})
     figs = "".join(f'<figure><img src="{_e(p)}" alt="{_e(captions.get(p, Path(p).stem))}">'
                    f"<figcaption>{_e(captions.get(p, Path(p).stem))}</figcaption></figure>" for p in e["pictures"])
-    formula = (f'<div class="formula"><span class="label">The prediction</span>{mathml(e["formula"])}</div>'
-               if e.get("formula") else '<div class="formula"><span class="label">The prediction</span>'
+    formula = (f'<div class="formula"><span class="label">The formula</span>{mathml(e["formula"])}</div>'
+               if e.get("formula") else '<div class="formula"><span class="label">The formula</span>'
                "<p>none in closed form: the exact picture is the figure.</p></div>")
     threshold = (f" The threshold is {_e(_amount(e['threshold'], unit))}." if e["threshold"] is not None else "")
     said = f'<p class="said"><span class="part">The figures.</span> {_e(e.get("said", ""))}{threshold}</p>'
