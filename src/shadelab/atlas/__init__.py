@@ -73,6 +73,8 @@ class Result:
     scene: object = None           # the Scene of the method's picture (its command and worst.toml)
     backend: str = "gl"            # ... and the backend it was rendered with
     units: dict = field(default_factory=dict)   # {series label: unit} where a series is not in `unit`
+    play: object = None            # where no render flag draws the picture: the Scene to open in the playground
+    play_note: str = ""            # ... and what to do there to see it
 
 
 @dataclass(frozen=True)

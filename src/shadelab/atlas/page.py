@@ -207,6 +207,9 @@ def reproduce(r: Result, mode_id: str, d: Path) -> dict:
 
     s = r.scene
     if s is None:
+        if r.play is not None:
+            return {"command": "", "playground": playground.query(r.play, bare=False), "playground_note": r.play_note,
+                    "playground_why": ""}
         return {"command": "", "playground": "", "playground_why": "no render flag draws this picture (the notes say "
                 "what does)"}
     files.write_text(d / "worst.toml", scene_toml(s))
@@ -231,7 +234,7 @@ def reproduce(r: Result, mode_id: str, d: Path) -> dict:
         if beyond:
             why = "the playground has no control for " + ", ".join(b.replace("_", " ") for b in beyond)
     query = "" if why else playground.query(s, bare=False) + "&profile=exact"
-    return {"command": command, "playground": query, "playground_why": why}
+    return {"command": command, "playground": query, "playground_why": why, "playground_note": ""}
 
 
 # ------------------------------------------------------------------ the page
@@ -308,7 +311,8 @@ def card(e: dict) -> str:
                f'<pre class="command">{_e(e["command"])}</pre>' if e.get("command") else "")
     if e.get("playground"):
         play = f'<p><a class="playground" href="playground.html{_e(e["playground"])}">Open this setup in the ' \
-               "playground</a> (Gouraud | Phong | |difference| side by side, the chunk editor beside).</p>"
+               "playground</a> (Gouraud | Phong | |difference| side by side, the chunk editor beside)" \
+               + (f": {_e(e['playground_note'])}" if e.get("playground_note") else "") + ".</p>"
     else:
         play = f'<p class="no-playground">No playground link: {_e(e.get("playground_why", ""))}.</p>'
     fix = f"<p><b>Fix:</b> {_e(e['fix'])}</p>" if e["fix"] else "<p><b>Fix:</b> none in the renderer.</p>"

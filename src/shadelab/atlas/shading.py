@@ -362,7 +362,11 @@ def unnormalised_normals(ctx: Context) -> Result:
                 series["n = 16"].append(loss)
     said = (f"At {tess[0]} x {tess[0]} the highlight (n = 64) loses up to {measured[0]:.0f}/255 without the "
             f"normalisation (predicted {predicted[0]:.0f}/255).")
-    return Result(tess, measured, predicted, worst, pics, series=series, said=said,
+    play = scene("specular", size, axes=False, marker=False, shading="phong", slices=tess[0], stacks=tess[0],
+                 shininess=64.0)
+    return Result(tess, measured, predicted, worst, pics, series=series, said=said, play=play,
+                  play_note="in the editor, take the normalize() off the interpolated normal in the Phong shading "
+                            "chunk",
                   notes="Pictures: renormalised Phong (truth column) against the unnormalised one, which only a "
                         "debug program (glsl/phong_unnormalised.frag) draws: no render flag makes it.")
 
