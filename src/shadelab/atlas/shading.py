@@ -262,7 +262,7 @@ def max_distance_factor(s) -> float:
 
 # ---------------------------------------------------------------------- dark-side-highlight
 
-@mode("dark-side-highlight", "A light behind: the highlight cut at the terminator", "5.2",
+@mode("dark-side-highlight", "A light behind: the highlight cut where the lit side ends (the terminator)", "5.2",
       parameter="shininess n", metric="highlight just inside the terminator (Phong shading)",
       unit="1/255", threshold=2.0, fix="none in GL's model (f = 0 where N.L <= 0); a larger n hides it",
       log_x=True,
