@@ -80,7 +80,7 @@ def chart(m: Mode, r: Result, path: Path) -> Path:
     for k, (label, y) in enumerate(same.items()):
         line(ax, y, marker=".", color=f"C{k + 4}", alpha=0.85, label=label)
     if m.threshold is not None:
-        ax.axhline(m.threshold, color="grey", ls=":", lw=1.5, label=f"threshold {m.threshold:.3g} {m.unit}")
+        ax.axhline(m.threshold, color="grey", ls=":", lw=1.5, label=f"threshold {_amount(m.threshold, m.unit)}")
     beside = [v for ys in (r.predicted or [], r.fix_measured or [], *same.values()) for v in ys]
     scale, linthresh = y_scale(r.measured, beside + ([m.threshold] if m.threshold is not None else []))
     if scale == "symlog":
