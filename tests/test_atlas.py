@@ -4,7 +4,9 @@ stated bound, and the page in a real headless Chromium."""
 
 from __future__ import annotations
 
+import base64
 import json
+import math
 import re
 import shutil
 import subprocess
@@ -74,11 +76,136 @@ def test_the_page_loads_in_headless_chromium(atlas, tmp_path):
     assert body.get("data-loaded") == "yes"
     n, ok = int(body["data-images"]), int(body["data-images-ok"])
     assert n >= 3 * len(atlas["modes"]) and ok == n, body.get("data-images-broken")
-    shot = tmp_path / "atlas.png"
-    r = subprocess.run([exe, *flags, f"--screenshot={shot}", "--window-size=1200,1600", url], capture_output=True,
-                       text=True, timeout=180)
-    px = read_png(shot)[..., :3]
-    assert px.shape[:2] == (1600, 1200) and len(np.unique(px.reshape(-1, 3), axis=0)) > 32
+
+
+def test_the_cards_are_lessons_in_chromium(atlas, tmp_path):
+    """Every card, in the chapter's order, has its sentence, its formula laid out (or says there
+    is none in closed form), at least three pictures that load, its figures in words with no raw
+    key, the command, a playground link or the reason there is none, and its chart; every link
+    resolves; each card's screenshot at 1280 px shows it whole, with no horizontal overflow; every
+    playground link opens the playground with no complaint about its URL."""
+    from shadelab import atlas as A
+    from shadelab.teach import playground as PG
+    from shadelab.teach.browser import Browser, png_pixels
+
+    out = atlas["out"]
+    order = [e["id"] for e in atlas["json"]["modes"]]
+    assert order == [m for m in A.ORDER if m in order]                      # the chapter's order
+    raw_keys = {k for e in atlas["json"]["modes"] for k in e["worst"] if "_" in k}
+    with Browser() as b:
+        page = b.open((out / "index.html").as_uri(), 1280, 900)
+        page.evaluate("new Promise(ok => { const f = () => document.body.dataset.loaded === 'yes' ? ok(1) "
+                      ": setTimeout(f, 50); f(); })")
+        assert page.evaluate("document.documentElement.scrollWidth") <= 1280
+        cards = page.evaluate("""Array.from(document.querySelectorAll('.card')).map(c => {
+            const r = c.getBoundingClientRect();
+            const math = c.querySelector('.formula math');
+            return {id: c.id, lesson: (c.querySelector('p.lesson') || {}).textContent || '',
+              formula: c.querySelector('.formula').textContent, math: !!math,
+              math_laid: math ? math.getBoundingClientRect().width > 0 : false,
+              figures: Array.from(c.querySelectorAll('figure img')).map(i => i.complete && i.naturalWidth > 0),
+              said: (c.querySelector('p.said') || {}).textContent || '',
+              command: (c.querySelector('pre.command') || {}).textContent || '',
+              play: (c.querySelector('a.playground') || {}).href || '',
+              noplay: (c.querySelector('.no-playground') || {}).textContent || '',
+              chart: !!c.querySelector('img.chart') && c.querySelector('img.chart').naturalWidth > 0,
+              x: r.left + window.scrollX, y: r.top + window.scrollY, w: r.width, h: r.height,
+              sw: c.scrollWidth, cw: c.clientWidth}; })""")
+        assert [c["id"] for c in cards] == order
+        for c in cards:
+            e = atlas["modes"][c["id"]]
+            assert len(c["lesson"]) > 60 and c["lesson"].rstrip().endswith("."), c["id"]
+            assert (c["math"] and c["math_laid"]) or (not e["formula"] and "none in closed form" in c["formula"]), c
+            assert len(c["figures"]) >= 3 and all(c["figures"]), c["id"]
+            assert len(c["said"]) > 40 and not any(k in c["said"] for k in raw_keys), (c["id"], c["said"])
+            assert re.search(r"\d", c["said"]) and e["unit"].split()[0] in c["said"] + e["unit"], c["said"]
+            assert c["command"] == e["command"], c["id"]
+            assert c["play"] or len(c["noplay"]) > 20, c["id"]
+            assert c["chart"] and c["sw"] <= c["cw"] + 1 and c["x"] + c["w"] <= 1280, c
+            shot = b.call("Page.captureScreenshot", {"format": "png", "captureBeyondViewport": True, "clip": {
+                "x": c["x"], "y": c["y"], "width": c["w"], "height": c["h"], "scale": 1}}, page.session)
+            png = base64.b64decode(shot["data"])
+            (tmp_path / f"{c['id']}.png").write_bytes(png)
+            px = png_pixels(png)
+            assert px.shape[1] == round(c["w"]) and len(np.unique(px.reshape(-1, 3), axis=0)) > 32, c["id"]
+        hrefs = page.evaluate("Array.from(document.querySelectorAll('a')).map(a => a.getAttribute('href'))")
+        ids = set(page.evaluate("Array.from(document.querySelectorAll('[id]')).map(e => e.id)"))
+        for h in hrefs:
+            if h.startswith("#"):
+                assert h[1:] in ids, h
+            else:
+                assert (out / h.split("?")[0].split("#")[0]).is_file(), h
+        page.close()
+        plays = [c["play"] for c in cards if c["play"]]
+        assert plays, "no card links the playground"
+        for url in plays:
+            p = b.open(url, 1280, 900)
+            p.evaluate(PG.WAIT_READY)
+            assert not p.evaluate("document.getElementById('log').textContent").startswith("URL:"), url
+            p.close()
+
+
+def test_each_cards_command_reproduces_its_picture(atlas):
+    """The command on a card, run as written in the atlas folder, renders the method's picture:
+    the same bytes, or (outline-tessellation shows a crop) an image the picture is cut from."""
+    import shlex
+    from pathlib import Path as P
+
+    shadelab = P(__file__).resolve().parent.parent / ".venv" / "bin" / "shadelab"
+    out = atlas["out"]
+    ran = 0
+    for e in atlas["json"]["modes"]:
+        if not e["command"]:
+            assert e["id"] == "unnormalised-normals", e["id"]        # the one drawn by a debug program
+            continue
+        args = shlex.split(e["command"])
+        assert args[0] == "shadelab"
+        r = subprocess.run([str(shadelab), *args[1:]], cwd=out, capture_output=True, text=True, timeout=300)
+        assert r.returncode == 0 and "error" not in r.stderr, (e["id"], r.stderr)
+        got = read_png(out / args[args.index("-o") + 1])[..., :3]
+        method = read_png(out / e["id"] / "method.png")[..., :3]
+        if got.shape == method.shape:
+            assert np.array_equal(got, method), e["id"]
+        else:
+            h, w = method.shape[:2]
+            hits = [(y, x) for y in range(got.shape[0] - h + 1) for x in range(0, got.shape[1] - w + 1)
+                    if np.array_equal(got[y, x, :], method[0, 0]) and np.array_equal(got[y:y + h, x:x + w], method)]
+            assert hits, e["id"]
+        ran += 1
+    assert ran >= len(atlas["json"]["modes"]) - 1
+
+
+def test_every_mode_has_its_place_in_the_lesson(atlas):
+    from shadelab import atlas as A
+    assert set(atlas["modes"]) <= set(A.ORDER), set(atlas["modes"]) - set(A.ORDER)
+    assert len(A.ORDER) == len(set(A.ORDER))
+    from shadelab.teach.mathml import mathml
+    for m in A.MODES.values():
+        assert m.lesson and (not m.formula or "\\" not in mathml(m.formula)), m.id    # every command known
+
+
+def test_each_chart_keeps_the_metric_alone_on_its_axis(atlas):
+    """The first panel holds the metric and only series in its unit; the metric is not squashed
+    against them (its largest value at least a twentieth of the panel's); other units have panels
+    of their own. outline-tessellation's slices and ms/frame are among those."""
+    from shadelab.atlas import page
+    for e in atlas["json"]["modes"]:
+        units = e["units"]
+        first = [e["measured"], e["predicted"] or [], e["fix_measured"] or []]
+        first += [y for label, y in e["series"].items() if units.get(label, e["unit"]) == e["unit"]]
+        values = [abs(v) for ys in first for v in ys if isinstance(v, (int, float))]
+        if e["threshold"] is not None:
+            values.append(abs(e["threshold"]))
+        scale, t = page.y_scale(e["measured"], values)
+        if scale == "linear":
+            f = abs
+        else:      # matplotlib's symlog: linear below t, one unit per decade above
+            f = lambda y, t=t: abs(y) / t if abs(y) <= t else 1 + math.log10(abs(y) / t)
+        top = max(map(f, values), default=0)
+        measured = max((f(v) for v in e["measured"] if isinstance(v, (int, float))), default=0)
+        assert measured == 0 or measured >= top / 20, (e["id"], scale, measured, top)
+    o = atlas["modes"]["outline-tessellation"]
+    assert o["units"]["auto: slices"] == "slices" and o["ms_per_frame"]
 
 
 # ---------------------------------------------------------------------- one test per mode
