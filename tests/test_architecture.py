@@ -12,12 +12,13 @@ SRC = Path(__file__).resolve().parent.parent / "src" / "shadelab"
 
 # lower number = lower in the data path; a module may import its own layer or below
 LAYERS = {
-    "errors": 0, "shadelab": 0, "scenes": 0,
+    "errors": 0, "numbers": 0, "shadelab": 0, "scenes": 0,
     "scene": 1, "glmath": 1, "geometry": 1, "meshes": 1, "lighting": 1, "shaders": 1, "files": 1,
     "frame": 2, "contexts": 2, "glprobe": 2,
     "backends": 3, "rasterizer": 3, "tessellation": 3, "stability": 4,
     "request": 4,                  # the flags that make a Scene (and name the backends)
     "fallback": 4,                 # the backend a render opens: the one named, or the default's roads
+    "qa": 5,                       # imagediff: the per-pixel figures of two pictures
     "compare": 5, "references": 6, "report": 7,
     "check": 8, "animate": 8, "bench": 8, "atlas": 8, "doctor": 8,
     "teach": 8,                    # shaders, exercise, explain/docs, playground: commands

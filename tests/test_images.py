@@ -228,7 +228,7 @@ def test_image_thresholds_follow_the_measured_drift():
         th = REF.thresholds_of(MANIFEST["images"][n], "exact")
         assert th["fail"] == pytest.approx((largest + 0.5) / 255)
         # the share allowed over fail is the largest share any measured drift put over it
-        assert th["failpercent"] == pytest.approx(100 * max(REF.share_over(r, th["fail"]) for r in on_stack))
+        assert th["failpercent"] == pytest.approx(100 * max(REF.row_share_beyond(r, th["fail"]) for r in on_stack))
         p = REF.thresholds_of(MANIFEST["images"][n], "portable")
         assert p["fail"] == p["hardfail"] == pytest.approx((off + 0.5) / 255) and p["edges"] == 1
         # every pixel that drifted more than a step, in any source, lies at an edge

@@ -68,8 +68,8 @@ def test_exact_thresholds_are_derived_from_the_drift_rows():
             {"max_steps": 0, "pixels_differing": 0, "pixels_over_1_step": 0, "npixels": 1000}]
     th = REF.thresholds_from(rows)
     assert th["fail"] == th["hardfail"] == 1.5 / 255 and th["failpercent"] == 0.0
-    assert REF.share_over(rows[0], 0.5 / 255) == 0.04        # 40 of 1000 differ by more than half a step
-    assert REF.share_over({"max_steps": 3, "pixels_differing": 50, "pixels_over_1_step": 7,
+    assert REF.row_share_beyond(rows[0], 0.5 / 255) == 0.04        # 40 of 1000 differ by more than half a step
+    assert REF.row_share_beyond({"max_steps": 3, "pixels_differing": 50, "pixels_over_1_step": 7,
                            "npixels": 1000}, 1.5 / 255) == 0.007
 
 

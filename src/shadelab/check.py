@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from shadelab.errors import UsageError
+from shadelab.qa import imagediff
 
 if TYPE_CHECKING:
     import argparse
@@ -44,19 +45,18 @@ def agreement(a: np.ndarray, b: np.ndarray, cover_a: np.ndarray | None = None,
     """Agreement of two (H, W, 3) uint8 images, per pixel on the largest channel difference."""
     if a.shape != b.shape:
         raise UsageError(f"images differ in size: {a.shape[1]}x{a.shape[0]} and {b.shape[1]}x{b.shape[0]}")
-    d = np.abs(a.astype(np.int16) - b.astype(np.int16)).max(axis=-1)
-    y, x = np.unravel_index(int(np.argmax(d)), d.shape)
-    hist = np.bincount(d.ravel(), minlength=256)
+    d = imagediff.steps(a, b)
+    max_diff, (x, y) = imagediff.largest(d)
     out = {
         "pixels": int(d.size),
-        "within1": float((d <= 1).mean()),
-        "within2": float((d <= 2).mean()),
-        "max_diff": int(d.max()),
-        "max_at": [int(x), int(y)],               # x from the left, y from the top
-        "histogram": {str(k): int(v) for k, v in enumerate(hist) if v},
+        "within1": imagediff.share_within(d, 1),
+        "within2": imagediff.share_within(d, 2),
+        "max_diff": max_diff,
+        "max_at": [x, y],                         # x from the left, y from the top
+        "histogram": imagediff.histogram(d),
     }
     if cover_a is not None and cover_b is not None:
-        out["coverage_diff"] = int(np.count_nonzero(cover_a != cover_b))
+        out["coverage_diff"] = imagediff.coverage_difference(cover_a, cover_b)
     return out
 
 

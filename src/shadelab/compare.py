@@ -39,6 +39,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from shadelab.errors import UsageError
+from shadelab.qa.imagediff import DIFF_SCALE
 
 if TYPE_CHECKING:
     import argparse
@@ -54,7 +55,6 @@ IDIFF_FAIL, IDIFF_WARN = 1e-6, 1e-6
 EDGE_CONTRAST = 0.125
 EDGE_FAILPERCENT = 1.0     # at most 1% of the image may differ at edges (softpipe: 0.36% at most)
 SRGB = "srgb_rec709_scene"   # the colour space OpenImageIO gives the 8-bit PNG files it reads
-DIFF_SCALE = 16.0          # the diff image shows |A - B| x 16, as Blender's report and idiff -scale
 
 
 @dataclass(frozen=True)

@@ -41,6 +41,7 @@ import numpy as np
 from shadelab import compare as C
 from shadelab import files
 from shadelab.errors import UsageError
+from shadelab.qa import imagediff
 
 if TYPE_CHECKING:
     from shadelab.scene import Scene
@@ -233,11 +234,6 @@ def compare_with_reference_entry(entry: dict, new: np.ndarray, directory: str | 
 
 # ------------------------------------------------------------------------------ drift
 
-def steps(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Per-pixel largest channel difference of two uint8 renders, in 1/255 steps."""
-    return np.abs(a.astype(int) - b.astype(int)).max(axis=-1)
-
-
 # The sources of drift. In this process: a repeat, OSMesa, the witness. In a process of its own:
 # the manifest's command line, and each driver setting, which Mesa reads when the GL driver
 # loads (src/gallium/drivers/llvmpipe/lp_screen.c reads LP_NUM_THREADS and, through gallivm,
@@ -331,7 +327,7 @@ def drift_of(base: np.ndarray, other: np.ndarray, source: str, env: dict) -> tup
     """The drift row of one source for one reference, and the per-pixel arrays the edge split
     needs: (row, {"d": steps, "range": neighbourhood range in steps, either image, "outside":
     steps outside the other image's neighbourhood})."""
-    d = steps(base, other)
+    d = imagediff.steps(base, other)
     A, B = C.buf_from_array(base), C.buf_from_array(other)
     F = C.compare_bufs(A, B, C.Thresholds(), flip=True)
     lo_a, hi_a = C.neighbourhood_range(A, EDGE_PX)
@@ -451,7 +447,7 @@ def summarize(per_image: dict, skipped: list) -> dict:
             EXACT: {"sources": sorted({r["source"] for r in exact}), "max_steps": max(r["max_steps"] for r in exact),
                     "thresholds": thresholds_from(exact), "rule": RULE_EXACT},
             PORTABLE: {"sources": sources, "edges": EDGE_PX, "max_steps_off_edges": m, "fail": fail,
-                       "failpercent": 100.0 * max(share_over(r, fail) for r in off), "rule": RULE_PORTABLE},
+                       "failpercent": 100.0 * max(row_share_beyond(r, fail) for r in off), "rule": RULE_PORTABLE},
         },
     }
 
@@ -460,7 +456,7 @@ def thresholds_from(measured: list[dict]) -> dict:
     """The exact thresholds the measured drift rows give (RULE_EXACT)."""
     max_steps = max(r["max_steps"] for r in measured)
     fail = (max_steps + 0.5) * STEP
-    over = [share_over(r, fail) for r in measured]
+    over = [row_share_beyond(r, fail) for r in measured]
     return {"fail": fail, "failpercent": 100.0 * max(over), "hardfail": fail, "warn": 0.5 * STEP,
             "warnpercent": 0.0}
 
@@ -486,7 +482,7 @@ def thresholds_for(rows: list[dict], drift: dict) -> dict:
     return {EXACT: drift["modes"][EXACT]["thresholds"], PORTABLE: portable_thresholds(rows, drift)}
 
 
-def share_over(row: dict, threshold: float) -> float:
+def row_share_beyond(row: dict, threshold: float) -> float:
     """The share of a drift row's pixels that differ by more than `threshold`: its counts over 0
     and over 1 step bound it (a row records no finer histogram)."""
     if row["max_steps"] * STEP <= threshold:

@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from shadelab.atlas import STEP
+from shadelab.qa.imagediff import covered, diff16, share_beyond, steps
 from shadelab.scene import Scene, load_scene, with_overrides
 
 
@@ -46,36 +47,8 @@ def truth(s: Scene, float_target: bool = False) -> np.ndarray:
     return render(exact, "analytic", float_target)
 
 
-def steps(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Per-pixel largest channel difference in 1/255 steps (float images are scaled by 255)."""
-    if a.dtype == np.uint8 and b.dtype == np.uint8:
-        return np.abs(a.astype(np.int16) - b.astype(np.int16)).max(axis=-1).astype(np.float64)
-    return np.abs(np.asarray(a, np.float64) - np.asarray(b, np.float64)).max(axis=-1) * 255.0
-
-
-def share_over(a: np.ndarray, b: np.ndarray, tolerance: float = 2.0, where=None) -> float:
-    """The share of pixels (of `where`, or all) differing by more than `tolerance` steps."""
-    d = steps(a, b) > tolerance
-    if where is not None:
-        return float(d[where].mean()) if where.any() else 0.0
-    return float(d.mean())
-
-
-def diff16(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """|a - b| x 16 as an 8-bit picture (what a person can see of a small difference)."""
-    a = a.astype(np.float64) / (255.0 if a.dtype == np.uint8 else 1.0)
-    b = b.astype(np.float64) / (255.0 if b.dtype == np.uint8 else 1.0)
-    return np.clip(np.rint(np.abs(a - b) * 16 * 255), 0, 255).astype(np.uint8)
-
-
 def to8(img: np.ndarray) -> np.ndarray:
     return img if img.dtype == np.uint8 else np.clip(np.rint(img * 255.0), 0, 255).astype(np.uint8)
-
-
-def covered(img: np.ndarray, clear=(0.0, 0.0, 0.0)) -> np.ndarray:
-    """Pixels that are not the clear colour (8-bit images)."""
-    c = np.clip(np.rint(np.asarray(clear[:3]) * 255), 0, 255).astype(np.int16)
-    return np.any(img.astype(np.int16) != c, axis=-1)
 
 
 def erode(mask: np.ndarray, pixels: int = 2) -> np.ndarray:
@@ -105,5 +78,5 @@ def pictures(truth_img: np.ndarray, method_img: np.ndarray, fixed_img: np.ndarra
     return out
 
 
-__all__ = ["STEP", "covered", "diff16", "erode", "interior", "pictures", "render", "scene", "share_over",
+__all__ = ["STEP", "covered", "diff16", "erode", "interior", "pictures", "render", "scene", "share_beyond",
            "steps", "to8", "truth"]

@@ -9,7 +9,7 @@ import time
 import numpy as np
 
 from shadelab.atlas import Context, Result, mode
-from shadelab.atlas.common import covered, erode, pictures, render, scene, share_over, steps, truth
+from shadelab.atlas.common import covered, erode, pictures, render, scene, share_beyond, steps, truth
 
 
 def outline_error_px(s, angles=(0.0, 30.0, 60.0)) -> tuple[float, float]:
@@ -115,8 +115,8 @@ def sphere_poles(ctx: Context) -> Result:
         c = np.argwhere(inner).mean(axis=0)
         r = np.hypot(yy - c[0], xx - c[1])
         rmax = r[inner].max()
-        cap.append(100 * share_over(g, t, 2.0, inner & (r < 0.35 * rmax)))
-        band.append(100 * share_over(g, t, 2.0, inner & (r > 0.6 * rmax)))
+        cap.append(100 * share_beyond(steps(g, t), 2.0, inner & (r < 0.35 * rmax)))
+        band.append(100 * share_beyond(steps(g, t), 2.0, inner & (r > 0.6 * rmax)))
         if st == stacks[-1]:
             worst = {"value": st, "px": measured[-1]}
             pics = pictures(t, g, w)

@@ -9,7 +9,7 @@ import math
 import numpy as np
 
 from shadelab.atlas import Context, Result, mode
-from shadelab.atlas.common import covered, erode, interior, pictures, render, scene, share_over, steps, truth
+from shadelab.atlas.common import covered, erode, interior, pictures, render, scene, share_beyond, steps, truth
 
 
 def half_diagonal(slices: int, stacks: int) -> float:
@@ -381,8 +381,8 @@ def distance_factor(ctx: Context) -> Result:
         s = dataclasses.replace(base, light_position=(*map(float, u * r * base.sphere_radius), 1.0))
         t, g = truth(s), render(s)
         inner = interior(t, g)
-        measured.append(100 * share_over(g, t, 2.0, inner))
-        phong.append(100 * share_over(render(dataclasses.replace(s, shading="phong")), t, 2.0, inner))
+        measured.append(100 * share_beyond(steps(g, t), 2.0, inner))
+        phong.append(100 * share_beyond(steps(render(dataclasses.replace(s, shading="phong")), t), 2.0, inner))
         if not worst or measured[-1] > worst["share_pct"]:
             worst = {"value": r, "share_pct": measured[-1]}
             pics = pictures(t, g, render(dataclasses.replace(s, shading="phong")))

@@ -32,6 +32,7 @@ import numpy as np
 
 from shadelab import files
 from shadelab.errors import UsageError
+from shadelab.qa import imagediff
 
 if TYPE_CHECKING:
     from shadelab.frame import Frame
@@ -128,14 +129,12 @@ def errors(truth: np.ndarray, test: np.ndarray, clear: tuple) -> dict:
     """Error figures of a uint8 RGB image against the analytic one."""
     from shadelab.compare import buf_from_array, flip_map
 
-    d = np.abs(truth.astype(np.int16) - test.astype(np.int16))
+    d = imagediff.channel_steps(truth, test)
     F = flip_map(buf_from_array(truth), buf_from_array(test))
     flip_mean = float(F.spec().get_float_attribute("FLIP:meanerror"))
-    clear = np.clip(np.rint(np.asarray(clear[:3]) * 255), 0, 255).astype(np.int16)
-    covered_t = (truth != clear).any(-1)
-    covered_b = (test != clear).any(-1)
+    silhouette = imagediff.coverage_difference(imagediff.covered(truth, clear), imagediff.covered(test, clear))
     return {"err_mean": float(d.mean()), "err_max": int(d.max()), "flip_mean": flip_mean,
-            "within2": float((d.max(-1) <= 2).mean()), "silhouette_px": int((covered_t != covered_b).sum())}
+            "within2": imagediff.share_within(d.max(axis=-1), 2), "silhouette_px": silhouette}
 
 
 def triangles(frame: Frame) -> int:

@@ -1,0 +1,1 @@
+"""Judging pictures: how two renders differ, pixel by pixel."""
