@@ -383,7 +383,7 @@ def flip_path(diff_path: Path | str) -> Path:
 # -------------------------------------------------------------------------- the command
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
-    from shadelab.request import parse_number
+    from shadelab import numbers as N
 
     c = subparsers.add_parser(
         "compare", help="compare two images (OpenImageIO metrics, idiff's rule, NVIDIA FLIP)",
@@ -391,39 +391,27 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                     "2 for bad input. Defaults are idiff's: any difference fails.")
     c.add_argument("a", metavar="A", help="reference image")
     c.add_argument("b", metavar="B", help="test image")
-    c.add_argument("--fail", type=parse_number("--fail", 0), default=IDIFF_FAIL, metavar="T",
+    c.add_argument("--fail", type=N.NON_NEGATIVE.flag("--fail"), default=IDIFF_FAIL, metavar="T",
                    help="a pixel fails when a channel differs by more than T (default 1e-6)")
-    c.add_argument("--failpercent", type=parse_number("--failpercent", 0, 100), default=0.0, metavar="P",
+    c.add_argument("--failpercent", type=N.PERCENT.flag("--failpercent"), default=0.0, metavar="P",
                    help="the images fail when more than P percent of the pixels fail (default 0)")
-    c.add_argument("--hardfail", type=parse_number("--hardfail", 0), default=None, metavar="H",
+    c.add_argument("--hardfail", type=N.NON_NEGATIVE.flag("--hardfail"), default=None, metavar="H",
                    help="the images fail when any pixel differs by more than H (default: no limit)")
-    c.add_argument("--warn", type=parse_number("--warn", 0), default=IDIFF_WARN, metavar="T",
+    c.add_argument("--warn", type=N.NON_NEGATIVE.flag("--warn"), default=IDIFF_WARN, metavar="T",
                    help="a pixel warns when a channel differs by more than T (default 1e-6)")
     c.add_argument("--diff", metavar="OUT", help="write |A - B| x 16 here (and, with --flip, the FLIP map "
                                                  "beside it as OUT's name with .flip before the extension)")
     c.add_argument("--flip", action="store_true", help="with --diff, also write the FLIP map (magma)")
     c.add_argument("--json", action="store_true", help="print the figures as one JSON object")
-    c.add_argument("--edges", type=_pixels("--edges", 16), default=None, metavar="PX",
+    c.add_argument("--edges", type=N.EDGE_PIXELS.flag("--edges"), default=None, metavar="PX",
                    help="judge the pixels within PX pixels of an edge in either image apart: they may "
                         "differ, within the other image's PX-neighbourhood, and their count is bounded")
-    c.add_argument("--edge-contrast", type=parse_number("--edge-contrast", 0), default=EDGE_CONTRAST, metavar="C",
+    c.add_argument("--edge-contrast", type=N.NON_NEGATIVE.flag("--edge-contrast"), default=EDGE_CONTRAST, metavar="C",
                    help=f"with --edges: an edge is a neighbourhood whose range exceeds C (default {EDGE_CONTRAST:g})")
-    c.add_argument("--edge-failpercent", type=parse_number("--edge-failpercent", 0, 100), default=EDGE_FAILPERCENT,
+    c.add_argument("--edge-failpercent", type=N.PERCENT.flag("--edge-failpercent"), default=EDGE_FAILPERCENT,
                    metavar="Q", help="with --edges: fail when more than Q percent of the pixels differ by more "
                                      f"than T at edges (default {EDGE_FAILPERCENT:g})")
     c.set_defaults(run=run)
-
-
-def _pixels(flag: str, hi: int):
-    def parse(text: str) -> int:
-        try:
-            v = int(text)
-        except ValueError:
-            raise UsageError(f"{flag}: a whole number of pixels, got {text!r}") from None
-        if not 0 <= v <= hi:
-            raise UsageError(f"{flag}: must be in [0, {hi}], got {text}")
-        return v
-    return parse
 
 
 def run(args: argparse.Namespace) -> int:

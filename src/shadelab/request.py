@@ -8,17 +8,15 @@ from __future__ import annotations
 import argparse
 import math
 import re
-import struct
-from collections.abc import Callable
 from typing import TYPE_CHECKING
 
+from shadelab import numbers as N
 from shadelab.errors import UsageError
+from shadelab.numbers import MAX_POLYGON_OFFSET, MAX_SIZE, MAX_TESSELLATION
 from shadelab.scene import (
     DEPTH_BITS,
     INTERPOLATIONS,
-    MAX_POLYGON_OFFSET,
-    MAX_SIZE,
-    MAX_TESSELLATION,
+    NUMBERS,
     SHADINGS,
     SPECULAR_MODELS,
     VIEWERS,
@@ -27,22 +25,8 @@ from shadelab.scene import (
 if TYPE_CHECKING:
     from shadelab.scene import Scene
 
-MAX_SWEEP_FRAMES = 10000   # --sweep-angle frames at most
-FLOAT32_TINY = 1.1754943508222875e-38   # the smallest normal float32 (scene.FLOAT32_TINY, without NumPy)
-
 # ------------------------------------------------------------------ value parsers
-
-def _floats(text: str, what: str, counts: tuple) -> tuple:
-    parts = text.split(",")
-    if len(parts) not in counts:
-        raise UsageError(f"{what} takes {' or '.join(map(str, counts))} comma-separated numbers, got {text!r}")
-    try:
-        values = tuple(float(p) for p in parts)
-    except ValueError:
-        raise UsageError(f"{what}: malformed number in {text!r}") from None
-    if not all(math.isfinite(v) for v in values):
-        raise UsageError(f"{what}: numbers must be finite, got {text!r}")
-    return values
+# (each number's range is the scene's description of it, shadelab.scene.NUMBERS)
 
 
 def parse_size(text: str) -> tuple:
@@ -50,28 +34,28 @@ def parse_size(text: str) -> tuple:
     if not m:
         raise UsageError(f"--size takes WxH (for example 512x512), got {text!r}")
     w, h = int(m.group(1)), int(m.group(2))
-    if not (1 <= w <= MAX_SIZE and 1 <= h <= MAX_SIZE):
-        raise UsageError(f"--size: width and height must be in [1, {MAX_SIZE}], got {text}")
+    if not (N.SIZE.holds(w) and N.SIZE.holds(h)):
+        raise UsageError(f"--size: width and height must be in {N.SIZE.range}, got {text}")
     return w, h
 
 
 def parse_light(text: str) -> tuple:
-    v = _floats(text, "--light", (3, 4))
+    v = N.Vector(NUMBERS["light_position"], (3, 4)).parse(text, "--light")
     return v if len(v) == 4 else v + (1.0,)
 
 
 def parse_attenuation(text: str) -> tuple:
-    v = _floats(text, "--attenuation", (3,))
-    if min(v) < 0 or sum(v) <= 0:
+    v = N.Vector(NUMBERS["attenuation"]).parse(text, "--attenuation")
+    if not all(NUMBERS["attenuation"].holds(x) for x in v) or sum(v) <= 0:
         raise UsageError(f"--attenuation: KC, KL, KQ must be >= 0 and not all zero, got {text}")
     return v
 
 
 def parse_polygon_offset(text: str) -> tuple:
-    v = _floats(text, "--polygon-offset", (2,))
-    if max(abs(x) for x in v) > MAX_POLYGON_OFFSET:
-        raise UsageError(f"--polygon-offset: FACTOR and UNITS must be in [-{MAX_POLYGON_OFFSET:g}, "
-                         f"{MAX_POLYGON_OFFSET:g}], got {text}")
+    offset = NUMBERS["polygon_offset"]
+    v = N.Vector(offset, (2,)).parse(text, "--polygon-offset")
+    if not all(offset.holds(x) for x in v):
+        raise UsageError(f"--polygon-offset: FACTOR and UNITS must be in {offset.range}, got {text}")
     return v
 
 
@@ -89,24 +73,10 @@ def parse_tessellation(text: str) -> str | tuple[int, int]:
         raise UsageError(f"--tessellation takes N, SxT (slices x stacks) or auto, got {text!r}")
     slices = int(m.group(1))
     stacks = int(m.group(2) or m.group(1))
-    if not (3 <= slices <= MAX_TESSELLATION and 2 <= stacks <= MAX_TESSELLATION):
-        raise UsageError(f"--tessellation: slices in [3, {MAX_TESSELLATION}], stacks in [2, {MAX_TESSELLATION}], "
+    if not (NUMBERS["slices"].holds(slices) and NUMBERS["stacks"].holds(stacks)):
+        raise UsageError(f"--tessellation: slices in {NUMBERS['slices'].range}, stacks in {NUMBERS['stacks'].range}, "
                          f"got {text}")
     return slices, stacks
-
-
-def parse_number(flag: str, lo: float = -math.inf, hi: float = math.inf) -> Callable[[str], float]:
-    def parse(text: str) -> float:
-        try:
-            v = float(text)
-        except ValueError:
-            raise UsageError(f"{flag}: malformed number {text!r}") from None
-        if not math.isfinite(v):
-            raise UsageError(f"{flag}: must be finite, got {text}")
-        if not lo <= v <= hi:
-            raise UsageError(f"{flag}: must be in [{lo:g}, {hi:g}], got {text}")
-        return v
-    return parse
 
 
 def parse_sweep(text: str) -> tuple:
@@ -125,24 +95,19 @@ def parse_sweep(text: str) -> tuple:
     count = math.ceil((stop - start) / step - 1e-9)
     if count < 1:
         raise UsageError(f"--sweep-angle {text}: no angle from START towards STOP with this STEP")
-    if count > MAX_SWEEP_FRAMES:
-        raise UsageError(f"--sweep-angle {text}: {count} frames, at most {MAX_SWEEP_FRAMES}")
+    if not N.SWEEP_FRAMES.holds(count):
+        raise UsageError(f"--sweep-angle {text}: {count} frames, at most {N.SWEEP_FRAMES.hi}")
     angles = tuple(start + k * step for k in range(count))
     for a in angles[:2] + angles[-1:]:     # the extremes and the step: GL takes angulo as a float32
-        try:
-            a32 = struct.unpack("f", struct.pack("f", a))[0]
-        except OverflowError:
-            a32 = math.inf
-        if math.isinf(a32):
-            raise UsageError(f"--sweep-angle {text}: the angle {a:g} does not fit in float32")
-        if 0 < abs(a32) < FLOAT32_TINY:
-            raise UsageError(f"--sweep-angle {text}: the angle {a:g} is a subnormal number in float32")
+        problem = N.float32_problem(a)
+        if problem:
+            raise UsageError(f"--sweep-angle {text}: the angle {a:g} {problem}")
     return angles
 
 
 def parse_count(text: str) -> int:
-    if not re.fullmatch(r"\d+", text) or not 1 <= int(text) <= 100000:
-        raise UsageError(f"--time takes a whole number of frames in [1, 100000], got {text!r}")
+    if not re.fullmatch(r"\d+", text) or not N.FRAMES.holds(int(text)):
+        raise UsageError(f"--time takes a whole number of {N.FRAMES.unit} in {N.FRAMES.range}, got {text!r}")
     return int(text)
 
 
@@ -154,13 +119,13 @@ def add_render_flags(r: argparse.ArgumentParser, backend: bool = True) -> None:
     r.add_argument("--light", type=parse_light, metavar="X,Y,Z[,W]",
                    help="light0's position in world units (the chapter's x, y, z scrollbars); W = 1 "
                         "positional (default), 0 directional")
-    r.add_argument("--shininess", type=parse_number("--shininess", 0, 128), metavar="N",
+    r.add_argument("--shininess", type=NUMBERS["shininess"].flag("--shininess"), metavar="N",
                    help="the Brillo slider: the specular exponent n, 0..128")
     r.add_argument("--specular", action=argparse.BooleanOptionalAction, default=None,
                    help="the Especular box: specular material (1,1,1,1) with --shininess, or none")
     r.add_argument("--lighting", action=argparse.BooleanOptionalAction, default=None,
                    help="the chapter's flag l: GL_LIGHTING, the shadow pass and the light's marker")
-    r.add_argument("--angle", type=parse_number("--angle"), metavar="DEG",
+    r.add_argument("--angle", type=NUMBERS["angle"].flag("--angle"), metavar="DEG",
                    help="angulo: glRotatef(DEG, 1, 1, 0) on the model, in degrees")
     r.add_argument("--axes", action=argparse.BooleanOptionalAction, default=None,
                    help="draw ejes(), the three axes and their arrowheads")
@@ -177,7 +142,7 @@ def add_render_flags(r: argparse.ArgumentParser, backend: bool = True) -> None:
     r.add_argument("--tessellation", type=parse_tessellation, metavar="N|SxT|auto",
                    help=f"the sphere's slices x stacks (slices 3..{MAX_TESSELLATION}, stacks 2..{MAX_TESSELLATION}); "
                         "auto: as few as the picture needs")
-    r.add_argument("--error-budget", type=parse_number("--error-budget", 0.0, 100.0), metavar="PCT",
+    r.add_argument("--error-budget", type=N.PERCENT.flag("--error-budget"), metavar="PCT",
                    help="with --tessellation auto: the share of the image's pixels (percent, 0..100) the "
                         "shading may leave over 2/255 (default 0.5)")
     r.add_argument("--interpolation", choices=INTERPOLATIONS,
@@ -225,7 +190,7 @@ def add_mesh_flags(r: argparse.ArgumentParser) -> None:
     r.add_argument("--normals", choices=NORMALS,
                    help="a mesh's vertex normals: chapter (5.3: the unweighted average of its polygons' normals), "
                         "angle or area (weighted), face (each polygon's own), file (the file's)")
-    r.add_argument("--crease", type=parse_number("--crease", 0, 180), metavar="DEG",
+    r.add_argument("--crease", type=NUMBERS["mesh_crease"].flag("--crease"), metavar="DEG",
                    help="a mesh's normals are not averaged across edges sharper than DEG degrees, 0..180")
 
 

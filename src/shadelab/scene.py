@@ -17,16 +17,15 @@ from pathlib import Path
 
 import numpy as np
 
+from shadelab import numbers as N
 from shadelab.errors import UsageError
+from shadelab.numbers import FLOAT32_MAX, FLOAT32_TINY, MAX_COORDINATE
 
-MAX_SIZE = 8192          # largest width or height (llvmpipe's renderbuffer limit is 16384)
-MAX_TESSELLATION = 1024  # slices or stacks
 SHADINGS = ("gouraud", "phong", "flat")
 SPECULAR_MODELS = ("blinn", "phong")       # in the order of the GLSL uniform specular_model: 0, 1
 VIEWERS = ("infinite", "local")
 INTERPOLATIONS = ("perspective", "scanline")  # GL smooth; the chapter's 5.3 scanline form (numpy backend)
 DEPTH_BITS = (16, 24)    # the depth buffer: GL_DEPTH_COMPONENT16 or 24 (GL_DEPTH24_STENCIL8 with the stencil)
-MAX_POLYGON_OFFSET = 1e4  # |factor| and |units| of glPolygonOffset
 MAX_SCENE_BYTES = 1 << 20  # a scene file is read whole up to 1 MiB (the shipped ones are under 4 KiB)
 BUILTIN = ("sphere", "shadow", "specular")
 MESH_NORMALS = ("chapter", "angle", "area", "face", "file")    # [mesh] normals (shadelab.meshes)
@@ -119,41 +118,30 @@ class Scene:
 
 # ------------------------------------------------------------------------------- checks
 
-def _number(v, what, lo=-math.inf, hi=math.inf, lo_open=False, hi_open=False):
-    if isinstance(v, bool) or not isinstance(v, (int, float)):
-        raise UsageError(f"{what} must be a number, got {v!r}")
-    v = float(v)
-    if not math.isfinite(v):
-        raise UsageError(f"{what} must be finite, got {v}")
-    if v < lo or v > hi or (lo_open and v == lo) or (hi_open and v == hi):
-        rng = f"{'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}"
-        raise UsageError(f"{what} must be in {rng}, got {v:g}")
-    return v
+# Each number's description (shadelab.numbers), by Scene field: the TOML reader, validate (the
+# flags and every other road, through with_overrides) and the float32 checks read it.
+NUMBERS = {
+    "width": N.SIZE, "height": N.SIZE, "eye": N.COORDINATE, "center": N.COORDINATE, "up": N.COORDINATE,
+    "fovy": N.FOVY, "near": N.POSITIVE, "far": N.POSITIVE, "clear_color": N.UNIT,
+    "light_position": N.COORDINATE, "light_ambient": N.UNIT, "light_diffuse": N.UNIT, "light_specular": N.UNIT,
+    "attenuation": N.NON_NEGATIVE, "model_ambient": N.UNIT, "material_specular": N.UNIT, "shininess": N.SHININESS,
+    "sphere_radius": N.LENGTH, "sphere_color": N.UNIT, "slices": N.SLICES, "stacks": N.STACKS,
+    "mesh_crease": N.CREASE, "mesh_color": N.UNIT, "mesh_scale": N.SCALE, "mesh_translate": N.COORDINATE,
+    "marker_radius": N.LENGTH, "marker_color": N.UNIT, "marker_slices": N.SLICES, "marker_stacks": N.STACKS,
+    "axes_color": N.UNIT, "floor_height": N.COORDINATE, "floor_size": N.LENGTH,
+    "floor_subdivisions": N.FLOOR_SUBDIVISIONS, "floor_color": N.UNIT, "shadow_lift": N.COORDINATE,
+    "shadow_color": N.UNIT, "polygon_offset": N.POLYGON_OFFSET, "angle": N.REAL,
+}
 
 
-def _vector(length, lo=-math.inf, hi=math.inf):
-    lengths = length if isinstance(length, tuple) else (length,)
-
-    def check(v, what):
-        if not isinstance(v, (list, tuple)) or len(v) not in lengths:
-            n = " or ".join(map(str, lengths))
-            raise UsageError(f"{what} must be a list of {n} numbers, got {v!r}")
-        return tuple(_number(x, what, lo, hi) for x in v)
-    return check
+def _number(name):
+    """A SCHEMA entry (field, check) for a Scene field that holds one number."""
+    return name, NUMBERS[name].read
 
 
-def _int(lo, hi):
-    def check(v, what):
-        if isinstance(v, bool) or not isinstance(v, int):
-            raise UsageError(f"{what} must be an integer, got {v!r}")
-        if not lo <= v <= hi:
-            raise UsageError(f"{what} must be in [{lo}, {hi}], got {v}")
-        return v
-    return check
-
-
-def _real(lo=-math.inf, hi=math.inf, lo_open=False, hi_open=False):
-    return lambda v, what: _number(v, what, lo, hi, lo_open, hi_open)
+def _vector(name, length):
+    """A SCHEMA entry for a Scene field that holds `length` numbers."""
+    return name, N.Vector(NUMBERS[name], (length,)).read
 
 
 def _bool(v, what):
@@ -183,60 +171,57 @@ def _depth_bits(v, what):
 
 
 def _size(v, what):
-    v = _vector(2)(v, what)
+    v = N.Vector(N.REAL, (2,)).read(v, what)
     for x in v:
-        if x != int(x) or not 1 <= x <= MAX_SIZE:
-            raise UsageError(f"{what} must be two integers in [1, {MAX_SIZE}], got {v!r}")
+        if x != int(x) or not N.SIZE.holds(x):
+            raise UsageError(f"{what} must be two integers in {N.SIZE.range}, got {v!r}")
     return int(v[0]), int(v[1])
 
 
 def _scale(v, what):
     """One number or three, each > 0."""
-    scale = _vector(3)(v, what) if isinstance(v, (list, tuple)) else (_number(v, what),) * 3
-    if min(scale) <= 0:
+    scale = N.Vector(N.REAL, (3,)).read(v, what) if isinstance(v, (list, tuple)) else (N.REAL.read(v, what),) * 3
+    if not all(N.SCALE.holds(x) for x in scale):
         raise UsageError(f"{what} must be > 0, got {v!r}")
     return scale
 
 
-_color3 = _vector(3, 0.0, 1.0)
-_color4 = _vector(4, 0.0, 1.0)
-
 # table -> key -> (Scene field, check)
 SCHEMA = {
     "": {"name": ("name", _string), "description": (None, _string)},
-    "output": {"size": (("width", "height"), _size), "clear_color": ("clear_color", _color4),
+    "output": {"size": (("width", "height"), _size), "clear_color": _vector("clear_color", 4),
                "depth_bits": ("depth_bits", _depth_bits)},
-    "camera": {"eye": ("eye", _vector(3)), "center": ("center", _vector(3)), "up": ("up", _vector(3)),
-               "fovy": ("fovy", _real(0, 180, lo_open=True, hi_open=True)), "near": ("near", _real(0, lo_open=True)),
-               "far": ("far", _real(0, lo_open=True))},
-    "light0": {"position": ("light_position", _vector(4)), "ambient": ("light_ambient", _color4),
-               "diffuse": ("light_diffuse", _color4), "specular": ("light_specular", _color4),
-               "attenuation": ("attenuation", _vector(3, 0.0))},
-    "light_model": {"ambient": ("model_ambient", _color4), "viewer": ("viewer", _choice(VIEWERS))},
-    "material": {"specular": ("material_specular", _color4), "shininess": ("shininess", _real(0, 128))},
-    "sphere": {"radius": ("sphere_radius", _real(0, lo_open=True)), "color": ("sphere_color", _color3),
-               "slices": ("slices", _int(3, MAX_TESSELLATION)), "stacks": ("stacks", _int(2, MAX_TESSELLATION))},
+    "camera": {"eye": _vector("eye", 3), "center": _vector("center", 3), "up": _vector("up", 3),
+               "fovy": _number("fovy"), "near": _number("near"), "far": _number("far")},
+    "light0": {"position": _vector("light_position", 4), "ambient": _vector("light_ambient", 4),
+               "diffuse": _vector("light_diffuse", 4), "specular": _vector("light_specular", 4),
+               "attenuation": _vector("attenuation", 3)},
+    "light_model": {"ambient": _vector("model_ambient", 4), "viewer": ("viewer", _choice(VIEWERS))},
+    "material": {"specular": _vector("material_specular", 4), "shininess": _number("shininess")},
+    "sphere": {"radius": _number("sphere_radius"), "color": _vector("sphere_color", 3),
+               "slices": _number("slices"), "stacks": _number("stacks")},
     "mesh": {"path": ("mesh_path", _string), "normals": ("mesh_normals", _choice(MESH_NORMALS)),
-             "crease": ("mesh_crease", _real(0, 180)), "color": ("mesh_color", _color3),
-             "scale": ("mesh_scale", _scale), "translate": ("mesh_translate", _vector(3)),
+             "crease": _number("mesh_crease"), "color": _vector("mesh_color", 3),
+             "scale": ("mesh_scale", _scale), "translate": _vector("mesh_translate", 3),
              "fit": ("mesh_fit", _bool)},
-    "marker": {"radius": ("marker_radius", _real(0, lo_open=True)), "color": ("marker_color", _color3),
-               "slices": ("marker_slices", _int(3, MAX_TESSELLATION)),
-               "stacks": ("marker_stacks", _int(2, MAX_TESSELLATION))},
-    "axes": {"color": ("axes_color", _color3)},
-    "floor": {"height": ("floor_height", _real()), "size": ("floor_size", _real(0, lo_open=True)),
-              "subdivisions": ("floor_subdivisions", _int(1, 256)),
-              "color": ("floor_color", _color3)},
-    "shadow": {"lift": ("shadow_lift", _real()), "color": ("shadow_color", _color4)},
+    "marker": {"radius": _number("marker_radius"), "color": _vector("marker_color", 3),
+               "slices": _number("marker_slices"), "stacks": _number("marker_stacks")},
+    "axes": {"color": _vector("axes_color", 3)},
+    "floor": {"height": _number("floor_height"), "size": _number("floor_size"),
+              "subdivisions": _number("floor_subdivisions"), "color": _vector("floor_color", 3)},
+    "shadow": {"lift": _number("shadow_lift"), "color": _vector("shadow_color", 4)},
     "toggles": {"lighting": ("lighting", _bool), "specular": ("specular", _bool), "axes": ("axes", _bool),
-                "marker": ("marker", _bool), "angle": ("angle", _real()),
+                "marker": ("marker", _bool), "angle": _number("angle"),
                 "shading": ("shading", _choice(SHADINGS)),
                 "specular_model": ("specular_model", _choice(SPECULAR_MODELS)),
                 "interpolation": ("interpolation", _choice(INTERPOLATIONS)),
                 "shadow_stencil": ("shadow_stencil", _bool), "shadow_blend": ("shadow_blend", _bool),
-                "polygon_offset": ("polygon_offset", _vector(2, -MAX_POLYGON_OFFSET, MAX_POLYGON_OFFSET)),
+                "polygon_offset": _vector("polygon_offset", 2),
                 "shadow_clip": ("shadow_clip", _bool)},
 }
+# where each field is written in a scene file, for the messages of the roads that do not read one
+PATHS = {field: f"{table}.{key}" for table, keys in SCHEMA.items() if table for key, (target, _) in keys.items()
+         for field in (target if isinstance(target, tuple) else (target,))}
 
 
 def scene_from_dict(data: dict, origin: str) -> Scene:
@@ -298,18 +283,9 @@ def mesh_scene(path: str) -> Scene:
     return validate(replace(load_scene("sphere"), name=name, mesh_path=file, mesh_fit=True, source=path))
 
 
-FLOAT32_TINY = float(np.finfo(np.float32).tiny)     # 1.18e-38: smaller magnitudes are flushed to 0 on the GPU
-FLOAT32_MAX = float(np.finfo(np.float32).max)
-
-
 _FIELD_NAMES = tuple(f.name for f in fields(Scene))
-POSITIVE = ("fovy", "near", "far", "sphere_radius", "marker_radius", "floor_size")   # checked > 0 as read
-# Positions, sizes and directions: at most MAX_COORDINATE in magnitude, so that a difference of
-# two of them squared and summed over x, y, z (a distance, a normalisation) stays finite in float32
-# (3 x (2e18)^2 = 1.2e37 < 3.4e38)
-MAX_COORDINATE = 1e18
-GEOMETRIC = ("eye", "center", "up", "light_position", "sphere_radius", "marker_radius", "floor_height",
-             "floor_size", "shadow_lift", "mesh_translate", "mesh_scale")
+POSITIVE = tuple(name for name, n in NUMBERS.items() if n.positive)          # refused when 0 in float32
+GEOMETRIC = tuple(name for name, n in NUMBERS.items() if n.coordinate)      # at most MAX_COORDINATE
 
 
 def check_float32(s: Scene) -> None:
@@ -334,11 +310,12 @@ def check_float32(s: Scene) -> None:
                   | (positive & (a32 == 0)) | (geometric & (a32 > MAX_COORDINATE))):
         return
     for name, x in zip(names, xs):
-        x32 = abs(float(np.float32(x))) if abs(x) <= FLOAT32_MAX else math.inf
-        if not math.isfinite(x32):
-            raise UsageError(f"{name} = {x:g} does not fit in float32, the number GL takes (at most {FLOAT32_MAX:.3g})")
-        if 0 < x32 < FLOAT32_TINY:
-            raise UsageError(f"{name} = {x:g} is a subnormal number in float32 (below {FLOAT32_TINY:.3g}): "
+        x32 = abs(N.float32(x))
+        problem = N.float32_problem(x)
+        if problem and not math.isfinite(x32):
+            raise UsageError(f"{name} = {x:g} {problem}, the number GL takes (at most {FLOAT32_MAX:.3g})")
+        if problem:
+            raise UsageError(f"{name} = {x:g} {problem} (below {FLOAT32_TINY:.3g}): "
                              "the GPU takes it as 0 and fixed-function GL does not; use 0 or a larger value")
         if name in POSITIVE and x32 == 0:
             raise UsageError(f"{name} = {x:g} is 0 in float32, and it must be greater than 0")
@@ -375,14 +352,22 @@ def check_numbers(s: Scene) -> None:
     check_view_float32(s)
 
 
+def check_ranges(s: Scene) -> None:
+    """Every number in its range (NUMBERS), whichever road made the Scene: a scene file's values
+    were checked as they were read, the flags' and other overrides' are here."""
+    for name, number in NUMBERS.items():
+        v = getattr(s, name)
+        for x in (v if isinstance(v, tuple) else () if v is None else (v,)):
+            number.refuse(x, PATHS[name])
+
+
 def validate(s: Scene) -> Scene:
     """Checks that span several values (single values are checked as they are read), and every
     value in float32."""
     check_float32(s)                       # each number first: the message names it
+    check_ranges(s)
     if s.near >= s.far:
         raise UsageError(f"camera.near ({s.near:g}) must be less than camera.far ({s.far:g})")
-    if s.fovy >= 180:                      # gluPerspective's cot(fovy / 2) is 0 there: no perspective
-        raise UsageError(f"camera.fovy must be in (0, 180), got {s.fovy:g}")
     forward = [c - e for c, e in zip(s.center, s.eye)]
     if sum(x * x for x in forward) == 0:
         raise UsageError("camera.eye and camera.center must differ")

@@ -26,6 +26,7 @@ from shadelab import files
 from shadelab.bench import charts, headline, sensitivity, sweep
 from shadelab.bench.sweep import BACKENDS, SCENES
 from shadelab.errors import UsageError
+from shadelab.numbers import BENCH_SIZE
 
 if TYPE_CHECKING:
     import argparse
@@ -90,9 +91,8 @@ def _sizes(text: str) -> tuple:
         sizes = tuple(int(n) for n in text.split(","))
     except ValueError:
         raise UsageError(f"--sizes takes whole numbers such as 256,512, got {text!r}") from None
-    from shadelab.scene import MAX_SIZE
-    if not sizes or not all(16 <= n <= MAX_SIZE for n in sizes):
-        raise UsageError(f"--sizes: each size in [16, {MAX_SIZE}], got {text}")
+    if not sizes or not all(BENCH_SIZE.holds(n) for n in sizes):
+        raise UsageError(f"--sizes: each size in {BENCH_SIZE.range}, got {text}")
     return sizes
 
 
