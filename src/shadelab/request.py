@@ -119,8 +119,9 @@ def add_render_flags(r: argparse.ArgumentParser, backend: bool = True) -> None:
     r.add_argument("--light", type=parse_light, metavar="X,Y,Z[,W]",
                    help="light0's position in world units (the chapter's x, y, z scrollbars); W = 1 "
                         "positional (default), 0 directional")
-    r.add_argument("--shininess", type=NUMBERS["shininess"].flag("--shininess"), metavar="N",
-                   help="the Brillo slider: the specular exponent n, 0..128")
+    n = NUMBERS["shininess"]
+    r.add_argument("--shininess", type=n.flag("--shininess"), metavar="N",
+                   help=f"the Brillo slider: the specular exponent n, {n.lo:g}..{n.hi:g}")
     r.add_argument("--specular", action=argparse.BooleanOptionalAction, default=None,
                    help="the Especular box: specular material (1,1,1,1) with --shininess, or none")
     r.add_argument("--lighting", action=argparse.BooleanOptionalAction, default=None,
@@ -190,8 +191,9 @@ def add_mesh_flags(r: argparse.ArgumentParser) -> None:
     r.add_argument("--normals", choices=NORMALS,
                    help="a mesh's vertex normals: chapter (5.3: the unweighted average of its polygons' normals), "
                         "angle or area (weighted), face (each polygon's own), file (the file's)")
-    r.add_argument("--crease", type=NUMBERS["mesh_crease"].flag("--crease"), metavar="DEG",
-                   help="a mesh's normals are not averaged across edges sharper than DEG degrees, 0..180")
+    n = NUMBERS["mesh_crease"]
+    r.add_argument("--crease", type=n.flag("--crease"), metavar="DEG",
+                   help=f"a mesh's normals are not averaged across edges sharper than DEG degrees, {n.lo:g}..{n.hi:g}")
 
 
 def with_mesh_flags(scene: Scene, args: argparse.Namespace) -> Scene:
