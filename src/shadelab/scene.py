@@ -180,10 +180,8 @@ def _size(v, what):
 
 def _scale(v, what):
     """One number or three, each > 0."""
-    scale = N.Vector(N.REAL, (3,)).read(v, what) if isinstance(v, (list, tuple)) else (N.REAL.read(v, what),) * 3
-    if not all(N.SCALE.holds(x) for x in scale):
-        raise UsageError(f"{what} must be > 0, got {v!r}")
-    return scale
+    scale = NUMBERS["mesh_scale"]
+    return N.Vector(scale, (3,)).read(v, what) if isinstance(v, (list, tuple)) else (scale.read(v, what),) * 3
 
 
 # table -> key -> (Scene field, check)
