@@ -18,7 +18,7 @@ LAYERS = {
     "backends": 3, "rasterizer": 3, "tessellation": 3, "stability": 4,
     "request": 4,                  # the flags that make a Scene (and name the backends)
     "fallback": 4,                 # the backend a render opens: the one named, or the default's roads
-    "qa": 5,                       # imagediff: the per-pixel figures of two pictures
+    "qa": 5,                       # pixeldiff: the per-pixel figures of two pictures
     "compare": 5, "references": 6, "report": 7,
     "check": 8, "animate": 8, "bench": 8, "atlas": 8, "doctor": 8,
     "teach": 8,                    # shaders, exercise, explain/docs, playground: commands

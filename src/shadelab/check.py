@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from shadelab.errors import UsageError
-from shadelab.qa import imagediff
+from shadelab.qa import pixeldiff
 
 if TYPE_CHECKING:
     import argparse
@@ -45,18 +45,18 @@ def agreement(a: np.ndarray, b: np.ndarray, cover_a: np.ndarray | None = None,
     """Agreement of two (H, W, 3) uint8 images, per pixel on the largest channel difference."""
     if a.shape != b.shape:
         raise UsageError(f"images differ in size: {a.shape[1]}x{a.shape[0]} and {b.shape[1]}x{b.shape[0]}")
-    d = imagediff.steps(a, b)
-    max_diff, (x, y) = imagediff.largest(d)
+    d = pixeldiff.steps(a, b)
+    max_diff, (x, y) = pixeldiff.largest(d)
     out = {
         "pixels": int(d.size),
-        "within1": imagediff.share_within(d, 1),
-        "within2": imagediff.share_within(d, 2),
+        "within1": pixeldiff.share_within(d, 1),
+        "within2": pixeldiff.share_within(d, 2),
         "max_diff": max_diff,
         "max_at": [x, y],                         # x from the left, y from the top
-        "histogram": imagediff.histogram(d),
+        "histogram": pixeldiff.histogram(d),
     }
     if cover_a is not None and cover_b is not None:
-        out["coverage_diff"] = imagediff.coverage_difference(cover_a, cover_b)
+        out["coverage_diff"] = pixeldiff.coverage_difference(cover_a, cover_b)
     return out
 
 

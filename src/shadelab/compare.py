@@ -39,7 +39,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from shadelab.errors import UsageError
-from shadelab.qa.imagediff import DIFF_SCALE
+from shadelab.qa.pixeldiff import DIFF_SCALE
 
 if TYPE_CHECKING:
     import argparse

@@ -41,7 +41,7 @@ import numpy as np
 from shadelab import compare as C
 from shadelab import files
 from shadelab.errors import UsageError
-from shadelab.qa import imagediff
+from shadelab.qa import pixeldiff
 
 if TYPE_CHECKING:
     from shadelab.scene import Scene
@@ -327,7 +327,7 @@ def drift_of(base: np.ndarray, other: np.ndarray, source: str, env: dict) -> tup
     """The drift row of one source for one reference, and the per-pixel arrays the edge split
     needs: (row, {"d": steps, "range": neighbourhood range in steps, either image, "outside":
     steps outside the other image's neighbourhood})."""
-    d = imagediff.steps(base, other)
+    d = pixeldiff.steps(base, other)
     A, B = C.buf_from_array(base), C.buf_from_array(other)
     F = C.compare_bufs(A, B, C.Thresholds(), flip=True)
     lo_a, hi_a = C.neighbourhood_range(A, EDGE_PX)

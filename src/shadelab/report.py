@@ -181,7 +181,7 @@ def write_backends_page(requests: list, outdir: Path | str,
     from shadelab import compare as C
     from shadelab import references
     from shadelab.errors import UsageError
-    from shadelab.qa import imagediff
+    from shadelab.qa import pixeldiff
 
     outdir = Path(outdir)
     imgdir = outdir / "backends"
@@ -210,7 +210,7 @@ def write_backends_page(requests: list, outdir: Path | str,
                 base = px
             fig = {}
             if base is not None and b != backends[0]:
-                d = imagediff.steps(base, px)
+                d = pixeldiff.steps(base, px)
                 c = C.compare_bufs(C.buf_from_array(base), C.buf_from_array(px), C.Thresholds(), flip=True)
                 fig = {"max_steps": int(d.max()), "pixels_differing": int((d > 0).sum()),
                        "flip_mean": c.flip_mean}

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from shadelab.atlas import STEP
-from shadelab.qa.imagediff import covered, diff16, share_beyond, steps
+from shadelab.qa.pixeldiff import covered, diff16, share_beyond, steps
 from shadelab.scene import Scene, load_scene, with_overrides
 
 

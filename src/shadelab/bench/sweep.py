@@ -32,7 +32,7 @@ import numpy as np
 
 from shadelab import files
 from shadelab.errors import UsageError
-from shadelab.qa import imagediff
+from shadelab.qa import pixeldiff
 
 if TYPE_CHECKING:
     from shadelab.frame import Frame
@@ -129,12 +129,12 @@ def errors(truth: np.ndarray, test: np.ndarray, clear: tuple) -> dict:
     """Error figures of a uint8 RGB image against the analytic one."""
     from shadelab.compare import buf_from_array, flip_map
 
-    d = imagediff.channel_steps(truth, test)
+    d = pixeldiff.channel_steps(truth, test)
     F = flip_map(buf_from_array(truth), buf_from_array(test))
     flip_mean = float(F.spec().get_float_attribute("FLIP:meanerror"))
-    silhouette = imagediff.coverage_difference(imagediff.covered(truth, clear), imagediff.covered(test, clear))
+    silhouette = pixeldiff.coverage_difference(pixeldiff.covered(truth, clear), pixeldiff.covered(test, clear))
     return {"err_mean": float(d.mean()), "err_max": int(d.max()), "flip_mean": flip_mean,
-            "within2": imagediff.share_within(d.max(axis=-1), 2), "silhouette_px": silhouette}
+            "within2": pixeldiff.share_within(d.max(axis=-1), 2), "silhouette_px": silhouette}
 
 
 def triangles(frame: Frame) -> int:

@@ -1,10 +1,10 @@
-"""The per-pixel figures of two pictures (shadelab.qa.imagediff), on pictures whose figures are known."""
+"""The per-pixel figures of two pictures (shadelab.qa.pixeldiff), on pictures whose figures are known."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from shadelab.qa import imagediff as D
+from shadelab.qa import pixeldiff as D
 
 
 def _pair():
