@@ -141,7 +141,8 @@ def add_render_flags(r: argparse.ArgumentParser, backend: bool = True) -> None:
     r.add_argument("--attenuation", type=parse_attenuation, metavar="KC,KL,KQ",
                    help="the distance factor 1/(kc + kl d + kq d^2) (5.1.3): each >= 0, not all 0")
     r.add_argument("--tessellation", type=parse_tessellation, metavar="N|SxT|auto",
-                   help=f"the sphere's slices x stacks (slices 3..{MAX_TESSELLATION}, stacks 2..{MAX_TESSELLATION}); "
+                   help=f"the sphere's slices x stacks (slices {NUMBERS['slices'].lo}..{MAX_TESSELLATION}, "
+                        f"stacks {NUMBERS['stacks'].lo}..{MAX_TESSELLATION}); "
                         "auto: as few as the picture needs")
     r.add_argument("--error-budget", type=N.PERCENT.flag("--error-budget"), metavar="PCT",
                    help="with --tessellation auto: the share of the image's pixels (percent, 0..100) the "
