@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from shadelab.errors import UsageError
+from shadelab.qa import pixeldiff
 
 if TYPE_CHECKING:
     import argparse
@@ -44,19 +45,18 @@ def agreement(a: np.ndarray, b: np.ndarray, cover_a: np.ndarray | None = None,
     """Agreement of two (H, W, 3) uint8 images, per pixel on the largest channel difference."""
     if a.shape != b.shape:
         raise UsageError(f"images differ in size: {a.shape[1]}x{a.shape[0]} and {b.shape[1]}x{b.shape[0]}")
-    d = np.abs(a.astype(np.int16) - b.astype(np.int16)).max(axis=-1)
-    y, x = np.unravel_index(int(np.argmax(d)), d.shape)
-    hist = np.bincount(d.ravel(), minlength=256)
+    d = pixeldiff.steps(a, b)
+    max_diff, (x, y) = pixeldiff.largest(d)
     out = {
         "pixels": int(d.size),
-        "within1": float((d <= 1).mean()),
-        "within2": float((d <= 2).mean()),
-        "max_diff": int(d.max()),
-        "max_at": [int(x), int(y)],               # x from the left, y from the top
-        "histogram": {str(k): int(v) for k, v in enumerate(hist) if v},
+        "within1": pixeldiff.share_within(d, 1),
+        "within2": pixeldiff.share_within(d, 2),
+        "max_diff": max_diff,
+        "max_at": [x, y],                         # x from the left, y from the top
+        "histogram": pixeldiff.histogram(d),
     }
     if cover_a is not None and cover_b is not None:
-        out["coverage_diff"] = int(np.count_nonzero(cover_a != cover_b))
+        out["coverage_diff"] = pixeldiff.coverage_difference(cover_a, cover_b)
     return out
 
 
@@ -73,7 +73,8 @@ def check(scene: Scene, backends: tuple[str, ...] = ("gl", "legacy"), platform: 
 # ------------------------------------------------------------------------ the command
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
-    from shadelab.request import add_render_flags, parse_number
+    from shadelab import numbers as N
+    from shadelab.request import add_render_flags
 
     c = sub.add_parser("check", help="render one request with two backends and print how well they agree")
     c.add_argument("scene", help="sphere, shadow, specular, or path/to/scene.toml")
@@ -84,13 +85,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                         "chapter, scripts/chapter-literal, or another machine's render); no coverage figure")
     add_render_flags(c, backend=False)
     c.add_argument("--json", action="store_true", help="print the figures as JSON")
-    c.add_argument("--min-within1", type=parse_number("--min-within1", 0, 1), default=0.999, metavar="P",
+    c.add_argument("--min-within1", type=N.UNIT.flag("--min-within1"), default=0.999, metavar="P",
                    help="fail (exit 1) when fewer pixels than this share are within 1/255 (default 0.999)")
-    c.add_argument("--min-within2", type=parse_number("--min-within2", 0, 1), default=0.0, metavar="P",
+    c.add_argument("--min-within2", type=N.UNIT.flag("--min-within2"), default=0.0, metavar="P",
                    help="fail when fewer than this share are within 2/255 (default 0: no limit)")
-    c.add_argument("--max-diff", type=parse_number("--max-diff", 0, 255), default=3, metavar="N",
+    c.add_argument("--max-diff", type=N.STEPS.flag("--max-diff"), default=3, metavar="N",
                    help="fail when any pixel differs by more than N/255 (default 3)")
-    c.add_argument("--max-coverage-diff", type=parse_number("--max-coverage-diff", 0), default=None,
+    c.add_argument("--max-coverage-diff", type=N.NON_NEGATIVE.flag("--max-coverage-diff"), default=None,
                    metavar="N", help="fail when more than N pixels differ in coverage (default: no limit)")
     c.set_defaults(run=run)
 
