@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from shadelab.atlas import STEP
-from shadelab.qa.pixeldiff import covered, diff16, share_beyond, steps
+from shadelab.qa.pixeldiff import covered, diff16, diff_scaled, share_beyond, steps
 from shadelab.scene import Scene, load_scene, with_overrides
 
 
@@ -87,12 +87,6 @@ def gain_for(a: np.ndarray, b: np.ndarray) -> int:
     return int(min(64, max(1, 2 ** int(np.floor(np.log2(255.0 / largest))))))
 
 
-def scaled_diff(a: np.ndarray, b: np.ndarray, gain: int) -> np.ndarray:
-    a = a.astype(np.float64) / (255.0 if a.dtype == np.uint8 else 1.0)
-    b = b.astype(np.float64) / (255.0 if b.dtype == np.uint8 else 1.0)
-    return np.clip(np.rint(np.abs(a - b) * gain * 255), 0, 255).astype(np.uint8)
-
-
 FEW = 200          # fewer wrong pixels than this are marked 3x3, so that each one shows on the page
 
 
@@ -125,7 +119,7 @@ def pictures(truth_img: np.ndarray, method_img: np.ndarray, fixed_img: np.ndarra
         out.captions["diff"] = f"wrong pixels ({int(wrong.sum())}) in magenta{few}"
     else:
         g = gain_for(truth_img, method_img)
-        out["diff"] = scaled_diff(truth_img, method_img, g)
+        out["diff"] = diff_scaled(truth_img, method_img, g)
         out.captions["diff"] = f"|difference| x{g}"
     if fixed_img is not None:
         out["fixed"] = to8(fixed_img)
@@ -135,7 +129,7 @@ def pictures(truth_img: np.ndarray, method_img: np.ndarray, fixed_img: np.ndarra
             out.captions["fixed_diff"] = f"fixed: wrong pixels ({int(fixed_wrong.sum())}) in magenta"
         else:
             g = gain_for(truth_img, method_img)        # the method's scale, so the two compare
-            out["fixed_diff"] = scaled_diff(truth_img, fixed_img, g)
+            out["fixed_diff"] = diff_scaled(truth_img, fixed_img, g)
             out.captions["fixed_diff"] = f"fixed: |difference| x{g}"
     out.captions.update(names or {})
     return out

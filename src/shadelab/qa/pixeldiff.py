@@ -63,8 +63,20 @@ def coverage_difference(cover_a: np.ndarray, cover_b: np.ndarray) -> int:
     return int(np.count_nonzero(cover_a != cover_b))
 
 
-def diff16(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """|a - b| x 16 as an 8-bit picture (what a person can see of a small difference)."""
+def diff_scaled(a: np.ndarray, b: np.ndarray, gain: float = DIFF_SCALE) -> np.ndarray:
+    """|a - b| x gain as an 8-bit picture (what a person can see of a small difference)."""
     a = a.astype(np.float64) / (255.0 if a.dtype == np.uint8 else 1.0)
     b = b.astype(np.float64) / (255.0 if b.dtype == np.uint8 else 1.0)
-    return np.clip(np.rint(np.abs(a - b) * DIFF_SCALE * 255), 0, 255).astype(np.uint8)
+    return np.clip(np.rint(np.abs(a - b) * gain * 255), 0, 255).astype(np.uint8)
+
+
+def diff16(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """|a - b| x 16 as an 8-bit picture."""
+    return diff_scaled(a, b, DIFF_SCALE)
+
+
+def psnr(a: np.ndarray, b: np.ndarray) -> float | None:
+    """The peak signal-to-noise ratio of two 8-bit pictures in dB; None where they are equal."""
+    d = a.astype(np.int32) - b.astype(np.int32)
+    mse = float(np.mean(d * d))
+    return None if mse == 0 else 10.0 * np.log10(255.0 ** 2 / mse)

@@ -409,26 +409,12 @@ def _reference(scene_name: str, overrides: dict) -> tuple[np.ndarray | None, str
 
 def _agreement(a: np.ndarray, b: np.ndarray) -> dict:
     """shadelab.check.agreement's figures of two (H, W, 3) uint8 images, without its histogram."""
-    if np.array_equal(a, b):
-        return {"pixels": a.shape[0] * a.shape[1], "within1": 1.0, "within2": 1.0, "max_diff": 0, "max_at": [0, 0]}
-    d = (np.maximum(a, b) - np.minimum(a, b)).max(axis=-1)
-    y, x = np.unravel_index(int(np.argmax(d)), d.shape)
-    n = d.size
-    return {"pixels": int(n), "within1": 1.0 - int(np.count_nonzero(d > 1)) / n,
-            "within2": 1.0 - int(np.count_nonzero(d > 2)) / n, "max_diff": int(d[y, x]), "max_at": [int(x), int(y)]}
+    from shadelab.qa import pixeldiff
 
-
-def _diff_image(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """|a - b| x 16, clamped: what a person can see of a difference of a few 1/255 steps."""
-    return np.minimum(np.abs(a.astype(np.int16) - b.astype(np.int16)) * 16, 255).astype(np.uint8)
-
-
-def _psnr(a: np.ndarray, b: np.ndarray) -> float | None:
-    if np.array_equal(a, b):
-        return None
-    d = a.astype(np.int32) - b.astype(np.int32)
-    mse = float(np.mean(d * d))
-    return None if mse == 0 else 10.0 * np.log10(255.0 ** 2 / mse)
+    d = pixeldiff.steps(a, b)
+    most, at = pixeldiff.largest(d)
+    return {"pixels": int(d.size), "within1": pixeldiff.share_within(d, 1), "within2": pixeldiff.share_within(d, 2),
+            "max_diff": most, "max_at": list(at)}
 
 
 def render_step(ex: Exercise, gl, report_dir: Path) -> tuple[Step, list]:
@@ -439,6 +425,7 @@ def render_step(ex: Exercise, gl, report_dir: Path) -> tuple[Step, list]:
 
     from shadelab.files import AtomicOutput
     from shadelab.frame import build_frame
+    from shadelab.qa import pixeldiff
     from shadelab.references import _cli_flags
     from shadelab.scene import load_scene, with_overrides
 
@@ -470,7 +457,7 @@ def render_step(ex: Exercise, gl, report_dir: Path) -> tuple[Step, list]:
         else:
             write(files["chapter"], ref)
         if a["max_diff"]:
-            write(files["difference"], _diff_image(new, ref))
+            write(files["difference"], pixeldiff.diff16(new, ref))
         else:                          # equal pixels: no black picture to write, the page says so
             files["difference"] = None
             (report_dir / f"images/{slug}.difference.png").unlink(missing_ok=True)
@@ -484,7 +471,7 @@ def render_step(ex: Exercise, gl, report_dir: Path) -> tuple[Step, list]:
                      f"3/255); the largest difference is {a['max_diff']}/255, at pixel ({x}, {y}) from the top "
                      f"left: yours {tuple(int(v) for v in new[y, x])}, the chapter's "
                      f"{tuple(int(v) for v in ref[y, x])}.")
-        psnr = _psnr(new, ref)
+        psnr = pixeldiff.psnr(new, ref)
         figures = {"pixels": a["pixels"], "more than 1/255 off (nfail)": int(round(off * a["pixels"])),
                    "within 1/255": f"{a['within1']:.4%}", "within 2/255": f"{a['within2']:.4%}",
                    "largest difference": f"{a['max_diff']}/255 at ({x}, {y})",
