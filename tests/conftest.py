@@ -35,8 +35,8 @@ def render(name="sphere", backend="gl", platform="egl", float_target=False, **ov
 
 
 def agreement(a: np.ndarray, b: np.ndarray) -> dict:
-    """shadelab.check.agreement on RGB, with the short names the tests use."""
-    from shadelab.check import agreement as figures
+    """shadelab.qa.check.agreement on RGB, with the short names the tests use."""
+    from shadelab.qa.check import agreement as figures
     r = figures(a[..., :3], b[..., :3])
     return {"within1": r["within1"], "within2": r["within2"], "max": r["max_diff"],
             "worst_pixel": tuple(r["max_at"]),
@@ -61,7 +61,7 @@ def read_png(path) -> np.ndarray:
 
 def invert_block(path, size: int = 8) -> tuple:
     """Invert a size x size block in the middle of the PNG in place; returns (x0, y0)."""
-    from shadelab.compare import write_pixels
+    from shadelab.qa.compare import write_pixels
     px = read_png(path).copy()
     h, w = px.shape[:2]
     x0, y0 = w // 2 - size // 2, h // 2 - size // 2

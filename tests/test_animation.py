@@ -8,7 +8,7 @@ import time
 import numpy as np
 import pytest
 
-from shadelab.request import parse_sweep
+from shadelab.flags import parse_sweep
 
 from conftest import read_png, render, run_cli, scene
 
@@ -44,8 +44,8 @@ def test_each_frame_is_written_while_the_next_renders(tmp_path):
     # A slow writer (20 ms a frame) must not hold the render loop: frame k + 1 starts
     # rendering before frame k is written, and the sweep takes about the writer's time,
     # not the render time plus the writer's time.
-    from shadelab.animate import sweep
     from shadelab.backends import get_backend
+    from shadelab.output.animate import sweep
 
     events = []
 
@@ -115,9 +115,9 @@ def test_sweep_png_frames_decode_to_the_framebuffer(tmp_path, size):
     OpenImageIO (libpng) reads back to the framebuffer's exact RGB, with the Software text."""
     import OpenImageIO as oiio
 
-    from shadelab import animate
     from shadelab.backends import get_backend
     from shadelab.frame import build_frame
+    from shadelab.output import animate
 
     w, h = size
     image = get_backend("gl").render(build_frame(scene("shadow", width=w, height=h, angle=20.0)))

@@ -135,7 +135,7 @@ def test_sensitivity_portable_mode_catches_the_required_changes():
     inverted 4x4 block inside the sphere still fail the reference tests (renders of this stack;
     softpipe's: tests/test_compare.py and the sensitivity bench)."""
     from shadelab.bench import sensitivity as S
-    from shadelab.references import PORTABLE
+    from shadelab.qa.references import PORTABLE
     for t in S.targets(["sphere-gouraud", "specular-phong", "shadow-flat"]):
         assert not S.caught(t, PORTABLE, [t.base]), t.name            # unchanged, it passes
         assert S.caught(t, PORTABLE, S.changed(t, "light", 0.1)), t.name

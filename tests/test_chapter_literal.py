@@ -91,7 +91,7 @@ def test_the_literal_run_catches_the_old_floor_order_and_arrowheads(binary):
     arrowheads 0.25 long with the third at +z."""
     from shadelab.backends import get_backend
     from shadelab.frame import build_frame
-    from shadelab.geometry import Mesh
+    from shadelab.maths.geometry import Mesh
 
     gl = get_backend("gl")
     frame = build_frame(scene("shadow", width=256, height=256, angle=20.0))

@@ -4,7 +4,7 @@ import json
 
 import pytest
 
-from shadelab.cli import main
+from shadelab.cli.main import main
 
 from conftest import run_cli
 
@@ -28,7 +28,7 @@ def test_check_detects_a_real_difference(capsys, monkeypatch):
     """A light moved by a tenth of a unit on the witness side only: check must fail (exit 1)."""
     import dataclasses
 
-    from shadelab import check as check_mod
+    from shadelab.qa import check as check_mod
     real = check_mod.render_with_coverage
 
     def shifted(backend, platform, scene):
@@ -58,7 +58,7 @@ def test_check_on_osmesa():
 
 
 def test_coverage_mask_marks_the_drawn_pixels():
-    from shadelab.check import render_with_coverage
+    from shadelab.qa.check import render_with_coverage
 
     from conftest import scene
     img, covered = render_with_coverage("gl", "egl", scene("sphere", width=64, height=64, axes=False,
@@ -69,7 +69,7 @@ def test_coverage_mask_marks_the_drawn_pixels():
 
 @pytest.fixture(scope="module")
 def gl_png(tmp_path_factory):
-    from shadelab.files import AtomicOutput
+    from shadelab.output.files import AtomicOutput
 
     from conftest import render
     path = tmp_path_factory.mktemp("against") / "gl.png"

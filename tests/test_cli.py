@@ -7,7 +7,7 @@ import sys
 import numpy as np
 import pytest
 
-from shadelab.cli import main
+from shadelab.cli.main import main
 
 from conftest import read_png, run_cli
 
@@ -103,7 +103,7 @@ def test_time_prints_median_last_on_stdout(tmp_path):
 
 
 def test_tif_and_exr_outputs(tmp_path, base):
-    from shadelab.files import read_image
+    from shadelab.output.files import read_image
     assert cli("render", "sphere", "-o", tmp_path / "s.tif") == 0
     tif = read_image(str(tmp_path / "s.tif"))
     assert np.array_equal(np.rint(tif * 255).astype(int), base["sphere"])
@@ -255,13 +255,13 @@ def test_bad_input_in_a_subprocess_has_no_traceback(tmp_path):
 def test_missing_osmesa_library_is_one_line(tmp_path):
     """With the OSMesa library hidden (an empty library path and a bogus name), one line says what to install."""
     code = ("import ctypes, sys\n"
-            "from shadelab import contexts\n"
+            "from shadelab.backends import contexts\n"
             "orig = ctypes.CDLL\n"
             "def fake(name, *a, **k):\n"
             "    if 'OSMesa' in str(name): raise OSError('not found')\n"
             "    return orig(name, *a, **k)\n"
             "ctypes.CDLL = fake\n"
-            "from shadelab.cli import main\n"
+            "from shadelab.cli.main import main\n"
             "sys.exit(main(sys.argv[1:]))\n")
     import subprocess
     import sys
@@ -292,7 +292,7 @@ def test_version():
 def test_every_render_flag_has_help_with_its_units_or_range():
     """Each flag of `shadelab render` has a one-line help; the numeric ones name their unit or
     range (degrees, 0..128, WxH up to 8192)."""
-    from shadelab.cli import build_parser
+    from shadelab.cli.main import build_parser
     commands = build_parser()._subparsers._group_actions[0].choices
     render = commands["render"]
     flags = [a for a in render._actions if a.option_strings and a.dest != "help"]
@@ -311,7 +311,7 @@ def test_each_command_word_is_where_cli_commands_says():
     import argparse
     import importlib
 
-    from shadelab.cli import COMMAND_MODULES, COMMANDS
+    from shadelab.cli.main import COMMAND_MODULES, COMMANDS
     found = {}
     for module in COMMAND_MODULES:
         sub = argparse.ArgumentParser().add_subparsers()
@@ -323,7 +323,7 @@ def test_each_command_word_is_where_cli_commands_says():
 def test_render_does_not_import_the_other_commands(tmp_path):
     """Cold start: `shadelab render` builds its parser without bench, the atlas, the teaching
     tools, trimesh or matplotlib, and imports OpenImageIO only to write."""
-    code = ("import sys; from shadelab.cli import main; rc = main(['render', 'sphere', '--size', '32x32', '-o', "
+    code = ("import sys; from shadelab.cli.main import main; rc = main(['render', 'sphere', '--size', '32x32', '-o', "
             f"{str(tmp_path / 's.png')!r}]); "
             "print(' '.join(sorted(m for m in sys.modules if m.split('.')[0] in "
             "('shadelab', 'trimesh', 'matplotlib', 'tqdm', 'OpenGL', 'scipy')))); sys.exit(rc)")
@@ -331,8 +331,8 @@ def test_render_does_not_import_the_other_commands(tmp_path):
     assert r.returncode == 0, r.stderr
     loaded = set(r.stdout.split())
     unwanted = {m for m in loaded if m.split(".")[0] in ("trimesh", "matplotlib", "tqdm", "OpenGL", "scipy")
-                or m.startswith(("shadelab.bench", "shadelab.atlas", "shadelab.teach", "shadelab.check",
-                                 "shadelab.compare", "shadelab.references", "shadelab.rasterizer"))}
+                or m.startswith(("shadelab.bench", "shadelab.atlas", "shadelab.teach", "shadelab.qa.check",
+                                 "shadelab.qa.compare", "shadelab.qa.references", "shadelab.rasterizer"))}
     assert not unwanted, sorted(unwanted)
 
 

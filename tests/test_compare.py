@@ -7,8 +7,8 @@ import json
 import numpy as np
 import pytest
 
-from shadelab import compare as C
-from shadelab import references as REF
+from shadelab.qa import compare as C
+from shadelab.qa import references as REF
 
 from conftest import read_png, run_cli
 
@@ -219,7 +219,7 @@ def test_compare_edges_json_gives_both_groups_and_bad_input_gives_2(tmp_path):
 SOFTPIPE_RENDERS = """
 import sys
 from shadelab.backends import get_backend
-from shadelab.compare import write_pixels
+from shadelab.qa.compare import write_pixels
 from shadelab.frame import build_frame
 from shadelab.scene import load_scene, with_overrides
 gl = get_backend("gl", "egl")

@@ -59,7 +59,7 @@ def _replace_sphere(frame, mesh):
 
 def _other_diagonal(mesh):
     """The same gluSphere with every strip quad split along its other diagonal."""
-    from shadelab.geometry import Mesh
+    from shadelab.maths.geometry import Mesh
     slices = mesh.meta["slices"]
     idx = mesh.indices.copy()
     strips = idx[2 * slices:].reshape(-1, 2, 3)           # (v2k+2, v2k, v2k+3), (v2k, v2k+1, v2k+3)
@@ -119,7 +119,7 @@ def test_floor_quad_split_follows_the_draw_path(kw):
     GL_FLAT at angle 37 both candidate provoking vertices of the listing's quad clamp to the same
     blue, so the flat case turns the other way, to -50, where they differ.)"""
     from shadelab.frame import build_frame
-    from shadelab.geometry import floor_quad
+    from shadelab.maths.geometry import floor_quad
     frame = build_frame(scene("shadow", **kw))
     ff = render("shadow", backend="legacy", **kw)
     assert agreement(_render_frame(frame), ff)["max"] <= 1

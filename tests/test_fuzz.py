@@ -31,7 +31,8 @@ import pytest
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
-from shadelab import cli, files
+from shadelab.cli.main import main as cli
+from shadelab.output import files
 
 LONG = os.environ.get("SHADELAB_FUZZ") == "long"
 CASES = 3000 if LONG else 300
@@ -360,7 +361,7 @@ def check_outcome(case: Case, folder: Path, status: int, out: str, err: str, cau
             frames = [np.asarray(f) for f in reader]
             assert frames[0].shape[:2] == case.size[::-1], (frames[0].shape, case.size)
             if name.endswith(".gif"):     # Pillow merges identical consecutive frames, adding their times
-                from shadelab.animate import FPS
+                from shadelab.output.animate import FPS
                 times = [reader.get_meta_data(k)["duration"] for k in range(len(frames))]
                 assert all(t % (1000 / FPS) == 0 for t in times), times            # whole frames only
                 assert sum(times) == case.frames * 1000 / FPS and len(frames) <= case.frames, times
@@ -482,10 +483,10 @@ def test_no_nan_reaches_a_pixel(backend, examples):
     with every pixel finite and no RuntimeWarning; a non-finite pixel only where the request was
     warned of it (the eye on the sphere with a near plane float32 cannot resolve)."""
     from shadelab.backends import get_backend
+    from shadelab.cli.warnings import findings
     from shadelab.errors import UsageError
     from shadelab.frame import build_frame
     from shadelab.scene import load_scene, with_overrides
-    from shadelab.stability import findings
 
     counts = Counter()
 

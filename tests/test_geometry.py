@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from shadelab.geometry import axes_arrowheads, axes_lines, floor_quad, glu_sphere
+from shadelab.maths.geometry import axes_arrowheads, axes_lines, floor_quad, glu_sphere
 
 
 def test_counts_50x50():

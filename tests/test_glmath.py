@@ -7,8 +7,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from shadelab import geometry, glmath
 from shadelab.frame import build_frame
+from shadelab.maths import geometry, glmath
 
 from conftest import scene
 

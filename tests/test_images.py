@@ -10,8 +10,8 @@ test-output/report.html, failed rows first; test-output/backends.html compares b
 SHADELAB_REFERENCE_DIR points the tests at another reference directory (a copy, below) and
 SHADELAB_TEST_OUTPUT at another output directory.
 
-Two modes (shadelab.references): `exact` when this run's renderer and Mesa version are the
-manifest's, `portable` (pixels at edges judged apart, shadelab.compare --edges) otherwise;
+Two modes (shadelab.qa.references): `exact` when this run's renderer and Mesa version are the
+manifest's, `portable` (pixels at edges judged apart, shadelab.qa.compare --edges) otherwise;
 SHADELAB_IMAGE_MODE=exact|portable forces one. The mode and why are printed at the end of the run
 (tests/conftest.py) and head test-output/report.html.
 """
@@ -29,9 +29,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from shadelab import compare as C
-from shadelab import references as REF
-from shadelab import report as R
+from shadelab.qa import compare as C
+from shadelab.qa import references as REF
+from shadelab.qa import report as R
 
 from conftest import ROOT, invert_block, read_png, request_of, run_cli
 

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from shadelab import meshes
-from shadelab.cli import main
+from shadelab.cli.main import main
 
 from conftest import agreement, read_png, render, run_cli
 
@@ -328,7 +328,7 @@ def test_unreadable_and_missing_and_directory(tmp_path, capsys):
 
 
 def test_too_many_triangles(tmp_path, capsys, monkeypatch):
-    monkeypatch.setattr(meshes, "MAX_TRIANGLES", 100)
+    monkeypatch.setattr(meshes.reader, "MAX_TRIANGLES", 100)
     (tmp_path / "t.obj").write_text(meshes.sample_text("torus"))     # 576 triangles
     assert main(["render", str(tmp_path / "t.obj"), "-o", str(tmp_path / "o.png")]) == 2
     err = capsys.readouterr().err
@@ -378,7 +378,7 @@ def test_degenerate_faces_are_skipped_and_counted_in_one_warning(tmp_path):
 
 
 def test_trimesh_is_not_imported_to_render_the_sphere(tmp_path):
-    code = ("import sys\nfrom shadelab.cli import main\n"
+    code = ("import sys\nfrom shadelab.cli.main import main\n"
             f"main(['render', 'sphere', '--size', '32x32', '-o', {str(tmp_path / 's.png')!r}])\n"
             "print('trimesh' in sys.modules, 'scipy' in sys.modules)\n"
             f"main(['render', 'sample:cube', '--size', '32x32', '-o', {str(tmp_path / 'c.png')!r}])\n"

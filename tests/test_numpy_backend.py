@@ -9,10 +9,10 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from shadelab import check
 from shadelab.backends import get_backend
 from shadelab.errors import UsageError
 from shadelab.frame import build_frame
+from shadelab.qa import check
 from shadelab.scene import with_overrides
 
 from conftest import render, run_cli, scene

@@ -11,7 +11,7 @@ import pytest
 from shadelab import rasterizer as R
 from shadelab.backends import get_backend
 from shadelab.frame import build_frame
-from shadelab.geometry import Mesh
+from shadelab.maths.geometry import Mesh
 from shadelab.rasterizer import clipping
 
 from conftest import agreement, render, scene

@@ -1,4 +1,4 @@
-"""scripts/update-references (shadelab.references): only failing or missing references are
+"""scripts/update-references (shadelab.qa.references): only failing or missing references are
 rewritten, and the thresholds follow the measured drift."""
 
 from __future__ import annotations
@@ -11,8 +11,8 @@ import subprocess
 
 import numpy as np
 
-from shadelab import compare as C
-from shadelab import references as REF
+from shadelab.qa import compare as C
+from shadelab.qa import references as REF
 
 from conftest import ROOT, invert_block, read_png, request_of
 

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from shadelab import files
+from shadelab.output import files
 
 from conftest import read_png, render, run_cli
 
@@ -143,8 +143,8 @@ def test_oiio_errors_are_one_line():
 def test_no_temporary_exists_while_rendering(tmp_path, monkeypatch):
     """The single render's and the animation's temporaries are made after the render: SIGKILL
     during rendering leaves nothing behind."""
-    from shadelab import cli
     from shadelab.backends import get_backend
+    from shadelab.cli.main import main as cli
 
     gl = get_backend("gl")
     seen = []
@@ -309,7 +309,7 @@ def test_a_fifo_as_the_scene_file_is_refused_at_once(tmp_path):
 
 @pytest.mark.parametrize("kind", ["directory", "device", "too large", "not utf-8", "missing"])
 def test_scene_files_must_be_regular_small_utf8(tmp_path, capsys, kind):
-    from shadelab import cli
+    from shadelab.cli.main import main as cli
     from shadelab.scene import MAX_SCENE_BYTES
 
     p = tmp_path / "s.toml"
@@ -364,8 +364,7 @@ def test_eight_runs_of_different_scenes_give_their_own_bytes(tmp_path):
 
 
 def test_signal_handlers_are_restored_after_main():
-    from shadelab import cli
-
+    from shadelab.cli.main import main as cli
     before = signal.getsignal(signal.SIGTERM), signal.getsignal(signal.SIGINT)
     assert cli.main(["scenes"]) == 0
     assert (signal.getsignal(signal.SIGTERM), signal.getsignal(signal.SIGINT)) == before

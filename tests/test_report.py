@@ -1,4 +1,4 @@
-"""The report pages people look at (shadelab.report): report.html, failed rows first, with
+"""The report pages people look at (shadelab.qa.report): report.html, failed rows first, with
 hover-swap; backends.html side by side; both load in a real headless Chromium."""
 
 from __future__ import annotations
@@ -11,9 +11,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from shadelab import compare as C
-from shadelab import references as REF
-from shadelab import report as R
+from shadelab.qa import compare as C
+from shadelab.qa import references as REF
+from shadelab.qa import report as R
 
 from conftest import read_png
 

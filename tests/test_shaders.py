@@ -123,14 +123,14 @@ def test_a_330_only_piece_gets_an_es_replacement(tmp_path):
 
 
 def test_uniforms_are_the_ones_the_gl_backend_sets(capsys):
-    from shadelab.cli import main
+    from shadelab.cli.main import main
     assert main(["shaders", "gouraud", "--uniforms", "specular", "--light", "2,3,4", "--no-axes"]) == 0
     import json
     data = json.loads(capsys.readouterr().out)
     assert [d["name"] for d in data["draws"]] == ["sphere", "marker"]
     u = data["draws"][0]["uniforms"]
     assert u["n"] == 64.0 and u["Ks"] == [1.0, 1.0, 1.0] and "light0.L" not in u   # plain: no CPU-made L
-    from shadelab import glmath
+    from shadelab.maths import glmath
     view = glmath.look_at((4.0, 3.0, 9.0), (0, 0, 0), (0, 1, 0))
     assert np.array_equal(np.float32(u["light0.position"]), glmath.transform_point(view, (2, 3, 4, 1)))
 

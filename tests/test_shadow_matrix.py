@@ -5,7 +5,7 @@ import numpy as np
 from hypothesis import assume, given
 from hypothesis import strategies as st
 
-from shadelab.geometry import shadow_matrix
+from shadelab.maths.geometry import shadow_matrix
 
 coord = st.floats(-10, 10, allow_nan=False)
 PLANE = np.array([0.0, 1.0, 0.0, 1.49])           # y = -1.49, the chapter's lifted floor

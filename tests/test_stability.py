@@ -1,5 +1,5 @@
 """Render-time warnings: one `shadelab: warning: MODE-ID: ...` line per known failure mode the
-request falls into (shadelab.stability), exit 0 with the image written, exit 3 with --strict;
+request falls into (shadelab.cli.warnings), exit 0 with the image written, exit 3 with --strict;
 numbers that do not survive float32 are bad input (exit 2)."""
 
 from __future__ import annotations

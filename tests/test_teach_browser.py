@@ -15,8 +15,9 @@ import re
 import numpy as np
 import pytest
 
-from shadelab import geometry, shaders
+from shadelab import shaders
 from shadelab.frame import build_frame
+from shadelab.maths import geometry
 from shadelab.scene import load_scene, with_overrides
 from shadelab.teach import playground as PG
 from shadelab.teach.browser import Browser
@@ -44,7 +45,7 @@ def open_ready(browser, url, w=1280, h=1000):
 
 
 def test_docs_page_lays_out_its_mathml(browser, tmp_path):
-    from shadelab.cli import main
+    from shadelab.cli.main import main
     from shadelab.teach import explain
     assert main(["docs", "-o", str(tmp_path)]) == 0
     page = browser.open((tmp_path / explain.DOCS_PAGE).as_uri(), 1400, 1000)
@@ -190,7 +191,7 @@ def test_the_canvas_matches_shadelab_render(browser, page_url, profile):
 
 
 def test_the_recorded_drift_is_its_own_source_in_the_manifest():
-    from shadelab import references
+    from shadelab.qa import references
     manifest = references.load_manifest()
     drift = manifest.get(PG.MANIFEST_KEY)
     assert drift, "shadelab playground --measure records it"

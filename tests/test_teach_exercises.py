@@ -9,8 +9,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from shadelab import lighting, shaders
-from shadelab.cli import main
+from shadelab import shaders
+from shadelab.cli.main import main
+from shadelab.maths import lighting
 from shadelab.teach import evaluate as E
 from shadelab.teach import exercises as X
 

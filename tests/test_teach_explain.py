@@ -7,7 +7,7 @@ import re
 
 import pytest
 
-from shadelab.cli import main
+from shadelab.cli.main import main
 from shadelab.teach import explain as X
 
 IDS = [e.id for e in X.EQUATIONS]

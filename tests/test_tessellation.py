@@ -11,7 +11,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from shadelab import tessellation
+from shadelab.maths import tessellation
 
 from conftest import agreement, read_png, render, run_cli, scene
 

@@ -12,8 +12,8 @@ import numpy as np
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from shadelab.check import check
 from shadelab.errors import UsageError
+from shadelab.qa.check import check
 
 from conftest import ROOT, scene
 

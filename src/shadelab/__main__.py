@@ -1,3 +1,3 @@
-from shadelab.cli import main
+from shadelab.cli.main import main
 
 raise SystemExit(main())

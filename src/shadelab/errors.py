@@ -6,7 +6,7 @@ class UsageError(Exception):
 
 
 class Terminated(BaseException):
-    """SIGTERM or SIGINT arrived (shadelab.cli): unwinds like KeyboardInterrupt, so that every
+    """SIGTERM or SIGINT arrived (shadelab.cli.main): unwinds like KeyboardInterrupt, so that every
     temporary file is removed on the way out; the process exits 128 + the signal's number."""
 
     def __init__(self, signum: int):

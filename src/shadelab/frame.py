@@ -22,9 +22,10 @@ from functools import lru_cache
 
 import numpy as np
 
-from shadelab import geometry, glmath, meshes
+from shadelab import meshes
 from shadelab.errors import UsageError
-from shadelab.geometry import Mesh
+from shadelab.maths import geometry, glmath
+from shadelab.maths.geometry import Mesh
 from shadelab.scene import Scene, check_numbers
 
 

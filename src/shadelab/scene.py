@@ -18,6 +18,8 @@ from pathlib import Path
 import numpy as np
 
 from shadelab.errors import UsageError
+from shadelab.maths.limits import FLOAT32_MAX, FLOAT32_TINY, MAX_COORDINATE
+from shadelab.meshes.reader import MESH_NORMALS, MESH_SUFFIXES, SAMPLE_PREFIX
 
 MAX_SIZE = 8192          # largest width or height (llvmpipe's renderbuffer limit is 16384)
 MAX_TESSELLATION = 1024  # slices or stacks
@@ -29,9 +31,6 @@ DEPTH_BITS = (16, 24)    # the depth buffer: GL_DEPTH_COMPONENT16 or 24 (GL_DEPT
 MAX_POLYGON_OFFSET = 1e4  # |factor| and |units| of glPolygonOffset
 MAX_SCENE_BYTES = 1 << 20  # a scene file is read whole up to 1 MiB (the shipped ones are under 4 KiB)
 BUILTIN = ("sphere", "shadow", "specular")
-MESH_NORMALS = ("chapter", "angle", "area", "face", "file")    # [mesh] normals (shadelab.meshes)
-MESH_SUFFIXES = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")   # read through trimesh
-SAMPLE_PREFIX = "sample:"                                       # sample:NAME, a mesh shipped in the package
 
 
 @dataclass(frozen=True)
@@ -282,7 +281,6 @@ def _mesh_table(data: dict, values: dict, origin: str) -> None:
 def mesh_file(path: str, base: Path, what: str) -> str:
     """The mesh file's absolute path (`sample:NAME` names a shipped sample), checked to exist."""
     from shadelab import meshes
-
     if not path:
         raise UsageError(f"{what} must not be empty")
     p = meshes.resolve(path, base)
@@ -298,16 +296,8 @@ def mesh_scene(path: str) -> Scene:
     return validate(replace(load_scene("sphere"), name=name, mesh_path=file, mesh_fit=True, source=path))
 
 
-FLOAT32_TINY = float(np.finfo(np.float32).tiny)     # 1.18e-38: smaller magnitudes are flushed to 0 on the GPU
-FLOAT32_MAX = float(np.finfo(np.float32).max)
-
-
 _FIELD_NAMES = tuple(f.name for f in fields(Scene))
 POSITIVE = ("fovy", "near", "far", "sphere_radius", "marker_radius", "floor_size")   # checked > 0 as read
-# Positions, sizes and directions: at most MAX_COORDINATE in magnitude, so that a difference of
-# two of them squared and summed over x, y, z (a distance, a normalisation) stays finite in float32
-# (3 x (2e18)^2 = 1.2e37 < 3.4e38)
-MAX_COORDINATE = 1e18
 GEOMETRIC = ("eye", "center", "up", "light_position", "sphere_radius", "marker_radius", "floor_height",
              "floor_size", "shadow_lift", "mesh_translate", "mesh_scale")
 
@@ -351,8 +341,7 @@ def check_view_float32(s: Scene) -> None:
     """gluLookAt in float32 as GLU computes it (glmath.look_at): its normalize() leaves a vector
     whose float32 length is 0 as it is, so the view direction and the side vector (view x up)
     must keep a length in float32, or the view matrix is not a rotation."""
-    from shadelab import glmath
-
+    from shadelab.maths import glmath
     view = glmath.look_at(s.eye, s.center, s.up).astype(np.float64)
     if not np.all(np.isfinite(view)):
         raise UsageError("camera.eye, center and up overflow float32 in gluLookAt")

@@ -29,8 +29,8 @@ from pathlib import Path
 
 import numpy as np
 
-from shadelab import files
 from shadelab.errors import UsageError
+from shadelab.output import files
 
 STEP = 1.0 / 255.0
 TOLERANCE = 2.0                # 1/255 steps: the chapter's pictures are 8-bit
@@ -142,7 +142,7 @@ def run_atlas(ids: list[str], quick: bool, out: Path, progress: bool) -> dict:
     from tqdm import tqdm
 
     from shadelab.atlas import page
-    from shadelab.references import environment
+    from shadelab.qa.references import environment
 
     out.mkdir(parents=True, exist_ok=True)
     entries = []

@@ -16,7 +16,7 @@ def outline_error_px(s, angles=(0.0, 30.0, 60.0)) -> tuple[float, float]:
     """(mean, worst over the angles) outline error in pixels: the pixels covered by the faceted
     sphere or by the exact one but not both, over the outline's length 2 pi R (R the projected
     radius in pixels); that is the mean gap between the two outlines."""
-    from shadelab.tessellation import projected_radius_px
+    from shadelab.maths.tessellation import projected_radius_px
 
     R = projected_radius_px(s)
     errs = []
@@ -46,10 +46,10 @@ def outline_tessellation(ctx: Context) -> Result:
     (series: the same for edges alone, which is what --tessellation auto assumed before). The
     fix: auto with the diagonal's chord; its figures and ms/frame against the chapter's 50 x 50,
     measured side by side."""
-    from shadelab import tessellation
     from shadelab.backends import get_backend
     from shadelab.frame import build_frame
-    from shadelab.tessellation import projected_radius_px
+    from shadelab.maths import tessellation
+    from shadelab.maths.tessellation import projected_radius_px
 
     sizes = ctx.pick([256, 512, 1024, 2048], [256, 512, 1024])
     measured, predicted, edges, fixed, auto_slices, ms50, msauto, worst, pics = [], [], [], [], [], [], [], {}, {}

@@ -23,7 +23,6 @@ def mesh_creases(ctx: Context) -> Result:
     mesh whose every edge is hard (the prism: every face flat); series: the prism and the cube.
     Pictures: the cylinder with face normals (the truth for a faceted solid) against the chapter's."""
     from shadelab import meshes
-
     figures = {}
     for name in ("cylinder", "prism", "cube"):
         polys = meshes.read(meshes.resolve(f"{meshes.SAMPLE_PREFIX}{name}"))

@@ -9,8 +9,8 @@ import html
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from shadelab import files
-from shadelab.report import ONLOAD  # counts the images that resolved onto <body>
+from shadelab.output import files
+from shadelab.qa.report import ONLOAD  # counts the images that resolved onto <body>
 
 if TYPE_CHECKING:
     from shadelab.atlas import Mode, Result

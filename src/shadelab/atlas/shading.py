@@ -85,7 +85,7 @@ def mach_bands(ctx: Context) -> Result:
         inner[1:-1, 1:-1] &= inner[:-2, 1:-1] & inner[2:, 1:-1] & inner[1:-1, :-2] & inner[1:-1, 2:]
     d2_truth = np.abs(exact[:, 2:] - 2 * exact[:, 1:-1] + exact[:, :-2])[inner[:, 1:-1]]
     curvature = float(np.percentile(d2_truth, 99))
-    from shadelab.tessellation import projected_radius_px
+    from shadelab.maths.tessellation import projected_radius_px
     R = projected_radius_px(base)
     measured, predicted, worst, pics = [], [], {}, {}
     for t in tess:
@@ -155,7 +155,7 @@ def phong_vs_blinn(ctx: Context) -> Result:
 def _lit_from(s, gamma_deg: float):
     """s with a directional light at gamma degrees from the view direction (eye space, in the
     plane of the eye's y and z), given in world coordinates as glLightfv takes it."""
-    from shadelab import glmath
+    from shadelab.maths import glmath
     g = math.radians(gamma_deg)
     eye_dir = np.array([0.0, math.sin(g), math.cos(g)])
     view = glmath.look_at(s.eye, s.center, s.up).astype(np.float64)

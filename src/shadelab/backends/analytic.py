@@ -2,7 +2,7 @@
 
 No tessellation and no rasteriser: the sphere is the sphere |P| = r and the floor is the plane
 y = floor_height, both intersected exactly at each pixel centre; the normal is the exact one
-(P / r on the sphere, +y on the floor); the lighting equation (5.1-5.2, shadelab.lighting, the
+(P / r on the sphere, +y on the floor); the lighting equation (5.1-5.2, shadelab.maths.lighting, the
 float64 twin of glsl/chunks/basic_lighting.glsl) is evaluated at every hit, which is what
 Phong shading (5.4) approximates and Gouraud shading (5.3) approximates less well.
 
@@ -27,7 +27,7 @@ import numpy as np
 from shadelab.backends import Image, refuse_fragment_state
 from shadelab.errors import UsageError
 from shadelab.frame import Draw, Floor, Frame, PolygonMesh, Shadow, Sphere
-from shadelab.lighting import light0_color, normalize
+from shadelab.maths.lighting import light0_color, normalize
 
 CHUNK = 1 << 18   # pixels cast at once: bounds memory at 2048x2048 and above
 

@@ -25,9 +25,9 @@ import numpy as np
 
 from shadelab import shaders
 from shadelab.backends import Image
-from shadelab.contexts import GLCalls, create_moderngl_context
+from shadelab.backends.contexts import GLCalls, create_moderngl_context
 from shadelab.frame import Draw, Frame, beyond_one_clip_plane
-from shadelab.geometry import Mesh
+from shadelab.maths.geometry import Mesh
 from shadelab.scene import SPECULAR_MODELS
 
 # GL enums moderngl does not name (glcorearb.h)

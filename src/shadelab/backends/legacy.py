@@ -40,7 +40,7 @@ from shadelab.frame import Draw, Floor, Frame, PolygonMesh, Shadow, Sphere
 if TYPE_CHECKING:
     from OpenGL.GLU.quadrics import GLUQuadric
 
-    from shadelab.geometry import Mesh
+    from shadelab.maths.geometry import Mesh
 
 _platform_bound: str | None = None
 
@@ -68,7 +68,7 @@ class LegacyBackend:
         except ImportError as e:
             raise UsageError(f"the legacy backend needs PyOpenGL and GLU ({e}): pip install PyOpenGL; "
                              "apt-get install libglu1-mesa") from None
-        from shadelab.contexts import CompatEGL, CompatOSMesa
+        from shadelab.backends.contexts import CompatEGL, CompatOSMesa
         self.platform = platform
         self.context = CompatEGL() if platform == "egl" else CompatOSMesa()
         self.targets: dict = {}

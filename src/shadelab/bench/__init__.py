@@ -22,10 +22,10 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from shadelab import files
 from shadelab.bench import charts, headline, sensitivity, sweep
 from shadelab.bench.sweep import BACKENDS, SCENES
 from shadelab.errors import UsageError
+from shadelab.output import files
 
 if TYPE_CHECKING:
     import argparse
@@ -97,13 +97,12 @@ def _sizes(text: str) -> tuple:
 
 
 def _references(text: str) -> tuple:
-    from shadelab.references import reference_requests
+    from shadelab.qa.references import reference_requests
     return _names("--references", tuple(r["name"] for r in reference_requests()))(text)
 
 
 def run_sensitivity(args: argparse.Namespace, out: Path) -> int:
-    from shadelab import references
-
+    from shadelab.qa import references
     names = [r["name"] for r in references.reference_requests()
              if r["scene"] in args.scenes and (args.references is None or r["name"] in args.references)]
     if not names:

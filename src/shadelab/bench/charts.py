@@ -6,8 +6,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from shadelab import files
 from shadelab.bench.sweep import read_csv
+from shadelab.output import files
 
 COLORS = {"gl": "tab:blue", "numpy": "tab:green", "legacy": "tab:orange", "pyrender": "tab:purple",
           "analytic": "black"}

@@ -229,10 +229,10 @@ def sweep_against_bare() -> tuple:
     512x512 on the gl backend, in this process."""
     from dataclasses import replace
 
-    from shadelab import animate
     from shadelab.backends import get_backend
+    from shadelab.flags import parse_sweep
     from shadelab.frame import build_frame
-    from shadelab.request import parse_sweep
+    from shadelab.output import animate
     from shadelab.scene import load_scene
 
     backend = get_backend("gl", "egl")
@@ -260,9 +260,9 @@ def sweep_parts() -> dict:
     Their sum against the render is the sweep/bare a single free core allows."""
     from dataclasses import replace
 
-    from shadelab import animate, files
     from shadelab.backends import get_backend
     from shadelab.frame import build_frame
+    from shadelab.output import animate, files
     from shadelab.scene import load_scene
 
     backend = get_backend("gl", "egl")

@@ -29,7 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from shadelab import references as REF
+from shadelab.qa import references as REF
 
 MUTATIONS = ("light", "shininess", "colour", "block")
 LADDERS = {

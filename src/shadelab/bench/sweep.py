@@ -10,7 +10,7 @@ Each row is measured in this one warm process: the backend's context and buffers
 the frame is built once, one untimed render gives the image, then at least MIN_FRAMES timed
 renders give the median ms/frame. The image is compared with the analytic image of the same
 scene and size: mean and max absolute error on 0..255 (RGB), NVIDIA FLIP's mean (OpenImageIO
-FLIP_diff, through shadelab.compare), the share within 2/255, and the silhouette pixels that
+FLIP_diff, through shadelab.qa.compare), the share within 2/255, and the silhouette pixels that
 differ (covered in one image and not the other: a pixel is covered when it is not the clear
 colour, so the shadow's outline counts too).
 """
@@ -30,8 +30,8 @@ from typing import TYPE_CHECKING, Any, TextIO
 
 import numpy as np
 
-from shadelab import files
 from shadelab.errors import UsageError
+from shadelab.output import files
 
 if TYPE_CHECKING:
     from shadelab.frame import Frame
@@ -97,7 +97,7 @@ def plan(quick: bool, scenes: tuple[str, ...] = SCENES, backends: tuple[str, ...
 # ------------------------------------------------------------------------- measuring
 
 def scene_for_row(row: Row) -> Scene:
-    from shadelab import tessellation
+    from shadelab.maths import tessellation
     from shadelab.scene import load_scene, with_overrides
 
     shading = row.shading if row.shading in SHADINGS else "phong"
@@ -126,7 +126,7 @@ def time_frames(backend: Any, frame: Frame) -> tuple[object, list]:
 
 def errors(truth: np.ndarray, test: np.ndarray, clear: tuple) -> dict:
     """Error figures of a uint8 RGB image against the analytic one."""
-    from shadelab.compare import buf_from_array, flip_map
+    from shadelab.qa.compare import buf_from_array, flip_map
 
     d = np.abs(truth.astype(np.int16) - test.astype(np.int16))
     F = flip_map(buf_from_array(truth), buf_from_array(test))

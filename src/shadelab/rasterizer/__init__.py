@@ -52,9 +52,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from shadelab import glmath
 from shadelab.frame import beyond_one_clip_plane
-from shadelab.lighting import light0_color, normalize
+from shadelab.maths import glmath
+from shadelab.maths.lighting import light0_color, normalize
 from shadelab.rasterizer import clipping
 from shadelab.scene import INTERPOLATIONS
 

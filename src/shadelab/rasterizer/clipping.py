@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from shadelab.glmath import CLIP_PLANES
+from shadelab.maths.glmath import CLIP_PLANES
 
 f32 = np.float32
 

@@ -113,8 +113,8 @@ def profile_difference(scene: Scene, platform: str = "egl", witness: bool = Fals
     differ, the largest difference in 1/255 steps, and the share within 1/255; with witness,
     each profile against real fixed-function GL (the legacy backend) too."""
     from shadelab.backends import get_backend
-    from shadelab.check import agreement
     from shadelab.frame import build_frame
+    from shadelab.qa.check import agreement
 
     frame = build_frame(scene)
     exact = get_backend("gl", platform).render(frame).to_uint8()[..., :3]
@@ -176,7 +176,7 @@ def profile_table(size: tuple[int, int] = (512, 512), out=None) -> list[dict]:
 # ------------------------------------------------------------------------ the command
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
-    from shadelab.request import add_render_flags
+    from shadelab.flags import add_render_flags
 
     s = sub.add_parser("shaders", help="print a GLSL program stage, a chunk, or the uniforms a scene sets")
     s.add_argument("program", nargs="?", choices=sorted(shaders.PROGRAMS), metavar="PROGRAM",
@@ -231,7 +231,7 @@ def run(args: argparse.Namespace) -> int:
     if not args.program:
         raise UsageError("shaders: name a PROGRAM (or --chunk NAME, or --list)")
     if args.uniforms:
-        from shadelab.request import scene_for
+        from shadelab.flags import scene_for
 
         args.scene = args.uniforms
         if args.shading is None and args.program in ("gouraud", "phong", "flat"):

@@ -17,8 +17,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from shadelab import lighting, shaders
-from shadelab.lighting import dot, normalize
+from shadelab import shaders
+from shadelab.maths import lighting
+from shadelab.maths.lighting import dot, normalize
 
 RTOL, ATOL = 2e-4, 2e-5     # float32 on the GPU against float64: far inside one 8-bit step
 SEED = 20261216             # the same samples every run
@@ -310,8 +311,8 @@ def _specular(kind: str) -> ExerciseSamples:
 # 5.2 the whole model: light0_color -------------------------------------------------------
 
 def _light(position, Ia=0.3, Id=0.7, Is=1.0, k=(1.0, 0.0, 0.0)):
-    from shadelab import glmath
     from shadelab.frame import Light
+    from shadelab.maths import glmath
 
     p = np.array(position, np.float32)
     v4 = lambda x: np.array((x, x, x, 1.0), np.float32)

@@ -205,8 +205,8 @@ def phong_shading_samples(overrides: dict, gl) -> Step:
     against the NumPy rasterizer, which lights every fragment with lighting.py."""
     from shadelab.backends import get_backend
     from shadelab.backends.gl import GLBackend
-    from shadelab.check import agreement
     from shadelab.frame import build_frame
+    from shadelab.qa.check import agreement
     from shadelab.scene import load_scene, with_overrides
 
     numpy_backend = get_backend("numpy", "egl")
@@ -256,8 +256,8 @@ def _same(a: dict) -> bool:
 def _reference(scene_name: str, overrides: dict) -> tuple[np.ndarray | None, str, str]:
     """(pixels, where they come from, name) of the reference for a request: the reference set's
     image when it holds that request, else None (the caller renders the exact profile)."""
-    from shadelab import references
-    from shadelab.check import read_rgb8
+    from shadelab.qa import references
+    from shadelab.qa.check import read_rgb8
 
     for r in references.reference_requests():
         ov = {k: tuple(v) if isinstance(v, list) else v for k, v in r["overrides"].items()}
@@ -269,10 +269,10 @@ def _reference(scene_name: str, overrides: dict) -> tuple[np.ndarray | None, str
 
 
 def render_step(ex: Exercise, gl, report_dir: Path) -> tuple[Step, list]:
-    from shadelab import compare as C
     from shadelab.backends import get_backend
     from shadelab.frame import build_frame
-    from shadelab.references import _cli_flags
+    from shadelab.qa import compare as C
+    from shadelab.qa.references import _cli_flags
     from shadelab.scene import load_scene, with_overrides
 
     rows, lines, ok = [], [], True
@@ -305,8 +305,8 @@ def render_step(ex: Exercise, gl, report_dir: Path) -> tuple[Step, list]:
 
 
 def check(name: str, folder: str | Path = DEFAULT_DIR, platform: str = "egl", out=None) -> int:
-    from shadelab import report
     from shadelab.backends.gl import GLBackend
+    from shadelab.qa import report
 
     out = out or sys.stdout
     ex = exercise(name)
@@ -361,8 +361,7 @@ def run(args: argparse.Namespace) -> int:
             print(f"{ex.name:16s} {ex.equation:6s} {ex.summary}")
         return 0
     if args.verb == "start":
-        from shadelab import files
-
+        from shadelab.output import files
         ex = exercise(args.name)
         path = Path(args.dir) / f"{ex.name}.glsl"
         if path.exists() and not args.force:

@@ -141,7 +141,7 @@ def source_files() -> dict[str, list[tuple[str, Path]]]:
     """Where each side's tags are looked for."""
     glsl = shaders.glsl_dir()
     glsl_files = sorted(p for p in glsl.rglob("*") if p.suffix in (".glsl", ".vert", ".frag"))
-    numpy_files = [SRC / "lighting.py", SRC / "rasterizer" / "__init__.py"]
+    numpy_files = [SRC / "maths" / "lighting.py", SRC / "rasterizer" / "__init__.py"]
     return {
         "GLSL": [(f"glsl/{p.relative_to(glsl).as_posix()}", p) for p in glsl_files],
         "NumPy": [(p.relative_to(SRC).as_posix(), p) for p in numpy_files],
@@ -296,8 +296,7 @@ def run_explain(args: argparse.Namespace) -> int:
 
 
 def run_docs(args: argparse.Namespace) -> int:
-    from shadelab import files
-
+    from shadelab.output import files
     out = Path(args.output)
     if out.exists() and not out.is_dir():
         raise UsageError(f"{out} exists and is not a folder")

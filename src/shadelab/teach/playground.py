@@ -54,7 +54,7 @@ def glsl_files() -> dict[str, str]:
 
 
 def page_data() -> dict:
-    from shadelab import geometry
+    from shadelab.maths import geometry
     from shadelab.scene import BUILTIN, load_scene
 
     return {
@@ -85,8 +85,7 @@ def build_html() -> str:
 
 
 def write(path: str | Path) -> Path:
-    from shadelab import files
-
+    from shadelab.output import files
     path = Path(path)
     files.write_text(path, build_html())
     return path
@@ -128,8 +127,8 @@ def canvas_pixels(page_url: str, scene: Scene, browser, profile: str = "plain") 
 
 def agreement_with_render(page_url: str, scene: Scene, browser, profile: str = "plain") -> dict:
     from shadelab.backends import get_backend
-    from shadelab.check import agreement
     from shadelab.frame import build_frame
+    from shadelab.qa.check import agreement
 
     shot, console = canvas_pixels(page_url, scene, browser, profile)
     render = get_backend("gl", "egl").render(build_frame(scene)).to_uint8()[..., :3]
@@ -153,7 +152,7 @@ DRIFT_REQUESTS = tuple(
 
 
 def measure(size: tuple[int, int] = (512, 512), profiles: tuple[str, ...] = ("plain", "exact"), out=None) -> dict:
-    from shadelab.references import _cli_flags
+    from shadelab.qa.references import _cli_flags
     from shadelab.scene import load_scene, with_overrides
     from shadelab.teach.browser import Browser
 
@@ -186,8 +185,7 @@ def measure(size: tuple[int, int] = (512, 512), profiles: tuple[str, ...] = ("pl
 
 def record(result: dict) -> None:
     """Write the figures under their own top-level key of the references' manifest."""
-    from shadelab import references
-
+    from shadelab.qa import references
     manifest = references.load_manifest()
     manifest[MANIFEST_KEY] = result
     references.save_manifest(manifest)

@@ -82,7 +82,7 @@ def parse_depth_bits(text: str) -> int:
 
 
 def parse_tessellation(text: str) -> str | tuple[int, int]:
-    if text == "auto":   # chosen from the picture (shadelab.tessellation), once the scene is known
+    if text == "auto":   # chosen from the picture (shadelab.maths.tessellation), once the scene is known
         return "auto"
     m = re.fullmatch(r"(\d+)(?:x(\d+))?", text)
     if not m:
@@ -247,7 +247,7 @@ def scene_for(args: argparse.Namespace, announce: bool = True) -> Scene:
     if budget is not None and not auto:
         raise UsageError("--error-budget applies to --tessellation auto only")
     if auto:   # prints `tessellation SxT (marker SxT, floor NxN)` on stdout
-        from shadelab import tessellation
+        from shadelab.maths import tessellation
         share = tessellation.BUDGET if budget is None else budget / 100.0
         scene = tessellation.apply(scene, quiet=not announce, budget=share)
     scene = with_mesh_flags(scene, args)

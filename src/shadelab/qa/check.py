@@ -73,7 +73,7 @@ def check(scene: Scene, backends: tuple[str, ...] = ("gl", "legacy"), platform: 
 # ------------------------------------------------------------------------ the command
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
-    from shadelab.request import add_render_flags, parse_number
+    from shadelab.flags import add_render_flags, parse_number
 
     c = sub.add_parser("check", help="render one request with two backends and print how well they agree")
     c.add_argument("scene", help="sphere, shadow, specular, or path/to/scene.toml")
@@ -97,7 +97,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from shadelab.backends import BACKENDS
-    from shadelab.request import scene_for
+    from shadelab.flags import scene_for
 
     names = tuple(b.strip() for b in args.backends.split(","))
     wanted = "one or more" if args.against else "two"
@@ -142,7 +142,7 @@ def read_rgb8(path: str) -> np.ndarray:
     """An 8-bit image file's RGB, (H, W, 3) uint8, top row first."""
     import OpenImageIO as oiio
 
-    from shadelab.compare import open_image
+    from shadelab.qa.compare import open_image
 
     buf = open_image(path)
     if buf.spec().format != oiio.UINT8 or buf.spec().nchannels < 3:

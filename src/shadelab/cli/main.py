@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING
 
 from shadelab import __version__
 from shadelab.errors import Terminated, UsageError
-from shadelab.request import add_render_flags, parse_count, parse_sweep, scene_for
+from shadelab.flags import add_render_flags, parse_count, parse_sweep, scene_for
 
 if TYPE_CHECKING:
     from shadelab.scene import Scene
@@ -65,13 +65,13 @@ def build_parser(command: str | None = None) -> Parser:
 
 def cmd_render(args: argparse.Namespace) -> int:
     from shadelab.backends import get_backend
-    from shadelab.files import AtomicOutput
     from shadelab.frame import build_frame
+    from shadelab.output.files import AtomicOutput
 
     scene = scene_for(args)
     warned = warn(scene)
-    if args.sweep_angle:   # the chapter's rotating angulo, one frame per angle (shadelab.animate)
-        from shadelab.animate import run_sweep
+    if args.sweep_angle:   # the chapter's rotating angulo, one frame per angle (shadelab.output.animate)
+        from shadelab.output.animate import run_sweep
         status = run_sweep(args, scene)
         return 3 if status == 0 and warned and args.strict else status
     out = AtomicOutput(args.output or f"{scene.name}.png")   # fails now if unwritable
@@ -98,7 +98,7 @@ def cmd_render(args: argparse.Namespace) -> int:
 
 def warn(scene: Scene) -> bool:
     """Print one `shadelab: warning:` line per known failure mode the request falls into."""
-    from shadelab.stability import findings
+    from shadelab.cli.warnings import findings
 
     found = findings(scene)
     for f in found:
@@ -120,8 +120,8 @@ def cmd_scenes(args: argparse.Namespace) -> int:
 # Further commands live in their own modules: each has add_parser(subparsers), which names
 # the command, and sets run(args) -> exit status.
 COMMAND_MODULES = [
-    "shadelab.check",      # shadelab check: two backends, one request, agreement figures
-    "shadelab.compare",    # shadelab compare: two image files, OIIO metrics and FLIP
+    "shadelab.qa.check",      # shadelab check: two backends, one request, agreement figures
+    "shadelab.qa.compare",    # shadelab compare: two image files, OIIO metrics and FLIP
     "shadelab.bench",      # shadelab bench / chart: speed against accuracy
     "shadelab.atlas",      # shadelab atlas: where the chapter's methods fail, and the fixes
     "shadelab.teach.dialects",    # shadelab shaders: a program stage, a chunk, a scene's uniforms
@@ -130,7 +130,7 @@ COMMAND_MODULES = [
     "shadelab.teach.playground",  # shadelab playground: one self-contained WebGL2 page
 ]
 # the command words each module's add_parser names (tests/test_cli.py holds the two together)
-COMMANDS = {"check": "shadelab.check", "compare": "shadelab.compare", "bench": "shadelab.bench",
+COMMANDS = {"check": "shadelab.qa.check", "compare": "shadelab.qa.compare", "bench": "shadelab.bench",
             "chart": "shadelab.bench", "atlas": "shadelab.atlas", "shaders": "shadelab.teach.dialects",
             "exercise": "shadelab.teach.exercises", "explain": "shadelab.teach.explain",
             "docs": "shadelab.teach.explain", "playground": "shadelab.teach.playground"}
@@ -179,7 +179,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     except (KeyboardInterrupt, Terminated) as e:
         signum = getattr(e, "signum", signal.SIGINT)
-        files = sys.modules.get("shadelab.files")
+        files = sys.modules.get("shadelab.output.files")
         if files is not None:            # what a writer thread still had
             files.remove_live_temporaries()
         print(f"{PROG}: interrupted by {signal.Signals(signum).name}", file=sys.stderr)

@@ -99,7 +99,7 @@ def off_floor(s: Scene) -> str | None:
 def shadow_reach(s: Scene) -> float | None:
     """The largest |x| or |z| of the sphere's shadow on the plane (in the rotated model frame,
     where the chapter's shadow pass projects), or None when there is none."""
-    from shadelab import geometry
+    from shadelab.maths import geometry
     L = np.asarray(s.light_position, float)
     M = geometry.shadow_matrix(s.shadow_plane, L).astype(float)
     t, p = np.meshgrid(np.linspace(0, 2 * np.pi, 48), np.linspace(0, np.pi, 25))
@@ -175,7 +175,7 @@ def near_plane_resolution(s: Scene) -> str | None:
 @detector("outline-tessellation")
 def outline(s: Scene) -> str | None:
     """An outline coarser than a pixel for the asked size."""
-    from shadelab.tessellation import outline_sagitta_px, projected_radius_px
+    from shadelab.maths.tessellation import outline_sagitta_px, projected_radius_px
     R = projected_radius_px(s)
     if not math.isfinite(R):
         return None
@@ -195,7 +195,7 @@ def gouraud_highlight(s: Scene) -> str | None:
     Ks, n = s.effective_specular
     if not s.lighting or s.shading == "phong" or n <= 0 or max(Ks[:3]) <= 0:
         return None
-    from shadelab.tessellation import BUDGET, diagonal_angle, shading_error_pixels
+    from shadelab.maths.tessellation import BUDGET, diagonal_angle, shading_error_pixels
     if s.mesh_path:
         return None
     alpha = diagonal_angle(s.slices, s.stacks) / 2
@@ -227,7 +227,7 @@ def dark_side(s: Scene) -> str | None:
     Ks, n = s.effective_specular
     if not s.lighting or n <= 0 or max(Ks[:3]) <= 0:
         return None
-    from shadelab import glmath
+    from shadelab.maths import glmath
     view = glmath.look_at(s.eye, s.center, s.up).astype(float)
     L = np.asarray(s.light_position[:3], float)
     if s.light_position[3] != 0:

@@ -102,7 +102,7 @@ def _discard(tmp: Path) -> None:
 
 
 def remove_live_temporaries() -> None:
-    """Remove every temporary this process still has (on SIGINT and SIGTERM: shadelab.cli)."""
+    """Remove every temporary this process still has (on SIGINT and SIGTERM: shadelab.cli.main)."""
     for name in list(_live):
         with contextlib.suppress(OSError):
             _discard(Path(name))

@@ -1,6 +1,6 @@
 """Comparing images: OpenImageIO's ImageBufAlgo.compare judged by idiff's rule, NVIDIA FLIP
 (OpenImageIO's FLIP_diff) as a perceptual figure, diff maps. The reference set that the image
-tests compare against lives in shadelab.references.
+tests compare against lives in shadelab.qa.references.
 
     shadelab compare A B [--fail T] [--failpercent P] [--hardfail H] [--warn T] [--diff OUT]
                          [--flip] [--json] [--edges PX [--edge-contrast C] [--edge-failpercent Q]]
@@ -369,8 +369,8 @@ def flip_pixels(A: oiio.ImageBuf, B: oiio.ImageBuf) -> np.ndarray:
 
 
 def write_pixels(path: Path | str, pixels: np.ndarray) -> None:
-    """An (H, W, 3) image through shadelab.files' atomic writer (8-bit for .png)."""
-    from shadelab.files import AtomicOutput
+    """An (H, W, 3) image through shadelab.output.files' atomic writer (8-bit for .png)."""
+    from shadelab.output.files import AtomicOutput
 
     AtomicOutput(str(path)).commit(pixels)
 
@@ -383,7 +383,7 @@ def flip_path(diff_path: Path | str) -> Path:
 # -------------------------------------------------------------------------- the command
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
-    from shadelab.request import parse_number
+    from shadelab.flags import parse_number
 
     c = subparsers.add_parser(
         "compare", help="compare two images (OpenImageIO metrics, idiff's rule, NVIDIA FLIP)",
@@ -427,7 +427,7 @@ def _pixels(flag: str, hi: int):
 
 
 def run(args: argparse.Namespace) -> int:
-    from shadelab.files import AtomicOutput
+    from shadelab.output.files import AtomicOutput
 
     th = Thresholds(fail=args.fail, failpercent=args.failpercent, hardfail=args.hardfail, warn=args.warn,
                     edges=args.edges, edge_contrast=args.edge_contrast, edge_failpercent=args.edge_failpercent)

@@ -18,7 +18,7 @@ Two errors decide, both measured in what the image shows (pixels and 1/255 steps
    needs vertices close enough that the lighting between them is nearly linear: the highlight
    and the terminator where N.L crosses 0 (5.1.1) demand many, and where they fall depends on
    the light direction and the viewer. The error is estimated, not rendered: for a candidate
-   grid, the lighting equation (shadelab.lighting) is evaluated at each quad's corners, edge
+   grid, the lighting equation (shadelab.maths.lighting) is evaluated at each quad's corners, edge
    midpoints and centre as the shading would show it and as the truth has it, each sample
    standing for its share of the quad's pixels (area, cosine towards the eye, distance). The
    grid is fine enough when the pixels over 2/255 are at most the error budget (default 0.5% of
@@ -39,7 +39,7 @@ import math
 
 import numpy as np
 
-from shadelab import lighting
+from shadelab.maths import lighting
 from shadelab.scene import Scene
 
 TOLERANCE = 2.0          # 1/255 steps a pixel may be off
@@ -231,7 +231,7 @@ def choose(s: Scene, budget: float = BUDGET) -> dict:
 
 
 def build_view(s: Scene) -> np.ndarray:
-    from shadelab import glmath
+    from shadelab.maths import glmath
     return glmath.look_at(s.eye, s.center, s.up).astype(float)
 
 

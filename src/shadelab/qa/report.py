@@ -74,7 +74,7 @@ def _page(title: str, body: str) -> str:
 
 
 def _write(path: Path, text: str) -> None:
-    from shadelab.files import write_text
+    from shadelab.output.files import write_text
     write_text(path, text)
 
 
@@ -180,9 +180,9 @@ def write_backends_page(requests: list, outdir: Path | str,
     Returns {"path", "cells": {(request, backend): figures, or {"note": why not}}}: a backend that
     refuses a request (legacy has no Phong shading) says so in its cell. judge: {request name:
     compare.Thresholds}: each cell also says whether it passes those against the first backend."""
-    from shadelab import compare as C
-    from shadelab import references
     from shadelab.errors import UsageError
+    from shadelab.qa import compare as C
+    from shadelab.qa import references
 
     outdir = Path(outdir)
     imgdir = outdir / "backends"

@@ -6,11 +6,11 @@ for two modes:
 - exact: this stack (the references' renderer and Mesa version): every pixel judged, the
   thresholds from the drift of the roads that must give this stack's picture (repeats, a fresh
   process, OSMesa, the fixed-function witness, llvmpipe on one thread);
-- portable: another rasterizer: the pixels at edges judged apart (shadelab.compare, --edges),
+- portable: another rasterizer: the pixels at edges judged apart (shadelab.qa.compare, --edges),
   the thresholds from the drift of every source, other rasterizers included (llvmpipe with
   128-bit vectors, softpipe; NVIDIA EGL where its vendor library is installed).
 
-    python -m shadelab.references [--measure] [--dry-run] [NAME ...]    (scripts/update-references)
+    python -m shadelab.qa.references [--measure] [--dry-run] [NAME ...]    (scripts/update-references)
 
 rewrites only the references that are missing or fail against a fresh render and says, for
 each, what changed and by how much; --measure measures the drift again and derives the
@@ -38,14 +38,14 @@ from typing import TYPE_CHECKING, TextIO
 
 import numpy as np
 
-from shadelab import compare as C
-from shadelab import files
 from shadelab.errors import UsageError
+from shadelab.output import files
+from shadelab.qa import compare as C
 
 if TYPE_CHECKING:
     from shadelab.scene import Scene
 
-ROOT = Path(__file__).resolve().parent.parent.parent
+ROOT = Path(__file__).resolve().parents[3]
 MANIFEST = "manifest.json"
 STEP = 1.0 / 255.0
 EXACT, PORTABLE = "exact", "portable"
@@ -248,7 +248,7 @@ RULE_EXACT = ("fail = (largest per-pixel drift measured on this stack, in 1/255 
               "over fail in any measured drift; hardfail = fail; warn = half a step: every pixel that moved "
               "at all is counted as a warning. FLIP is reported, not judged. This stack: the sources whose "
               "renderer and Mesa version are the references'.")
-RULE_PORTABLE = (f"edges = {EDGE_PX} px (shadelab.compare --edges): a pixel whose 3x3 neighbourhood, in either "
+RULE_PORTABLE = (f"edges = {EDGE_PX} px (shadelab.qa.compare --edges): a pixel whose 3x3 neighbourhood, in either "
                  "image, spans more than edge_contrast is at an edge; it may differ but must lie inside the "
                  "other image's neighbourhood (+ fail); edge_contrast = min(32/255 (0.125), (r - 0.5)/255), r "
                  "the smallest neighbourhood range at any pixel of this reference that drifted more than one "
@@ -290,7 +290,7 @@ def render_with_driver(requests: list[dict], variables: dict, tmp: str) -> tuple
 
     d = tempfile.mkdtemp(dir=tmp)
     env = {k: v for k, v in os.environ.items() if k not in DRIVER_VARIABLES} | variables
-    code = "import sys; from shadelab.references import render_all_into; render_all_into(sys.argv[1], sys.argv[2:])"
+    code = "import sys; from shadelab.qa.references import render_all_into; render_all_into(sys.argv[1], sys.argv[2:])"
     r = subprocess.run([sys.executable, "-c", code, d, *(q["name"] for q in requests)], env=env,
                        capture_output=True, text=True)
     if r.returncode != 0:

@@ -29,8 +29,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from shadelab import files
 from shadelab.errors import UsageError
+from shadelab.output import files
 
 if TYPE_CHECKING:
     import argparse
@@ -90,7 +90,7 @@ FAST_PNG = {"png:compressionLevel": 3, "png:filter": 16}     # 16: PNG_FILTER_SU
 
 
 def write_rgb8(path: str, rgb: np.ndarray) -> None:
-    """An 8-bit frame through shadelab.files' atomic writer."""
+    """An 8-bit frame through shadelab.output.files' atomic writer."""
     files.AtomicOutput(path).commit(rgb, FAST_PNG if path.lower().endswith(".png") else None)
 
 
