@@ -8,11 +8,12 @@ import numpy as np
 import pytest
 
 from shadelab.qa import compare as C
+from shadelab.qa import manifest as MF
 from shadelab.qa import references as REF
 
 from conftest import read_png, run_cli
 
-MANIFEST = REF.load_manifest()
+MANIFEST = MF.load_manifest()
 
 
 @pytest.fixture(scope="module")
@@ -28,7 +29,7 @@ def pair(tmp_path_factory):
     assert r.returncode == 0, r.stderr
     small = d / "small.png"
     assert run_cli("render", "sphere", "--size", "256x256", "-o", small).returncode == 0
-    th = REF.thresholds_of(MANIFEST["images"][name], "exact")
+    th = MF.thresholds_of(MANIFEST["images"][name], "exact")
     flags = ["--fail", th["fail"], "--failpercent", th["failpercent"], "--hardfail", th["hardfail"],
              "--warn", th["warn"]]
     return {"dir": d, "ref": ref, "moved": moved, "small": small, "flags": flags}
@@ -124,7 +125,7 @@ def test_compare_flip_is_zero_for_the_same_pixels_from_file_and_array():
     """FLIP_diff converts each input from its tagged colour space: a PNG read from disk and the
     same bytes from a render must still compare as identical."""
     import OpenImageIO as oiio
-    ref = C.open_image(REF.reference_dir() / "sphere-gouraud.png")
+    ref = C.open_image(MF.reference_dir() / "sphere-gouraud.png")
     same = C.buf_from_array(np.asarray(ref.get_pixels(oiio.UINT8)))
     c = C.compare_bufs(ref, same, C.Thresholds())
     assert c.passed and c.flip_mean == 0 and c.flip_max == 0

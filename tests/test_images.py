@@ -30,6 +30,7 @@ import numpy as np
 import pytest
 
 from shadelab.qa import compare as C
+from shadelab.qa import manifest as MF
 from shadelab.qa import references as REF
 from shadelab.qa import report as R
 
@@ -37,10 +38,10 @@ from conftest import ROOT, invert_block, read_png, request_of, run_cli
 
 pytestmark = pytest.mark.image
 
-REFDIR = REF.reference_dir()
+REFDIR = MF.reference_dir()
 OUT = Path(os.environ.get("SHADELAB_TEST_OUTPUT") or ROOT / "test-output")
 NESTED = os.environ.get("SHADELAB_IMAGE_NESTED") == "1"   # inside the done-when test's own run
-MANIFEST = REF.load_manifest(REFDIR)
+MANIFEST = MF.load_manifest(REFDIR)
 NAMES = sorted(MANIFEST["images"])
 SPHERE_SCENE = [n for n in NAMES if MANIFEST["images"][n]["request"]["scene"] == "sphere"]
 _rows: list = []        # report rows of this session's image tests
@@ -48,15 +49,15 @@ IMAGE_MODE: dict = {}   # {"mode", "why"} once a test asked; tests/conftest.py p
 
 
 def mode() -> str:
-    """exact or portable, for this run (REF.image_mode), decided once."""
+    """exact or portable, for this run (MF.image_mode), decided once."""
     if not IMAGE_MODE:
-        IMAGE_MODE["mode"], IMAGE_MODE["why"] = REF.image_mode(MANIFEST)
+        IMAGE_MODE["mode"], IMAGE_MODE["why"] = MF.image_mode(MANIFEST)
     return IMAGE_MODE["mode"]
 
 
 def compare(name: str, new, flip: bool = True):
     """The reference `name` against a fresh render, judged in this run's mode."""
-    return REF.compare_with_reference_entry(MANIFEST["images"][name], new, REFDIR, flip=flip, name=name, mode=mode())
+    return MF.compare_with_reference_entry(MANIFEST["images"][name], new, REFDIR, flip=flip, name=name, mode=mode())
 
 
 def is_lit(name: str) -> bool:
@@ -176,13 +177,13 @@ def test_image_manifest_covers_every_request_and_records_where_it_was_made():
         e = MANIFEST["images"][name]
         assert e["request"]["scene"] == requests[name]["scene"]
         assert e["request"]["overrides"] == json.loads(json.dumps(requests[name]["overrides"]))
-        assert e["request"]["backend"] == "gl" and e["samples"] == REF.gl_samples()   # as rendered now
+        assert e["request"]["backend"] == "gl" and e["samples"] == MF.gl_samples()   # as rendered now
         assert "llvmpipe" in e["renderer"] and re.fullmatch(r"\d+\.\d+\.\d+.*", e["mesa_version"])
         assert e["cpu_vendor"] and re.fullmatch(r"\d{4}-\d\d-\d\dT\d\d:\d\d:\d\dZ", e["date"])
-        assert set(e["thresholds"]) == set(REF.MODES)
-        for m in REF.MODES:
-            assert set(REF.thresholds_of(e, m)) >= {"fail", "failpercent", "hardfail", "warn"}
-        assert {"edges", "edge_contrast", "edge_failpercent"} <= set(REF.thresholds_of(e, REF.PORTABLE))
+        assert set(e["thresholds"]) == set(MF.MODES)
+        for m in MF.MODES:
+            assert set(MF.thresholds_of(e, m)) >= {"fail", "failpercent", "hardfail", "warn"}
+        assert {"edges", "edge_contrast", "edge_failpercent"} <= set(MF.thresholds_of(e, REF.PORTABLE))
         px = read_png(REFDIR / e["file"])
         assert px.shape == (e["request"]["size"][1], e["request"]["size"][0], 3)   # RGB, no alpha
 
@@ -225,11 +226,11 @@ def test_image_thresholds_follow_the_measured_drift():
     off = max(max(r["edges"]["off_edges"]["max_steps"], r["edges"]["outside_max_steps"]) for r in measured)
     assert off == portable["max_steps_off_edges"]
     for n in NAMES:
-        th = REF.thresholds_of(MANIFEST["images"][n], "exact")
+        th = MF.thresholds_of(MANIFEST["images"][n], "exact")
         assert th["fail"] == pytest.approx((largest + 0.5) / 255)
         # the share allowed over fail is the largest share any measured drift put over it
         assert th["failpercent"] == pytest.approx(100 * max(REF.share_over(r, th["fail"]) for r in on_stack))
-        p = REF.thresholds_of(MANIFEST["images"][n], "portable")
+        p = MF.thresholds_of(MANIFEST["images"][n], "portable")
         assert p["fail"] == p["hardfail"] == pytest.approx((off + 0.5) / 255) and p["edges"] == 1
         # every pixel that drifted more than a step, in any source, lies at an edge
         r_min = min((r["range_min_over_1_step"] for r in rows[n] if r["range_min_over_1_step"] is not None),
@@ -252,7 +253,7 @@ def test_image_manifest_command_reproduces_the_reference(tmp_path):
         argv = e["command"].split()[1:-1] + [tmp_path / f"{name}.png"]
         r = run_cli(*argv)
         assert r.returncode == 0, r.stderr
-        th = REF.thresholds_of(e, mode())
+        th = MF.thresholds_of(e, mode())
         flags = ["--fail", th["fail"], "--failpercent", th["failpercent"], "--hardfail", th["hardfail"],
                  "--warn", th["warn"]]
         if "edges" in th:
@@ -270,9 +271,9 @@ def run_image_suite(refdir: Path, outdir: Path, forced_mode: str | None = None) 
     env = dict(os.environ, SHADELAB_REFERENCE_DIR=str(refdir), SHADELAB_TEST_OUTPUT=str(outdir),
                SHADELAB_IMAGE_NESTED="1")
     env.pop("PYOPENGL_PLATFORM", None)
-    env.pop(REF.MODE_ENV, None)
+    env.pop(MF.MODE_ENV, None)
     if forced_mode:
-        env[REF.MODE_ENV] = forced_mode
+        env[MF.MODE_ENV] = forced_mode
     return subprocess.run([str(ROOT / "scripts" / "test"), "-q", "-rf", "-p", "no:cacheprovider", "-k", "image"],
                           capture_output=True, text=True, cwd=ROOT, env=env, timeout=900)
 
@@ -283,7 +284,7 @@ def inverted_run(request, tmp_path_factory):
     if NESTED:
         pytest.skip("this is the nested run the done-when test starts")
     forced = None if request.param == "own" else request.param
-    if forced and os.environ.get(REF.MODE_ENV, mode()) == forced:
+    if forced and os.environ.get(MF.MODE_ENV, mode()) == forced:
         pytest.skip(f"this run is itself in {forced} mode: the own-mode run is that run")
     tmp = tmp_path_factory.mktemp("inverted")
     refs = tmp / "reference_images"
@@ -298,7 +299,7 @@ def inverted_run(request, tmp_path_factory):
                        REF.render_request(request_of(MANIFEST, n), light_position=tuple(P)))
     r = run_image_suite(refs, tmp / "test-output", forced)
     return {"result": r, "out": tmp / "test-output", "blocks": blocks, "moved": moved,
-            "mode": forced or os.environ.get(REF.MODE_ENV) or mode(), "refs": refs}
+            "mode": forced or os.environ.get(MF.MODE_ENV) or mode(), "refs": refs}
 
 
 def test_image_inverted_block_or_moved_light_fails_the_suite_and_shows_in_the_report(inverted_run):
@@ -345,7 +346,7 @@ def test_image_inverted_block_or_moved_light_fails_the_suite_and_shows_in_the_re
         if mode() == REF.EXACT:
             assert not diff[~block].any()
         else:
-            th = C.Thresholds.from_dict(REF.thresholds_of(MANIFEST["images"][name], REF.PORTABLE))
+            th = C.Thresholds.from_dict(MF.thresholds_of(MANIFEST["images"][name], REF.PORTABLE))
             new = C.open_image(out / "images" / f"{name}.new.png")
             _, _, zone = C.edge_groups(C.open_image(REFDIR / f"{name}.png"), new, th)
             assert not (diff[~block & ~zone] > 16).any()      # off edges: at most the step of drift allowed
@@ -362,7 +363,7 @@ def test_image_backends_page_compares_gl_legacy_and_numpy():
     if NESTED:
         pytest.skip("the nested run checks the reference comparisons; this page compares backends")
     requests = [request_of(MANIFEST, n) for n in NAMES]
-    judge = {n: C.Thresholds.from_dict(REF.thresholds_of(MANIFEST["images"][n], REF.PORTABLE)) for n in NAMES}
+    judge = {n: C.Thresholds.from_dict(MF.thresholds_of(MANIFEST["images"][n], REF.PORTABLE)) for n in NAMES}
     info = R.write_backends_page(requests, OUT, judge=judge)
     page = info["path"].read_text()
     largest = MANIFEST["drift"]["modes"]["exact"]["max_steps"]

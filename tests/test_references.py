@@ -1,4 +1,4 @@
-"""scripts/update-references (shadelab.qa.references): only failing or missing references are
+"""scripts/update-references (shadelab.qa.update): only failing or missing references are
 rewritten, and the thresholds follow the measured drift."""
 
 from __future__ import annotations
@@ -12,12 +12,13 @@ import subprocess
 import numpy as np
 
 from shadelab.qa import compare as C
+from shadelab.qa import manifest as MF
 from shadelab.qa import references as REF
 
 from conftest import ROOT, invert_block, read_png, request_of
 
-REFDIR = REF.reference_dir()
-MANIFEST = REF.load_manifest(REFDIR)
+REFDIR = MF.reference_dir()
+MANIFEST = MF.load_manifest(REFDIR)
 NAMES = sorted(MANIFEST["images"])
 
 
@@ -28,10 +29,10 @@ def test_update_references_rewrites_only_failing_or_missing(tmp_path):
     invert_block(refs / f"{broken}.png")
     (refs / f"{missing}.png").unlink()
     before = {p.name: (p.read_bytes(), p.stat().st_mtime_ns) for p in refs.glob("*.png")}
-    manifest_before = json.loads((refs / REF.MANIFEST).read_text())
+    manifest_before = json.loads((refs / MF.MANIFEST).read_text())
     # a top-level key another tool keeps there rides along untouched
     manifest_before["playground_drift"] = {"kept": [1, 2, 3]}
-    (refs / REF.MANIFEST).write_text(json.dumps(manifest_before, indent=2))
+    (refs / MF.MANIFEST).write_text(json.dumps(manifest_before, indent=2))
     env = dict(os.environ, SHADELAB_REFERENCE_DIR=str(refs))
     env.pop("PYOPENGL_PLATFORM", None)
     script = [str(ROOT / "scripts" / "update-references")]
@@ -52,7 +53,7 @@ def test_update_references_rewrites_only_failing_or_missing(tmp_path):
             assert np.array_equal(read_png(p), REF.render_request(request_of(MANIFEST, p.stem)))   # a fresh render
         else:
             assert (p.read_bytes(), p.stat().st_mtime_ns) == before[p.name]    # never rewritten
-    after = json.loads((refs / REF.MANIFEST).read_text())
+    after = json.loads((refs / MF.MANIFEST).read_text())
     assert after["drift"] == manifest_before["drift"]
     assert after["playground_drift"] == {"kept": [1, 2, 3]}
     for n in NAMES:

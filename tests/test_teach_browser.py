@@ -191,8 +191,9 @@ def test_the_canvas_matches_shadelab_render(browser, page_url, profile):
 
 
 def test_the_recorded_drift_is_its_own_source_in_the_manifest():
+    from shadelab.qa import manifest as MF
     from shadelab.qa import references
-    manifest = references.load_manifest()
+    manifest = MF.load_manifest()
     drift = manifest.get(PG.MANIFEST_KEY)
     assert drift, "shadelab playground --measure records it"
     assert drift["source"].startswith("the playground") and drift["min_within2"] >= PG.BAR["within2"]

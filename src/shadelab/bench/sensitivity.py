@@ -29,6 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from shadelab.qa import manifest as MF
 from shadelab.qa import references as REF
 
 MUTATIONS = ("light", "shininess", "colour", "block")
@@ -106,7 +107,7 @@ def changed(t: Target, mutation: str, v: float) -> list[np.ndarray]:
 
 
 def caught(t: Target, mode: str, renders: list[np.ndarray]) -> bool:
-    return all(not REF.compare_with_reference_entry(t.entry, px, flip=False, name=t.name, mode=mode)[0].passed
+    return all(not MF.compare_with_reference_entry(t.entry, px, flip=False, name=t.name, mode=mode)[0].passed
                for px in renders)
 
 
@@ -127,7 +128,7 @@ def smallest_caught(t: Target, mode: str, mutation: str) -> float | None:
 
 
 def targets(names: list[str] | None = None) -> list[Target]:
-    manifest = REF.load_manifest()
+    manifest = MF.load_manifest()
     out = []
     for req in REF.reference_requests():
         if names and req["name"] not in names:
@@ -143,7 +144,7 @@ def measure_here(names: list[str] | None, modes: tuple[str, ...], stack: str = "
     rows = []
     for t in targets(names):
         for mode in modes:
-            base_ok = REF.compare_with_reference_entry(t.entry, t.base, flip=False, name=t.name, mode=mode)[0].passed
+            base_ok = MF.compare_with_reference_entry(t.entry, t.base, flip=False, name=t.name, mode=mode)[0].passed
             for m in MUTATIONS:
                 row = {"reference": t.name, "scene": t.request["scene"], "stack": stack, "renderer": renderer,
                        "mode": mode, "mutation": m, "unit": UNITS[m], "ladder_max": LADDERS[m][-1],
@@ -171,7 +172,7 @@ def measure_here(names: list[str] | None, modes: tuple[str, ...], stack: str = "
 def measure_elsewhere(stack: str, names: list[str] | None, modes: tuple[str, ...] = (REF.PORTABLE,)) -> list[dict]:
     """The rows of another stack's renders, measured in a process of its own."""
     env = {k: v for k, v in os.environ.items() if k not in REF.DRIVER_VARIABLES} | STACKS[stack]
-    env.pop(REF.MODE_ENV, None)
+    env.pop(MF.MODE_ENV, None)
     code = ("import json, sys; from shadelab.bench.sensitivity import measure_here; "
             "a = json.loads(sys.argv[1]); print(json.dumps(measure_here(a['names'], tuple(a['modes']), a['stack'])))")
     arg = json.dumps({"names": names, "modes": list(modes), "stack": stack})

@@ -10,7 +10,7 @@ for two modes:
   the thresholds from the drift of every source, other rasterizers included (llvmpipe with
   128-bit vectors, softpipe; NVIDIA EGL where its vendor library is installed).
 
-    python -m shadelab.qa.references [--measure] [--dry-run] [NAME ...]    (scripts/update-references)
+    python -m shadelab.qa.update [--measure] [--dry-run] [NAME ...]    (scripts/update-references)
 
 rewrites only the references that are missing or fail against a fresh render and says, for
 each, what changed and by how much; --measure measures the drift again and derives the
@@ -23,12 +23,8 @@ kept as they are.
 
 from __future__ import annotations
 
-import argparse
-import datetime
 import json
 import os
-import platform as _platform
-import re
 import shlex
 import subprocess
 import sys
@@ -41,16 +37,12 @@ import numpy as np
 from shadelab.errors import UsageError
 from shadelab.output import files
 from shadelab.qa import compare as C
+from shadelab.qa.manifest import EXACT, PORTABLE, environment, today
 
 if TYPE_CHECKING:
     from shadelab.scene import Scene
 
-ROOT = Path(__file__).resolve().parents[3]
-MANIFEST = "manifest.json"
 STEP = 1.0 / 255.0
-EXACT, PORTABLE = "exact", "portable"
-MODES = (EXACT, PORTABLE)
-MODE_ENV = "SHADELAB_IMAGE_MODE"
 EDGE_PX = 1                 # two rasterizers place an edge at most a pixel apart (measured: softpipe)
 EDGE_HEADROOM = 2.0         # edge_failpercent = this x the largest share measured to differ at edges
 
@@ -70,11 +62,6 @@ def reference_requests() -> list[dict]:
         reqs.append((f"{s}-angle-30", s, {"angle": 30.0}))
         reqs.append((f"{s}-light-moved", s, {"light_position": MOVED_LIGHT}))
     return [{"name": n, "scene": s, "overrides": o, "backend": "gl", "platform": "egl"} for n, s, o in reqs]
-
-
-def reference_dir() -> Path:
-    """SHADELAB_REFERENCE_DIR when set (tests point it at a copy), else reference_images/."""
-    return Path(os.environ.get("SHADELAB_REFERENCE_DIR") or ROOT / "reference_images")
 
 
 def _cli_flags(overrides: dict) -> list[str]:
@@ -115,106 +102,6 @@ def render_request(request: dict, backend: str | None = None, platform: str | No
 
     b = get_backend(backend or request["backend"], platform or request["platform"])
     return b.render(build_frame(request_scene(request, **extra))).to_uint8()[..., :3]
-
-
-def gl_samples(platform: str = "egl") -> int:
-    """Samples per pixel of the framebuffer the gl backend renders references into."""
-    from shadelab.backends import get_backend
-
-    gl = get_backend("gl", platform)
-    with gl.ctx:
-        fbo = gl.target(16, 16, False)
-        return int(fbo.samples)          # GL_SAMPLES of the bound framebuffer
-
-
-def environment(platform: str = "egl") -> dict:
-    """Where a reference was made: renderer string, Mesa version, CPU vendor and model."""
-    from shadelab.backends import get_backend
-
-    ctx = get_backend("gl", platform).ctx
-    with ctx:                  # current: after a render another context may be
-        info = ctx.info
-    version = info.get("GL_VERSION", "")
-    m = re.search(r"Mesa (\d+\.\d+\.\d+\S*)", version)
-    cpu = {}
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            k, _, v = line.partition(":")
-            k = k.strip()
-            if k in ("vendor_id", "model name") and k not in cpu:
-                cpu[k] = v.strip()
-    except OSError:
-        pass
-    return {"renderer": info.get("GL_RENDERER", ""), "gl_version": version,
-            "mesa_version": m.group(1) if m else "", "cpu_vendor": cpu.get("vendor_id", _platform.processor()),
-            "cpu_model": cpu.get("model name", ""), "machine": _platform.machine()}
-
-
-def load_manifest(directory: str | Path | None = None) -> dict:
-    path = Path(directory or reference_dir()) / MANIFEST
-    try:
-        return json.loads(path.read_text())
-    except FileNotFoundError:
-        return {"images": {}}
-    except (OSError, ValueError) as e:
-        raise UsageError(f"cannot read {path}: {e}") from None
-
-
-def save_manifest(manifest: dict, directory: str | Path | None = None) -> None:
-    files.write_json(Path(directory or reference_dir()) / MANIFEST, manifest)
-
-
-def today() -> str:
-    return datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
-
-
-def thresholds_of(entry: dict, mode: str = EXACT) -> dict:
-    """A manifest entry's thresholds for `mode` (a manifest from before the two modes held one
-    flat set: the exact one)."""
-    th = entry["thresholds"]
-    if "fail" in th:                       # the earlier, single-mode layout
-        th = {EXACT: th}
-    if mode not in th:
-        raise UsageError(f"the manifest has no {mode} thresholds for {entry.get('file')}: "
-                         "run scripts/update-references --measure")
-    return th[mode]
-
-
-def image_mode(manifest: dict | None = None) -> tuple[str, str]:
-    """(mode, why): `exact` when this run's renderer and Mesa version are the manifest's,
-    `portable` otherwise; SHADELAB_IMAGE_MODE=exact|portable forces one."""
-    forced = os.environ.get(MODE_ENV)
-    if forced:
-        if forced not in MODES:
-            raise UsageError(f"{MODE_ENV} must be one of {', '.join(MODES)}, got {forced!r}")
-        return forced, f"forced by {MODE_ENV}={forced}"
-    manifest = manifest if manifest is not None else load_manifest()
-    made = manifest.get("drift", {}).get("environment") or next(iter(manifest.get("images", {}).values()), {})
-    here = environment()
-    ours = f"{here['renderer']}, Mesa {here['mesa_version']}"
-    theirs = f"{made.get('renderer')}, Mesa {made.get('mesa_version')}"
-    if (made.get("renderer"), made.get("mesa_version")) == (here["renderer"], here["mesa_version"]):
-        return EXACT, f"this run's renderer is the references' ({ours})"
-    return PORTABLE, f"this run renders with {ours}; the references were made with {theirs}"
-
-
-def compare_with_reference(name: str, new: np.ndarray, directory: str | Path | None = None,
-                           flip: bool = True, mode: str = EXACT) -> tuple:
-    """(Comparison, reference ImageBuf, new ImageBuf) for one reference and a fresh render."""
-    directory = Path(directory or reference_dir())
-    return compare_with_reference_entry(load_manifest(directory)["images"][name], new, directory, flip, name,
-                                        mode)
-
-
-def compare_with_reference_entry(entry: dict, new: np.ndarray, directory: str | Path | None = None,
-                                 flip: bool = True, name: str | None = None, mode: str = EXACT) -> tuple:
-    directory = Path(directory or reference_dir())
-    name = name or Path(entry["file"]).stem
-    ref = C.open_image(directory / entry["file"])
-    buf = C.buf_from_array(new)
-    c = C.compare_bufs(ref, buf, C.Thresholds.from_dict(thresholds_of(entry, mode)), f"reference {name}",
-                       "new render", flip=flip)
-    return c, ref, buf
 
 
 # ------------------------------------------------------------------------------ drift
@@ -496,128 +383,3 @@ def largest_per_scene(per_image: dict) -> list[str]:
                          max(cur[2], e["off_edges"]["max_steps"], e["outside_max_steps"]))
     return [f"  {src} / {scene}: {a}/255 max, {b} px differ at edges, {c}/255 max off edges"
             for (src, scene), (a, b, c) in sorted(scenes.items())]
-
-
-def mesa_report() -> str:
-    """One line: the renderer and Mesa here, whether the manifest's references were made with the
-    same, and so which mode the image tests use here."""
-    here = environment()
-    manifest = load_manifest()
-    made = manifest.get("drift", {}).get("environment", {})
-    line = f"Mesa {here['mesa_version'] or '?'} ({here['renderer']})"
-    if not made:
-        return f"{line}; no reference manifest to compare with"
-    mode, _ = image_mode(manifest)
-    if (made.get("mesa_version"), made.get("renderer")) == (here["mesa_version"], here["renderer"]):
-        return f"{line}: the references were made with this Mesa; the image tests use {mode} mode"
-    return (f"{line}; the references were made with Mesa {made.get('mesa_version')} ({made.get('renderer')}): "
-            f"the image tests use {mode} mode (edges excused)")
-
-
-# ------------------------------------------------------------------------------ update
-
-ENTRY_KEYS = ("file", "request", "command", "renderer", "gl_version", "mesa_version", "cpu_vendor", "cpu_model",
-              "date", "samples", "thresholds", "drift")
-
-
-def update(names: list[str], remeasure: bool = False, dry_run: bool = False, out: TextIO = sys.stdout) -> int:
-    directory = reference_dir()
-    directory.mkdir(parents=True, exist_ok=True)
-    manifest = load_manifest(directory)          # other top-level keys ride along untouched
-    images = manifest.setdefault("images", {})
-    requests = reference_requests()
-    known = {r["name"] for r in requests}
-    unknown = [n for n in names if n not in known]
-    if unknown:
-        raise UsageError(f"unknown reference {', '.join(unknown)} (known: {', '.join(sorted(known))})")
-    chosen = [r for r in requests if not names or r["name"] in names]
-
-    # every reference's drift rows: measured now, or as the manifest holds them
-    rows = {n: images[n]["drift"] for n in known if n in images and any("edges" in r for r in images[n]["drift"])}
-    two_modes = "modes" in manifest.get("drift", {})
-    todo = requests if (remeasure or not two_modes) else [r for r in requests if r["name"] not in rows]
-    fresh = {}
-    if todo:
-        fresh, skipped = measure(todo, out)
-        rows.update(fresh)
-        manifest["drift"] = summarize({n: rows[n] for n in known if n in rows}, skipped)
-        print("largest drift per source and scene:", file=out)
-        for line in largest_per_scene(rows):
-            print(line, file=out)
-    drift = manifest["drift"]
-    env = environment()
-    samples = gl_samples()
-
-    counts = {"added": 0, "changed": 0, "unchanged": 0}
-    for req in chosen:
-        name, file = req["name"], req["name"] + ".png"
-        path = directory / file
-        new = render_request(req)
-        th = thresholds_for(rows[name], drift)
-        if path.exists() and name in images:
-            c, _, _ = compare_with_reference_entry(images[name] | {"thresholds": th}, new, directory)
-            if c.passed:
-                counts["unchanged"] += 1
-                images[name]["thresholds"] = th           # the thresholds follow the measurement
-                images[name]["samples"] = samples
-                for old in ("multisampling", "text"):     # literals earlier manifests carried
-                    images[name].pop(old, None)
-                if name in fresh:
-                    images[name]["drift"] = fresh[name]
-                print(f"unchanged {name}: {c.summary()}", file=out)
-                continue
-            status, how = "changed", c.summary()
-        elif path.exists():
-            status, how = "changed", "not in the manifest"
-        else:
-            status, how = "added", "no reference yet"
-        counts[status] += 1
-        print(f"{status} {name}: {how}" + (" (dry run: not written)" if dry_run else ""), file=out)
-        if dry_run:
-            continue
-        C.write_pixels(path, new)
-        h, w = new.shape[:2]
-        images[name] = {k: v for k, v in images.get(name, {}).items() if k not in ENTRY_KEYS} | {
-            "file": file,
-            "request": {"scene": req["scene"], "overrides": req["overrides"], "backend": req["backend"],
-                        "platform": req["platform"], "size": [w, h], "float_target": False},
-            "command": render_command(req),
-            "renderer": env["renderer"], "gl_version": env["gl_version"], "mesa_version": env["mesa_version"],
-            "cpu_vendor": env["cpu_vendor"], "cpu_model": env["cpu_model"], "date": today(),
-            "samples": samples,
-            "thresholds": th,
-            "drift": rows[name],
-        }
-    for name in sorted(set(images) - known):
-        print(f"stale {name}: in the manifest but no longer requested (left alone)", file=out)
-    manifest["images"] = dict(sorted(images.items()))
-    if not dry_run:
-        save_manifest(manifest, directory)
-    print(f"{counts['added']} added, {counts['changed']} changed, {counts['unchanged']} unchanged"
-          + (" (dry run)" if dry_run else ""), file=out)
-    return 0
-
-
-def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="scripts/update-references",
-                                description="Rewrite only the references that are missing or fail; say by how much.")
-    p.add_argument("names", nargs="*", metavar="NAME", help="only these references (default: all)")
-    p.add_argument("--measure", action="store_true",
-                   help="measure the drift again (every source, both modes) and derive the thresholds from it")
-    p.add_argument("--dry-run", action="store_true", help="say what would change, write nothing")
-    p.add_argument("--mesa", action="store_true",
-                   help="only say which Mesa renders here, whether the references were made with it, "
-                        "and so which mode the image tests use")
-    args = p.parse_args(argv)
-    try:
-        if args.mesa:
-            print(mesa_report())
-            return 0
-        return update(args.names, args.measure, args.dry_run)
-    except UsageError as e:
-        print(f"update-references: error: {e}", file=sys.stderr)
-        return 2
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

@@ -258,11 +258,12 @@ def _reference(scene_name: str, overrides: dict) -> tuple[np.ndarray | None, str
     image when it holds that request, else None (the caller renders the exact profile)."""
     from shadelab.qa import references
     from shadelab.qa.check import read_rgb8
+    from shadelab.qa.manifest import reference_dir
 
     for r in references.reference_requests():
         ov = {k: tuple(v) if isinstance(v, list) else v for k, v in r["overrides"].items()}
         if r["scene"] == scene_name and ov == overrides:
-            path = references.reference_dir() / f"{r['name']}.png"
+            path = reference_dir() / f"{r['name']}.png"
             if path.is_file():
                 return read_rgb8(str(path)), f"reference_images/{r['name']}.png", r["name"]
     return None, "the gl backend's exact profile, rendered now", ""

@@ -185,10 +185,10 @@ def measure(size: tuple[int, int] = (512, 512), profiles: tuple[str, ...] = ("pl
 
 def record(result: dict) -> None:
     """Write the figures under their own top-level key of the references' manifest."""
-    from shadelab.qa import references
-    manifest = references.load_manifest()
+    from shadelab.qa import manifest as MF
+    manifest = MF.load_manifest()
     manifest[MANIFEST_KEY] = result
-    references.save_manifest(manifest)
+    MF.save_manifest(manifest)
 
 
 # ------------------------------------------------------------------------ the command
