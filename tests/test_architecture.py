@@ -104,8 +104,6 @@ def test_every_folder_and_top_level_module_has_a_layer():
 
 @pytest.mark.parametrize("name,path", list(modules()), ids=lambda x: str(x).split("/")[-1])
 def test_no_module_imports_one_above_it(name, path):
-    if name == "shadelab.maths.tessellation":      # still builds Frames: the next commit removes this
-        pytest.xfail("tessellation builds Frames")
     upward = back_edges(name, path.read_text())
     assert not upward, f"{name} (layer {layer_of(name)}) imports {upward}"
 

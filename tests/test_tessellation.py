@@ -160,3 +160,41 @@ def test_cli_announces_the_choice_and_renders_with_it(tmp_path):
 def test_cli_refuses_a_misspelt_auto(tmp_path):
     r = run_cli("render", "sphere", "--tessellation", "Auto", "-o", tmp_path / "x.png")
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "auto" in r.stderr
+
+
+@pytest.mark.parametrize("name,overrides", [
+    ("sphere", {}), ("shadow", {"shading": "gouraud", "angle": 30.0}), ("specular", {"viewer": "local"}),
+    ("specular", {"specular": False, "light_position": (1.0, 2.0, 3.0, 0.0)}),
+    ("shadow", {"light_position": (-3.0, 4.0, 5.0, 1.0), "eye": (0.0, 1.0, 1.5)}),
+    ("sphere", {"light_position": (0.5, 1.5, 1.0, 1.0)}),                    # the marker on screen
+])
+def test_the_estimates_light_with_what_the_frame_holds(name, overrides):
+    """The tessellation reads no Frame: the light, materials and modelviews it makes from the
+    Scene are the ones build_frame records, bit for bit, and its whole-draw rejection of the
+    marker is the backends'."""
+    from shadelab.frame import beyond_one_clip_plane, build_frame
+
+    s = scene(name, **overrides)
+    frame = build_frame(s)
+    lit = tessellation.lit_state(s)
+    for field in ("position", "Ia", "Id", "Is", "k", "L", "H"):
+        assert np.array_equal(getattr(lit.light, field), getattr(frame.light, field)), field
+    assert np.array_equal(lit.Ia_model, frame.Ia_model)
+    sphere = frame.draws[0]
+    assert np.array_equal(lit.model, sphere.modelview)
+    material = tessellation._material(s.sphere_color, lit)
+    for field in ("Ka", "Kd", "Ks", "Ke"):
+        assert np.array_equal(getattr(material, field), getattr(sphere.material, field)), field
+    assert material.n == sphere.material.n
+    if s.floor:
+        floor = next(d for d in frame.draws if d.name == "floor")
+        assert np.array_equal(lit.model, floor.modelview)
+        assert np.array_equal(tessellation._material(s.floor_color, lit).Kd, floor.material.Kd)
+    if s.marker and s.lighting:
+        marker = frame.draws[-1]
+        assert marker.name == "marker"
+        modelview = tessellation.marker_modelview(s)
+        assert np.array_equal(modelview, marker.modelview)
+        small = scene(name, **overrides, marker_slices=8, marker_stacks=4)
+        assert tessellation.marker_beyond_one_clip_plane(s, modelview) == beyond_one_clip_plane(
+            build_frame(small).draws[-1])

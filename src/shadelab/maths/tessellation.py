@@ -35,12 +35,16 @@ corners are lit and the light falls off across it non-linearly, so one quad cann
 
 from __future__ import annotations
 
+import dataclasses
 import math
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
-from shadelab.maths import lighting
-from shadelab.scene import Scene
+from shadelab.maths import geometry, glmath, lighting
+
+if TYPE_CHECKING:
+    from shadelab.scene import Scene
 
 TOLERANCE = 2.0          # 1/255 steps a pixel may be off
 BUDGET = 0.005           # share of the image's pixels the shading may have over TOLERANCE
@@ -95,17 +99,14 @@ def shading_error_pixels(s: Scene, slices: int, stacks: int) -> tuple[float, flo
     normal, which for gluSphere's normals (positions / r) is F / |F|. Flat: the provoking
     (last) corner's colour.
     """
-    from shadelab.frame import build_frame
-
-    frame = build_frame(_with(s, slices=8, stacks=4))   # light, material, matrices as rendered
-    sphere = frame.draws[0]                       # the chapter's sphere: the first draw
-    MV = sphere.modelview.astype(np.float64)
+    lit = lit_state(s)
+    MV = lit.model.astype(np.float64)             # the sphere's modelview
     centre = MV[:3, 3]                            # the sphere's centre in eye space
     r = s.sphere_radius
+    material = _material(s.mesh_color if s.mesh_path else s.sphere_color, lit)
 
     def light(P, N):
-        c = lighting.light0_color(P, N, frame.light, sphere.material, frame.Ia_model,
-                                  frame.local_viewer, frame.specular_model)
+        c = lighting.light0_color(P, N, lit.light, material, lit.Ia_model, s.viewer == "local", s.specular_model)
         return c[..., :3] * 255.0
 
     # The gluSphere grid in eye space: theta along the slices, phi from the pole (z).
@@ -162,11 +163,9 @@ def floor_error_pixels(s: Scene, n: int) -> float:
     """Pixels of the floor estimated over TOLERANCE under Gouraud with n x n quads: each quad's
     corners lit, its centre, edge midpoints and quarter points interpolated (GL interpolates
     perspective-correctly, i.e. linearly on the floor) against the lighting there."""
-    from shadelab.frame import build_frame
-
-    frame = build_frame(_with(s, slices=8, stacks=4, floor_subdivisions=1))
-    floor = next(d for d in frame.draws if d.name == "floor")
-    MV = floor.modelview.astype(np.float64)
+    lit = lit_state(s)
+    MV = lit.model.astype(np.float64)             # the floor's modelview: the sphere's
+    material = _material(s.floor_color, lit)
     e = np.linspace(-s.floor_size, s.floor_size, n + 1)
     X, Z = np.meshgrid(e, e)
     corner_obj = np.stack([X, np.full_like(X, s.floor_height), Z], -1)
@@ -176,8 +175,8 @@ def floor_error_pixels(s: Scene, n: int) -> float:
         return P @ MV[:3, :3].T + MV[:3, 3]
 
     def light(P):
-        c = lighting.light0_color(eye(P), np.broadcast_to(N_eye, P.shape), frame.light, floor.material,
-                                  frame.Ia_model, frame.local_viewer, frame.specular_model)
+        c = lighting.light0_color(eye(P), np.broadcast_to(N_eye, P.shape), lit.light, material,
+                                  lit.Ia_model, s.viewer == "local", s.specular_model)
         return c[..., :3] * 255.0
 
     Ic = light(corner_obj)
@@ -216,10 +215,9 @@ def choose(s: Scene, budget: float = BUDGET) -> dict:
     out = {"slices": slices, "stacks": _stacks(slices) if not s.mesh_path else s.stacks}
     marker = MIN_SLICES
     if s.marker and s.lighting:                   # the marker's outline (it is one colour)
-        from shadelab.frame import beyond_one_clip_plane, build_frame
-        d = build_frame(_with(s, slices=8, stacks=4, marker_slices=8, marker_stacks=4)).draws[-1]
-        if not beyond_one_clip_plane(d):          # off-screen, any tessellation draws nothing
-            world = np.linalg.inv(build_view(s)) @ d.modelview.astype(float)[:, 3]
+        modelview = marker_modelview(s)
+        if not marker_beyond_one_clip_plane(s, modelview):   # off-screen, any tessellation draws nothing
+            world = np.linalg.inv(build_view(s)) @ modelview.astype(float)[:, 3]
             marker = max(MIN_SLICES, silhouette_slices(projected_radius_px(s, tuple(world[:3]), s.marker_radius)))
     out.update(marker_slices=marker, marker_stacks=_stacks(marker))
     n = 1
@@ -231,8 +229,81 @@ def choose(s: Scene, budget: float = BUDGET) -> dict:
 
 
 def build_view(s: Scene) -> np.ndarray:
-    from shadelab.maths import glmath
     return glmath.look_at(s.eye, s.center, s.up).astype(float)
+
+
+class _Light(NamedTuple):
+    """light0 as frame.Light holds it: the fields lighting.light0_color reads."""
+    position: np.ndarray     # (4,) eye space, as glLightfv stored it
+    Ia: np.ndarray
+    Id: np.ndarray
+    Is: np.ndarray
+    k: np.ndarray
+    L: np.ndarray            # unit direction to a directional light
+    H: np.ndarray            # Blinn's H for the infinite viewer
+
+
+class _Material(NamedTuple):
+    """frame.Material's fields: colour material sets Ka and Kd to the current colour."""
+    Ka: np.ndarray
+    Kd: np.ndarray
+    Ks: np.ndarray
+    Ke: np.ndarray
+    n: float
+
+
+class LitState(NamedTuple):
+    """What the estimates light with, made from the Scene by the calls the paint body makes
+    (shadelab.frame): light0 in eye space (glLightfv after gluLookAt), the specular material and
+    shininess (glMaterialfv, glMateriali), the light model's ambient, and the sphere's modelview
+    (glRotatef(angulo, 1, 1, 0) after gluLookAt), which the floor shares."""
+    light: _Light
+    Ks: np.ndarray
+    n: float
+    Ia_model: np.ndarray
+    model: np.ndarray
+
+
+def lit_state(s: Scene) -> LitState:
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        view = glmath.look_at(s.eye, s.center, s.up)
+        position = glmath.transform_point(view, s.light_position)
+        light = _Light(position, _v4(s.light_ambient), _v4(s.light_diffuse), _v4(s.light_specular),
+                       np.array(s.attenuation, np.float32), glmath.normalize3(position[:3]),
+                       glmath.infinite_half_vector(position[:3]))
+        Ks, n = s.effective_specular
+        return LitState(light, _v4(Ks), float(n), _v4(s.model_ambient), glmath.rotate(view, s.angle, 1, 1, 0))
+
+
+def _material(color, lit: LitState) -> _Material:
+    c = _v4(color)
+    return _Material(c, c, lit.Ks, _v4((0, 0, 0)), lit.n)
+
+
+def _v4(c) -> np.ndarray:
+    c = tuple(c)
+    return np.array(c + (1.0,) * (4 - len(c)), np.float32)
+
+
+def marker_modelview(s: Scene) -> np.ndarray:
+    """The marker's modelview: glTranslatef to the light's position after the sphere's rotation."""
+    x, y, z = s.light_position[:3]
+    with np.errstate(over="ignore", invalid="ignore"):
+        return glmath.translate(lit_state(s).model, x, y, z)
+
+
+def marker_beyond_one_clip_plane(s: Scene, modelview: np.ndarray) -> bool:
+    """The whole-draw rejection the backends apply (frame.beyond_one_clip_plane) to the marker:
+    every corner of its bounding box beyond one clip plane, by the same margin. The box is
+    gluSphere(marker_radius, 8, 4)'s, the mesh the marker's test draw had."""
+    P = np.asarray(geometry.glu_sphere(s.marker_radius, 8, 4).positions, np.float64)
+    lo, hi = P.min(axis=0), P.max(axis=0)
+    corners = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+    with np.errstate(over="ignore", invalid="ignore"):
+        projection = glmath.perspective(s.fovy, s.width / s.height, s.near, s.far)
+        clip = corners @ np.asarray(glmath.mul(projection, modelview), np.float64).T
+        margin = 1e-4 * (np.abs(clip).max() + 1.0)
+        return bool((clip @ glmath.CLIP_PLANES.T.astype(np.float64) < -margin).all(axis=0).any())
 
 
 def _stacks(slices: int) -> int:
@@ -240,8 +311,8 @@ def _stacks(slices: int) -> int:
 
 
 def _with(s: Scene, **changes) -> Scene:
-    from shadelab.scene import with_overrides
-    return with_overrides(s, **changes)
+    """The scene with the chosen counts, which lie within the scene's bounds."""
+    return dataclasses.replace(s, **changes)
 
 
 def apply(s: Scene, quiet: bool = False, budget: float = BUDGET) -> Scene:
