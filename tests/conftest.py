@@ -8,7 +8,6 @@ import sys
 from pathlib import Path
 
 import numpy as np
-import pytest
 from hypothesis import settings
 
 # Fixed seeds everywhere by default, on a laptop as in CI: `scripts/test` gives the same verdict
@@ -75,11 +74,6 @@ def request_of(manifest: dict, name: str) -> dict:
     e = manifest["images"][name]["request"]
     return {"name": name, "scene": e["scene"], "overrides": e["overrides"], "backend": e["backend"],
             "platform": e["platform"]}
-
-
-@pytest.fixture
-def tmp_out(tmp_path):
-    return tmp_path
 
 
 def pytest_terminal_summary(terminalreporter):

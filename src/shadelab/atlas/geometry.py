@@ -66,7 +66,7 @@ def outline_tessellation(ctx: Context) -> Result:
         sl, st = auto.slices, auto.stacks
         fixed.append(outline_error_px(auto)[0])
         auto_slices.append(sl)
-        old = max(8, math.ceil(2 * math.pi / (2 * math.acos(1 - 0.5 / R))))   # edges only, as before
+        old = max(8, math.ceil(2 * math.pi / (2 * math.acos(1 - 0.5 / R))))   # 2 pi / slices alone
         old += old % 2
         old_rule.append(outline_error_px(dataclasses.replace(s, slices=old, stacks=old // 2))[0])
         for scn, out in ((s, ms50), (auto, msauto)):

@@ -71,8 +71,8 @@ def keep_freed_memory() -> None:
     """Let glibc's malloc keep the memory a frame frees for the next frame: blocks up to 32 MiB
     from the heap rather than fresh mmap()s, and up to 256 MiB of free heap kept rather than
     given back. A frame allocates and frees arrays of a few MiB at every stage; with glibc's
-    defaults each of them comes back as new pages the kernel faults in and zeroes (measured
-    here: 8 of 40 ms of a 512x512 numpy frame in the kernel). Elsewhere (no glibc) nothing."""
+    defaults each of them comes back as new pages the kernel faults in and zeroes, a large share
+    of a numpy frame's time. Elsewhere (no glibc) nothing."""
     import ctypes
 
     try:

@@ -168,7 +168,8 @@ def near_plane_resolution(s: Scene) -> str | None:
     if s.near < FLOAT32_EPS * depth and abs(d - s.sphere_radius) <= reach + FLOAT32_EPS * depth:
         return (f"the eye is on the sphere's surface and the near plane ({s.near:g}) is below float32's step at "
                 f"its depth ({FLOAT32_EPS * depth:.2g}): the clipped triangles around the eye can interpolate "
-                f"0/0 (NaN pixels); move the near plane out to at least {FLOAT32_EPS * depth:.2g} or the eye off the surface")
+                f"0/0 (NaN pixels); move the near plane out to at least {FLOAT32_EPS * depth:.2g} "
+                "or the eye off the surface")
     return None
 
 

@@ -95,10 +95,9 @@ def write_rgb8(path: str, rgb: np.ndarray) -> None:
 
 
 # PNG frames of a sweep: the framebuffer's RGB, rows unfiltered, deflated by ISA-L (the isal
-# package) at its level 1. Measured here on a 512x512 sphere frame: 0.14 ms for the deflate
-# (zlib level 1: 1.5 ms; OpenImageIO's libpng with FAST_PNG: 2.3 ms, which also holds the
-# interpreter while it opens and closes the file) and 17 KB per file (FAST_PNG: 16 KB): the
-# writer then takes a small part of the frame time instead of as much as the render.
+# package) at its level 1: a faster deflate than zlib's level 1 or OpenImageIO's libpng with
+# FAST_PNG (which also holds the interpreter while it opens and closes the file), for files of
+# about the same size, so that the writer takes a small part of the frame time.
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
 

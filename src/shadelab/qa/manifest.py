@@ -111,14 +111,6 @@ def image_mode(manifest: dict | None = None) -> tuple[str, str]:
     return PORTABLE, f"this run renders with {ours}; the references were made with {theirs}"
 
 
-def compare_with_reference(name: str, new: np.ndarray, directory: str | Path | None = None,
-                           flip: bool = True, mode: str = EXACT) -> tuple:
-    """(Comparison, reference ImageBuf, new ImageBuf) for one reference and a fresh render."""
-    directory = Path(directory or reference_dir())
-    return compare_with_reference_entry(load_manifest(directory)["images"][name], new, directory, flip, name,
-                                        mode)
-
-
 def compare_with_reference_entry(entry: dict, new: np.ndarray, directory: str | Path | None = None,
                                  flip: bool = True, name: str | None = None, mode: str = EXACT) -> tuple:
     directory = Path(directory or reference_dir())
