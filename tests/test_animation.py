@@ -8,7 +8,7 @@ import time
 import numpy as np
 import pytest
 
-from shadelab.flags import parse_sweep
+from shadelab.request.flags import parse_sweep
 
 from conftest import read_png, render, run_cli, scene
 

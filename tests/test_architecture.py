@@ -21,12 +21,12 @@ LAYERS = [
     ("frame",),                            # Scene -> Frame
     ("shaders",),                          # the GLSL loader (glsl/ beside src/)
     ("rasterizer",),                       # the NumPy rasterizer, a backend's engine
-    ("backends",),                         # Frame -> image; the GL contexts
-    ("flags",),                            # the render flags -> Scene (they name the backends)
+    ("backends",),                         # Frame -> image; the GL contexts, their probe, the fallback
+    ("request",),                          # the render flags -> Scene, and the warnings it falls into
     ("output",),                           # image -> files; animations
     ("qa",),                               # image diffs, the reference images, the report pages
     ("atlas", "bench", "teach"),           # commands built on all of the above
-    ("cli",),                              # parsing, dispatch, the render-time warnings
+    ("cli",),                              # parsing, dispatch, doctor
     ("__main__",),
 ]
 LAYER = {key: i for i, keys in enumerate(LAYERS) for key in keys}
@@ -116,7 +116,7 @@ def test_a_back_edge_fails():
     assert back_edges("shadelab.frame", frame + "\ndef f():\n    from shadelab.backends import get_backend\n")
     assert back_edges("shadelab.maths.glmath", "from shadelab import scene\n") == [("shadelab.scene", 1)]
     assert back_edges("shadelab.scene", "from shadelab.output import files\n")
-    assert back_edges("shadelab.qa.compare", "from shadelab.cli import warnings\n")
+    assert back_edges("shadelab.qa.compare", "from shadelab.cli import doctor\n")
 
 
 def test_backends_read_the_frame_only():
@@ -127,8 +127,8 @@ def test_backends_read_the_frame_only():
         for node in ast.walk(tree):
             if isinstance(node, ast.ImportFrom) and node.module == "shadelab.scene":
                 assert all(a.name.isupper() for a in node.names), (path, [a.name for a in node.names])
-        for m, line in imports(path):
-            assert not m.startswith(("shadelab.flags", "shadelab.cli", "shadelab.maths.tessellation")), (path, m, line)
+        for m, _ in imports(path):
+            assert not m.startswith(("shadelab.request", "shadelab.cli", "shadelab.maths.tessellation")), (path, m)
 
 
 def test_the_command_line_is_imported_by_nothing_but_main():

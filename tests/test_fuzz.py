@@ -31,7 +31,7 @@ import pytest
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
-from shadelab.cli.main import main as cli
+from shadelab.cli import main as cli
 from shadelab.output import files
 
 LONG = os.environ.get("SHADELAB_FUZZ") == "long"
@@ -483,9 +483,9 @@ def test_no_nan_reaches_a_pixel(backend, examples):
     with every pixel finite and no RuntimeWarning; a non-finite pixel only where the request was
     warned of it (the eye on the sphere with a near plane float32 cannot resolve)."""
     from shadelab.backends import get_backend
-    from shadelab.cli.warnings import findings
     from shadelab.errors import UsageError
     from shadelab.frame import build_frame
+    from shadelab.request.warnings import findings
     from shadelab.scene import load_scene, with_overrides
 
     counts = Counter()

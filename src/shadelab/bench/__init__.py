@@ -129,6 +129,10 @@ def run_sensitivity(args: argparse.Namespace, out: Path) -> int:
 
 
 def run_bench(args: argparse.Namespace) -> int:
+    if args.sensitivity:
+        from shadelab.qa import manifest
+        # it measures against the manifest's thresholds: refused before any file where there is none
+        manifest.reference_dir("bench --sensitivity")
     out = _out_dir(args.out, create=True)
     if args.meshes:
         return run_mesh_bench(out, args.quick)

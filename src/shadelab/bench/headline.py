@@ -230,9 +230,9 @@ def sweep_against_bare() -> tuple:
     from dataclasses import replace
 
     from shadelab.backends import get_backend
-    from shadelab.flags import parse_sweep
     from shadelab.frame import build_frame
     from shadelab.output import animate
+    from shadelab.request.flags import parse_sweep
     from shadelab.scene import load_scene
 
     backend = get_backend("gl", "egl")

@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING
 
 from shadelab import __version__
 from shadelab.errors import Terminated, UsageError
-from shadelab.flags import add_render_flags, parse_count, parse_sweep, scene_for
+from shadelab.request.flags import add_render_flags, parse_count, parse_sweep, resolve_backend_flags, scene_for
 
 if TYPE_CHECKING:
     from shadelab.scene import Scene
@@ -64,20 +64,20 @@ def build_parser(command: str | None = None) -> Parser:
 
 
 def cmd_render(args: argparse.Namespace) -> int:
-    from shadelab.backends import get_backend
+    from shadelab.backends.fallback import open_backend
     from shadelab.frame import build_frame
     from shadelab.output.files import AtomicOutput
 
     scene = scene_for(args)
-    warned = warn(scene)
+    warned = warn(scene) or bool(args.flag_warnings)
     if args.sweep_angle:   # the chapter's rotating angulo, one frame per angle (shadelab.output.animate)
         from shadelab.output.animate import run_sweep
-        status = run_sweep(args, scene)
-        return 3 if status == 0 and warned and args.strict else status
+        status, fell_back = run_sweep(args, scene)
+        return 3 if status == 0 and (warned or fell_back) and args.strict else status
     out = AtomicOutput(args.output or f"{scene.name}.png")   # fails now if unwritable
     try:
         frame = build_frame(scene)
-        backend = get_backend(args.backend, args.platform)
+        backend, fell_back = open_backend(args)   # gl on EGL, or the next road with a warning line
         float_target = out.kind == "float"
         image = backend.render(frame, float_target=float_target)
         if args.time:
@@ -93,12 +93,12 @@ def cmd_render(args: argparse.Namespace) -> int:
     if args.time:
         import statistics
         print(f"median {statistics.median(times):.2f} ms/frame")
-    return 3 if warned and args.strict else 0
+    return 3 if (warned or fell_back) and args.strict else 0
 
 
 def warn(scene: Scene) -> bool:
     """Print one `shadelab: warning:` line per known failure mode the request falls into."""
-    from shadelab.cli.warnings import findings
+    from shadelab.request.warnings import findings
 
     found = findings(scene)
     for f in found:
@@ -128,12 +128,14 @@ COMMAND_MODULES = [
     "shadelab.teach.exercises",   # shadelab exercise list | start | check
     "shadelab.teach.explain",     # shadelab explain / docs: the chapter's equations -> lines
     "shadelab.teach.playground",  # shadelab playground: one self-contained WebGL2 page
+    "shadelab.cli.doctor",     # shadelab doctor: will it render here, and if not, why
 ]
 # the command words each module's add_parser names (tests/test_cli.py holds the two together)
 COMMANDS = {"check": "shadelab.qa.check", "compare": "shadelab.qa.compare", "bench": "shadelab.bench",
             "chart": "shadelab.bench", "atlas": "shadelab.atlas", "shaders": "shadelab.teach.dialects",
             "exercise": "shadelab.teach.exercises", "explain": "shadelab.teach.explain",
-            "docs": "shadelab.teach.explain", "playground": "shadelab.teach.playground"}
+            "docs": "shadelab.teach.explain", "playground": "shadelab.teach.playground",
+            "doctor": "shadelab.cli.doctor"}
 
 
 # options whose value may start with "-" (argparse would take "-3,2,4" for an option)
@@ -170,6 +172,7 @@ def main(argv: list[str] | None = None) -> int:
         argv = _join_numeric_values(list(sys.argv[1:] if argv is None else argv))
         command = next((a for a in argv if not a.startswith("-")), None)
         args = build_parser(command).parse_args(argv)
+        resolve_backend_flags(args)
         builtin = {"render": cmd_render, "scenes": cmd_scenes}
         if args.command in builtin:
             return builtin[args.command](args)

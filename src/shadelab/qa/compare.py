@@ -383,7 +383,7 @@ def flip_path(diff_path: Path | str) -> Path:
 # -------------------------------------------------------------------------- the command
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
-    from shadelab.flags import parse_number
+    from shadelab.request.flags import parse_number
 
     c = subparsers.add_parser(
         "compare", help="compare two images (OpenImageIO metrics, idiff's rule, NVIDIA FLIP)",

@@ -18,16 +18,30 @@ from shadelab.errors import UsageError
 from shadelab.output import files
 from shadelab.qa import compare as C
 
+# The repository root when shadelab runs from a checkout (src/shadelab, editable or not). An installed
+# wheel ships the package and glsl/ only: the reference set stays in the repository.
 ROOT = Path(__file__).resolve().parents[3]
+IN_CHECKOUT = Path(__file__).resolve().parents[2].name == "src" and (ROOT / "pyproject.toml").is_file()
 MANIFEST = "manifest.json"
 EXACT, PORTABLE = "exact", "portable"
 MODES = (EXACT, PORTABLE)
 MODE_ENV = "SHADELAB_IMAGE_MODE"
 
 
-def reference_dir() -> Path:
-    """SHADELAB_REFERENCE_DIR when set (tests point it at a copy), else reference_images/."""
-    return Path(os.environ.get("SHADELAB_REFERENCE_DIR") or ROOT / "reference_images")
+def has_reference_set() -> bool:
+    """Whether reference_dir() names a directory: SHADELAB_REFERENCE_DIR, or a checkout's reference_images/."""
+    return bool(os.environ.get("SHADELAB_REFERENCE_DIR")) or IN_CHECKOUT
+
+
+def reference_dir(what: str = "this") -> Path:
+    """SHADELAB_REFERENCE_DIR when set (tests point it at a copy), else the checkout's reference_images/.
+    An installed shadelab has neither: a command that needs the set is refused with one line."""
+    if os.environ.get("SHADELAB_REFERENCE_DIR"):
+        return Path(os.environ["SHADELAB_REFERENCE_DIR"])
+    if IN_CHECKOUT:
+        return ROOT / "reference_images"
+    raise UsageError(f"{what} needs the reference images (reference_images/ of a shadelab checkout), which an "
+                     "installed shadelab does not ship: run it from a checkout, or set SHADELAB_REFERENCE_DIR=DIR")
 
 
 def gl_samples(platform: str = "egl") -> int:

@@ -18,6 +18,7 @@ from shadelab.qa.manifest import (
     compare_with_reference_entry,
     environment,
     gl_samples,
+    has_reference_set,
     image_mode,
     load_manifest,
     reference_dir,
@@ -39,7 +40,7 @@ def mesa_report() -> str:
     """One line: the renderer and Mesa here, whether the manifest's references were made with the
     same, and so which mode the image tests use here."""
     here = environment()
-    manifest = load_manifest()
+    manifest = load_manifest() if has_reference_set() else {}
     made = manifest.get("drift", {}).get("environment", {})
     line = f"Mesa {here['mesa_version'] or '?'} ({here['renderer']})"
     if not made:

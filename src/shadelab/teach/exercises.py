@@ -1,22 +1,26 @@
-"""shadelab exercise list | start NAME [DIR] | check NAME [DIR]: write the chapter's lighting yourself.
+"""shadelab exercise list | start NAME [DIR] | check NAME [DIR] [--json]: write the chapter's lighting yourself.
 
 `start` writes DIR/NAME.glsl (DIR defaults to exercises/): the chunk glsl/chunks/NAME.glsl with
 its function bodies replaced by a stub and a TODO giving the chapter's formula. `check` splices
 the student's file in place of that chunk, then
 
-1. compiles every program that includes it on Mesa (errors in the student's own line numbers)
-   and validates it as GLSL ES 3.00 (a warning where WebGL2 would refuse it);
+1. compiles it on Mesa (GLSL 3.30) in the programs the check renders with, and as GLSL ES 3.00
+   (WebGL2, glslangValidator) in every program that includes it: code either refuses fails, with
+   the error in the student's own file and line;
 2. runs the function for real on sampled inputs (glsl/harness/, transform feedback) against
-   lighting.py and names the first failing input and, where the results match one, the classic
-   mistake (shadelab.teach.evaluate); phong_shading, a whole stage move, is sampled per pixel
-   on a coarse sphere against the NumPy rasterizer's per-fragment lighting;
+   lighting.py and names the first failing input and, where the results equal one, the classic
+   mistake (shadelab.teach.evaluate, whose lesson_data gives the same samples and rule to the
+   playground); phong_shading, a whole stage move, is sampled per pixel on a coarse sphere
+   against the NumPy rasterizer's per-fragment lighting;
 3. renders the chapter's scenes with it against the references (reference_images/, or the gl
-   backend's exact render where the set has no such request) and writes DIR/NAME-report/
-   report.html with New | Reference | Diff x16 | FLIP.
+   backend's exact profile on the same context where the set has no such request) and writes
+   DIR/NAME-report/report.html for the student (shadelab.teach.student_report): yours | the
+   chapter's | |difference|, the failing inputs, the hint.
 
-Exit 0 when everything passes, 1 when something fails, 2 for bad input (an unknown exercise, a
-missing file). A render passes at the project's bar for equal images: 99.9% of pixels within
-1/255 and none beyond 3/255 (the exact and plain profiles agree to that on these requests).
+`--json` prints the verdict as data (check_result's docstring gives its keys). Exit 0 when
+everything passes, 1 when something fails, 2 for bad input (an unknown exercise, a missing file).
+A render passes at the project's bar for equal images: 99.9% of pixels within 1/255 and none
+beyond 3/255 (the exact and plain profiles agree to that on these requests).
 """
 
 from __future__ import annotations
@@ -47,6 +51,8 @@ class Exercise:
     summary: str
     todo: dict                # function name -> what to compute (the chapter's formula)
     renders: tuple            # (scene, overrides): the requests it is rendered with
+    formula: str = ""         # the formula to write, in text
+    why: tuple = ()           # two lines: why the formula is what it is
 
 
 EXERCISES = {e.name: e for e in (
@@ -54,35 +60,65 @@ EXERCISES = {e.name: e for e in (
              {"lambert": "5.1.1 Lambert's law, Id = Ii Kd (L.N): return the diffuse factor N.L for unit N and L, "
                          "and 0 where the light is behind the surface."},
              (("sphere", {"shading": "gouraud"}), ("shadow", {"shading": "gouraud"}),
-              ("specular", {"shading": "phong"}))),
+              ("specular", {"shading": "phong"})),
+             "max(N.L, 0)",
+             ("A matte surface scatters light equally in every direction; the light it receives per unit area "
+              "falls off as the cosine of the angle between N and L.",
+              "Where the light is behind the surface (N.L < 0) it receives none: the term is 0, never negative.")),
     Exercise("distance_factor", "5.1.3", "the distance factor d = 1 / (kc + kl dist + kq dist^2)",
-             {"distance_factor": "5.1.3 the distance factor, I = Ia Ka + Id Kd (L.N) / d: return OpenGL's "
+             {"distance_factor": "5.1.3 the distance factor, I = Ia Ka + Ii Kd (L.N) / d: return OpenGL's "
                                  "multiplier 1 / (kc + kl dist + kq dist^2), with k = (kc, kl, kq)."},
              (("shadow", {"shading": "gouraud"}), ("shadow", {"attenuation": (1.0, 0.05, 0.01)}),
-              ("sphere", {"attenuation": (0.5, 0.1, 0.02), "shading": "phong"}))),
+              ("sphere", {"attenuation": (0.5, 0.1, 0.02), "shading": "phong"})),
+             "d = 1 / (kc + kl dist + kq dist^2)",
+             ("A light further away lights less: the chapter divides the light's terms by a factor that grows "
+              "with the distance.",
+              "OpenGL stores its reciprocal, a multiplier d, with a constant, a linear and a quadratic coefficient "
+              "k = (kc, kl, kq).")),
     Exercise("specular_blinn", "5.2", "Blinn's highlight (N.H)^n, H = (L + V) / |L + V|",
              {"specular_blinn": "5.2 Blinn's highlight (N.H)^n with the half vector H = (L + V) / |L + V|: 0 where "
                                 "N.L <= 0 (the light behind the surface), and x^0 = 1 for n = 0."},
              (("specular", {"shading": "gouraud"}), ("specular", {"shading": "phong"}),
-              ("specular", {"light_position": (-3.0, 4.0, 5.0, 1.0)}))),
+              ("specular", {"light_position": (-3.0, 4.0, 5.0, 1.0)})),
+             "(N.H)^n with H = (L + V) / |L + V|; 0 where N.L <= 0; 1 for n = 0",
+             ("A shiny surface reflects most light near the mirror direction; the half vector H lies halfway "
+              "between L and V and equals N exactly there.",
+              "(N.H)^n falls off from that direction faster the larger the shininess n; no light reaches a "
+              "surface facing away from it.")),
     Exercise("specular_phong", "5.2", "Phong's highlight (R.V)^n, R = 2 (N.L) N - L",
              {"specular_phong": "5.2 Phong's highlight (R.V)^n with the reflection vector R = 2 (N.L) N - L: 0 where "
                                 "N.L <= 0 (the light behind the surface), and x^0 = 1 for n = 0."},
              (("specular", {"shading": "gouraud", "specular_model": "phong"}),
-              ("specular", {"shading": "phong", "specular_model": "phong"}))),
+              ("specular", {"shading": "phong", "specular_model": "phong"})),
+             "(R.V)^n with R = 2 (N.L) N - L; 0 where N.L <= 0; 1 for n = 0",
+             ("A shiny surface reflects most light along the mirror direction R of L about N; the eye sees the "
+              "highlight when V is near R.",
+              "(R.V)^n falls off from R faster the larger the shininess n; no light reaches a surface facing "
+              "away from it.")),
     Exercise("basic_lighting", "5.2", "the whole model for light0: ambient + diffuse + specular, with d",
-             {"light0_color": "5.2 the basic lighting model, I = Ke + Ka Ia_model + d (Ka Ia + Kd Id max(N.L, 0) "
+             {"light0_color": "5.2 the basic lighting model, I = Ke + Ka Ia_model + d (Ka Ia + Kd Ii max(N.L, 0) "
                               "+ Ks Is highlight), clamped to [0, 1], alpha Kd.a. L: the unit vector towards "
                               "light0.position (w = 0: a direction, no distance factor); d = distance_factor(light0.k, "
                               "dist) for a positional light; V = normalize(-P) with local_viewer, else (0, 0, 1); "
-                              "highlight = specular_phong(N, L, V, n) when specular_model == 1, else specular_blinn."},
+                              "highlight = specular_phong(N, L, V, n) when specular_model == PHONG, "
+                              "else specular_blinn."},
              (("sphere", {"shading": "gouraud"}), ("shadow", {"shading": "gouraud"}),
               ("specular", {"shading": "phong"}),
               ("specular", {"shading": "phong", "specular_model": "phong", "viewer": "local",
-                            "attenuation": (1.0, 0.02, 0.01)}))),
+                            "attenuation": (1.0, 0.02, 0.01)})),
+             "I = Ke + Ka Ia_model + d (Ka Ia + Kd Id max(N.L, 0) + Ks Is highlight), clamped to [0, 1]",
+             ("The light at a point is the sum of what every term reflects: the scene's ambient, the light's "
+              "ambient, its diffuse and its specular parts.",
+              "Only the light's own terms fade with distance (d); the sum is clamped to [0, 1], as the frame "
+              "buffer holds no more.")),
     Exercise("phong_shading", "5.4", "move the lighting from the vertex to the fragment shader (Gouraud -> Phong)",
              {}, (("sphere", {"shading": "phong"}), ("shadow", {"shading": "phong"}),
-                  ("specular", {"shading": "phong"}))),
+                  ("specular", {"shading": "phong"})),
+             "light0_color(v_P, normalize(v_N)) in shade_fragment",
+             ("Gouraud shading lights the vertices and interpolates colours, so a highlight between vertices is "
+              "lost or smeared.",
+              "Phong shading interpolates the normal and lights every fragment; the interpolated normal is "
+              "shorter than 1, so normalize it.")),
 )}
 
 PHONG_TODO = """// TODO 5.4: this chunk still lights each vertex and interpolates the colour: Gouraud shading (5.3).
@@ -130,8 +166,10 @@ def stub(ex: Exercise) -> str:
 
 
 def programs_using(chunk_rel: str) -> list[str]:
-    return [p for p in shaders.PROGRAMS
-            if any(chunk_rel in s.files for s in shaders.program_shaders(p, "330", "plain"))]
+    """The programs that name the chunk, debug programs aside (a student's own varyings need not
+    match what those read)."""
+    return [p for p in shaders.PROGRAMS if p not in shaders.DEBUG_PROGRAMS
+            and any(chunk_rel in s.files for s in shaders.program_shaders(p, "330", "plain"))]
 
 
 # ------------------------------------------------------------------ check
@@ -154,42 +192,126 @@ def _student(ex: Exercise, folder: Path) -> tuple[Path, dict]:
     return path, {f"chunks/{ex.name}.glsl": (str(path), text)}
 
 
-def compile_step(ex: Exercise, overrides: dict, gl) -> Step:
-    from shadelab.teach.dialects import validate
+class ES300Validation:
+    """glslangValidator (Khronos' reference front end) on the GLSL ES 3.00 text of each stage, in
+    one run, started at once and read by `errors()`: it runs while Mesa compiles."""
 
-    lines, ok = [], True
+    def __init__(self, stages: list[tuple[str, str, shaders.Shader]]):
+        import shutil
+        import subprocess
+        import tempfile
+
+        exe = shutil.which("glslangValidator")
+        if not exe:
+            raise UsageError("glslangValidator is missing: apt-get install glslang-tools")
+        self.named, seen = {}, set()
+        for label, stage, sh in stages:
+            if sh.text not in seen:
+                seen.add(sh.text)
+                self.named[f"{len(self.named)}.{'vert' if stage == 'vertex' else 'frag'}"] = (label, sh)
+        self.tmp = tempfile.TemporaryDirectory(prefix="shadelab-es300-")
+        for fname, (_, sh) in self.named.items():
+            Path(self.tmp.name, fname).write_text(sh.text)
+        self.proc = subprocess.Popen([exe, *self.named], cwd=self.tmp.name, stdout=subprocess.PIPE,
+                                     stderr=subprocess.STDOUT, text=True) if self.named else None
+
+    def errors(self) -> list[str]:
+        """The error lines, in the student's file and line (empty when every stage compiles)."""
+        if self.proc is None:
+            return []
+        log, _ = self.proc.communicate()
+        self.tmp.cleanup()
+        if self.proc.returncode == 0:
+            return []
+        errors, current = [], None
+        for line in log.splitlines():
+            if line.strip() in self.named:
+                current = self.named[line.strip()]
+            elif current and line.startswith("ERROR: ") and "compilation terminated" not in line \
+                    and "compilation errors" not in line and "No code generated" not in line:
+                text = shaders.map_log(line[len("ERROR: "):].strip(), current[1])
+                if text not in errors:
+                    errors.append(text)
+        return errors or [" ".join(log.split())[:300]]
+
+
+def rendered_programs(ex: Exercise) -> list[str]:
+    """The programs holding the student's chunk that the check renders with (the shading of each
+    request), in order."""
+    from shadelab.scene import load_scene
+
+    using = programs_using(f"chunks/{ex.name}.glsl")
+    shadings = dict.fromkeys(ov.get("shading") or load_scene(scene).shading for scene, ov in ex.renders)
+    return [p for p in shadings if p in using]
+
+
+def compile_step(ex: Exercise, overrides: dict, gl) -> Step:
+    """The student's file compiled on Mesa (GLSL 3.30) in the programs the check renders with (and
+    the harness, when its function runs), and as GLSL ES 3.00 (WebGL2) in every program that
+    includes it: code that one of them refuses fails, the error at the student's line."""
     rel = f"chunks/{ex.name}.glsl"
-    programs = programs_using(rel)
+    label = overrides[rel][0]
+    stages = [(p, stage, sh) for p in programs_using(rel)
+              for stage, sh in zip(shaders.STAGES, shaders.program_shaders(p, "es300", "plain", overrides))
+              if label in sh.files]
+    if ex.name in FUNCTION_EXERCISES:
+        stages.append(("the sample harness", "vertex",
+                       shaders.assemble(f"harness/{ex.name}.vert", "vertex", "es300", "plain", overrides)))
+    es300 = ES300Validation(stages)
+    programs = rendered_programs(ex)
     for p in programs:
         try:
             with gl.ctx:
                 gl.program(p)
         except shaders.ShaderError as e:
-            ok = False
-            lines.append(str(e))
-            break
-    if ok:
-        with gl.ctx:
-            renderer = gl.ctx.info["GL_RENDERER"]
-        warnings = []
-        for p in programs:
-            for stage, sh in zip(shaders.STAGES, shaders.program_shaders(p, "es300", "plain", overrides)):
-                good, log = validate(sh, stage)
-                if not good:
-                    warnings.append(f"warning: as GLSL ES 3.00 (WebGL2) the {p} {stage} stage does not compile: "
-                                    + "; ".join(x for x in log.splitlines() if "ERROR" in x)[:400])
-        lines.append(f"compiles in {', '.join(programs)} (GLSL 3.30 on {renderer})"
-                     + ("" if warnings else "; valid GLSL ES 3.00 too"))
-        lines += warnings[:1]
-    return Step("compile", ok, lines)
+            es300.errors()
+            return Step("compile", False, [str(e)])
+    errors = es300.errors()
+    if errors:
+        return Step("compile", False, ["compiles as GLSL 3.30 (desktop GL) but not as GLSL ES 3.00, which WebGL2 "
+                                       "and the playground run (GLSL ES converts no int to a float: 0.0, not 0):"]
+                    + errors[:4])
+    with gl.ctx:
+        renderer = gl.ctx.info["GL_RENDERER"]
+    es_programs = list(dict.fromkeys(x[0] for x in stages))
+    return Step("compile", True, [f"compiles in {', '.join(programs)} (GLSL 3.30 on {renderer}) and in "
+                                  f"{', '.join(es_programs)} as GLSL ES 3.00 (WebGL2)"])
 
 
-def samples_step(ex: Exercise, overrides: dict, gl) -> Step:
+FUNCTION_EXERCISES = ("lambert", "distance_factor", "specular_blinn", "specular_phong", "basic_lighting")
+
+
+def _failing_rows(verdict, samples, got, expected, call, limit: int = 5) -> list[dict]:
+    from shadelab.teach.evaluate import _num, close
+
+    bad = np.flatnonzero(~close(got, expected))
+    first = [int(bad[samples.category[bad] == c][0]) for c in dict.fromkeys(samples.category[bad])]  # one per class
+    bad = sorted((first + [int(i) for i in bad if i not in first])[:limit])
+    return [{"index": int(i), "category": str(samples.category[i]), "call": call(samples, i),
+             "got": _num(got[i]), "expected": _num(expected[i])} for i in bad]
+
+
+def samples_step(ex: Exercise, overrides: dict, gl, detail: dict | None = None) -> Step:
+    """The function run on its sampled inputs; `detail`, when given, receives the verdict as data."""
     from shadelab.teach import evaluate
 
     if ex.name == "phong_shading":
-        return phong_shading_samples(overrides, gl)
-    verdict, _, _ = evaluate.evaluate(ex.name, gl.ctx, overrides)
+        step = phong_shading_samples(overrides, gl)
+        if detail is not None:
+            detail.update({"passed": step.passed, "count": None, "failed": None, "first": None, "first_index": None,
+                           "mistakes": [i for i, h in evaluate.PHONG_SHADING_MISTAKES
+                                        if f"hint: {h}" in step.lines],
+                           "hints": [x[len("hint: "):] for x in step.lines if x.startswith("hint: ")],
+                           "failing": []})
+        return step
+    verdict, samples, got = evaluate.evaluate(ex.name, gl.ctx, overrides)
+    if detail is not None:
+        fn = evaluate.FUNCTIONS[ex.name]
+        detail.update({"passed": verdict.passed, "count": verdict.count, "failed": verdict.failed,
+                       "first": verdict.first or None, "first_index": verdict.first_index,
+                       "mistakes": verdict.mistakes, "hints": verdict.hints,
+                       "failing": [] if verdict.passed else
+                       _failing_rows(verdict, samples, got, fn.expected(samples), fn.call)})
     if verdict.passed:
         return Step("samples", True, [f"{verdict.count} sampled inputs match lighting.py"])
     lines = [f"{verdict.failed} of {verdict.count} sampled inputs differ from lighting.py; the first: {verdict.first}"]
@@ -198,53 +320,69 @@ def samples_step(ex: Exercise, overrides: dict, gl) -> Step:
 
 
 PHONG_SAMPLE_REQUESTS = (("specular", {"shininess": 32.0}), ("sphere", {}))
+# the mistakes of 5.4 run for real: (id in evaluate.PHONG_SHADING_MISTAKES, edits of the real chunk)
+PHONG_SHADING_MODELS = (
+    ("unnormalised_N", (("normalize(v_N)", "v_N"),)),
+    ("object_space", (("v_P = P;", "v_P = in_P;"), ("v_N = N;", "v_N = in_N;"))),
+)
+
+
+def _twin(gl, profile: str, overrides: dict | None):
+    """A gl backend of another profile or shader text on `gl`'s own context (one context per
+    check): the programs, vertex arrays and uniform caches are its own, the framebuffers shared."""
+    import copy
+    import weakref
+
+    twin = copy.copy(gl)
+    twin.profile, twin.overrides = profile, overrides
+    twin.programs, twin.uniforms = {}, {}
+    twin.draw_uniforms, twin.buffers = weakref.WeakKeyDictionary(), weakref.WeakKeyDictionary()
+    return twin
 
 
 def phong_shading_samples(overrides: dict, gl) -> Step:
     """5.4 sampled per pixel: a coarse sphere (12 x 8) at 128 x 128, the student's phong program
-    against the NumPy rasterizer, which lights every fragment with lighting.py."""
+    against the NumPy rasterizer, which lights every fragment with lighting.py. A mistake's hint is
+    given when the student's pixels equal that mistake's (run for real) on every request."""
     from shadelab.backends import get_backend
-    from shadelab.backends.gl import GLBackend
     from shadelab.frame import build_frame
-    from shadelab.qa.check import agreement
     from shadelab.scene import load_scene, with_overrides
+    from shadelab.teach.evaluate import PHONG_SHADING_MISTAKES
 
     numpy_backend = get_backend("numpy", "egl")
     real = (shaders.glsl_dir() / "chunks" / "phong_shading.glsl").read_text()
-    unnormalised = None               # the real chunk without normalize(v_N), run for real
-    per_vertex = unit_length = True   # does every failing request match the mistake?
-    lines, ok = [], True
+    lines, frames, got = [], [], []
     for scene_name, extra in PHONG_SAMPLE_REQUESTS:
         scene = with_overrides(load_scene(scene_name), width=128, height=128, shading="phong", slices=12, stacks=8,
                                axes=False, marker=False, **extra)
         frame = build_frame(scene)
-        got = gl.render(frame).to_uint8()[..., :3]
+        frames.append((scene, frame))
+        got.append(gl.render(frame).to_uint8()[..., :3])
         expected = numpy_backend.render(frame).to_uint8()[..., :3]
-        if _same(agreement(got, expected)):
+        a = _agreement(got[-1], expected)
+        if _same(a):
             continue
-        ok = False
-        a = agreement(got, expected)
         x, y = a["max_at"]
         command = (f"shadelab render {scene_name} --shading phong --tessellation 12x8 --size 128x128 --no-axes "
                    f"--no-marker" + (" --shininess 32" if extra else ""))
         lines.append(f"{scene_name}: {1 - a['within1']:.2%} of the pixels differ from lighting.py per fragment; the "
-                     f"worst: pixel ({x}, {y}) of `{command}` gives {tuple(int(v) for v in got[y, x])}, expected "
+                     f"worst: pixel ({x}, {y}) of `{command}` gives {tuple(int(v) for v in got[-1][y, x])}, expected "
                      f"{tuple(int(v) for v in expected[y, x])}")
-        gouraud = numpy_backend.render(build_frame(with_overrides(scene, shading="gouraud"))).to_uint8()[..., :3]
-        per_vertex = per_vertex and _same(agreement(got, gouraud))
-        if unnormalised is None:
-            wrong = real.replace("normalize(v_N)", "v_N")
-            unnormalised = GLBackend(gl.platform, "plain", {"chunks/phong_shading.glsl": ("", wrong)})
-        unit_length = unit_length and _same(agreement(got, unnormalised.render(frame).to_uint8()[..., :3]))
-    if ok:
+    if not lines:
         return Step("samples", True, ["per-fragment lighting matches lighting.py on every pixel of a coarse sphere "
                                       f"({len(PHONG_SAMPLE_REQUESTS)} requests)"])
-    if per_vertex:
-        lines.append("hint: lighting per vertex where per fragment was asked: the pixels equal Gouraud shading "
-                     "(5.3); move light0_color into shade_fragment and pass P and N on from shade_vertex")
-    if unit_length:
-        lines.append("hint: the interpolated normal is shorter than 1 between the vertices: normalize(v_N) "
-                     "before lighting the fragment")
+    models = {"per_vertex": lambda scene, frame: numpy_backend.render(
+        build_frame(with_overrides(scene, shading="gouraud"))).to_uint8()[..., :3]}
+    for mistake, edits in PHONG_SHADING_MODELS:
+        wrong = real
+        for old, new in edits:
+            wrong = wrong.replace(old, new)
+        backend = _twin(gl, "plain", {"chunks/phong_shading.glsl": (f"the {mistake} mistake", wrong)})
+        models[mistake] = lambda scene, frame, b=backend: b.render(frame).to_uint8()[..., :3]
+    hints = dict(PHONG_SHADING_MISTAKES)
+    for mistake, model in models.items():
+        if all(_same(_agreement(g, model(scene, frame))) for g, (scene, frame) in zip(got, frames)):
+            lines.append(f"hint: {hints[mistake]}")
     return Step("samples", False, lines)
 
 
@@ -253,89 +391,197 @@ def _same(a: dict) -> bool:
     return a["within1"] >= 0.999 and a["max_diff"] <= 3
 
 
-def _reference(scene_name: str, overrides: dict) -> tuple[np.ndarray | None, str, str]:
-    """(pixels, where they come from, name) of the reference for a request: the reference set's
-    image when it holds that request, else None (the caller renders the exact profile)."""
+def _reference(scene_name: str, overrides: dict) -> tuple[np.ndarray | None, str, str, Path | None]:
+    """(pixels, where they come from, name, file) of the reference for a request: the reference
+    set's image when it holds that request, else None (the caller renders the exact profile; so
+    does an installed shadelab, which has no reference set)."""
     from shadelab.qa import references
     from shadelab.qa.check import read_rgb8
-    from shadelab.qa.manifest import reference_dir
+    from shadelab.qa.manifest import has_reference_set, reference_dir
 
-    for r in references.reference_requests():
+    for r in references.reference_requests() if has_reference_set() else ():
         ov = {k: tuple(v) if isinstance(v, list) else v for k, v in r["overrides"].items()}
         if r["scene"] == scene_name and ov == overrides:
             path = reference_dir() / f"{r['name']}.png"
             if path.is_file():
-                return read_rgb8(str(path)), f"reference_images/{r['name']}.png", r["name"]
-    return None, "the gl backend's exact profile, rendered now", ""
+                return read_rgb8(str(path)), f"reference_images/{r['name']}.png", r["name"], path
+    return None, "the gl backend's exact profile, rendered now", "", None
+
+
+def _agreement(a: np.ndarray, b: np.ndarray) -> dict:
+    """shadelab.qa.check.agreement's figures of two (H, W, 3) uint8 images, without its histogram."""
+    if np.array_equal(a, b):
+        return {"pixels": a.shape[0] * a.shape[1], "within1": 1.0, "within2": 1.0, "max_diff": 0, "max_at": [0, 0]}
+    d = (np.maximum(a, b) - np.minimum(a, b)).max(axis=-1)
+    y, x = np.unravel_index(int(np.argmax(d)), d.shape)
+    n = d.size
+    return {"pixels": int(n), "within1": 1.0 - int(np.count_nonzero(d > 1)) / n,
+            "within2": 1.0 - int(np.count_nonzero(d > 2)) / n, "max_diff": int(d[y, x]), "max_at": [int(x), int(y)]}
+
+
+def _diff_image(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """|a - b| x 16, clamped: what a person can see of a difference of a few 1/255 steps."""
+    return np.minimum(np.abs(a.astype(np.int16) - b.astype(np.int16)) * 16, 255).astype(np.uint8)
+
+
+def _psnr(a: np.ndarray, b: np.ndarray) -> float | None:
+    if np.array_equal(a, b):
+        return None
+    d = a.astype(np.int32) - b.astype(np.int32)
+    mse = float(np.mean(d * d))
+    return None if mse == 0 else 10.0 * np.log10(255.0 ** 2 / mse)
 
 
 def render_step(ex: Exercise, gl, report_dir: Path) -> tuple[Step, list]:
-    from shadelab.backends import get_backend
+    """The chapter's scenes rendered with the student's file against the chapter's pictures (the
+    reference set's, or the exact profile rendered now on the same context); judged at RENDER_BAR."""
+    import shutil
+    from concurrent.futures import ThreadPoolExecutor
+
     from shadelab.frame import build_frame
-    from shadelab.qa import compare as C
+    from shadelab.output.files import AtomicOutput
     from shadelab.qa.references import _cli_flags
     from shadelab.scene import load_scene, with_overrides
 
-    rows, lines, ok = [], [], True
+    rows, lines, ok, twin = [], [], True, None
     (report_dir / "images").mkdir(parents=True, exist_ok=True)
+    writer = ThreadPoolExecutor(max_workers=1)       # the PNGs are written while the next request renders
+    writes = []
+
+    def write(rel: str, pixels: np.ndarray) -> None:
+        writes.append(writer.submit(AtomicOutput(str(report_dir / rel)).commit, pixels))
+
     for scene_name, overrides in ex.renders:
         scene = with_overrides(load_scene(scene_name), **overrides)
         frame = build_frame(scene)
         new = gl.render(frame).to_uint8()[..., :3]
-        ref, made, ref_name = _reference(scene_name, overrides)
+        ref, made, ref_name, ref_file = _reference(scene_name, overrides)
         if ref is None:
-            ref = get_backend("gl", gl.platform).render(frame).to_uint8()[..., :3]
+            twin = twin or _twin(gl, "exact", None)
+            ref = twin.render(frame).to_uint8()[..., :3]
         flags = " ".join(_cli_flags(overrides))
         name = ref_name or f"{scene_name} {flags}".strip()
         slug = re.sub(r"[^\w.-]+", "-", name).strip("-")
-        A, B = C.buf_from_array(new), C.buf_from_array(ref)
-        c = C.compare_bufs(A, B, C.Thresholds(**RENDER_BAR), "new", "reference")
-        files = {k: f"images/{slug}.{k}.png" for k in ("new", "reference", "diff", "flip")}
-        C.write_pixels(report_dir / files["new"], new)
-        C.write_pixels(report_dir / files["reference"], ref)
-        C.write_pixels(report_dir / files["diff"], C.diff_pixels(A, B))
-        C.write_pixels(report_dir / files["flip"], C.flip_pixels(A, B))
-        rows.append({"name": name, "verdict": "pass" if c.passed else "fail", "reason": c.summary(),
-                     "command": f"shadelab render {scene_name} {flags}".strip(), "made": f"reference: {made}",
-                     "figures": c.to_json(), **files})
-        ok = ok and c.passed
-        within1 = 1.0 - (c.nfail or 0) / max(c.npixels, 1)
-        lines.append(f"{'pass' if c.passed else 'FAIL'} {name}: {within1:.2%} of pixels within 1/255, max "
-                     f"{(c.maxerror or 0) * 255:.0f}/255, FLIP mean {c.flip_mean or 0:.4f}")
+        a = _agreement(new, ref)
+        passed = bool(_same(a))
+        files = {k: f"images/{slug}.{k}.png" for k in ("yours", "chapter", "difference")}
+        write(files["yours"], new)
+        if ref_file is not None:
+            shutil.copyfile(ref_file, report_dir / files["chapter"])
+        else:
+            write(files["chapter"], ref)
+        if a["max_diff"]:
+            write(files["difference"], _diff_image(new, ref))
+        else:                          # equal pixels: no black picture to write, the page says so
+            files["difference"] = None
+            (report_dir / f"images/{slug}.difference.png").unlink(missing_ok=True)
+        x, y = a["max_at"]
+        off = 1.0 - a["within1"]
+        if passed:
+            words = (f"Equal to the chapter's picture: {a['within1']:.2%} of the pixels within 1/255, the largest "
+                     f"difference {a['max_diff']}/255.")
+        else:
+            words = (f"{off:.2%} of the pixels differ by more than 1/255 (the bar: 0.1%, and none by more than "
+                     f"3/255); the largest difference is {a['max_diff']}/255, at pixel ({x}, {y}) from the top "
+                     f"left: yours {tuple(int(v) for v in new[y, x])}, the chapter's "
+                     f"{tuple(int(v) for v in ref[y, x])}.")
+        psnr = _psnr(new, ref)
+        figures = {"pixels": a["pixels"], "more than 1/255 off (nfail)": int(round(off * a["pixels"])),
+                   "within 1/255": f"{a['within1']:.4%}", "within 2/255": f"{a['within2']:.4%}",
+                   "largest difference": f"{a['max_diff']}/255 at ({x}, {y})",
+                   "PSNR": "infinite (equal)" if psnr is None else f"{psnr:.2f} dB",
+                   "the bar": "99.9% within 1/255, none beyond 3/255"}
+        rows.append({"name": name, "passed": passed, "words": words, "figures": figures,
+                     "command": f"shadelab render {scene_name} {flags}".strip(), "made": made,
+                     "within1": a["within1"], "max_diff": a["max_diff"], **files})
+        ok = ok and passed
+        lines.append(f"{'pass' if passed else 'FAIL'} {name}: {a['within1']:.2%} of pixels within 1/255, max "
+                     f"{a['max_diff']}/255")
+    for w in writes:
+        w.result()
+    writer.shutdown()
     return Step("renders", ok, lines), rows
 
 
-def check(name: str, folder: str | Path = DEFAULT_DIR, platform: str = "egl", out=None) -> int:
-    from shadelab.backends.gl import GLBackend
-    from shadelab.qa import report
+_BODY = re.compile(r"^(\w+)\s+(\w+)\s*\([^)]*\)\s*\{\s*$")
 
-    out = out or sys.stdout
+
+def _bodies(text: str) -> dict:
+    """function name -> its body without comments and blank space (a top-level `}` ends it)."""
+    out, current = {}, None
+    for line in text.splitlines():
+        m = _BODY.match(line)
+        if m:
+            current = m.group(2)
+            out[current] = ""
+        elif current is not None:
+            if line.startswith("}"):
+                current = None
+            else:
+                out[current] += "".join(line.split("//")[0].split())
+    return out
+
+
+def untouched(ex: Exercise, text: str) -> list[str]:
+    """The functions of the student's file whose body is still the stub's."""
+    stubbed = _bodies(stub(ex))
+    names = ex.todo or {"shade_fragment": ""}
+    return [f for f, body in _bodies(text).items() if f in names and stubbed.get(f) == body]
+
+
+def check_result(name: str, folder: str | Path = DEFAULT_DIR, platform: str = "egl") -> dict:
+    """Compile, sample and render the student's DIR/NAME.glsl; write the report; the verdict as data:
+
+        {exercise, section, formula, file, passed, report,
+         steps: [{name: compile|samples|renders, passed, lines: [text]}],
+         samples: {passed, count, failed, first, first_index, mistakes: [ids], hints: [text],
+                   failing: [{index, category, call, got, expected}]} or null (no compile),
+         renders: [{name, passed, within1, max_diff, command}]}
+    """
+    from shadelab.backends.gl import GLBackend
+    from shadelab.teach import student_report
+
     ex = exercise(name)
     folder = Path(folder)
     path, overrides = _student(ex, folder)
     gl = GLBackend(platform, profile="plain", overrides=overrides)
-    print(f"exercise {ex.name} ({ex.equation}, {ex.summary}): {path}", file=out)
     steps = [compile_step(ex, overrides, gl)]
-    rows = []
+    rows, detail = [], None
     report_dir = folder / f"{ex.name}-report"
     if steps[0].passed:
-        steps.append(samples_step(ex, overrides, gl))
+        detail = {}
+        steps.append(samples_step(ex, overrides, gl, detail))
         render, rows = render_step(ex, gl, report_dir)
         steps.append(render)
     passed = all(s.passed for s in steps)
-    if "TODO" in path.read_text() and not passed:
-        steps[-1].lines.append(f"note: {path.name} still holds its TODO")
-    for s in steps:
-        print(f"{s.name}: {'ok' if s.passed else 'FAIL'}", file=out)
-        for line in s.lines:
+    stubbed = untouched(ex, overrides[f"chunks/{ex.name}.glsl"][1])
+    if stubbed and not passed:
+        steps[-1].lines.append(f"note: {', '.join(stubbed)} in {path.name} is still the stub: fill in its TODO")
+    result = {"exercise": ex.name, "section": ex.equation, "formula": ex.formula, "file": str(path),
+              "passed": passed, "steps": [{"name": s.name, "passed": s.passed, "lines": s.lines} for s in steps],
+              "samples": detail,
+              "renders": [{k: r[k] for k in ("name", "passed", "within1", "max_diff", "command")} for r in rows]}
+    result["report"] = str(student_report.write(result, rows, report_dir))
+    return result
+
+
+def check(name: str, folder: str | Path = DEFAULT_DIR, platform: str = "egl", out=None,
+          as_json: bool = False) -> int:
+    out = out or sys.stdout
+    result = check_result(name, folder, platform)
+    if as_json:
+        import json
+        print(json.dumps(result, indent=1), file=out)
+        return 0 if result["passed"] else 1
+    ex = exercise(name)
+    print(f"exercise {ex.name} ({ex.equation}, {ex.summary}): {result['file']}", file=out)
+    for s in result["steps"]:
+        print(f"{s['name']}: {'ok' if s['passed'] else 'FAIL'}", file=out)
+        for line in s["lines"]:
             print(f"  {line}", file=out)
-    intro = [f"{ex.name} ({ex.equation}): {path}"] + [f"{s.name}: {'ok' if s.passed else 'FAIL'}: {line}"
-                                                       for s in steps for line in s.lines]
-    page = report.write_report(rows, report_dir, title=f"shadelab exercise {ex.name}: "
-                               f"{'pass' if passed else 'FAIL'}", intro=intro, backends_link=False)
-    print(f"report: {page}", file=out)
-    print("PASS" if passed else "FAIL", file=out)
-    return 0 if passed else 1
+    print(f"report: {result['report']}", file=out)
+    print("PASS" if result["passed"] else "FAIL", file=out)
+    return 0 if result["passed"] else 1
 
 
 # ------------------------------------------------------------------------ the command
@@ -353,6 +599,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
             v.add_argument("--force", action="store_true", help="overwrite DIR/NAME.glsl")
         else:
             v.add_argument("--platform", choices=["egl", "osmesa"], default="egl", help="the headless Mesa context")
+            v.add_argument("--json", action="store_true", help="print the verdict as JSON (for the playground)")
     e.set_defaults(run=run)
 
 
@@ -372,4 +619,4 @@ def run(args: argparse.Namespace) -> int:
         print(f"{path}: fill in the TODO, then: shadelab exercise check {ex.name}"
               + ("" if args.dir == DEFAULT_DIR else f" {args.dir}"))
         return 0
-    return check(args.name, args.dir, args.platform)
+    return check(args.name, args.dir, args.platform, as_json=args.json)
