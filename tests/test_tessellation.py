@@ -167,6 +167,7 @@ def test_cli_refuses_a_misspelt_auto(tmp_path):
     ("specular", {"specular": False, "light_position": (1.0, 2.0, 3.0, 0.0)}),
     ("shadow", {"light_position": (-3.0, 4.0, 5.0, 1.0), "eye": (0.0, 1.0, 1.5)}),
     ("sphere", {"light_position": (0.5, 1.5, 1.0, 1.0)}),                    # the marker on screen
+    ("specular", {"specular_model": "phong", "shading": "gouraud"}),
 ])
 def test_the_estimates_light_with_what_the_frame_holds(name, overrides):
     """The tessellation reads no Frame: the light, materials and modelviews it makes from the
@@ -177,9 +178,10 @@ def test_the_estimates_light_with_what_the_frame_holds(name, overrides):
     s = scene(name, **overrides)
     frame = build_frame(s)
     lit = tessellation.lit_state(s)
-    for field in ("position", "Ia", "Id", "Is", "k", "L", "H"):
+    for field in ("position", "Ia", "Ii", "Is", "k", "L", "H"):
         assert np.array_equal(getattr(lit.light, field), getattr(frame.light, field)), field
     assert np.array_equal(lit.Ia_model, frame.Ia_model)
+    assert tessellation._model(s) == frame.specular_model
     sphere = frame.draws[0]
     assert np.array_equal(lit.model, sphere.modelview)
     material = tessellation._material(s.sphere_color, lit)

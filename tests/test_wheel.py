@@ -239,7 +239,7 @@ def test_the_installed_package_imports_from_the_venv_only(installed):
     assert Path(paths[0]).resolve().is_relative_to(prefix), paths[0]
     assert Path(paths[1]).resolve().is_relative_to(prefix), paths[1]
     assert not [p for p in paths[2:] if p and Path(p).resolve().is_relative_to(ROOT)], paths[2:]
-    assert installed.python("import shadelab.qa.references as r; print(r.IN_CHECKOUT, r.has_reference_set())") \
+    assert installed.python("import shadelab.qa.manifest as r; print(r.IN_CHECKOUT, r.has_reference_set())") \
         == "False False"
 
 

@@ -106,7 +106,7 @@ def shading_error_pixels(s: Scene, slices: int, stacks: int) -> tuple[float, flo
     material = _material(s.mesh_color if s.mesh_path else s.sphere_color, lit)
 
     def light(P, N):
-        c = lighting.light0_color(P, N, lit.light, material, lit.Ia_model, s.viewer == "local", s.specular_model)
+        c = lighting.light0_color(P, N, lit.light, material, lit.Ia_model, s.viewer == "local", _model(s))
         return c[..., :3] * 255.0
 
     # The gluSphere grid in eye space: theta along the slices, phi from the pole (z).
@@ -176,7 +176,7 @@ def floor_error_pixels(s: Scene, n: int) -> float:
 
     def light(P):
         c = lighting.light0_color(eye(P), np.broadcast_to(N_eye, P.shape), lit.light, material,
-                                  lit.Ia_model, s.viewer == "local", s.specular_model)
+                                  lit.Ia_model, s.viewer == "local", _model(s))
         return c[..., :3] * 255.0
 
     Ic = light(corner_obj)
@@ -236,7 +236,7 @@ class _Light(NamedTuple):
     """light0 as frame.Light holds it: the fields lighting.light0_color reads."""
     position: np.ndarray     # (4,) eye space, as glLightfv stored it
     Ia: np.ndarray
-    Id: np.ndarray
+    Ii: np.ndarray
     Is: np.ndarray
     k: np.ndarray
     L: np.ndarray            # unit direction to a directional light
@@ -273,6 +273,11 @@ def lit_state(s: Scene) -> LitState:
                        glmath.infinite_half_vector(position[:3]))
         Ks, n = s.effective_specular
         return LitState(light, _v4(Ks), float(n), _v4(s.model_ambient), glmath.rotate(view, s.angle, 1, 1, 0))
+
+
+def _model(s: Scene) -> int:
+    """The specular model as lighting numbers it (the Frame's specular_model)."""
+    return lighting.PHONG if s.specular_model == "phong" else lighting.BLINN
 
 
 def _material(color, lit: LitState) -> _Material:

@@ -246,3 +246,92 @@ def dark_side(s: Scene) -> str | None:
                 f"a larger n hides it")
     return None
 
+
+
+# ---------------------------------------------------------------------- flags that change nothing
+
+SPECULAR_FLAGS = {"specular": "--specular", "shininess": "--shininess", "specular_model": "--specular-model",
+                  "viewer": "--viewer"}
+SHADOW_FLAGS = {"shadow_stencil": "--shadow-stencil", "shadow_blend": "--shadow-blend",
+                "polygon_offset": "--polygon-offset", "shadow_clip": "--shadow-clip"}
+LIGHTING_FLAGS = {"light_position": "--light", **SPECULAR_FLAGS, "attenuation": "--attenuation",
+                  "shading": "--shading", **SHADOW_FLAGS}
+
+
+def _named(given: set, flags: dict) -> str:
+    names = [flag for field_name, flag in flags.items() if field_name in given]
+    return " and ".join([", ".join(names[:-1]), names[-1]]) if len(names) > 1 else names[0]
+
+
+def marker_in_view(s: Scene) -> bool:
+    """Whether any of puntos(), the small sphere at the light, can reach the screen."""
+    from shadelab.frame import beyond_one_clip_plane, build_frame
+    from shadelab.scene import with_overrides
+
+    frame = build_frame(with_overrides(s, marker=True, lighting=True))
+    return not all(beyond_one_clip_plane(d) for d in frame.draws if d.name == "marker")
+
+
+def refused(s: Scene, backend: str | None) -> bool:
+    """Whether the backend refuses the request (its render raises one `shadelab: error:` line:
+    backends/legacy.py, backends.refuse_fragment_state), so that no warning goes before it."""
+    if backend == "legacy":
+        return s.shading == "phong" or s.specular_model != "blinn" or s.shadow_clip
+    if backend in ("analytic", "pyrender"):
+        return s.shadow_stencil or s.shadow_blend or (backend == "pyrender" and s.shadow_clip)
+    return False
+
+
+def flag_findings(s: Scene, given: set, backend: str | None = None) -> list[Finding]:
+    """The flags given on the command line (`given`: the Scene fields they set) that cannot change
+    this request's picture, each with why: one Finding per reason (none where the backend refuses
+    the request: its error says why)."""
+    out = []
+    if refused(s, backend):
+        return out
+
+    def add(mode: str, fields: dict, why: str) -> None:
+        hit = set(fields) & given
+        if hit:
+            out.append(Finding(mode, f"{_named(hit, fields)} {'changes' if len(hit) == 1 else 'change'} nothing "
+                                     f"here: {why}"))
+
+    if not s.lighting:
+        add("flag-lighting-off", LIGHTING_FLAGS, "GL_LIGHTING is off (--no-lighting): every object keeps its flat "
+                                                 "colour and the shadow pass and the marker are not drawn")
+        return out
+    ks = tuple(float(x) for x in s.material_specular[:3])
+    if not any(ks):
+        add("flag-no-specular-material", SPECULAR_FLAGS,
+            f"the {s.name} scene has no Especular box: its material's specular colour Ks is {ks} (GL's default; "
+            "the demo makes no glMaterial call), so there is no highlight to turn on, sharpen or move; the "
+            "specular scene has the box (shadelab render specular)")
+    elif not s.specular:
+        add("flag-specular-off", {k: v for k, v in SPECULAR_FLAGS.items() if k != "specular"},
+            "the Especular box is off (--no-specular): the material is specref2 = (0, 0, 0, 1) with shininess 0, "
+            "so there is no highlight")
+    shadowed = bool(s.shadow and s.floor)
+    if not shadowed:
+        add("flag-no-shadow", SHADOW_FLAGS, f"the {s.name} scene draws no floor and no shadow pass (the shadow "
+                                            "scene does: shadelab render shadow)")
+    else:
+        reach = shadow_reach(s)
+        if not s.shadow_blend and (reach is None or reach <= s.floor_size):
+            add("flag-stencil-unneeded", {"shadow_stencil": "--shadow-stencil"},
+                "the shadow lies on the floor and is drawn without blending, so keeping it on the floor and "
+                "drawing each pixel once changes no pixel; it matters with --shadow-blend or a shadow past the "
+                "floor's edge")
+        plane = -s.shadow_plane[3]
+        if -s.sphere_radius > plane:
+            add("flag-clip-unneeded", {"shadow_clip": "--shadow-clip"},
+                f"the sphere lies wholly above the shadow's plane (its lowest point y = {-s.sphere_radius:g}, the "
+                f"plane y = {plane:g}): cutting it there removes nothing")
+    if "marker" in given and not marker_in_view(s):
+        x, y, z = (float(v) for v in s.light_position[:3])
+        add("flag-marker-off-screen", {"marker": "--marker" if s.marker else "--no-marker"},
+            f"puntos(), the marker at the light ({x:g}, {y:g}, {z:g}), is outside the view; --light moves it")
+    if "interpolation" in given and s.interpolation == "scanline" and backend not in (None, "numpy"):
+        add("flag-numpy-only", {"interpolation": "--interpolation scanline"},
+            f"the chapter's scanline form (5.3) is the numpy backend's; the {backend} backend interpolates as GL "
+            "does (--backend numpy)")
+    return out
