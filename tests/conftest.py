@@ -8,7 +8,6 @@ import sys
 from pathlib import Path
 
 import numpy as np
-import pytest
 from hypothesis import settings
 
 # Fixed seeds everywhere by default, on a laptop as in CI: `scripts/test` gives the same verdict
@@ -35,8 +34,8 @@ def render(name="sphere", backend="gl", platform="egl", float_target=False, **ov
 
 
 def agreement(a: np.ndarray, b: np.ndarray) -> dict:
-    """shadelab.check.agreement on RGB, with the short names the tests use."""
-    from shadelab.check import agreement as figures
+    """shadelab.qa.check.agreement on RGB, with the short names the tests use."""
+    from shadelab.qa.check import agreement as figures
     r = figures(a[..., :3], b[..., :3])
     return {"within1": r["within1"], "within2": r["within2"], "max": r["max_diff"],
             "worst_pixel": tuple(r["max_at"]),
@@ -61,7 +60,7 @@ def read_png(path) -> np.ndarray:
 
 def invert_block(path, size: int = 8) -> tuple:
     """Invert a size x size block in the middle of the PNG in place; returns (x0, y0)."""
-    from shadelab.compare import write_pixels
+    from shadelab.qa.compare import write_pixels
     px = read_png(path).copy()
     h, w = px.shape[:2]
     x0, y0 = w // 2 - size // 2, h // 2 - size // 2
@@ -75,11 +74,6 @@ def request_of(manifest: dict, name: str) -> dict:
     e = manifest["images"][name]["request"]
     return {"name": name, "scene": e["scene"], "overrides": e["overrides"], "backend": e["backend"],
             "platform": e["platform"]}
-
-
-@pytest.fixture
-def tmp_out(tmp_path):
-    return tmp_path
 
 
 def pytest_terminal_summary(terminalreporter):

@@ -215,7 +215,7 @@ def test_glsl_lines_are_read_from_the_files_not_copied():
 
 
 def test_docs_command_and_bad_input(tmp_path, capsys):
-    from shadelab.cli import main
+    from shadelab.cli.main import main
     assert main(["docs", "-o", str(tmp_path / "s")]) == 0
     assert (tmp_path / "s" / "index.html").is_file() and (tmp_path / "s" / explain.DOCS_PAGE).is_file()
     (tmp_path / "f").write_text("x")

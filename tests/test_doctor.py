@@ -6,7 +6,8 @@ import os
 import re
 from pathlib import Path
 
-from shadelab import doctor, glprobe
+from shadelab.backends import glprobe
+from shadelab.cli import doctor
 
 from conftest import run_cli
 

@@ -99,7 +99,7 @@ def test_the_default_road_opens_no_other_context():
     import argparse
 
     from shadelab import backends
-    from shadelab.fallback import open_backend
+    from shadelab.backends.fallback import open_backend
 
     before = set(backends._instances)
     backend, fell_back = open_backend(argparse.Namespace(backend="gl", platform="egl", named=False))

@@ -12,9 +12,9 @@ import io
 import numpy as np
 import pytest
 
-from shadelab.cli import build_parser
+from shadelab.cli.main import build_parser
 from shadelab.errors import UsageError
-from shadelab.request import resolve_backend_flags, scene_for
+from shadelab.request.flags import resolve_backend_flags, scene_for
 
 SCENES = ("sphere", "shadow", "specular")
 SIZE = ["--size", "64x64"]
@@ -85,7 +85,7 @@ def render():
                 s = scene_for(args)
             except UsageError as e:
                 return None, f"shadelab: error: {e}"
-            from shadelab.cli import warn
+            from shadelab.cli.main import warn
             warn(s)
             image = backend.render(build_frame(s)).to_uint8()
         return np.ascontiguousarray(image).tobytes(), err.getvalue()
@@ -145,7 +145,7 @@ def test_the_highlight_flags_on_a_scene_without_the_especular_box_say_why(render
 
 
 def test_shading_blinn_names_the_specular_model_flag(capsys):
-    from shadelab.cli import main
+    from shadelab.cli.main import main
 
     assert main(["render", "sphere", "--shading", "blinn"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
@@ -153,7 +153,7 @@ def test_shading_blinn_names_the_specular_model_flag(capsys):
 
 
 def test_strict_counts_a_flag_that_changes_nothing(tmp_path):
-    from shadelab.cli import main
+    from shadelab.cli.main import main
 
     assert main(["render", "sphere", "--size", "16x16", "--shininess", "64", "-o", str(tmp_path / "a.png")]) == 0
     assert main(["render", "sphere", "--size", "16x16", "--shininess", "64", "--strict",

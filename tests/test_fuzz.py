@@ -31,7 +31,8 @@ import pytest
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
-from shadelab import cli, files
+from shadelab.cli import main as cli
+from shadelab.output import files
 
 LONG = os.environ.get("SHADELAB_FUZZ") == "long"
 CASES = 3000 if LONG else 300
@@ -360,7 +361,7 @@ def check_outcome(case: Case, folder: Path, status: int, out: str, err: str, cau
             frames = [np.asarray(f) for f in reader]
             assert frames[0].shape[:2] == case.size[::-1], (frames[0].shape, case.size)
             if name.endswith(".gif"):     # Pillow merges identical consecutive frames, adding their times
-                from shadelab.animate import FPS
+                from shadelab.output.animate import FPS
                 times = [reader.get_meta_data(k)["duration"] for k in range(len(frames))]
                 assert all(t % (1000 / FPS) == 0 for t in times), times            # whole frames only
                 assert sum(times) == case.frames * 1000 / FPS and len(frames) <= case.frames, times
@@ -484,8 +485,8 @@ def test_no_nan_reaches_a_pixel(backend, examples):
     from shadelab.backends import get_backend
     from shadelab.errors import UsageError
     from shadelab.frame import build_frame
+    from shadelab.request.warnings import findings
     from shadelab.scene import load_scene, with_overrides
-    from shadelab.stability import findings
 
     counts = Counter()
 

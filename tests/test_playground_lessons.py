@@ -17,7 +17,7 @@ from pathlib import Path
 import pytest
 
 from shadelab import shaders
-from shadelab.cli import main
+from shadelab.cli.main import main
 from shadelab.teach import exercises as X
 from shadelab.teach import playground as PG
 from shadelab.teach.browser import Browser

@@ -12,7 +12,7 @@ import pytest
 from shadelab import rasterizer as R
 from shadelab.backends import get_backend
 from shadelab.frame import build_frame
-from shadelab.geometry import Mesh
+from shadelab.maths.geometry import Mesh
 from shadelab.rasterizer import batching, clipping, fallback, fragment_ops, interpolation, spans, triangles, winners
 
 from conftest import agreement, render, scene

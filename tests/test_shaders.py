@@ -137,8 +137,8 @@ def test_a_chunk_to_paste_comes_with_the_chunks_it_needs():
 
 
 def test_the_specular_model_has_one_encoding_on_both_sides():
-    from shadelab import lighting
     from shadelab.frame import build_frame
+    from shadelab.maths import lighting
     from shadelab.scene import SPECULAR_MODELS, load_scene, with_overrides
     text = (GLSL / "chunks" / "light0.glsl").read_text()
     glsl = {m.group(1): int(m.group(2)) for m in re.finditer(r"const int (BLINN|PHONG) = (\d+);", text)}
@@ -214,14 +214,14 @@ def test_a_330_only_piece_gets_an_es_replacement(tmp_path):
 
 
 def test_uniforms_are_the_ones_the_gl_backend_sets(capsys):
-    from shadelab.cli import main
+    from shadelab.cli.main import main
     assert main(["shaders", "gouraud", "--uniforms", "specular", "--light", "2,3,4", "--no-axes"]) == 0
     import json
     data = json.loads(capsys.readouterr().out)
     assert [d["name"] for d in data["draws"]] == ["sphere", "marker"]
     u = data["draws"][0]["uniforms"]
     assert u["n"] == 64.0 and u["Ks"] == [1.0, 1.0, 1.0] and "light0_L" not in u   # plain: no CPU-made L
-    from shadelab import glmath
+    from shadelab.maths import glmath
     view = glmath.look_at((4.0, 3.0, 9.0), (0, 0, 0), (0, 1, 0))
     assert np.array_equal(np.float32(u["light0.position"]), glmath.transform_point(view, (2, 3, 4, 1)))
 

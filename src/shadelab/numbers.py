@@ -1,6 +1,6 @@
 """Numbers and their ranges, each described once: whether it is whole or real, its range with
 open or closed ends, and the float32 checks every number that reaches GL passes. The TOML
-reader (shadelab.scene), the render flags (shadelab.request), compare's, check's and bench's
+reader (shadelab.scene), the render flags (shadelab.request.flags), compare's, check's and bench's
 options all read these descriptions, so a range is fixed in one place for every road.
 
 Each road keeps its own way of saying where a number came from: a scene file's value is

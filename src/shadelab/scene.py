@@ -19,6 +19,7 @@ import numpy as np
 
 from shadelab import numbers as N
 from shadelab.errors import UsageError
+from shadelab.meshes.reader import MESH_NORMALS, MESH_SUFFIXES, SAMPLE_PREFIX
 from shadelab.numbers import FLOAT32_MAX, FLOAT32_TINY, MAX_COORDINATE
 
 SHADINGS = ("gouraud", "phong", "flat")
@@ -28,9 +29,6 @@ INTERPOLATIONS = ("perspective", "scanline")  # GL smooth; the chapter's 5.3 sca
 DEPTH_BITS = (16, 24)    # the depth buffer: GL_DEPTH_COMPONENT16 or 24 (GL_DEPTH24_STENCIL8 with the stencil)
 MAX_SCENE_BYTES = 1 << 20  # a scene file is read whole up to 1 MiB (the shipped ones are under 4 KiB)
 BUILTIN = ("sphere", "shadow", "specular")
-MESH_NORMALS = ("chapter", "angle", "area", "face", "file")    # [mesh] normals (shadelab.meshes)
-MESH_SUFFIXES = (".obj", ".ply", ".stl", ".off", ".glb", ".gltf")   # read through trimesh
-SAMPLE_PREFIX = "sample:"                                       # sample:NAME, a mesh shipped in the package
 
 
 @dataclass(frozen=True)
@@ -265,7 +263,6 @@ def _mesh_table(data: dict, values: dict, origin: str) -> None:
 def mesh_file(path: str, base: Path, what: str) -> str:
     """The mesh file's absolute path (`sample:NAME` names a shipped sample), checked to exist."""
     from shadelab import meshes
-
     if not path:
         raise UsageError(f"{what} must not be empty")
     p = meshes.resolve(path, base)
@@ -326,8 +323,7 @@ def check_view_float32(s: Scene) -> None:
     """gluLookAt in float32 as GLU computes it (glmath.look_at): its normalize() leaves a vector
     whose float32 length is 0 as it is, so the view direction and the side vector (view x up)
     must keep a length in float32, or the view matrix is not a rotation."""
-    from shadelab import glmath
-
+    from shadelab.maths import glmath
     view = glmath.look_at(s.eye, s.center, s.up).astype(np.float64)
     if not np.all(np.isfinite(view)):
         raise UsageError("camera.eye, center and up overflow float32 in gluLookAt")

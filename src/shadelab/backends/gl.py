@@ -25,9 +25,9 @@ import numpy as np
 
 from shadelab import shaders
 from shadelab.backends import Image
-from shadelab.contexts import GLCalls, create_moderngl_context
+from shadelab.backends.contexts import GLCalls, create_moderngl_context
 from shadelab.frame import Draw, Frame, beyond_one_clip_plane
-from shadelab.geometry import Mesh
+from shadelab.maths.geometry import Mesh
 
 # GL enums moderngl does not name (glcorearb.h)
 GL = {"GL_NEVER": 0x0200, "GL_LESS": 0x0201, "GL_EQUAL": 0x0202, "GL_LEQUAL": 0x0203, "GL_GREATER": 0x0204,

@@ -36,12 +36,12 @@ import numpy as np
 from shadelab.backends import Image
 from shadelab.errors import UsageError
 from shadelab.frame import Draw, Floor, Frame, PolygonMesh, Shadow, Sphere
-from shadelab.lighting import BLINN
+from shadelab.maths.lighting import BLINN
 
 if TYPE_CHECKING:
     from OpenGL.GLU.quadrics import GLUQuadric
 
-    from shadelab.geometry import Mesh
+    from shadelab.maths.geometry import Mesh
 
 _platform_bound: str | None = None
 
@@ -69,7 +69,7 @@ class LegacyBackend:
         except ImportError as e:
             raise UsageError(f"the legacy backend needs PyOpenGL and GLU ({e}): pip install PyOpenGL; "
                              "apt-get install libglu1-mesa") from None
-        from shadelab.contexts import CompatEGL, CompatOSMesa
+        from shadelab.backends.contexts import CompatEGL, CompatOSMesa
         self.platform = platform
         self.context = CompatEGL() if platform == "egl" else CompatOSMesa()
         self.targets: dict = {}

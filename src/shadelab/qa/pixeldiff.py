@@ -1,6 +1,6 @@
 """How two pictures of the same request differ, pixel by pixel, in 1/255 steps: one
 implementation of each figure that check, the atlas, the reference set, the report and bench
-give (shadelab.compare keeps OpenImageIO's ImageBufAlgo.compare, absdiff and FLIP for files).
+give (shadelab.qa.compare keeps OpenImageIO's ImageBufAlgo.compare, absdiff and FLIP for files).
 
 An 8-bit picture's steps are whole numbers; a float picture's (0..1) are scaled by 255.
 A per-pixel difference is the largest over the channels given (callers pass RGB).

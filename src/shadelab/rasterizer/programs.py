@@ -15,8 +15,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from shadelab import glmath
-from shadelab.lighting import light0_color, normalize
+from shadelab.maths import glmath
+from shadelab.maths.lighting import light0_color, normalize
 
 if TYPE_CHECKING:
     from shadelab.frame import Draw, Frame

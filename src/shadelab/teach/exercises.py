@@ -395,20 +395,21 @@ def _reference(scene_name: str, overrides: dict) -> tuple[np.ndarray | None, str
     """(pixels, where they come from, name, file) of the reference for a request: the reference
     set's image when it holds that request, else None (the caller renders the exact profile; so
     does an installed shadelab, which has no reference set)."""
-    from shadelab import references
-    from shadelab.check import read_rgb8
+    from shadelab.qa import references
+    from shadelab.qa.check import read_rgb8
+    from shadelab.qa.manifest import has_reference_set, reference_dir
 
-    for r in references.reference_requests() if references.has_reference_set() else ():
+    for r in references.reference_requests() if has_reference_set() else ():
         ov = {k: tuple(v) if isinstance(v, list) else v for k, v in r["overrides"].items()}
         if r["scene"] == scene_name and ov == overrides:
-            path = references.reference_dir() / f"{r['name']}.png"
+            path = reference_dir() / f"{r['name']}.png"
             if path.is_file():
                 return read_rgb8(str(path)), f"reference_images/{r['name']}.png", r["name"], path
     return None, "the gl backend's exact profile, rendered now", "", None
 
 
 def _agreement(a: np.ndarray, b: np.ndarray) -> dict:
-    """shadelab.check.agreement's figures of two (H, W, 3) uint8 images, without its histogram."""
+    """shadelab.qa.check.agreement's figures of two (H, W, 3) uint8 images, without its histogram."""
     from shadelab.qa import pixeldiff
 
     d = pixeldiff.steps(a, b)
@@ -423,10 +424,10 @@ def render_step(ex: Exercise, gl, report_dir: Path) -> tuple[Step, list]:
     import shutil
     from concurrent.futures import ThreadPoolExecutor
 
-    from shadelab.files import AtomicOutput
     from shadelab.frame import build_frame
+    from shadelab.output.files import AtomicOutput
     from shadelab.qa import pixeldiff
-    from shadelab.references import _cli_flags
+    from shadelab.qa.references import _cli_flags
     from shadelab.scene import load_scene, with_overrides
 
     rows, lines, ok, twin = [], [], True, None
@@ -595,8 +596,7 @@ def run(args: argparse.Namespace) -> int:
             print(f"{ex.name:16s} {ex.equation:6s} {ex.summary}")
         return 0
     if args.verb == "start":
-        from shadelab import files
-
+        from shadelab.output import files
         ex = exercise(args.name)
         path = Path(args.dir) / f"{ex.name}.glsl"
         if path.exists() and not args.force:

@@ -95,7 +95,7 @@ def lessons() -> dict:
 
 
 def page_data() -> dict:
-    from shadelab import geometry
+    from shadelab.maths import geometry
     from shadelab.scene import BUILTIN, load_scene
 
     return {
@@ -128,8 +128,7 @@ def build_html() -> str:
 
 
 def write(path: str | Path) -> Path:
-    from shadelab import files
-
+    from shadelab.output import files
     path = Path(path)
     files.write_text(path, build_html())
     return path
@@ -171,8 +170,8 @@ def canvas_pixels(page_url: str, scene: Scene, browser, profile: str = "plain") 
 
 def agreement_with_render(page_url: str, scene: Scene, browser, profile: str = "plain") -> dict:
     from shadelab.backends import get_backend
-    from shadelab.check import agreement
     from shadelab.frame import build_frame
+    from shadelab.qa.check import agreement
 
     shot, console = canvas_pixels(page_url, scene, browser, profile)
     render = get_backend("gl", "egl").render(build_frame(scene)).to_uint8()[..., :3]
@@ -196,7 +195,7 @@ DRIFT_REQUESTS = tuple(
 
 
 def measure(size: tuple[int, int] = (512, 512), profiles: tuple[str, ...] = ("plain", "exact"), out=None) -> dict:
-    from shadelab.references import _cli_flags
+    from shadelab.qa.references import _cli_flags
     from shadelab.scene import load_scene, with_overrides
     from shadelab.teach.browser import Browser
 
@@ -229,11 +228,10 @@ def measure(size: tuple[int, int] = (512, 512), profiles: tuple[str, ...] = ("pl
 
 def record(result: dict) -> None:
     """Write the figures under their own top-level key of the references' manifest."""
-    from shadelab import references
-
-    manifest = references.load_manifest()
+    from shadelab.qa import manifest as MF
+    manifest = MF.load_manifest()
     manifest[MANIFEST_KEY] = result
-    references.save_manifest(manifest)
+    MF.save_manifest(manifest)
 
 
 # ------------------------------------------------------------------------ the command
@@ -251,9 +249,9 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     if args.measure:
-        from shadelab import references
+        from shadelab.qa import manifest
         # refused before the measuring where there is no manifest to record the figures in
-        references.reference_dir("playground --measure")
+        manifest.reference_dir("playground --measure")
         result = measure()
         record(result)
         print(f"recorded {MANIFEST_KEY}: min within 2/255 {result['min_within2']:.4%}, max {result['max_steps']}/255")

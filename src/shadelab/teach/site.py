@@ -259,7 +259,7 @@ def _nav(pages: dict[str, str], here: str, extras: list[tuple[str, str]]) -> str
 
 def build(out: Path, atlas: Path | None = None, root: Path = REPO) -> list[Path]:
     """Write the site into `out`; returns the pages written (HTML)."""
-    from shadelab import files
+    from shadelab.output import files
     from shadelab.teach import explain, playground
 
     pages = sources(root)

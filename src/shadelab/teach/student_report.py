@@ -92,8 +92,7 @@ def page(result: dict, rows: list) -> str:
 
 
 def write(result: dict, rows: list, folder: Path) -> Path:
-    from shadelab import files
-
+    from shadelab.output import files
     folder.mkdir(parents=True, exist_ok=True)
     path = folder / "report.html"
     files.write_text(path, page(result, rows))

@@ -6,11 +6,11 @@ for two modes:
 - exact: this stack (the references' renderer and Mesa version): every pixel judged, the
   thresholds from the drift of the roads that must give this stack's picture (repeats, a fresh
   process, OSMesa, the fixed-function witness, llvmpipe on one thread);
-- portable: another rasterizer: the pixels at edges judged apart (shadelab.compare, --edges),
+- portable: another rasterizer: the pixels at edges judged apart (shadelab.qa.compare, --edges),
   the thresholds from the drift of every source, other rasterizers included (llvmpipe with
   128-bit vectors, softpipe; NVIDIA EGL where its vendor library is installed).
 
-    python -m shadelab.references [--measure] [--dry-run] [NAME ...]    (scripts/update-references)
+    python -m shadelab.qa.update [--measure] [--dry-run] [NAME ...]    (scripts/update-references)
 
 rewrites only the references that are missing or fail against a fresh render and says, for
 each, what changed and by how much; --measure measures the drift again and derives the
@@ -23,12 +23,8 @@ kept as they are.
 
 from __future__ import annotations
 
-import argparse
-import datetime
 import json
 import os
-import platform as _platform
-import re
 import shlex
 import subprocess
 import sys
@@ -38,23 +34,16 @@ from typing import TYPE_CHECKING, TextIO
 
 import numpy as np
 
-from shadelab import compare as C
-from shadelab import files
 from shadelab.errors import UsageError
+from shadelab.output import files
+from shadelab.qa import compare as C
 from shadelab.qa import pixeldiff
+from shadelab.qa.manifest import EXACT, PORTABLE, environment, today
 
 if TYPE_CHECKING:
     from shadelab.scene import Scene
 
-# The repository root when shadelab runs from a checkout (src/shadelab, editable or not). An installed
-# wheel ships the package and glsl/ only: the reference set stays in the repository.
-ROOT = Path(__file__).resolve().parent.parent.parent
-IN_CHECKOUT = Path(__file__).resolve().parent.parent.name == "src" and (ROOT / "pyproject.toml").is_file()
-MANIFEST = "manifest.json"
 STEP = 1.0 / 255.0
-EXACT, PORTABLE = "exact", "portable"
-MODES = (EXACT, PORTABLE)
-MODE_ENV = "SHADELAB_IMAGE_MODE"
 EDGE_PX = 1                 # two rasterizers place an edge at most a pixel apart (measured: softpipe)
 EDGE_HEADROOM = 2.0         # edge_failpercent = this x the largest share measured to differ at edges
 
@@ -74,22 +63,6 @@ def reference_requests() -> list[dict]:
         reqs.append((f"{s}-angle-30", s, {"angle": 30.0}))
         reqs.append((f"{s}-light-moved", s, {"light_position": MOVED_LIGHT}))
     return [{"name": n, "scene": s, "overrides": o, "backend": "gl", "platform": "egl"} for n, s, o in reqs]
-
-
-def has_reference_set() -> bool:
-    """Whether reference_dir() names a directory: SHADELAB_REFERENCE_DIR, or a checkout's reference_images/."""
-    return bool(os.environ.get("SHADELAB_REFERENCE_DIR")) or IN_CHECKOUT
-
-
-def reference_dir(what: str = "this") -> Path:
-    """SHADELAB_REFERENCE_DIR when set (tests point it at a copy), else the checkout's reference_images/.
-    An installed shadelab has neither: a command that needs the set is refused with one line."""
-    if os.environ.get("SHADELAB_REFERENCE_DIR"):
-        return Path(os.environ["SHADELAB_REFERENCE_DIR"])
-    if IN_CHECKOUT:
-        return ROOT / "reference_images"
-    raise UsageError(f"{what} needs the reference images (reference_images/ of a shadelab checkout), which an "
-                     "installed shadelab does not ship: run it from a checkout, or set SHADELAB_REFERENCE_DIR=DIR")
 
 
 def _cli_flags(overrides: dict) -> list[str]:
@@ -132,106 +105,6 @@ def render_request(request: dict, backend: str | None = None, platform: str | No
     return b.render(build_frame(request_scene(request, **extra))).to_uint8()[..., :3]
 
 
-def gl_samples(platform: str = "egl") -> int:
-    """Samples per pixel of the framebuffer the gl backend renders references into."""
-    from shadelab.backends import get_backend
-
-    gl = get_backend("gl", platform)
-    with gl.ctx:
-        fbo = gl.target(16, 16, False)
-        return int(fbo.samples)          # GL_SAMPLES of the bound framebuffer
-
-
-def environment(platform: str = "egl") -> dict:
-    """Where a reference was made: renderer string, Mesa version, CPU vendor and model."""
-    from shadelab.backends import get_backend
-
-    ctx = get_backend("gl", platform).ctx
-    with ctx:                  # current: after a render another context may be
-        info = ctx.info
-    version = info.get("GL_VERSION", "")
-    m = re.search(r"Mesa (\d+\.\d+\.\d+\S*)", version)
-    cpu = {}
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            k, _, v = line.partition(":")
-            k = k.strip()
-            if k in ("vendor_id", "model name") and k not in cpu:
-                cpu[k] = v.strip()
-    except OSError:
-        pass
-    return {"renderer": info.get("GL_RENDERER", ""), "gl_version": version,
-            "mesa_version": m.group(1) if m else "", "cpu_vendor": cpu.get("vendor_id", _platform.processor()),
-            "cpu_model": cpu.get("model name", ""), "machine": _platform.machine()}
-
-
-def load_manifest(directory: str | Path | None = None) -> dict:
-    path = Path(directory or reference_dir()) / MANIFEST
-    try:
-        return json.loads(path.read_text())
-    except FileNotFoundError:
-        return {"images": {}}
-    except (OSError, ValueError) as e:
-        raise UsageError(f"cannot read {path}: {e}") from None
-
-
-def save_manifest(manifest: dict, directory: str | Path | None = None) -> None:
-    files.write_json(Path(directory or reference_dir()) / MANIFEST, manifest)
-
-
-def today() -> str:
-    return datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
-
-
-def thresholds_of(entry: dict, mode: str = EXACT) -> dict:
-    """A manifest entry's thresholds for `mode` (a manifest from before the two modes held one
-    flat set: the exact one)."""
-    th = entry["thresholds"]
-    if "fail" in th:                       # the earlier, single-mode layout
-        th = {EXACT: th}
-    if mode not in th:
-        raise UsageError(f"the manifest has no {mode} thresholds for {entry.get('file')}: "
-                         "run scripts/update-references --measure")
-    return th[mode]
-
-
-def image_mode(manifest: dict | None = None) -> tuple[str, str]:
-    """(mode, why): `exact` when this run's renderer and Mesa version are the manifest's,
-    `portable` otherwise; SHADELAB_IMAGE_MODE=exact|portable forces one."""
-    forced = os.environ.get(MODE_ENV)
-    if forced:
-        if forced not in MODES:
-            raise UsageError(f"{MODE_ENV} must be one of {', '.join(MODES)}, got {forced!r}")
-        return forced, f"forced by {MODE_ENV}={forced}"
-    manifest = manifest if manifest is not None else load_manifest()
-    made = manifest.get("drift", {}).get("environment") or next(iter(manifest.get("images", {}).values()), {})
-    here = environment()
-    ours = f"{here['renderer']}, Mesa {here['mesa_version']}"
-    theirs = f"{made.get('renderer')}, Mesa {made.get('mesa_version')}"
-    if (made.get("renderer"), made.get("mesa_version")) == (here["renderer"], here["mesa_version"]):
-        return EXACT, f"this run's renderer is the references' ({ours})"
-    return PORTABLE, f"this run renders with {ours}; the references were made with {theirs}"
-
-
-def compare_with_reference(name: str, new: np.ndarray, directory: str | Path | None = None,
-                           flip: bool = True, mode: str = EXACT) -> tuple:
-    """(Comparison, reference ImageBuf, new ImageBuf) for one reference and a fresh render."""
-    directory = Path(directory or reference_dir())
-    return compare_with_reference_entry(load_manifest(directory)["images"][name], new, directory, flip, name,
-                                        mode)
-
-
-def compare_with_reference_entry(entry: dict, new: np.ndarray, directory: str | Path | None = None,
-                                 flip: bool = True, name: str | None = None, mode: str = EXACT) -> tuple:
-    directory = Path(directory or reference_dir())
-    name = name or Path(entry["file"]).stem
-    ref = C.open_image(directory / entry["file"])
-    buf = C.buf_from_array(new)
-    c = C.compare_bufs(ref, buf, C.Thresholds.from_dict(thresholds_of(entry, mode)), f"reference {name}",
-                       "new render", flip=flip)
-    return c, ref, buf
-
-
 # ------------------------------------------------------------------------------ drift
 
 # The sources of drift. In this process: a repeat, OSMesa, the witness. In a process of its own:
@@ -258,7 +131,7 @@ RULE_EXACT = ("fail = (largest per-pixel drift measured on this stack, in 1/255 
               "over fail in any measured drift; hardfail = fail; warn = half a step: every pixel that moved "
               "at all is counted as a warning. FLIP is reported, not judged. This stack: the sources whose "
               "renderer and Mesa version are the references'.")
-RULE_PORTABLE = (f"edges = {EDGE_PX} px (shadelab.compare --edges): a pixel whose 3x3 neighbourhood, in either "
+RULE_PORTABLE = (f"edges = {EDGE_PX} px (shadelab.qa.compare --edges): a pixel whose 3x3 neighbourhood, in either "
                  "image, spans more than edge_contrast is at an edge; it may differ but must lie inside the "
                  "other image's neighbourhood (+ fail); edge_contrast = min(32/255 (0.125), (r - 0.5)/255), r "
                  "the smallest neighbourhood range at any pixel of this reference that drifted more than one "
@@ -300,7 +173,7 @@ def render_with_driver(requests: list[dict], variables: dict, tmp: str) -> tuple
 
     d = tempfile.mkdtemp(dir=tmp)
     env = {k: v for k, v in os.environ.items() if k not in DRIVER_VARIABLES} | variables
-    code = "import sys; from shadelab.references import render_all_into; render_all_into(sys.argv[1], sys.argv[2:])"
+    code = "import sys; from shadelab.qa.references import render_all_into; render_all_into(sys.argv[1], sys.argv[2:])"
     r = subprocess.run([sys.executable, "-c", code, d, *(q["name"] for q in requests)], env=env,
                        capture_output=True, text=True)
     if r.returncode != 0:
@@ -506,128 +379,3 @@ def largest_per_scene(per_image: dict) -> list[str]:
                          max(cur[2], e["off_edges"]["max_steps"], e["outside_max_steps"]))
     return [f"  {src} / {scene}: {a}/255 max, {b} px differ at edges, {c}/255 max off edges"
             for (src, scene), (a, b, c) in sorted(scenes.items())]
-
-
-def mesa_report() -> str:
-    """One line: the renderer and Mesa here, whether the manifest's references were made with the
-    same, and so which mode the image tests use here."""
-    here = environment()
-    manifest = load_manifest() if has_reference_set() else {}
-    made = manifest.get("drift", {}).get("environment", {})
-    line = f"Mesa {here['mesa_version'] or '?'} ({here['renderer']})"
-    if not made:
-        return f"{line}; no reference manifest to compare with"
-    mode, _ = image_mode(manifest)
-    if (made.get("mesa_version"), made.get("renderer")) == (here["mesa_version"], here["renderer"]):
-        return f"{line}: the references were made with this Mesa; the image tests use {mode} mode"
-    return (f"{line}; the references were made with Mesa {made.get('mesa_version')} ({made.get('renderer')}): "
-            f"the image tests use {mode} mode (edges excused)")
-
-
-# ------------------------------------------------------------------------------ update
-
-ENTRY_KEYS = ("file", "request", "command", "renderer", "gl_version", "mesa_version", "cpu_vendor", "cpu_model",
-              "date", "samples", "thresholds", "drift")
-
-
-def update(names: list[str], remeasure: bool = False, dry_run: bool = False, out: TextIO = sys.stdout) -> int:
-    directory = reference_dir()
-    directory.mkdir(parents=True, exist_ok=True)
-    manifest = load_manifest(directory)          # other top-level keys ride along untouched
-    images = manifest.setdefault("images", {})
-    requests = reference_requests()
-    known = {r["name"] for r in requests}
-    unknown = [n for n in names if n not in known]
-    if unknown:
-        raise UsageError(f"unknown reference {', '.join(unknown)} (known: {', '.join(sorted(known))})")
-    chosen = [r for r in requests if not names or r["name"] in names]
-
-    # every reference's drift rows: measured now, or as the manifest holds them
-    rows = {n: images[n]["drift"] for n in known if n in images and any("edges" in r for r in images[n]["drift"])}
-    two_modes = "modes" in manifest.get("drift", {})
-    todo = requests if (remeasure or not two_modes) else [r for r in requests if r["name"] not in rows]
-    fresh = {}
-    if todo:
-        fresh, skipped = measure(todo, out)
-        rows.update(fresh)
-        manifest["drift"] = summarize({n: rows[n] for n in known if n in rows}, skipped)
-        print("largest drift per source and scene:", file=out)
-        for line in largest_per_scene(rows):
-            print(line, file=out)
-    drift = manifest["drift"]
-    env = environment()
-    samples = gl_samples()
-
-    counts = {"added": 0, "changed": 0, "unchanged": 0}
-    for req in chosen:
-        name, file = req["name"], req["name"] + ".png"
-        path = directory / file
-        new = render_request(req)
-        th = thresholds_for(rows[name], drift)
-        if path.exists() and name in images:
-            c, _, _ = compare_with_reference_entry(images[name] | {"thresholds": th}, new, directory)
-            if c.passed:
-                counts["unchanged"] += 1
-                images[name]["thresholds"] = th           # the thresholds follow the measurement
-                images[name]["samples"] = samples
-                for old in ("multisampling", "text"):     # literals earlier manifests carried
-                    images[name].pop(old, None)
-                if name in fresh:
-                    images[name]["drift"] = fresh[name]
-                print(f"unchanged {name}: {c.summary()}", file=out)
-                continue
-            status, how = "changed", c.summary()
-        elif path.exists():
-            status, how = "changed", "not in the manifest"
-        else:
-            status, how = "added", "no reference yet"
-        counts[status] += 1
-        print(f"{status} {name}: {how}" + (" (dry run: not written)" if dry_run else ""), file=out)
-        if dry_run:
-            continue
-        C.write_pixels(path, new)
-        h, w = new.shape[:2]
-        images[name] = {k: v for k, v in images.get(name, {}).items() if k not in ENTRY_KEYS} | {
-            "file": file,
-            "request": {"scene": req["scene"], "overrides": req["overrides"], "backend": req["backend"],
-                        "platform": req["platform"], "size": [w, h], "float_target": False},
-            "command": render_command(req),
-            "renderer": env["renderer"], "gl_version": env["gl_version"], "mesa_version": env["mesa_version"],
-            "cpu_vendor": env["cpu_vendor"], "cpu_model": env["cpu_model"], "date": today(),
-            "samples": samples,
-            "thresholds": th,
-            "drift": rows[name],
-        }
-    for name in sorted(set(images) - known):
-        print(f"stale {name}: in the manifest but no longer requested (left alone)", file=out)
-    manifest["images"] = dict(sorted(images.items()))
-    if not dry_run:
-        save_manifest(manifest, directory)
-    print(f"{counts['added']} added, {counts['changed']} changed, {counts['unchanged']} unchanged"
-          + (" (dry run)" if dry_run else ""), file=out)
-    return 0
-
-
-def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="scripts/update-references",
-                                description="Rewrite only the references that are missing or fail; say by how much.")
-    p.add_argument("names", nargs="*", metavar="NAME", help="only these references (default: all)")
-    p.add_argument("--measure", action="store_true",
-                   help="measure the drift again (every source, both modes) and derive the thresholds from it")
-    p.add_argument("--dry-run", action="store_true", help="say what would change, write nothing")
-    p.add_argument("--mesa", action="store_true",
-                   help="only say which Mesa renders here, whether the references were made with it, "
-                        "and so which mode the image tests use")
-    args = p.parse_args(argv)
-    try:
-        if args.mesa:
-            print(mesa_report())
-            return 0
-        return update(args.names, args.measure, args.dry_run)
-    except UsageError as e:
-        print(f"update-references: error: {e}", file=sys.stderr)
-        return 2
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

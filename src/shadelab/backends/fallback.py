@@ -5,7 +5,7 @@
     numpy         the reference rasterizer, no GL at all
 
 A backend or platform named on the command line is used as named: when it cannot start, its
-ContextError (the real cause, shadelab.glprobe) ends the command. Left to the default, a road
+ContextError (the real cause, shadelab.backends.glprobe) ends the command. Left to the default, a road
 that cannot start gives way to the next, and one `shadelab: warning:` line says what failed,
 what was used instead, and how to fix the first. The default road costs nothing more when it
 starts: the next roads are tried only after it failed.
@@ -17,7 +17,7 @@ import argparse
 import sys
 from typing import Any
 
-from shadelab.glprobe import ContextError
+from shadelab.backends.glprobe import ContextError
 
 ROADS = (("gl", "egl"), ("gl", "osmesa"), ("numpy", "egl"))
 LABEL = {("gl", "egl"): "the gl backend on EGL", ("gl", "osmesa"): "the gl backend on OSMesa",

@@ -66,7 +66,7 @@ def parse_depth_bits(text: str) -> int:
 
 
 def parse_tessellation(text: str) -> str | tuple[int, int]:
-    if text == "auto":   # chosen from the picture (shadelab.tessellation), once the scene is known
+    if text == "auto":   # chosen from the picture (shadelab.maths.tessellation), once the scene is known
         return "auto"
     m = re.fullmatch(r"(\d+)(?:x(\d+))?", text)
     if not m:
@@ -186,7 +186,7 @@ def add_render_flags(r: argparse.ArgumentParser, backend: bool = True) -> None:
 
 def resolve_backend_flags(args: argparse.Namespace) -> None:
     """--backend and --platform parse to None when left out, so that a render tells a choice the
-    user made (used as named) from the default (gl on EGL, which may give way: shadelab.fallback);
+    user made (used as named) from the default (gl on EGL, which may give way: shadelab.backends.fallback);
     here the defaults are filled in, and `args.named` is whether either flag was given."""
     if not hasattr(args, "platform"):
         return
@@ -237,7 +237,7 @@ def scene_for(args: argparse.Namespace, announce: bool = True) -> Scene:
     if budget is not None and not auto:
         raise UsageError("--error-budget applies to --tessellation auto only")
     if auto:   # prints `tessellation SxT (marker SxT, floor NxN)` on stdout
-        from shadelab import tessellation
+        from shadelab.maths import tessellation
         share = tessellation.BUDGET if budget is None else budget / 100.0
         scene = tessellation.apply(scene, quiet=not announce, budget=share)
     scene = with_mesh_flags(scene, args)
@@ -258,8 +258,8 @@ def _depth_bits_unchanged(args: argparse.Namespace, scene: Scene) -> list[str]:
     each other: whether that happens is seen by rendering the request with the scene's own depth."""
     from shadelab.backends import get_backend
     from shadelab.frame import build_frame
+    from shadelab.request.warnings import refused
     from shadelab.scene import load_scene, with_overrides
-    from shadelab.stability import refused
 
     own = load_scene(args.scene).depth_bits
     if own == scene.depth_bits or scene.shadow_stencil or refused(scene, args.backend):
@@ -278,7 +278,7 @@ def warn_flags(args: argparse.Namespace, scene: Scene) -> list[str]:
     """One `shadelab: warning:` line on stderr per reason a given flag cannot change the picture."""
     import sys
 
-    from shadelab.stability import flag_findings
+    from shadelab.request.warnings import flag_findings
 
     given = {field for dest, field in _FLAG_FIELDS.items() if getattr(args, dest, None) is not None}
     lines = [f.line() for f in flag_findings(scene, given, getattr(args, "backend", None))] if given else []

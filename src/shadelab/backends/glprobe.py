@@ -27,7 +27,7 @@ from shadelab.errors import UsageError
 
 GLSL_NEEDED = (3, 30)        # the shaders are #version 330 core (glsl/)
 GL_NEEDED = (3, 3)
-PACKAGES_FILE = Path(__file__).with_name("debian-packages.txt")
+PACKAGES_FILE = Path(__file__).resolve().parent.parent / "debian-packages.txt"
 
 # EGL 1.5 (egl.h) and the extensions' enums (eglext.h)
 EGL_ERRORS = {0x3000: "EGL_SUCCESS", 0x3001: "EGL_NOT_INITIALIZED", 0x3002: "EGL_BAD_ACCESS",
@@ -440,7 +440,7 @@ def load_osmesa() -> ctypes.CDLL:
 
 
 def _probe_osmesa(p: Probe) -> None:
-    from shadelab.contexts import OSMesaLoader  # contexts imports this module at its top
+    from shadelab.backends.contexts import OSMesaLoader  # contexts imports this module at its top
 
     lib = load_osmesa()
     lib.OSMesaCreateContextAttribs.restype = ctypes.c_void_p

@@ -29,8 +29,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from shadelab import files
 from shadelab.errors import UsageError
+from shadelab.output import files
 
 if TYPE_CHECKING:
     import argparse
@@ -90,15 +90,14 @@ FAST_PNG = {"png:compressionLevel": 3, "png:filter": 16}     # 16: PNG_FILTER_SU
 
 
 def write_rgb8(path: str, rgb: np.ndarray) -> None:
-    """An 8-bit frame through shadelab.files' atomic writer."""
+    """An 8-bit frame through shadelab.output.files' atomic writer."""
     files.AtomicOutput(path).commit(rgb, FAST_PNG if path.lower().endswith(".png") else None)
 
 
 # PNG frames of a sweep: the framebuffer's RGB, rows unfiltered, deflated by ISA-L (the isal
-# package) at its level 1. Measured here on a 512x512 sphere frame: 0.14 ms for the deflate
-# (zlib level 1: 1.5 ms; OpenImageIO's libpng with FAST_PNG: 2.3 ms, which also holds the
-# interpreter while it opens and closes the file) and 17 KB per file (FAST_PNG: 16 KB): the
-# writer then takes a small part of the frame time instead of as much as the render.
+# package) at its level 1: a faster deflate than zlib's level 1 or OpenImageIO's libpng with
+# FAST_PNG (which also holds the interpreter while it opens and closes the file), for files of
+# about the same size, so that the writer takes a small part of the frame time.
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
 
@@ -288,8 +287,8 @@ def sweep(scene: Scene, angles: Sequence[float], backend: Any, output: FrameFile
 
 def run_sweep(args: argparse.Namespace, scene: Scene) -> tuple[int, bool]:
     """The render command with --sweep-angle (scene: with the command line's flags applied):
-    (exit status, whether the default backend gave way: shadelab.fallback)."""
-    from shadelab.fallback import open_backend
+    (exit status, whether the default backend gave way: shadelab.backends.fallback)."""
+    from shadelab.backends.fallback import open_backend
 
     angles = args.sweep_angle
     if not args.output:

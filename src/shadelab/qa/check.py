@@ -74,7 +74,7 @@ def check(scene: Scene, backends: tuple[str, ...] = ("gl", "legacy"), platform: 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     from shadelab import numbers as N
-    from shadelab.request import add_render_flags
+    from shadelab.request.flags import add_render_flags
 
     c = sub.add_parser("check", help="render one request with two backends and print how well they agree")
     c.add_argument("scene", help="sphere, shadow, specular, or path/to/scene.toml")
@@ -98,7 +98,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from shadelab.backends import BACKENDS
-    from shadelab.request import scene_for
+    from shadelab.request.flags import scene_for
 
     names = tuple(b.strip() for b in args.backends.split(","))
     wanted = "one or more" if args.against else "two"
@@ -143,7 +143,7 @@ def read_rgb8(path: str) -> np.ndarray:
     """An 8-bit image file's RGB, (H, W, 3) uint8, top row first."""
     import OpenImageIO as oiio
 
-    from shadelab.compare import open_image
+    from shadelab.qa.compare import open_image
 
     buf = open_image(path)
     if buf.spec().format != oiio.UINT8 or buf.spec().nchannels < 3:

@@ -12,7 +12,7 @@ from __future__ import annotations
 import ctypes
 from typing import TYPE_CHECKING
 
-from shadelab import glprobe
+from shadelab.backends import glprobe
 from shadelab.errors import UsageError
 
 if TYPE_CHECKING:

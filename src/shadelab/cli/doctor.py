@@ -1,10 +1,10 @@
 """shadelab doctor [--json]: will shadelab render here, and if not, why.
 
-Each way to a GL context is tried for real (shadelab.glprobe: EGL on each headless platform
-Mesa offers, OSMesa), then the roads `shadelab render` takes (shadelab.fallback) as the render
+Each way to a GL context is tried for real (shadelab.backends.glprobe: EGL on each headless platform
+Mesa offers, OSMesa), then the roads `shadelab render` takes (shadelab.backends.fallback) as the render
 itself opens them; then the Debian packages (debian-packages.txt, the list scripts/setup
 installs), the environment variables that steer Mesa, llvmpipe's threads against the cores,
-which mode the image tests use on this stack (shadelab.references.image_mode), Chromium and
+which mode the image tests use on this stack (shadelab.qa.manifest.image_mode), Chromium and
 glslangValidator (the pages and the shader snippets), and the numpy backend, which needs no GL.
 
 Exit status: 0 when the default render (the gl backend on EGL) starts, 1 otherwise.
@@ -20,7 +20,7 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from shadelab import glprobe
+from shadelab.backends import glprobe
 
 if TYPE_CHECKING:
     import argparse
@@ -57,9 +57,9 @@ def _usable(platform: str) -> bool:
 
 
 def roads() -> list[dict]:
-    """Each road of shadelab.fallback.ROADS opened as `shadelab render` opens it."""
+    """Each road of shadelab.backends.fallback.ROADS opened as `shadelab render` opens it."""
     from shadelab.backends import get_backend
-    from shadelab.fallback import LABEL, ROADS
+    from shadelab.backends.fallback import LABEL, ROADS
 
     out = []
     for road in ROADS:
@@ -129,7 +129,7 @@ def image_tests(default_ok: bool) -> dict:
     if not default_ok:
         return {"mode": None, "why": "they render with the gl backend on EGL, which does not start here, and fail"}
     from shadelab.errors import UsageError
-    from shadelab.references import image_mode
+    from shadelab.qa.manifest import image_mode
 
     try:
         with glprobe.captured_stderr():
