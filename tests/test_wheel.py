@@ -153,7 +153,7 @@ def compare_fails_with_diff(cwd: Path, steps: list, outs: list, tmp: Path) -> No
 
 def exercise_report(cwd: Path, steps: list, outs: list, tmp: Path) -> None:
     html_page("exercises/lambert-report/report.html", min_links=4)(cwd, steps, outs, tmp)
-    assert "FAIL" in outs[-1].stdout and "still holds its TODO" in outs[-1].stdout
+    assert "FAIL" in outs[-1].stdout and "is still the stub: fill in its TODO" in outs[-1].stdout
 
 
 def exercise_passes(cwd: Path, steps: list, outs: list, tmp: Path) -> None:
