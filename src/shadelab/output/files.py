@@ -266,6 +266,17 @@ def write_text(path: str | os.PathLike, text: str) -> None:
     write_bytes(path, text.encode("utf-8"))
 
 
+def jsonable(v: object) -> object:
+    """A NumPy scalar or array (or a plain number) as the JSON value it stands for."""
+    if isinstance(v, (bool, np.bool_)):
+        return bool(v)
+    if isinstance(v, (int, np.integer)):
+        return int(v)
+    if isinstance(v, (float, np.floating)):
+        return float(v)
+    return np.asarray(v, np.float64).tolist()
+
+
 def write_json(path: str | os.PathLike, data: object) -> None:
     write_text(path, json.dumps(data, indent=2) + "\n")
 

@@ -31,6 +31,7 @@ import numpy as np
 
 from shadelab import shaders
 from shadelab.errors import UsageError
+from shadelab.output.files import jsonable
 
 if TYPE_CHECKING:
     import argparse
@@ -54,16 +55,6 @@ def validate(shader: shaders.Shader, stage: str) -> tuple[bool, str]:
 
 
 # ------------------------------------------------------------------ uniforms of a scene
-
-def _jsonable(v: object) -> object:
-    if isinstance(v, (bool, np.bool_)):
-        return bool(v)
-    if isinstance(v, (int, np.integer)):
-        return int(v)
-    if isinstance(v, (float, np.floating)):
-        return float(v)
-    return np.asarray(v, np.float64).tolist()
-
 
 _UNIFORM = re.compile(r"^\s*uniform\s+\w+\s+(\w+)\s*;", re.M)
 
@@ -101,7 +92,7 @@ def scene_uniforms(scene: Scene, program: str, profile: str = "plain") -> dict:
     return {
         "program": program, "profile": profile, "scene": scene.name, "size": [scene.width, scene.height],
         "matrices": "rows: m[row][col]; GLSL's mat4(...) and glUniformMatrix4fv take columns",
-        "draws": [{"name": d.name, "uniforms": {k: _jsonable(v) for k, v in uniform_values(frame, d, profile).items()
+        "draws": [{"name": d.name, "uniforms": {k: jsonable(v) for k, v in uniform_values(frame, d, profile).items()
                                                  if k.split(".")[0] in declared}}
                   for d in draws],
     }

@@ -23,6 +23,7 @@ import numpy as np
 from shadelab import shaders
 from shadelab.maths import lighting
 from shadelab.maths.lighting import dot, normalize
+from shadelab.output.files import jsonable
 
 RTOL, ATOL = 2e-4, 2e-5     # float32 on the GPU against float64: far inside one 8-bit step
 SEED = 20261216             # the same samples every run
@@ -547,16 +548,6 @@ PHONG_SHADING_MISTAKES = (   # judged per pixel by shadelab.teach.exercises.phon
 )
 
 
-def _json_value(v: object) -> object:
-    if isinstance(v, (bool, np.bool_)):
-        return bool(v)
-    if isinstance(v, (int, np.integer)):
-        return int(v)
-    if isinstance(v, (float, np.floating)):
-        return float(v)
-    return np.asarray(v, np.float64).tolist()
-
-
 def _rows(a: np.ndarray) -> list:
     """(S, k) as a list of S lists of k floats, every one finite (JSON has no NaN)."""
     a = np.asarray(a, np.float64).reshape(len(a), -1)
@@ -622,7 +613,7 @@ def lesson_data(name: str) -> dict:
     samples = {"attributes": {f"sample_{k}": _rows(v) for k, v in s.inputs.items()},
                "category": [str(c) for c in s.category], "calls": [fn.call(s, i) for i in range(count)],
                "batch": None if s.batch is None else [int(b) for b in s.batch],
-               "uniforms": [{k: _json_value(v) for k, v in b.items()} for b in s.batches],
+               "uniforms": [{k: jsonable(v) for k, v in b.items()} for b in s.batches],
                "expected": _rows(fn.expected(s))}
     mistakes = [{"id": m.id, "hint": m.hint, "model": _rows(m.model(s)) if m.model is not None else None,
                  "explains": None if m.model is not None else [bool(x) for x in m.explains(s)]}
