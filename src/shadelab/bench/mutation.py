@@ -1,0 +1,486 @@
+"""The mutation campaign: would the suite have caught a real bug in the code that makes pixels?
+
+    scripts/mutation [--out DIR] [--only NAME,...] [--no-generated] [--list]
+    python -m shadelab.bench.mutation ...
+
+Each mutant of the catalogue (shadelab.bench.mutants: one classic mistake, written as exact
+snippets and their replacements) is applied to a clean copy of the tree (git's tracked and
+untracked, not ignored, files, copied once into a temporary directory; each mutant's files are
+restored from the clean tree after it) and judged there, with this tree's .venv and
+PYTHONPATH=COPY/src so that `shadelab` imports from the copy (checked: shadelab.__file__):
+
+1. the reference images alone: every reference request rendered and compared with its
+   reference in exact and in portable mode (shadelab.references, the image tests' comparison,
+   without FLIP), the set before the added references and after (BEFORE, all);
+2. the suite as CI runs it (CI=true, pytest -x -q -p no:cacheprovider): where the references
+   catch it, the first failing reference's image test alone (its pytest id is the killer);
+   otherwise the mutant's likely killers first, then the rest of the suite, until one fails;
+3. a mutant no test kills is checked for equivalence: byte-identical renders of every request
+   the project knows (the references' requests on gl, numpy and legacy, and every render the
+   atlas makes, `shadelab atlas --quick`), against the clean tree's.
+
+DIR/mutation.json and DIR/index.html: per mutant its file and line (where the snippet sits
+now), the mistake, killed by / survived / equivalent, its time, and per mode whether the
+references alone catch it. A snippet that is not found exactly once stops the campaign with
+the mutant's name (the catalogue must be re-anchored).
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import html
+import json
+import os
+import pickle
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from shadelab.bench.mutants import Mutant, catalogue
+
+ROOT = Path(__file__).resolve().parent.parent.parent.parent
+# the references the chapter's scenes had before the campaign added its own
+BEFORE = tuple(f"{s}-{v}" for s in ("sphere", "shadow", "specular")
+               for v in ("gouraud", "phong", "flat", "lighting-off", "angle-30", "light-moved")) + ("specular-specular-off",)
+MODES = ("exact", "portable")
+CI_PYTEST = ["-x", "-q", "-p", "no:cacheprovider"]
+# the rest of the suite, after a mutant's likely killers: quick and pixel-heavy files first
+SUITE_ORDER = ("tests/test_lighting.py", "tests/test_shaders.py", "tests/test_geometry.py",
+               "tests/test_shadow_matrix.py", "tests/test_glmath.py", "tests/test_state.py",
+               "tests/test_rasterizer.py", "tests/test_numpy_backend.py", "tests/test_equivalence.py",
+               "tests/test_witness_suite.py", "tests/test_shadow_fixes.py", "tests/test_analytic.py",
+               "tests/test_scene.py", "tests/test_meshes.py", "tests/test_images.py")
+SKIP_IN_SUITE = ("tests/test_mutation.py",)   # the campaign's own test runs mutants itself
+PYTEST_TIMEOUT = 900
+
+
+class MutantError(Exception):
+    """A mutant whose snippet is not where the catalogue says."""
+
+
+# ------------------------------------------------------------------------------ applying
+
+def locate(root: Path, mutant: Mutant) -> list[dict]:
+    """[{path, line}] of each edit's snippet in `root`, or MutantError naming the mutant."""
+    out = []
+    for path, original, _ in mutant.edits:
+        f = root / path
+        if not f.exists():
+            raise MutantError(f"mutant {mutant.name}: {path} does not exist (re-anchor the catalogue)")
+        text = f.read_text()
+        count = text.count(original)
+        if count != 1:
+            raise MutantError(f"mutant {mutant.name}: its snippet {original.strip()[:60]!r} occurs {count} times in "
+                              f"{path}, not once (re-anchor the catalogue)")
+        out.append({"path": path, "line": text[:text.index(original)].count("\n") + 1 + (original[:1] == "\n")})
+    return out
+
+
+def apply(copy: Path, mutant: Mutant) -> None:
+    for path, original, replacement in mutant.edits:
+        f = copy / path
+        f.write_text(f.read_text().replace(original, replacement, 1))
+
+
+def restore(copy: Path, clean: Path, mutant: Mutant) -> None:
+    for path, _, _ in mutant.edits:
+        shutil.copy2(clean / path, copy / path)
+
+
+def clean_copy(root: Path, dest: Path) -> Path:
+    """The tree's tracked and untracked (not ignored) files, copied into dest."""
+    listed = subprocess.run(["git", "ls-files", "-co", "--exclude-standard", "-z"], cwd=root, check=True,
+                            capture_output=True).stdout.decode().split("\0")
+    for rel in filter(None, listed):
+        src = root / rel
+        if src.is_file():
+            (dest / rel).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(src, dest / rel)
+    return dest
+
+
+def copy_env(copy: Path) -> dict:
+    env = {k: v for k, v in os.environ.items() if k not in ("SHADELAB_IMAGE_MODE", "SHADELAB_REFERENCE_DIR",
+                                                              "SHADELAB_TEST_OUTPUT", "PYOPENGL_PLATFORM")}
+    env["PYTHONPATH"] = str(copy / "src")
+    env["CI"] = "true"
+    env["PYTHONDONTWRITEBYTECODE"] = "1"
+    return env
+
+
+# ------------------------------------------------------------------------------ the probe (in the copy)
+
+def _digest(px) -> str:
+    return hashlib.sha256(memoryview(px.tobytes())).hexdigest()[:16]
+
+
+def probe(out: str, known: str | None = None) -> None:
+    """In the copy: every reference request rendered and judged in both modes, and (with
+    `known`, a pickle of atlas scenes) the digests of every request the project knows."""
+    import shadelab
+    from shadelab import references as REF
+
+    result = {"module": shadelab.__file__, "references": {}, "digests": {}, "errors": {}}
+    d = REF.reference_dir()
+    manifest = REF.load_manifest(d)
+    for name, entry in sorted(manifest["images"].items()):
+        e = entry["request"]
+        req = {"name": name, "scene": e["scene"], "overrides": e["overrides"], "backend": e["backend"],
+               "platform": e["platform"]}
+        try:
+            new = REF.render_request(req)
+        except Exception as exc:          # a mutant may break the render itself: the test fails too
+            result["references"][name] = {m: False for m in MODES}
+            result["errors"][name] = f"{type(exc).__name__}: {exc}"[:300]
+            continue
+        result["digests"][f"gl:{name}"] = _digest(new)
+        result["references"][name] = {m: bool(REF.compare_with_reference_entry(entry, new, d, flip=False, name=name,
+                                                                               mode=m)[0].passed) for m in MODES}
+    if known:
+        for name, entry in sorted(manifest["images"].items()):
+            e = entry["request"]
+            req = {"name": name, "scene": e["scene"], "overrides": e["overrides"], "backend": e["backend"],
+                   "platform": e["platform"]}
+            for backend in ("numpy", "legacy"):
+                _digest_into(result, f"{backend}:{name}", lambda b=backend, r=req: REF.render_request(r, backend=b))
+        from shadelab.atlas.common import plain_gl, render
+        for k, (s, backend, float_target, plain) in enumerate(pickle.loads(Path(known).read_bytes())):
+            _digest_into(result, f"atlas{k}:{backend}{':plain' if plain else ''}",
+                         lambda s=s, b=backend, f=float_target, p=plain: plain_gl(s) if p else render(s, b, f))
+    Path(out).write_text(json.dumps(result))
+
+
+def _digest_into(result: dict, key: str, make) -> None:
+    try:
+        result["digests"][key] = _digest(make())
+    except Exception as exc:
+        result["digests"][key] = f"error {type(exc).__name__}"
+
+
+def collect_atlas(out: str) -> None:
+    """In the clean copy: run `shadelab atlas --quick` with its render calls recorded, and
+    pickle the (scene, backend, float target, plain profile) of each."""
+    import sys as _sys
+
+    from shadelab import atlas
+    from shadelab.atlas import common
+
+    seen, calls = set(), []
+    real_render, real_plain = common.render, common.plain_gl
+
+    def render(s, backend="gl", float_target=False):
+        key = (repr(s), backend, float_target, False)
+        if key not in seen:
+            seen.add(key)
+            calls.append((s, backend, float_target, False))
+        return real_render(s, backend, float_target)
+
+    def plain_gl(s):
+        key = (repr(s), "gl", False, True)
+        if key not in seen:
+            seen.add(key)
+            calls.append((s, "gl", False, True))
+        return real_plain(s)
+
+    atlas._load_modes()
+    for mod in list(_sys.modules.values()):
+        if getattr(mod, "__name__", "").startswith("shadelab.atlas"):
+            for attr, new in (("render", render), ("plain_gl", plain_gl)):
+                if getattr(mod, attr, None) in (real_render, real_plain):
+                    setattr(mod, attr, new)
+    with tempfile.TemporaryDirectory() as tmp:
+        atlas.run_atlas(list(atlas.MODES), True, Path(tmp), False)
+    Path(out).write_bytes(pickle.dumps(calls))
+
+
+# ------------------------------------------------------------------------------ the campaign
+
+def run_python(copy: Path, args: list[str], timeout: int = 600) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, *args], cwd=copy, env=copy_env(copy), capture_output=True, text=True,
+                          timeout=timeout)
+
+
+def run_probe(copy: Path, tmp: Path, known: Path | None = None) -> dict:
+    out = tmp / "probe.json"
+    if out.exists():
+        out.unlink()
+    args = ["-c", "import sys; from shadelab.bench.mutation import probe; probe(*sys.argv[1:])", str(out)]
+    r = run_python(copy, args + ([str(known)] if known else []))
+    if r.returncode != 0 or not out.exists():
+        return {"crashed": (r.stderr.strip().splitlines() or ["no message"])[-1][:300]}
+    result = json.loads(out.read_text())
+    if not Path(result["module"]).resolve().is_relative_to(copy.resolve()):
+        raise MutantError(f"the probe imported shadelab from {result['module']}, not the copy {copy}")
+    return result
+
+
+def run_pytest(copy: Path, targets: list[str], extra: list[str] | None = None) -> dict:
+    """pytest as CI runs it, -x; {"passed": bool, "first_failure": id, "seconds"}."""
+    t0 = time.time()
+    r = subprocess.run([sys.executable, "-m", "pytest", *CI_PYTEST, *(extra or []), *targets], cwd=copy,
+                       env=copy_env(copy), capture_output=True, text=True, timeout=PYTEST_TIMEOUT)
+    first = None
+    for line in r.stdout.splitlines():
+        mm = re.match(r"(FAILED|ERROR) (\S+)", line)
+        if mm:
+            first = mm.group(2)
+            break
+    if r.returncode not in (0, 5) and first is None:
+        first = f"pytest exit {r.returncode}: " + ((r.stdout + r.stderr).strip().splitlines() or [""])[-1][:200]
+    return {"passed": r.returncode in (0, 5), "first_failure": first, "seconds": round(time.time() - t0, 1)}
+
+
+def suite_files(copy: Path, first: tuple) -> list[str]:
+    every = sorted(str(p.relative_to(copy)) for p in (copy / "tests").glob("test_*.py"))
+    order = [*first, *SUITE_ORDER, *every]
+    seen, out = set(), []
+    for f in order:
+        if f not in seen and f in every and f not in SKIP_IN_SUITE:
+            seen.add(f)
+            out.append(f)
+    return out
+
+
+def reference_verdicts(refs: dict) -> dict:
+    """Per mode: does the reference set (before, after) catch it, and which references fail."""
+    out = {}
+    for mode in MODES:
+        failing = sorted(n for n, v in refs.items() if not v[mode])
+        out[mode] = {"before": any(n in BEFORE for n in failing), "after": bool(failing), "failing": failing}
+    return out
+
+
+def judge(mutant: Mutant, copy: Path, clean: Path, tmp: Path, base: dict, known: Path | None,
+          full_suite: bool = True) -> dict:
+    t0 = time.time()
+    where = locate(clean, mutant)
+    row = {"name": mutant.name, "mistake": mutant.mistake, "area": mutant.area, "generated": mutant.generated,
+           "where": where, "edits": [{"path": p, "original": o, "replacement": r} for p, o, r in mutant.edits]}
+    apply(copy, mutant)
+    try:
+        pr = run_probe(copy, tmp)
+        if "crashed" in pr:
+            row["references"] = {m: {"before": True, "after": True, "failing": ["(every render: " + pr["crashed"] +
+                                                                                  ")"]} for m in MODES}
+            first_ref = min(BEFORE)
+        else:
+            row["references"] = reference_verdicts(pr["references"])
+            row["render_errors"] = pr["errors"]
+            failing = row["references"]["exact"]["failing"]
+            first_ref = failing[0] if failing else None
+        row["pixels_changed_on_references"] = "crashed" in pr or any(
+            pr["digests"].get(k) != v for k, v in base["digests"].items() if k.startswith("gl:"))
+        status, killed_by, runs = "survived", None, []
+        if first_ref:
+            t = run_pytest(copy, [f"tests/test_images.py::test_image_matches_reference[{first_ref}]"])
+            runs.append({"targets": f"test_image_matches_reference[{first_ref}]", **t})
+            if not t["passed"]:
+                status, killed_by = "killed", t["first_failure"]
+        if status != "killed":
+            files = suite_files(copy, mutant.tests)
+            first = [f for f in files if f in mutant.tests] or files[:3]
+            t = run_pytest(copy, first)
+            runs.append({"targets": " ".join(first), **t})
+            if not t["passed"]:
+                status, killed_by = "killed", t["first_failure"]
+            elif full_suite:
+                rest = [f for f in files if f not in first and f != "tests/test_images.py"]
+                eq = equivalence(copy, tmp, base, known)
+                row["equivalence"] = eq
+                if eq["identical"]:
+                    status = "equivalent"
+                else:
+                    t = run_pytest(copy, rest)
+                    runs.append({"targets": "the rest of the suite", **t})
+                    if not t["passed"]:
+                        status, killed_by = "killed", t["first_failure"]
+        row.update(status=status, killed_by=killed_by, pytest=runs, seconds=round(time.time() - t0, 1))
+        if status == "equivalent":
+            row["equivalent_because"] = mutant.equivalent or "(no reason in the catalogue: look at it)"
+        elif mutant.equivalent:
+            row["expected_equivalent_but"] = mutant.equivalent
+    finally:
+        restore(copy, clean, mutant)
+    return row
+
+
+def equivalence(copy: Path, tmp: Path, base: dict, known: Path | None) -> dict:
+    pr = run_probe(copy, tmp, known)
+    if "crashed" in pr:
+        return {"identical": False, "why": pr["crashed"]}
+    differ = sorted(k for k, v in base["digests"].items() if pr["digests"].get(k) != v)
+    return {"identical": not differ, "requests": len(base["digests"]), "differ": differ[:20],
+            "n_differ": len(differ)}
+
+
+def kill_rates(rows: list[dict]) -> dict:
+    """Of the non-equivalent mutants, the share the references alone catch, per mode, before and
+    after; and the same over those that change a reference request's pixels."""
+    live = [r for r in rows if r["status"] != "equivalent"]
+    seen = [r for r in live if r.get("pixels_changed_on_references")]
+    out = {"mutants": len(rows), "non_equivalent": len(live), "changing_reference_pixels": len(seen),
+           "killed_by_suite": sum(r["status"] == "killed" for r in live),
+           "survived": [r["name"] for r in rows if r["status"] == "survived"],
+           "equivalent": [r["name"] for r in rows if r["status"] == "equivalent"]}
+    for mode in MODES:
+        for when in ("before", "after"):
+            n = sum(r["references"][mode][when] for r in live)
+            k = sum(r["references"][mode][when] for r in seen)
+            out[f"references_{mode}_{when}"] = {"caught": n, "of": len(live), "caught_of_visible": k,
+                                                "visible": len(seen)}
+    return out
+
+
+def campaign(out: Path, only: list[str] | None, generate: bool, full_suite: bool = True,
+             log=sys.stderr) -> dict:
+    t0 = time.time()
+    mutants = catalogue(ROOT, generate)
+    if only:
+        names = {mm.name for mm in mutants}
+        unknown = [n for n in only if n not in names]
+        if unknown:
+            raise MutantError(f"unknown mutant {', '.join(unknown)}")
+        mutants = [mm for mm in mutants if mm.name in only]
+    for mm in mutants:                                   # every snippet found before anything runs
+        locate(ROOT, mm)
+    rows = []
+    with tempfile.TemporaryDirectory(prefix="shadelab-mutation-") as tmpdir:
+        tmp = Path(tmpdir)
+        clean = clean_copy(ROOT, tmp / "clean")
+        copy = clean_copy(ROOT, tmp / "copy")
+        known = None
+        if full_suite:
+            known = tmp / "atlas.pickle"
+            r = run_python(clean, ["-c", "import sys; from shadelab.bench.mutation import collect_atlas; "
+                                         "collect_atlas(sys.argv[1])", str(known)], timeout=1800)
+            if r.returncode != 0:
+                raise MutantError(f"collecting the atlas's requests failed: {r.stderr.strip()[-300:]}")
+        base = run_probe(clean, tmp, known)
+        if "crashed" in base or not all(all(v.values()) for v in base["references"].values()):
+            raise MutantError(f"the clean tree does not pass its own references: {base}")
+        print(f"clean tree: {len(base['references'])} references pass; {len(base['digests'])} requests known "
+              f"({time.time() - t0:.0f} s)", file=log, flush=True)
+        for i, mm in enumerate(mutants, 1):
+            row = judge(mm, copy, clean, tmp, base, known, full_suite)
+            rows.append(row)
+            refs = " ".join(f"{m}:{'B' if row['references'][m]['before'] else '-'}"
+                            f"{'A' if row['references'][m]['after'] else '-'}" for m in MODES)
+            print(f"[{i}/{len(mutants)}] {mm.name}: {row['status']}"
+                  f"{' by ' + row['killed_by'] if row['killed_by'] else ''}; references {refs}; "
+                  f"{row['seconds']} s", file=log, flush=True)
+            _write(out, rows, base, t0, done=False)
+    return _write(out, rows, base, t0, done=True)
+
+
+def _write(out: Path, rows: list[dict], base: dict, t0: float, done: bool) -> dict:
+    from shadelab import files
+    from shadelab.references import environment
+
+    env = environment()
+    data = {"done": done, "seconds": round(time.time() - t0, 1), "cores": os.cpu_count(),
+            "machine": {"renderer": env["renderer"], "mesa_version": env["mesa_version"], "cpu": env["cpu_model"]},
+            "references_before": list(BEFORE), "references_after": sorted(base["references"]),
+            "known_requests": len(base["digests"]), "summary": kill_rates(rows), "mutants": rows}
+    out.mkdir(parents=True, exist_ok=True)
+    files.write_json(out / "mutation.json", data)
+    (out / "index.html").write_text(page(data))
+    return data
+
+
+# ------------------------------------------------------------------------------ the page
+
+CSS = """
+body { font: 14px/1.4 system-ui, sans-serif; margin: 16px; max-width: 1240px; }
+table { border-collapse: collapse; width: 100%; table-layout: fixed; }
+th, td { border-bottom: 1px solid #ddd; padding: 3px 5px; text-align: left; vertical-align: top;
+         overflow-wrap: anywhere; }
+th { background: #f3f3f3; position: sticky; top: 0; }
+td.killed { color: #075; } td.survived { color: #b00; font-weight: bold; } td.equivalent { color: #a60; }
+td.yes { color: #075; } td.no { color: #999; }
+code { font-size: 12px; }
+.summary td { border: none; padding: 1px 8px 1px 0; }
+"""
+
+
+def _pct(d: dict) -> str:
+    return f"{d['caught']}/{d['of']} ({100.0 * d['caught'] / max(d['of'], 1):.0f}%)"
+
+
+def page(data: dict) -> str:
+    s = data["summary"]
+    e = html.escape
+    rates = "".join(
+        f"<tr><td>{mode}</td><td>{_pct(s[f'references_{mode}_before'])}</td>"
+        f"<td>{_pct(s[f'references_{mode}_after'])}</td>"
+        f"<td>{s[f'references_{mode}_after']['caught_of_visible']}/{s[f'references_{mode}_after']['visible']}</td></tr>"
+        for mode in MODES)
+    rows = []
+    for r in data["mutants"]:
+        where = "<br>".join(f"<code>{e(w['path'])}:{w['line']}</code>" for w in r["where"])
+        status = r["status"] + (f": <code>{e(r['killed_by'])}</code>" if r.get("killed_by") else "")
+        if r["status"] == "equivalent":
+            status += f"<br>{e(r.get('equivalent_because', ''))}"
+        refs = "".join(
+            f"<td class={'yes' if r['references'][mm][w] else 'no'}>{'caught' if r['references'][mm][w] else '-'}</td>"
+            for mm in MODES for w in ("before", "after"))
+        rows.append(f"<tr><td><b>{e(r['name'])}</b></td><td>{where}</td><td>{e(r['mistake'])}</td>"
+                    f"<td class={r['status']}>{status}</td>{refs}<td>{r['seconds']:.0f}</td></tr>")
+    eq = "".join(f"<li><b>{e(r['name'])}</b>: {e(r.get('equivalent_because', ''))}</li>"
+                 for r in data["mutants"] if r["status"] == "equivalent") or "<li>none</li>"
+    return f"""<!doctype html><html><head><meta charset="utf-8"><title>shadelab mutation campaign</title>
+<style>{CSS}</style></head><body>
+<h1>Mutation campaign</h1>
+<p>{s['mutants']} mutants of the code that makes pixels ({'complete' if data['done'] else 'in progress'},
+{data['seconds'] / 60:.1f} min on {data['cores']} cores, {e(data['machine']['renderer'])}, Mesa
+{e(data['machine']['mesa_version'])}): {s['killed_by_suite']} killed by the suite in CI mode,
+{len(s['survived'])} survived, {len(s['equivalent'])} equivalent. {data['known_requests']} known requests
+checked for equivalence.</p>
+<h2>The references alone</h2>
+<table class=summary style="width:auto"><tr><th>mode</th><th>before ({len(data['references_before'])} references)</th>
+<th>after ({len(data['references_after'])})</th><th>after, of those changing a reference request's pixels</th></tr>
+{rates}</table>
+<h2>Equivalent mutants</h2><ul>{eq}</ul>
+<h2>Every mutant</h2>
+<table><colgroup><col style="width:14%"><col style="width:17%"><col style="width:22%"><col style="width:23%">
+<col style="width:5%"><col style="width:5%"><col style="width:5%"><col style="width:5%"><col style="width:4%">
+</colgroup>
+<tr><th>mutant</th><th>file:line</th><th>the mistake</th><th>verdict (first killing test)</th>
+<th>exact, before</th><th>exact, after</th><th>portable, before</th><th>portable, after</th><th>s</th></tr>
+{''.join(rows)}</table></body></html>
+"""
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="scripts/mutation", description="The mutation campaign over the code that "
+                                "makes pixels: killed by which test, and whether the references alone catch it.")
+    p.add_argument("--out", default="test-output/mutation", metavar="DIR",
+                   help="where mutation.json and index.html go (default test-output/mutation)")
+    p.add_argument("--only", default="", metavar="A,B", help="only these mutants")
+    p.add_argument("--no-generated", action="store_true", help="the hand-written mutants only")
+    p.add_argument("--references-only", action="store_true",
+                   help="the image tests alone: no rest of the suite, no equivalence check")
+    p.add_argument("--list", action="store_true", help="list the catalogue (name, file:line, mistake) and stop")
+    args = p.parse_args(argv)
+    try:
+        if args.list:
+            for mm in catalogue(ROOT, not args.no_generated):
+                w = locate(ROOT, mm)
+                print(f"{mm.name}  {', '.join(x['path'] + ':' + str(x['line']) for x in w)}  {mm.mistake}")
+            return 0
+        data = campaign(Path(args.out), [n for n in args.only.split(",") if n] or None, not args.no_generated,
+                        not args.references_only)
+    except MutantError as e:
+        print(f"shadelab: error: {e}", file=sys.stderr)
+        return 2
+    s = data["summary"]
+    print(json.dumps({k: v for k, v in s.items()}, indent=1))
+    return 1 if s["survived"] else 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
