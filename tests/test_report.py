@@ -38,9 +38,11 @@ def pages(tmp_path_factory):
            "backend": "gl", "platform": "egl"}
     ref = REF.render_request(req)
     rows = []
-    for name, new in (("same", ref), ("moved", REF.render_request(req, light_position=(5.3, 5.0, 5.0, 1.0)))):
+    moved = REF.render_request(req, light_position=(5.3, 5.0, 5.0, 1.0))
+    # the widest rows: a long name and command, and a portable-mode row's edge figures
+    for name, new, edges in (("same", ref, None), ("moved", moved, None), ("moved-portable-" + "x" * 40, moved, 1)):
         A, B = C.buf_from_array(ref), C.buf_from_array(new)
-        c = C.compare_bufs(A, B, C.Thresholds(fail=1.5 / 255))
+        c = C.compare_bufs(A, B, C.Thresholds(fail=1.5 / 255, edges=edges))
         files = {"new": f"images/{name}.new.png", "reference": f"images/{name}.reference.png",
                  "diff": f"images/{name}.diff.png", "flip": f"images/{name}.flip.png"}
         (out / "images").mkdir(exist_ok=True)
@@ -48,7 +50,8 @@ def pages(tmp_path_factory):
         C.write_pixels(out / files["reference"], ref)
         C.write_pixels(out / files["diff"], C.diff_pixels(A, B))
         C.write_pixels(out / files["flip"], C.flip_pixels(A, B))
-        rows.append({"name": name, "verdict": c.verdict, "reason": c.reason, "command": "shadelab render sphere",
+        command = "shadelab render sphere --light 5.3,5,5,1 --backend gl --platform egl -o sphere-gouraud.png"
+        rows.append({"name": name, "verdict": c.verdict, "reason": c.reason, "command": command,
                      "made": "here", "figures": c.to_json(), **files})
     R.write_report(rows, out)
     R.write_backends_page([req], out)
@@ -58,7 +61,8 @@ def pages(tmp_path_factory):
 def test_report_puts_failed_rows_first_and_swaps_on_hover(pages):
     page = (pages / R.REPORT_PAGE).read_text()
     rows = re.findall(r'<tr class="(\w+)" id="[^"]*" data-name="([^"]+)"', page)
-    assert rows == [("fail", "moved"), ("pass", "same")]
+    assert [r for r in rows if not r[1].startswith("moved-portable")] == [("fail", "moved"), ("pass", "same")]
+    assert [v for v, _ in rows] == ["fail", "fail", "pass"]
     row = re.search(r'<tr [^>]*data-name="moved".*?</tr>', page, re.S).group(0)
     cells = re.findall(r'<div class="swap">.*?</div></div>', row, re.S)
     srcs = [re.findall(r'<img class="(a|b)" src="([^"]+)"', c) for c in cells]
@@ -79,11 +83,26 @@ def test_report_pages_load_in_headless_chromium(pages, tmp_path):
         assert n > 0 and ok == n, f"{page}: {n - ok} of {n} images did not resolve: {attrs['data-images-broken']}"
     # a screenshot of the report, top first: not empty, not one colour, the failed row's tint in it
     shot = tmp_path / "report.png"
-    r = chromium([f"--screenshot={shot}", "--window-size=1600,900", (pages / R.REPORT_PAGE).as_uri()],
+    r = chromium([f"--screenshot={shot}", "--window-size=1280,900", (pages / R.REPORT_PAGE).as_uri()],
                  tmp_path / "profile-shot")
     assert r.returncode == 0 and shot.exists() and shot.stat().st_size > 0, r.stderr[-2000:]
     px = read_png(shot)[..., :3]
-    assert px.shape[:2] == (900, 1600)
+    assert px.shape[:2] == (900, 1280)
     assert len(np.unique(px.reshape(-1, 3), axis=0)) > 16, "the screenshot is (nearly) a single colour"
     fail_tint = np.all(px == (253, 226, 226), axis=-1)         # tr.fail td.name background
     assert fail_tint.sum() > 1000, "no failed row visible at the top of the report"
+
+
+def test_report_fits_a_1280_px_window_in_headless_chromium(pages, tmp_path):
+    """Every column, Figures included, inside a 1280 px wide window: the page is no wider than
+    the window (the load handler writes both widths onto <body>), and the right edge of the
+    screenshot shows the figures' table, not a cut-off cell."""
+    url = (pages / R.REPORT_PAGE).as_uri()
+    r = chromium(["--window-size=1280,900", "--virtual-time-budget=15000", "--dump-dom", url],
+                 tmp_path / "profile-width")
+    assert r.returncode == 0, r.stderr[-2000:]
+    attrs = dict(re.findall(r'([\w-]+)="([^"]*)"', re.search(r"<body([^>]*)>", r.stdout).group(1)))
+    assert attrs.get("data-loaded") == "yes"
+    page_w, window_w = int(attrs["data-scroll-width"]), int(attrs["data-window-width"])
+    assert window_w == 1280, f"the window is {window_w} px wide, not 1280"
+    assert page_w <= window_w, f"the report is {page_w} px wide: {page_w - window_w} px cut off in a 1280 px window"

@@ -9,7 +9,8 @@ so in its cell.
 
 Plain HTML and CSS, images by relative path, no external resources. When the page has loaded,
 a small script counts the images that resolved and writes the counts onto <body> (data-loaded,
-data-images, data-images-ok, data-images-broken), so a headless browser can check them.
+data-images, data-images-ok, data-images-broken), and the page's width against the window's
+(data-scroll-width, data-window-width), so a headless browser can check them.
 """
 
 from __future__ import annotations
@@ -23,19 +24,21 @@ BACKENDS_PAGE = "backends.html"
 REPORT_PAGE = "report.html"
 
 STYLE = """
-body { font: 14px/1.4 system-ui, sans-serif; margin: 1.5em; background: #fafafa; color: #222; }
+body { font: 14px/1.4 system-ui, sans-serif; margin: 12px; background: #fafafa; color: #222; }
 h1 { font-size: 1.4em; margin: 0 0 .3em; }
 p.summary { margin: .2em 0 1em; }
 table { border-collapse: collapse; }
-th, td { border: 1px solid #ccc; padding: 6px; vertical-align: top; background: #fff; }
+th, td { border: 1px solid #ccc; padding: 4px; vertical-align: top; background: #fff; }
 th { background: #eee; text-align: left; }
 tr.fail td.name { background: #fde2e2; }
 tr.warn td.name { background: #fff4d6; }
 tr.pass td.name { background: #e4f6e4; }
 .badge { font-weight: bold; text-transform: uppercase; }
 tr.fail .badge { color: #b00; } tr.warn .badge { color: #a60; } tr.pass .badge { color: #070; }
-td.name code { font-size: 11px; word-break: break-all; display: block; max-width: 20em; }
-img { width: 256px; height: auto; display: block; image-rendering: pixelated; background: #000; }
+td.name { width: 150px; overflow-wrap: anywhere; }
+td.name code { font-size: 11px; word-break: break-all; display: block; max-width: 150px; }
+/* four 180 px images, the test and the figures columns fit a 1280 px window (test_report.py) */
+img { width: 180px; height: auto; display: block; image-rendering: pixelated; background: #000; }
 .swap img.b { display: none; }
 .swap:hover img.a { display: none; }
 .swap:hover img.b { display: block; }
@@ -43,9 +46,11 @@ img { width: 256px; height: auto; display: block; image-rendering: pixelated; ba
 .swap .caption .b { display: none; }
 .swap:hover .caption .a { display: none; }
 .swap:hover .caption .b { display: inline; }
-table.figures td, table.figures th { border: none; padding: 0 6px 0 0; font-size: 12px; background: none; }
-span.made { font-size: 11px; color: #666; display: block; max-width: 20em; }
-td.note { color: #666; font-style: italic; max-width: 256px; }
+table.figures td, table.figures th { border: none; padding: 0 4px 0 0; font-size: 11px; background: none; }
+table.figures td { overflow-wrap: anywhere; }
+td.figs { max-width: 290px; }
+span.made { font-size: 11px; color: #666; display: block; max-width: 150px; }
+td.note { color: #666; font-style: italic; max-width: 180px; }
 """
 
 ONLOAD = """
@@ -58,6 +63,8 @@ window.addEventListener("load", function () {
   document.body.setAttribute("data-images-ok", String(ok.length));
   document.body.setAttribute("data-images-broken",
       bad.map(function (i) { return i.getAttribute("src"); }).join(" "));
+  document.body.setAttribute("data-scroll-width", String(document.documentElement.scrollWidth));
+  document.body.setAttribute("data-window-width", String(window.innerWidth));
   document.body.setAttribute("data-loaded", "yes");
 });
 </script>
@@ -165,7 +172,7 @@ def write_report(rows: list, outdir: Path | str, title: str = "shadelab image te
             f'<span class="badge">{_e(r["verdict"])}</span> {_e(r.get("reason", ""))}'
             f'<code>{_e(r.get("command", ""))}</code><span class="made">{_e(r.get("made", ""))}</span></td>'
             f"<td>{new_ref}</td><td>{ref_new}</td><td>{diff}</td><td>{flip}</td>"
-            f"<td>{_figures(r.get('figures') or {})}</td></tr>")
+            f"<td class=\"figs\">{_figures(r.get('figures') or {})}</td></tr>")
     body.append("</table>")
     path = outdir / REPORT_PAGE
     _write(path, _page(title, "\n".join(body)))
