@@ -10,11 +10,12 @@ for two modes:
   the thresholds from the drift of every source, other rasterizers included (llvmpipe with
   128-bit vectors, softpipe; NVIDIA EGL where its vendor library is installed).
 
-    python -m shadelab.references [--measure] [--dry-run] [NAME ...]    (scripts/update-references)
+    python -m shadelab.references [--measure | --failing] [--dry-run] [NAME ...]    (scripts/update-references)
 
 rewrites only the references that are missing or fail against a fresh render and says, for
 each, what changed and by how much; --measure measures the drift again and derives the
-thresholds of both modes from it, saying per reference the drift per source. The image tests
+thresholds of both modes from it, saying per reference the drift per source; --failing
+rewrites only the references whose image test fails, printing each one's difference first. The image tests
 use `exact` when the renderer and Mesa version equal the manifest's, `portable` otherwise;
 SHADELAB_IMAGE_MODE=exact|portable forces one. SHADELAB_REFERENCE_DIR points it at another
 directory (the tests use a copy). Top-level manifest keys other than "images" and "drift" are
@@ -57,6 +58,18 @@ EDGE_HEADROOM = 2.0         # edge_failpercent = this x the largest share measur
 # Each chapter scene in each shading, plus the chapter's toggles that change its picture.
 # ("specular off" changes only the specular scene: the others have no specular material.)
 MOVED_LIGHT = (-3.0, 4.0, 5.0, 1.0)
+# The paths of the lighting model and the shadow pass the chapter's toggles never take, each
+# a picture the mutation campaign (shadelab.bench.mutation) showed the set above cannot see:
+# the distance factor, Phong's (R.V)^n, the local viewer, a directional light (w = 0), a mesh
+# in the sphere's place, and the stencilled, blended shadow.
+PATH_REQUESTS = [
+    ("specular-attenuated", "specular", {"attenuation": (0.5, 0.1, 0.01)}),
+    ("specular-phong-model", "specular", {"specular_model": "phong"}),
+    ("specular-local-viewer", "specular", {"viewer": "local"}),
+    ("specular-directional", "specular", {"light_position": (5.0, 5.0, 5.0, 0.0)}),
+    ("mesh-torus", "sample:torus", {"angle": 30.0}),
+    ("shadow-stencil-blend", "shadow", {"shadow_stencil": True, "shadow_blend": True}),
+]
 
 
 def reference_requests() -> list[dict]:
@@ -69,6 +82,7 @@ def reference_requests() -> list[dict]:
         reqs.append((f"{s}-lighting-off", s, {"lighting": False}))
         reqs.append((f"{s}-angle-30", s, {"angle": 30.0}))
         reqs.append((f"{s}-light-moved", s, {"light_position": MOVED_LIGHT}))
+    reqs += PATH_REQUESTS
     return [{"name": n, "scene": s, "overrides": o, "backend": "gl", "platform": "egl"} for n, s, o in reqs]
 
 
@@ -598,6 +612,80 @@ def update(names: list[str], remeasure: bool = False, dry_run: bool = False, out
     return 0
 
 
+def difference(ref_px: np.ndarray, new: np.ndarray) -> str:
+    """Where and by how much a fresh render differs from its reference, in words."""
+    if ref_px.shape != new.shape:
+        return f"size {ref_px.shape[1]}x{ref_px.shape[0]} -> {new.shape[1]}x{new.shape[0]}"
+    d = steps(ref_px, new)
+    ys, xs = np.nonzero(d)
+    if not len(xs):
+        return "no pixel differs"
+    return (f"{len(xs)} px differ ({100.0 * len(xs) / d.size:.3f}%), max {int(d.max())}/255, mean "
+            f"{d[d > 0].mean():.1f}/255 where they differ; over 1, 4, 16, 64 steps: "
+            f"{', '.join(str(int((d > k).sum())) for k in (1, 4, 16, 64))}; within x {xs.min()}..{xs.max()}, "
+            f"y {ys.min()}..{ys.max()} (row 0 at the top)")
+
+
+def update_failing(names: list[str], dry_run: bool = False, out: TextIO = sys.stdout) -> int:
+    """Rewrite only the references whose image test fails (tests/test_images.py: this run's mode,
+    the manifest's thresholds), printing the difference of each before it is written. A missing
+    reference is not added and nothing is measured: each rewritten entry keeps its thresholds and
+    drift, and takes this run's render, command and environment."""
+    import OpenImageIO as oiio
+
+    directory = reference_dir()
+    manifest = load_manifest(directory)
+    images = manifest.get("images", {})
+    requests = {r["name"]: r for r in reference_requests()}
+    unknown = [n for n in names if n not in requests]
+    if unknown:
+        raise UsageError(f"unknown reference {', '.join(unknown)} (known: {', '.join(sorted(requests))})")
+    mode, why = image_mode(manifest)
+    print(f"judging in {mode} mode ({why})", file=out)
+    env, samples = None, None
+    counts = {"rewritten": 0, "passing": 0, "missing": 0}
+    for name in names or sorted(requests):
+        req, path = requests[name], directory / f"{name}.png"
+        if name not in images or not path.exists():
+            counts["missing"] += 1
+            print(f"missing {name}: not added (--failing rewrites failing references only; run without it to add "
+                  "missing ones)", file=out)
+            continue
+        new = render_request(req)
+        c, ref, _ = compare_with_reference_entry(images[name], new, directory, flip=False, name=name, mode=mode)
+        if c.passed:
+            counts["passing"] += 1
+            print(f"passes {name}: left alone", file=out)
+            continue
+        counts["rewritten"] += 1
+        ref_px = np.asarray(ref.get_pixels(oiio.UINT8))[..., :3]
+        print(f"fails {name}: {c.reason}; {c.summary()}", file=out)
+        print(f"  difference: {difference(ref_px, new)}", file=out)
+        if dry_run:
+            print(f"  (dry run: {file_name(name)} not written)", file=out)
+            continue
+        env = env or environment()
+        samples = samples if samples is not None else gl_samples()
+        C.write_pixels(path, new)
+        h, w = new.shape[:2]
+        images[name] = images[name] | {
+            "request": {"scene": req["scene"], "overrides": req["overrides"], "backend": req["backend"],
+                        "platform": req["platform"], "size": [w, h], "float_target": False},
+            "command": render_command(req), "renderer": env["renderer"], "gl_version": env["gl_version"],
+            "mesa_version": env["mesa_version"], "cpu_vendor": env["cpu_vendor"], "cpu_model": env["cpu_model"],
+            "date": today(), "samples": samples}
+        print(f"  wrote {file_name(name)}", file=out)
+    if counts["rewritten"] and not dry_run:
+        save_manifest(manifest, directory)
+    print(f"{counts['rewritten']} failing rewritten, {counts['passing']} passing left alone, {counts['missing']} "
+          "missing not added" + (" (dry run)" if dry_run else ""), file=out)
+    return 0
+
+
+def file_name(name: str) -> str:
+    return f"{name}.png"
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="scripts/update-references",
                                 description="Rewrite only the references that are missing or fail; say by how much.")
@@ -605,6 +693,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--measure", action="store_true",
                    help="measure the drift again (every source, both modes) and derive the thresholds from it")
     p.add_argument("--dry-run", action="store_true", help="say what would change, write nothing")
+    p.add_argument("--failing", action="store_true",
+                   help="rewrite only the references whose image test fails (this run's mode, the manifest's "
+                        "thresholds), printing each one's difference first; add nothing, measure nothing")
     p.add_argument("--mesa", action="store_true",
                    help="only say which Mesa renders here, whether the references were made with it, "
                         "and so which mode the image tests use")
@@ -613,6 +704,10 @@ def main(argv: list[str] | None = None) -> int:
         if args.mesa:
             print(mesa_report())
             return 0
+        if args.failing:
+            if args.measure:
+                raise UsageError("--failing keeps the measured thresholds: it cannot be combined with --measure")
+            return update_failing(args.names, args.dry_run)
         return update(args.names, args.measure, args.dry_run)
     except UsageError as e:
         print(f"update-references: error: {e}", file=sys.stderr)
