@@ -9,7 +9,6 @@ run first (pytest -x) when the reference images miss it.
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -18,7 +17,7 @@ from pathlib import Path
 class Mutant:
     name: str
     mistake: str                        # the mistake, in words
-    area: str                           # glsl-exact, glsl-plain, programs, lighting, rasterizer, frame, geometry, witness
+    area: str                           # glsl-exact, glsl-plain, programs, lighting, rasterizer, frame, ...
     edits: tuple                        # ((path, original, replacement), ...)
     tests: tuple = ()                   # likely killers, first
     equivalent: str = ""                # why it should change no pixel, if it should not

@@ -46,7 +46,8 @@ from shadelab.bench.mutants import Mutant, catalogue
 ROOT = Path(__file__).resolve().parent.parent.parent.parent
 # the references the chapter's scenes had before the campaign added its own
 BEFORE = tuple(f"{s}-{v}" for s in ("sphere", "shadow", "specular")
-               for v in ("gouraud", "phong", "flat", "lighting-off", "angle-30", "light-moved")) + ("specular-specular-off",)
+               for v in ("gouraud", "phong", "flat", "lighting-off", "angle-30", "light-moved")) \
+    + ("specular-specular-off",)
 MODES = ("exact", "portable")
 CI_PYTEST = ["-x", "-q", "-p", "no:cacheprovider"]
 # the rest of the suite, after a mutant's likely killers: quick and pixel-heavy files first
@@ -119,13 +120,18 @@ def _digest(px) -> str:
     return hashlib.sha256(memoryview(px.tobytes())).hexdigest()[:16]
 
 
-def probe(out: str, known: str | None = None) -> None:
+def probe(out: str, clean: str = "", known: str = "") -> None:
     """In the copy: every reference request rendered and judged in both modes, and (with
-    `known`, a pickle of atlas scenes) the digests of every request the project knows."""
+    `known`, a pickle of atlas scenes) the digests of every request the project knows.
+    `clean`: the clean tree's probe (JSON), whose references all pass: a render byte-identical
+    to the clean one passes in both modes without comparing again, and one that passes the exact
+    thresholds passes the portable ones, which are the exact ones off edges and more lenient at
+    them (checked per reference, else compared)."""
     import shadelab
     from shadelab import references as REF
 
     result = {"module": shadelab.__file__, "references": {}, "digests": {}, "errors": {}}
+    base = json.loads(Path(clean).read_text())["digests"] if clean else {}
     d = REF.reference_dir()
     manifest = REF.load_manifest(d)
     for name, entry in sorted(manifest["images"].items()):
@@ -138,9 +144,20 @@ def probe(out: str, known: str | None = None) -> None:
             result["references"][name] = {m: False for m in MODES}
             result["errors"][name] = f"{type(exc).__name__}: {exc}"[:300]
             continue
-        result["digests"][f"gl:{name}"] = _digest(new)
-        result["references"][name] = {m: bool(REF.compare_with_reference_entry(entry, new, d, flip=False, name=name,
-                                                                               mode=m)[0].passed) for m in MODES}
+        key = f"gl:{name}"
+        result["digests"][key] = _digest(new)
+        if base.get(key) == result["digests"][key]:
+            result["references"][name] = {m: True for m in MODES}
+            continue
+        verdict = {}
+        for m in MODES:
+            if m == "portable" and verdict["exact"] and _lenient(REF.thresholds_of(entry, "exact"),
+                                                                REF.thresholds_of(entry, "portable")):
+                verdict[m] = True
+            else:
+                verdict[m] = bool(REF.compare_with_reference_entry(entry, new, d, flip=False, name=name,
+                                                                   mode=m)[0].passed)
+        result["references"][name] = verdict
     if known:
         for name, entry in sorted(manifest["images"].items()):
             e = entry["request"]
@@ -153,6 +170,11 @@ def probe(out: str, known: str | None = None) -> None:
             _digest_into(result, f"atlas{k}:{backend}{':plain' if plain else ''}",
                          lambda s=s, b=backend, f=float_target, p=plain: plain_gl(s) if p else render(s, b, f))
     Path(out).write_text(json.dumps(result))
+
+
+def _lenient(exact: dict, portable: dict) -> bool:
+    """Are the portable thresholds no stricter than the exact ones, pixel for pixel?"""
+    return all(portable.get(k, 0.0) >= exact.get(k, 0.0) for k in ("fail", "failpercent", "hardfail", "warnpercent"))
 
 
 def _digest_into(result: dict, key: str, make) -> None:
@@ -205,12 +227,13 @@ def run_python(copy: Path, args: list[str], timeout: int = 600) -> subprocess.Co
                           timeout=timeout)
 
 
-def run_probe(copy: Path, tmp: Path, known: Path | None = None) -> dict:
+def run_probe(copy: Path, tmp: Path, known: Path | None = None, clean: Path | None = None) -> dict:
     out = tmp / "probe.json"
     if out.exists():
         out.unlink()
-    args = ["-c", "import sys; from shadelab.bench.mutation import probe; probe(*sys.argv[1:])", str(out)]
-    r = run_python(copy, args + ([str(known)] if known else []))
+    args = ["-c", "import sys; from shadelab.bench.mutation import probe; probe(*sys.argv[1:])", str(out),
+            str(clean or ""), str(known or "")]
+    r = run_python(copy, args)
     if r.returncode != 0 or not out.exists():
         return {"crashed": (r.stderr.strip().splitlines() or ["no message"])[-1][:300]}
     result = json.loads(out.read_text())
@@ -263,7 +286,7 @@ def judge(mutant: Mutant, copy: Path, clean: Path, tmp: Path, base: dict, known:
            "where": where, "edits": [{"path": p, "original": o, "replacement": r} for p, o, r in mutant.edits]}
     apply(copy, mutant)
     try:
-        pr = run_probe(copy, tmp)
+        pr = run_probe(copy, tmp, clean=tmp / "clean-probe.json")
         if "crashed" in pr:
             row["references"] = {m: {"before": True, "after": True, "failing": ["(every render: " + pr["crashed"] +
                                                                                   ")"]} for m in MODES}
@@ -272,7 +295,7 @@ def judge(mutant: Mutant, copy: Path, clean: Path, tmp: Path, base: dict, known:
             row["references"] = reference_verdicts(pr["references"])
             row["render_errors"] = pr["errors"]
             failing = row["references"]["exact"]["failing"]
-            first_ref = failing[0] if failing else None
+            first_ref = next((n for n in failing if n in BEFORE), failing[0] if failing else None)
         row["pixels_changed_on_references"] = "crashed" in pr or any(
             pr["digests"].get(k) != v for k, v in base["digests"].items() if k.startswith("gl:"))
         status, killed_by, runs = "survived", None, []
@@ -310,7 +333,7 @@ def judge(mutant: Mutant, copy: Path, clean: Path, tmp: Path, base: dict, known:
 
 
 def equivalence(copy: Path, tmp: Path, base: dict, known: Path | None) -> dict:
-    pr = run_probe(copy, tmp, known)
+    pr = run_probe(copy, tmp, known, clean=tmp / "clean-probe.json")
     if "crashed" in pr:
         return {"identical": False, "why": pr["crashed"]}
     differ = sorted(k for k, v in base["digests"].items() if pr["digests"].get(k) != v)
@@ -363,6 +386,7 @@ def campaign(out: Path, only: list[str] | None, generate: bool, full_suite: bool
         base = run_probe(clean, tmp, known)
         if "crashed" in base or not all(all(v.values()) for v in base["references"].values()):
             raise MutantError(f"the clean tree does not pass its own references: {base}")
+        (tmp / "clean-probe.json").write_text(json.dumps(base))
         print(f"clean tree: {len(base['references'])} references pass; {len(base['digests'])} requests known "
               f"({time.time() - t0:.0f} s)", file=log, flush=True)
         for i, mm in enumerate(mutants, 1):
