@@ -61,6 +61,65 @@ def test_update_references_rewrites_only_failing_or_missing(tmp_path):
 
 
 
+def test_update_references_failing_rewrites_only_references_whose_test_fails(tmp_path):
+    """--failing: the reference whose image test fails is rewritten, its difference printed first
+    (where and by how much); a missing one is not added; every passing one is left byte for byte,
+    and the manifest keeps every other entry and the rewritten one's thresholds and drift."""
+    refs = tmp_path / "reference_images"
+    shutil.copytree(REFDIR, refs)
+    broken, missing = NAMES[0], NAMES[1]
+    x0, y0 = invert_block(refs / f"{broken}.png")
+    (refs / f"{missing}.png").unlink()
+    before = {p.name: (p.read_bytes(), p.stat().st_mtime_ns) for p in refs.glob("*.png")}
+    manifest_before = json.loads((refs / REF.MANIFEST).read_text())
+    env = dict(os.environ, SHADELAB_REFERENCE_DIR=str(refs))
+    for k in ("PYOPENGL_PLATFORM", REF.MODE_ENV):
+        env.pop(k, None)
+    script = [str(ROOT / "scripts" / "update-references"), "--failing"]
+
+    r = subprocess.run(script + ["--dry-run"], capture_output=True, text=True, env=env, timeout=600)
+    assert r.returncode == 0, r.stderr
+    assert {p.name: (p.read_bytes(), p.stat().st_mtime_ns) for p in refs.glob("*.png")} == before
+    assert json.loads((refs / REF.MANIFEST).read_text()) == manifest_before
+
+    r = subprocess.run(script, capture_output=True, text=True, env=env, timeout=600)
+    assert r.returncode == 0, r.stderr
+    lines = r.stdout.splitlines()
+    assert lines[0].startswith("judging in exact mode")
+    i = lines.index(next(line for line in lines if line.startswith(f"fails {broken}: ")))
+    assert "nfail 64 " in lines[i], lines[i]
+    # the difference, then the write: 64 px (the inverted 8 x 8 block), where the block is
+    assert lines[i + 1].startswith("  difference: 64 px differ"), lines[i + 1]
+    assert f"within x {x0}..{x0 + 7}, y {y0}..{y0 + 7}" in lines[i + 1], lines[i + 1]
+    assert lines[i + 2] == f"  wrote {broken}.png"
+    assert f"missing {missing}: not added" in "\n".join(lines)
+    assert sum(line.startswith("passes ") for line in lines) == len(NAMES) - 2
+    assert lines[-1] == f"1 failing rewritten, {len(NAMES) - 2} passing left alone, 1 missing not added"
+    assert not (refs / f"{missing}.png").exists()
+    for p in refs.glob("*.png"):
+        if p.stem == broken:
+            assert np.array_equal(read_png(p), REF.render_request(request_of(MANIFEST, broken)))
+        else:
+            assert (p.read_bytes(), p.stat().st_mtime_ns) == before[p.name]
+    after = json.loads((refs / REF.MANIFEST).read_text())
+    assert after["drift"] == manifest_before["drift"]
+    for n in NAMES:
+        if n != broken:
+            assert after["images"][n] == manifest_before["images"][n]
+    for k in ("thresholds", "drift", "request", "command", "file"):
+        assert after["images"][broken][k] == manifest_before["images"][broken][k]
+
+    # run again: the test passes now, nothing is rewritten
+    r = subprocess.run(script, capture_output=True, text=True, env=env, timeout=600)
+    assert r.returncode == 0 and r.stdout.splitlines()[-1].startswith("0 failing rewritten"), r.stdout
+
+
+def test_update_references_failing_refuses_measure():
+    r = subprocess.run([str(ROOT / "scripts" / "update-references"), "--failing", "--measure"], capture_output=True,
+                       text=True, timeout=120)
+    last = r.stderr.strip().splitlines()[-1]       # after scripts/setup's own line
+    assert r.returncode == 2 and last.startswith("update-references: error: --failing keeps"), r.stderr
+
 
 def test_exact_thresholds_are_derived_from_the_drift_rows():
     """fail sits half a step above the largest drift; failpercent is the largest share over it."""
