@@ -105,9 +105,16 @@ def clean_copy(root: Path, dest: Path) -> Path:
     return dest
 
 
+# where the copy's references are, when not its own reference_images/ (tests/test_mutation.py: a subset)
+REFERENCE_DIR: dict = {}
+
+
 def copy_env(copy: Path) -> dict:
     env = {k: v for k, v in os.environ.items() if k not in ("SHADELAB_IMAGE_MODE", "SHADELAB_REFERENCE_DIR",
                                                               "SHADELAB_TEST_OUTPUT", "PYOPENGL_PLATFORM")}
+    if REFERENCE_DIR.get("path"):
+        env["SHADELAB_REFERENCE_DIR"] = str(REFERENCE_DIR["path"])
+    env["SHADELAB_TEST_OUTPUT"] = str(copy / "test-output")
     env["PYTHONPATH"] = str(copy / "src")
     env["CI"] = "true"
     env["PYTHONDONTWRITEBYTECODE"] = "1"
@@ -269,17 +276,17 @@ def suite_files(copy: Path, first: tuple) -> list[str]:
     return out
 
 
-def reference_verdicts(refs: dict) -> dict:
+def reference_verdicts(refs: dict, before: tuple = BEFORE) -> dict:
     """Per mode: does the reference set (before, after) catch it, and which references fail."""
     out = {}
     for mode in MODES:
         failing = sorted(n for n, v in refs.items() if not v[mode])
-        out[mode] = {"before": any(n in BEFORE for n in failing), "after": bool(failing), "failing": failing}
+        out[mode] = {"before": any(n in before for n in failing), "after": bool(failing), "failing": failing}
     return out
 
 
 def judge(mutant: Mutant, copy: Path, clean: Path, tmp: Path, base: dict, known: Path | None,
-          full_suite: bool = True) -> dict:
+          full_suite: bool = True, before: tuple = BEFORE) -> dict:
     t0 = time.time()
     where = locate(clean, mutant)
     row = {"name": mutant.name, "mistake": mutant.mistake, "area": mutant.area, "generated": mutant.generated,
@@ -290,12 +297,12 @@ def judge(mutant: Mutant, copy: Path, clean: Path, tmp: Path, base: dict, known:
         if "crashed" in pr:
             row["references"] = {m: {"before": True, "after": True, "failing": ["(every render: " + pr["crashed"] +
                                                                                   ")"]} for m in MODES}
-            first_ref = min(BEFORE)
+            first_ref = min(n for n in base["references"] if n in before)
         else:
-            row["references"] = reference_verdicts(pr["references"])
+            row["references"] = reference_verdicts(pr["references"], before)
             row["render_errors"] = pr["errors"]
             failing = row["references"]["exact"]["failing"]
-            first_ref = next((n for n in failing if n in BEFORE), failing[0] if failing else None)
+            first_ref = next((n for n in failing if n in before), failing[0] if failing else None)
         row["pixels_changed_on_references"] = "crashed" in pr or any(
             pr["digests"].get(k) != v for k, v in base["digests"].items() if k.startswith("gl:"))
         status, killed_by, runs = "survived", None, []
@@ -360,7 +367,10 @@ def kill_rates(rows: list[dict]) -> dict:
 
 
 def campaign(out: Path, only: list[str] | None, generate: bool, full_suite: bool = True,
-             log=sys.stderr) -> dict:
+             log=sys.stderr, reference_dir: Path | None = None, before: tuple = BEFORE) -> dict:
+    """The campaign; reference_dir and before (the set the kill rate "before" is of) let a test
+    run it over a subset of the references."""
+    REFERENCE_DIR["path"] = reference_dir
     t0 = time.time()
     mutants = catalogue(ROOT, generate)
     if only:
@@ -390,25 +400,26 @@ def campaign(out: Path, only: list[str] | None, generate: bool, full_suite: bool
         print(f"clean tree: {len(base['references'])} references pass; {len(base['digests'])} requests known "
               f"({time.time() - t0:.0f} s)", file=log, flush=True)
         for i, mm in enumerate(mutants, 1):
-            row = judge(mm, copy, clean, tmp, base, known, full_suite)
+            row = judge(mm, copy, clean, tmp, base, known, full_suite, before)
             rows.append(row)
             refs = " ".join(f"{m}:{'B' if row['references'][m]['before'] else '-'}"
                             f"{'A' if row['references'][m]['after'] else '-'}" for m in MODES)
             print(f"[{i}/{len(mutants)}] {mm.name}: {row['status']}"
                   f"{' by ' + row['killed_by'] if row['killed_by'] else ''}; references {refs}; "
                   f"{row['seconds']} s", file=log, flush=True)
-            _write(out, rows, base, t0, done=False)
-    return _write(out, rows, base, t0, done=True)
+            _write(out, rows, base, t0, False, before)
+    return _write(out, rows, base, t0, True, before)
 
 
-def _write(out: Path, rows: list[dict], base: dict, t0: float, done: bool) -> dict:
+def _write(out: Path, rows: list[dict], base: dict, t0: float, done: bool, before: tuple = BEFORE) -> dict:
     from shadelab import files
     from shadelab.references import environment
 
     env = environment()
     data = {"done": done, "seconds": round(time.time() - t0, 1), "cores": os.cpu_count(),
             "machine": {"renderer": env["renderer"], "mesa_version": env["mesa_version"], "cpu": env["cpu_model"]},
-            "references_before": list(BEFORE), "references_after": sorted(base["references"]),
+            "references_before": [n for n in before if n in base["references"]],
+            "references_after": sorted(base["references"]),
             "known_requests": len(base["digests"]), "summary": kill_rates(rows), "mutants": rows}
     out.mkdir(parents=True, exist_ok=True)
     files.write_json(out / "mutation.json", data)
