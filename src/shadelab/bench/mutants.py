@@ -40,6 +40,7 @@ T_NUMPY = ("tests/test_rasterizer.py", "tests/test_numpy_backend.py", "tests/tes
 T_WITNESS = ("tests/test_witness_suite.py", "tests/test_equivalence.py", "tests/test_state.py")
 T_GEOM = ("tests/test_geometry.py", "tests/test_shadow_matrix.py", "tests/test_equivalence.py")
 T_SHADOW = ("tests/test_shadow_fixes.py", "tests/test_equivalence.py")
+T_PY = ("tests/test_lighting.py", "tests/test_numpy_backend.py", "tests/test_equivalence.py")
 
 
 def m(name, mistake, area, path, original, replacement, tests=(), equivalent="", more=()):
@@ -174,19 +175,19 @@ HAND = [
       T_GEOM),
     # ---- lighting.py (the NumPy side)
     m("py-lambert-abs", "abs(N.L) (NumPy side)", "lighting", LIGHTING, "return np.maximum(dot(N, L), 0.0)  # @eq 5.1.1",
-      "return np.abs(dot(N, L))  # @eq 5.1.1", ("tests/test_lighting.py",)),
+      "return np.abs(dot(N, L))  # @eq 5.1.1", T_PY),
     m("py-reflect-L", "reflect(L, N): R = L - 2 (N.L) N (NumPy side)", "lighting", LIGHTING,
-      "R = 2.0 * dot(N, L)[..., None] * N - L", "R = L - 2.0 * dot(N, L)[..., None] * N", ("tests/test_lighting.py",)),
+      "R = 2.0 * dot(N, L)[..., None] * N - L", "R = L - 2.0 * dot(N, L)[..., None] * N", T_PY),
     m("py-local-viewer-sign", "the local viewer's sign (NumPy side)", "lighting", LIGHTING, "V = normalize(-P)",
-      "V = normalize(P)", ("tests/test_lighting.py",)),
+      "V = normalize(P)", T_PY),
     m("py-distance-dropped", "the distance factor dropped (NumPy side)", "lighting", LIGHTING,
       "d = distance_factor(k, 1.0 / inv_dist) if tuple(k) != (1.0, 0.0, 0.0) else np.ones(dist2.shape)",
-      "d = np.ones(dist2.shape)", ("tests/test_lighting.py",)),
+      "d = np.ones(dist2.shape)", T_PY),
     m("py-half-exponent", "(N.H)^(n/2) (NumPy side)", "lighting", LIGHTING,
       "np.power(np.maximum(cosine, 0.0), n), 0.0)", "np.power(np.maximum(cosine, 0.0), n / 2.0), 0.0)",
-      ("tests/test_lighting.py",)),
+      T_PY),
     m("py-light-ambient-unattenuated", "the light's ambient not attenuated (NumPy side)", "lighting", LIGHTING,
-      "I = d * rgb(ambient(Ka[:3], Ia)) + I", "I = rgb(ambient(Ka[:3], Ia)) + I", ("tests/test_lighting.py",)),
+      "I = d * rgb(ambient(Ka[:3], Ia)) + I", "I = rgb(ambient(Ka[:3], Ia)) + I", T_PY),
     # ---- the NumPy rasterizer
     m("raster-top-left", "the fill rule: top-right edges own their pixel centres instead of left-bottom",
       "rasterizer", RAST, "owns = (dy < 0) | ((dy == 0) & (dx > 0))", "owns = (dy > 0) | ((dy == 0) & (dx < 0))",
@@ -271,7 +272,7 @@ def generated(root: Path, limit_per_file: int = 3) -> list[Mutant]:
         for j, (line, new, a, b) in enumerate(picked, 1):
             out.append(Mutant(f"op-{stem}-{j}-{NAMES[a.strip() or a]}-{NAMES[b.strip() or b]}",
                               f"operator {a.strip()!r} -> {b.strip()!r} in: {line.strip()}", area,
-                              ((rel, line, new),), ("tests/test_lighting.py",) if python else T_SHADERS,
+                              ((rel, line, new),), T_PY if python else T_SHADERS,
                               generated=True))
     return out
 

@@ -11,7 +11,9 @@ PYTHONPATH=COPY/src so that `shadelab` imports from the copy (checked: shadelab.
 
 1. the reference images alone: every reference request rendered and compared with its
    reference in exact and in portable mode (shadelab.references, the image tests' comparison,
-   without FLIP), the set before the added references and after (BEFORE, all);
+   without FLIP), the set before the added references and after (BEFORE, all): a render
+   byte-identical to the clean tree's passes as the clean one does, and each mode stops at its
+   first failing reference, the BEFORE set first (so `failing` names the first, not all);
 2. the suite as CI runs it (CI=true, pytest -x -q -p no:cacheprovider): where the references
    catch it, the first failing reference's image test alone (its pytest id is the killer);
    otherwise the mutant's likely killers first, then the rest of the suite, until one fails;
@@ -127,7 +129,7 @@ def _digest(px) -> str:
     return hashlib.sha256(memoryview(px.tobytes())).hexdigest()[:16]
 
 
-def probe(out: str, clean: str = "", known: str = "") -> None:
+def probe(out: str, clean: str = "", known: str = "", before: str = ",".join(BEFORE)) -> None:
     """In the copy: every reference request rendered and judged in both modes, and (with
     `known`, a pickle of atlas scenes) the digests of every request the project knows.
     `clean`: the clean tree's probe (JSON), whose references all pass: a render byte-identical
@@ -139,8 +141,10 @@ def probe(out: str, clean: str = "", known: str = "") -> None:
 
     result = {"module": shadelab.__file__, "references": {}, "digests": {}, "errors": {}}
     base = json.loads(Path(clean).read_text())["digests"] if clean else {}
+    before = tuple(before.split(","))
     d = REF.reference_dir()
     manifest = REF.load_manifest(d)
+    changed = {}
     for name, entry in sorted(manifest["images"].items()):
         e = entry["request"]
         req = {"name": name, "scene": e["scene"], "overrides": e["overrides"], "backend": e["backend"],
@@ -153,18 +157,28 @@ def probe(out: str, clean: str = "", known: str = "") -> None:
             continue
         key = f"gl:{name}"
         result["digests"][key] = _digest(new)
-        if base.get(key) == result["digests"][key]:
+        if base and base.get(key) == result["digests"][key]:
             result["references"][name] = {m: True for m in MODES}
-            continue
-        verdict = {}
-        for m in MODES:
-            if m == "portable" and verdict["exact"] and _lenient(REF.thresholds_of(entry, "exact"),
-                                                                REF.thresholds_of(entry, "portable")):
-                verdict[m] = True
+        else:
+            changed[name] = (entry, new)
+    # the verdicts the kill rates need, per mode: the "before" set first, then the added
+    # references, each mode stopping at its first failing reference (None: not compared)
+    order = sorted(changed, key=lambda n: (n not in before, n))
+    for m in MODES:
+        for name in order:
+            entry, new = changed[name]
+            v = result["references"].setdefault(name, {})
+            if m == "portable" and v.get("exact") and _lenient(REF.thresholds_of(entry, "exact"),
+                                                              REF.thresholds_of(entry, "portable")):
+                v[m] = True
             else:
-                verdict[m] = bool(REF.compare_with_reference_entry(entry, new, d, flip=False, name=name,
-                                                                   mode=m)[0].passed)
-        result["references"][name] = verdict
+                v[m] = bool(REF.compare_with_reference_entry(entry, new, d, flip=False, name=name,
+                                                             mode=m)[0].passed)
+            if not v[m] and base:          # the clean tree's probe compares every reference
+                break
+    for v in result["references"].values():
+        for m in MODES:
+            v.setdefault(m, None)
     if known:
         for name, entry in sorted(manifest["images"].items()):
             e = entry["request"]
@@ -234,12 +248,13 @@ def run_python(copy: Path, args: list[str], timeout: int = 600) -> subprocess.Co
                           timeout=timeout)
 
 
-def run_probe(copy: Path, tmp: Path, known: Path | None = None, clean: Path | None = None) -> dict:
+def run_probe(copy: Path, tmp: Path, known: Path | None = None, clean: Path | None = None,
+              before: tuple = BEFORE) -> dict:
     out = tmp / "probe.json"
     if out.exists():
         out.unlink()
     args = ["-c", "import sys; from shadelab.bench.mutation import probe; probe(*sys.argv[1:])", str(out),
-            str(clean or ""), str(known or "")]
+            str(clean or ""), str(known or ""), ",".join(before)]
     r = run_python(copy, args)
     if r.returncode != 0 or not out.exists():
         return {"crashed": (r.stderr.strip().splitlines() or ["no message"])[-1][:300]}
@@ -280,7 +295,7 @@ def reference_verdicts(refs: dict, before: tuple = BEFORE) -> dict:
     """Per mode: does the reference set (before, after) catch it, and which references fail."""
     out = {}
     for mode in MODES:
-        failing = sorted(n for n, v in refs.items() if not v[mode])
+        failing = sorted(n for n, v in refs.items() if v[mode] is False)
         out[mode] = {"before": any(n in before for n in failing), "after": bool(failing), "failing": failing}
     return out
 
@@ -293,7 +308,7 @@ def judge(mutant: Mutant, copy: Path, clean: Path, tmp: Path, base: dict, known:
            "where": where, "edits": [{"path": p, "original": o, "replacement": r} for p, o, r in mutant.edits]}
     apply(copy, mutant)
     try:
-        pr = run_probe(copy, tmp, clean=tmp / "clean-probe.json")
+        pr = run_probe(copy, tmp, clean=tmp / "clean-probe.json", before=before)
         if "crashed" in pr:
             row["references"] = {m: {"before": True, "after": True, "failing": ["(every render: " + pr["crashed"] +
                                                                                   ")"]} for m in MODES}
