@@ -40,6 +40,7 @@ T_NUMPY = ("tests/test_rasterizer.py", "tests/test_numpy_backend.py", "tests/tes
 T_WITNESS = ("tests/test_witness_suite.py", "tests/test_equivalence.py", "tests/test_state.py")
 T_GEOM = ("tests/test_geometry.py", "tests/test_shadow_matrix.py", "tests/test_equivalence.py")
 T_SHADOW = ("tests/test_shadow_fixes.py", "tests/test_equivalence.py")
+T_PLAIN = ("tests/test_teach_exercises.py", "tests/test_shaders.py", "tests/test_equivalence.py")
 T_PY = ("tests/test_lighting.py", "tests/test_numpy_backend.py", "tests/test_equivalence.py")
 
 
@@ -59,22 +60,22 @@ HAND = [
       EXACT_BL, "vec3 R = reflect(-L, N);  // @eq 5.2.R\n    return dot(R, V);",
       "vec3 R = reflect(L, N);  // @eq 5.2.R\n    return dot(R, V);", T_SHADERS),
     m("plain-reflect-L", "reflect(L, N) for Phong's R (plain profile)", "glsl-plain",
-      "glsl/chunks/specular_phong.glsl", "vec3 R = reflect(-L, N);", "vec3 R = reflect(L, N);", T_SHADERS),
+      "glsl/chunks/specular_phong.glsl", "vec3 R = reflect(-L, N);", "vec3 R = reflect(L, N);", T_PLAIN),
     m("exact-unnormalised-H", "an unnormalised half vector H = L + V", "glsl-exact",
       EXACT_BL, "vec3 H = normalize(L + V);  // @eq 5.2.H\n    return dot(N, H);",
       "vec3 H = L + V;  // @eq 5.2.H\n    return dot(N, H);", T_SHADERS),
     m("plain-unnormalised-H", "an unnormalised half vector H = L + V (plain profile)", "glsl-plain",
-      "glsl/chunks/specular_blinn.glsl", "vec3 H = normalize(L + V);", "vec3 H = L + V;", T_SHADERS),
+      "glsl/chunks/specular_blinn.glsl", "vec3 H = normalize(L + V);", "vec3 H = L + V;", T_PLAIN),
     m("exact-half-exponent", "(N.H)^(n/2): the exponent halved", "glsl-exact",
       EXACT_BL, "highlight = cosine > 0.0 ? pow(cosine, n) : 0.0;",
       "highlight = cosine > 0.0 ? pow(cosine, n / 2.0) : 0.0;", T_SHADERS),
     m("plain-half-exponent", "(N.H)^(n/2) (plain profile)", "glsl-plain",
       "glsl/chunks/specular_blinn.glsl", "return n == 0.0 ? 1.0 : pow(NdotH, n);",
-      "return n == 0.0 ? 1.0 : pow(NdotH, n / 2.0);", T_SHADERS),
+      "return n == 0.0 ? 1.0 : pow(NdotH, n / 2.0);", T_PLAIN),
     m("exact-distance-dropped", "the distance factor dropped (d = 1)", "glsl-exact",
       EXACT_BL, "d = mesa_distance_factor(light0.k, inv_dist);", "d = 1.0;", T_SHADERS),
     m("plain-distance-dropped", "the distance factor dropped (plain profile)", "glsl-plain",
-      PLAIN_BL, "d = distance_factor(light0.k, length(VP));", "d = 1.0;", T_SHADERS),
+      PLAIN_BL, "d = distance_factor(light0.k, length(VP));", "d = 1.0;", T_PLAIN),
     m("exact-distance-linear-only", "kq dist^2 taken as kq dist (the quadratic term's square lost)", "glsl-exact",
       EXACT_BL, "vec3(inv_dist * dist, dist, dist * dist)", "vec3(inv_dist * dist, dist, dist)", T_SHADERS),
     m("exact-scene-ambient-attenuated", "the scene's ambient Ka Ia_model attenuated by d", "glsl-exact",
@@ -272,7 +273,7 @@ def generated(root: Path, limit_per_file: int = 3) -> list[Mutant]:
         for j, (line, new, a, b) in enumerate(picked, 1):
             out.append(Mutant(f"op-{stem}-{j}-{NAMES[a.strip() or a]}-{NAMES[b.strip() or b]}",
                               f"operator {a.strip()!r} -> {b.strip()!r} in: {line.strip()}", area,
-                              ((rel, line, new),), T_PY if python else T_SHADERS,
+                              ((rel, line, new),), T_PY if python else (T_SHADERS if "/exact/" in rel else T_PLAIN),
                               generated=True))
     return out
 

@@ -129,7 +129,7 @@ def _digest(px) -> str:
     return hashlib.sha256(memoryview(px.tobytes())).hexdigest()[:16]
 
 
-def probe(out: str, clean: str = "", known: str = "", before: str = ",".join(BEFORE)) -> None:
+def probe(out: str, clean: str = "", known: str = "", before: str = ",".join(BEFORE), gl_only: str = "") -> None:
     """In the copy: every reference request rendered and judged in both modes, and (with
     `known`, a pickle of atlas scenes) the digests of every request the project knows.
     `clean`: the clean tree's probe (JSON), whose references all pass: a render byte-identical
@@ -184,10 +184,12 @@ def probe(out: str, clean: str = "", known: str = "", before: str = ",".join(BEF
             e = entry["request"]
             req = {"name": name, "scene": e["scene"], "overrides": e["overrides"], "backend": e["backend"],
                    "platform": e["platform"]}
-            for backend in ("numpy", "legacy"):
+            for backend in () if gl_only else ("numpy", "legacy"):
                 _digest_into(result, f"{backend}:{name}", lambda b=backend, r=req: REF.render_request(r, backend=b))
         from shadelab.atlas.common import plain_gl, render
         for k, (s, backend, float_target, plain) in enumerate(pickle.loads(Path(known).read_bytes())):
+            if gl_only and (backend != "gl" or plain):
+                continue
             _digest_into(result, f"atlas{k}:{backend}{':plain' if plain else ''}",
                          lambda s=s, b=backend, f=float_target, p=plain: plain_gl(s) if p else render(s, b, f))
     Path(out).write_text(json.dumps(result))
@@ -249,12 +251,12 @@ def run_python(copy: Path, args: list[str], timeout: int = 600) -> subprocess.Co
 
 
 def run_probe(copy: Path, tmp: Path, known: Path | None = None, clean: Path | None = None,
-              before: tuple = BEFORE) -> dict:
+              before: tuple = BEFORE, gl_only: bool = False) -> dict:
     out = tmp / "probe.json"
     if out.exists():
         out.unlink()
     args = ["-c", "import sys; from shadelab.bench.mutation import probe; probe(*sys.argv[1:])", str(out),
-            str(clean or ""), str(known or ""), ",".join(before)]
+            str(clean or ""), str(known or ""), ",".join(before), "1" if gl_only else ""]
     r = run_python(copy, args)
     if r.returncode != 0 or not out.exists():
         return {"crashed": (r.stderr.strip().splitlines() or ["no message"])[-1][:300]}
@@ -320,6 +322,12 @@ def judge(mutant: Mutant, copy: Path, clean: Path, tmp: Path, base: dict, known:
             first_ref = next((n for n in failing if n in before), failing[0] if failing else None)
         row["pixels_changed_on_references"] = "crashed" in pr or any(
             pr["digests"].get(k) != v for k, v in base["digests"].items() if k.startswith("gl:"))
+        if known and not row["references"]["exact"]["after"]:
+            # the references miss it: does it change a picture the gl backend makes for a request
+            # the project knows (the references' and the atlas's)?
+            vis = run_probe(copy, tmp, known, clean=tmp / "clean-probe.json", before=before, gl_only=True)
+            row["gl_requests_changed"] = None if "crashed" in vis else sorted(
+                k for k, v in vis["digests"].items() if base["digests"].get(k) != v)
         status, killed_by, runs = "survived", None, []
         if first_ref:
             t = run_pytest(copy, [f"tests/test_images.py::test_image_matches_reference[{first_ref}]"])
@@ -363,22 +371,67 @@ def equivalence(copy: Path, tmp: Path, base: dict, known: Path | None) -> dict:
             "n_differ": len(differ)}
 
 
+def visible(r: dict) -> bool:
+    """Does the mutant change a picture the gl backend makes for a request the project knows (a
+    reference's or the atlas's)? The references' own pixels decide where they changed; else the
+    gl probe (gl_requests_changed)."""
+    return bool(r.get("pixels_changed_on_references") or r.get("gl_requests_changed"))
+
+
 def kill_rates(rows: list[dict]) -> dict:
     """Of the non-equivalent mutants, the share the references alone catch, per mode, before and
-    after; and the same over those that change a reference request's pixels."""
+    after; and the same over those that change a gl picture of a known request (visible)."""
     live = [r for r in rows if r["status"] != "equivalent"]
-    seen = [r for r in live if r.get("pixels_changed_on_references")]
-    out = {"mutants": len(rows), "non_equivalent": len(live), "changing_reference_pixels": len(seen),
+    seen = [r for r in live if visible(r)]
+    out = {"mutants": len(rows), "non_equivalent": len(live), "visible_on_gl": len(seen),
            "killed_by_suite": sum(r["status"] == "killed" for r in live),
            "survived": [r["name"] for r in rows if r["status"] == "survived"],
-           "equivalent": [r["name"] for r in rows if r["status"] == "equivalent"]}
+           "equivalent": [r["name"] for r in rows if r["status"] == "equivalent"],
+           "visible_on_gl_but_missed_by_references": [r["name"] for r in seen if not r["references"]["exact"]["after"]]}
     for mode in MODES:
         for when in ("before", "after"):
-            n = sum(r["references"][mode][when] for r in live)
-            k = sum(r["references"][mode][when] for r in seen)
+            n = sum(bool(r["references"][mode][when]) for r in live)
+            k = sum(bool(r["references"][mode][when]) for r in seen)
             out[f"references_{mode}_{when}"] = {"caught": n, "of": len(live), "caught_of_visible": k,
                                                 "visible": len(seen)}
     return out
+
+
+def visibility_pass(out: Path, log=sys.stderr) -> dict:
+    """For the mutants of an earlier run's mutation.json that the references miss and that have
+    no gl probe yet: the gl probe alone (apply, render every known gl request, restore)."""
+    data = json.loads((out / "mutation.json").read_text())
+    by_name = {mm.name: mm for mm in catalogue(ROOT)}
+    todo = [r for r in data["mutants"] if not r["references"]["exact"]["after"] and "gl_requests_changed" not in r]
+    t0 = time.time()
+    with tempfile.TemporaryDirectory(prefix="shadelab-mutation-") as tmpdir:
+        tmp = Path(tmpdir)
+        clean = clean_copy(ROOT, tmp / "clean")
+        copy = clean_copy(ROOT, tmp / "copy")
+        known = tmp / "atlas.pickle"
+        r = run_python(clean, ["-c", "import sys; from shadelab.bench.mutation import collect_atlas; "
+                                     "collect_atlas(sys.argv[1])", str(known)], timeout=1800)
+        if r.returncode != 0:
+            raise MutantError(f"collecting the atlas's requests failed: {r.stderr.strip()[-300:]}")
+        base = run_probe(clean, tmp, known, gl_only=True)
+        (tmp / "clean-probe.json").write_text(json.dumps(base))
+        for row in todo:
+            mm = by_name[row["name"]]
+            locate(clean, mm)
+            apply(copy, mm)
+            try:
+                vis = run_probe(copy, tmp, known, clean=tmp / "clean-probe.json", gl_only=True)
+            finally:
+                restore(copy, clean, mm)
+            row["gl_requests_changed"] = None if "crashed" in vis else sorted(
+                k for k, v in vis["digests"].items() if base["digests"].get(k) != v)
+            print(f"{row['name']}: {len(row['gl_requests_changed'] or [])} gl requests changed", file=log, flush=True)
+    data["summary"] = kill_rates(data["mutants"])
+    data["visibility_pass_seconds"] = round(time.time() - t0, 1)
+    from shadelab import files
+    files.write_json(out / "mutation.json", data)
+    (out / "index.html").write_text(page(data))
+    return data
 
 
 def campaign(out: Path, only: list[str] | None, generate: bool, full_suite: bool = True,
@@ -467,6 +520,7 @@ def page(data: dict) -> str:
     rates = "".join(
         f"<tr><td>{mode}</td><td>{_pct(s[f'references_{mode}_before'])}</td>"
         f"<td>{_pct(s[f'references_{mode}_after'])}</td>"
+        f"<td>{s[f'references_{mode}_before']['caught_of_visible']}/{s[f'references_{mode}_before']['visible']}</td>"
         f"<td>{s[f'references_{mode}_after']['caught_of_visible']}/{s[f'references_{mode}_after']['visible']}</td></tr>"
         for mode in MODES)
     rows = []
@@ -475,6 +529,9 @@ def page(data: dict) -> str:
         status = r["status"] + (f": <code>{e(r['killed_by'])}</code>" if r.get("killed_by") else "")
         if r["status"] == "equivalent":
             status += f"<br>{e(r.get('equivalent_because', ''))}"
+        if r.get("gl_requests_changed") is not None and not r["references"]["exact"]["after"]:
+            n = len(r["gl_requests_changed"])
+            status += f"<br><small>{n} gl picture{'s' if n != 1 else ''} of known requests changed</small>"
         refs = "".join(
             f"<td class={'yes' if r['references'][mm][w] else 'no'}>{'caught' if r['references'][mm][w] else '-'}</td>"
             for mm in MODES for w in ("before", "after"))
@@ -491,8 +548,13 @@ def page(data: dict) -> str:
 {len(s['survived'])} survived, {len(s['equivalent'])} equivalent. {data['known_requests']} known requests
 checked for equivalence.</p>
 <h2>The references alone</h2>
+<p>The share of the non-equivalent mutants each reference set catches alone, judged as the image tests
+judge (shadelab.references), and of those that change a picture the gl backend makes for a known request
+(the references' and the atlas's; the references are gl renders, so a mutant of the NumPy rasterizer,
+lighting.py, the plain profile or the witness is outside their reach and left to the rest of the suite).</p>
 <table class=summary style="width:auto"><tr><th>mode</th><th>before ({len(data['references_before'])} references)</th>
-<th>after ({len(data['references_after'])})</th><th>after, of those changing a reference request's pixels</th></tr>
+<th>after ({len(data['references_after'])})</th><th>before, of those visible on gl</th>
+<th>after, of those visible on gl</th></tr>
 {rates}</table>
 <h2>Equivalent mutants</h2><ul>{eq}</ul>
 <h2>Every mutant</h2>
@@ -515,12 +577,18 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--references-only", action="store_true",
                    help="the image tests alone: no rest of the suite, no equivalence check")
     p.add_argument("--list", action="store_true", help="list the catalogue (name, file:line, mistake) and stop")
+    p.add_argument("--visibility", action="store_true",
+                   help="complete DIR/mutation.json: the gl probe for mutants the references miss that have none")
     args = p.parse_args(argv)
     try:
         if args.list:
             for mm in catalogue(ROOT, not args.no_generated):
                 w = locate(ROOT, mm)
                 print(f"{mm.name}  {', '.join(x['path'] + ':' + str(x['line']) for x in w)}  {mm.mistake}")
+            return 0
+        if args.visibility:
+            data = visibility_pass(Path(args.out))
+            print(json.dumps(data["summary"], indent=1))
             return 0
         data = campaign(Path(args.out), [n for n in args.only.split(",") if n] or None, not args.no_generated,
                         not args.references_only)
