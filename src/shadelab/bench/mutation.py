@@ -397,6 +397,50 @@ def kill_rates(rows: list[dict]) -> dict:
     return out
 
 
+def references_pass(out: Path, log=sys.stderr) -> dict:
+    """Judge every mutant of an earlier run's mutation.json against today's references again (the
+    set grew since): its reference verdicts per mode are replaced, and where the references now
+    catch a mutant they missed, the failing reference's image test is run (pytest, CI mode) to
+    record the test that kills it among the references (killed_by_references)."""
+    data = json.loads((out / "mutation.json").read_text())
+    by_name = {mm.name: mm for mm in catalogue(ROOT)}
+    t0 = time.time()
+    with tempfile.TemporaryDirectory(prefix="shadelab-mutation-") as tmpdir:
+        tmp = Path(tmpdir)
+        clean = clean_copy(ROOT, tmp / "clean")
+        copy = clean_copy(ROOT, tmp / "copy")
+        base = run_probe(clean, tmp)
+        if "crashed" in base or not all(all(v.values()) for v in base["references"].values()):
+            raise MutantError(f"the clean tree does not pass its own references: {base}")
+        (tmp / "clean-probe.json").write_text(json.dumps(base))
+        for row in data["mutants"]:
+            mm = by_name[row["name"]]
+            row["where"] = locate(clean, mm)
+            missed = not row["references"]["exact"]["after"]
+            apply(copy, mm)
+            try:
+                pr = run_probe(copy, tmp, clean=tmp / "clean-probe.json")
+                if "crashed" not in pr:
+                    row["references"] = reference_verdicts(pr["references"])
+                    row["pixels_changed_on_references"] = any(
+                        pr["digests"].get(k) != v for k, v in base["digests"].items() if k.startswith("gl:"))
+                    failing = row["references"]["exact"]["failing"]
+                    if missed and failing:
+                        t = run_pytest(copy, [f"tests/test_images.py::test_image_matches_reference[{failing[0]}]"])
+                        row["killed_by_references"] = t["first_failure"]
+            finally:
+                restore(copy, clean, mm)
+            print(f"{row['name']}: references exact {row['references']['exact']['after']}, portable "
+                  f"{row['references']['portable']['after']}", file=log, flush=True)
+    data["references_after"] = sorted(base["references"])
+    data["summary"] = kill_rates(data["mutants"])
+    data["references_pass_seconds"] = round(time.time() - t0, 1)
+    from shadelab import files
+    files.write_json(out / "mutation.json", data)
+    (out / "index.html").write_text(page(data))
+    return data
+
+
 def visibility_pass(out: Path, log=sys.stderr) -> dict:
     """For the mutants of an earlier run's mutation.json that the references miss and that have
     no gl probe yet: the gl probe alone (apply, render every known gl request, restore)."""
@@ -529,6 +573,8 @@ def page(data: dict) -> str:
         status = r["status"] + (f": <code>{e(r['killed_by'])}</code>" if r.get("killed_by") else "")
         if r["status"] == "equivalent":
             status += f"<br>{e(r.get('equivalent_because', ''))}"
+        if r.get("killed_by_references"):
+            status += f"<br><small>the references: <code>{e(r['killed_by_references'])}</code></small>"
         if r.get("gl_requests_changed") is not None and not r["references"]["exact"]["after"]:
             n = len(r["gl_requests_changed"])
             status += f"<br><small>{n} gl picture{'s' if n != 1 else ''} of known requests changed</small>"
@@ -577,6 +623,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--references-only", action="store_true",
                    help="the image tests alone: no rest of the suite, no equivalence check")
     p.add_argument("--list", action="store_true", help="list the catalogue (name, file:line, mistake) and stop")
+    p.add_argument("--rejudge-references", action="store_true",
+                   help="judge DIR/mutation.json's mutants against today's references again (after adding some)")
     p.add_argument("--visibility", action="store_true",
                    help="complete DIR/mutation.json: the gl probe for mutants the references miss that have none")
     args = p.parse_args(argv)
@@ -586,8 +634,8 @@ def main(argv: list[str] | None = None) -> int:
                 w = locate(ROOT, mm)
                 print(f"{mm.name}  {', '.join(x['path'] + ':' + str(x['line']) for x in w)}  {mm.mistake}")
             return 0
-        if args.visibility:
-            data = visibility_pass(Path(args.out))
+        if args.visibility or args.rejudge_references:
+            data = (visibility_pass if args.visibility else references_pass)(Path(args.out))
             print(json.dumps(data["summary"], indent=1))
             return 0
         data = campaign(Path(args.out), [n for n in args.only.split(",") if n] or None, not args.no_generated,
