@@ -416,6 +416,9 @@ def references_pass(out: Path, log=sys.stderr) -> dict:
         for row in data["mutants"]:
             mm = by_name[row["name"]]
             row["where"] = locate(clean, mm)
+            row["mistake"] = mm.mistake
+            if row["status"] == "equivalent":
+                row["equivalent_because"] = mm.equivalent or "(no reason in the catalogue: look at it)"
             missed = not row["references"]["exact"]["after"]
             apply(copy, mm)
             try:
