@@ -167,8 +167,8 @@ def test_image_manifest_covers_every_request_and_records_where_it_was_made():
     requests = {r["name"]: r for r in REF.reference_requests()}
     assert set(requests) == set(NAMES)
     scenes = {MANIFEST["images"][n]["request"]["scene"] for n in NAMES}
-    assert scenes == {"sphere", "shadow", "specular"}
-    for scene in scenes:
+    assert scenes >= {"sphere", "shadow", "specular"}     # the chapter's three, each in every shading
+    for scene in ("sphere", "shadow", "specular"):
         shadings = {REF.request_scene(request_of(MANIFEST, n)).shading for n in NAMES
                     if MANIFEST["images"][n]["request"]["scene"] == scene}
         assert shadings == {"gouraud", "phong", "flat"}
@@ -378,6 +378,8 @@ def test_image_backends_page_compares_gl_legacy_and_numpy():
         s = REF.request_scene(request_of(MANIFEST, n))
         if s.shading == "phong":
             assert "phong" in cell["note"].lower()     # the witness lights per vertex only
+        elif s.specular_model == "phong":
+            assert "blinn" in cell["note"].lower()     # ... and has only Blinn's half vector
         elif mode() == "exact":
             assert cell["max_steps"] <= largest, (n, cell)
         elif not s.floor:
