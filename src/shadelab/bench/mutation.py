@@ -398,8 +398,9 @@ def kill_rates(rows: list[dict]) -> dict:
 
 
 def references_pass(out: Path, log=sys.stderr) -> dict:
-    """Judge every mutant of an earlier run's mutation.json against today's references again (the
-    set grew since): its reference verdicts per mode are replaced, and where the references now
+    """Judge the mutants of an earlier run's mutation.json that the references missed in a mode
+    against today's references again (the set grew since; a mutant caught in both modes stays
+    caught): their reference verdicts per mode are replaced, and where the references now
     catch a mutant they missed, the failing reference's image test is run (pytest, CI mode) to
     record the test that kills it among the references (killed_by_references)."""
     data = json.loads((out / "mutation.json").read_text())
@@ -420,6 +421,8 @@ def references_pass(out: Path, log=sys.stderr) -> dict:
             if row["status"] == "equivalent":
                 row["equivalent_because"] = mm.equivalent or "(no reason in the catalogue: look at it)"
             missed = not row["references"]["exact"]["after"]
+            if not missed and row["references"]["portable"]["after"]:
+                continue                   # caught in both modes already: more references change nothing
             apply(copy, mm)
             try:
                 pr = run_probe(copy, tmp, clean=tmp / "clean-probe.json")
