@@ -62,7 +62,8 @@ MOVED_LIGHT = (-3.0, 4.0, 5.0, 1.0)
 # a picture the mutation campaign (shadelab.bench.mutation) showed the set above cannot see:
 # the distance factor, Phong's (R.V)^n, the local viewer, a directional light (w = 0), a mesh
 # in the sphere's place, the stencilled, blended shadow, a lower shininess (the highlight's
-# N.L > 0 test) and a 16-bit depth buffer (where the shadow's depth ties the floor's).
+# N.L > 0 test), a 16-bit depth buffer (where the shadow's depth ties the floor's) and a light
+# near enough for its marker to be on screen.
 PATH_REQUESTS = [
     ("specular-attenuated", "specular", {"attenuation": (0.5, 0.1, 0.01)}),
     ("specular-phong-model", "specular", {"specular_model": "phong"}),
@@ -72,6 +73,7 @@ PATH_REQUESTS = [
     ("shadow-stencil-blend", "shadow", {"shadow_stencil": True, "shadow_blend": True}),
     ("specular-shininess-16", "specular", {"shininess": 16.0}),       # a highlight wide enough to reach N.L <= 0
     ("shadow-depth-16", "shadow", {"depth_bits": 16}),                 # shadow and floor at equal depth: GL_LEQUAL
+    ("sphere-light-near", "sphere", {"light_position": (1.6, 1.4, 1.8, 1.0)}),   # the marker on screen, lit
 ]
 
 

@@ -9,6 +9,7 @@ run first (pytest -x) when the reference images miss it.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -202,7 +203,10 @@ HAND = [
       T_NUMPY, equivalent="the bounding box only bounds the candidates: the edge functions decide coverage, "
                           "so an extra column of candidates adds no fragment"),
     m("raster-depth-less", "GL_LESS for GL_LEQUAL (NumPy fragment operations)", "rasterizer", FOPS,
-      "ok = zq <= depth[pix]", "ok = zq < depth[pix]", T_NUMPY),
+      "ok = zq <= depth[pix]", "ok = zq < depth[pix]", T_NUMPY,
+      equivalent="this test serves only the draws without stencil or blending in a frame that has a stencilled "
+                 "or blended draw (sphere, floor, axes); none of their fragments ties the depth already "
+                 "there: the shadow, whose depth does tie the floor's, takes the primitive-order path"),
     m("raster-stencil-less-swapped", "GL_LESS compares s < ref instead of ref < s", "rasterizer", FOPS,
       '"GL_LESS": lambda ref, s: ref < s,', '"GL_LESS": lambda ref, s: s < ref,', T_NUMPY + T_SHADOW),
     m("raster-blend-dst-src", "the destination's blend factor taken from the source factor", "rasterizer", FOPS,
@@ -280,5 +284,13 @@ def generated(root: Path, limit_per_file: int = 3) -> list[Mutant]:
     return out
 
 
+# why a generated mutant changes no picture of a known request, where the campaign found one
+GENERATED_EQUIVALENT = {
+    "op-lighting-3-gt-ge": "only a zero vector has length 0, and no known request normalizes one (a point at "
+                           "the eye or exactly at the light)",
+}
+
+
 def catalogue(root: Path, generate: bool = True) -> list[Mutant]:
-    return HAND + (generated(root) if generate else [])
+    made = [dataclasses.replace(g, equivalent=GENERATED_EQUIVALENT.get(g.name, "")) for g in generated(root)]
+    return HAND + (made if generate else [])
