@@ -71,7 +71,7 @@ PATH_REQUESTS = [
     ("specular-directional", "specular", {"light_position": (5.0, 5.0, 5.0, 0.0)}),
     ("mesh-torus", "sample:torus", {"angle": 30.0}),
     ("shadow-stencil-blend", "shadow", {"shadow_stencil": True, "shadow_blend": True}),
-    ("specular-shininess-16", "specular", {"shininess": 16.0}),       # a highlight wide enough to reach N.L <= 0
+    ("specular-shininess-4", "specular", {"shininess": 4.0}),         # a highlight wide enough to reach N.L <= 0
     ("shadow-depth-16", "shadow", {"depth_bits": 16}),                 # shadow and floor at equal depth: GL_LEQUAL
     ("sphere-light-near", "sphere", {"light_position": (1.6, 1.4, 1.8, 1.0)}),   # the marker on screen, lit
 ]
