@@ -151,7 +151,7 @@ HAND = [
     m("marker-unrotated", "the marker translated in the view, not the rotated model", "frame", FRAME,
       "glmath.translate(model, x, y, z),\n", "glmath.translate(view, x, y, z),\n", ("tests/test_state.py",),
       equivalent="with angle 0 the model is the view; in every known request with a rotation the marker, at "
-                 "the light, is off screen either way (and the atlas draws no marker)"),
+                 "the light, is off screen either way (sphere-light-near and the atlas's one marker: angle 0)"),
     m("marker-unlit", "the marker drawn unlit", "frame", FRAME, "             s.marker_color, True)",
       "             s.marker_color, False)", ("tests/test_state.py",)),
     m("shadow-lift-sign", "the shadow plane lowered by the lift instead of raised", "geometry",
@@ -215,7 +215,8 @@ HAND = [
     # ---- the witness (real fixed-function GL)
     m("witness-depth-less", "GL_LESS for GL_LEQUAL in the witness", "witness", LEGACY,
       "GL.glDepthFunc(GL.GL_LEQUAL)", "GL.glDepthFunc(GL.GL_LESS)", T_WITNESS,
-      equivalent="as gl-depth-less: no two fragments meet at the same depth"),
+      equivalent="the witness renders the references' requests and a few of the atlas's, none with a 16-bit "
+                 "depth buffer or a shadow lift small enough for the shadow's depth to tie the floor's"),
     m("witness-infinite-viewer", "the witness never sets the local viewer", "witness", LEGACY,
       "GL.GL_TRUE if f.local_viewer else GL.GL_FALSE", "GL.GL_FALSE", T_WITNESS),
     m("witness-flat-smooth", "the witness always GL_SMOOTH", "witness", LEGACY,

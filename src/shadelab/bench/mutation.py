@@ -447,6 +447,52 @@ def references_pass(out: Path, log=sys.stderr) -> dict:
     return data
 
 
+def equivalence_pass(out: Path, log=sys.stderr) -> dict:
+    """Check the equivalent mutants of an earlier run's mutation.json again over today's known
+    requests (the references grew since): one that now changes a picture runs the rest of the
+    suite (CI mode, -x) and becomes killed or survived."""
+    data = json.loads((out / "mutation.json").read_text())
+    by_name = {mm.name: mm for mm in catalogue(ROOT)}
+    t0 = time.time()
+    with tempfile.TemporaryDirectory(prefix="shadelab-mutation-") as tmpdir:
+        tmp = Path(tmpdir)
+        clean = clean_copy(ROOT, tmp / "clean")
+        copy = clean_copy(ROOT, tmp / "copy")
+        known = tmp / "atlas.pickle"
+        r = run_python(clean, ["-c", "import sys; from shadelab.bench.mutation import collect_atlas; "
+                                     "collect_atlas(sys.argv[1])", str(known)], timeout=1800)
+        if r.returncode != 0:
+            raise MutantError(f"collecting the atlas's requests failed: {r.stderr.strip()[-300:]}")
+        base = run_probe(clean, tmp, known)
+        (tmp / "clean-probe.json").write_text(json.dumps(base))
+        for row in [r for r in data["mutants"] if r["status"] == "equivalent"]:
+            mm = by_name[row["name"]]
+            locate(clean, mm)
+            apply(copy, mm)
+            try:
+                eq = equivalence(copy, tmp, base, known)
+                row["equivalence"] = eq
+                if eq["identical"]:
+                    row["equivalent_because"] = mm.equivalent or "(no reason in the catalogue: look at it)"
+                else:
+                    files = [f for f in suite_files(copy, mm.tests) if f != "tests/test_images.py"]
+                    t = run_pytest(copy, ["tests/test_images.py", *files])
+                    row["pytest"] = row.get("pytest", []) + [{"targets": "the whole suite", **t}]
+                    row["status"], row["killed_by"] = ("survived", None) if t["passed"] else ("killed",
+                                                                                              t["first_failure"])
+                    row.pop("equivalent_because", None)
+            finally:
+                restore(copy, clean, mm)
+            print(f"{row['name']}: {row['status']}", file=log, flush=True)
+    data["known_requests"] = len(base["digests"])
+    data["summary"] = kill_rates(data["mutants"])
+    data["equivalence_pass_seconds"] = round(time.time() - t0, 1)
+    from shadelab import files
+    files.write_json(out / "mutation.json", data)
+    (out / "index.html").write_text(page(data))
+    return data
+
+
 def visibility_pass(out: Path, log=sys.stderr) -> dict:
     """For the mutants of an earlier run's mutation.json that the references miss and that have
     no gl probe yet: the gl probe alone (apply, render every known gl request, restore)."""
@@ -631,6 +677,8 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--list", action="store_true", help="list the catalogue (name, file:line, mistake) and stop")
     p.add_argument("--rejudge-references", action="store_true",
                    help="judge DIR/mutation.json's mutants against today's references again (after adding some)")
+    p.add_argument("--recheck-equivalent", action="store_true",
+                   help="check DIR/mutation.json's equivalent mutants again over today's known requests")
     p.add_argument("--visibility", action="store_true",
                    help="complete DIR/mutation.json: the gl probe for mutants the references miss that have none")
     args = p.parse_args(argv)
@@ -640,8 +688,10 @@ def main(argv: list[str] | None = None) -> int:
                 w = locate(ROOT, mm)
                 print(f"{mm.name}  {', '.join(x['path'] + ':' + str(x['line']) for x in w)}  {mm.mistake}")
             return 0
-        if args.visibility or args.rejudge_references:
-            data = (visibility_pass if args.visibility else references_pass)(Path(args.out))
+        if args.visibility or args.rejudge_references or args.recheck_equivalent:
+            run = visibility_pass if args.visibility else equivalence_pass if args.recheck_equivalent else \
+                references_pass
+            data = run(Path(args.out))
             print(json.dumps(data["summary"], indent=1))
             return 0
         data = campaign(Path(args.out), [n for n in args.only.split(",") if n] or None, not args.no_generated,
