@@ -285,6 +285,16 @@ def generated(root: Path, limit_per_file: int = 3) -> list[Mutant]:
     return out
 
 
+# why no reference catches a mutant that changes a gl picture of a known request: the pictures it
+# changes are of requests only a scene file makes (no render flag sets them)
+NOT_FOR_REFERENCES = {
+    "shadow-clip-ignored": "only a caster that crosses the floor's plane shows the clip, and only a scene file moves "
+                           "the floor (floor.height): the atlas's clip mode does",
+    "gl-clear-colour": "every chapter scene clears to black, and only a scene file sets another clear colour "
+                       "(output.clear_color): the atlas's grey-cleared shadow modes do",
+}
+
+
 # why a generated mutant changes no picture of a known request, where the campaign found one
 GENERATED_EQUIVALENT = {
     "op-lighting-3-gt-ge": "only a zero vector has length 0, and no known request normalizes one (a point at "

@@ -635,6 +635,11 @@ def page(data: dict) -> str:
             for mm in MODES for w in ("before", "after"))
         rows.append(f"<tr><td><b>{e(r['name'])}</b></td><td>{where}</td><td>{e(r['mistake'])}</td>"
                     f"<td class={r['status']}>{status}</td>{refs}<td>{r['seconds']:.0f}</td></tr>")
+    from shadelab.bench.mutants import NOT_FOR_REFERENCES
+    killer = {r["name"]: r.get("killed_by") or "-" for r in data["mutants"]}
+    gaps = "".join(f"<li><b>{e(n)}</b> (killed by <code>{e(killer[n])}</code>): "
+                   f"{e(NOT_FOR_REFERENCES.get(n, 'no reason given'))}</li>"
+                   for n in s.get("visible_on_gl_but_missed_by_references", []))
     eq = "".join(f"<li><b>{e(r['name'])}</b>: {e(r.get('equivalent_because', ''))}</li>"
                  for r in data["mutants"] if r["status"] == "equivalent") or "<li>none</li>"
     return f"""<!doctype html><html><head><meta charset="utf-8"><title>shadelab mutation campaign</title>
@@ -654,6 +659,7 @@ lighting.py, the plain profile or the witness is outside their reach and left to
 <th>after ({len(data['references_after'])})</th><th>before, of those visible on gl</th>
 <th>after, of those visible on gl</th></tr>
 {rates}</table>
+<h3>Visible on gl, missed by the references</h3><ul>{gaps or "<li>none</li>"}</ul>
 <h2>Equivalent mutants</h2><ul>{eq}</ul>
 <h2>Every mutant</h2>
 <table><colgroup><col style="width:14%"><col style="width:17%"><col style="width:22%"><col style="width:23%">
@@ -677,6 +683,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--list", action="store_true", help="list the catalogue (name, file:line, mistake) and stop")
     p.add_argument("--rejudge-references", action="store_true",
                    help="judge DIR/mutation.json's mutants against today's references again (after adding some)")
+    p.add_argument("--page", action="store_true", help="write DIR/index.html again from DIR/mutation.json")
     p.add_argument("--recheck-equivalent", action="store_true",
                    help="check DIR/mutation.json's equivalent mutants again over today's known requests")
     p.add_argument("--visibility", action="store_true",
@@ -687,6 +694,9 @@ def main(argv: list[str] | None = None) -> int:
             for mm in catalogue(ROOT, not args.no_generated):
                 w = locate(ROOT, mm)
                 print(f"{mm.name}  {', '.join(x['path'] + ':' + str(x['line']) for x in w)}  {mm.mistake}")
+            return 0
+        if args.page:
+            (Path(args.out) / "index.html").write_text(page(json.loads((Path(args.out) / "mutation.json").read_text())))
             return 0
         if args.visibility or args.rejudge_references or args.recheck_equivalent:
             run = visibility_pass if args.visibility else equivalence_pass if args.recheck_equivalent else \
