@@ -214,9 +214,7 @@ HAND = [
       T_NUMPY + T_SHADOW),
     # ---- the witness (real fixed-function GL)
     m("witness-depth-less", "GL_LESS for GL_LEQUAL in the witness", "witness", LEGACY,
-      "GL.glDepthFunc(GL.GL_LEQUAL)", "GL.glDepthFunc(GL.GL_LESS)", T_WITNESS,
-      equivalent="the witness renders the references' requests and a few of the atlas's, none with a 16-bit "
-                 "depth buffer or a shadow lift small enough for the shadow's depth to tie the floor's"),
+      "GL.glDepthFunc(GL.GL_LEQUAL)", "GL.glDepthFunc(GL.GL_LESS)", T_WITNESS),
     m("witness-infinite-viewer", "the witness never sets the local viewer", "witness", LEGACY,
       "GL.GL_TRUE if f.local_viewer else GL.GL_FALSE", "GL.GL_FALSE", T_WITNESS),
     m("witness-flat-smooth", "the witness always GL_SMOOTH", "witness", LEGACY,
