@@ -10,11 +10,12 @@ for two modes:
   the thresholds from the drift of every source, other rasterizers included (llvmpipe with
   128-bit vectors, softpipe; NVIDIA EGL where its vendor library is installed).
 
-    python -m shadelab.qa.update [--measure] [--dry-run] [NAME ...]    (scripts/update-references)
+    python -m shadelab.qa.update [--measure | --failing] [--dry-run] [NAME ...]    (scripts/update-references)
 
 rewrites only the references that are missing or fail against a fresh render and says, for
 each, what changed and by how much; --measure measures the drift again and derives the
-thresholds of both modes from it, saying per reference the drift per source. The image tests
+thresholds of both modes from it, saying per reference the drift per source; --failing
+rewrites only the references whose image test fails, printing each one's difference first. The image tests
 use `exact` when the renderer and Mesa version equal the manifest's, `portable` otherwise;
 SHADELAB_IMAGE_MODE=exact|portable forces one. SHADELAB_REFERENCE_DIR points it at another
 directory (the tests use a copy). Top-level manifest keys other than "images" and "drift" are
@@ -50,6 +51,23 @@ EDGE_HEADROOM = 2.0         # edge_failpercent = this x the largest share measur
 # Each chapter scene in each shading, plus the chapter's toggles that change its picture.
 # ("specular off" changes only the specular scene: the others have no specular material.)
 MOVED_LIGHT = (-3.0, 4.0, 5.0, 1.0)
+# The paths of the lighting model and the shadow pass the chapter's toggles never take, each
+# a picture the mutation campaign (shadelab.bench.mutation) showed the set above cannot see:
+# the distance factor, Phong's (R.V)^n, the local viewer, a directional light (w = 0), a mesh
+# in the sphere's place, the stencilled, blended shadow, a lower shininess (the highlight's
+# N.L > 0 test), a 16-bit depth buffer (where the shadow's depth ties the floor's) and a light
+# near enough for its marker to be on screen.
+PATH_REQUESTS = [
+    ("specular-attenuated", "specular", {"attenuation": (0.5, 0.1, 0.01)}),
+    ("specular-phong-model", "specular", {"specular_model": "phong"}),
+    ("specular-local-viewer", "specular", {"viewer": "local"}),
+    ("specular-directional", "specular", {"light_position": (5.0, 5.0, 5.0, 0.0)}),
+    ("mesh-torus", "sample:torus", {"angle": 30.0}),
+    ("shadow-stencil-blend", "shadow", {"shadow_stencil": True, "shadow_blend": True}),
+    ("specular-shininess-4", "specular", {"shininess": 4.0}),         # a highlight wide enough to reach N.L <= 0
+    ("shadow-depth-16", "shadow", {"depth_bits": 16}),                 # shadow and floor at equal depth: GL_LEQUAL
+    ("sphere-light-near", "sphere", {"light_position": (1.6, 1.4, 1.8, 1.0)}),   # the marker on screen, lit
+]
 
 
 def reference_requests() -> list[dict]:
@@ -62,6 +80,7 @@ def reference_requests() -> list[dict]:
         reqs.append((f"{s}-lighting-off", s, {"lighting": False}))
         reqs.append((f"{s}-angle-30", s, {"angle": 30.0}))
         reqs.append((f"{s}-light-moved", s, {"light_position": MOVED_LIGHT}))
+    reqs += PATH_REQUESTS
     return [{"name": n, "scene": s, "overrides": o, "backend": "gl", "platform": "egl"} for n, s, o in reqs]
 
 
