@@ -96,7 +96,8 @@ def test_the_axes_are_refused_in_one_line(tmp_path, flags):
     out = tmp_path / "a.png"
     r = run_cli("render", "sphere", "--backend", "analytic", *flags, "-o", out)
     assert r.returncode == 2
-    assert r.stderr.count("\n") == 1 and "--no-axes" in r.stderr
+    errors = [x for x in r.stderr.splitlines() if not x.startswith("shadelab: warning: ")]   # --no-marker warns
+    assert len(errors) == 1 and "--no-axes" in errors[0], r.stderr
     assert "Traceback" not in r.stderr
     assert not out.exists() and list(tmp_path.iterdir()) == []
 

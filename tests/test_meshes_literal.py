@@ -77,7 +77,7 @@ color = [0.0, 0.0, 0.0, 0.9]
 
 def sample_path(name: str):
     from importlib import resources
-    return resources.files("shadelab").joinpath("samples", f"{name}.obj")
+    return resources.files("shadelab.meshes").joinpath("samples", f"{name}.obj")
 
 
 def scene_file(tmp_path, mesh: str, normals: str, shadow: bool = False):

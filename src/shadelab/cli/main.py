@@ -67,22 +67,19 @@ def cmd_render(args: argparse.Namespace) -> int:
     from shadelab.backends.fallback import open_backend
     from shadelab.frame import build_frame
     from shadelab.output.files import AtomicOutput
-    from shadelab.request.warnings import findings
 
-    scene = scene_for(args, warn=False)
-    warnings = [f.line() for f in findings(scene)] + args.flag_warnings
+    scene = scene_for(args)                  # prints the flags' warnings
+    warned = warn(scene) or bool(args.flag_warnings)   # before the render starts: a long one shows them at once
     if args.sweep_angle:   # the chapter's rotating angulo, one frame per angle (shadelab.output.animate)
         from shadelab.output.animate import run_sweep
-        print_lines(warnings)
         status, fell_back = run_sweep(args, scene)
-        return 3 if status == 0 and (warnings or fell_back) and args.strict else status
+        return 3 if status == 0 and (warned or fell_back) and args.strict else status
     out = AtomicOutput(args.output or f"{scene.name}.png")   # fails now if unwritable
     try:
         frame = build_frame(scene)
         backend, fell_back = open_backend(args)   # gl on EGL, or the next road with a warning line
         float_target = out.kind == "float"
         image = backend.render(frame, float_target=float_target)
-        print_lines(warnings)      # once the render stands: a refused request gets its error line alone
         if args.time:
             times = []
             for _ in range(args.time):
@@ -96,7 +93,7 @@ def cmd_render(args: argparse.Namespace) -> int:
     if args.time:
         import statistics
         print(f"median {statistics.median(times):.2f} ms/frame")
-    return 3 if (warnings or fell_back) and args.strict else 0
+    return 3 if (warned or fell_back) and args.strict else 0
 
 
 def warn(scene: Scene) -> bool:
@@ -104,13 +101,9 @@ def warn(scene: Scene) -> bool:
     from shadelab.request.warnings import findings
 
     lines = [f.line() for f in findings(scene)]
-    print_lines(lines)
-    return bool(lines)
-
-
-def print_lines(lines: list[str]) -> None:
     for line in lines:
         print(line, file=sys.stderr)
+    return bool(lines)
 
 
 def cmd_scenes(args: argparse.Namespace) -> int:

@@ -216,10 +216,9 @@ def with_mesh_flags(scene: Scene, args: argparse.Namespace) -> Scene:
     return with_overrides(scene, mesh_normals=normals, mesh_crease=crease)
 
 
-def scene_for(args: argparse.Namespace, announce: bool = True, warn: bool = True) -> Scene:
+def scene_for(args: argparse.Namespace, announce: bool = True) -> Scene:
     """The scene named on the command line with the render flags applied; `announce`: print
-    what --tessellation auto chose on stdout (a command whose stdout is JSON passes False);
-    `warn`: print the flags' warnings now (else they are in args.flag_warnings for the caller)."""
+    what --tessellation auto chose on stdout (a command whose stdout is JSON passes False)."""
     from shadelab.scene import load_scene, with_overrides
 
     scene = load_scene(args.scene)
@@ -242,7 +241,7 @@ def scene_for(args: argparse.Namespace, announce: bool = True, warn: bool = True
         share = tessellation.BUDGET if budget is None else budget / 100.0
         scene = tessellation.apply(scene, quiet=not announce, budget=share)
     scene = with_mesh_flags(scene, args)
-    args.flag_warnings = warn_flags(args, scene, show=warn)      # --strict counts them (cli.cmd_render)
+    args.flag_warnings = warn_flags(args, scene)      # --strict counts them (cli.cmd_render)
     return scene
 
 
@@ -275,9 +274,8 @@ def _depth_bits_unchanged(args: argparse.Namespace, scene: Scene) -> list[str]:
             f"they overlap (it is the scene's {own} bits that the picture shows)"]
 
 
-def warn_flags(args: argparse.Namespace, scene: Scene, show: bool = True) -> list[str]:
-    """One `shadelab: warning:` line per reason a given flag cannot change the picture (on stderr
-    now, with `show`; else the caller prints them)."""
+def warn_flags(args: argparse.Namespace, scene: Scene) -> list[str]:
+    """One `shadelab: warning:` line on stderr per reason a given flag cannot change the picture."""
     import sys
 
     from shadelab.request.warnings import flag_findings
@@ -286,7 +284,7 @@ def warn_flags(args: argparse.Namespace, scene: Scene, show: bool = True) -> lis
     lines = [f.line() for f in flag_findings(scene, given, getattr(args, "backend", None))] if given else []
     if getattr(args, "depth_bits", None) is not None and getattr(args, "backend", None):
         lines += _depth_bits_unchanged(args, scene)
-    for line in lines if show else ():
+    for line in lines:
         print(line, file=sys.stderr)
     return lines
 
