@@ -244,12 +244,14 @@ def test_the_installed_package_imports_from_the_venv_only(installed):
 
 
 def test_the_wheel_ships_every_data_file_and_no_tests_or_references(installed):
-    """Every non-Python file of src/shadelab and glsl/ is in the installed package, byte for byte;
-    tests/ and reference_images/ are not."""
+    """Every non-Python file of src/shadelab and glsl/, and the documentation's sources, are in the
+    installed package, byte for byte; tests/ and reference_images/ are not."""
     pkg = Path(installed.python("import shadelab; print(shadelab.__file__)")).parent
     want = {p.relative_to(ROOT / "src" / "shadelab"): p for p in (ROOT / "src" / "shadelab").rglob("*")
             if p.is_file() and p.suffix not in (".py", ".pyc")}
     want |= {Path("glsl") / p.relative_to(ROOT / "glsl"): p for p in (ROOT / "glsl").rglob("*") if p.is_file()}
+    docs = [ROOT / "README.md", ROOT / "LICENSE", ROOT / "CHANGELOG.md", *(ROOT / "docs").rglob("*")]
+    want |= {Path("docs_sources") / p.relative_to(ROOT): p for p in docs if p.is_file()}   # shadelab docs
     assert len(want) > 40
     missing = [str(k) for k in want if not (pkg / k).is_file()]
     assert not missing, missing

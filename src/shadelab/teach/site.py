@@ -23,7 +23,16 @@ from pathlib import Path
 from shadelab.errors import UsageError
 from shadelab.teach.mathml import mathml
 
-REPO = Path(__file__).resolve().parents[3]
+def _sources_root() -> Path:
+    """The checkout this module runs from, or, installed, the copy of README.md, docs/, LICENSE
+    and CHANGELOG.md the wheel ships beside the package (pyproject's force-include)."""
+    checkout = Path(__file__).resolve().parents[3]
+    if (checkout / "README.md").is_file() and (checkout / "docs").is_dir():
+        return checkout
+    return Path(__file__).resolve().parents[1] / "docs_sources"
+
+
+REPO = _sources_root()
 DIRECTIVE = re.compile(r"<!--\s*shadelab:(\w+)\s+(\S+)\s*-->")
 DISPLAY_MATH = re.compile(r"\$\$(.+?)\$\$", re.S)
 INLINE_MATH = re.compile(r"(?<![\\$\w])\$(?!\s)([^$\n]+?)(?<!\s)\$(?![\w$])")
@@ -38,8 +47,7 @@ def sources(root: Path = REPO) -> dict[str, Path]:
     """{page name: Markdown file}: README.md as index, then docs/*.md (every one)."""
     docs = root / "docs"
     if not (root / "README.md").is_file() or not docs.is_dir():
-        raise UsageError(f"the documentation's sources (README.md, docs/) are not in {root}: "
-                         "shadelab docs builds the site from a checkout")
+        raise UsageError(f"the documentation's sources (README.md, docs/) are not in {root}")
     pages = {"index": root / "README.md"}
     for p in sorted(docs.glob("*.md")):
         pages[p.stem] = p
