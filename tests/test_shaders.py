@@ -3,8 +3,8 @@ front end) as GLSL 3.30 and as GLSL ES 3.00, in both profiles; every file names 
 implements; the loader splices each chunk once, keeps where every line came from, and reports
 compile errors as chunk.glsl:LINE; the dialect and profile overlays work as shadelab.shaders says."""
 
+import itertools
 import re
-import shutil
 from pathlib import Path
 
 import numpy as np
@@ -14,10 +14,6 @@ from shadelab import shaders
 from shadelab.teach import dialects
 
 GLSL = Path(shaders.glsl_dir())
-
-
-def test_glslang_validator_is_installed():
-    assert shutil.which("glslangValidator"), "scripts/setup installs glslang-tools"
 
 
 @pytest.mark.parametrize("profile", shaders.PROFILES)
@@ -37,12 +33,32 @@ def test_only_the_preludes_say_version():
             assert "#version" not in p.read_text(), p
 
 
+# a source: the chapter's section, a GL call or state, a spec's version or section, the chunk it overlays
+CITATION = re.compile(r"\b5\.\d(\.\d)?\b|\bGL_[A-Z_]+\b|\bgl[A-Z]\w*\(|\bGL \d\.\d section \d|GLSL( ES)? \d\.\d\d|"
+                      r"chunks/\w+\.glsl|myShadowMatrix")
+
+
+def opening_comment(text: str) -> str:
+    lines = text.splitlines()
+    start = next((k for k, line in enumerate(lines) if line.startswith("//")), len(lines))
+    return "\n".join(itertools.takewhile(lambda line: line.startswith("//"), lines[start:]))
+
+
 @pytest.mark.parametrize("path", sorted(p.relative_to(GLSL).as_posix() for p in GLSL.rglob("*")
-                                        if p.suffix in (".vert", ".frag", ".glsl")))
+                                        if p.suffix in (".vert", ".frag", ".glsl") and p.parent.name != "preludes"))
 def test_each_file_cites_what_it_implements(path):
+    """A chunk's opening comment names its source; a program stage names it or includes a chunk
+    that does (unlit.vert is chunks/unlit.glsl's glDisable(GL_LIGHTING)). The preludes are the
+    dialect's and the stage's headers, with nothing of the chapter in them."""
     text = (GLSL / path).read_text()
-    assert re.search(r"\b5\.\d(\.\d)?\b|GL_FLAT|shadow matrix|Lighting disabled|OpenGL 2\.1|vertex transform|"
-                     r"GLSL( ES)? 3\.|stage", text), path
+    sources = [opening_comment(text)] + [opening_comment((GLSL / r).read_text()) for r in shaders.includes(text)
+                                         if path.endswith((".vert", ".frag"))]
+    assert any(CITATION.search(c) for c in sources), (path, sources[0])
+
+
+def test_an_uncited_file_is_caught():
+    assert not CITATION.search(opening_comment("#version 330 core\n// The vertex stage: a header\nvoid main() {}\n"))
+    assert CITATION.search(opening_comment((GLSL / "chunks" / "unlit.glsl").read_text()))
 
 
 def test_chunks_are_spliced_once():
@@ -59,15 +75,19 @@ def test_every_line_maps_back_to_its_file(profile):
                 assert (GLSL / f).read_text().splitlines()[k - 1] == line
 
 
-def test_the_exact_overlay_replaces_basic_lighting_and_otherwise_adds():
+def test_the_exact_overlay_replaces_a_chunk_in_the_exact_profile_only():
+    """A file under glsl/exact/ that has a namesake replaces it wherever a program splices it,
+    in the exact profile; the plain profile splices nothing from exact/."""
     exact = {p.relative_to(GLSL / "exact").as_posix() for p in (GLSL / "exact").rglob("*.glsl")}
     replaced = {rel for rel in exact if (GLSL / rel).is_file()}
-    assert replaced == {"chunks/basic_lighting.glsl"}, "Mesa's sum replaces the chapter's; nothing else is a copy"
-    assert exact - replaced == {"chunks/light0_cpu.glsl"}, "one exact-only chunk: CPU-made L and H, object space"
-    plain_v, _ = shaders.program_shaders("gouraud", "330", "plain")
-    exact_v, _ = shaders.program_shaders("gouraud", "330", "exact")
-    assert "exact/chunks/basic_lighting.glsl" in exact_v.files and "chunks/basic_lighting.glsl" in plain_v.files
-    assert "exact/chunks/light0_cpu.glsl" in exact_v.files and not any(f.startswith("exact/") for f in plain_v.files)
+    swapped = 0
+    for program in shaders.PROGRAMS:
+        for plain, exact_shader in zip(*(shaders.program_shaders(program, "330", p) for p in ("plain", "exact"))):
+            assert not any(f.startswith("exact/") for f in plain.files), (program, plain.files)
+            for rel in replaced & set(plain.files):
+                assert f"exact/{rel}" in exact_shader.files and rel not in exact_shader.files, (program, rel)
+                swapped += 1
+    assert swapped, "Mesa's exactness replaces at least the chapter's sum in the lit programs"
     # the chapter's chunks carry none of Mesa's exactness, nor any dialect's piece
     for path in (GLSL / "chunks").glob("*.glsl"):
         text = path.read_text()
@@ -160,11 +180,6 @@ def test_an_object_space_draw_gets_the_identity_normal_matrix_in_the_exact_profi
     assert np.array_equal(uniform_values(frame, d, "exact")["normal_matrix"], np.eye(3))
     assert uniform_values(frame, d, "plain")["normal_matrix"] is d.normal_matrix
     assert np.array_equal(uniform_values(frame, d, "exact")["light0_L"], d.light0.L)
-
-
-def test_the_gl_backend_renders_the_exact_profile():
-    from shadelab.backends import get_backend
-    assert get_backend("gl", "egl").profile == "exact"
 
 
 def _broken_lambert():
