@@ -85,12 +85,6 @@ def test_shadow_is_where_the_chapters_shadow_pass_puts_it():
         assert (black_t != black_w).mean() <= 0.0005, (black_t != black_w).sum()
 
 
-def test_same_request_same_bytes_after_other_renders():
-    first = render("specular", backend="analytic", **PLAIN)
-    render("shadow", backend="analytic", **PLAIN, angle=40.0, shading="flat")
-    assert np.array_equal(first, render("specular", backend="analytic", **PLAIN))
-
-
 @pytest.mark.parametrize("flags", [[], ["--no-marker"]])
 def test_the_axes_are_refused_in_one_line(tmp_path, flags):
     out = tmp_path / "a.png"

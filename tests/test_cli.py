@@ -87,12 +87,6 @@ def test_shading_flat_has_one_colour_per_triangle(tmp_path):
     assert 4 <= len({tuple(c) for c in img.reshape(-1, 3)}) <= 6 * 4 * 2 + 1
 
 
-def test_platform_osmesa_gives_identical_bytes(tmp_path, base):
-    r = run_cli("render", "shadow", "--platform", "osmesa", "-o", tmp_path / "o.png")
-    assert r.returncode == 0, r.stderr
-    assert np.array_equal(read_png(tmp_path / "o.png").astype(int), base["shadow"])
-
-
 def test_time_prints_median_last_on_stdout(tmp_path):
     r = run_cli("render", "sphere", "--time", "3", "-o", tmp_path / "t.png")
     assert r.returncode == 0, r.stderr

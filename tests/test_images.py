@@ -1,7 +1,8 @@
 """Image tests: every reference in reference_images/ re-rendered and compared (OpenImageIO's
 compare with idiff's rule and the manifest's measured thresholds, FLIP as a figure), the
-manifest, and a nested run that shows a broken reference fails the suite and the report. Every
-test name contains "image": `scripts/test -k image` runs them, and nothing else.
+manifest, and a nested run that shows a broken reference fails the suite and the report. The
+module is marked `image`: `scripts/test -m image` runs them, and nothing else. (OSMesa's bytes
+equal EGL's for every reference request: test_state.py.)
 (`shadelab compare`: test_compare.py; scripts/update-references: test_references.py; the
 report pages in headless Chromium: test_report.py.)
 
@@ -23,7 +24,6 @@ import os
 import re
 import shutil
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -111,18 +111,6 @@ def test_image_matches_reference(name):
     assert c.passed, f"{name}: {c.reason}; {c.summary()}; {where_made(entry)}; see {OUT / R.REPORT_PAGE}"
 
 
-@pytest.mark.parametrize("name", NAMES)
-def test_image_osmesa_render_matches_egl_reference(name):
-    """Done when: re-rendering on OSMesa instead of EGL passes."""
-    entry = MANIFEST["images"][name]
-    new = REF.render_request(request_of(MANIFEST, name), platform="osmesa")
-    c, ref, buf = compare(name, new, flip=False)
-    if not c.passed:
-        c, ref, buf = compare(name, new)
-        record(f"{name} (OSMesa)", entry, c, ref, buf, new)
-    assert c.passed, f"{name} on OSMesa: {c.reason}; {c.summary()}"
-
-
 @pytest.mark.parametrize("name", [n for n in NAMES if is_lit(n)])
 @pytest.mark.parametrize("axis", [0, 1, 2], ids=["x", "y", "z"])
 def test_image_light_moved_a_tenth_fails(name, axis):
@@ -149,20 +137,6 @@ def test_image_unlit_reference_does_not_see_the_light(name):
 
 
 # ------------------------------------------------------------------ the manifest
-
-def test_image_k_image_selects_exactly_this_module():
-    """`scripts/test -k image` runs the image tests and nothing else: every test here is
-    named "image", and no test elsewhere is."""
-    if NESTED:
-        pytest.skip("this is the nested run the done-when test starts")
-    here = [n for n in globals() if n.startswith("test_")]
-    assert here and all("image" in n for n in here), [n for n in here if "image" not in n]
-    r = subprocess.run([sys.executable, "-m", "pytest", "--collect-only", "-q", "-p", "no:cacheprovider",
-                        "-k", "image"], capture_output=True, text=True, cwd=ROOT, timeout=300)
-    ids = [line for line in r.stdout.splitlines() if "::" in line]
-    assert ids and all(i.startswith("tests/test_images.py::") for i in ids), \
-        [i for i in ids if not i.startswith("tests/test_images.py::")]
-
 
 def test_image_manifest_covers_every_request_and_records_where_it_was_made():
     requests = {r["name"]: r for r in REF.reference_requests()}
@@ -266,7 +240,7 @@ def test_image_manifest_command_reproduces_the_reference(tmp_path):
 # ------------------------------------------------------------------ done when: an inverted block
 
 def run_image_suite(refdir: Path, outdir: Path, forced_mode: str | None = None) -> subprocess.CompletedProcess:
-    """`scripts/test -k image` on another reference directory, in its own process (in this run's
+    """`scripts/test -m image` on another reference directory, in its own process (in this run's
     environment: its renderer picks the mode, unless forced_mode forces one)."""
     env = dict(os.environ, SHADELAB_REFERENCE_DIR=str(refdir), SHADELAB_TEST_OUTPUT=str(outdir),
                SHADELAB_IMAGE_NESTED="1")
@@ -274,7 +248,7 @@ def run_image_suite(refdir: Path, outdir: Path, forced_mode: str | None = None) 
     env.pop(MF.MODE_ENV, None)
     if forced_mode:
         env[MF.MODE_ENV] = forced_mode
-    return subprocess.run([str(ROOT / "scripts" / "test"), "-q", "-rf", "-p", "no:cacheprovider", "-k", "image"],
+    return subprocess.run([str(ROOT / "scripts" / "test"), "-q", "-rf", "-p", "no:cacheprovider", "-m", "image"],
                           capture_output=True, text=True, cwd=ROOT, env=env, timeout=900)
 
 
@@ -304,7 +278,7 @@ def inverted_run(request, tmp_path_factory):
 
 def test_image_inverted_block_or_moved_light_fails_the_suite_and_shows_in_the_report(inverted_run):
     """Done when: an 8x8 block inverted in the middle of every sphere-scene reference, or a
-    reference whose light sits a tenth of a unit away, makes `scripts/test -k image` fail, and
+    reference whose light sits a tenth of a unit away, makes `scripts/test -m image` fail, and
     test-output/report.html shows it: in this run's own mode and in portable mode."""
     r, out, blocks, moved, m = (inverted_run[k] for k in ("result", "out", "blocks", "moved", "mode"))
     assert r.returncode == 1, r.stdout[-3000:] + r.stderr[-2000:]
@@ -312,7 +286,6 @@ def test_image_inverted_block_or_moved_light_fails_the_suite_and_shows_in_the_re
     failed = set(re.findall(r"^FAILED \S+::(\S+)", r.stdout, re.M))
     broken = set(blocks) | set(moved)
     expected = {f"test_image_matches_reference[{n}]" for n in broken} | \
-               {f"test_image_osmesa_render_matches_egl_reference[{n}]" for n in broken} | \
                {f"test_image_reference_has_no_multisampling_or_text[{n}]" for n in blocks if not is_lit(n)}
     # (a reference made with the light moved matches a render with the light moved: that
     # check of the moved-light test fails too, and only that one)
@@ -326,7 +299,7 @@ def test_image_inverted_block_or_moved_light_fails_the_suite_and_shows_in_the_re
     main_rows = [name for _, name in rows if "(" not in name]
     assert sorted(main_rows) == NAMES
     failing = [name for v, name in rows if v == "fail"]
-    assert set(failing) == broken | {f"{n} (OSMesa)" for n in broken}
+    assert set(failing) == broken
     assert [v for v, _ in rows[:len(failing)]] == ["fail"] * len(failing), "failed rows come first"
     # hovering swaps: the New cell holds new then reference, the Reference cell the other way round
     for name in blocks:

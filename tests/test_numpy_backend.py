@@ -15,7 +15,7 @@ from shadelab.frame import build_frame
 from shadelab.qa import check
 from shadelab.scene import with_overrides
 
-from conftest import render, run_cli, scene
+from conftest import run_cli, scene
 
 
 @pytest.mark.parametrize("shading", ["gouraud", "phong", "flat"])
@@ -135,13 +135,6 @@ def light_on_a_vertex(frame) -> bool:
 
 
 # ------------------------------------------------------------------ the backend's contract
-
-def test_same_request_same_bytes_whatever_came_before():
-    a = render("specular", "numpy", width=96, height=96)
-    render("shadow", "numpy", width=64, height=80, shading="phong", viewer="local")
-    b = render("specular", "numpy", width=96, height=96)
-    assert (a == b).all()
-
 
 def test_float_target_gives_the_unrounded_colours():
     s = scene("sphere", width=64, height=64)

@@ -64,16 +64,6 @@ def test_its_pbr_colours_differ_but_the_sphere_is_red():
     assert r > 100 and r > 3 * max(g, b)
 
 
-def test_same_request_same_bytes_after_other_renders():
-    from shadelab.backends import get_backend
-    from shadelab.frame import build_frame
-    pr = get_backend("pyrender")
-    first = pr.render(build_frame(scene("specular", **PLAIN))).to_uint8()
-    pr.render(build_frame(scene("shadow", **PLAIN, width=320, height=240, angle=50.0)))
-    get_backend("gl").render(build_frame(scene("sphere")))
-    assert np.array_equal(first, pr.render(build_frame(scene("specular", **PLAIN))).to_uint8())
-
-
 def test_cli_renders_with_pyrender(tmp_path):
     out = tmp_path / "p.png"
     r = run_cli("render", "shadow", "--backend", "pyrender", "--no-axes", "--no-marker", "-o", out)

@@ -330,15 +330,3 @@ def test_flags_and_scene_file_toggles_give_the_same_render(tmp_path):
     r = run_cli("render", "shadow", "--size", "96x96", "--depth-bits", "16", "--shadow-clip", "--backend", "numpy",
                 "-o", tmp_path / "numpy.png")
     assert r.returncode == 0, r.stderr
-
-
-@pytest.mark.parametrize("backend", ["gl", "legacy"])
-def test_osmesa_equals_egl_with_the_fixes(tmp_path, backend):
-    """The stencil calls go through each platform's own loader (EGL, OSMesaGetProcAddress)."""
-    from conftest import read_png, run_cli
-    for platform in ("egl", "osmesa"):
-        r = run_cli("render", "shadow", "--size", "128x128", "--backend", backend, "--platform", platform,
-                    "--shadow-stencil", "--shadow-blend", "--polygon-offset", "-1,-1",
-                    "-o", tmp_path / f"{platform}.png")
-        assert r.returncode == 0, r.stderr
-    assert np.array_equal(read_png(tmp_path / "egl.png"), read_png(tmp_path / "osmesa.png"))

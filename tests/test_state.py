@@ -1,8 +1,12 @@
 """Every render sets all the state it depends on: the same request gives the same bytes,
-whatever was rendered before in the same process, in both GL backends; and the platforms
-(EGL, OSMesa) give identical images."""
+whatever was rendered before in the same process, in every backend (the one test of it); and
+the platforms (EGL, OSMesa) give identical images (the one test of that)."""
 
 import itertools
+import json
+import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -19,14 +23,27 @@ REQUESTS = [
 ]
 
 
-@pytest.mark.parametrize("backend", ["gl", "legacy"])
+def requests_for(backend: str) -> list:
+    """REQUESTS as each backend takes them: the ray caster and pyrender draw no axes or marker;
+    the ones on the CPU at a smaller size."""
+    if backend in ("gl", "legacy"):
+        return REQUESTS
+    small = {} if backend == "pyrender" else dict(width=96, height=72)
+    return [(n, {**small, **kw, "axes": False, "marker": False}) for n, kw in REQUESTS]
+
+
+@pytest.mark.parametrize("backend", ["gl", "legacy", "numpy", "analytic", "pyrender"])
 def test_order_does_not_matter(backend):
-    first = [render(n, backend=backend, **kw) for n, kw in REQUESTS]
-    for order in itertools.islice(itertools.permutations(range(len(REQUESTS))), 1, 4):
+    """The same request gives the same bytes whatever the same backend rendered before, in any
+    order, and with another backend's render (a second GL context in this process) in between."""
+    requests = requests_for(backend)
+    first = [render(n, backend=backend, **kw) for n, kw in requests]
+    for order in itertools.islice(itertools.permutations(range(len(requests))), 1, 4):
         for i in order:
-            n, kw = REQUESTS[i]
+            n, kw = requests[i]
             assert np.array_equal(render(n, backend=backend, **kw), first[i]), (backend, order, i)
-    reversed_again = [render(n, backend=backend, **kw) for n, kw in reversed(REQUESTS)][::-1]
+    render("sphere", backend="gl" if backend != "gl" else "numpy", width=64, height=64)
+    reversed_again = [render(n, backend=backend, **kw) for n, kw in reversed(requests)][::-1]
     for a, b in zip(first, reversed_again):
         assert np.array_equal(a, b)
 
@@ -42,13 +59,41 @@ def test_in_process_equals_fresh_process(tmp_path, backend, name):
     assert np.array_equal(read_png(tmp_path / "fresh.png"), ours[..., :3])
 
 
+# the shadow pass with the fixes: its stencil and blend calls go through each platform's own
+# loader (eglGetProcAddress, OSMesaGetProcAddress)
+SHADOW_FIXES = ("shadow", dict(width=128, height=128, shadow_stencil=True, shadow_blend=True,
+                               polygon_offset=(-1.0, -1.0)))
+RENDER_ALL = """import json, sys
+import numpy as np
+from shadelab.qa.references import render_request
+out, backend, platform, requests = sys.argv[1], sys.argv[2], sys.argv[3], json.loads(sys.argv[4])
+for k, req in enumerate(requests):
+    np.save(f"{out}/{k}.npy", render_request(req, backend=backend, platform=platform))
+"""
+
+
 @pytest.mark.parametrize("backend", ["gl", "legacy"])
-@pytest.mark.parametrize("name", ["sphere", "shadow", "specular"])
-def test_osmesa_equals_egl(tmp_path, backend, name):
+def test_osmesa_equals_egl(tmp_path, backend):
+    """The same bytes on both platforms: every reference request and the shadow fixes (gl), the
+    requests above and the shadow fixes (legacy), each platform in a process of its own (the
+    witness holds one platform per process)."""
+    from shadelab.qa.references import reference_requests
+    asked = (reference_requests() if backend == "gl" else
+             [{"name": n, "scene": n, "overrides": kw} for n, kw in REQUESTS]) + \
+        [{"name": "shadow-fixes", "scene": SHADOW_FIXES[0], "overrides": SHADOW_FIXES[1]}]
     for platform in ("egl", "osmesa"):
-        r = run_cli("render", name, "--backend", backend, "--platform", platform, "-o", tmp_path / f"{platform}.png")
-        assert r.returncode == 0, r.stderr
-    assert np.array_equal(read_png(tmp_path / "egl.png"), read_png(tmp_path / "osmesa.png"))
+        (tmp_path / platform).mkdir()
+        argv = [tmp_path / platform, backend, platform, json.dumps(asked)]
+        r = subprocess.run([sys.executable, "-c", RENDER_ALL, *argv], capture_output=True, text=True, timeout=600,
+                           env=clean_env())
+        assert r.returncode == 0, r.stderr[-2000:]
+    for k, req in enumerate(asked):
+        egl, osmesa = (np.load(tmp_path / p / f"{k}.npy") for p in ("egl", "osmesa"))
+        assert egl.shape[0] > 0 and np.array_equal(egl, osmesa), (backend, req["name"])
+
+
+def clean_env() -> dict:
+    return {k: v for k, v in os.environ.items() if k != "PYOPENGL_PLATFORM"}
 
 
 def test_legacy_refuses_a_second_platform_in_one_process():
