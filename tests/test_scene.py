@@ -1,4 +1,4 @@
-"""The scene files hold the values the chapter's demos use."""
+"""The Scene: its draws, its state, its checks (the values themselves: test_chapter_literal.py)."""
 
 import pytest
 
@@ -7,28 +7,12 @@ from shadelab.frame import build_frame
 from shadelab.scene import load_scene, with_overrides
 
 
-def test_common_values():
-    for name in ("sphere", "shadow", "specular"):
-        s = load_scene(name)
-        assert (s.width, s.height, s.fovy, s.near, s.far) == (512, 512, 45.0, 0.1, 100.0)
-        assert s.center == (0, 0, 0) and s.up == (0, 1, 0) and s.clear_color == (0, 0, 0, 1)
-        assert s.light_ambient == (0.3, 0.3, 0.3, 1) and s.light_diffuse == (0.7, 0.7, 0.7, 1)
-        assert s.light_specular == (1, 1, 1, 1) and s.light_position == (5, 5, 5, 1)
-        assert s.attenuation == (1, 0, 0) and s.model_ambient == (0.2, 0.2, 0.2, 1)
-        assert s.viewer == "infinite" and s.shading == "gouraud" and s.angle == 0
-        assert (s.slices, s.stacks, s.sphere_color) == (50, 50, (1, 0, 0))
-        assert (s.marker_radius, s.marker_color, s.axes_color) == (0.1, (1, 1, 1), (0.4, 0.4, 0.4))
-
-
-def test_per_scene_values():
-    sphere, shadow, specular = (load_scene(n) for n in ("sphere", "shadow", "specular"))
-    assert sphere.eye == (3, 2.5, 6) and sphere.sphere_radius == 1 and not sphere.floor
-    assert sphere.effective_specular == ((0, 0, 0, 1), 0)
-    assert shadow.eye == (2, 6, 12) and shadow.floor and shadow.shadow
-    assert (shadow.floor_height, shadow.floor_size, shadow.floor_color) == (-1.5, 4, (0, 0, 1))
-    assert shadow.shadow_lift == 0.01 and shadow.shadow_color == (0, 0, 0, 0.9)
-    assert specular.eye == (4, 3, 9) and specular.sphere_radius == 2.5
-    assert specular.effective_specular == ((1, 1, 1, 1), 64)
+def test_the_specular_toggle_turns_the_material_off():
+    """The scene files' values are the chapter's: tests/test_chapter_literal.py renders its C
+    listing beside them. Here, what the toggle does with them."""
+    specular = load_scene("specular")
+    Ks, n = specular.effective_specular
+    assert n == specular.shininess > 0 and Ks == specular.material_specular
     assert with_overrides(specular, specular=False).effective_specular == ((0, 0, 0, 1), 0)
 
 

@@ -195,16 +195,25 @@ def test_the_canvas_matches_shadelab_render(browser, page_url, profile):
         assert not r["console"], r["console"]
 
 
-def test_the_recorded_drift_is_its_own_source_in_the_manifest():
+def test_the_recorded_drift_is_what_measure_measures_now():
+    """reference_images/manifest.json's playground_drift is a run of `shadelab playground
+    --measure` over today's PG.DRIFT_REQUESTS (each in both profiles, in order), every row within
+    the bar with no console error, and its summary the figures of its rows."""
     from shadelab.qa import manifest as MF
-    from shadelab.qa import references
-    manifest = MF.load_manifest()
-    drift = manifest.get(PG.MANIFEST_KEY)
+    drift = MF.load_manifest().get(PG.MANIFEST_KEY)
     assert drift, "shadelab playground --measure records it"
-    assert drift["source"].startswith("the playground") and drift["min_within2"] >= PG.BAR["within2"]
-    assert not any(r["console"] for r in drift["requests"])
-    assert {r["command"].split()[2] for r in drift["requests"]} == {"sphere", "shadow", "specular"}
-    assert set(manifest["images"]) == {r["name"] for r in references.reference_requests()}   # left as they were
+    rows = drift["requests"]
+    assert [(r["command"].split()[2], r["profile"]) for r in rows] == \
+        [(name, profile) for name, _ in PG.DRIFT_REQUESTS for profile in ("plain", "exact")], \
+        "PG.DRIFT_REQUESTS changed: run shadelab playground --measure"
+    from shadelab.qa.references import _cli_flags
+    asked = [ov for _, ov in PG.DRIFT_REQUESTS for _ in ("plain", "exact")]
+    assert all(f" {' '.join(_cli_flags(ov))} " in r["command"] for r, ov in zip(rows, asked))
+    assert all(r["within2"] >= PG.BAR["within2"] and not r["console"] for r in rows), \
+        [r["command"] for r in rows if r["within2"] < PG.BAR["within2"] or r["console"]]
+    assert drift["min_within2"] == min(r["within2"] for r in rows)
+    assert drift["min_within1"] == min(r["within1"] for r in rows)
+    assert drift["max_steps"] == max(r["max_diff"] for r in rows)
 
 
 SLIDER_BAR_MS = 33.0    # a slider's redraw at 512 x 512 in headless Chromium (SwiftShader)
