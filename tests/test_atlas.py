@@ -8,7 +8,6 @@ import base64
 import json
 import math
 import re
-import shutil
 import subprocess
 from pathlib import Path
 
@@ -64,21 +63,26 @@ def test_list_and_bad_input():
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "atlas --list" in r.stderr
 
 
-def test_the_page_loads_in_headless_chromium(atlas, tmp_path):
-    exe = shutil.which("chromium") or shutil.which("chromium-browser")
-    assert exe, "Debian's chromium is needed (scripts/setup installs it)"
-    flags = ["--headless", "--no-sandbox", "--disable-gpu", "--no-first-run", "--disable-background-networking",
-             "--disable-component-update", "--disable-sync", "--hide-scrollbars", f"--user-data-dir={tmp_path}/p"]
-    url = (atlas["out"] / "index.html").as_uri()
-    r = subprocess.run([exe, *flags, "--virtual-time-budget=20000", "--dump-dom", url], capture_output=True,
-                       text=True, timeout=180)
-    body = dict(re.findall(r'([\w-]+)="([^"]*)"', re.search(r"<body([^>]*)>", r.stdout).group(1)))
-    assert body.get("data-loaded") == "yes"
-    n, ok = int(body["data-images"]), int(body["data-images-ok"])
-    assert n >= 3 * len(atlas["modes"]) and ok == n, body.get("data-images-broken")
+@pytest.fixture(scope="module")
+def chromium():
+    from shadelab.teach.browser import Browser
+    with Browser() as b:
+        yield b
 
 
-def test_the_cards_are_lessons_in_chromium(atlas, tmp_path):
+def test_the_page_loads_in_headless_chromium(atlas, chromium):
+    from shadelab.teach.browser import LOADED
+    page = chromium.open((atlas["out"] / "index.html").as_uri(), 1280, 900)
+    try:
+        page.evaluate(LOADED, timeout=20)
+        body = page.evaluate("Object.assign({}, document.body.dataset)")
+    finally:
+        page.close()
+    n, ok = int(body["images"]), int(body["imagesOk"])
+    assert n >= 3 * len(atlas["modes"]) and ok == n, body.get("imagesBroken")
+
+
+def test_the_cards_are_lessons_in_chromium(atlas, chromium, tmp_path):
     """Every card, in the chapter's order, has its sentence, its formula laid out (or says there
     is none in closed form), at least three pictures that load, its figures in words with no raw
     key, the command, a playground link or the reason there is none, and its chart; every link
@@ -86,63 +90,62 @@ def test_the_cards_are_lessons_in_chromium(atlas, tmp_path):
     playground link opens the playground with no complaint about its URL."""
     from shadelab import atlas as A
     from shadelab.teach import playground as PG
-    from shadelab.teach.browser import Browser, png_pixels
+    from shadelab.teach.browser import LOADED, png_pixels
 
     out = atlas["out"]
     order = [e["id"] for e in atlas["json"]["modes"]]
     assert order == [m for m in A.ORDER if m in order]                      # the chapter's order
     raw_keys = {k for e in atlas["json"]["modes"] for k in e["worst"] if "_" in k}
-    with Browser() as b:
-        page = b.open((out / "index.html").as_uri(), 1280, 900)
-        page.evaluate("new Promise(ok => { const f = () => document.body.dataset.loaded === 'yes' ? ok(1) "
-                      ": setTimeout(f, 50); f(); })")
-        assert page.evaluate("document.documentElement.scrollWidth") <= 1280
-        cards = page.evaluate("""Array.from(document.querySelectorAll('.card')).map(c => {
-            const r = c.getBoundingClientRect();
-            const math = c.querySelector('.formula math');
-            return {id: c.id, lesson: (c.querySelector('p.lesson') || {}).textContent || '',
-              formula: c.querySelector('.formula').textContent, math: !!math,
-              math_laid: math ? math.getBoundingClientRect().width > 0 : false,
-              figures: Array.from(c.querySelectorAll('figure img')).map(i => i.complete && i.naturalWidth > 0),
-              said: (c.querySelector('p.said') || {}).textContent || '',
-              command: (c.querySelector('pre.command') || {}).textContent || '',
-              play: (c.querySelector('a.playground') || {}).href || '',
-              noplay: (c.querySelector('.no-playground') || {}).textContent || '',
-              chart: !!c.querySelector('img.chart') && c.querySelector('img.chart').naturalWidth > 0,
-              x: r.left + window.scrollX, y: r.top + window.scrollY, w: r.width, h: r.height,
-              sw: c.scrollWidth, cw: c.clientWidth}; })""")
-        assert [c["id"] for c in cards] == order
-        for c in cards:
-            e = atlas["modes"][c["id"]]
-            assert len(c["lesson"]) > 60 and c["lesson"].rstrip().endswith("."), c["id"]
-            assert (c["math"] and c["math_laid"]) or (not e["formula"] and "none in closed form" in c["formula"]), c
-            assert len(c["figures"]) >= 3 and all(c["figures"]), c["id"]
-            assert len(c["said"]) > 40 and not any(k in c["said"] for k in raw_keys), (c["id"], c["said"])
-            assert re.search(r"\d", c["said"]) and e["unit"].split()[0] in c["said"] + e["unit"], c["said"]
-            assert c["command"] == e["command"], c["id"]
-            assert c["play"] or len(c["noplay"]) > 20, c["id"]
-            assert c["chart"] and c["sw"] <= c["cw"] + 1 and c["x"] + c["w"] <= 1280, c
-            shot = b.call("Page.captureScreenshot", {"format": "png", "captureBeyondViewport": True, "clip": {
-                "x": c["x"], "y": c["y"], "width": c["w"], "height": c["h"], "scale": 1}}, page.session)
-            png = base64.b64decode(shot["data"])
-            (tmp_path / f"{c['id']}.png").write_bytes(png)
-            px = png_pixels(png)
-            assert px.shape[1] == round(c["w"]) and len(np.unique(px.reshape(-1, 3), axis=0)) > 32, c["id"]
-        hrefs = page.evaluate("Array.from(document.querySelectorAll('a')).map(a => a.getAttribute('href'))")
-        ids = set(page.evaluate("Array.from(document.querySelectorAll('[id]')).map(e => e.id)"))
-        for h in hrefs:
-            if h.startswith("#"):
-                assert h[1:] in ids, h
-            else:
-                assert (out / h.split("?")[0].split("#")[0]).is_file(), h
-        page.close()
-        plays = [c["play"] for c in cards if c["play"]]
-        assert plays, "no card links the playground"
-        for url in plays:
-            p = b.open(url, 1280, 900)
-            p.evaluate(PG.WAIT_READY)
-            assert not p.evaluate("document.getElementById('log').textContent").startswith("URL:"), url
-            p.close()
+    b = chromium
+    page = b.open((out / "index.html").as_uri(), 1280, 900)
+    page.evaluate(LOADED)
+    assert page.evaluate("document.documentElement.scrollWidth") <= 1280
+    cards = page.evaluate("""Array.from(document.querySelectorAll('.card')).map(c => {
+        const r = c.getBoundingClientRect();
+        const math = c.querySelector('.formula math');
+        return {id: c.id, lesson: (c.querySelector('p.lesson') || {}).textContent || '',
+          formula: c.querySelector('.formula').textContent, math: !!math,
+          math_laid: math ? math.getBoundingClientRect().width > 0 : false,
+          figures: Array.from(c.querySelectorAll('figure img')).map(i => i.complete && i.naturalWidth > 0),
+          said: (c.querySelector('p.said') || {}).textContent || '',
+          command: (c.querySelector('pre.command') || {}).textContent || '',
+          play: (c.querySelector('a.playground') || {}).href || '',
+          noplay: (c.querySelector('.no-playground') || {}).textContent || '',
+          chart: !!c.querySelector('img.chart') && c.querySelector('img.chart').naturalWidth > 0,
+          x: r.left + window.scrollX, y: r.top + window.scrollY, w: r.width, h: r.height,
+          sw: c.scrollWidth, cw: c.clientWidth}; })""")
+    assert [c["id"] for c in cards] == order
+    for c in cards:
+        e = atlas["modes"][c["id"]]
+        assert len(c["lesson"]) > 60 and c["lesson"].rstrip().endswith("."), c["id"]
+        assert (c["math"] and c["math_laid"]) or (not e["formula"] and "none in closed form" in c["formula"]), c
+        assert len(c["figures"]) >= 3 and all(c["figures"]), c["id"]
+        assert len(c["said"]) > 40 and not any(k in c["said"] for k in raw_keys), (c["id"], c["said"])
+        assert re.search(r"\d", c["said"]) and e["unit"].split()[0] in c["said"] + e["unit"], c["said"]
+        assert c["command"] == e["command"], c["id"]
+        assert c["play"] or len(c["noplay"]) > 20, c["id"]
+        assert c["chart"] and c["sw"] <= c["cw"] + 1 and c["x"] + c["w"] <= 1280, c
+        shot = b.call("Page.captureScreenshot", {"format": "png", "captureBeyondViewport": True, "clip": {
+            "x": c["x"], "y": c["y"], "width": c["w"], "height": c["h"], "scale": 1}}, page.session)
+        png = base64.b64decode(shot["data"])
+        (tmp_path / f"{c['id']}.png").write_bytes(png)
+        px = png_pixels(png)
+        assert px.shape[1] == round(c["w"]) and len(np.unique(px.reshape(-1, 3), axis=0)) > 32, c["id"]
+    hrefs = page.evaluate("Array.from(document.querySelectorAll('a')).map(a => a.getAttribute('href'))")
+    ids = set(page.evaluate("Array.from(document.querySelectorAll('[id]')).map(e => e.id)"))
+    for h in hrefs:
+        if h.startswith("#"):
+            assert h[1:] in ids, h
+        else:
+            assert (out / h.split("?")[0].split("#")[0]).is_file(), h
+    page.close()
+    plays = [c["play"] for c in cards if c["play"]]
+    assert plays, "no card links the playground"
+    for url in plays:
+        p = b.open(url, 1280, 900)
+        p.evaluate(PG.WAIT_READY)
+        assert not p.evaluate("document.getElementById('log').textContent").startswith("URL:"), url
+        p.close()
 
 
 def test_each_cards_command_reproduces_its_picture(atlas):

@@ -4,7 +4,6 @@ hover-swap; backends.html side by side; both load in a real headless Chromium.""
 from __future__ import annotations
 
 import re
-import shutil
 import subprocess
 from pathlib import Path
 
@@ -14,20 +13,13 @@ import pytest
 from shadelab.qa import compare as C
 from shadelab.qa import references as REF
 from shadelab.qa import report as R
+from shadelab.teach import browser
 
 from conftest import read_png
 
-CHROMIUM_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-                  "--disable-background-networking", "--disable-component-update", "--disable-sync",
-                  "--hide-scrollbars"]
-
 
 def chromium(args, profile: Path) -> subprocess.CompletedProcess:
-    exe = shutil.which("chromium") or shutil.which("chromium-browser")
-    assert exe, "Debian's chromium is needed for the report check (scripts/setup installs it)"
-    profile.mkdir(parents=True, exist_ok=True)
-    return subprocess.run([exe, *CHROMIUM_FLAGS, f"--user-data-dir={profile}", *args],
-                          capture_output=True, text=True, timeout=180)
+    return browser.run(args, profile)
 
 
 @pytest.fixture(scope="module")

@@ -1,7 +1,9 @@
-"""Headless Chromium driven through the DevTools protocol over a pipe (--remote-debugging-pipe):
-one browser, several pages, their console messages, JavaScript results and screenshots, with no
-network and no extra package. Debian's chromium gives WebGL2 through ANGLE on SwiftShader
-(--enable-unsafe-swiftshader). Used by `shadelab playground --measure` and the tests.
+"""Headless Chromium, the one place that starts it: driven through the DevTools protocol over a
+pipe (--remote-debugging-pipe; `Browser`): one browser, several pages, their console messages,
+JavaScript results and screenshots, with no network and no extra package; or run once on a
+command line (`run`: --dump-dom, --screenshot=FILE). Debian's chromium gives WebGL2 through
+ANGLE on SwiftShader (--enable-unsafe-swiftshader). Used by `shadelab playground --measure` and
+the tests.
 """
 
 from __future__ import annotations
@@ -30,6 +32,18 @@ def executable() -> str:
     if not exe:
         raise UsageError("Debian's chromium is needed (apt-get install chromium)")
     return exe
+
+
+def run(args: list[str], profile: str | Path, timeout: float = 180.0) -> subprocess.CompletedProcess:
+    """One headless Chromium run of args (e.g. --dump-dom URL) with FLAGS and its own profile."""
+    Path(profile).mkdir(parents=True, exist_ok=True)
+    return subprocess.run([executable(), *FLAGS, f"--user-data-dir={profile}", *args], capture_output=True, text=True,
+                          timeout=timeout)
+
+
+# a page's load handler writes data-loaded="yes" on <body> once its images have settled
+LOADED = ("new Promise(ok => { const f = () => document.body.dataset.loaded === 'yes' ? ok(1) : setTimeout(f, 50); "
+          "f(); })")
 
 
 class Browser:
