@@ -76,8 +76,8 @@ color = [0.0, 0.0, 0.0, 0.9]
 
 
 def sample_path(name: str):
-    from importlib import resources
-    return resources.files("shadelab").joinpath("samples", f"{name}.obj")
+    from shadelab.meshes.samples import sample_dir
+    return sample_dir() / f"{name}.obj"
 
 
 def scene_file(tmp_path, mesh: str, normals: str, shadow: bool = False):

@@ -55,7 +55,7 @@ from shadelab import meshes
 t1 = time.perf_counter()
 import trimesh
 t2 = time.perf_counter()
-parts = meshes._trimesh_parts(meshes.check_path(sys.argv[1]))
+parts = meshes.reader._trimesh_parts(meshes.check_path(sys.argv[1]))
 t3 = time.perf_counter()
 polys = meshes.read(sys.argv[1])
 t4 = time.perf_counter()
