@@ -23,6 +23,7 @@ from pathlib import Path
 from shadelab.errors import UsageError
 from shadelab.teach.mathml import mathml
 
+
 def _sources_root() -> Path:
     """The checkout this module runs from, or, installed, the copy of README.md, docs/, LICENSE
     and CHANGELOG.md the wheel ships beside the package (pyproject's force-include)."""
