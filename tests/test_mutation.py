@@ -11,9 +11,9 @@ import shutil
 
 import pytest
 
-from shadelab import references as REF
 from shadelab.bench import mutation as MU
 from shadelab.bench.mutants import HAND, Mutant, catalogue
+from shadelab.qa import manifest as MAN
 
 from conftest import ROOT
 
@@ -53,10 +53,10 @@ def test_mutation_campaign_end_to_end_on_two_mutants(tmp_path):
     refs = tmp_path / "refs"
     refs.mkdir()
     keep = ("sphere-gouraud", "specular-local-viewer")
-    manifest = REF.load_manifest()
+    manifest = MAN.load_manifest()
     for n in keep:
-        shutil.copy2(REF.reference_dir() / f"{n}.png", refs / f"{n}.png")
-    (refs / REF.MANIFEST).write_text(json.dumps(manifest | {"images": {n: manifest["images"][n] for n in keep}}))
+        shutil.copy2(MAN.reference_dir() / f"{n}.png", refs / f"{n}.png")
+    (refs / MAN.MANIFEST).write_text(json.dumps(manifest | {"images": {n: manifest["images"][n] for n in keep}}))
     out = tmp_path / "out"
     data = MU.campaign(out, ["exact-local-viewer-sign", "lambert-unclamped"], generate=False, full_suite=False,
                        log=io.StringIO(), reference_dir=refs, before=("sphere-gouraud",))

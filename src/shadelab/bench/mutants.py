@@ -28,11 +28,13 @@ class Mutant:
 
 EXACT_BL = "glsl/exact/chunks/basic_lighting.glsl"
 PLAIN_BL = "glsl/chunks/basic_lighting.glsl"
-LIGHTING = "src/shadelab/lighting.py"
-RAST = "src/shadelab/rasterizer/__init__.py"
+TRANSFORM = "glsl/chunks/transform.glsl"
+LIGHTING = "src/shadelab/maths/lighting.py"
+TRIANGLES = "src/shadelab/rasterizer/triangles.py"
+INTERP = "src/shadelab/rasterizer/interpolation.py"
 FOPS = "src/shadelab/rasterizer/fragment_ops.py"
 FRAME = "src/shadelab/frame.py"
-GEOM = "src/shadelab/geometry.py"
+GEOM = "src/shadelab/maths/geometry.py"
 GL = "src/shadelab/backends/gl.py"
 LEGACY = "src/shadelab/backends/legacy.py"
 
@@ -91,15 +93,13 @@ HAND = [
       EXACT_BL, "    if (NdotL > 0.0) {\n        if (n != 0.0) {", "    if (true) {\n        if (n != 0.0) {",
       T_SHADERS),
     m("exact-directional-L-unnormalised", "a directional light's L taken as its raw position", "glsl-exact",
-      EXACT_BL, "L = light0.L;", "L = light0.position.xyz;", T_SHADERS),
-    m("exact-normal-matrix-as-modelview", "the normal matrix taken as the modelview's upper 3x3", "glsl-exact",
-      "glsl/exact/chunks/transform.glsl", "return object_space ? N : normal_matrix * N;",
-      "return object_space ? N : mat3(MV) * N;", T_SHADERS,
-      equivalent="every modelview of every request is a rotation (gluLookAt and glRotatef, no scale): its "
-                 "inverse transpose is the matrix itself"),
-    m("exact-object-normal-eye-light", "the object-space normal used with an eye-space light", "glsl-exact",
-      "glsl/exact/chunks/transform.glsl", "return object_space ? N : normal_matrix * N;", "return N;",
-      T_SHADERS),
+      EXACT_BL, "L = light0_L;", "L = light0.position.xyz;", T_SHADERS),
+    # both profiles' transform.glsl: the exact profile's object space (a directional light, the
+    # infinite viewer, a modelview that keeps lengths) arrives as the identity normal_matrix
+    m("exact-normal-matrix-as-modelview", "the normal matrix taken as the modelview's upper 3x3", "glsl-both",
+      TRANSFORM, "    return normal_matrix * N;", "    return mat3(MV) * N;", T_SHADERS),
+    m("exact-object-normal-eye-light", "the object-space normal used with an eye-space light", "glsl-both",
+      TRANSFORM, "    return normal_matrix * N;", "    return N;", T_SHADERS),
     # ---- the programs and their varyings
     m("gouraud-varying-flat", "a Gouraud varying made flat: each triangle one colour", "programs",
       "glsl/chunks/gouraud_shading.glsl", "out vec4 v_color;            // the vertex's",
@@ -194,11 +194,11 @@ HAND = [
       "I = d * rgb(ambient(Ka[:3], Ia)) + I", "I = rgb(ambient(Ka[:3], Ia)) + I", T_PY),
     # ---- the NumPy rasterizer
     m("raster-top-left", "the fill rule: top-right edges own their pixel centres instead of left-bottom",
-      "rasterizer", RAST, "owns = (dy < 0) | ((dy == 0) & (dx > 0))", "owns = (dy > 0) | ((dy == 0) & (dx < 0))",
+      "rasterizer", TRIANGLES, "owns = (dy < 0) | ((dy == 0) & (dx > 0))", "owns = (dy > 0) | ((dy == 0) & (dx < 0))",
       T_NUMPY),
-    m("raster-screen-linear", "interpolation screen-linear instead of perspective-correct", "rasterizer", RAST,
+    m("raster-screen-linear", "interpolation screen-linear instead of perspective-correct", "rasterizer", INTERP,
       "    q = lam * inv_w\n", "    q = lam * 1.0\n", T_NUMPY),
-    m("raster-bbox-one-more", "the snapped bounding box one pixel wider on the right", "rasterizer", RAST,
+    m("raster-bbox-one-more", "the snapped bounding box one pixel wider on the right", "rasterizer", TRIANGLES,
       "x1 = ((hi(X) + FIXED_ONE - 1) >> FIXED_ORDER) - 1", "x1 = ((hi(X) + FIXED_ONE - 1) >> FIXED_ORDER)",
       T_NUMPY, equivalent="the bounding box only bounds the candidates: the edge functions decide coverage, "
                           "so an extra column of candidates adds no fragment"),
@@ -230,7 +230,7 @@ OPERATORS = [(" <= ", " < "), (" < ", " <= "), (" >= ", " > "), (" > ", " >= "),
              ("(-", "(")]
 GENERATED_FILES = ("glsl/exact/chunks/basic_lighting.glsl", "glsl/chunks/distance_factor.glsl",
                    "glsl/chunks/specular_blinn.glsl", "glsl/chunks/specular_phong.glsl",
-                   "glsl/chunks/basic_lighting.glsl", "src/shadelab/lighting.py")
+                   "glsl/chunks/basic_lighting.glsl", "src/shadelab/maths/lighting.py")
 
 
 def _code(line: str, python: bool) -> str:
@@ -239,7 +239,7 @@ def _code(line: str, python: bool) -> str:
     return line.split(mark, 1)[0]
 
 
-LIMITS = {"glsl/exact/chunks/basic_lighting.glsl": 8, "src/shadelab/lighting.py": 6}
+LIMITS = {"glsl/exact/chunks/basic_lighting.glsl": 8, "src/shadelab/maths/lighting.py": 6}
 NAMES = {"<=": "le", "<": "lt", ">=": "ge", ">": "gt", "==": "eq", "!=": "ne", "+": "plus", "-": "minus",
          "*": "times", "/": "div", "(-": "neg", "(": "pos", "0.0": "zero", "1.0": "one"}
 

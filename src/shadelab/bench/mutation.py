@@ -10,7 +10,7 @@ restored from the clean tree after it) and judged there, with this tree's .venv 
 PYTHONPATH=COPY/src so that `shadelab` imports from the copy (checked: shadelab.__file__):
 
 1. the reference images alone: every reference request rendered and compared with its
-   reference in exact and in portable mode (shadelab.references, the image tests' comparison,
+   reference in exact and in portable mode (shadelab.qa.manifest, the image tests' comparison,
    without FLIP), the set before the added references and after (BEFORE, all): a render
    byte-identical to the clean tree's passes as the clean one does, and each mode stops at its
    first failing reference, the BEFORE set first (so `failing` names the first, not all);
@@ -137,13 +137,14 @@ def probe(out: str, clean: str = "", known: str = "", before: str = ",".join(BEF
     thresholds passes the portable ones, which are the exact ones off edges and more lenient at
     them (checked per reference, else compared)."""
     import shadelab
-    from shadelab import references as REF
+    from shadelab.qa import manifest as MAN
+    from shadelab.qa import references as REF
 
     result = {"module": shadelab.__file__, "references": {}, "digests": {}, "errors": {}}
     base = json.loads(Path(clean).read_text())["digests"] if clean else {}
     before = tuple(before.split(","))
-    d = REF.reference_dir()
-    manifest = REF.load_manifest(d)
+    d = MAN.reference_dir()
+    manifest = MAN.load_manifest(d)
     changed = {}
     for name, entry in sorted(manifest["images"].items()):
         e = entry["request"]
@@ -168,11 +169,11 @@ def probe(out: str, clean: str = "", known: str = "", before: str = ",".join(BEF
         for name in order:
             entry, new = changed[name]
             v = result["references"].setdefault(name, {})
-            if m == "portable" and v.get("exact") and _lenient(REF.thresholds_of(entry, "exact"),
-                                                              REF.thresholds_of(entry, "portable")):
+            if m == "portable" and v.get("exact") and _lenient(MAN.thresholds_of(entry, "exact"),
+                                                              MAN.thresholds_of(entry, "portable")):
                 v[m] = True
             else:
-                v[m] = bool(REF.compare_with_reference_entry(entry, new, d, flip=False, name=name,
+                v[m] = bool(MAN.compare_with_reference_entry(entry, new, d, flip=False, name=name,
                                                              mode=m)[0].passed)
             if not v[m] and base:          # the clean tree's probe compares every reference
                 break
@@ -441,7 +442,7 @@ def references_pass(out: Path, log=sys.stderr) -> dict:
     data["references_after"] = sorted(base["references"])
     data["summary"] = kill_rates(data["mutants"])
     data["references_pass_seconds"] = round(time.time() - t0, 1)
-    from shadelab import files
+    from shadelab.output import files
     files.write_json(out / "mutation.json", data)
     (out / "index.html").write_text(page(data))
     return data
@@ -487,7 +488,7 @@ def equivalence_pass(out: Path, log=sys.stderr) -> dict:
     data["known_requests"] = len(base["digests"])
     data["summary"] = kill_rates(data["mutants"])
     data["equivalence_pass_seconds"] = round(time.time() - t0, 1)
-    from shadelab import files
+    from shadelab.output import files
     files.write_json(out / "mutation.json", data)
     (out / "index.html").write_text(page(data))
     return data
@@ -524,7 +525,7 @@ def visibility_pass(out: Path, log=sys.stderr) -> dict:
             print(f"{row['name']}: {len(row['gl_requests_changed'] or [])} gl requests changed", file=log, flush=True)
     data["summary"] = kill_rates(data["mutants"])
     data["visibility_pass_seconds"] = round(time.time() - t0, 1)
-    from shadelab import files
+    from shadelab.output import files
     files.write_json(out / "mutation.json", data)
     (out / "index.html").write_text(page(data))
     return data
@@ -576,8 +577,8 @@ def campaign(out: Path, only: list[str] | None, generate: bool, full_suite: bool
 
 
 def _write(out: Path, rows: list[dict], base: dict, t0: float, done: bool, before: tuple = BEFORE) -> dict:
-    from shadelab import files
-    from shadelab.references import environment
+    from shadelab.output import files
+    from shadelab.qa.manifest import environment
 
     env = environment()
     data = {"done": done, "seconds": round(time.time() - t0, 1), "cores": os.cpu_count(),
@@ -652,7 +653,7 @@ def page(data: dict) -> str:
 checked for equivalence.</p>
 <h2>The references alone</h2>
 <p>The share of the non-equivalent mutants each reference set catches alone, judged as the image tests
-judge (shadelab.references), and of those that change a picture the gl backend makes for a known request
+judge (shadelab.qa.manifest), and of those that change a picture the gl backend makes for a known request
 (the references' and the atlas's; the references are gl renders, so a mutant of the NumPy rasterizer,
 lighting.py, the plain profile or the witness is outside their reach and left to the rest of the suite).</p>
 <table class=summary style="width:auto"><tr><th>mode</th><th>before ({len(data['references_before'])} references)</th>
