@@ -23,7 +23,7 @@ ROOT = Path(__file__).resolve().parent.parent
 README = ROOT / "README.md"
 # pages other branches add (the layout, mutation and wheel work): a link to one of them may not
 # resolve until it exists in docs/; once it does, it is checked like every other
-PENDING = {"ci.md"}
+PENDING: set[str] = set()
 
 
 def readme_commands() -> list[str]:
