@@ -223,7 +223,7 @@ HAND = [
 ]
 
 
-# ---- operator mutants, generated mechanically over the chunks and lighting.py ----------------
+# ---- operator mutants, generated mechanically over the chunks and maths/lighting.py ----------
 
 OPERATORS = [(" <= ", " < "), (" < ", " <= "), (" >= ", " > "), (" > ", " >= "), (" == ", " != "),
              (" != ", " == "), (" + ", " - "), (" - ", " + "), (" * ", " / "), ("0.0", "1.0"), ("1.0", "0.0"),

@@ -655,7 +655,7 @@ checked for equivalence.</p>
 <p>The share of the non-equivalent mutants each reference set catches alone, judged as the image tests
 judge (shadelab.qa.manifest), and of those that change a picture the gl backend makes for a known request
 (the references' and the atlas's; the references are gl renders, so a mutant of the NumPy rasterizer,
-lighting.py, the plain profile or the witness is outside their reach and left to the rest of the suite).</p>
+maths/lighting.py, the plain profile or the witness is outside their reach and left to the rest of the suite).</p>
 <table class=summary style="width:auto"><tr><th>mode</th><th>before ({len(data['references_before'])} references)</th>
 <th>after ({len(data['references_after'])})</th><th>before, of those visible on gl</th>
 <th>after, of those visible on gl</th></tr>
