@@ -117,8 +117,7 @@ HAND = [
       "ctx.provoking_vertex = moderngl.FIRST_VERTEX_CONVENTION", T_SHADERS),
     # ---- the gl backend's fragment operations
     m("gl-depth-less", "GL_LESS for GL_LEQUAL", "fragment-ops", GL, 'ctx.depth_func = "<="',
-      'ctx.depth_func = "<"', ("tests/test_state.py", "tests/test_equivalence.py"),
-      equivalent="no two fragments of any request meet at exactly the same window depth at a pixel"),
+      'ctx.depth_func = "<"', ("tests/test_state.py", "tests/test_equivalence.py")),
     m("gl-clear-colour", "a wrong clear colour: black whatever the scene says", "fragment-ops", GL,
       "fbo.clear(*frame.clear_color, depth=1.0)", "fbo.clear(0.0, 0.0, 0.0, 1.0, depth=1.0)",
       ("tests/test_state.py",)),
