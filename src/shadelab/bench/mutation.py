@@ -96,7 +96,10 @@ def restore(copy: Path, clean: Path, mutant: Mutant) -> None:
 
 
 def clean_copy(root: Path, dest: Path) -> Path:
-    """The tree's tracked and untracked (not ignored) files, copied into dest."""
+    """The tree's tracked and untracked (not ignored) files, copied into dest, with the tree's
+    .venv linked beside them: a test that runs the installed `.venv/bin/shadelab` (test_atlas's
+    card commands) finds it there, and it imports shadelab from the copy's src (PYTHONPATH
+    comes before the editable install's path)."""
     listed = subprocess.run(["git", "ls-files", "-co", "--exclude-standard", "-z"], cwd=root, check=True,
                             capture_output=True).stdout.decode().split("\0")
     for rel in filter(None, listed):
@@ -104,6 +107,8 @@ def clean_copy(root: Path, dest: Path) -> Path:
         if src.is_file():
             (dest / rel).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(src, dest / rel)
+    if (root / ".venv").is_dir() and not (dest / ".venv").exists():
+        (dest / ".venv").symlink_to(root / ".venv")
     return dest
 
 
