@@ -52,10 +52,11 @@ LOAD_PROBE = r"""
 import json, sys, time
 t0 = time.perf_counter()
 from shadelab import meshes
+from shadelab.meshes import reader
 t1 = time.perf_counter()
 import trimesh
 t2 = time.perf_counter()
-parts = meshes._trimesh_parts(meshes.check_path(sys.argv[1]))
+parts = reader._trimesh_parts(meshes.check_path(sys.argv[1]))
 t3 = time.perf_counter()
 polys = meshes.read(sys.argv[1])
 t4 = time.perf_counter()
