@@ -196,6 +196,10 @@ def probe(out: str, clean: str = "", known: str = "", before: str = ",".join(BEF
         for k, (s, backend, float_target, plain) in enumerate(pickle.loads(Path(known).read_bytes())):
             if gl_only and (backend != "gl" or plain):
                 continue
+            if backend == "legacy" and s.stacks > s.slices and not s.mesh_path:
+                # real GLU reads sinCache2a[stacks] uninitialised there (quad.c; the atlas's
+                # sphere-poles): the witness's bytes are not a function of the request
+                continue
             _digest_into(result, f"atlas{k}:{backend}{':plain' if plain else ''}",
                          lambda s=s, b=backend, f=float_target, p=plain: plain_gl(s) if p else render(s, b, f))
     Path(out).write_text(json.dumps(result))
