@@ -72,16 +72,16 @@ def test_update_references_failing_rewrites_only_references_whose_test_fails(tmp
     x0, y0 = invert_block(refs / f"{broken}.png")
     (refs / f"{missing}.png").unlink()
     before = {p.name: (p.read_bytes(), p.stat().st_mtime_ns) for p in refs.glob("*.png")}
-    manifest_before = json.loads((refs / REF.MANIFEST).read_text())
+    manifest_before = json.loads((refs / MF.MANIFEST).read_text())
     env = dict(os.environ, SHADELAB_REFERENCE_DIR=str(refs))
-    for k in ("PYOPENGL_PLATFORM", REF.MODE_ENV):
+    for k in ("PYOPENGL_PLATFORM", MF.MODE_ENV):
         env.pop(k, None)
     script = [str(ROOT / "scripts" / "update-references"), "--failing"]
 
     r = subprocess.run(script + ["--dry-run"], capture_output=True, text=True, env=env, timeout=600)
     assert r.returncode == 0, r.stderr
     assert {p.name: (p.read_bytes(), p.stat().st_mtime_ns) for p in refs.glob("*.png")} == before
-    assert json.loads((refs / REF.MANIFEST).read_text()) == manifest_before
+    assert json.loads((refs / MF.MANIFEST).read_text()) == manifest_before
 
     r = subprocess.run(script, capture_output=True, text=True, env=env, timeout=600)
     assert r.returncode == 0, r.stderr
@@ -102,7 +102,7 @@ def test_update_references_failing_rewrites_only_references_whose_test_fails(tmp
             assert np.array_equal(read_png(p), REF.render_request(request_of(MANIFEST, broken)))
         else:
             assert (p.read_bytes(), p.stat().st_mtime_ns) == before[p.name]
-    after = json.loads((refs / REF.MANIFEST).read_text())
+    after = json.loads((refs / MF.MANIFEST).read_text())
     assert after["drift"] == manifest_before["drift"]
     for n in NAMES:
         if n != broken:
