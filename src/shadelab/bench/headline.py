@@ -27,7 +27,7 @@ MEMORY_REQUEST = ("specular", 2048, 1024)
 
 def headline(results: list, scenes: tuple = RATIO_SCENES, backends: tuple = ("gl", "numpy", "legacy"),
              quick: bool = True) -> dict:
-    """The issue's figures, measured side by side in this run: numpy/gl per scene and shading
+    """The bench's headline figures, measured side by side in this run: numpy/gl per scene and shading
     and gl/legacy per scene at 512x512 (the chapter's scenes as they are: axes and marker on),
     numpy's peak memory at 2048x2048 with a 1024x1024 sphere, an angle sweep's ms/frame against
     the bare frames, the cold wall time of `shadelab render sphere`; and from the sweep's rows
