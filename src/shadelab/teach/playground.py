@@ -50,7 +50,7 @@ if TYPE_CHECKING:
 
 ASSETS = Path(__file__).resolve().parent / "playground"
 MANIFEST_KEY = "playground_drift"
-BAR = {"within2": 0.995}         # the page agrees with shadelab render on 99.5% of pixels within 2/255 (axes, marker off)
+BAR = {"within2": 0.995}         # the page agrees with shadelab render on 99.5% of pixels within 2/255
 # the one console message a page may cause: ANGLE's performance note when the canvas is read back
 # (the views, or the screenshot); anything else at warning level or above counts
 HARMLESS = re.compile(r"GL Driver Message \(OpenGL, Performance, .*\): GPU stall due to ReadPixels")
