@@ -10,6 +10,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 from hypothesis import settings
 
 # Fixed seeds everywhere by default, on a laptop as in CI: `scripts/test` gives the same verdict
@@ -42,6 +43,22 @@ def agreement(a: np.ndarray, b: np.ndarray) -> dict:
     return {"within1": r["within1"], "within2": r["within2"], "max": r["max_diff"],
             "worst_pixel": tuple(r["max_at"]),
             "n_over1": r["pixels"] - r["histogram"].get("0", 0) - r["histogram"].get("1", 0)}
+
+
+
+@pytest.fixture(scope="module")
+def browser():
+    """One headless Chromium per test module (shadelab.teach.browser, the one launcher)."""
+    from shadelab.teach.browser import Browser
+    with Browser() as b:
+        yield b
+
+
+@pytest.fixture(scope="module")
+def page_url(tmp_path_factory):
+    """The playground, written once per module: its file:// URL."""
+    from shadelab.teach import playground as PG
+    return PG.write(tmp_path_factory.mktemp("playground") / "playground.html").as_uri()
 
 
 def run_cli(*args, cwd=None, env=None):

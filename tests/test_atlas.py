@@ -63,16 +63,9 @@ def test_list_and_bad_input():
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "atlas --list" in r.stderr
 
 
-@pytest.fixture(scope="module")
-def chromium():
-    from shadelab.teach.browser import Browser
-    with Browser() as b:
-        yield b
-
-
-def test_the_page_loads_in_headless_chromium(atlas, chromium):
+def test_the_page_loads_in_headless_chromium(atlas, browser):
     from shadelab.teach.browser import LOADED
-    page = chromium.open((atlas["out"] / "index.html").as_uri(), 1280, 900)
+    page = browser.open((atlas["out"] / "index.html").as_uri(), 1280, 900)
     try:
         page.evaluate(LOADED, timeout=20)
         body = page.evaluate("Object.assign({}, document.body.dataset)")
@@ -82,7 +75,7 @@ def test_the_page_loads_in_headless_chromium(atlas, chromium):
     assert n >= 3 * len(atlas["modes"]) and ok == n, body.get("imagesBroken")
 
 
-def test_the_cards_are_lessons_in_chromium(atlas, chromium, tmp_path):
+def test_the_cards_are_lessons_in_chromium(atlas, browser, tmp_path):
     """Every card, in the chapter's order, has its sentence, its formula laid out (or says there
     is none in closed form), at least three pictures that load, its figures in words with no raw
     key, the command, a playground link or the reason there is none, and its chart; every link
@@ -96,7 +89,7 @@ def test_the_cards_are_lessons_in_chromium(atlas, chromium, tmp_path):
     order = [e["id"] for e in atlas["json"]["modes"]]
     assert order == [m for m in A.ORDER if m in order]                      # the chapter's order
     raw_keys = {k for e in atlas["json"]["modes"] for k in e["worst"] if "_" in k}
-    b = chromium
+    b = browser
     page = b.open((out / "index.html").as_uri(), 1280, 900)
     page.evaluate(LOADED)
     assert page.evaluate("document.documentElement.scrollWidth") <= 1280

@@ -152,13 +152,6 @@ def test_every_link_and_image_resolves(built):
     assert not missing, missing
 
 
-@pytest.fixture(scope="module")
-def browser():
-    from shadelab.teach.browser import Browser
-    with Browser() as b:
-        yield b
-
-
 def test_every_page_in_chromium(built, browser, tmp_path):
     from shadelab.teach.browser import png_pixels
     out, pages = built

@@ -10,7 +10,6 @@ from __future__ import annotations
 import pytest
 
 from shadelab.teach import playground as PG
-from shadelab.teach.browser import Browser
 
 TOLERANCE = {"phong": 1.0, "gouraud": 2.0}     # in 1/255 steps
 MIN_PIXELS = 20
@@ -28,17 +27,6 @@ SAMPLE = """(step => { const A = shadelab.App, gl = A.renderer.gl, f = A.frame, 
                vertexI: r.vertexLights ? r.vertexLights.map(l => l.I.slice(0, 3)) : null});
   }
   return rows; })"""
-
-
-@pytest.fixture(scope="module")
-def browser():
-    with Browser() as b:
-        yield b
-
-
-@pytest.fixture(scope="module")
-def page_url(tmp_path_factory):
-    return PG.write(tmp_path_factory.mktemp("playground") / "playground.html").as_uri()
 
 
 @pytest.mark.parametrize("shading", ["phong", "gouraud"])

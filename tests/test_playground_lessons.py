@@ -20,21 +20,9 @@ from shadelab import shaders
 from shadelab.cli.main import main
 from shadelab.teach import exercises as X
 from shadelab.teach import playground as PG
-from shadelab.teach.browser import Browser
 
 CHUNKS = Path(shaders.glsl_dir()) / "chunks"
 REDRAW_BAR_MS = 33.0      # the issue's: a slider redraws in at most 33 ms at 512 x 512
-
-
-@pytest.fixture(scope="module")
-def browser():
-    with Browser() as b:
-        yield b
-
-
-@pytest.fixture(scope="module")
-def page_url(tmp_path_factory):
-    return PG.write(tmp_path_factory.mktemp("playground") / "playground.html").as_uri()
 
 
 def variant(name: str, old: str, new: str) -> str:

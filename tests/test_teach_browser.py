@@ -25,18 +25,6 @@ from shadelab.frame import build_frame
 from shadelab.maths import geometry
 from shadelab.scene import load_scene, with_overrides
 from shadelab.teach import playground as PG
-from shadelab.teach.browser import Browser
-
-
-@pytest.fixture(scope="module")
-def browser():
-    with Browser() as b:
-        yield b
-
-
-@pytest.fixture(scope="module")
-def page_url(tmp_path_factory):
-    return PG.write(tmp_path_factory.mktemp("playground") / "playground.html").as_uri()
 
 
 def problems(console):
