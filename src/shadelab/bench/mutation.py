@@ -407,6 +407,24 @@ def kill_rates(rows: list[dict]) -> dict:
     return out
 
 
+def known_requests(clean: Path, tmp: Path) -> Path:
+    """In the clean copy: the atlas's render requests (collect_atlas), pickled into tmp."""
+    known = tmp / "atlas.pickle"
+    r = run_python(clean, ["-c", "import sys; from shadelab.bench.mutation import collect_atlas; "
+                                 "collect_atlas(sys.argv[1])", str(known)], timeout=1800)
+    if r.returncode != 0:
+        raise MutantError(f"collecting the atlas's requests failed: {r.stderr.strip()[-300:]}")
+    return known
+
+
+def save(out: Path, data: dict) -> None:
+    """mutation.json and the page made from it."""
+    from shadelab.output import files
+
+    files.write_json(out / "mutation.json", data)
+    (out / "index.html").write_text(page(data))
+
+
 def references_pass(out: Path, log=sys.stderr) -> dict:
     """Judge the mutants of an earlier run's mutation.json that the references missed in a mode
     against today's references again (the set grew since; a mutant caught in both modes stays
@@ -451,9 +469,7 @@ def references_pass(out: Path, log=sys.stderr) -> dict:
     data["references_after"] = sorted(base["references"])
     data["summary"] = kill_rates(data["mutants"])
     data["references_pass_seconds"] = round(time.time() - t0, 1)
-    from shadelab.output import files
-    files.write_json(out / "mutation.json", data)
-    (out / "index.html").write_text(page(data))
+    save(out, data)
     return data
 
 
@@ -468,11 +484,7 @@ def equivalence_pass(out: Path, log=sys.stderr) -> dict:
         tmp = Path(tmpdir)
         clean = clean_copy(ROOT, tmp / "clean")
         copy = clean_copy(ROOT, tmp / "copy")
-        known = tmp / "atlas.pickle"
-        r = run_python(clean, ["-c", "import sys; from shadelab.bench.mutation import collect_atlas; "
-                                     "collect_atlas(sys.argv[1])", str(known)], timeout=1800)
-        if r.returncode != 0:
-            raise MutantError(f"collecting the atlas's requests failed: {r.stderr.strip()[-300:]}")
+        known = known_requests(clean, tmp)
         base = run_probe(clean, tmp, known)
         (tmp / "clean-probe.json").write_text(json.dumps(base))
         for row in [r for r in data["mutants"] if r["status"] == "equivalent"]:
@@ -497,9 +509,7 @@ def equivalence_pass(out: Path, log=sys.stderr) -> dict:
     data["known_requests"] = len(base["digests"])
     data["summary"] = kill_rates(data["mutants"])
     data["equivalence_pass_seconds"] = round(time.time() - t0, 1)
-    from shadelab.output import files
-    files.write_json(out / "mutation.json", data)
-    (out / "index.html").write_text(page(data))
+    save(out, data)
     return data
 
 
@@ -514,11 +524,7 @@ def visibility_pass(out: Path, log=sys.stderr) -> dict:
         tmp = Path(tmpdir)
         clean = clean_copy(ROOT, tmp / "clean")
         copy = clean_copy(ROOT, tmp / "copy")
-        known = tmp / "atlas.pickle"
-        r = run_python(clean, ["-c", "import sys; from shadelab.bench.mutation import collect_atlas; "
-                                     "collect_atlas(sys.argv[1])", str(known)], timeout=1800)
-        if r.returncode != 0:
-            raise MutantError(f"collecting the atlas's requests failed: {r.stderr.strip()[-300:]}")
+        known = known_requests(clean, tmp)
         base = run_probe(clean, tmp, known, gl_only=True)
         (tmp / "clean-probe.json").write_text(json.dumps(base))
         for row in todo:
@@ -534,9 +540,7 @@ def visibility_pass(out: Path, log=sys.stderr) -> dict:
             print(f"{row['name']}: {len(row['gl_requests_changed'] or [])} gl requests changed", file=log, flush=True)
     data["summary"] = kill_rates(data["mutants"])
     data["visibility_pass_seconds"] = round(time.time() - t0, 1)
-    from shadelab.output import files
-    files.write_json(out / "mutation.json", data)
-    (out / "index.html").write_text(page(data))
+    save(out, data)
     return data
 
 
@@ -562,11 +566,7 @@ def campaign(out: Path, only: list[str] | None, generate: bool, full_suite: bool
         copy = clean_copy(ROOT, tmp / "copy")
         known = None
         if full_suite:
-            known = tmp / "atlas.pickle"
-            r = run_python(clean, ["-c", "import sys; from shadelab.bench.mutation import collect_atlas; "
-                                         "collect_atlas(sys.argv[1])", str(known)], timeout=1800)
-            if r.returncode != 0:
-                raise MutantError(f"collecting the atlas's requests failed: {r.stderr.strip()[-300:]}")
+            known = known_requests(clean, tmp)
         base = run_probe(clean, tmp, known)
         if "crashed" in base or not all(all(v.values()) for v in base["references"].values()):
             raise MutantError(f"the clean tree does not pass its own references: {base}")
@@ -586,7 +586,6 @@ def campaign(out: Path, only: list[str] | None, generate: bool, full_suite: bool
 
 
 def _write(out: Path, rows: list[dict], base: dict, t0: float, done: bool, before: tuple = BEFORE) -> dict:
-    from shadelab.output import files
     from shadelab.qa.manifest import environment
 
     env = environment()
@@ -596,8 +595,7 @@ def _write(out: Path, rows: list[dict], base: dict, t0: float, done: bool, befor
             "references_after": sorted(base["references"]),
             "known_requests": len(base["digests"]), "summary": kill_rates(rows), "mutants": rows}
     out.mkdir(parents=True, exist_ok=True)
-    files.write_json(out / "mutation.json", data)
-    (out / "index.html").write_text(page(data))
+    save(out, data)
     return data
 
 
