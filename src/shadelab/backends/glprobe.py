@@ -271,14 +271,21 @@ def threads() -> dict[str, str]:
 def llvmpipe_threads(before: dict[str, str]) -> int | None:
     """The rasterizer threads started since `before` (threads()): llvmpipe names each
     "llvmpipe-N" from inside the thread (lp_rast.c thread_function, u_thread_setname), so a
-    new thread still bearing the process's own name is waited for, a little."""
+    new thread still bearing the process's own name is waited for, a little. Mesa's other
+    queues may keep the process's name for good, so the wait also ends once llvmpipe's
+    threads have been there, unchanged, for 50 ms."""
     import time
 
     own = Path("/proc/self/comm").read_text().strip() if os.path.exists("/proc/self/comm") else ""
     new: dict[str, str] = {}
+    steady = 0
     for _ in range(500):                 # a second at most, on a loaded machine
-        new = {t: name for t, name in threads().items() if t not in before}
+        now = {t: name for t, name in threads().items() if t not in before}
+        steady = steady + 1 if now == new else 0
+        new = now
         if all(name != own for name in new.values()):
+            break
+        if steady >= 25 and any(name.startswith("llvmpipe-") for name in new.values()):
             break
         time.sleep(0.002)
     started = sum(1 for name in new.values() if name.startswith("llvmpipe-"))

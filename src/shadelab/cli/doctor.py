@@ -197,7 +197,7 @@ def facts() -> dict:
 def _context_line(p: dict) -> str:
     name = p["name"].replace("egl-", "EGL ")
     if p["ok"]:
-        threads = f", {p['threads']} llvmpipe threads" if p["threads"] is not None else ""
+        threads = f", {p['threads']} llvmpipe thread{'' if p['threads'] == 1 else 's'}" if p["threads"] is not None else ""
         return (f"  {name:15s} ok    {p['renderer']}; OpenGL {p['gl_version']}; GLSL {p['glsl_version']}; "
                 f"Mesa {p['mesa_version'] or '?'}{threads}")
     return f"  {name:15s} FAILS {p['cause']}" + (f"\n  {'':15s}       fix: {p['fix']}" if p["fix"] else "")
@@ -236,7 +236,7 @@ def report(f: dict) -> list[str]:
     if lp["threads"] is not None:
         how = (f"LP_NUM_THREADS={lp['LP_NUM_THREADS']}" if lp["LP_NUM_THREADS"] else
                "LP_NUM_THREADS unset: one per usable core, none when there is one")
-        lines.append(f"llvmpipe: {lp['threads']} rasterizer threads ({how}); {c['online']} cores online, "
+        lines.append(f"llvmpipe: {lp['threads']} rasterizer thread{'' if lp['threads'] == 1 else 's'} ({how}); {c['online']} cores online, "
                      f"{c['usable']} usable by this process, {quota}")
         if lp["note"]:
             lines.append(f"  note: {lp['note']}")
