@@ -77,6 +77,13 @@ def read_png(path) -> np.ndarray:
     return np.asarray(px)
 
 
+def colours(px: np.ndarray) -> int:
+    """How many distinct colours an (H, W, 3) 8-bit image holds (each packed into one integer:
+    np.unique(axis=0) on rows is a hundred times slower on a page's screenshot)."""
+    px = np.asarray(px, np.uint32)
+    return int(np.unique((px[..., 0] << 16) | (px[..., 1] << 8) | px[..., 2]).size)
+
+
 def invert_block(path, size: int = 8) -> tuple:
     """Invert a size x size block in the middle of the PNG in place; returns (x0, y0)."""
     from shadelab.qa.compare import write_pixels

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import read_png, run_cli
+from conftest import colours, read_png, run_cli
 
 
 @pytest.fixture(scope="module")
@@ -123,7 +123,7 @@ def test_the_cards_are_lessons_in_chromium(atlas, browser, tmp_path):
         png = base64.b64decode(shot["data"])
         (tmp_path / f"{c['id']}.png").write_bytes(png)
         px = png_pixels(png)
-        assert px.shape[1] == round(c["w"]) and len(np.unique(px.reshape(-1, 3), axis=0)) > 32, c["id"]
+        assert px.shape[1] == round(c["w"]) and colours(px) > 32, c["id"]
     hrefs = page.evaluate("Array.from(document.querySelectorAll('a')).map(a => a.getAttribute('href'))")
     ids = set(page.evaluate("Array.from(document.querySelectorAll('[id]')).map(e => e.id)"))
     for h in hrefs:

@@ -148,6 +148,19 @@ def edges_verdict(a, b, **th):
     return C.compare_bufs(C.buf_from_array(a), C.buf_from_array(b), C.Thresholds(**th), flip=False)
 
 
+@pytest.mark.parametrize("px", [1, 2, 3])
+def test_neighbourhood_range_is_oiios_erode_and_dilate(px):
+    """The edge zone's min and max filters give OpenImageIO's erode and dilate, border included."""
+    import OpenImageIO as oiio
+    pixels = np.random.default_rng(px).random((37, 23, 3), dtype=np.float32)
+    pixels[5:9, :, 1] = 0.0                               # a flat run, as renders have
+    buf = C.buf_from_array(pixels)
+    lo, hi = C.neighbourhood_range(buf, px)
+    k = 2 * px + 1
+    assert np.array_equal(lo, np.asarray(oiio.ImageBufAlgo.erode(buf, k, k).get_pixels(oiio.FLOAT)))
+    assert np.array_equal(hi, np.asarray(oiio.ImageBufAlgo.dilate(buf, k, k).get_pixels(oiio.FLOAT)))
+
+
 def test_compare_edges_excuses_an_edge_a_pixel_away_and_counts_it():
     a, b = step_image(0), step_image(1)
     b[:, 13:, 1] = a[:, 13:, 1]              # the same ramp: only the edge column moved

@@ -77,7 +77,7 @@ def record(label: str, entry: dict, c, ref_buf, new_buf, new_px) -> dict:
         files["diff"] = f"images/{stem}.diff.png"
         files["flip"] = f"images/{stem}.flip.png"
         C.write_pixels(OUT / files["diff"], C.diff_pixels(ref_buf, new_buf))
-        C.write_pixels(OUT / files["flip"], C.flip_pixels(ref_buf, new_buf))
+        C.write_pixels(OUT / files["flip"], C.flip_pixels(ref_buf, new_buf, c.flip_buf))
     made = f"reference: Mesa {entry['mesa_version']}, {entry['cpu_vendor']}, {entry['date']}; {mode()} mode"
     row = {"name": label, "verdict": c.verdict, "reason": c.reason, "command": entry["command"],
            "made": made, "mode": mode(), "figures": c.to_json(), **files}

@@ -15,7 +15,7 @@ from shadelab.qa import references as REF
 from shadelab.qa import report as R
 from shadelab.teach import browser
 
-from conftest import read_png
+from conftest import colours, read_png
 
 
 def chromium(args, profile: Path) -> subprocess.CompletedProcess:
@@ -80,7 +80,7 @@ def test_report_pages_load_in_headless_chromium(pages, tmp_path):
     assert r.returncode == 0 and shot.exists() and shot.stat().st_size > 0, r.stderr[-2000:]
     px = read_png(shot)[..., :3]
     assert px.shape[:2] == (900, 1280)
-    assert len(np.unique(px.reshape(-1, 3), axis=0)) > 16, "the screenshot is (nearly) a single colour"
+    assert colours(px) > 16, "the screenshot is (nearly) a single colour"
     fail_tint = np.all(px == (253, 226, 226), axis=-1)         # tr.fail td.name background
     assert fail_tint.sum() > 1000, "no failed row visible at the top of the report"
 

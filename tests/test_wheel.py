@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import ROOT
+from conftest import ROOT, colours
 
 pytestmark = pytest.mark.slow
 
@@ -86,10 +86,10 @@ def _checkout(steps: list, cwd: Path) -> subprocess.CompletedProcess:
     return r
 
 
-def _not_blank(px: np.ndarray, colours: int = 2) -> None:
-    """At least COLOURS distinct colours (a shaded render has hundreds; an atlas panel may have two)."""
-    n = len(np.unique(px.reshape(-1, 3), axis=0))
-    assert n >= colours, f"a blank image: {n} colours"
+def _not_blank(px: np.ndarray, at_least: int = 2) -> None:
+    """At least AT_LEAST distinct colours (a shaded render has hundreds; an atlas panel may have two)."""
+    n = colours(px)
+    assert n >= at_least, f"a blank image: {n} colours"
 
 
 def png_like_checkout(name: str, scene: str):

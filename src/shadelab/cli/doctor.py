@@ -197,7 +197,8 @@ def facts() -> dict:
 def _context_line(p: dict) -> str:
     name = p["name"].replace("egl-", "EGL ")
     if p["ok"]:
-        threads = f", {p['threads']} llvmpipe thread{'' if p['threads'] == 1 else 's'}" if p["threads"] is not None else ""
+        n = p["threads"]
+        threads = f", {n} llvmpipe thread{'' if n == 1 else 's'}" if n is not None else ""
         return (f"  {name:15s} ok    {p['renderer']}; OpenGL {p['gl_version']}; GLSL {p['glsl_version']}; "
                 f"Mesa {p['mesa_version'] or '?'}{threads}")
     return f"  {name:15s} FAILS {p['cause']}" + (f"\n  {'':15s}       fix: {p['fix']}" if p["fix"] else "")
@@ -236,7 +237,8 @@ def report(f: dict) -> list[str]:
     if lp["threads"] is not None:
         how = (f"LP_NUM_THREADS={lp['LP_NUM_THREADS']}" if lp["LP_NUM_THREADS"] else
                "LP_NUM_THREADS unset: one per usable core, none when there is one")
-        lines.append(f"llvmpipe: {lp['threads']} rasterizer thread{'' if lp['threads'] == 1 else 's'} ({how}); {c['online']} cores online, "
+        n = lp["threads"]
+        lines.append(f"llvmpipe: {n} rasterizer thread{'' if n == 1 else 's'} ({how}); {c['online']} cores online, "
                      f"{c['usable']} usable by this process, {quota}")
         if lp["note"]:
             lines.append(f"  note: {lp['note']}")

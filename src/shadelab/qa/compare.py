@@ -13,8 +13,8 @@ two windows, with black fill). Exit 0 pass (warnings included), 1 fail, 2 bad in
 Edges (--edges PX), for renders from another rasterizer: two rasterizers place an edge (a
 silhouette, a line, a flat facet's border) up to a pixel apart, so the pixels beside it may
 take the colour of either side. A pixel is *at an edge* when, in A or in B, the range (max - min,
-largest channel) of its (2 PX + 1)-square neighbourhood exceeds C: ImageBufAlgo.dilate and
-erode, a max and a min filter. Such a pixel may differ from its twin, but
+largest channel) of its (2 PX + 1)-square neighbourhood exceeds C (a max and a min filter,
+ImageBufAlgo.dilate and erode's values). Such a pixel may differ from its twin, but
   - its value must still lie within the range of the other image's neighbourhood, widened by T
     (what a shift of at most PX pixels can give; an inverted block or a new colour cannot), and
     is judged by idiff's rule on its distance outside that range;
@@ -102,6 +102,7 @@ class Comparison:
     flip_worst_pixel: dict | None = None
     sizes: dict = field(default_factory=dict)
     edge_groups: dict | None = None     # with thresholds.edges: the "edges" and "off_edges" groups
+    flip_buf = None                     # not a field: the FLIP map itself, for flip_pixels
 
     def to_json(self) -> dict:
         d = asdict(self)
@@ -206,7 +207,7 @@ def compare_bufs(A: oiio.ImageBuf, B: oiio.ImageBuf, th: Thresholds, name_a: str
 
     # 3. FLIP (LDR for 8-bit files, HDR for float ones) as a perceptual figure
     if flip:
-        F = flip_map(A, B)
+        F = c.flip_buf = flip_map(A, B)
         attr = {a.name: a.value for a in F.spec().extra_attribs}
         c.flip_mean, c.flip_max = float(attr["FLIP:meanerror"]), float(attr["FLIP:maxerror"])
         c.flip_worst_pixel = {"x": int(attr["FLIP:maxx"]), "y": int(attr["FLIP:maxy"])}
@@ -231,13 +232,16 @@ def compare_bufs(A: oiio.ImageBuf, B: oiio.ImageBuf, th: Thresholds, name_a: str
 # ------------------------------------------------------------------------------ edges
 
 def neighbourhood_range(buf: oiio.ImageBuf, px: int) -> tuple[np.ndarray, np.ndarray]:
-    """(min, max) of each channel over the (2 px + 1)-square neighbourhood of every pixel:
-    ImageBufAlgo.erode and dilate (OpenImageIO's min and max filters). Two (H, W, C) float32."""
+    """(min, max) of each channel over the (2 px + 1)-square neighbourhood of every pixel,
+    clipped at the image's border: what ImageBufAlgo.erode and dilate give, through SciPy's
+    separable min and max filters (the same values, a quarter of the time). Two (H, W, C) float32."""
     import OpenImageIO as oiio
+    from scipy import ndimage
 
-    k = 2 * px + 1
-    lo, hi = oiio.ImageBufAlgo.erode(buf, k, k), oiio.ImageBufAlgo.dilate(buf, k, k)
-    return np.asarray(lo.get_pixels(oiio.FLOAT)), np.asarray(hi.get_pixels(oiio.FLOAT))
+    a = np.asarray(buf.get_pixels(oiio.FLOAT))
+    k = (2 * px + 1, 2 * px + 1, 1)
+    return (ndimage.minimum_filter(a, size=k, mode="nearest"),
+            ndimage.maximum_filter(a, size=k, mode="nearest"))
 
 
 def edge_zone(lo_a: np.ndarray, hi_a: np.ndarray, lo_b: np.ndarray, hi_b: np.ndarray,
@@ -360,11 +364,12 @@ def diff_pixels(A: oiio.ImageBuf, B: oiio.ImageBuf) -> np.ndarray:
     return np.clip(np.asarray(d.get_pixels(oiio.FLOAT)), 0.0, 1.0)
 
 
-def flip_pixels(A: oiio.ImageBuf, B: oiio.ImageBuf) -> np.ndarray:
-    """The FLIP map coloured with magma, as FLIP's own tool shows it."""
+def flip_pixels(A: oiio.ImageBuf, B: oiio.ImageBuf, F: oiio.ImageBuf | None = None) -> np.ndarray:
+    """The FLIP map coloured with magma, as FLIP's own tool shows it (`F`: the map, if
+    compare_bufs made it already)."""
     import OpenImageIO as oiio
 
-    F = oiio.ImageBufAlgo.color_map(flip_map(A, B), 0, "magma")
+    F = oiio.ImageBufAlgo.color_map(flip_map(A, B) if F is None else F, 0, "magma")
     return np.clip(np.asarray(F.get_pixels(oiio.FLOAT)), 0.0, 1.0)
 
 
@@ -431,7 +436,7 @@ def run(args: argparse.Namespace) -> int:
         if c.metrics and outs:
             outs[0].commit(diff_pixels(A, B))
             if len(outs) > 1:
-                outs[1].commit(flip_pixels(A, B))
+                outs[1].commit(flip_pixels(A, B, c.flip_buf))
         else:
             for o in outs:
                 o.abort()
