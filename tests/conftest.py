@@ -102,10 +102,29 @@ def request_of(manifest: dict, name: str) -> dict:
             "platform": e["platform"]}
 
 
+def _image_mode() -> dict | None:
+    return getattr(sys.modules.get("test_images"), "IMAGE_MODE", None) or _WORKERS_IMAGE_MODE or None
+
+
+_WORKERS_IMAGE_MODE: dict = {}     # under pytest-xdist: what the worker that ran test_images chose
+
+
+def pytest_sessionfinish(session):
+    """A pytest-xdist worker hands its image mode to the controller, which prints it."""
+    out = getattr(session.config, "workeroutput", None)
+    chosen = getattr(sys.modules.get("test_images"), "IMAGE_MODE", None)
+    if out is not None and chosen:
+        out["image_mode"] = dict(chosen)
+
+
+@pytest.hookimpl(optionalhook=True)
+def pytest_testnodedown(node, error):
+    _WORKERS_IMAGE_MODE.update(getattr(node, "workeroutput", {}).get("image_mode") or {})
+
+
 def pytest_terminal_summary(terminalreporter):
     """Which thresholds the image tests judged with (exact or portable), and why."""
-    images = sys.modules.get("test_images")
-    chosen = getattr(images, "IMAGE_MODE", None)
+    chosen = _image_mode()
     if chosen:
         terminalreporter.write_line(f"image tests: {chosen['mode']} mode ({chosen['why']})")
 

@@ -246,10 +246,14 @@ def run_image_suite(refdir: Path, outdir: Path, forced_mode: str | None = None) 
                SHADELAB_IMAGE_NESTED="1")
     env.pop("PYOPENGL_PLATFORM", None)
     env.pop(MF.MODE_ENV, None)
+    for k in [k for k in env if k.startswith("PYTEST_XDIST")]:      # this run's worker, not the nested run's
+        env.pop(k)
     if forced_mode:
         env[MF.MODE_ENV] = forced_mode
-    return subprocess.run([str(ROOT / "scripts" / "test"), "-q", "-rf", "-p", "no:cacheprovider", "-m", "image"],
-                          capture_output=True, text=True, cwd=ROOT, env=env, timeout=900)
+    # (the image marker is this module's alone: naming it spares collecting the others)
+    argv = [str(ROOT / "scripts" / "test"), "-n", "0", "-q", "-rf", "-p", "no:cacheprovider", "-m", "image",
+            str(Path(__file__).resolve())]
+    return subprocess.run(argv, capture_output=True, text=True, cwd=ROOT, env=env, timeout=900)
 
 
 @pytest.fixture(scope="module", params=["own", "portable"], ids=["own-mode", "forced-portable"])

@@ -51,3 +51,13 @@ def test_coverage_and_diff16():
     big = b.copy()
     big[0, 0] = 200
     assert D.diff16(a, big)[0, 0].tolist() == [255, 255, 255]       # clamped
+
+
+def test_largest_channel_is_the_max_over_channels():
+    rng = np.random.default_rng(3)
+    for x in (rng.random((7, 9, 3)).astype(np.float32), rng.integers(-300, 300, (7, 9, 4)).astype(np.int16),
+              rng.random((2, 3, 1))):
+        assert np.array_equal(D.largest_channel(x), x.max(axis=-1)) and D.largest_channel(x).dtype == x.dtype
+    x = rng.random((3, 3, 3))
+    x[1, 1, 2] = np.nan                                  # NaN wins, as in max
+    assert np.array_equal(D.largest_channel(x), x.max(axis=-1), equal_nan=True)

@@ -61,8 +61,11 @@ def installed(tmp_path_factory) -> Installed:
     assert r.returncode == 0, r.stdout + r.stderr
     (wheel,) = dist.glob("shadelab-*.whl")
     prefix = base / "venv"
-    venv.EnvBuilder(with_pip=True, clear=True).create(prefix)
-    r = subprocess.run([str(prefix / "bin" / "python"), "-m", "pip", "install", "-q", str(wheel)],
+    # a bare venv, filled by this pip (pip --python); the .pyc files are written as a user's
+    # first run imports them, not by pip at install time
+    venv.EnvBuilder(with_pip=False, clear=True).create(prefix)
+    r = subprocess.run([sys.executable, "-m", "pip", "--python", str(prefix / "bin" / "python"), "install", "-q",
+                        "--no-compile", str(wheel)],
                        cwd=base, env=pin, capture_output=True, text=True, timeout=TIMEOUT)
     assert r.returncode == 0, r.stdout + r.stderr
     work = base / "work"

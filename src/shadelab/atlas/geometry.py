@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import time
 
@@ -22,9 +23,23 @@ def outline_error_px(s, angles=(0.0, 30.0, 60.0)) -> tuple[float, float]:
     errs = []
     for a in angles:
         si = dataclasses.replace(s, angle=float(a))
-        xor = covered(render(si)) != covered(truth(si))
+        xor = covered(render(si)) != exact_outline(si)
         errs.append(xor.sum() / (2 * math.pi * R))
     return float(np.mean(errs)), float(np.max(errs))
+
+
+def exact_outline(s) -> np.ndarray:
+    """(H, W) bool, read-only: the pixels the analytic ray-cast covers. It draws the exact
+    sphere, whatever the tessellation, so one ray-cast serves every slices x stacks tried."""
+    return _exact_outline(dataclasses.replace(s, slices=50, stacks=50, marker_slices=50, marker_stacks=50,
+                                              floor_subdivisions=1))
+
+
+@functools.lru_cache(maxsize=16)
+def _exact_outline(s) -> np.ndarray:
+    mask = covered(truth(s))
+    mask.setflags(write=False)
+    return mask
 
 
 def mean_gap_bound_px(R: float, delta: float) -> float:

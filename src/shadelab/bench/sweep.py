@@ -134,7 +134,7 @@ def errors(truth: np.ndarray, test: np.ndarray, clear: tuple) -> dict:
     flip_mean = float(F.spec().get_float_attribute("FLIP:meanerror"))
     silhouette = pixeldiff.coverage_difference(pixeldiff.covered(truth, clear), pixeldiff.covered(test, clear))
     return {"err_mean": float(d.mean()), "err_max": int(d.max()), "flip_mean": flip_mean,
-            "within2": pixeldiff.share_within(d.max(axis=-1), 2), "silhouette_px": silhouette}
+            "within2": pixeldiff.share_within(pixeldiff.largest_channel(d), 2), "silhouette_px": silhouette}
 
 
 def triangles(frame: Frame) -> int:

@@ -39,7 +39,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from shadelab.errors import UsageError
-from shadelab.qa.pixeldiff import DIFF_SCALE
+from shadelab.qa.pixeldiff import DIFF_SCALE, largest_channel
 
 if TYPE_CHECKING:
     import argparse
@@ -248,7 +248,7 @@ def edge_zone(lo_a: np.ndarray, hi_a: np.ndarray, lo_b: np.ndarray, hi_b: np.nda
               contrast: float) -> np.ndarray:
     """(H, W) bool: the pixels whose neighbourhood range, largest channel, exceeds `contrast` in
     A or in B (the pixels within px of an edge in either image)."""
-    return ((hi_a - lo_a).max(axis=-1) > contrast) | ((hi_b - lo_b).max(axis=-1) > contrast)
+    return (largest_channel(hi_a - lo_a) > contrast) | (largest_channel(hi_b - lo_b) > contrast)
 
 
 def outside_neighbourhood(a: np.ndarray, b: np.ndarray, lo_a: np.ndarray, hi_a: np.ndarray,
@@ -256,8 +256,8 @@ def outside_neighbourhood(a: np.ndarray, b: np.ndarray, lo_a: np.ndarray, hi_a: 
     """(H, W): how far B's pixel lies outside the range of A's neighbourhood, or A's outside B's,
     whichever is further (largest channel; 0 inside). What a shift of at most px pixels gives
     is 0; a colour neither image has nearby is not."""
-    out = np.maximum.reduce([lo_a - b, b - hi_a, lo_b - a, a - hi_b])
-    return np.maximum(out.max(axis=-1), 0.0)
+    out = np.maximum(np.maximum(lo_a - b, b - hi_a), np.maximum(lo_b - a, a - hi_b))
+    return np.maximum(largest_channel(out), 0.0)
 
 
 def _worst(err: np.ndarray, mask: np.ndarray) -> dict | None:
@@ -278,7 +278,7 @@ def edge_groups(A: oiio.ImageBuf, B: oiio.ImageBuf, th: Thresholds) -> tuple[dic
     lo_a, hi_a = neighbourhood_range(A, th.edges)
     lo_b, hi_b = neighbourhood_range(B, th.edges)
     zone = edge_zone(lo_a, hi_a, lo_b, hi_b, th.edge_contrast)
-    d = np.abs(a - b).max(axis=-1)
+    d = largest_channel(np.abs(a - b))
     outside = outside_neighbourhood(a, b, lo_a, hi_a, lo_b, hi_b)
     judged = np.where(zone, outside, d)
     off = ~zone

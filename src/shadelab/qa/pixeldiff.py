@@ -20,9 +20,18 @@ def channel_steps(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.abs(np.asarray(a, np.float64) - np.asarray(b, np.float64)) * 255.0
 
 
+def largest_channel(x: np.ndarray) -> np.ndarray:
+    """(H, W): the largest of an (H, W, C) array's channels. The same values as x.max(axis=-1),
+    which NumPy reduces a pixel at a time over so short an axis: this is a channel at a time."""
+    out = x[..., 0].copy()
+    for c in range(1, x.shape[-1]):
+        np.maximum(out, x[..., c], out=out)
+    return out
+
+
 def steps(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """The per-pixel difference, (H, W): the largest channel's |a - b| in 1/255 steps."""
-    return channel_steps(a, b).max(axis=-1)
+    return largest_channel(channel_steps(a, b))
 
 
 def histogram(d: np.ndarray) -> dict:
