@@ -206,26 +206,30 @@ def test_the_recorded_drift_is_what_measure_measures_now():
 
 SLIDER_BAR_MS = 33.0    # a slider's redraw at 512 x 512 in headless Chromium (SwiftShader)
 SLIDER_MOVES = """(async (id, moves) => { const A = shadelab.App, gl = A.renderer.gl, el = document.getElementById(id);
-  const lo = Number(el.min), hi = Number(el.max), out = [], px = new Uint8Array(4);
+  const lo = Number(el.min), hi = Number(el.max), out = [], pairs = [], px = new Uint8Array(4);
+  // a one-pixel read waits until SwiftShader has drawn the whole frame (gl.finish alone may not)
+  const drawn = () => {
+    gl.bindFramebuffer(gl.FRAMEBUFFER, null); gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, px); };
   for (let k = 0; k < moves; k++) {
     await new Promise(r => requestAnimationFrame(r));
-    const t0 = performance.now();
+    let t = performance.now();
     el.value = String(lo + (hi - lo) * ((k * 7) % moves) / moves);
     el.dispatchEvent(new Event('input'));
-    // a one-pixel read waits until SwiftShader has drawn the whole frame (gl.finish alone may not)
-    gl.bindFramebuffer(gl.FRAMEBUFFER, null);
-    gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, px);
-    out.push({ms: performance.now() - t0, frame: A.timing.frame, submit: A.timing.render});
+    drawn();
+    out.push({ms: performance.now() - t, frame: A.timing.frame, submit: A.timing.render});
+    if (k >= 3 && k % 3 === 0) {      // beside this move, on the same loaded machine: the canvas and the views
+      await new Promise(r => requestAnimationFrame(r));
+      t = performance.now(); A.draw(true); drawn();
+      pairs.push([out[k].ms, performance.now() - t]);
+    }
   }
-  const views = [], both = [];
-  for (let k = 0; k < 5; k++) {       // in turns with the moves' own work, on the same loaded machine
-    let t = performance.now(); A.views(); gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, px);
+  const views = [];
+  for (let k = 0; k < 5; k++) {
+    const t = performance.now(); A.views(); drawn();
     views.push(performance.now() - t);
-    t = performance.now(); A.draw(true); gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, px);
-    both.push(performance.now() - t);
   }
   const mid = a => a.slice().sort((x, y) => x - y)[a.length >> 1];
-  return {moves: out, views: mid(views), both: mid(both)}; })"""
+  return {moves: out, pairs, views: mid(views), both: mid(pairs.map(p => p[1]))}; })"""
 
 
 @pytest.mark.parametrize("query,slider", [("scene=sphere", "light-x"), ("scene=shadow", "angle"),
@@ -245,8 +249,12 @@ def test_a_slider_redraws_the_canvas_alone_timed_at_512(browser, page_url, query
     print(f"goal: a median redraw within {SLIDER_BAR_MS:.0f} ms: {'met' if median <= SLIDER_BAR_MS else 'missed'}")
     # A timed bar alone goes red with the machine's other work (2 shared cores); what this run can
     # show whatever the load is the ratio: a move redraws the canvas alone, cheaper than the canvas
-    # and the views that it defers, measured in the same page on the same machine.
-    assert median < r["both"], (median, r["both"], ms)
+    # and the views that it defers, each pair timed one after the other in the same page (a move
+    # that drew the views too would be about 1; the canvas alone is a third of it here).
+    ratios = sorted(move / both for move, both in r["pairs"])
+    print(f"a move over the canvas and the views beside it: median {ratios[len(ratios) // 2]:.2f} "
+          f"({len(ratios)} pairs)")
+    assert ratios[len(ratios) // 2] < 0.8, r["pairs"]
 
 
 def test_a_compile_error_shows_once_above_the_canvas_with_its_line_marked(browser, page_url):
