@@ -207,7 +207,10 @@ CASES = [
      page_like_checkout("docs/equations.html", "<math", "glsl/chunks/lambert.glsl", "lighting.py")),
     ("playground", [(0, "playground", "-o", "pg.html")],
      page_like_checkout("pg.html", "<script", "<style", "float lambert(vec3 N, vec3 L)")),
-    ("atlas-quick", [(0, "atlas", "--quick")], html_page("atlas/index.html", min_links=10)),
+    # a mode from each atlas module (its code and what it reads: real GLU, a sample mesh, the
+    # debug program's GLSL, the shadow pass); test_atlas runs them all from the checkout
+    ("atlas-quick", [(0, "atlas", "--quick", "sphere-poles", "mesh-creases", "rounding-ties", "unnormalised-normals",
+                      "shadow-colour")], html_page("atlas/index.html", min_links=10)),
     # needs the reference set, which the wheel does not ship: one line, exit 2, nothing written
     ("bench-sensitivity", [(2, "bench", "--sensitivity", "--out", "b")],
      refused_in_one_line("bench --sensitivity", "b")),

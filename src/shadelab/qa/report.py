@@ -217,12 +217,12 @@ def write_backends_page(requests: list, outdir: Path | str,
             fig = {}
             if base is not None and b != backends[0]:
                 d = pixeldiff.steps(base, px)
-                c = C.compare_bufs(C.buf_from_array(base), C.buf_from_array(px), C.Thresholds(), flip=True)
+                th = (judge or {}).get(req["name"])
+                c = C.compare_bufs(C.buf_from_array(base), C.buf_from_array(px), th or C.Thresholds(), flip=True)
                 fig = {"max_steps": int(d.max()), "pixels_differing": int((d > 0).sum()),
                        "flip_mean": c.flip_mean}
-                if judge and req["name"] in judge:
-                    j = C.compare_bufs(C.buf_from_array(base), C.buf_from_array(px), judge[req["name"]], flip=False)
-                    fig |= {"passed": j.passed, "reason": j.reason}
+                if th is not None:
+                    fig |= {"passed": c.passed, "reason": c.reason}
                 text = (f"vs {backends[0]}: max {fig['max_steps']}/255, {fig['pixels_differing']} px differ, "
                         f"FLIP mean {fig['flip_mean']:.5f}")
             else:
