@@ -8,7 +8,6 @@ import base64
 import json
 import math
 import re
-import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -141,14 +140,17 @@ def test_the_cards_are_lessons_in_chromium(atlas, browser, tmp_path):
         p.close()
 
 
-def test_each_cards_command_reproduces_its_picture(atlas):
+def test_each_cards_command_reproduces_its_picture(atlas, monkeypatch, capsys):
     """The command on a card, run as written in the atlas folder, renders the method's picture:
-    the same bytes, or (outline-tessellation shows a crop) an image the picture is cut from."""
+    the same bytes, or (outline-tessellation shows a crop) an image the picture is cut from.
+    Each runs through the command line's main() in this process, after the others (the console
+    script is that function; test_cli and test_wheel run it as a process)."""
     import shlex
-    from pathlib import Path as P
 
-    shadelab = P(__file__).resolve().parent.parent / ".venv" / "bin" / "shadelab"
+    from shadelab.cli.main import main
+
     out = atlas["out"]
+    monkeypatch.chdir(out)
     ran = 0
     for e in atlas["json"]["modes"]:
         if not e["command"]:
@@ -156,8 +158,9 @@ def test_each_cards_command_reproduces_its_picture(atlas):
             continue
         args = shlex.split(e["command"])
         assert args[0] == "shadelab"
-        r = subprocess.run([str(shadelab), *args[1:]], cwd=out, capture_output=True, text=True, timeout=300)
-        assert r.returncode == 0 and "error" not in r.stderr, (e["id"], r.stderr)
+        status = main(args[1:])
+        err = capsys.readouterr().err
+        assert status == 0 and "error" not in err, (e["id"], err)
         got = read_png(out / args[args.index("-o") + 1])[..., :3]
         method = read_png(out / e["id"] / "method.png")[..., :3]
         if got.shape == method.shape:
