@@ -30,6 +30,7 @@ the mutant's name (the catalogue must be re-anchored).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import hashlib
 import html
 import json
@@ -425,19 +426,29 @@ def save(out: Path, data: dict) -> None:
     (out / "index.html").write_text(page(data))
 
 
+@contextlib.contextmanager
+def two_copies():
+    """(tmp, clean, copy): a temporary folder holding two clean copies of the tree, one kept
+    clean, one for the mutants; removed afterwards."""
+    with tempfile.TemporaryDirectory(prefix="shadelab-mutation-") as tmpdir:
+        tmp = Path(tmpdir)
+        yield tmp, clean_copy(ROOT, tmp / "clean"), clean_copy(ROOT, tmp / "copy")
+
+
+def earlier_run(out: Path) -> tuple[dict, dict[str, Mutant]]:
+    """An earlier run's mutation.json, and the catalogue's mutants by name."""
+    return json.loads((out / "mutation.json").read_text()), {mm.name: mm for mm in catalogue(ROOT)}
+
+
 def references_pass(out: Path, log=sys.stderr) -> dict:
     """Judge the mutants of an earlier run's mutation.json that the references missed in a mode
     against today's references again (the set grew since; a mutant caught in both modes stays
     caught): their reference verdicts per mode are replaced, and where the references now
     catch a mutant they missed, the failing reference's image test is run (pytest, CI mode) to
     record the test that kills it among the references (killed_by_references)."""
-    data = json.loads((out / "mutation.json").read_text())
-    by_name = {mm.name: mm for mm in catalogue(ROOT)}
+    data, by_name = earlier_run(out)
     t0 = time.time()
-    with tempfile.TemporaryDirectory(prefix="shadelab-mutation-") as tmpdir:
-        tmp = Path(tmpdir)
-        clean = clean_copy(ROOT, tmp / "clean")
-        copy = clean_copy(ROOT, tmp / "copy")
+    with two_copies() as (tmp, clean, copy):
         base = run_probe(clean, tmp)
         if "crashed" in base or not all(all(v.values()) for v in base["references"].values()):
             raise MutantError(f"the clean tree does not pass its own references: {base}")
@@ -477,13 +488,9 @@ def equivalence_pass(out: Path, log=sys.stderr) -> dict:
     """Check the equivalent mutants of an earlier run's mutation.json again over today's known
     requests (the references grew since): one that now changes a picture runs the rest of the
     suite (CI mode, -x) and becomes killed or survived."""
-    data = json.loads((out / "mutation.json").read_text())
-    by_name = {mm.name: mm for mm in catalogue(ROOT)}
+    data, by_name = earlier_run(out)
     t0 = time.time()
-    with tempfile.TemporaryDirectory(prefix="shadelab-mutation-") as tmpdir:
-        tmp = Path(tmpdir)
-        clean = clean_copy(ROOT, tmp / "clean")
-        copy = clean_copy(ROOT, tmp / "copy")
+    with two_copies() as (tmp, clean, copy):
         known = known_requests(clean, tmp)
         base = run_probe(clean, tmp, known)
         (tmp / "clean-probe.json").write_text(json.dumps(base))
@@ -516,14 +523,10 @@ def equivalence_pass(out: Path, log=sys.stderr) -> dict:
 def visibility_pass(out: Path, log=sys.stderr) -> dict:
     """For the mutants of an earlier run's mutation.json that the references miss and that have
     no gl probe yet: the gl probe alone (apply, render every known gl request, restore)."""
-    data = json.loads((out / "mutation.json").read_text())
-    by_name = {mm.name: mm for mm in catalogue(ROOT)}
+    data, by_name = earlier_run(out)
     todo = [r for r in data["mutants"] if not r["references"]["exact"]["after"] and "gl_requests_changed" not in r]
     t0 = time.time()
-    with tempfile.TemporaryDirectory(prefix="shadelab-mutation-") as tmpdir:
-        tmp = Path(tmpdir)
-        clean = clean_copy(ROOT, tmp / "clean")
-        copy = clean_copy(ROOT, tmp / "copy")
+    with two_copies() as (tmp, clean, copy):
         known = known_requests(clean, tmp)
         base = run_probe(clean, tmp, known, gl_only=True)
         (tmp / "clean-probe.json").write_text(json.dumps(base))
@@ -560,10 +563,7 @@ def campaign(out: Path, only: list[str] | None, generate: bool, full_suite: bool
     for mm in mutants:                                   # every snippet found before anything runs
         locate(ROOT, mm)
     rows = []
-    with tempfile.TemporaryDirectory(prefix="shadelab-mutation-") as tmpdir:
-        tmp = Path(tmpdir)
-        clean = clean_copy(ROOT, tmp / "clean")
-        copy = clean_copy(ROOT, tmp / "copy")
+    with two_copies() as (tmp, clean, copy):
         known = None
         if full_suite:
             known = known_requests(clean, tmp)
