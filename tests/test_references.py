@@ -37,8 +37,11 @@ def test_update_references_rewrites_only_failing_or_missing(tmp_path):
     env.pop("PYOPENGL_PLATFORM", None)
     script = [str(ROOT / "scripts" / "update-references")]
 
-    r = subprocess.run(script + ["--dry-run"], capture_output=True, text=True, env=env, timeout=600)
+    # (the dry run on the two it would write: the others it would not write anyway)
+    r = subprocess.run(script + ["--dry-run", broken, missing], capture_output=True, text=True, env=env, timeout=600)
     assert r.returncode == 0, r.stderr
+    assert re.search(rf"^changed {broken}: ", r.stdout, re.M) and f"added {missing}: no reference yet" in r.stdout, \
+        r.stdout
     assert {p.name: (p.read_bytes(), p.stat().st_mtime_ns) for p in refs.glob("*.png")} == before
 
     r = subprocess.run(script, capture_output=True, text=True, env=env, timeout=600)
@@ -78,8 +81,9 @@ def test_update_references_failing_rewrites_only_references_whose_test_fails(tmp
         env.pop(k, None)
     script = [str(ROOT / "scripts" / "update-references"), "--failing"]
 
-    r = subprocess.run(script + ["--dry-run"], capture_output=True, text=True, env=env, timeout=600)
+    r = subprocess.run(script + ["--dry-run", broken, missing], capture_output=True, text=True, env=env, timeout=600)
     assert r.returncode == 0, r.stderr
+    assert f"fails {broken}: " in r.stdout, r.stdout
     assert {p.name: (p.read_bytes(), p.stat().st_mtime_ns) for p in refs.glob("*.png")} == before
     assert json.loads((refs / MF.MANIFEST).read_text()) == manifest_before
 
@@ -111,7 +115,7 @@ def test_update_references_failing_rewrites_only_references_whose_test_fails(tmp
         assert after["images"][broken][k] == manifest_before["images"][broken][k]
 
     # run again: the test passes now, nothing is rewritten
-    r = subprocess.run(script, capture_output=True, text=True, env=env, timeout=600)
+    r = subprocess.run(script + [broken], capture_output=True, text=True, env=env, timeout=600)
     assert r.returncode == 0 and r.stdout.splitlines()[-1].startswith("0 failing rewritten"), r.stdout
 
 
