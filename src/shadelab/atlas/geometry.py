@@ -16,13 +16,14 @@ from shadelab.atlas.common import covered, erode, pictures, render, scene, share
 def outline_error_px(s, angles=(0.0, 30.0, 60.0)) -> tuple[float, float]:
     """(mean, worst over the angles) outline error in pixels: the pixels covered by the faceted
     sphere or by the exact one but not both, over the outline's length 2 pi R (R the projected
-    radius in pixels); that is the mean gap between the two outlines."""
+    radius in pixels); that is the mean gap between the two outlines. Both are drawn unlit, in
+    the material's colour, so that no dark pixel of the sphere passes for the background."""
     from shadelab.maths.tessellation import projected_radius_px
 
     R = projected_radius_px(s)
     errs = []
     for a in angles:
-        si = dataclasses.replace(s, angle=float(a))
+        si = dataclasses.replace(s, angle=float(a), lighting=False)
         xor = covered(render(si)) != exact_outline(si)
         errs.append(xor.sum() / (2 * math.pi * R))
     return float(np.mean(errs)), float(np.max(errs))
