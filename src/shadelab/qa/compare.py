@@ -244,11 +244,16 @@ def neighbourhood_range(buf: oiio.ImageBuf, px: int) -> tuple[np.ndarray, np.nda
             ndimage.maximum_filter(a, size=k, mode="nearest"))
 
 
+def spread(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """(H, W): a neighbourhood's range (max - min), its largest channel."""
+    return largest_channel(hi - lo)
+
+
 def edge_zone(lo_a: np.ndarray, hi_a: np.ndarray, lo_b: np.ndarray, hi_b: np.ndarray,
               contrast: float) -> np.ndarray:
-    """(H, W) bool: the pixels whose neighbourhood range, largest channel, exceeds `contrast` in
-    A or in B (the pixels within px of an edge in either image)."""
-    return (largest_channel(hi_a - lo_a) > contrast) | (largest_channel(hi_b - lo_b) > contrast)
+    """(H, W) bool: the pixels whose neighbourhood spread exceeds `contrast` in A or in B (the
+    pixels within px of an edge in either image)."""
+    return (spread(lo_a, hi_a) > contrast) | (spread(lo_b, hi_b) > contrast)
 
 
 def outside_neighbourhood(a: np.ndarray, b: np.ndarray, lo_a: np.ndarray, hi_a: np.ndarray,

@@ -224,8 +224,7 @@ def drift_of(base: np.ndarray, other: np.ndarray, source: str, env: dict) -> tup
     F = C.compare_bufs(A, B, C.Thresholds(), flip=True)
     lo_a, hi_a = C.neighbourhood_range(A, EDGE_PX)
     lo_b, hi_b = C.neighbourhood_range(B, EDGE_PX)
-    widest = np.maximum(pixeldiff.largest_channel(hi_a - lo_a), pixeldiff.largest_channel(hi_b - lo_b))
-    rng = np.rint(255 * widest).astype(int)
+    rng = np.rint(255 * np.maximum(C.spread(lo_a, hi_a), C.spread(lo_b, hi_b))).astype(int)
     outside = np.rint(255 * C.outside_neighbourhood(base / 255.0, other / 255.0, lo_a, hi_a, lo_b, hi_b)).astype(int)
     over1 = d > 1
     row = {"source": source, "renderer": env.get("renderer", ""), "mesa_version": env.get("mesa_version", ""),
