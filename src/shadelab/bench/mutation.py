@@ -440,6 +440,14 @@ def earlier_run(out: Path) -> tuple[dict, dict[str, Mutant]]:
     return json.loads((out / "mutation.json").read_text()), {mm.name: mm for mm in catalogue(ROOT)}
 
 
+def finish_pass(out: Path, data: dict, name: str, t0: float) -> dict:
+    """The kill rates again, the pass's seconds, and the JSON and page saved."""
+    data["summary"] = kill_rates(data["mutants"])
+    data[f"{name}_pass_seconds"] = round(time.time() - t0, 1)
+    save(out, data)
+    return data
+
+
 def references_pass(out: Path, log=sys.stderr) -> dict:
     """Judge the mutants of an earlier run's mutation.json that the references missed in a mode
     against today's references again (the set grew since; a mutant caught in both modes stays
@@ -478,10 +486,7 @@ def references_pass(out: Path, log=sys.stderr) -> dict:
             print(f"{row['name']}: references exact {row['references']['exact']['after']}, portable "
                   f"{row['references']['portable']['after']}", file=log, flush=True)
     data["references_after"] = sorted(base["references"])
-    data["summary"] = kill_rates(data["mutants"])
-    data["references_pass_seconds"] = round(time.time() - t0, 1)
-    save(out, data)
-    return data
+    return finish_pass(out, data, "references", t0)
 
 
 def equivalence_pass(out: Path, log=sys.stderr) -> dict:
@@ -514,10 +519,7 @@ def equivalence_pass(out: Path, log=sys.stderr) -> dict:
                 restore(copy, clean, mm)
             print(f"{row['name']}: {row['status']}", file=log, flush=True)
     data["known_requests"] = len(base["digests"])
-    data["summary"] = kill_rates(data["mutants"])
-    data["equivalence_pass_seconds"] = round(time.time() - t0, 1)
-    save(out, data)
-    return data
+    return finish_pass(out, data, "equivalence", t0)
 
 
 def visibility_pass(out: Path, log=sys.stderr) -> dict:
@@ -541,10 +543,7 @@ def visibility_pass(out: Path, log=sys.stderr) -> dict:
             row["gl_requests_changed"] = None if "crashed" in vis else sorted(
                 k for k, v in vis["digests"].items() if base["digests"].get(k) != v)
             print(f"{row['name']}: {len(row['gl_requests_changed'] or [])} gl requests changed", file=log, flush=True)
-    data["summary"] = kill_rates(data["mutants"])
-    data["visibility_pass_seconds"] = round(time.time() - t0, 1)
-    save(out, data)
-    return data
+    return finish_pass(out, data, "visibility", t0)
 
 
 def campaign(out: Path, only: list[str] | None, generate: bool, full_suite: bool = True,
