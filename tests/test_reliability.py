@@ -296,6 +296,50 @@ def test_the_temporary_holds_its_lock_while_it_is_written(tmp_path):
     assert (tmp_path / "x.txt").read_text() == "x" and files._live == set()
 
 
+def test_a_signal_handled_at_any_bytecode_of_atomic_leaves_no_temporary(tmp_path):
+    """CPython runs a signal's Python handler between two bytecodes of the main thread, whichever
+    thread the kernel gave the signal to (llvmpipe's, OpenImageIO's: blocking it in the main
+    thread does not hold it back). The handler raising there (as shadelab's does) at each bytecode
+    of shadelab.output.files on the way into atomic()'s block in turn, and shadelab.cli.main's
+    clean-up after it, leave no file behind (a library call counts as one step)."""
+    import sys
+
+    class Signal(BaseException):
+        pass
+
+    def run_until(k):
+        count = [0]
+
+        def trace(frame, event, arg):
+            if frame.f_code.co_filename != files.__file__:
+                return None
+            frame.f_trace_opcodes = True
+            if event == "opcode":
+                count[0] += 1
+                if count[0] == k:
+                    raise Signal
+            return trace
+
+        sys.settrace(trace)
+        try:
+            with files.atomic(tmp_path / "x.txt") as tmp:
+                sys.settrace(None)
+                tmp.write_text("x")
+            return True
+        except Signal:
+            return False
+        finally:
+            sys.settrace(None)
+            files.remove_live_temporaries()         # what shadelab.cli.main does on the way out
+
+    k = 1
+    while not run_until(k):
+        assert sorted(q.name for q in tmp_path.iterdir()) == [], f"a signal at bytecode {k} of atomic()"
+        k += 1
+    assert k > 50                                     # every bytecode up to the block was tried
+    assert [q.name for q in tmp_path.iterdir()] == ["x.txt"] and files._live == set()
+
+
 # ------------------------------------------------------------------ scene files
 
 def test_a_fifo_as_the_scene_file_is_refused_at_once(tmp_path):

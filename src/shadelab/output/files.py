@@ -8,11 +8,11 @@ format's last record) is the temporary given the usual file mode (a plain open()
 (a full disk, a file-size limit, an OpenImageIO error, a signal) removes the temporary and
 leaves any earlier file at the destination as it was.
 
-Temporaries are named `.NAME.XXXXXXXX.ext` (tempfile.mkstemp, mode 0600) and hold an exclusive
+Temporaries are named `.NAME.XXXXXXXX.ext` (made as mkstemp makes them, mode 0600) and hold an exclusive
 flock(2) for as long as their writer lives: the kernel drops it when the process ends, even by
 SIGKILL. The first write of a process to a folder removes the stale ones there (`remove_stale`):
 ours by name, owner and mode, unlocked, and older than STALE_AFTER_S (the lock is taken right
-after mkstemp; the age closes that gap). A concurrent writer's live temporary is locked and kept.
+after the file is made; the age closes that gap). A concurrent writer's live temporary is locked and kept.
 
 Images go through OpenImageIO: .png and .tif hold the 8-bit framebuffer (RGB, as the chapter's
 window shows it); .exr holds a float render target (RGB, 32-bit float).
@@ -22,15 +22,15 @@ from __future__ import annotations
 
 import contextlib
 import csv
+import errno
 import fcntl
 import io
 import json
 import os
 import re
-import signal
+import secrets
 import stat
 import struct
-import tempfile
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -45,8 +45,8 @@ if TYPE_CHECKING:
 
 FORMATS = {".png": "uint8", ".tif": "uint8", ".tiff": "uint8", ".exr": "float"}
 STALE_AFTER_S = 2.0      # an unlocked temporary of ours this old is a dead run's
-_SIGNALS = {signal.SIGINT, signal.SIGTERM}
-# mkstemp's names: prefix + 8 of tempfile's characters + suffix
+_NAME_CHARS = "abcdefghijklmnopqrstuvwxyz0123456789_"     # tempfile's, as mkstemp names them
+# the temporaries' names: prefix + 8 of those characters + suffix
 _TEMPORARY = re.compile(r"\.(?P<name>.+)\.[a-z0-9_]{8}(?P<suffix>\.[^.]*)?")
 _live: set[str] = set()      # this process's temporaries not yet published or removed
 _swept: set[str] = set()     # folders whose stale temporaries this process has removed
@@ -83,17 +83,28 @@ def is_temporary_name(name: str) -> bool:
 
 
 def _create_temporary(p: Path) -> tuple[int, Path]:
-    """mkstemp beside `p`, locked and registered with SIGINT and SIGTERM held back, so that a
-    signal finds it either not yet made or in `_live`."""
-    held = signal.pthread_sigmask(signal.SIG_BLOCK, _SIGNALS)
-    try:
-        fd, name = tempfile.mkstemp(prefix=f".{p.name}.", suffix=p.suffix, dir=p.parent)
+    """A new file `.NAME.XXXXXXXX.ext` beside `p`, made as mkstemp makes one (O_EXCL, mode 0600)
+    but named in `_live` before it exists, then locked. CPython runs a signal's handler between
+    two bytecodes of the main thread, whichever thread the kernel gave the signal to, so a handler
+    that raises finds the file either not yet made or in `_live` (masking the signal in this
+    thread would not hold back one given to llvmpipe's or OpenImageIO's threads)."""
+    folder = os.path.abspath(p.parent)
+    for _ in range(100):
+        random = "".join(secrets.choice(_NAME_CHARS) for _ in range(8))
+        name = os.path.join(folder, f".{p.name}.{random}{p.suffix}")
         _live.add(name)
+        try:
+            fd = os.open(name, os.O_RDWR | os.O_CREAT | os.O_EXCL | os.O_CLOEXEC, 0o600)
+        except FileExistsError:
+            _live.discard(name)
+            continue
+        except OSError:
+            _live.discard(name)
+            raise
         with contextlib.suppress(OSError):     # no flock on this filesystem: remove_stale keeps it
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, held)
-    return fd, Path(name)
+        return fd, Path(name)
+    raise FileExistsError(errno.EEXIST, "no free temporary name", folder)
 
 
 def _discard(tmp: Path) -> None:
