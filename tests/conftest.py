@@ -102,19 +102,19 @@ def request_of(manifest: dict, name: str) -> dict:
             "platform": e["platform"]}
 
 
-def _image_mode() -> dict | None:
-    return getattr(sys.modules.get("test_images"), "IMAGE_MODE", None) or _WORKERS_IMAGE_MODE or None
-
-
 _WORKERS_IMAGE_MODE: dict = {}     # under pytest-xdist: what the worker that ran test_images chose
+
+
+def _image_mode_here() -> dict:
+    """{"mode", "why"} if test_images ran in this process and chose, else {}."""
+    return getattr(sys.modules.get("test_images"), "IMAGE_MODE", None) or {}
 
 
 def pytest_sessionfinish(session):
     """A pytest-xdist worker hands its image mode to the controller, which prints it."""
     out = getattr(session.config, "workeroutput", None)
-    chosen = getattr(sys.modules.get("test_images"), "IMAGE_MODE", None)
-    if out is not None and chosen:
-        out["image_mode"] = dict(chosen)
+    if out is not None and _image_mode_here():
+        out["image_mode"] = dict(_image_mode_here())
 
 
 @pytest.hookimpl(optionalhook=True)
@@ -124,7 +124,7 @@ def pytest_testnodedown(node, error):
 
 def pytest_terminal_summary(terminalreporter):
     """Which thresholds the image tests judged with (exact or portable), and why."""
-    chosen = _image_mode()
+    chosen = _image_mode_here() or _WORKERS_IMAGE_MODE
     if chosen:
         terminalreporter.write_line(f"image tests: {chosen['mode']} mode ({chosen['why']})")
 

@@ -90,8 +90,8 @@ def _create_temporary(p: Path) -> tuple[int, Path]:
     thread would not hold back one given to llvmpipe's or OpenImageIO's threads)."""
     folder = os.path.abspath(p.parent)
     for _ in range(100):
-        random = "".join(secrets.choice(_NAME_CHARS) for _ in range(8))
-        name = os.path.join(folder, f".{p.name}.{random}{p.suffix}")
+        tag = "".join(secrets.choice(_NAME_CHARS) for _ in range(8))
+        name = os.path.join(folder, f".{p.name}.{tag}{p.suffix}")
         _live.add(name)
         try:
             fd = os.open(name, os.O_RDWR | os.O_CREAT | os.O_EXCL | os.O_CLOEXEC, 0o600)
