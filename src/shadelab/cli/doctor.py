@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from shadelab.backends import glprobe
+from shadelab.errors import FAIL, OK
 
 if TYPE_CHECKING:
     import argparse
@@ -273,5 +274,5 @@ def run(args: argparse.Namespace) -> int:
     else:
         print("\n".join(report(f)))
     sys.stdout.flush()
-    return 0 if f["default_render"]["ok"] else 1
+    return OK if f["default_render"]["ok"] else FAIL
 

@@ -163,34 +163,64 @@ def _terminate(signum: int, frame: object) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Exit status: 0, 2 (bad input, one `shadelab: error:` line), 3 (--strict), a command's own
-    (check, compare: 1), 128 + N for signal N (SIGINT 130, SIGTERM 143; a closed stdout: 141)."""
+    """Run one command line; its exit status is a row of shadelab.errors.EXIT_STATUSES (the user
+    guide's "Exit statuses"). A command line that holds --json gets exactly one JSON object on
+    stdout (shadelab.cli.jsonout), whatever ends it, but for --help, --version and a closed stdout."""
     import threading
+
+    from shadelab import errors as E
+    from shadelab.cli import jsonout
+
     own = threading.current_thread() is threading.main_thread()   # handlers: the main thread only
     previous = {sig: signal.signal(sig, _terminate) for sig in (signal.SIGTERM, signal.SIGINT)} if own else {}
+    held = None
     try:
-        argv = _join_numeric_values(list(sys.argv[1:] if argv is None else argv))
-        command = next((a for a in argv if not a.startswith("-")), None)
-        args = build_parser(command).parse_args(argv)
-        resolve_backend_flags(args)
-        builtin = {"render": cmd_render, "scenes": cmd_scenes}
-        if args.command in builtin:
-            return builtin[args.command](args)
-        return args.run(args)   # commands from COMMAND_MODULES set run with set_defaults(run=...)
-    except UsageError as e:
-        print(f"{PROG}: error: {e}", file=sys.stderr)
-        return 2
-    except (KeyboardInterrupt, Terminated) as e:
-        signum = getattr(e, "signum", signal.SIGINT)
-        files = sys.modules.get("shadelab.output.files")
-        if files is not None:            # what a writer thread still had
-            files.remove_live_temporaries()
-        print(f"{PROG}: interrupted by {signal.Signals(signum).name}", file=sys.stderr)
-        return 128 + signum
+        try:
+            argv = _join_numeric_values(list(sys.argv[1:] if argv is None else argv))
+            if jsonout.asked(argv):      # before parsing: argparse's refusals are answered in JSON too
+                held = jsonout.Held()
+            command = next((a for a in argv if not a.startswith("-")), None)
+            args = build_parser(command).parse_args(argv)
+            if held is not None and not getattr(args, "json", False):   # --json was a value, not the flag
+                text = held.release()        # (stdout is the real one again only once released)
+                sys.stdout.write(text)
+                held = None
+            resolve_backend_flags(args)
+            builtin = {"render": cmd_render, "scenes": cmd_scenes}
+            # commands from COMMAND_MODULES set run with set_defaults(run=...)
+            status, error = (builtin[args.command] if args.command in builtin else args.run)(args), None
+        except UsageError as e:
+            status, error = E.USAGE, str(e)
+            print(f"{PROG}: error: {e}", file=sys.stderr)
+        except (KeyboardInterrupt, Terminated) as e:
+            signum = getattr(e, "signum", signal.SIGINT)
+            files = sys.modules.get("shadelab.output.files")
+            if files is not None:            # what a writer thread still had
+                files.remove_live_temporaries()
+            status, error = E.signalled(signum), f"interrupted by {signal.Signals(signum).name}"
+            print(f"{PROG}: {error}", file=sys.stderr)
+        except SystemExit:                   # --help, --version: the text asked for
+            if held is not None:
+                text = held.release()
+                sys.stdout.write(text)
+            raise
+        except Exception as e:
+            if isinstance(e, BrokenPipeError) and held is None:
+                raise                        # stdout's reader left
+            import traceback
+            traceback.print_exc()
+            status, error = E.INTERNAL, f"internal error: {type(e).__name__}: {e}"
+        if held is not None:
+            for sig in previous:             # the command has ended: its answer is written whole
+                signal.signal(sig, signal.SIG_IGN)
+            status = held.answer(status, error)
+        return status
     except BrokenPipeError:              # stdout's reader left (| head): stop quietly, as SIGPIPE would
         import os
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())   # no second error at exit's flush
-        return 128 + signal.SIGPIPE
+        return E.signalled(signal.SIGPIPE)
     finally:
+        if held is not None:
+            held.release()
         for sig, handler in previous.items():
             signal.signal(sig, handler)

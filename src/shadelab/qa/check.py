@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from shadelab.errors import UsageError
+from shadelab.errors import FAIL, OK, UsageError
 from shadelab.qa import pixeldiff
 
 if TYPE_CHECKING:
@@ -111,7 +111,7 @@ def run(args: argparse.Namespace) -> int:
         results = [against_image(scene, b, args.platform, target, args.against) for b in names]
     else:
         results = [check(scene, names, args.platform)]
-    status = 0
+    status = OK
     for r in results:
         failures = []
         if r["within1"] < args.min_within1:
@@ -124,7 +124,7 @@ def run(args: argparse.Namespace) -> int:
             failures.append(f"coverage differs on {r['coverage_diff']} pixels > {args.max_coverage_diff:g}")
         r["pass"] = not failures
         r["failures"] = failures
-        status = status or (0 if r["pass"] else 1)
+        status = status or (OK if r["pass"] else FAIL)
         if args.json:
             continue
         a, b = r["backends"]
@@ -134,8 +134,9 @@ def run(args: argparse.Namespace) -> int:
               f"max {r['max_diff']}/255 at ({r['max_at'][0]}, {r['max_at'][1]}){coverage}")
         for f in failures:
             print(f"FAIL: {f}", file=sys.stderr)
-    if args.json:
-        print(json.dumps(results[0] if len(results) == 1 else results, indent=2))
+    if args.json:   # one object: the one comparison's, or (--against, several backends) each in "results"
+        one = results[0] if len(results) == 1 else {"pass": not status, "results": results}
+        print(json.dumps(one, indent=2))
     return status
 
 

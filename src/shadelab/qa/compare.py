@@ -38,7 +38,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from shadelab.errors import UsageError
+from shadelab.errors import FAIL, OK, UsageError
 from shadelab.qa.pixeldiff import DIFF_SCALE, largest_channel
 
 if TYPE_CHECKING:
@@ -465,6 +465,6 @@ def run(args: argparse.Namespace) -> int:
             print(f"  {edge_summary(c.edge_groups)}")
     if c.passed:
         print(f"{c.verdict.upper()}: {c.reason}", file=sys.stdout if not args.json else sys.stderr)
-        return 0
+        return OK
     print(f"FAIL: {c.reason}", file=sys.stderr)
-    return 1
+    return FAIL
