@@ -69,6 +69,19 @@ def run_cli(*args, cwd=None, env=None):
                           text=True, cwd=cwd, env=e, timeout=300)
 
 
+def first_line(stream) -> str:
+    """The first line of a child's pipe, read a byte at a time from its descriptor: a buffered
+    readline() reads ahead, and communicate() (which reads the descriptor) never sees what the
+    buffer took, so a later line written in its own write(2) would be lost or cut."""
+    line = b""
+    while not line.endswith(b"\n"):
+        byte = os.read(stream.fileno(), 1)
+        if not byte:
+            break
+        line += byte
+    return line.decode()
+
+
 def read_png(path) -> np.ndarray:
     import OpenImageIO as oiio
     buf = oiio.ImageBuf(str(path))

@@ -94,15 +94,59 @@ def fresh_copy(tmp_path_factory):
     return dest
 
 
+def writes(command: str) -> set[str]:
+    """The files a README command makes: its `-o` target, an exercise's stub."""
+    words = command.split()
+    made = {words[k + 1] for k, w in enumerate(words[:-1]) if w in ("-o", "--output")}
+    if words[1:3] == ["exercise", "start"]:
+        made.add(f"{words[4] if len(words) > 4 else 'exercises'}/{words[3]}.glsl")
+    return made
+
+
+def reads(command: str) -> set[str]:
+    """The files a README command may read: its words, and an exercise's file for `check`."""
+    words = command.split()
+    if words[1:3] == ["exercise", "check"]:
+        return {*words, f"{words[4] if len(words) > 4 else 'exercises'}/{words[3]}.glsl"}
+    return set(words)
+
+
+def prerequisites(command: str) -> list[str]:
+    """The earlier README commands whose files `command` reads, first needed first."""
+    earlier = [c for c in map(lambda c: expected_status(c)[0], readme_commands())]
+    code = expected_status(command)[0]
+    before = earlier[:earlier.index(code)]
+    needed = [c for c in before if writes(c) & reads(code)]
+    return [p for c in needed for p in prerequisites(c)] + needed
+
+
+def test_a_readme_command_knows_the_earlier_commands_it_needs():
+    by_code = {expected_status(c)[0]: c for c in readme_commands()}
+    compare = next(c for c in by_code if " compare " in c and "sphere.png" in c)
+    assert prerequisites(compare) == [".venv/bin/shadelab render sphere -o sphere.png"]
+    check = next(c for c in by_code if " exercise check " in c)
+    assert prerequisites(check) == [".venv/bin/shadelab exercise start lambert"]
+    assert prerequisites(".venv/bin/shadelab scenes") == []
+
+
+def run_readme_line(copy: Path, code: str) -> subprocess.CompletedProcess:
+    line = code + (" --collect-only -q" if code == "scripts/test" else "")
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("PYTEST", "COV_"))}
+    return subprocess.run(["bash", "-c", line], cwd=copy, capture_output=True, text=True, timeout=600, env=env)
+
+
 @pytest.mark.parametrize("command", readme_commands())
 def test_every_readme_command_runs_as_written(fresh_copy, command):
-    """In README order, in one fresh copy (a later command may read an earlier one's file).
+    """In one fresh copy; a command that reads an earlier one's file runs after that one (run
+    here first when it is not there yet, so that any selection of these cases passes).
     `scripts/test` is the suite itself: it runs here with --collect-only, which sets the machine
     up and loads every test module, without running the suite inside itself."""
     code, status = expected_status(command)
-    line = code + (" --collect-only -q" if code == "scripts/test" else "")
-    env = {k: v for k, v in os.environ.items() if not k.startswith(("PYTEST", "COV_"))}
-    r = subprocess.run(["bash", "-c", line], cwd=fresh_copy, capture_output=True, text=True, timeout=600, env=env)
+    for earlier in prerequisites(command):
+        if not all((fresh_copy / f).exists() for f in writes(earlier)):
+            r = run_readme_line(fresh_copy, earlier)
+            assert r.returncode == dict(map(expected_status, readme_commands())).get(earlier, 0), r.stderr
+    r = run_readme_line(fresh_copy, code)
     assert r.returncode == status, f"{command}: exit {r.returncode}\n{r.stdout[-2000:]}\n{r.stderr[-2000:]}"
     assert "Traceback" not in r.stderr, r.stderr
 

@@ -13,7 +13,7 @@ import pytest
 from shadelab.cli.main import COMMANDS, build_parser
 from shadelab.errors import EVERY, EXIT_STATUSES
 
-from conftest import run_cli
+from conftest import first_line, run_cli
 
 GUIDE = Path(__file__).resolve().parent.parent / "docs" / "user-guide.md"
 
@@ -100,7 +100,7 @@ def signalled(sig: int, d: Path) -> subprocess.CompletedProcess:
     p = subprocess.Popen([sys.executable, "-m", "shadelab", "render", "specular", "--backend", "numpy", "--size",
                           "2048x2048", "-o", d / "signalled.png"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                          text=True)
-    assert p.stderr.readline().startswith("shadelab: warning: ")
+    assert first_line(p.stderr).startswith("shadelab: warning: ")
     p.send_signal(sig)
     out, err = p.communicate(timeout=120)
     return subprocess.CompletedProcess(p.args, p.returncode, out, err)
@@ -124,7 +124,8 @@ def test_each_status_through_the_command_line(key, images):
     else:
         assert "Traceback" not in r.stderr, r.stderr
     if key[0] in (130, 143):
-        assert r.stderr.splitlines() == [f"shadelab: interrupted by {signal.Signals(key[0] - 128).name}"]
+        errors = [line for line in r.stderr.splitlines() if not line.startswith("shadelab: warning: ")]
+        assert errors == [f"shadelab: interrupted by {signal.Signals(key[0] - 128).name}"], r.stderr
         assert not (images / "signalled.png").exists()
     if key[0] == 3:
         assert (images / "strict.png").is_file()

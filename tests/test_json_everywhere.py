@@ -11,7 +11,7 @@ import pytest
 
 from shadelab.cli.main import build_parser, main
 
-from conftest import run_cli
+from conftest import first_line, run_cli
 
 # the commands whose parser takes --json, each with its paths provoked below
 JSON_COMMANDS = {"check", "compare", "doctor", "exercise check"}
@@ -138,7 +138,7 @@ def test_a_signal_during_check_is_one_object(sig):
     just before the first backend starts."""
     p = subprocess.Popen([sys.executable, "-m", "shadelab", "check", "sphere", "--size", "4096x4096",
                           "--shininess", "20", "--json"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    first = p.stderr.readline()
+    first = first_line(p.stderr)
     assert first.startswith("shadelab: warning: flag-no-specular-material"), first
     p.send_signal(sig)
     out, err = p.communicate(timeout=120)

@@ -18,7 +18,7 @@ import pytest
 
 from shadelab.output import files
 
-from conftest import read_png, render, run_cli
+from conftest import first_line, read_png, render, run_cli
 
 
 def popen(*args, **kw):
@@ -167,7 +167,7 @@ def rendering(tmp_path):
     """A render of a few seconds, returned once it renders: the scene's warnings are printed
     (on stderr) just before the backend starts."""
     p = popen("render", "specular", "--backend", "numpy", "--size", "2048x2048", "-o", tmp_path / "a.png")
-    assert p.stderr.readline().startswith("shadelab: warning: ")
+    assert first_line(p.stderr).startswith("shadelab: warning: ")
     time.sleep(0.2)
     return p
 

@@ -39,6 +39,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from shadelab.errors import UsageError
+from shadelab.interrupts import uninterrupted
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -358,16 +359,18 @@ def write_image(path: str, pixels: np.ndarray, kind: str, attributes: dict | Non
     spec.attribute("tiff:write_exif", 0)
     for name, value in (attributes or {}).items():
         spec.attribute(name, value)
-    ok = out.open(path, spec) and out.write_image(np.ascontiguousarray(rgb))
-    closed = out.close()
+    with uninterrupted():            # an ImageOutput is closed before a signal unwinds
+        ok = out.open(path, spec) and out.write_image(np.ascontiguousarray(rgb))
+        closed = out.close()
     if not ok or not closed or out.has_error:
         raise OSError(0, _oiio_error(out.geterror()) or "OpenImageIO write failed")
     if not path.lower().endswith(".png"):      # PNG: verify() checks its IEND chunk
-        inp = oiio.ImageInput.open(path)
-        if inp is None:
-            raise OSError(0, f"the file does not read back ({_oiio_error(oiio.geterror())})")
-        got = (inp.spec().width, inp.spec().height)
-        inp.close()
+        with uninterrupted():
+            inp = oiio.ImageInput.open(path)
+            if inp is None:
+                raise OSError(0, f"the file does not read back ({_oiio_error(oiio.geterror())})")
+            got = (inp.spec().width, inp.spec().height)
+            inp.close()
         if got != (w, h):
             raise OSError(0, f"the file reads back as {got[0]}x{got[1]}, not {w}x{h}")
 
