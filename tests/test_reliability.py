@@ -211,7 +211,47 @@ def test_sigterm_while_the_png_is_written_removes_the_temporary(tmp_path):
     p.send_signal(signal.SIGTERM)
     _, err = p.communicate(timeout=60)
     assert p.returncode == 143, err
+    assert errors_only(err) == ["shadelab: interrupted by SIGTERM"], err     # libpng says nothing of an open file
     assert list(tmp_path.iterdir()) == []
+
+
+@pytest.fixture
+def handled():
+    """shadelab.interrupts.handle for SIGTERM and SIGINT in this process, for one test."""
+    from shadelab import interrupts
+    before = {sig: signal.signal(sig, interrupts.handle) for sig in interrupts.SIGNALS}
+    yield interrupts
+    for sig, handler in before.items():
+        signal.signal(sig, handler)
+
+
+def test_a_signal_inside_an_uninterrupted_block_unwinds_as_the_block_ends(handled):
+    from shadelab.errors import Terminated
+    reached = []
+    with pytest.raises(Terminated) as e:
+        with handled.uninterrupted():
+            with handled.uninterrupted():
+                os.kill(os.getpid(), signal.SIGINT)
+                time.sleep(0.05)
+                reached.append("inner")
+            reached.append("outer")
+    assert reached == ["inner", "outer"] and e.value.signum == signal.SIGINT
+    assert signal.getsignal(signal.SIGTERM) == signal.SIG_IGN      # a second signal is ignored while it unwinds
+
+
+def test_a_signal_during_an_import_is_raised_after_the_import(handled, tmp_path, monkeypatch):
+    """An exception raised inside a module's initialisation can abort the process (nanobind's
+    enum_create): the handler sends the signal again until no import is running."""
+    from shadelab.errors import Terminated
+    (tmp_path / "slow_module.py").write_text(
+        "import os, signal, time\nos.kill(os.getpid(), signal.SIGTERM)\ntime.sleep(0.1)\nDONE = True\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    with pytest.raises(Terminated):
+        import slow_module
+        assert slow_module.DONE
+        time.sleep(1.0)
+        raise AssertionError("the signal was lost")
+    assert sys.modules["slow_module"].DONE
 
 
 # ------------------------------------------------------------------ stale temporaries
