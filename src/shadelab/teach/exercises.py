@@ -25,7 +25,9 @@ beyond 3/255 (the exact and plain profiles agree to that on these requests).
 
 from __future__ import annotations
 
+import os
 import re
+import stat
 import sys
 import textwrap
 from dataclasses import dataclass
@@ -181,15 +183,73 @@ class Step:
     lines: list
 
 
-def _student(ex: Exercise, folder: Path) -> tuple[Path, dict]:
+MAX_BYTES = 1 << 20          # a student's file: the chunks are under 3 KB; 1 MiB leaves room for any honest one
+DEFAULT_TIME_LIMIT_S = 10.0  # a check takes 0.3 to 1 s here (2 cores): ten times the slowest
+DIRECTIVES = ("version", "extension")   # the programs' preludes give these (glsl/preludes/); a chunk none
+_DIRECTIVE = re.compile(r"^[ \t]*#[ \t]*(\w+)", re.M)
+_COMMENT = re.compile(r"/\*.*?\*/|//[^\n]*", re.S)
+
+
+def read_student(ex: Exercise, folder: Path) -> tuple[Path, str]:
+    """(path, text) of DIR/NAME.glsl, or UsageError before anything runs: not a regular file (a
+    directory or FIFO: opened with O_NONBLOCK, so a FIFO with no writer cannot block), over
+    MAX_BYTES, not UTF-8, a NUL byte, or a #version or #extension line."""
     path = folder / f"{ex.name}.glsl"
-    if not path.is_file():
-        raise UsageError(f"{path} does not exist (shadelab exercise start {ex.name} {folder} writes it)")
     try:
-        text = path.read_text()
-    except (OSError, UnicodeDecodeError) as e:
-        raise UsageError(f"{path}: cannot read it ({e})") from None
-    return path, {f"chunks/{ex.name}.glsl": (str(path), text)}
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | os.O_CLOEXEC)
+    except FileNotFoundError:
+        raise UsageError(f"{path} does not exist (shadelab exercise start {ex.name} {folder} writes it)") from None
+    except OSError as e:
+        raise UsageError(f"{path}: cannot read it ({e.strerror})") from None
+    try:
+        st = os.fstat(fd)
+        if not stat.S_ISREG(st.st_mode):
+            kind = "a directory" if stat.S_ISDIR(st.st_mode) else "a FIFO" if stat.S_ISFIFO(st.st_mode) else \
+                "not a regular file"
+            raise UsageError(f"{path} is {kind}: the exercise is a GLSL text file")
+        if st.st_size > MAX_BYTES:
+            raise UsageError(f"{path} has {st.st_size} bytes: a student's file may have at most {MAX_BYTES} (1 MiB)")
+        with os.fdopen(fd, "rb", closefd=False) as f:
+            data = f.read(MAX_BYTES + 1)
+    except OSError as e:
+        raise UsageError(f"{path}: cannot read it ({e.strerror})") from None
+    finally:
+        os.close(fd)
+    if len(data) > MAX_BYTES:
+        raise UsageError(f"{path} has more than {MAX_BYTES} bytes: a student's file may have at most {MAX_BYTES} "
+                         "(1 MiB)")
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        line = data[:e.start].count(b"\n") + 1
+        raise UsageError(f"{path}:{line}: not UTF-8 text (byte 0x{data[e.start]:02x} at offset {e.start})") from None
+    if "\0" in text:
+        line = text.count("\n", 0, text.index("\0")) + 1
+        raise UsageError(f"{path}:{line}: a NUL byte: a shader is text, and GL ends a string at its first NUL")
+    refused = directive(text)
+    if refused:
+        line, name = refused
+        raise UsageError(f"{path}:{line}: a #{name} line: the programs your file is spliced into give their own "
+                         "#version (330 core, 300 es) and need no extension; remove it")
+    return path, text
+
+
+def directive(text: str) -> tuple[int, str] | None:
+    """(line, name) of the first #version or #extension directive as GLSL's preprocessor finds it
+    (GLSL ES 3.00 3.1-3.4): lines spliced at a backslash-newline first, then comments blanked
+    (to spaces of the same length, so positions keep their lines)."""
+    import bisect
+    import itertools
+
+    pieces = text.replace("\r\n", "\n").replace("\r", "\n").split("\\\n")
+    joined = "".join(pieces)
+    spliced = list(itertools.accumulate(len(x) for x in pieces[:-1]))   # where a newline was removed
+    plain = _COMMENT.sub(lambda m: re.sub(r"[^\n]", " ", m.group()), joined)
+    for m in _DIRECTIVE.finditer(plain):
+        if m.group(1) in DIRECTIVES:
+            at = m.start(1)
+            return plain.count("\n", 0, at) + bisect.bisect_right(spliced, at) + 1, m.group(1)
+    return None
 
 
 class ES300Validation:
@@ -371,18 +431,22 @@ def phong_shading_samples(overrides: dict, gl) -> Step:
     if not lines:
         return Step("samples", True, ["per-fragment lighting matches lighting.py on every pixel of a coarse sphere "
                                       f"({len(PHONG_SAMPLE_REQUESTS)} requests)"])
-    models = {"per_vertex": lambda scene, frame: numpy_backend.render(
-        build_frame(with_overrides(scene, shading="gouraud"))).to_uint8()[..., :3]}
+    models, twins = {"per_vertex": lambda scene, frame: numpy_backend.render(
+        build_frame(with_overrides(scene, shading="gouraud"))).to_uint8()[..., :3]}, []
     for mistake, edits in PHONG_SHADING_MODELS:
         wrong = real
         for old, new in edits:
             wrong = wrong.replace(old, new)
-        backend = _twin(gl, "plain", {"chunks/phong_shading.glsl": (f"the {mistake} mistake", wrong)})
-        models[mistake] = lambda scene, frame, b=backend: b.render(frame).to_uint8()[..., :3]
+        twins.append(_twin(gl, "plain", {"chunks/phong_shading.glsl": (f"the {mistake} mistake", wrong)}))
+        models[mistake] = lambda scene, frame, b=twins[-1]: b.render(frame).to_uint8()[..., :3]
     hints = dict(PHONG_SHADING_MISTAKES)
-    for mistake, model in models.items():
-        if all(_same(_agreement(g, model(scene, frame))) for g, (scene, frame) in zip(got, frames)):
-            lines.append(f"hint: {hints[mistake]}")
+    try:
+        for mistake, model in models.items():
+            if all(_same(_agreement(g, model(scene, frame))) for g, (scene, frame) in zip(got, frames)):
+                lines.append(f"hint: {hints[mistake]}")
+    finally:
+        for twin in twins:
+            release(twin)
     return Step("samples", False, lines)
 
 
@@ -487,6 +551,8 @@ def render_step(ex: Exercise, gl, report_dir: Path) -> tuple[Step, list]:
     for w in writes:
         w.result()
     writer.shutdown()
+    if twin is not None:
+        release(twin)
     return Step("renders", ok, lines), rows
 
 
@@ -516,46 +582,140 @@ def untouched(ex: Exercise, text: str) -> list[str]:
     return [f for f, body in _bodies(text).items() if f in names and stubbed.get(f) == body]
 
 
-def check_result(name: str, folder: str | Path = DEFAULT_DIR, platform: str = "egl") -> dict:
-    """Compile, sample and render the student's DIR/NAME.glsl; write the report; the verdict as data:
+CHECK_JOB = "shadelab.teach.exercises:check_job"
+OPEN_CONTEXT = "shadelab.teach.exercises:open_context"
+
+
+def check_result(name: str, folder: str | Path = DEFAULT_DIR, platform: str = "egl",
+                 time_limit: float = DEFAULT_TIME_LIMIT_S, memory_limit: int | None = None, worker=None) -> dict:
+    """Check the student's DIR/NAME.glsl in a child process under a time and a memory limit
+    (shadelab.teach.sandbox; `worker`, a sandbox.Worker, is used and kept when given); the file is
+    read and refused here, before anything runs. The verdict as data:
 
         {exercise, section, formula, file, passed, report,
          steps: [{name: compile|samples|renders, passed, lines: [text]}],
          samples: {passed, count, failed, first, first_index, mistakes: [ids], hints: [text],
                    failing: [{index, category, call, got, expected}]} or null (no compile),
-         renders: [{name, passed, within1, max_diff, command}]}
+         renders: [{name, passed, within1, max_diff, command}],
+         limit: null, or {kind: time|memory|crash, seconds, megabytes, signal, step, line}: the
+                check was stopped (its one step: the step it was in, its line the limit's)}
     """
-    from shadelab.backends.gl import GLBackend
-    from shadelab.teach import student_report
+    from shadelab.teach import sandbox
 
     ex = exercise(name)
     folder = Path(folder)
-    path, overrides = _student(ex, folder)
-    gl = GLBackend(platform, profile="plain", overrides=overrides)
-    steps = [compile_step(ex, overrides, gl)]
-    rows, detail = [], None
+    path, text = read_student(ex, folder)
+    job = {"name": ex.name, "folder": str(folder), "platform": platform, "path": str(path), "text": text}
+    if worker is None:
+        limit = sandbox.DEFAULT_MEMORY_MB if memory_limit is None else memory_limit
+        with sandbox.Worker(limit, OPEN_CONTEXT, {"platform": platform}) as w:
+            outcome = w.run(CHECK_JOB, job, time_limit)
+    else:
+        outcome = worker.run(CHECK_JOB, job, time_limit)
+    if outcome.status == "ok":
+        if outcome.stderr:          # what Mesa's loader said (glprobe replays it), as a check in process would
+            sys.stderr.write(outcome.stderr)
+        return outcome.value
+    if outcome.status == "error":
+        raise UsageError(outcome.error)
+    return stopped_result(ex, path, folder, outcome)
+
+
+def stopped_result(ex: Exercise, path: Path, folder: Path, outcome) -> dict:
+    """The FAIL of a check a limit stopped (a sandbox.Outcome), with its report page."""
+    from shadelab.output import files
+    from shadelab.teach import student_report
+
     report_dir = folder / f"{ex.name}-report"
-    if steps[0].passed:
-        detail = {}
-        steps.append(samples_step(ex, overrides, gl, detail))
-        render, rows = render_step(ex, gl, report_dir)
-        steps.append(render)
-    passed = all(s.passed for s in steps)
-    stubbed = untouched(ex, overrides[f"chunks/{ex.name}.glsl"][1])
-    if stubbed and not passed:
-        steps[-1].lines.append(f"note: {', '.join(stubbed)} in {path.name} is still the stub: fill in its TODO")
+    for d in (report_dir, report_dir / "images"):     # a killed writer's temporaries
+        files.remove_stale(d)
+    done = outcome.done or {}
+    steps = done.get("steps", []) + [{"name": outcome.step or "compile", "passed": False, "lines": [outcome.line]}]
     result = {"exercise": ex.name, "section": ex.equation, "formula": ex.formula, "file": str(path),
-              "passed": passed, "steps": [{"name": s.name, "passed": s.passed, "lines": s.lines} for s in steps],
-              "samples": detail,
-              "renders": [{k: r[k] for k in ("name", "passed", "within1", "max_diff", "command")} for r in rows]}
+              "passed": False, "steps": steps, "samples": done.get("samples"), "renders": [], "limit": outcome.limit}
+    result["report"] = str(student_report.write(result, [], report_dir))
+    return result
+
+
+# ------------------------------------------------------------------ in the sandbox's child
+
+_contexts: dict = {}      # platform -> a plain GLBackend: this process's one GL context
+
+
+def open_context(platform: str = "egl"):
+    """The process's GL context for `platform` (made once; a worker's setup makes it)."""
+    from shadelab.backends.gl import GLBackend
+
+    if platform not in _contexts:
+        _contexts[platform] = GLBackend(platform, profile="plain")
+    return _contexts[platform]
+
+
+def release(backend) -> None:
+    """Release the GL objects a _twin made (programs, vertex arrays, buffers); the framebuffers
+    are its context's, kept. moderngl frees nothing by itself (Context.gc_mode None)."""
+    with backend.ctx:
+        for entry in list(backend.buffers.values()):
+            for x in (*entry["vaos"].values(), entry["P"], entry["N"], entry["indices"]):
+                if x is not None:
+                    x.release()
+        for prog in backend.programs.values():
+            prog.release()
+    backend.buffers.clear()
+    backend.programs.clear()
+    backend.uniforms.clear()
+
+
+def check_job(name: str, folder: str, platform: str, path: str, text: str) -> dict:
+    """Compile, sample and render the student's text on this process's context; write the report;
+    the verdict as check_result gives it."""
+    from shadelab.teach import sandbox, student_report
+
+    ex = exercise(name)
+    folder = Path(folder)
+    overrides = {f"chunks/{ex.name}.glsl": (path, text)}
+    gl = _twin(open_context(platform), "plain", overrides)
+    report_dir = folder / f"{ex.name}-report"
+    steps, rows, detail = [], [], None
+    try:
+        sandbox.progress("compile")
+        steps.append(compile_step(ex, overrides, gl))
+        if steps[0].passed:
+            detail = {}
+            sandbox.progress("samples", steps=_step_data(steps))
+            steps.append(samples_step(ex, overrides, gl, detail))
+            sandbox.progress("renders", steps=_step_data(steps), samples=detail)
+            render, rows = render_step(ex, gl, report_dir)
+            steps.append(render)
+    finally:
+        release(gl)
+    passed = all(s.passed for s in steps)
+    stubbed = untouched(ex, text)
+    if stubbed and not passed:
+        steps[-1].lines.append(f"note: {', '.join(stubbed)} in {Path(path).name} is still the stub: fill in its TODO")
+    result = {"exercise": ex.name, "section": ex.equation, "formula": ex.formula, "file": path,
+              "passed": passed, "steps": _step_data(steps), "samples": detail,
+              "renders": [{k: r[k] for k in ("name", "passed", "within1", "max_diff", "command")} for r in rows],
+              "limit": None}
+    sandbox.progress("report", steps=result["steps"], samples=detail)
     result["report"] = str(student_report.write(result, rows, report_dir))
     return result
 
 
+def _step_data(steps: list) -> list:
+    return [{"name": s.name, "passed": s.passed, "lines": _bounded(s.lines)} for s in steps]
+
+
+def _bounded(lines: list, count: int = 12, width: int = 600) -> list:
+    """At most `count` lines of at most `width` characters: a compiler's log of a hostile file is long."""
+    out = [x if len(x) <= width else x[:width] + " ..." for x in lines[:count]]
+    return out + ([f"... and {len(lines) - count} more lines"] if len(lines) > count else [])
+
+
 def check(name: str, folder: str | Path = DEFAULT_DIR, platform: str = "egl", out=None,
-          as_json: bool = False) -> int:
+          as_json: bool = False, time_limit: float = DEFAULT_TIME_LIMIT_S, memory_limit: int | None = None) -> int:
     out = out or sys.stdout
-    result = check_result(name, folder, platform)
+    result = check_result(name, folder, platform, time_limit, memory_limit)
     if as_json:
         import json
         print(json.dumps(result, indent=1), file=out)
@@ -587,7 +747,33 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         else:
             v.add_argument("--platform", choices=["egl", "osmesa"], default="egl", help="the headless Mesa context")
             v.add_argument("--json", action="store_true", help="print the verdict as JSON (for the playground)")
+            v.add_argument("--time-limit", type=_seconds, default=DEFAULT_TIME_LIMIT_S, metavar="S",
+                           help=f"stop the check after S seconds: a FAIL (default {DEFAULT_TIME_LIMIT_S:g})")
+            v.add_argument("--memory-limit", type=_megabytes, default=None, metavar="MB",
+                           help="stop the check past MB megabytes of address space: a FAIL (default 4096; "
+                                "llvmpipe reserves about 1100 of them)")
     e.set_defaults(run=run)
+
+
+def _seconds(text: str) -> float:
+    import argparse
+    import math
+
+    try:
+        x = float(text)
+    except ValueError:
+        x = math.nan
+    if not (math.isfinite(x) and 0 < x <= 3600):
+        raise argparse.ArgumentTypeError(f"--time-limit wants seconds, more than 0 and at most 3600, not {text!r}")
+    return x
+
+
+def _megabytes(text: str) -> int:
+    import argparse
+
+    if not text.isdigit() or not 256 <= int(text) <= 1 << 20:
+        raise argparse.ArgumentTypeError(f"--memory-limit wants whole megabytes from 256 to {1 << 20}, not {text!r}")
+    return int(text)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -606,4 +792,5 @@ def run(args: argparse.Namespace) -> int:
         print(f"{path}: fill in the TODO, then: shadelab exercise check {ex.name}"
               + ("" if args.dir == DEFAULT_DIR else f" {args.dir}"))
         return 0
-    return check(args.name, args.dir, args.platform, as_json=args.json)
+    return check(args.name, args.dir, args.platform, as_json=args.json, time_limit=args.time_limit,
+                 memory_limit=args.memory_limit)
