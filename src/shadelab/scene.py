@@ -12,6 +12,7 @@ import math
 import os
 import stat
 import tomllib
+import unicodedata
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 
@@ -29,6 +30,9 @@ INTERPOLATIONS = ("perspective", "scanline")  # GL smooth; the chapter's 5.3 sca
 DEPTH_BITS = (16, 24)    # the depth buffer: GL_DEPTH_COMPONENT16 or 24 (GL_DEPTH24_STENCIL8 with the stencil)
 MAX_SCENE_BYTES = 1 << 20  # a scene file is read whole up to 1 MiB (the shipped ones are under 4 KiB)
 BUILTIN = ("sphere", "shadow", "specular")
+MAX_NAME = 100             # characters of a plain name (NAME.png and its temporary stay under NAME_MAX)
+MAX_NAME_BYTES = 200       # its UTF-8 bytes: Linux's NAME_MAX is 255 bytes, the temporary adds 18
+CONTROL = ("Cc", "Cf", "Zl", "Zp")   # Unicode categories no name or path from a file may hold
 
 
 @dataclass(frozen=True)
@@ -162,6 +166,42 @@ def _string(v, what):
     return v
 
 
+def name_problem(text: str) -> str:
+    """Why `text` is not a plain name (one path component that names a file in the folder it
+    is joined to, nothing more), or "" when it is one: non-empty, at most MAX_NAME characters and
+    MAX_NAME_BYTES bytes in UTF-8, no / or \\, not starting with . (so never . or ..) or - (an
+    option to the next program that reads the name), no control or format characters (Unicode Cc,
+    Cf, Zl, Zp: a newline, a NUL, an escape sequence, a right-to-left override)."""
+    if not text:
+        return "it is empty"
+    for sep in ("/", "\\"):
+        if sep in text:
+            return f"it holds a {sep!r}"
+    if text[0] in ".-":
+        return f"it starts with {text[0]!r}"
+    for ch in text:
+        if unicodedata.category(ch) in CONTROL:
+            return f"it holds the control character {ch!r}"
+    if len(text) > MAX_NAME:
+        return f"it has {len(text)} characters, more than {MAX_NAME}"
+    if len(text.encode("utf-8")) > MAX_NAME_BYTES:
+        return f"it takes {len(text.encode('utf-8'))} bytes in UTF-8, more than {MAX_NAME_BYTES}"
+    return ""
+
+
+def plain_name(text: object, what: str, fix: str = "") -> str:
+    """`text` when it is a plain name (name_problem), else UsageError naming `what`, the rule and
+    `fix`, what to do. Every string from an input file that becomes part of a file name passes here."""
+    if not isinstance(text, str):
+        raise UsageError(f"{what} must be a string")
+    problem = name_problem(text)
+    if problem:
+        raise UsageError(f"{what} {text!r} is not a plain name: {problem} (a name is one path component: "
+                         f"no / or \\, no leading . or -, no control characters, at most {MAX_NAME} characters)"
+                         + (f"; {fix}" if fix else ""))
+    return text
+
+
 def _depth_bits(v, what):
     if isinstance(v, bool) or v not in DEPTH_BITS:
         raise UsageError(f"{what} must be 16 or 24, got {v!r}")
@@ -184,7 +224,7 @@ def _scale(v, what):
 
 # table -> key -> (Scene field, check)
 SCHEMA = {
-    "": {"name": ("name", _string), "description": (None, _string)},
+    "": {"name": ("name", plain_name), "description": (None, _string)},
     "output": {"size": (("width", "height"), _size), "clear_color": _vector("clear_color", 4),
                "depth_bits": ("depth_bits", _depth_bits)},
     "camera": {"eye": _vector("eye", 3), "center": _vector("center", 3), "up": _vector("up", 3),
@@ -243,38 +283,50 @@ def scene_from_dict(data: dict, origin: str) -> Scene:
                 values[target] = v
     _mesh_table(data, values, origin)
     if "name" not in values:
-        values["name"] = Path(origin).stem
+        values["name"] = plain_name(Path(origin).stem, f"{origin}: the scene's name, from the file's name,",
+                                    "give the scene a name = \"...\" key, or rename the file")
     if values.get("shadow") and not values.get("floor"):
         raise UsageError(f"{origin}: [shadow] needs a [floor] to fall on")
     return validate(Scene(**values, source=origin))
 
 
 def _mesh_table(data: dict, values: dict, origin: str) -> None:
-    """[mesh] replaces [sphere]; its path is relative to the scene file."""
+    """[mesh] replaces [sphere]; its path is relative to the scene file, and stays in its folder."""
     if "mesh" not in data:
         return
     if "sphere" in data:
         raise UsageError(f"{origin}: [mesh] replaces [sphere]: give one of them")
     if "mesh_path" not in values:
         raise UsageError(f"{origin}: [mesh] needs a path")
-    values["mesh_path"] = mesh_file(values["mesh_path"], Path(origin).parent, f"{origin}: mesh.path")
+    values["mesh_path"] = mesh_file(values["mesh_path"], Path(origin).parent, f"{origin}: mesh.path", inside=True)
 
 
-def mesh_file(path: str, base: Path, what: str) -> str:
-    """The mesh file's absolute path (`sample:NAME` names a shipped sample), checked to exist."""
+def mesh_file(path: str, base: Path, what: str, inside: bool = False) -> str:
+    """The mesh file's absolute path (`sample:NAME` names a shipped sample), checked to exist.
+    `inside` (a path a scene file names): the path, symlinks resolved, must lie in `base` (the
+    scene file's folder) or among the shipped samples; one given on the command line is the
+    user's own choice and may be anywhere."""
     from shadelab import meshes
     if not path:
         raise UsageError(f"{what} must not be empty")
+    if any(unicodedata.category(ch) in CONTROL for ch in path):
+        raise UsageError(f"{what} {path!r} holds a control character")
     p = meshes.resolve(path, base)
+    if inside:
+        real, folder = p.resolve(), Path(base).resolve()
+        if not (real.is_relative_to(folder) or real.is_relative_to(meshes.sample_dir().resolve())):
+            raise UsageError(f"{what} {path!r} is {real}, outside the scene file's folder {folder}: a scene names "
+                             f"only files in its own folder (or below it), or {SAMPLE_PREFIX}NAME")
     meshes.check_path(p)
     return str(p.resolve())
 
 
 def mesh_scene(path: str) -> Scene:
     """`shadelab render model.obj`: the sphere scene with the mesh in the sphere's place, centred
-    and scaled to the unit sphere."""
+    and scaled to the unit sphere, named after the file."""
     file = mesh_file(path, Path.cwd(), "mesh")
     name = path[len(SAMPLE_PREFIX):] if path.startswith(SAMPLE_PREFIX) else Path(path).stem
+    name = plain_name(name, f"mesh file {path}: the scene's name, from the file's name,", "rename the file")
     return validate(replace(load_scene("sphere"), name=name, mesh_path=file, mesh_fit=True, source=path))
 
 
@@ -358,6 +410,7 @@ def check_ranges(s: Scene) -> None:
 def validate(s: Scene) -> Scene:
     """Checks that span several values (single values are checked as they are read), and every
     value in float32."""
+    plain_name(s.name, f"{s.source}: name" if s.source else "name")   # NAME.png: whichever road named it
     check_float32(s)                       # each number first: the message names it
     check_ranges(s)
     if s.near >= s.far:

@@ -614,22 +614,28 @@ code { font-size: 12px; }
 
 
 def _pct(d: dict) -> str:
-    return f"{d['caught']}/{d['of']} ({100.0 * d['caught'] / max(d['of'], 1):.0f}%)"
+    return html.escape(f"{d['caught']}/{d['of']} ({100.0 * d['caught'] / max(d['of'], 1):.0f}%)")
 
 
 def page(data: dict) -> str:
+    """DIR/index.html from DIR/mutation.json's data (--page reads it back from the file): every
+    value from it escaped, in text and in quoted attributes."""
     s = data["summary"]
-    e = html.escape
+
+    def e(x) -> str:
+        return html.escape(str(x), quote=True)
+
     rates = "".join(
-        f"<tr><td>{mode}</td><td>{_pct(s[f'references_{mode}_before'])}</td>"
+        f"<tr><td>{e(mode)}</td><td>{_pct(s[f'references_{mode}_before'])}</td>"
         f"<td>{_pct(s[f'references_{mode}_after'])}</td>"
-        f"<td>{s[f'references_{mode}_before']['caught_of_visible']}/{s[f'references_{mode}_before']['visible']}</td>"
-        f"<td>{s[f'references_{mode}_after']['caught_of_visible']}/{s[f'references_{mode}_after']['visible']}</td></tr>"
+        f"<td>{e(s[f'references_{mode}_before']['caught_of_visible'])}/{e(s[f'references_{mode}_before']['visible'])}"
+        f"</td><td>{e(s[f'references_{mode}_after']['caught_of_visible'])}/{e(s[f'references_{mode}_after']['visible'])}"
+        "</td></tr>"
         for mode in MODES)
     rows = []
     for r in data["mutants"]:
-        where = "<br>".join(f"<code>{e(w['path'])}:{w['line']}</code>" for w in r["where"])
-        status = r["status"] + (f": <code>{e(r['killed_by'])}</code>" if r.get("killed_by") else "")
+        where = "<br>".join(f"<code>{e(w['path'])}:{e(w['line'])}</code>" for w in r["where"])
+        status = e(r["status"]) + (f": <code>{e(r['killed_by'])}</code>" if r.get("killed_by") else "")
         if r["status"] == "equivalent":
             status += f"<br>{e(r.get('equivalent_because', ''))}"
         if r.get("killed_by_references"):
@@ -637,11 +643,11 @@ def page(data: dict) -> str:
         if r.get("gl_requests_changed") is not None and not r["references"]["exact"]["after"]:
             n = len(r["gl_requests_changed"])
             status += f"<br><small>{n} gl picture{'s' if n != 1 else ''} of known requests changed</small>"
-        refs = "".join(
-            f"<td class={'yes' if r['references'][mm][w] else 'no'}>{'caught' if r['references'][mm][w] else '-'}</td>"
-            for mm in MODES for w in ("before", "after"))
+        refs = "".join(f"<td class=\"{'yes' if r['references'][mm][w] else 'no'}\">"
+                       f"{'caught' if r['references'][mm][w] else '-'}</td>"
+                       for mm in MODES for w in ("before", "after"))
         rows.append(f"<tr><td><b>{e(r['name'])}</b></td><td>{where}</td><td>{e(r['mistake'])}</td>"
-                    f"<td class={r['status']}>{status}</td>{refs}<td>{r['seconds']:.0f}</td></tr>")
+                    f"<td class=\"{e(r['status'])}\">{status}</td>{refs}<td>{r['seconds']:.0f}</td></tr>")
     from shadelab.bench.mutants import NOT_FOR_REFERENCES
     killer = {r["name"]: r.get("killed_by") or "-" for r in data["mutants"]}
     gaps = "".join(f"<li><b>{e(n)}</b> (killed by <code>{e(killer[n])}</code>): "
@@ -652,10 +658,10 @@ def page(data: dict) -> str:
     return f"""<!doctype html><html><head><meta charset="utf-8"><title>shadelab mutation campaign</title>
 <style>{CSS}</style></head><body>
 <h1>Mutation campaign</h1>
-<p>{s['mutants']} mutants of the code that makes pixels ({'complete' if data['done'] else 'in progress'},
-{data['seconds'] / 60:.1f} min on {data['cores']} cores, {e(data['machine']['renderer'])}, Mesa
-{e(data['machine']['mesa_version'])}): {s['killed_by_suite']} killed by the suite in CI mode,
-{len(s['survived'])} survived, {len(s['equivalent'])} equivalent. {data['known_requests']} known requests
+<p>{e(s['mutants'])} mutants of the code that makes pixels ({'complete' if data['done'] else 'in progress'},
+{data['seconds'] / 60:.1f} min on {e(data['cores'])} cores, {e(data['machine']['renderer'])}, Mesa
+{e(data['machine']['mesa_version'])}): {e(s['killed_by_suite'])} killed by the suite in CI mode,
+{len(s['survived'])} survived, {len(s['equivalent'])} equivalent. {e(data['known_requests'])} known requests
 checked for equivalence.</p>
 <h2>The references alone</h2>
 <p>The share of the non-equivalent mutants each reference set catches alone, judged as the image tests

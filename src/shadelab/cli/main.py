@@ -74,6 +74,7 @@ def cmd_render(args: argparse.Namespace) -> int:
         from shadelab.output.animate import run_sweep
         status, fell_back = run_sweep(args, scene)
         return 3 if status == 0 and (warned or fell_back) and args.strict else status
+    # the default: NAME.png in the current folder (scene.name is a plain name: shadelab.scene.plain_name)
     out = AtomicOutput(args.output or f"{scene.name}.png")   # fails now if unwritable
     try:
         frame = build_frame(scene)
@@ -90,6 +91,8 @@ def cmd_render(args: argparse.Namespace) -> int:
     except BaseException:
         out.abort()
         raise
+    if not args.output:                      # where the picture went, when shadelab chose
+        print(f"wrote {out.path}")
     if args.time:
         import statistics
         print(f"median {statistics.median(times):.2f} ms/frame")

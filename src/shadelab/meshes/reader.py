@@ -19,6 +19,8 @@ from __future__ import annotations
 
 import math
 import os
+import stat
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -108,19 +110,56 @@ def check_path(path: str | os.PathLike) -> Path:
     return p
 
 
+class FolderFiles(Mapping):
+    """The files a mesh file may name, as trimesh's loaders ask for them (a Mapping is a trimesh
+    resolver: trimesh/resolvers.py, ResolverLike): a glTF's external buffers. A name resolves
+    (symlinks too) inside the mesh file's own folder and names a regular file, or the load fails
+    with the name: nothing outside the folder is read, and no FIFO or device is opened to block.
+    Materials and textures (OBJ mtllib, glTF images, PLY TextureFile) are never asked for: every
+    load passes skip_materials, as nothing drawn uses them."""
+
+    def __init__(self, mesh_file: Path):
+        self.folder = Path(mesh_file).resolve().parent
+
+    def __getitem__(self, name: str) -> bytes:
+        path = (self.folder / str(name).strip()).resolve()
+        if not path.is_relative_to(self.folder):
+            raise ValueError(f"it names the file {name!r}, outside its own folder")
+        try:
+            fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | os.O_CLOEXEC)
+        except OSError as e:
+            raise ValueError(f"it names the file {name!r}: {e.strerror or e}") from None
+        with os.fdopen(fd, "rb") as f:
+            if not stat.S_ISREG(os.fstat(fd).st_mode):
+                raise ValueError(f"it names the file {name!r}, which is not a regular file")
+            return f.read()
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(())           # the folder is not listed: only the names the file gives are read
+
+    def __len__(self) -> int:
+        return 0
+
+
+def _one_line(text: str) -> str:
+    """An error's text on one line of printable characters (a file's bytes may reach it)."""
+    text = " ".join(text.split())
+    return "".join(ch if ch.isprintable() else ascii(ch)[1:-1] for ch in text)
+
+
 def _trimesh_parts(path: Path) -> list[tuple[np.ndarray, np.ndarray, np.ndarray | None]]:
     """The file's triangle meshes as trimesh reads them, order and vertices as in the file
     (process=False, maintain_order=True): (vertices, faces, the file's vertex normals or None)
     for each, a scene's node transforms applied (normals by the inverse transpose)."""
     trimesh = _trimesh()
 
-    kwargs = {"process": False, "maintain_order": True}
+    kwargs = {"process": False, "maintain_order": True, "skip_materials": True, "resolver": FolderFiles(path)}
     if path.suffix.lower() == ".obj":   # one mesh in file order, not regrouped by material
-        kwargs.update(group_material=False, skip_materials=True)
+        kwargs.update(group_material=False)
     try:
         loaded = trimesh.load(str(path), **kwargs)
     except Exception as e:   # trimesh's loaders raise anything from ValueError to IndexError
-        why = " ".join(str(e).split())[:200] or type(e).__name__
+        why = _one_line(str(e))[:200] or type(e).__name__
         raise UsageError(f"cannot read mesh file {path}: {why}") from None
     if isinstance(loaded, trimesh.Scene):
         placed = [(loaded.geometry[name], np.asarray(T, np.float64))

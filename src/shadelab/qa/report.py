@@ -188,6 +188,7 @@ def write_backends_page(requests: list, outdir: Path | str,
     from shadelab.errors import UsageError
     from shadelab.qa import compare as C
     from shadelab.qa import pixeldiff, references
+    from shadelab.scene import plain_name
 
     outdir = Path(outdir)
     imgdir = outdir / "backends"
@@ -199,6 +200,7 @@ def write_backends_page(requests: list, outdir: Path | str,
             f'<a href="{REPORT_PAGE}">Image tests</a>.</p>',
             '<table id="backends"><tr><th>Request</th>' + "".join(f"<th>{_e(b)}</th>" for b in backends) + "</tr>"]
     for req in requests:
+        plain_name(req["name"], "reference request name")    # backends/NAME-BACKEND.png below
         row = [f'<tr data-name="{_e(req["name"])}"><td class="name"><b>{_e(req["name"])}</b>'
                f'<code>{_e(references.render_command(req))}</code></td>']
         base = None
