@@ -1,5 +1,5 @@
 // The exact profile's light0_color: the same model as chunks/basic_lighting.glsl (5.1-5.2),
-//   I = Ke + Ka Ia_model + d (Ka Ia + Kd Ii max(N.L, 0) + f Ks Is max(cos, 0)^n),
+//   I = Ke + Ka Ia_model + (Ka Ia + Kd Ii max(N.L, 0) + f Ks Is max(cos, 0)^n) / d,
 // computed the way Mesa's fixed-function vertex program computes it (ffvertex_prog.c
 // build_lighting), so that the gl backend equals real fixed-function GL bit for bit:
 // - the sum in Mesa's order: scene colour, then + ambient, + diffuse, + specular;
@@ -12,11 +12,11 @@
 // light0.glsl, exact/chunks/light0_cpu.glsl, ambient.glsl and lambert.glsl.
 uniform bool mesa_shininess0_quirk;
 
-// 5.1.3 as Mesa builds it: inv_dist = RSQ(VP.VP), (1, dist, dist^2) with 1 = inv_dist * dist,
+// 5.1.3 as Mesa builds it: inv_dist = RSQ(VP.VP), d = k.(1, dist, dist^2) with 1 = inv_dist * dist,
 // so that a light exactly on a vertex (dist = 0) gives the same NaN there as fixed-function GL.
 float mesa_distance_factor(vec3 k, float inv_dist) {
     float dist = 1.0 / inv_dist;
-    return 1.0 / dot(k, vec3(inv_dist * dist, dist, dist * dist));  // @eq 5.1.3
+    return dot(k, vec3(inv_dist * dist, dist, dist * dist));  // @eq 5.1.3
 }
 
 // 5.2 the two cosines: Blinn's N.H with H = normalize(L + V), Phong's R.V with R = reflect(-L, N)
@@ -37,7 +37,7 @@ vec4 light0_color(vec3 P, vec3 N) {
         vec3 VP = light0.position.xyz / light0.position.w - P;  // from the point to the light
         float inv_dist = inversesqrt(dot(VP, VP));
         L = VP * inv_dist;
-        if (light0.k != vec3(1.0, 0.0, 0.0))   // GL skips the factor when it is exactly 1
+        if (light0.k != vec3(1.0, 0.0, 0.0))   // GL skips the factor when it is exactly d = 1
             d = mesa_distance_factor(light0.k, inv_dist);
     } else {
         L = light0_L;                                            // normalize(position.xyz)
@@ -61,7 +61,7 @@ vec4 light0_color(vec3 P, vec3 N) {
             highlight = mesa_shininess0_quirk && attenuated ? pow(NdotL, NdotL) : 1.0;
         }
     }
-    vec3 lit = d * vec3(1.0, lambert(N, L), highlight);
+    vec3 lit = (1.0 / d) * vec3(1.0, lambert(N, L), highlight);  // GL's attenuation 1 / d
 
     vec3 I = ambient(Ka.rgb, Ia_model) + Ke;  // @eq 5.1.2
     I = lit.x * ambient(Ka.rgb, light0.Ia) + I;  // @eq 5.1.2 5.1.3

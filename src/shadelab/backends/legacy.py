@@ -158,7 +158,7 @@ def reset_state(f: Frame) -> None:
     GL.glLightModeli(GL.GL_LIGHT_MODEL_LOCAL_VIEWER, GL.GL_TRUE if f.local_viewer else GL.GL_FALSE)  # @eq 5.2.H V
     GL.glLightfv(GL.GL_LIGHT0, GL.GL_SPECULAR, f.light.Is)  # @eq 5.2.H
     kc, kl, kq = (float(k) for k in f.light.k)
-    GL.glLightf(GL.GL_LIGHT0, GL.GL_CONSTANT_ATTENUATION, kc)  # @eq 5.1.3 d = 1 / (kc + kl dist + kq dist^2)
+    GL.glLightf(GL.GL_LIGHT0, GL.GL_CONSTANT_ATTENUATION, kc)  # @eq 5.1.3 GL multiplies by 1 / d
     GL.glLightf(GL.GL_LIGHT0, GL.GL_LINEAR_ATTENUATION, kl)  # @eq 5.1.3
     GL.glLightf(GL.GL_LIGHT0, GL.GL_QUADRATIC_ATTENUATION, kq)  # @eq 5.1.3
     GL.glMaterialfv(GL.GL_FRONT_AND_BACK, GL.GL_EMISSION, (0.0, 0.0, 0.0, 1.0))

@@ -7,10 +7,11 @@ in float64). Every function takes arrays of any leading shape (..., 3): one vert
 of a mesh, or all visible fragments of an image. `shadelab exercise check` tests a student's
 GLSL against these functions; `# @eq` tags name the chapter's equation a line implements.
 
-    I = Ke + Ka Ia_model + d (Ka Ia + Kd Ii max(N.L, 0) + f Ks Is max(cos, 0)^n)
+    I = Ke + Ka Ia_model + (Ka Ia + Kd Ii max(N.L, 0) + f Ks Is max(cos, 0)^n) / d
 
-(OpenGL 2.1 eq. 2.1, per RGB channel; Kd Ii max(N.L, 0) is the reflected diffuse Id of 5.1.1;
-f = 1 only where N.L > 0; cos = N.H for Blinn, R.V for Phong; shininess 0 makes the highlight
+(OpenGL 2.1 eq. 2.1, per RGB channel, which multiplies by its attenuation att = 1 / d; d is the
+distance factor of 5.1.3; Kd Ii max(N.L, 0) is the reflected diffuse Id of 5.1.1; f = 1 only
+where N.L > 0; cos = N.H for Blinn, R.V for Phong; shininess 0 makes the highlight
 factor 1 wherever N.L > 0, as Mesa does.)
 """
 
@@ -60,13 +61,17 @@ def lambert(N: np.ndarray, L: np.ndarray) -> np.ndarray:
 # 5.1.3 The distance factor ----------------------------------------------------------------
 
 def distance_factor(k: np.ndarray, dist: np.ndarray) -> np.ndarray:
-    """d = 1 / (kc + kl dist + kq dist^2) for a positional light (GL's attenuation)."""
+    """d = kc + kl dist + kq dist^2 for a positional light: the chapter divides the light's
+    terms by it (a directional light has d = 1)."""
     k = np.asarray(k, np.float64)
-    denominator = k[..., 0] + k[..., 1] * dist + k[..., 2] * dist * dist  # @eq 5.1.3
-    # at the light itself with kc = 0 the factor is infinite: the largest float instead (the
-    # clamp to [0, 1] then makes it white wherever a term is non-zero), never inf * 0 = NaN
-    return np.divide(1.0, denominator, out=np.full(np.shape(denominator), np.finfo(np.float64).max),
-                     where=denominator > 0)
+    return k[..., 0] + k[..., 1] * dist + k[..., 2] * dist * dist  # @eq 5.1.3
+
+
+def attenuation(d: np.ndarray) -> np.ndarray:
+    """GL's multiplier att = 1 / d (OpenGL 2.1 section 2.14.1). At the light itself with kc = 0,
+    d = 0 and the multiplier is infinite: the largest float instead (the clamp to [0, 1] then
+    makes it white wherever a term is non-zero), never inf * 0 = NaN."""
+    return np.divide(1.0, d, out=np.full(np.shape(d), np.finfo(np.float64).max), where=d > 0)
 
 
 # 5.2 The highlight: Blinn's half vector and Phong's reflection vector -------------------
@@ -116,7 +121,7 @@ def light0_color(P: np.ndarray, N: np.ndarray, light0: Light, material: Material
     program): scene colour, + ambient, + diffuse, + specular.
 
     mesa_shininess0_quirk: as in basic_lighting.glsl, for the per-vertex programs that must
-    equal real fixed-function GL: with n = 0 and a distance factor other than (1, 0, 0) on a
+    equal real fixed-function GL: with n = 0 and coefficients k other than (1, 0, 0) on a
     positional light, Mesa's program gives the highlight factor (N.L)^(N.L) instead of 1.
     """
     P = np.asarray(P, np.float64)
@@ -131,7 +136,7 @@ def light0_color(P: np.ndarray, N: np.ndarray, light0: Light, material: Material
         inv_dist = np.divide(1.0, np.sqrt(dist2), out=np.full(dist2.shape, np.inf), where=dist2 > 0)
         L = np.where((dist2 > 0)[..., None], VP * np.where(dist2 > 0, inv_dist, 0.0)[..., None], 0.0)
         d = distance_factor(k, 1.0 / inv_dist) if tuple(k) != (1.0, 0.0, 0.0) else np.ones(dist2.shape)
-    else:                                         # directional light (w = 0): no distance factor
+    else:                                         # directional light (w = 0): d = 1
         L = np.broadcast_to(np.asarray(light0.L, np.float64), N.shape)   # normalize(position)
         d = np.ones(N.shape[:-1])
     if local_viewer:                              # V towards the eye, or GL's infinite viewer
@@ -164,11 +169,13 @@ def light0_color(P: np.ndarray, N: np.ndarray, light0: Light, material: Material
     Ia, Ii, Is = (np.asarray(x, np.float64)[:3] for x in (light0.Ia, light0.Ii, light0.Is))
     Ia_model = np.asarray(Ia_model, np.float64)[:3]
 
-    # I channel first, (3, ...): each line runs along the points, R, G and B one row each
+    # I channel first, (3, ...): each line runs along the points, R, G and B one row each; the
+    # light's terms divided by d as GL does it, times att = 1 / d
+    att = attenuation(d)
     rgb = lambda c: np.asarray(c)[:3].reshape((3,) + (1,) * d.ndim)
     I = rgb(ambient(Ka[:3], Ia_model) + Ke[:3])                    # @eq 5.1.2 scene ambient (+ emission)
-    I = d * rgb(ambient(Ka[:3], Ia)) + I                           # @eq 5.1.2 the light's ambient
-    I = (d * lambert(N, L)) * rgb(Kd[:3] * Ii) + I                 # @eq 5.1.1 5.1.3 diffuse Id, d
-    I = (d * highlight) * rgb(Ks[:3] * Is) + I                     # @eq 5.2.H 5.2.R the highlight
+    I = att * rgb(ambient(Ka[:3], Ia)) + I                         # @eq 5.1.2 5.1.3 the light's ambient
+    I = (att * lambert(N, L)) * rgb(Kd[:3] * Ii) + I               # @eq 5.1.1 5.1.3 diffuse Id
+    I = (att * highlight) * rgb(Ks[:3] * Is) + I                   # @eq 5.2.H 5.2.R 5.1.3 the highlight
     alpha = np.broadcast_to(Kd[3], I.shape[1:])[None]
     return np.clip(np.moveaxis(np.concatenate([I, alpha]), 0, -1), 0.0, 1.0)   # (..., 4)
