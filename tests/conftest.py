@@ -1,15 +1,13 @@
-"""Shared helpers: render a scene through a backend, run the CLI, measure agreement."""
+"""Fixtures and hooks for the whole suite; the helpers tests import are in helpers.py."""
 
 from __future__ import annotations
 
 import inspect
 import os
 import re
-import subprocess
 import sys
 from pathlib import Path
 
-import numpy as np
 import pytest
 from hypothesis import settings
 
@@ -19,31 +17,6 @@ from hypothesis import settings
 settings.register_profile("ci", derandomize=True, deadline=None, print_blob=True)
 settings.register_profile("explore", deadline=None, print_blob=True)
 settings.load_profile("explore" if os.environ.get("SHADELAB_EXPLORE") else "ci")
-
-ROOT = Path(__file__).resolve().parent.parent
-
-
-def scene(name="sphere", **overrides):
-    from shadelab.scene import load_scene, with_overrides
-    return with_overrides(load_scene(name), **overrides)
-
-
-def render(name="sphere", backend="gl", platform="egl", float_target=False, **overrides):
-    """(H, W, 4) uint8 (or float32 for a float target), top row first."""
-    from shadelab.backends import get_backend
-    from shadelab.frame import build_frame
-    img = get_backend(backend, platform).render(build_frame(scene(name, **overrides)), float_target)
-    return img.rgba if float_target else img.to_uint8()
-
-
-def agreement(a: np.ndarray, b: np.ndarray) -> dict:
-    """shadelab.qa.check.agreement on RGB, with the short names the tests use."""
-    from shadelab.qa.check import agreement as figures
-    r = figures(a[..., :3], b[..., :3])
-    return {"within1": r["within1"], "within2": r["within2"], "max": r["max_diff"],
-            "worst_pixel": tuple(r["max_at"]),
-            "n_over1": r["pixels"] - r["histogram"].get("0", 0) - r["histogram"].get("1", 0)}
-
 
 
 @pytest.fixture(scope="module")
@@ -59,60 +32,6 @@ def page_url(tmp_path_factory):
     """The playground, written once per module: its file:// URL."""
     from shadelab.teach import playground as PG
     return PG.write(tmp_path_factory.mktemp("playground") / "playground.html").as_uri()
-
-
-def run_cli(*args, cwd=None, env=None):
-    e = dict(os.environ)
-    e.pop("PYOPENGL_PLATFORM", None)
-    e.update(env or {})
-    return subprocess.run([sys.executable, "-m", "shadelab", *map(str, args)], capture_output=True,
-                          text=True, cwd=cwd, env=e, timeout=300)
-
-
-def first_line(stream) -> str:
-    """The first line of a child's pipe, read a byte at a time from its descriptor: a buffered
-    readline() reads ahead, and communicate() (which reads the descriptor) never sees what the
-    buffer took, so a later line written in its own write(2) would be lost or cut."""
-    line = b""
-    while not line.endswith(b"\n"):
-        byte = os.read(stream.fileno(), 1)
-        if not byte:
-            break
-        line += byte
-    return line.decode()
-
-
-def read_png(path) -> np.ndarray:
-    import OpenImageIO as oiio
-    buf = oiio.ImageBuf(str(path))
-    px = buf.get_pixels(oiio.UINT8)
-    assert px is not None, oiio.geterror()
-    return np.asarray(px)
-
-
-def colours(px: np.ndarray) -> int:
-    """How many distinct colours an (H, W, 3) 8-bit image holds (each packed into one integer:
-    np.unique(axis=0) on rows is a hundred times slower on a page's screenshot)."""
-    px = np.asarray(px, np.uint32)
-    return int(np.unique((px[..., 0] << 16) | (px[..., 1] << 8) | px[..., 2]).size)
-
-
-def invert_block(path, size: int = 8) -> tuple:
-    """Invert a size x size block in the middle of the PNG in place; returns (x0, y0)."""
-    from shadelab.qa.compare import write_pixels
-    px = read_png(path).copy()
-    h, w = px.shape[:2]
-    x0, y0 = w // 2 - size // 2, h // 2 - size // 2
-    px[y0:y0 + size, x0:x0 + size] = 255 - px[y0:y0 + size, x0:x0 + size]
-    write_pixels(path, px)
-    return x0, y0
-
-
-def request_of(manifest: dict, name: str) -> dict:
-    """The render request of reference `name` in a reference manifest."""
-    e = manifest["images"][name]["request"]
-    return {"name": name, "scene": e["scene"], "overrides": e["overrides"], "backend": e["backend"],
-            "platform": e["platform"]}
 
 
 _WORKERS_IMAGE_MODE: dict = {}     # under pytest-xdist: what the worker that ran test_images chose

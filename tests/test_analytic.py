@@ -13,7 +13,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from conftest import agreement, read_png, render, run_cli, scene
+from helpers import agreement, read_png, render, run_cli, scene
 
 PLAIN = dict(axes=False, marker=False)
 

@@ -10,7 +10,7 @@ import pytest
 
 from shadelab.request.flags import parse_sweep
 
-from conftest import read_png, render, run_cli, scene
+from helpers import read_png, render, run_cli, scene
 
 
 def test_frames_are_the_renders_at_each_angle(tmp_path):

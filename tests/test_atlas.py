@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import colours, read_png, run_cli
+from helpers import colours, read_png, run_cli
 
 
 @pytest.fixture(scope="module")

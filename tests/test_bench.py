@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 from shadelab.bench import charts, sweep
 from shadelab.errors import UsageError
 
-from conftest import run_cli
+from helpers import run_cli
 
 
 def test_the_quick_plan_covers_every_axis_and_the_full_one_adds_2048():

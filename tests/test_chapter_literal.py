@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from chapter import literal
-from conftest import agreement, render, scene
+from helpers import agreement, render, scene
 
 ANGLES = (20.0, 45.0, 60.0, 75.0, 120.0, 150.0, 200.0)
 SWEEP = ([{}] + [dict(angle=a) for a in ANGLES]

@@ -6,7 +6,7 @@ import pytest
 
 from shadelab.cli.main import main
 
-from conftest import run_cli
+from helpers import run_cli
 
 
 def test_check_passes_and_prints_figures(capsys):
@@ -60,7 +60,7 @@ def test_check_on_osmesa():
 def test_coverage_mask_marks_the_drawn_pixels():
     from shadelab.qa.check import render_with_coverage
 
-    from conftest import scene
+    from helpers import scene
     img, covered = render_with_coverage("gl", "egl", scene("sphere", width=64, height=64, axes=False,
                                                              marker=False))
     assert covered[32, 32] and not covered[0, 0]
@@ -71,7 +71,7 @@ def test_coverage_mask_marks_the_drawn_pixels():
 def gl_png(tmp_path_factory):
     from shadelab.output.files import AtomicOutput
 
-    from conftest import render
+    from helpers import render
     path = tmp_path_factory.mktemp("against") / "gl.png"
     AtomicOutput(str(path)).commit(render("sphere", width=128, height=96)[..., :3].copy())
     return path

@@ -9,7 +9,7 @@ import pytest
 
 from shadelab.cli.main import main
 
-from conftest import read_png, run_cli
+from helpers import read_png, run_cli
 
 
 def cli(*args):

@@ -11,7 +11,7 @@ from shadelab.qa import compare as C
 from shadelab.qa import manifest as MF
 from shadelab.qa import references as REF
 
-from conftest import read_png, run_cli
+from helpers import read_png, run_cli
 
 MANIFEST = MF.load_manifest()
 
@@ -254,7 +254,7 @@ def softpipe(tmp_path_factory):
     import subprocess
     import sys
 
-    from conftest import render
+    from helpers import render
     d = tmp_path_factory.mktemp("softpipe")
     env = {k: v for k, v in os.environ.items() if k not in REF.DRIVER_VARIABLES} | {"GALLIUM_DRIVER": "softpipe"}
     r = subprocess.run([sys.executable, "-c", SOFTPIPE_RENDERS, str(d)], env=env, capture_output=True, text=True,

@@ -9,7 +9,7 @@ from pathlib import Path
 from shadelab.backends import glprobe
 from shadelab.cli import doctor
 
-from conftest import run_cli
+from helpers import run_cli
 
 ROOT = Path(__file__).resolve().parent.parent
 

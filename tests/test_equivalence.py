@@ -6,7 +6,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from conftest import agreement, render, scene
+from helpers import agreement, render, scene
 
 SCENES = ["sphere", "shadow", "specular"]
 

@@ -13,7 +13,7 @@ import pytest
 from shadelab.cli.main import COMMANDS, build_parser
 from shadelab.errors import EVERY, EXIT_STATUSES
 
-from conftest import first_line, run_cli
+from helpers import first_line, run_cli
 
 GUIDE = Path(__file__).resolve().parent.parent / "docs" / "user-guide.md"
 

@@ -12,7 +12,7 @@ from shadelab.backends import get_backend
 from shadelab.frame import build_frame
 from shadelab.scene import load_scene, with_overrides
 
-from conftest import read_png, run_cli
+from helpers import read_png, run_cli
 
 NO_DRIVERS = {"LIBGL_DRIVERS_PATH": "/nonexistent"}
 GL_30 = {"MESA_GL_VERSION_OVERRIDE": "3.0"}

@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 from shadelab.frame import build_frame
 from shadelab.maths import geometry, glmath
 
-from conftest import scene
+from helpers import scene
 
 
 def _gl():

@@ -34,7 +34,7 @@ from shadelab.qa import manifest as MF
 from shadelab.qa import references as REF
 from shadelab.qa import report as R
 
-from conftest import ROOT, invert_block, read_png, request_of, run_cli
+from helpers import ROOT, invert_block, read_png, request_of, run_cli
 
 pytestmark = pytest.mark.image
 

@@ -11,7 +11,7 @@ import pytest
 
 from shadelab.cli.main import build_parser, main
 
-from conftest import first_line, run_cli
+from helpers import first_line, run_cli
 
 # the commands whose parser takes --json, each with its paths provoked below
 JSON_COMMANDS = {"check", "compare", "doctor", "exercise check"}

@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pytest
 
-from conftest import render
+from helpers import render
 
 EYE = np.array([0.5, 5.0, 6.0])
 FLOOR_Y = -1.5

@@ -13,7 +13,7 @@ import pytest
 from shadelab import meshes
 from shadelab.cli.main import main
 
-from conftest import agreement, read_png, render, run_cli
+from helpers import agreement, read_png, render, run_cli
 
 
 def sample(name: str) -> str:

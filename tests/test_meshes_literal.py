@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from chapter import literal
-from conftest import agreement, render
+from helpers import agreement, render
 
 MESHES = ("cube", "prism", "octahedron")
 ANGLES = (0.0, 35.0)

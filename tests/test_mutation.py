@@ -15,7 +15,7 @@ from shadelab.bench import mutation as MU
 from shadelab.bench.mutants import HAND, Mutant, catalogue
 from shadelab.qa import manifest as MAN
 
-from conftest import ROOT
+from helpers import ROOT
 
 
 def test_mutation_catalogue_is_anchored_in_the_code():

@@ -15,7 +15,7 @@ from shadelab.frame import build_frame
 from shadelab.qa import check
 from shadelab.scene import with_overrides
 
-from conftest import run_cli, scene
+from helpers import run_cli, scene
 
 
 @pytest.mark.parametrize("shading", ["gouraud", "phong", "flat"])

@@ -8,7 +8,7 @@ import sys
 import numpy as np
 import pytest
 
-from conftest import read_png, run_cli, scene
+from helpers import read_png, run_cli, scene
 
 PLAIN = dict(axes=False, marker=False)
 

@@ -15,7 +15,7 @@ from shadelab.frame import build_frame
 from shadelab.maths.geometry import Mesh
 from shadelab.rasterizer import batching, clipping, fallback, fragment_ops, interpolation, spans, triangles, winners
 
-from conftest import agreement, render, scene
+from helpers import agreement, render, scene
 
 W, H = 64, 48
 IDENTITY = np.eye(4, dtype=np.float32)

@@ -15,7 +15,7 @@ from shadelab.qa import compare as C
 from shadelab.qa import manifest as MF
 from shadelab.qa import references as REF
 
-from conftest import ROOT, invert_block, read_png, request_of
+from helpers import ROOT, invert_block, read_png, request_of
 
 REFDIR = MF.reference_dir()
 MANIFEST = MF.load_manifest(REFDIR)

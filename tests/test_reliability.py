@@ -18,7 +18,7 @@ import pytest
 
 from shadelab.output import files
 
-from conftest import first_line, read_png, render, run_cli
+from helpers import first_line, read_png, render, run_cli
 
 
 def popen(*args, **kw):

@@ -15,7 +15,7 @@ from shadelab.qa import references as REF
 from shadelab.qa import report as R
 from shadelab.teach import browser
 
-from conftest import colours, read_png
+from helpers import colours, read_png
 
 
 def chromium(args, profile: Path) -> subprocess.CompletedProcess:

@@ -36,7 +36,7 @@ def test_every_draw_carries_the_material_in_force():
     the axes and the marker get the scene's n and Ks too (a regression: the floor once took 1)."""
     from shadelab.frame import build_frame
 
-    from conftest import scene as make
+    from helpers import scene as make
     f = build_frame(make("shadow", shininess=32.0, material_specular=(1.0, 1.0, 1.0, 1.0), floor_subdivisions=3))
     assert {d.name for d in f.draws} >= {"sphere", "floor", "shadow", "axes", "marker"}
     assert all(d.material.n == 32.0 and d.material.Ks[0] == 1.0 for d in f.draws), \

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from conftest import agreement, render
+from helpers import agreement, render
 
 SIZE = dict(width=256, height=256)
 VIEWS = {"default": {}, "angle30": dict(angle=30.0), "light261": dict(light_position=(2.0, 6.0, 1.0, 1.0))}
@@ -203,7 +203,7 @@ def test_legacy_refuses_the_clip_plane():
     from shadelab.errors import UsageError
     from shadelab.frame import build_frame
 
-    from conftest import scene
+    from helpers import scene
     with pytest.raises(UsageError, match="shadow-clip"):
         get_backend("legacy").render(build_frame(scene("shadow", shadow_clip=True, **SIZE)))
 
@@ -216,7 +216,7 @@ def test_backends_without_the_state_refuse_it(backend, flags):
     from shadelab.errors import UsageError
     from shadelab.frame import build_frame
 
-    from conftest import scene
+    from helpers import scene
     with pytest.raises(UsageError, match="--shadow-"):
         get_backend(backend).render(build_frame(scene("shadow", axes=False, **SIZE, **flags)))
 
@@ -280,7 +280,7 @@ def test_8_bit_blend_model_equals_llvmpipe_for_every_value():
 def test_options_off_add_nothing_to_the_frame():
     from shadelab.frame import build_frame
 
-    from conftest import scene
+    from helpers import scene
     f = build_frame(scene("shadow"))
     assert all(d.stencil is d.blend is d.polygon_offset is d.clip_plane is None for d in f.draws)
     assert (f.depth_bits, f.stencil_bits, f.depth_format) == (24, 0, "GL_DEPTH_COMPONENT24")
@@ -314,7 +314,7 @@ def test_a_render_with_the_fixes_leaves_no_state_behind(backend):
 def test_flags_and_scene_file_toggles_give_the_same_render(tmp_path):
     from importlib import resources
 
-    from conftest import read_png, run_cli
+    from helpers import read_png, run_cli
     r = run_cli("render", "shadow", "--size", "96x96", "--shadow-stencil", "--shadow-blend", "--polygon-offset",
                 "-1,-2", "-o", tmp_path / "flags.png")
     assert r.returncode == 0 and r.stderr == "", r.stderr

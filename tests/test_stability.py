@@ -8,7 +8,7 @@ import re
 
 import pytest
 
-from conftest import run_cli
+from helpers import run_cli
 
 
 def warnings_of(r) -> list[str]:

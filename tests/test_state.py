@@ -11,7 +11,7 @@ import sys
 import numpy as np
 import pytest
 
-from conftest import read_png, render, run_cli, scene
+from helpers import read_png, render, run_cli, scene
 
 REQUESTS = [
     ("sphere", {}),

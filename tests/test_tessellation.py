@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 
 from shadelab.maths import tessellation
 
-from conftest import agreement, read_png, render, run_cli, scene
+from helpers import agreement, read_png, render, run_cli, scene
 
 PLAIN = dict(axes=False, marker=False)
 CHAPTER_QUADS = 50 * 50   # the chapter's gluSphere(q, r, 50, 50)

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import ROOT, colours
+from helpers import ROOT, colours
 
 pytestmark = pytest.mark.slow
 

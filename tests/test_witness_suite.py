@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 from shadelab.errors import UsageError
 from shadelab.qa.check import check
 
-from conftest import ROOT, scene
+from helpers import ROOT, scene
 
 RESULTS: list = []
 HISTOGRAM: Counter = Counter()
