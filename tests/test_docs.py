@@ -113,7 +113,7 @@ def reads(command: str) -> set[str]:
 
 def prerequisites(command: str) -> list[str]:
     """The earlier README commands whose files `command` reads, first needed first."""
-    earlier = [c for c in map(lambda c: expected_status(c)[0], readme_commands())]
+    earlier = [expected_status(c)[0] for c in readme_commands()]
     code = expected_status(command)[0]
     before = earlier[:earlier.index(code)]
     needed = [c for c in before if writes(c) & reads(code)]
@@ -146,6 +146,8 @@ def test_every_readme_command_runs_as_written(fresh_copy, command):
         if not all((fresh_copy / f).exists() for f in writes(earlier)):
             r = run_readme_line(fresh_copy, earlier)
             assert r.returncode == dict(map(expected_status, readme_commands())).get(earlier, 0), r.stderr
+    for made in writes(code):            # as a fresh copy has it: `exercise start` keeps a file it finds
+        (fresh_copy / made).unlink(missing_ok=True)
     r = run_readme_line(fresh_copy, code)
     assert r.returncode == status, f"{command}: exit {r.returncode}\n{r.stdout[-2000:]}\n{r.stderr[-2000:]}"
     assert "Traceback" not in r.stderr, r.stderr
