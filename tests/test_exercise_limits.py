@@ -206,8 +206,8 @@ def test_a_memory_limit_below_what_the_driver_needs_is_refused(tmp_path, capsys)
     d = student(tmp_path, (CHUNKS / "lambert.glsl").read_text())
     assert main(["exercise", "check", "lambert", str(d), "--memory-limit", "256"]) == 2
     err = capsys.readouterr().err.splitlines()
-    assert err == ["shadelab: error: the check's worker did not start: memory limit: the check needed more than "
-                   "256 MB of address space"], err
+    assert len(err) == 1 and re.match(r"shadelab: error: the check's worker did not start within a memory limit "
+                                      r"of 256 MB \(it reached \d+ MB\): ", err[0]), err
 
 
 def test_a_worker_keeps_its_context_across_checks_and_is_replaced_after_a_limit(tmp_path):

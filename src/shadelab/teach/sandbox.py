@@ -283,9 +283,12 @@ class Worker:
         _send(self._fd, {"fn": self.setup, "kwargs": self.setup_kwargs})
         reply, outcome = self._wait(START_LIMIT_S)
         if reply is None or "ready" not in reply:
-            why = reply["error"] if reply and "error" in reply else (outcome.line or "it ended") if outcome else "?"
+            why = reply["error"] if reply else outcome.line if outcome.status != "time" else \
+                f"it was not ready after {START_LIMIT_S:g} s"
+            peak = reply["_peak"] if reply else outcome.peak_mb
             self.close()
-            raise UsageError(f"the check's worker did not start: {why}")
+            raise UsageError(f"the check's worker did not start within a memory limit of {self.memory_limit} MB (it "
+                             f"reached {peak:.0f} MB): {why}")
 
     def _fork(self, ours, theirs) -> int:
         import gc
