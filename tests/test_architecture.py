@@ -14,7 +14,7 @@ SRC = Path(__file__).resolve().parent.parent / "src" / "shadelab"
 # The layers, lowest first: a module may import its own layer or one below. A layer is a folder of
 # src/shadelab (or one of the few modules at its top); every module must sit in one.
 LAYERS = [
-    ("shadelab", "errors", "interrupts", "numbers", "scenes"),   # the package, its exceptions, signals, the numbers' schema, the scene files
+    ("shadelab", "errors", "interrupts", "names", "numbers", "scenes"),   # the package, its exceptions, signals, plain names, the numbers' schema, the scene files
     ("maths",),                            # glmath, geometry, lighting, tessellation
     ("meshes",),                           # reading, the chapter's normals, the samples
     ("scene",),                            # scene file -> Scene

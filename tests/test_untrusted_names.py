@@ -14,6 +14,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from shadelab import meshes
@@ -396,3 +397,26 @@ def test_an_exercise_name_never_becomes_a_path(tmp_path, capsys):
         assert main(["exercise", verb, "../lambert", str(tmp_path / "d")]) == 2
         assert "no exercise '../lambert'" in one_error_line(capsys.readouterr().err)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_bench_tables_scene_never_names_a_chart_outside_its_folder(tmp_path, capsys):
+    """`shadelab chart --in DIR` names a chart error_vs_time_SCENE.png after each row's scene."""
+    d = tmp_path / "bench"
+    (d / "error_vs_time_x").mkdir(parents=True)
+    columns = "scene,backend,shading,tessellation,width,height,ms_median,err_mean"
+    (d / "bench.csv").write_text(f"{columns}\nx/../../victim_chart,gl,gouraud,50x50,64,64,1.0,0.01\n")
+    assert main(["chart", "--in", str(d)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("shadelab: error: ") and "line 2: scene" in err and "not a plain name" in err, err
+    assert not (tmp_path / "victim_chart.png").exists()
+    assert sorted(p.name for p in d.iterdir()) == ["bench.csv", "error_vs_time_x"]
+
+
+def test_a_manifest_entry_names_a_file_in_the_references_folder_only(tmp_path):
+    from shadelab.qa import manifest
+    (tmp_path / "secret.png").write_bytes(b"x")
+    refs = tmp_path / "refs"
+    refs.mkdir()
+    new = np.zeros((4, 4, 4), np.uint8)
+    with pytest.raises(UsageError, match="manifest.json: file '../secret.png' is not a plain name"):
+        manifest.compare_with_reference_entry({"file": "../secret.png"}, new, refs)

@@ -21,6 +21,7 @@ import numpy as np
 from shadelab import numbers as N
 from shadelab.errors import UsageError
 from shadelab.meshes.reader import MESH_NORMALS, MESH_SUFFIXES, SAMPLE_PREFIX
+from shadelab.names import CONTROL, plain_name
 from shadelab.numbers import FLOAT32_MAX, FLOAT32_TINY, MAX_COORDINATE
 
 SHADINGS = ("gouraud", "phong", "flat")
@@ -30,9 +31,6 @@ INTERPOLATIONS = ("perspective", "scanline")  # GL smooth; the chapter's 5.3 sca
 DEPTH_BITS = (16, 24)    # the depth buffer: GL_DEPTH_COMPONENT16 or 24 (GL_DEPTH24_STENCIL8 with the stencil)
 MAX_SCENE_BYTES = 1 << 20  # a scene file is read whole up to 1 MiB (the shipped ones are under 4 KiB)
 BUILTIN = ("sphere", "shadow", "specular")
-MAX_NAME = 100             # characters of a plain name (NAME.png and its temporary stay under NAME_MAX)
-MAX_NAME_BYTES = 200       # its UTF-8 bytes: Linux's NAME_MAX is 255 bytes, the temporary adds 18
-CONTROL = ("Cc", "Cf", "Zl", "Zp")   # Unicode categories no name or path from a file may hold
 
 
 @dataclass(frozen=True)
@@ -164,42 +162,6 @@ def _string(v, what):
     if not isinstance(v, str):
         raise UsageError(f"{what} must be a string")
     return v
-
-
-def name_problem(text: str) -> str:
-    """Why `text` is not a plain name (one path component that names a file in the folder it
-    is joined to, nothing more), or "" when it is one: non-empty, at most MAX_NAME characters and
-    MAX_NAME_BYTES bytes in UTF-8, no / or \\, not starting with . (so never . or ..) or - (an
-    option to the next program that reads the name), no control or format characters (Unicode Cc,
-    Cf, Zl, Zp: a newline, a NUL, an escape sequence, a right-to-left override)."""
-    if not text:
-        return "it is empty"
-    for sep in ("/", "\\"):
-        if sep in text:
-            return f"it holds a {sep!r}"
-    if text[0] in ".-":
-        return f"it starts with {text[0]!r}"
-    for ch in text:
-        if unicodedata.category(ch) in CONTROL:
-            return f"it holds the control character {ch!r}"
-    if len(text) > MAX_NAME:
-        return f"it has {len(text)} characters, more than {MAX_NAME}"
-    if len(text.encode("utf-8")) > MAX_NAME_BYTES:
-        return f"it takes {len(text.encode('utf-8'))} bytes in UTF-8, more than {MAX_NAME_BYTES}"
-    return ""
-
-
-def plain_name(text: object, what: str, fix: str = "") -> str:
-    """`text` when it is a plain name (name_problem), else UsageError naming `what`, the rule and
-    `fix`, what to do. Every string from an input file that becomes part of a file name passes here."""
-    if not isinstance(text, str):
-        raise UsageError(f"{what} must be a string")
-    problem = name_problem(text)
-    if problem:
-        raise UsageError(f"{what} {text!r} is not a plain name: {problem} (a name is one path component: "
-                         f"no / or \\, no leading . or -, no control characters, at most {MAX_NAME} characters)"
-                         + (f"; {fix}" if fix else ""))
-    return text
 
 
 def _depth_bits(v, what):

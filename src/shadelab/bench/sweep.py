@@ -31,6 +31,7 @@ from typing import TYPE_CHECKING, Any, TextIO
 import numpy as np
 
 from shadelab.errors import UsageError
+from shadelab.names import plain_name
 from shadelab.output import files
 from shadelab.qa import pixeldiff
 
@@ -227,6 +228,7 @@ def read_csv(path: Path) -> list[dict]:
         raise UsageError(f"{path} is not a bench.csv (needs the columns {', '.join(sorted(need))})")
     out = []
     for i, r in enumerate(rows, 2):
+        plain_name(r["scene"], f"{path}: line {i}: scene")      # a chart's file name: error_vs_time_SCENE.png
         try:
             for k in ("ms_median", "err_mean", "err_max", "flip_mean", "within2"):
                 if k in r:

@@ -74,7 +74,7 @@ def cmd_render(args: argparse.Namespace) -> int:
         from shadelab.output.animate import run_sweep
         status, fell_back = run_sweep(args, scene)
         return 3 if status == 0 and (warned or fell_back) and args.strict else status
-    # the default: NAME.png in the current folder (scene.name is a plain name: shadelab.scene.plain_name)
+    # the default: NAME.png in the current folder (scene.name is a plain name: shadelab.names.plain_name)
     out = AtomicOutput(args.output or f"{scene.name}.png")   # fails now if unwritable
     try:
         frame = build_frame(scene)
@@ -158,11 +158,10 @@ def _join_numeric_values(argv: list) -> list:
 
 
 def _terminate(signum: int, frame: object) -> None:
-    """SIGTERM and SIGINT: unwind (every temporary file goes on the way out); a second signal
-    during that is ignored."""
-    for sig in (signal.SIGTERM, signal.SIGINT):
-        signal.signal(sig, signal.SIG_IGN)
-    raise Terminated(signum)
+    """SIGTERM and SIGINT: unwind (every temporary file goes on the way out), once native code
+    in progress has finished (shadelab.interrupts)."""
+    from shadelab import interrupts
+    interrupts.handle(signum, frame)
 
 
 def main(argv: list[str] | None = None) -> int:

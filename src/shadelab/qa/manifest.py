@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from shadelab.errors import UsageError
+from shadelab.names import plain_name
 from shadelab.output import files
 from shadelab.qa import compare as C
 
@@ -128,6 +129,7 @@ def image_mode(manifest: dict | None = None) -> tuple[str, str]:
 def compare_with_reference_entry(entry: dict, new: np.ndarray, directory: str | Path | None = None,
                                  flip: bool = True, name: str | None = None, mode: str = EXACT) -> tuple:
     directory = Path(directory or reference_dir())
+    plain_name(entry["file"], "reference_images/manifest.json: file")     # a file in the references' folder
     name = name or Path(entry["file"]).stem
     ref = C.open_image(directory / entry["file"])
     buf = C.buf_from_array(new)

@@ -186,9 +186,9 @@ def write_backends_page(requests: list, outdir: Path | str,
     refuses a request (legacy has no Phong shading) says so in its cell. judge: {request name:
     compare.Thresholds}: each cell also says whether it passes those against the first backend."""
     from shadelab.errors import UsageError
+    from shadelab.names import plain_name
     from shadelab.qa import compare as C
     from shadelab.qa import pixeldiff, references
-    from shadelab.scene import plain_name
 
     outdir = Path(outdir)
     imgdir = outdir / "backends"
