@@ -11,7 +11,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from shadelab.maths import tessellation
+from shadelab.maths import tessellation as outline
+from shadelab.request import tessellation
 
 from helpers import agreement, read_png, render, run_cli, scene
 
@@ -89,10 +90,10 @@ def test_a_larger_picture_never_asks_for_fewer_vertices():
 @given(R=st.floats(1.0, 5000.0))
 def test_silhouette_rule_keeps_the_diagonal_chord_within_half_a_pixel(R):
     """The outline runs along quad diagonals: their chord's sagitta is what must stay <= 1/2 px."""
-    slices = tessellation.silhouette_slices(R)
-    sag = lambda k: tessellation.outline_sagitta_px(R, k, math.ceil(k / 2))
-    assert sag(slices) <= 0.5 + 1e-9 or slices == tessellation.MAX_SLICES
-    assert slices <= tessellation.MIN_SLICES or sag(slices - 2) > 0.5 - 1e-9
+    slices = outline.silhouette_slices(R)
+    sag = lambda k: outline.outline_sagitta_px(R, k, math.ceil(k / 2))
+    assert sag(slices) <= 0.5 + 1e-9 or slices == outline.MAX_SLICES
+    assert slices <= outline.MIN_SLICES or sag(slices - 2) > 0.5 - 1e-9
 
 
 @pytest.mark.parametrize("size", [512, 1024, 2048])
@@ -141,8 +142,8 @@ def test_auto_gives_the_marker_its_own_few_vertices():
     """Off-screen the marker takes the fewest; in view, as many as its few pixels need."""
     off = tessellation.choose(scene("sphere"))
     near = tessellation.choose(scene("sphere", light_position=(1.5, 1.5, 1.5, 1.0)))
-    assert off["marker_slices"] == tessellation.MIN_SLICES
-    assert tessellation.MIN_SLICES <= near["marker_slices"] < 50
+    assert off["marker_slices"] == outline.MIN_SLICES
+    assert outline.MIN_SLICES <= near["marker_slices"] < 50
 
 
 def test_cli_announces_the_choice_and_renders_with_it(tmp_path):
@@ -170,10 +171,10 @@ def test_cli_refuses_a_misspelt_auto(tmp_path):
     ("specular", {"specular_model": "phong", "shading": "gouraud"}),
 ])
 def test_the_estimates_light_with_what_the_frame_holds(name, overrides):
-    """The tessellation reads no Frame: the light, materials and modelviews it makes from the
-    Scene are the ones build_frame records, bit for bit, and its whole-draw rejection of the
-    marker is the backends'."""
-    from shadelab.frame import beyond_one_clip_plane, build_frame
+    """The estimates light with the frame builder's own state (frame.lit_state, frame.material):
+    build_frame's draws are made of it, bit for bit, and the estimate's marker rejection is the
+    backends' whole-draw rejection of the marker build_frame records."""
+    from shadelab.frame import beyond_one_clip_plane, build_frame, material
 
     s = scene(name, **overrides)
     frame = build_frame(s)
@@ -181,22 +182,22 @@ def test_the_estimates_light_with_what_the_frame_holds(name, overrides):
     for field in ("position", "Ia", "Ii", "Is", "k", "L", "H"):
         assert np.array_equal(getattr(lit.light, field), getattr(frame.light, field)), field
     assert np.array_equal(lit.Ia_model, frame.Ia_model)
-    assert tessellation._model(s) == frame.specular_model
+    assert lit.specular_model == frame.specular_model and lit.local_viewer == frame.local_viewer
     sphere = frame.draws[0]
     assert np.array_equal(lit.model, sphere.modelview)
-    material = tessellation._material(s.sphere_color, lit)
-    for field in ("Ka", "Kd", "Ks", "Ke"):
-        assert np.array_equal(getattr(material, field), getattr(sphere.material, field)), field
-    assert material.n == sphere.material.n
+    assert np.array_equal(lit.projection, frame.projection)
+    for draw, color in ((sphere, s.sphere_color), *((d, s.floor_color) for d in frame.draws if d.name == "floor")):
+        estimated = material(lit, color)
+        for field in ("Ka", "Kd", "Ks", "Ke"):
+            assert np.array_equal(getattr(estimated, field), getattr(draw.material, field)), (draw.name, field)
+        assert estimated.n == draw.material.n
     if s.floor:
-        floor = next(d for d in frame.draws if d.name == "floor")
-        assert np.array_equal(lit.model, floor.modelview)
-        assert np.array_equal(tessellation._material(s.floor_color, lit).Kd, floor.material.Kd)
+        assert np.array_equal(lit.model, next(d for d in frame.draws if d.name == "floor").modelview)
     if s.marker and s.lighting:
         marker = frame.draws[-1]
         assert marker.name == "marker"
-        modelview = tessellation.marker_modelview(s)
+        modelview = tessellation.marker_modelview(s, lit)
         assert np.array_equal(modelview, marker.modelview)
         small = scene(name, **overrides, marker_slices=8, marker_stacks=4)
-        assert tessellation.marker_beyond_one_clip_plane(s, modelview) == beyond_one_clip_plane(
+        assert tessellation.marker_off_screen(s, lit, modelview) == beyond_one_clip_plane(
             build_frame(small).draws[-1])

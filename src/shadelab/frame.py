@@ -189,9 +189,6 @@ class Frame:
     specular_model: int         # lighting.BLINN or lighting.PHONG, as glsl/chunks/light0.glsl
     shading: str                # one of scene.SHADINGS
     interpolation: str          # one of scene.INTERPOLATIONS (the numpy backend honours it)
-    lighting: bool              # the chapter's flag l
-    Ks: np.ndarray              # (4,) the specular material in force (glMaterialfv)
-    n: float                    # the shininess in force (glMateriali)
     draws: tuple
     depth_bits: int = 24        # the depth buffer: 16 or 24 bits (unsigned normalised)
     stencil_bits: int = 0       # 8 where a draw uses the stencil (GL_DEPTH24_STENCIL8), else none
@@ -231,8 +228,8 @@ def sphere_mesh(radius: float, slices: int, stacks: int) -> Mesh:
 
 
 @lru_cache(maxsize=8)
-def floor_mesh(height: float, size: float, n: int, splits: tuple) -> Mesh:
-    return geometry.floor_grid(height, size, n, list(splits))
+def floor_mesh(height: float, size: float, subdivisions: int, splits: tuple) -> Mesh:
+    return geometry.floor_grid(height, size, subdivisions, list(splits))
 
 
 def beyond_one_clip_plane(draw: Draw) -> bool:
@@ -242,10 +239,16 @@ def beyond_one_clip_plane(draw: Draw) -> bool:
     such a draw: the output does not change. A Draw is frozen: the answer is kept with it."""
     beyond = _beyond.get(draw)
     if beyond is None:
-        clip = bounding_box_corners(draw.mesh) @ np.asarray(draw.mvp, np.float64).T       # (8, 4)
-        margin = 1e-4 * (np.abs(clip).max() + 1.0)
-        beyond = _beyond[draw] = bool((clip @ PLANES_BY_COLUMN < -margin).all(axis=0).any())
+        beyond = _beyond[draw] = mesh_beyond_one_clip_plane(draw.mesh, draw.mvp)
     return beyond
+
+
+def mesh_beyond_one_clip_plane(mesh: Mesh, mvp: np.ndarray) -> bool:
+    """Do the corners of the mesh's bounding box, under mvp, all lie beyond one clip plane (by a
+    margin)? (--tessellation auto asks it of the marker before its mesh exists.)"""
+    clip = bounding_box_corners(mesh) @ np.asarray(mvp, np.float64).T       # (8, 4)
+    margin = 1e-4 * (np.abs(clip).max() + 1.0)
+    return bool((clip @ PLANES_BY_COLUMN < -margin).all(axis=0).any())
 
 
 _beyond: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
@@ -346,7 +349,27 @@ def check_range(frame: Frame) -> None:
                              "(float32 clipping would overflow)")
 
 
-def _build_frame(s: Scene) -> Frame:
+@dataclass(frozen=True, eq=False)
+class LitState:
+    """What the paint body lights with before its first draw: the camera (gluPerspective,
+    gluLookAt), light0 in eye space (glLightfv after gluLookAt), the light model, the specular
+    material and its n (glMaterialfv, glMateriali), and the sphere's modelview (glRotatef(angulo,
+    1, 1, 0) after gluLookAt), which the floor, the axes and the shadow pass start from."""
+    projection: np.ndarray      # (4, 4) float32
+    view: np.ndarray            # (4, 4) float32
+    light: Light
+    Ia_model: np.ndarray        # (4,)
+    local_viewer: bool
+    specular_model: int         # lighting.BLINN or lighting.PHONG
+    Ks: np.ndarray              # (4,)
+    n: float
+    model: np.ndarray           # (4, 4) float32
+
+
+def lit_state(s: Scene) -> LitState:
+    """The eye-space state of scene s as the paint body sets it (the Frame's and every Draw's,
+    and what --tessellation auto estimates with). The user-facing names become the chapter's
+    here: the scene's `attenuation` is light0's k = (kc, kl, kq), its `shininess` the n."""
     projection = glmath.perspective(s.fovy, s.width / s.height, s.near, s.far)
     view = glmath.look_at(s.eye, s.center, s.up)                 # Camera.OglViewTransformation()
     position = glmath.transform_point(view, s.light_position)    # iluminacion(): glLightfv
@@ -355,20 +378,32 @@ def _build_frame(s: Scene) -> Frame:
                   glmath.normalize3(position[:3]), glmath.infinite_half_vector(position[:3]),
                   np.array(s.light_position, np.float32))
     Ks, n = s.effective_specular                                   # glMaterialfv / glMateriali
-    Ks = _v4(Ks)
-    rotate = ("glRotatef", float(s.angle), 1.0, 1.0, 0.0)
     model = glmath.rotate(view, s.angle, 1, 1, 0)                  # glRotatef(angulo, 1, 1, 0)
+    return LitState(projection, view, light, _v4(s.model_ambient), s.viewer == "local",
+                    SPECULAR_MODELS.index(s.specular_model), _v4(Ks), float(n), model)
+
+
+def material(lit: LitState, color) -> Material:
+    """The front material at a draw of colour `color`: glColor* with colour material
+    (GL_FRONT, GL_AMBIENT_AND_DIFFUSE) sets Ka and Kd; Ks and n as glMaterialfv left them."""
+    color = _v4(color)
+    return Material(color, color, lit.Ks, _v4((0, 0, 0)), lit.n)
+
+
+def _build_frame(s: Scene) -> Frame:
+    lit_s = lit_state(s)
+    projection, view, light, model = lit_s.projection, lit_s.view, lit_s.light, lit_s.model
+    rotate = ("glRotatef", float(s.angle), 1.0, 1.0, 0.0)
     lit_program = s.shading
     draws = []
     state = {"normal": np.array([0, 0, 1], np.float32)}            # GL's initial current normal
 
     def draw(name, mesh, shape, calls, modelview, color, lit, program=None, **fixes):
-        color = _v4(color)                                          # glColor*: with colour material
-        material = Material(color, color, Ks, _v4((0, 0, 0)), float(n))  # it sets Ka and Kd too
+        color = _v4(color)                                          # glColor*
         program = program or (lit_program if lit else "unlit")
         space, light0 = _light0_for(s, light, modelview, program)
         draws.append(Draw(name, mesh, shape, calls, modelview, glmath.mul(projection, modelview), color, lit,
-                          material, None if mesh.normals is not None else state["normal"].copy(),
+                          material(lit_s, color), None if mesh.normals is not None else state["normal"].copy(),
                           program, space, light0, glmath.normal_matrix(modelview) if lit else None, **fixes))
         if mesh.last_normal is not None:
             state["normal"] = mesh.last_normal
@@ -381,11 +416,11 @@ def _build_frame(s: Scene) -> Frame:
     if s.floor:
         # GL_QUADS: the diagonal follows the draw module's path (see geometry.floor_quad); the
         # draw module decides it for the whole glBegin/glEnd batch (measured against the witness)
-        k = s.floor_subdivisions                                   # (n is the shininess here)
-        quad = floor_mesh(s.floor_height, s.floor_size, k, ("fan",))
+        subdivisions = s.floor_subdivisions
+        quad = floor_mesh(s.floor_height, s.floor_size, subdivisions, ("fan",))
         pipeline = s.shading == "flat" or outside_view_volume(glmath.mul(projection, model), quad.positions)
-        quad = floor_mesh(s.floor_height, s.floor_size, k, ("pipeline",)) if pipeline else quad
-        draw("floor", quad, Floor(s.floor_height, s.floor_size, FLOOR_NORMAL, k), (rotate,), model,
+        quad = floor_mesh(s.floor_height, s.floor_size, subdivisions, ("pipeline",)) if pipeline else quad
+        draw("floor", quad, Floor(s.floor_height, s.floor_size, FLOOR_NORMAL, subdivisions), (rotate,), model,
              s.floor_color, s.lighting, stencil=FLOOR_STENCIL if stencil else None)
     if shadow_pass:
         # glDisable(GL_LIGHTING); glColor4f(0,0,0,0.9); myShadowMatrix(floor_equation, lightPos); gluSphere
@@ -409,6 +444,6 @@ def _build_frame(s: Scene) -> Frame:
              s.marker_color, True)
 
     camera = Camera(tuple(s.eye), tuple(s.center), tuple(s.up), float(s.fovy), float(s.near), float(s.far))
-    return Frame(s.width, s.height, camera, projection, view, tuple(s.clear_color), light, _v4(s.model_ambient),
-                 s.viewer == "local", SPECULAR_MODELS.index(s.specular_model), s.shading, s.interpolation,
-                 s.lighting, Ks, float(n), tuple(draws), s.depth_bits, 8 if stencil else 0)
+    return Frame(s.width, s.height, camera, projection, view, tuple(s.clear_color), light, lit_s.Ia_model,
+                 lit_s.local_viewer, lit_s.specular_model, s.shading, s.interpolation,
+                 tuple(draws), s.depth_bits, 8 if stencil else 0)

@@ -3,9 +3,9 @@
 A compatibility-profile context (EGL device platform, surfaceless, or OSMesa) drives
 glLightfv, glColorMaterial, gluSphere, glMultMatrixf and friends through PyOpenGL and the
 system GLU. From the Frame it takes only what the chapter's program takes as input: the
-camera, light0 as the program passes it to glLightfv, the flag l, the material, and for each
-draw its matrix calls (glRotatef, glTranslatef, myShadowMatrix), its colour and its shape
-(gluSphere's radius and tessellation, the floor's quad). The matrices, normals, colour material,
+camera, light0 as the program passes it to glLightfv, and for each draw the flag l (lit or
+not), its material, its matrix calls (glRotatef, glTranslatef, myShadowMatrix), its colour and
+its shape (gluSphere's radius and tessellation, the floor's quad). The matrices, normals, colour material,
 current normal and lighting all happen in GL: the GLSL path is compared against them pixel by
 pixel, and tests/chapter/chapter.c (the book's listing, in C) checks the draws and their order.
 
@@ -35,7 +35,7 @@ import numpy as np
 
 from shadelab.backends import Image
 from shadelab.errors import UsageError
-from shadelab.frame import Draw, Floor, Frame, PolygonMesh, Shadow, Sphere
+from shadelab.frame import Draw, Floor, Frame, Material, PolygonMesh, Shadow, Sphere
 from shadelab.maths.lighting import BLINN
 
 if TYPE_CHECKING:
@@ -193,10 +193,11 @@ def resize(f: Frame) -> None:
     GL.glLoadIdentity()
 
 
-def key_l(f: Frame) -> None:
-    """The flag `l`: the listing never shows where GL_LIGHTING is switched; here, before paint."""
+def key_l(d: Draw) -> None:
+    """The flag `l`: the listing never shows where GL_LIGHTING is switched; here, before each
+    draw, as the draw has it (the shadow pass switches it off and on again itself)."""
     from OpenGL import GL
-    if f.lighting:
+    if d.lit:
         GL.glEnable(GL.GL_LIGHTING)  # @eq 5.2.H the whole model, per vertex
     else:
         GL.glDisable(GL.GL_LIGHTING)
@@ -215,20 +216,21 @@ def iluminacion(f: Frame) -> None:
     GL.glClearColor(*f.clear_color)
 
 
-def materiales(f: Frame) -> None:
-    """The specular demo's glMaterialfv / glMateriali sequence: specref2 and shininess 0, then
-    specref1 and the "Brillo" slider when "Especular" is checked. The other two demos make no
-    glMaterial call; for them the material in force is (0, 0, 0, 1) and 0, GL's defaults, so the
-    same calls leave their material as it was."""
+def materiales(m: Material) -> None:
+    """The specular demo's glMaterialfv / glMateriali sequence: specref2 and n = 0, then specref1
+    and the "Brillo" slider's n when "Especular" is checked; here before each draw, with the
+    draw's material (colour material sets its Ka and Kd from glColor). The other two demos make
+    no glMaterial call; for them the material in force is (0, 0, 0, 1) and 0, GL's defaults, so
+    the same calls leave their material as it was."""
     from OpenGL import GL
     GL.glMaterialfv(GL.GL_FRONT, GL.GL_SPECULAR, (0.0, 0.0, 0.0, 1.0))   # specref2
     GL.glMateriali(GL.GL_FRONT, GL.GL_SHININESS, 0)
-    if np.any(f.Ks[:3] != 0) or f.n != 0:                                 # if (Especular->Checked)
-        GL.glMaterialfv(GL.GL_FRONT, GL.GL_SPECULAR, f.Ks)                # @eq 5.2.H specref1: Ks
-        if f.n == int(f.n):
-            GL.glMateriali(GL.GL_FRONT, GL.GL_SHININESS, int(f.n))        # @eq 5.2.H the slider's n
+    if np.any(m.Ks[:3] != 0) or m.n != 0:                                 # if (Especular->Checked)
+        GL.glMaterialfv(GL.GL_FRONT, GL.GL_SPECULAR, m.Ks)                # @eq 5.2.H specref1: Ks
+        if m.n == int(m.n):
+            GL.glMateriali(GL.GL_FRONT, GL.GL_SHININESS, int(m.n))        # @eq 5.2.H the slider's n
         else:
-            GL.glMaterialf(GL.GL_FRONT, GL.GL_SHININESS, f.n)             # beyond the book
+            GL.glMaterialf(GL.GL_FRONT, GL.GL_SHININESS, m.n)             # beyond the book
 
 
 def matrix_calls(d: Draw) -> None:
@@ -321,22 +323,22 @@ def polygons(mesh: Mesh) -> None:
 
 def suelo(d: Draw) -> None:
     """The shadow demo's floor quad, inside the sphere's glPushMatrix; subdivided (beyond the
-    book, for --tessellation auto) it is n x n quads in the same glBegin, row by row."""
+    book, for --tessellation auto) it is subdivisions x subdivisions quads in the same glBegin, row by row."""
     from OpenGL import GL
-    S, H, n = d.shape.size, d.shape.height, d.shape.subdivisions   # SIZEFLOOR, HEIGHTFLOOR
+    S, H, subdivisions = d.shape.size, d.shape.height, d.shape.subdivisions   # SIZEFLOOR, HEIGHTFLOOR
     GL.glBegin(GL.GL_QUADS)
     GL.glColor3f(*d.color[:3])
     GL.glNormal3fv(d.shape.normal)                  # floor_normal
-    if n == 1:
+    if subdivisions == 1:
         GL.glVertex3f(-S, H, -S)
         GL.glVertex3f(S, H, -S)
         GL.glVertex3f(S, H, S)
         GL.glVertex3f(-S, H, S)
     else:
-        e = np.linspace(-S, S, n + 1).astype(np.float32)
+        e = np.linspace(-S, S, subdivisions + 1).astype(np.float32)
         e[0], e[-1] = np.float32(-S), np.float32(S)
-        for j in range(n):
-            for i in range(n):
+        for j in range(subdivisions):
+            for i in range(subdivisions):
                 GL.glVertex3f(e[i], H, e[j])
                 GL.glVertex3f(e[i + 1], H, e[j])
                 GL.glVertex3f(e[i + 1], H, e[j + 1])
@@ -374,24 +376,24 @@ def fixes_off(d: Draw) -> None:
 
 
 def paint(f: Frame, q: GLUQuadric) -> None:
-    """OglWindowOglPaint: the view, iluminacion(), the material, then each draw under its own
-    matrix calls. The listing nests them as glPushMatrix (sphere, floor, shadow pass)
-    glPopMatrix; ejes(); puntos(): each draw here restores the matrix it found, which is the same.
-    The specular demo calls iluminacion() only when l == 1; with l == 0 lighting is off and it
-    changes no pixel."""
+    """OglWindowOglPaint: the view, iluminacion(), then each draw under its own matrix calls,
+    with its own lighting switch and material. The listing nests them as glPushMatrix (sphere,
+    floor, shadow pass) glPopMatrix; ejes(); puntos(): each draw here restores the matrix it
+    found, which is the same. The specular demo calls iluminacion() only when l == 1; with
+    l == 0 lighting is off and it changes no pixel."""
     from OpenGL import GL, GLU
     create(f)
     resize(f)
-    key_l(f)
     GL.glPushMatrix()
     stencil = GL.GL_STENCIL_BUFFER_BIT if f.stencil_bits else 0   # Kilgard clears it to 0 too
     GL.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT | stencil)
     c = f.camera
     GLU.gluLookAt(*c.eye, *c.center, *c.up)         # Camera.OglViewTransformation()
     iluminacion(f)
-    materiales(f)
     for d in f.draws:
         GL.glPushMatrix()
+        key_l(d)
+        materiales(d.material)
         matrix_calls(d)
         fixes_on(d)
         if isinstance(d.shape, Shadow):

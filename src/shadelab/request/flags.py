@@ -237,7 +237,7 @@ def scene_for(args: argparse.Namespace, announce: bool = True) -> Scene:
     if budget is not None and not auto:
         raise UsageError("--error-budget applies to --tessellation auto only")
     if auto:   # prints `tessellation SxT (marker SxT, floor NxN)` on stdout
-        from shadelab.maths import tessellation
+        from shadelab.request import tessellation
         share = tessellation.BUDGET if budget is None else budget / 100.0
         scene = tessellation.apply(scene, quiet=not announce, budget=share)
     scene = with_mesh_flags(scene, args)

@@ -196,7 +196,8 @@ def gouraud_highlight(s: Scene) -> str | None:
     Ks, n = s.effective_specular
     if not s.lighting or s.shading == "phong" or n <= 0 or max(Ks[:3]) <= 0:
         return None
-    from shadelab.maths.tessellation import BUDGET, diagonal_angle, shading_error_pixels
+    from shadelab.maths.tessellation import diagonal_angle
+    from shadelab.request.tessellation import BUDGET, shading_error_pixels
     if s.mesh_path:
         return None
     alpha = diagonal_angle(s.slices, s.stacks) / 2
