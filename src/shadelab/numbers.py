@@ -25,6 +25,7 @@ MAX_COORDINATE = 1e18
 MAX_SIZE = 8192          # largest width or height (llvmpipe's renderbuffer limit is 16384)
 MAX_TESSELLATION = 1024  # slices or stacks
 MAX_POLYGON_OFFSET = 1e4  # |factor| and |units| of glPolygonOffset
+STEP = 1.0 / 255.0        # one step of an 8-bit channel: the unit of every image tolerance
 
 
 def float32(x: float) -> float:

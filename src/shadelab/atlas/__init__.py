@@ -32,9 +32,9 @@ from pathlib import Path
 import numpy as np
 
 from shadelab.errors import UsageError
+from shadelab.numbers import STEP as STEP  # atlas.common reads it here
 from shadelab.output import files
 
-STEP = 1.0 / 255.0
 TOLERANCE = 2.0                # 1/255 steps: the chapter's pictures are 8-bit
 QUICK_SIZE = 128
 FULL_SIZE = 256

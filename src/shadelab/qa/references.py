@@ -36,6 +36,7 @@ from typing import TYPE_CHECKING, TextIO
 import numpy as np
 
 from shadelab.errors import UsageError
+from shadelab.numbers import STEP
 from shadelab.output import files
 from shadelab.qa import compare as C
 from shadelab.qa import pixeldiff
@@ -44,7 +45,6 @@ from shadelab.qa.manifest import EXACT, PORTABLE, environment, today
 if TYPE_CHECKING:
     from shadelab.scene import Scene
 
-STEP = 1.0 / 255.0
 EDGE_PX = 1                 # two rasterizers place an edge at most a pixel apart (measured: softpipe)
 EDGE_HEADROOM = 2.0         # edge_failpercent = this x the largest share measured to differ at edges
 

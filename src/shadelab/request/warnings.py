@@ -14,7 +14,6 @@ import numpy as np
 from shadelab.scene import Scene
 
 DETECTORS: list[tuple[str, Callable[[Scene], str | None]]] = []
-STEP = 1.0 / 255.0
 
 
 @dataclass(frozen=True)
