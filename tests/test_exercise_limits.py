@@ -19,6 +19,7 @@ import pytest
 from shadelab import shaders
 from shadelab.cli.main import main
 from shadelab.errors import UsageError
+from shadelab.output.files import is_temporary_name
 from shadelab.teach import exercises as X
 from shadelab.teach import sandbox
 
@@ -119,6 +120,7 @@ def test_a_shader_that_runs_away_ends_in_a_fail_that_says_which_limit(tmp_path, 
     assert list((tmp_path / "tmp").iterdir()) == []           # the worker's folder and glslang's are gone
     page = (d / "lambert-report" / "report.html").read_text()
     assert line in page                                        # the student's page says it too
+    assert [f for f in (d / "lambert-report").rglob(".*") if is_temporary_name(f.name)] == []
 
     r, seconds, left = checked(tmp_path, d, *flags, "--json", env=TWO_THREADS)
     obj = json.loads(r.stdout)

@@ -25,6 +25,7 @@ beyond 3/255 (the exact and plain profiles agree to that on these requests).
 
 from __future__ import annotations
 
+import contextlib
 import os
 import re
 import stat
@@ -485,11 +486,10 @@ def _agreement(a: np.ndarray, b: np.ndarray) -> dict:
 def render_step(ex: Exercise, gl, report_dir: Path) -> tuple[Step, list]:
     """The chapter's scenes rendered with the student's file against the chapter's pictures (the
     reference set's, or the exact profile rendered now on the same context); judged at RENDER_BAR."""
-    import shutil
     from concurrent.futures import ThreadPoolExecutor
 
     from shadelab.frame import build_frame
-    from shadelab.output.files import AtomicOutput
+    from shadelab.output.files import AtomicOutput, write_bytes
     from shadelab.qa import pixeldiff
     from shadelab.qa.references import _cli_flags
     from shadelab.scene import load_scene, with_overrides
@@ -517,8 +517,8 @@ def render_step(ex: Exercise, gl, report_dir: Path) -> tuple[Step, list]:
         passed = bool(_same(a))
         files = {k: f"images/{slug}.{k}.png" for k in ("yours", "chapter", "difference")}
         write(files["yours"], new)
-        if ref_file is not None:
-            shutil.copyfile(ref_file, report_dir / files["chapter"])
+        if ref_file is not None:       # whole or not at all, as every file shadelab writes
+            writes.append(writer.submit(write_bytes, report_dir / files["chapter"], ref_file.read_bytes()))
         else:
             write(files["chapter"], ref)
         if a["max_diff"]:
@@ -623,18 +623,34 @@ def check_result(name: str, folder: str | Path = DEFAULT_DIR, platform: str = "e
 
 def stopped_result(ex: Exercise, path: Path, folder: Path, outcome) -> dict:
     """The FAIL of a check a limit stopped (a sandbox.Outcome), with its report page."""
-    from shadelab.output import files
     from shadelab.teach import student_report
 
     report_dir = folder / f"{ex.name}-report"
-    for d in (report_dir, report_dir / "images"):     # a killed writer's temporaries
-        files.remove_stale(d)
+    _remove_dead_temporaries(report_dir, report_dir / "images")
     done = outcome.done or {}
     steps = done.get("steps", []) + [{"name": outcome.step or "compile", "passed": False, "lines": [outcome.line]}]
     result = {"exercise": ex.name, "section": ex.equation, "formula": ex.formula, "file": str(path),
               "passed": False, "steps": steps, "samples": done.get("samples"), "renders": [], "limit": outcome.limit}
     result["report"] = str(student_report.write(result, [], report_dir))
     return result
+
+
+def _remove_dead_temporaries(*folders: Path) -> None:
+    """The temporaries the killed child was writing: files.remove_stale removes them once they are
+    STALE_AFTER_S old (younger, one could be a live writer's between its creation and its flock),
+    so a young one is waited for."""
+    import time
+
+    from shadelab.output import files
+
+    young = []
+    for d in folders:
+        with contextlib.suppress(OSError):
+            young += [e.stat().st_mtime for e in os.scandir(d) if files.is_temporary_name(e.name)]
+    if young:
+        time.sleep(max(0.0, max(young) + files.STALE_AFTER_S - time.time()))
+    for d in folders:
+        files.remove_stale(d)
 
 
 # ------------------------------------------------------------------ in the sandbox's child
