@@ -28,7 +28,7 @@ from helpers import run_cli
 CHUNKS = Path(shaders.glsl_dir()) / "chunks"
 LIMIT_S = 2.0
 MARGIN_S = 4.0      # the command's own start, the worker's, the kill and the report page
-# the loop of the issue; llvmpipe ends a loop after 65535 iterations (gallivm's
+# the loop of the issue; llvmpipe ends a loop after 65535 iterations (Mesa's gallivm/lp_bld_limits.h
 # LP_MAX_TGSI_LOOP_ITERATIONS), so the samples pass, and the per-fragment render runs for minutes
 LOOP = """float lambert(vec3 N, vec3 L) {
     float x = dot(N, L);
@@ -39,7 +39,7 @@ LOOP = """float lambert(vec3 N, vec3 L) {
 """
 # a sum of 50000 terms: Mesa's GLSL compiler recurses once per term and overflows the stack
 CRASH = "float lambert(vec3 N, vec3 L) {\n    float x = N.x;\n    return " + " + ".join(["x"] * 50000) + ";\n}\n"
-# 2^14 inlined calls: Mesa inlines every function, so the compile grows exponentially (K = 12: 2 s)
+# 2^14 inlined calls: Mesa inlines every function, so the compile doubles with each level
 SLOW = "float g0(float x) { return sin(x); }\n" + "".join(
     f"float g{i}(float x) {{ return g{i - 1}(x) * g{i - 1}(x + 1.0); }}\n" for i in range(1, 15)) + \
     "float lambert(vec3 N, vec3 L) { return max(dot(N, L), 0.0) + 0.0 * g14(N.x); }\n"

@@ -34,7 +34,7 @@ OPERATORS = ["+", "-", "*", "/", "<", ">", "<=", ">=", "==", "!=", "&&", "||", "
 HUGE = ["1e38", "3.4e38", "1e39", "-1e38", "1e-45", "0.0", "-0.0", "2147483647", "2147483648", "4294967295u",
         "99999999999999999999", "1.0e+300"]
 LOOP_COUNTS = [1, 7, 64, 500] * 4 + [2000000000]     # the last runs away in a render: llvmpipe ends a
-# loop at 65535 iterations (gallivm's LP_MAX_TGSI_LOOP_ITERATIONS), a frame's 262144 fragments do not
+# loop at 65535 iterations (gallivm/lp_bld_limits.h LP_MAX_TGSI_LOOP_ITERATIONS), a frame's fragments do not
 RETURNS = {"float": "0.0", "vec3": "vec3(0.0)", "vec4": "vec4(0.0)"}     # never taken: |sin| <= 1
 
 

@@ -17,8 +17,14 @@ the student's file in place of that chunk, then
    DIR/NAME-report/report.html for the student (shadelab.teach.student_report): yours | the
    chapter's | |difference|, the failing inputs, the hint.
 
+The student's file is read here and refused before anything runs (read_student: not a regular
+file, over MAX_BYTES, not UTF-8, a #version or #extension line); the three steps run in a child
+process (shadelab.teach.sandbox, check_job) under a time limit (--time-limit) and a memory limit
+(--memory-limit): a check that passes one, or crashes the driver, is a FAIL that says which.
+
 `--json` prints the verdict as data (check_result's docstring gives its keys). Exit 0 when
-everything passes, 1 when something fails, 2 for bad input (an unknown exercise, a missing file).
+everything passes, 1 when something fails, 2 for bad input (an unknown exercise, a missing or
+refused file).
 A render passes at the project's bar for equal images: 99.9% of pixels within 1/255 and none
 beyond 3/255 (the exact and plain profiles agree to that on these requests).
 """
@@ -184,8 +190,8 @@ class Step:
     lines: list
 
 
-MAX_BYTES = 1 << 20          # a student's file: the chunks are under 3 KB; 1 MiB leaves room for any honest one
-DEFAULT_TIME_LIMIT_S = 10.0  # a check takes 0.3 to 1 s here (2 cores): ten times the slowest
+MAX_BYTES = 1 << 20          # a student's file, hundreds of times the chapter's chunks
+DEFAULT_TIME_LIMIT_S = 10.0  # ten times a normal check (docs/student-guide.md, Limits)
 DIRECTIVES = ("version", "extension")   # the programs' preludes give these (glsl/preludes/); a chunk none
 _DIRECTIVE = re.compile(r"^[ \t]*#[ \t]*(\w+)", re.M)
 _COMMENT = re.compile(r"/\*.*?\*/|//[^\n]*", re.S)

@@ -47,7 +47,7 @@ from dataclasses import dataclass
 
 from shadelab.errors import UsageError
 
-DEFAULT_MEMORY_MB = 4096     # address space; a check reserves about 1.1 GB of it with two llvmpipe threads
+DEFAULT_MEMORY_MB = 4096     # address space, most of it the driver's reservations (docs/student-guide.md)
 BACKSTOP = 1.5               # RLIMIT_AS, as a multiple of the memory limit
 RECYCLE = 0.75               # a worker whose address space stays past this share of the limit is replaced
 POLL_S = 0.02                # how often the parent samples the child's address space
