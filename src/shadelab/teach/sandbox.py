@@ -277,6 +277,10 @@ class Worker:
                 self.pid = self._fork(ours, theirs)
             else:
                 self.pid = self._spawn(theirs)
+        except BaseException:
+            ours.close()
+            self.close()
+            raise
         finally:
             theirs.close()
         self._fd, self.method = ours.detach(), method
@@ -311,12 +315,14 @@ class Worker:
         return pid
 
     def _spawn(self, theirs) -> int:
+        """`python -P -m shadelab.teach.sandbox`: -P keeps the working folder (the student's,
+        perhaps) off sys.path."""
         import subprocess
 
         fd = theirs.fileno()
         env = {**os.environ, **self.env}
         self._popen = subprocess.Popen(
-            [sys.executable, "-m", "shadelab.teach.sandbox", "--fd", str(fd), "--memory-limit",
+            [sys.executable, "-P", "-m", "shadelab.teach.sandbox", "--fd", str(fd), "--memory-limit",
              str(self.memory_limit), "--tmpdir", self._tmpdir],
             pass_fds=[fd], start_new_session=True, stdin=subprocess.DEVNULL, stdout=self._err, stderr=self._err,
             env=env)
@@ -330,6 +336,8 @@ class Worker:
             return None
         with contextlib.suppress(ProcessLookupError, PermissionError):
             os.killpg(self.pid, signal.SIGKILL)
+        with contextlib.suppress(ProcessLookupError):      # a child killed before its setsid(2) has no group yet
+            os.kill(self.pid, signal.SIGKILL)
         if self._popen is not None:
             status = self._popen.wait()
         else:
