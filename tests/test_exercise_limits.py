@@ -202,6 +202,8 @@ def test_a_bad_limit_is_one_error_line(tmp_path, capsys, flag, value):
     assert len(err) == 1 and err[0].startswith(f"shadelab: error: argument {flag}: {flag} wants"), err
 
 
+@pytest.mark.process        # a sandbox worker: a process of its own
+@pytest.mark.slow
 def test_a_memory_limit_below_what_the_driver_needs_is_refused(tmp_path, capsys):
     """The worker reserves its address space before any student code runs: a limit below that is
     the command's error (exit 2), not the student's FAIL."""
@@ -212,6 +214,8 @@ def test_a_memory_limit_below_what_the_driver_needs_is_refused(tmp_path, capsys)
                                       r"of 256 MB \(it reached \d+ MB\): ", err[0]), err
 
 
+@pytest.mark.process        # a sandbox worker: a process of its own
+@pytest.mark.slow
 def test_a_worker_keeps_its_context_across_checks_and_is_replaced_after_a_limit(tmp_path):
     """What the class grader builds on: one child for many checks, a new one after a check it had to kill."""
     good, loop = student(tmp_path / "a", (CHUNKS / "lambert.glsl").read_text()), student(tmp_path / "b", LOOP)
@@ -232,6 +236,8 @@ def test_a_worker_keeps_its_context_across_checks_and_is_replaced_after_a_limit(
         assert again["passed"] and w.pid not in (None, pid)
 
 
+@pytest.mark.process        # a sandbox worker: a process of its own
+@pytest.mark.slow
 def test_a_job_that_raises_a_usage_error_is_one_error_and_the_worker_stays(tmp_path):
     """A chunk that includes another is the loader's refusal (shaders.ShaderError), raised in the child."""
     d = student(tmp_path, '#include "chunks/ambient.glsl"\n' + (CHUNKS / "lambert.glsl").read_text())
