@@ -26,7 +26,7 @@ CHUNKS = Path(shaders.glsl_dir()) / "chunks"
 CASES_PER_EXERCISE = 50
 SEED = 20261222
 TIME_LIMIT_S = 2.5
-MARGIN_S = 3.0              # a worker's restart after a limit, on a loaded machine
+MARGIN_S = 3.0              # the kill, the report of a stopped check, on a loaded machine
 WORKERS = 2
 TOKEN = re.compile(r"//[^\n]*|/\*.*?\*/|\d+\.\d*(?:[eE][-+]?\d+)?|\.\d+(?:[eE][-+]?\d+)?|\d+(?:[eE][-+]?\d+)?u?|"
                    r"\w+|<<=|>>=|\+\+|--|[-+*/%<>=!&|^]=|&&|\|\||\^\^|<<|>>|\S", re.S)
@@ -101,6 +101,8 @@ def run_cases(share: list, folder: Path, results: list) -> None:
     with sandbox.Worker(setup=X.OPEN_CONTEXT, env={"LP_NUM_THREADS": "1"}) as w:
         for name, i, text, edits in share:
             (folder / f"{name}.glsl").write_text(text)
+            if not w.alive:        # the start of a worker (after a limit) is not the check's time
+                w.start()
             t0 = time.monotonic()
             try:
                 r = X.check_result(name, folder, time_limit=TIME_LIMIT_S, worker=w)
