@@ -14,16 +14,18 @@ SRC = Path(__file__).resolve().parent.parent / "src" / "shadelab"
 # The layers, lowest first: a module may import its own layer or one below. A layer is a folder of
 # src/shadelab (or one of the few modules at its top); every module must sit in one.
 LAYERS = [
-    ("shadelab", "errors", "interrupts", "names", "numbers", "scenes"),   # the package, its exceptions, signals, plain names, the numbers' schema, the scene files
-    ("maths",),                            # glmath, geometry, lighting, tessellation
+    # the package, its exceptions, signals, plain names, the numbers' schema, the scene files
+    ("shadelab", "errors", "interrupts", "names", "numbers", "scenes"),
+    ("maths",),                            # glmath, geometry, lighting, the outline's tessellation
     ("meshes",),                           # reading, the chapter's normals, the samples
     ("scene",),                            # scene file -> Scene
     ("frame",),                            # Scene -> Frame
     ("shaders",),                          # the GLSL loader (glsl/ beside src/)
     ("rasterizer",),                       # the NumPy rasterizer, a backend's engine
-    ("backends",),                         # Frame -> image; the GL contexts, their probe, the fallback
-    ("request",),                          # the render flags -> Scene, and the warnings it falls into
+    ("backends",),                         # Frame -> image; Mesa's libraries, the contexts, their probe, the fallback
+    ("request",),                          # the render flags -> Scene, its warnings, --tessellation auto
     ("output",),                           # image -> files; animations
+    ("templates",),                        # every HTML page's templates, through one Jinja2 environment
     ("qa",),                               # image diffs, the reference images, the report pages
     ("atlas", "bench", "teach"),           # commands built on all of the above
     ("cli",),                              # parsing, dispatch, doctor
@@ -41,10 +43,11 @@ def layer_of(module: str) -> int:
     return LAYER[key]
 
 
-def modules():
-    for p in sorted(SRC.rglob("*.py")):
-        rel = p.relative_to(SRC).with_suffix("")
-        name = ".".join(("shadelab", *rel.parts)).removesuffix(".__init__")
+def modules(root: Path = SRC, package: str = "shadelab"):
+    """(dotted name, path) of every module of the package at `root`."""
+    for p in sorted(root.rglob("*.py")):
+        rel = p.relative_to(root).with_suffix("")
+        name = ".".join((package, *rel.parts)).removesuffix(".__init__")
         yield name, p
 
 
@@ -57,30 +60,47 @@ def type_only(tree: ast.Module) -> set:
     return nodes
 
 
-def imports_in(source: str, name: str = "shadelab"):
-    """(module, line) for every shadelab import in `source`, the module file `name` (relative
-    imports resolved against it)."""
-    tree = ast.parse(source)
-    skip = type_only(tree)
+def in_functions(tree: ast.Module) -> list:
+    """The import nodes inside a function (or a lambda): they run when it is called."""
+    found = []
     for node in ast.walk(tree):
-        if id(node) in skip:
-            continue
-        if isinstance(node, ast.ImportFrom):
-            module = node.module or ""
-            if node.level:
-                package = name.split(".")[:-node.level] if not name.endswith("__init__") else name.split(".")
-                module = ".".join([*package, *([module] if module else [])])
-            if not module.startswith("shadelab"):
-                continue
-            yield module, node.lineno
-            here = SRC.joinpath(*module.split(".")[1:])
-            for a in node.names:                  # from shadelab.pkg import module
-                if (here / a.name).is_dir() or (here / f"{a.name}.py").exists():
-                    yield f"{module}.{a.name}", node.lineno
-        elif isinstance(node, ast.Import):
-            for a in node.names:
-                if a.name.startswith("shadelab"):
-                    yield a.name, node.lineno
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda)):
+            found += [n for n in ast.walk(node) if isinstance(n, (ast.Import, ast.ImportFrom))]
+    return found
+
+
+def imported(node: ast.Import | ast.ImportFrom, name: str, root: Path = SRC, package: str = "shadelab"):
+    """The modules one import node names, as absolute dotted names (relative imports resolved
+    against the module `name`; `from pkg import module` names pkg.module, and pkg only where a
+    name it takes is pkg's own)."""
+    if isinstance(node, ast.Import):
+        yield from (a.name for a in node.names)
+        return
+    module = node.module or ""
+    if node.level:
+        here = name.split(".") if (root / Path(*name.split(".")[1:]) / "__init__.py").exists() else name.split(".")[:-1]
+        module = ".".join([*here[:len(here) - node.level + 1], *([module] if module else [])])
+    if not (module == package or module.startswith(package + ".")):
+        yield module
+        return
+    folder = root.joinpath(*module.split(".")[1:])
+    submodules = [a.name for a in node.names if (folder / a.name).is_dir() or (folder / f"{a.name}.py").exists()]
+    if len(submodules) < len(node.names):
+        yield module
+    yield from (f"{module}.{s}" for s in submodules)
+
+
+def imports_in(source: str, name: str = "shadelab", root: Path = SRC, package: str = "shadelab",
+               types: bool = False):
+    """(module, line) for every import of the package in `source`, the module file `name`, at
+    module level and inside functions alike; those under `if TYPE_CHECKING:` only with `types`."""
+    tree = ast.parse(source)
+    skip = set() if types else type_only(tree)
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.Import, ast.ImportFrom)) and id(node) not in skip:
+            for m in imported(node, name, root, package):
+                if m == package or m.startswith(package + "."):
+                    yield m, node.lineno
 
 
 def imports(path: Path):
@@ -90,6 +110,74 @@ def imports(path: Path):
 def back_edges(name: str, source: str) -> list:
     mine = layer_of(name)
     return [(m, line) for m, line in imports_in(source) if layer_of(m) > mine]
+
+
+def import_graph(root: Path = SRC, package: str = "shadelab") -> dict:
+    """module -> the package's modules it imports: at module level, inside functions, and for
+    annotations only (a module that names another's types depends on it all the same)."""
+    known = dict(modules(root, package))
+    return {name: {m for m, _ in imports_in(path.read_text(), name, root, package, types=True)
+                   if m in known and m != name}
+            for name, path in known.items()}
+
+
+def cycles(graph: dict) -> list:
+    """The import cycles: each strongly connected set of two or more modules (Tarjan's algorithm),
+    sorted, as a tuple of sorted names."""
+    index, low, stack, on_stack, found = {}, {}, [], set(), []
+
+    def visit(v):
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on_stack.add(v)
+        for w in graph.get(v, ()):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on_stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            component = set()
+            while True:
+                w = stack.pop()
+                on_stack.discard(w)
+                component.add(w)
+                if w == v:
+                    break
+            if len(component) > 1:
+                found.append(tuple(sorted(component)))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return sorted(found)
+
+
+# Imports inside a function are for third-party packages that are slow to import or need native
+# libraries, loaded only by the commands that use them; anything else is imported at the top.
+# (A shadelab module may be imported lazily from its own layer or one below, never in a cycle.)
+HEAVY = {"OpenGL", "glcontext", "moderngl", "pyrender", "OpenImageIO", "scipy", "trimesh", "matplotlib",
+         "imageio", "imageio_ffmpeg", "isal", "tqdm", "markdown_it", "jinja2", "markupsafe"}
+# Modules whose owners are still moving their other imports to the top, and the cycles still
+# being taken apart: each entry goes when its module is done (test_the_pending_lists_name_real_modules
+# fails on one that is done).
+PENDING_LAZY = {
+    "shadelab.atlas", "shadelab.atlas.common", "shadelab.bench.headline", "shadelab.cli.main", "shadelab.meshes.reader",
+    "shadelab.output.animate", "shadelab.request.flags", "shadelab.teach.browser", "shadelab.teach.exercises",
+    "shadelab.teach.sandbox",
+}
+PENDING_CYCLES = {("shadelab.teach.evaluate", "shadelab.teach.exercises"),
+                  ("shadelab.atlas", "shadelab.atlas.common", "shadelab.atlas.geometry", "shadelab.atlas.meshes",
+                   "shadelab.atlas.page", "shadelab.atlas.precision", "shadelab.atlas.shading",
+                   "shadelab.atlas.shadows")}
+
+
+def lazy_imports_not_allowed(name: str, source: str, package: str = "shadelab") -> list:
+    """(module, line) of each import inside a function of `source` that is neither the package's
+    own nor of a HEAVY package."""
+    tree = ast.parse(source)
+    return [(m, node.lineno) for node in in_functions(tree) for m in imported(node, name)
+            if not (m == package or m.startswith(package + ".")) and m.split(".")[0] not in HEAVY]
 
 
 def test_the_data_path_runs_up_the_layers():
@@ -135,3 +223,62 @@ def test_the_command_line_is_imported_by_nothing_but_main():
     users = [name for name, path in modules() if not name.startswith("shadelab.cli")
              and any(m.startswith("shadelab.cli") for m, _ in imports(path))]
     assert users == ["shadelab.__main__"]
+
+
+def test_no_import_cycle():
+    """No two modules import each other, directly or through others, at module level, inside a
+    function or for annotations (an import inside a function hides a cycle from Python until the
+    call, not from this test)."""
+    found = set(cycles(import_graph()))
+    assert found <= PENDING_CYCLES, sorted(found - PENDING_CYCLES)
+
+
+@pytest.mark.parametrize("name,path", list(modules()), ids=lambda x: str(x).split("/")[-1])
+def test_lazy_imports_are_for_heavy_packages(name, path):
+    if name in PENDING_LAZY:
+        return
+    lazy = lazy_imports_not_allowed(name, path.read_text())
+    assert not lazy, f"{name} imports {lazy} inside a function: import them at the top (or name a heavy one in HEAVY)"
+
+
+def test_the_pending_lists_name_real_modules():
+    """Each pending entry names a module that still has what it is pending for: one that is done
+    leaves the list."""
+    known = dict(modules())
+    assert PENDING_LAZY <= set(known), sorted(PENDING_LAZY - set(known))
+    done = [name for name in sorted(PENDING_LAZY) if not lazy_imports_not_allowed(name, known[name].read_text())]
+    assert not done, f"no longer pending, take them out of PENDING_LAZY: {done}"
+    assert PENDING_CYCLES <= set(cycles(import_graph())), sorted(PENDING_CYCLES - set(cycles(import_graph())))
+
+
+def write_package(root: Path, files: dict) -> Path:
+    pkg = root / "pkg"
+    pkg.mkdir()
+    for rel, text in {"__init__.py": "", **files}.items():
+        (pkg / rel).write_text(text)
+    return pkg
+
+
+def test_the_cycle_check_sees_a_function_level_import(tmp_path):
+    """The check itself, on a small package: a imports b at its top, b imports a inside a
+    function (Python runs both without complaint until f is called); the cycle is reported, and
+    goes when b's import goes."""
+    a = "from pkg import b\n\n\ndef g():\n    return b.f()\n"
+    b = "def f():\n    from pkg.a import g\n    return g\n"
+    pkg = write_package(tmp_path, {"a.py": a, "b.py": b, "c.py": "import pkg.a\n"})
+    graph = import_graph(pkg, "pkg")
+    assert graph["pkg.b"] == {"pkg.a"} and graph["pkg.a"] == {"pkg.b"}
+    assert cycles(graph) == [("pkg.a", "pkg.b")]
+    (pkg / "b.py").write_text("def f():\n    return 1\n")
+    assert cycles(import_graph(pkg, "pkg")) == []
+    # and through a name taken for annotations only
+    (pkg / "b.py").write_text("from typing import TYPE_CHECKING\n\nif TYPE_CHECKING:\n    from pkg.a import g\n")
+    assert cycles(import_graph(pkg, "pkg")) == [("pkg.a", "pkg.b")]
+
+
+def test_the_lazy_import_check(tmp_path):
+    """A function-level import of the standard library or of numpy is reported; one of a heavy
+    package or of the package itself is not; a module-level one never is."""
+    source = ("import json\n\n\ndef f():\n    import os\n    import numpy as np\n    from OpenGL import GL\n"
+              "    from shadelab.maths import glmath\n    return os, np, GL, glmath, json\n")
+    assert lazy_imports_not_allowed("shadelab.x", source) == [("os", 5), ("numpy", 6)]

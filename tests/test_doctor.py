@@ -7,6 +7,7 @@ import re
 from pathlib import Path
 
 from shadelab.backends import glprobe
+from shadelab.backends.packages import package_of, packages
 from shadelab.cli import doctor
 
 from helpers import run_cli
@@ -98,6 +99,6 @@ def test_packages_come_from_the_one_list():
     """scripts/setup installs the packages of debian-packages.txt, the list doctor checks."""
     setup = (ROOT / "scripts" / "setup").read_text()
     assert "src/shadelab/debian-packages.txt" in setup and "libosmesa6" not in setup
-    names = [p for p, _, _ in glprobe.packages()]
+    names = [p for p, _, _ in packages()]
     assert {"libegl1", "libegl-mesa0", "libgl1-mesa-dri", "libosmesa6", "chromium", "glslang-tools"} <= set(names)
-    assert glprobe.package_of("libOSMesa.so.8") == "libosmesa6"
+    assert package_of("libOSMesa.so.8") == "libosmesa6"

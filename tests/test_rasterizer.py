@@ -14,6 +14,7 @@ from shadelab.backends import get_backend
 from shadelab.frame import build_frame
 from shadelab.maths.geometry import Mesh
 from shadelab.rasterizer import batching, clipping, fallback, fragment_ops, interpolation, spans, triangles, winners
+from shadelab.rasterizer.setup import Setup
 
 from helpers import agreement, render, scene
 
@@ -319,7 +320,7 @@ def test_spans_hold_exactly_the_centres_whose_edge_tests_pass():
         A, B, C, area = triangles.edge_functions(X, Y)
         live = area > 0
         bbox = triangles.bounding_boxes(X, Y, W, H)[live]
-        setup = triangles.Setup(A[live], B[live], C[live], bbox, None, None, None, None, None, None, None,
+        setup = Setup(A[live], B[live], C[live], bbox, None, None, None, None, None, None, None,
                         np.zeros(live.sum(), np.float32), None)
         tri = np.arange(live.sum())
         assert fallback.tame_triangles(setup).all()

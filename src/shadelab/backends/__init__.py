@@ -10,6 +10,7 @@
 
 from __future__ import annotations
 
+import ctypes
 import importlib
 from typing import Any
 
@@ -73,8 +74,6 @@ def keep_freed_memory() -> None:
     given back. A frame allocates and frees arrays of a few MiB at every stage; with glibc's
     defaults each of them comes back as new pages the kernel faults in and zeroes, a large share
     of a numpy frame's time. Elsewhere (no glibc) nothing."""
-    import ctypes
-
     try:
         mallopt = ctypes.CDLL("libc.so.6").mallopt           # glibc, by its soname
     except (OSError, AttributeError):

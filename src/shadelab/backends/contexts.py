@@ -12,7 +12,7 @@ from __future__ import annotations
 import ctypes
 from typing import TYPE_CHECKING
 
-from shadelab.backends import glprobe
+from shadelab.backends import glprobe, native
 from shadelab.errors import UsageError
 
 if TYPE_CHECKING:
@@ -24,40 +24,15 @@ PLATFORMS = ("egl", "osmesa")
 class OSMesaLoader:
     """An OSMesa core-profile context, made current on a 1x1 buffer (we draw into FBOs)."""
 
-    # OSMesa attribute names (GL/osmesa.h)
-    FORMAT, DEPTH_BITS, STENCIL_BITS, ACCUM_BITS = 0x22, 0x30, 0x31, 0x32
-    PROFILE, CORE_PROFILE, COMPAT_PROFILE = 0x33, 0x34, 0x35
-    MAJOR, MINOR = 0x36, 0x37
-    RGBA, UNSIGNED_BYTE = 0x1908, 0x1401
-
-    @classmethod
-    def attributes(cls, core: bool = True) -> ctypes.Array:
-        """OSMesaCreateContextAttribs' list: RGBA, depth 24, stencil 8, and OpenGL 3.3 core or the
-        compatibility profile."""
-        if core:
-            attrs = [cls.FORMAT, cls.RGBA, cls.DEPTH_BITS, 24, cls.STENCIL_BITS, 8,
-                     cls.PROFILE, cls.CORE_PROFILE, cls.MAJOR, 3, cls.MINOR, 3, 0]
-        else:
-            attrs = [cls.FORMAT, cls.RGBA, cls.DEPTH_BITS, 24, cls.STENCIL_BITS, 8,
-                     cls.PROFILE, cls.COMPAT_PROFILE, 0]
-        return (ctypes.c_int * len(attrs))(*attrs)
-
     def __init__(self, core: bool = True):
         try:
-            lib = glprobe.load_osmesa()
-        except glprobe.Stop:
+            lib = native.load_osmesa()
+        except native.Stop:
             raise glprobe.failure("osmesa") from None
-        lib.OSMesaCreateContextAttribs.restype = ctypes.c_void_p
-        lib.OSMesaCreateContextAttribs.argtypes = [ctypes.POINTER(ctypes.c_int), ctypes.c_void_p]
-        lib.OSMesaMakeCurrent.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_uint,
-                                          ctypes.c_int, ctypes.c_int]
-        lib.OSMesaGetProcAddress.restype = ctypes.c_void_p
-        lib.OSMesaGetProcAddress.argtypes = [ctypes.c_char_p]
-        lib.OSMesaDestroyContext.argtypes = [ctypes.c_void_p]
         if core and glprobe.glsl_override_problem():   # OSMesa would crash: glprobe._probe_osmesa
             raise glprobe.failure("osmesa")
         self._lib = lib
-        self._ctx = lib.OSMesaCreateContextAttribs(self.attributes(core), None)
+        self._ctx = lib.OSMesaCreateContextAttribs(native.osmesa_attributes(core), None)
         if not self._ctx:
             raise glprobe.failure("osmesa")
         self._buf = (ctypes.c_ubyte * 4)()
@@ -67,7 +42,7 @@ class OSMesaLoader:
         return self._lib.OSMesaGetProcAddress(name.encode()) or 0
 
     def __enter__(self):
-        if not self._lib.OSMesaMakeCurrent(self._ctx, self._buf, self.UNSIGNED_BYTE, 1, 1):
+        if not self._lib.OSMesaMakeCurrent(self._ctx, self._buf, native.GL_UNSIGNED_BYTE, 1, 1):
             raise UsageError("OSMesaMakeCurrent failed")
 
     def __exit__(self, *args):
@@ -119,7 +94,7 @@ def _require_glsl(loader, platform: str) -> None:
     MESA_GLSL_VERSION_OVERRIDE lowers GL_SHADING_LANGUAGE_VERSION alone."""
     get = ctypes.CFUNCTYPE(ctypes.c_char_p, ctypes.c_uint)(loader.load_opengl_function("glGetString"))
     gl_version, glsl_version = ((get(name) or b"").decode(errors="replace")
-                                for name in (glprobe.GL_VERSION, glprobe.GL_SHADING_LANGUAGE_VERSION))
+                                for name in (native.GL_VERSION, native.GL_SHADING_LANGUAGE_VERSION))
     old = glprobe.too_old(gl_version, glsl_version)
     if old:
         raise glprobe.ContextError(f"cannot use the {'EGL' if platform == 'egl' else 'OSMesa'} context", *old)

@@ -1,6 +1,6 @@
-"""Each way to a headless GL context on Mesa, tried step by step with ctypes, and when one fails,
-its real cause: the library dlopen() refused and dlerror()'s words, the EGL error code by name,
-a driver path that does not exist, the GL and GLSL versions of the context Mesa does give.
+"""Each way to a headless GL context on Mesa, tried step by step, and when one fails, its real
+cause: the library dlopen() refused and dlerror()'s words, the EGL error code by name, a driver
+path that does not exist, the GL and GLSL versions of the context Mesa does give.
 
     probe_egl("device") / probe_egl("surfaceless") / probe_osmesa() -> Probe
     failure("egl" | "osmesa") -> ContextError   (what contexts.py raises when a context fails)
@@ -9,7 +9,9 @@ glcontext (moderngl's EGL loader) takes the EGL device platform, device 0, and a
 core context (glcontext/egl.cpp meth_create_context); probe_egl("device") takes the same steps,
 so its cause is the cause of that failure. Mesa prints what its loader could not open on stderr
 (src/egl/main/egllog.c _eglLog); those lines are captured (captured_stderr) and kept as the
-probe's log, so that a failure prints one line rather than Mesa's four and ours.
+probe's log, so that a failure prints one line rather than Mesa's four and ours. The calls
+themselves are shadelab.backends.native's; the threads a context starts are counted by
+shadelab.backends.llvmpipe.
 """
 
 from __future__ import annotations
@@ -23,35 +25,13 @@ import tempfile
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
+from shadelab.backends import llvmpipe, native
+from shadelab.backends.native import Stop, one_line
+from shadelab.backends.packages import package_of
 from shadelab.errors import UsageError
 
 GLSL_NEEDED = (3, 30)        # the shaders are #version 330 core (glsl/)
 GL_NEEDED = (3, 3)
-PACKAGES_FILE = Path(__file__).resolve().parent.parent / "debian-packages.txt"
-
-# EGL 1.5 (egl.h) and the extensions' enums (eglext.h)
-EGL_ERRORS = {0x3000: "EGL_SUCCESS", 0x3001: "EGL_NOT_INITIALIZED", 0x3002: "EGL_BAD_ACCESS",
-              0x3003: "EGL_BAD_ALLOC", 0x3004: "EGL_BAD_ATTRIBUTE", 0x3005: "EGL_BAD_CONFIG",
-              0x3006: "EGL_BAD_CONTEXT", 0x3007: "EGL_BAD_CURRENT_SURFACE", 0x3008: "EGL_BAD_DISPLAY",
-              0x3009: "EGL_BAD_MATCH", 0x300A: "EGL_BAD_NATIVE_PIXMAP", 0x300B: "EGL_BAD_NATIVE_WINDOW",
-              0x300C: "EGL_BAD_PARAMETER", 0x300D: "EGL_BAD_SURFACE", 0x300E: "EGL_CONTEXT_LOST"}
-EGL_EXTENSIONS, EGL_NONE, EGL_SURFACE_TYPE, EGL_PBUFFER_BIT = 0x3055, 0x3038, 0x3033, 0x0001
-EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT, EGL_OPENGL_API = 0x3040, 0x0008, 0x30A2
-EGL_CONTEXT_MAJOR_VERSION, EGL_CONTEXT_MINOR_VERSION = 0x3098, 0x30FB
-EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT = 0x30FD, 0x0001
-EGL_PLATFORM_DEVICE_EXT, EGL_PLATFORM_SURFACELESS_MESA = 0x313F, 0x31DD
-GL_RENDERER, GL_VERSION, GL_SHADING_LANGUAGE_VERSION = 0x1F01, 0x1F02, 0x8B8C
-
-# the client extensions that name an EGL platform (EGL_EXT_platform_base), and what each needs
-PLATFORM_EXTENSIONS = {
-    "device": (("EGL_EXT_platform_device",), "none (headless; shadelab's default, through glcontext)"),
-    "surfaceless": (("EGL_MESA_platform_surfaceless",), "none (headless)"),
-    "gbm": (("EGL_KHR_platform_gbm", "EGL_MESA_platform_gbm"), "a DRM render node, /dev/dri/renderD*"),
-    "x11": (("EGL_KHR_platform_x11", "EGL_EXT_platform_x11"), "an X server ($DISPLAY)"),
-    "xcb": (("EGL_EXT_platform_xcb",), "an X server ($DISPLAY)"),
-    "wayland": (("EGL_KHR_platform_wayland", "EGL_EXT_platform_wayland"), "a Wayland compositor"),
-}
-HEADLESS = ("device", "surfaceless")
 
 # the environment variables that change which driver Mesa and glvnd load, or what it offers
 ENVIRONMENT = ("LIBGL_DRIVERS_PATH", "LIBGL_DRIVERS_DIR", "MESA_LOADER_DRIVER_OVERRIDE", "GALLIUM_DRIVER",
@@ -89,12 +69,6 @@ class Probe:
         return asdict(self)
 
 
-class Stop(Exception):
-    def __init__(self, step: str, detail: str):
-        super().__init__(step, detail)
-        self.step, self.detail = step, detail
-
-
 # ------------------------------------------------------------------ what Mesa prints
 
 @contextlib.contextmanager
@@ -126,30 +100,7 @@ def replay(lines: list[str]) -> None:
         os.write(2, ("\n".join(lines) + "\n").encode())
 
 
-# ------------------------------------------------------------------ libraries and packages
-
-def packages() -> list[tuple[str, str, str]]:
-    """(package, the file of it shadelab loads or '-', what for), from debian-packages.txt."""
-    rows = []
-    for line in PACKAGES_FILE.read_text().splitlines():
-        line = line.split("#", 1)[0].strip()
-        if line:
-            name, provides, what = (line.split(None, 2) + ["", ""])[:3]
-            rows.append((name, provides, what))
-    return rows
-
-
-def package_of(filename: str) -> str | None:
-    return next((p for p, f, _ in packages() if f == filename), None)
-
-
-def load_library(soname: str) -> ctypes.CDLL:
-    """dlopen(soname), or Stop("load", dlerror's words)."""
-    try:
-        return ctypes.CDLL(soname)
-    except OSError as e:
-        raise Stop("load", f"{soname}: {one_line(e)}") from None
-
+# ------------------------------------------------------------------ libraries
 
 def explain_load(detail: str) -> tuple[str, str]:
     soname, _, error = detail.partition(": ")
@@ -246,164 +197,44 @@ def glsl_override_problem() -> tuple[str, str] | None:
     return None
 
 
-def _string(getter, name: int) -> str:
-    value = getter(name)
-    return value.decode(errors="replace") if value else ""
-
-
 def mesa_version(gl_version: str) -> str:
     m = re.search(r"Mesa (\d+\.\d+\.\d+\S*)", gl_version)
     return m.group(1) if m else ""
 
 
-def threads() -> dict[str, str]:
-    """This process's threads: id -> name (/proc/self/task/ID/comm)."""
-    out = {}
-    try:
-        for t in os.listdir("/proc/self/task"):
-            with contextlib.suppress(OSError):
-                out[t] = Path(f"/proc/self/task/{t}/comm").read_text().strip()
-    except OSError:
-        pass
-    return out
-
-
-def llvmpipe_threads(before: dict[str, str]) -> int | None:
-    """The rasterizer threads started since `before` (threads()): llvmpipe names each
-    "llvmpipe-N" from inside the thread (lp_rast.c thread_function, u_thread_setname), so a
-    new thread still bearing the process's own name is waited for, a little. Mesa's other
-    queues may keep the process's name for good, so the wait also ends once llvmpipe's
-    threads have been there, unchanged, for 50 ms."""
-    import time
-
-    own = Path("/proc/self/comm").read_text().strip() if os.path.exists("/proc/self/comm") else ""
-    new: dict[str, str] = {}
-    steady = 0
-    for _ in range(500):                 # a second at most, on a loaded machine
-        now = {t: name for t, name in threads().items() if t not in before}
-        steady = steady + 1 if now == new else 0
-        new = now
-        if all(name != own for name in new.values()):
-            break
-        if steady >= 25 and any(name.startswith("llvmpipe-") for name in new.values()):
-            break
-        time.sleep(0.002)
-    started = sum(1 for name in new.values() if name.startswith("llvmpipe-"))
-    if not started and any(name.startswith("llvmpipe-") for name in before.values()):
-        return None       # a screen open before may have been reused, with its threads: not counted
-    return started
-
-
 # ------------------------------------------------------------------ EGL
 
-class _EGL:
-    """libEGL through ctypes: the core entry points, and the extensions' through eglGetProcAddress."""
-
-    def __init__(self):
-        self.gl = load_library("libGL.so.1")     # glcontext loads it too, for the GL entry points
-        lib = self.lib = load_library("libEGL.so.1")
-        vp, i, u = ctypes.c_void_p, ctypes.c_int, ctypes.c_uint
-        for name, restype, argtypes in (
-                ("eglGetError", i, []), ("eglQueryString", ctypes.c_char_p, [vp, i]),
-                ("eglInitialize", u, [vp, ctypes.POINTER(i), ctypes.POINTER(i)]),
-                ("eglChooseConfig", u, [vp, ctypes.POINTER(i), ctypes.POINTER(vp), i, ctypes.POINTER(i)]),
-                ("eglBindAPI", u, [u]), ("eglCreateContext", vp, [vp, vp, vp, ctypes.POINTER(i)]),
-                ("eglMakeCurrent", u, [vp, vp, vp, vp]), ("eglDestroyContext", u, [vp, vp]),
-                ("eglGetProcAddress", vp, [ctypes.c_char_p])):
-            f = getattr(lib, name)
-            f.restype, f.argtypes = restype, argtypes
-        self.glGetString = self.proc("glGetString", ctypes.c_char_p, u)
-
-    def proc(self, name: str, restype, *argtypes):
-        address = self.lib.eglGetProcAddress(name.encode())
-        return ctypes.CFUNCTYPE(restype, *argtypes)(address) if address else None
-
-    def error(self) -> str:
-        code = self.lib.eglGetError()
-        return f"{EGL_ERRORS.get(code, 'EGL error')} (0x{code:04X})"
-
-
-def client_extensions() -> list[str]:
-    """EGL's client extensions (eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS)); [] without libEGL."""
-    try:
-        egl = _EGL()
-    except Stop:
-        return []
-    return _string(lambda n: egl.lib.eglQueryString(None, n), EGL_EXTENSIONS).split()
-
-
-def platforms(extensions: list[str]) -> dict[str, str]:
-    """The EGL platforms this libEGL offers -> what each needs."""
-    return {name: needs for name, (exts, needs) in PLATFORM_EXTENSIONS.items() if set(exts) & set(extensions)}
-
-
-def devices() -> list[str]:
-    """Each EGL device's extensions (EGL_MESA_device_software: llvmpipe; EGL_EXT_device_drm: a GPU)."""
-    try:
-        egl = _EGL()
-    except Stop:
-        return []
-    query = egl.proc("eglQueryDevicesEXT", ctypes.c_uint, ctypes.c_int, ctypes.POINTER(ctypes.c_void_p),
-                     ctypes.POINTER(ctypes.c_int))
-    describe = egl.proc("eglQueryDeviceStringEXT", ctypes.c_char_p, ctypes.c_void_p, ctypes.c_int)
-    if not query or not describe:
-        return []
-    found, devs = ctypes.c_int(), (ctypes.c_void_p * 16)()
-    if not query(16, devs, ctypes.byref(found)):
-        return []
-    return [_string(lambda n, d=devs[k]: describe(d, n), EGL_EXTENSIONS) for k in range(found.value)]
-
-
-def _egl_display(egl: _EGL, platform: str):
-    get_display = egl.proc("eglGetPlatformDisplayEXT", ctypes.c_void_p, ctypes.c_uint, ctypes.c_void_p,
-                           ctypes.POINTER(ctypes.c_int))
-    if not get_display:
-        raise Stop("client", "eglGetPlatformDisplayEXT is missing: no EGL vendor library answered")
-    exts = set(_string(lambda n: egl.lib.eglQueryString(None, n), EGL_EXTENSIONS).split())
-    needed = PLATFORM_EXTENSIONS[platform][0]
-    if not exts & set(needed):
-        raise Stop("client", f"libEGL offers no {' or '.join(needed)}")
-    if platform == "surfaceless":
-        return get_display(EGL_PLATFORM_SURFACELESS_MESA, None, None)
-    query = egl.proc("eglQueryDevicesEXT", ctypes.c_uint, ctypes.c_int, ctypes.POINTER(ctypes.c_void_p),
-                     ctypes.POINTER(ctypes.c_int))
-    found, devs = ctypes.c_int(), (ctypes.c_void_p * 16)()
-    if not query or not query(16, devs, ctypes.byref(found)):
-        raise Stop("devices", f"eglQueryDevicesEXT failed: {egl.error()}")
-    if found.value < 1:
-        raise Stop("devices", "eglQueryDevicesEXT found no EGL device")
-    return get_display(EGL_PLATFORM_DEVICE_EXT, devs[0], None)   # glcontext's device_index 0
-
-
 def _probe_egl(p: Probe, platform: str) -> None:
-    egl = _EGL()
+    egl = native.EGL()
     lib = egl.lib
-    display = _egl_display(egl, platform)
+    display = native.platform_display(egl, platform)
     if not display:
         raise Stop("display", f"eglGetPlatformDisplayEXT failed: {egl.error()}")
     major, minor = ctypes.c_int(), ctypes.c_int()
     if not lib.eglInitialize(display, ctypes.byref(major), ctypes.byref(minor)):
         raise Stop("initialize", f"eglInitialize failed: {egl.error()}")
-    attrs = (ctypes.c_int * 5)(EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT, EGL_NONE)
+    attrs = (ctypes.c_int * 5)(native.EGL_SURFACE_TYPE, native.EGL_PBUFFER_BIT,
+                              native.EGL_RENDERABLE_TYPE, native.EGL_OPENGL_BIT, native.EGL_NONE)
     config, count = ctypes.c_void_p(), ctypes.c_int()
     if not lib.eglChooseConfig(display, attrs, ctypes.byref(config), 1, ctypes.byref(count)) or count.value < 1:
         raise Stop("config", f"eglChooseConfig found no OpenGL pbuffer config: {egl.error()}")
-    if not lib.eglBindAPI(EGL_OPENGL_API):
+    if not lib.eglBindAPI(native.EGL_OPENGL_API):
         raise Stop("api", f"eglBindAPI(EGL_OPENGL_API) failed: {egl.error()}")
-    core = (ctypes.c_int * 7)(EGL_CONTEXT_MAJOR_VERSION, 3, EGL_CONTEXT_MINOR_VERSION, 3,
-                              EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT, EGL_NONE)
-    before = threads()
+    core = (ctypes.c_int * 7)(native.EGL_CONTEXT_MAJOR_VERSION, 3, native.EGL_CONTEXT_MINOR_VERSION, 3,
+                              native.EGL_CONTEXT_OPENGL_PROFILE_MASK, native.EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
+                              native.EGL_NONE)
+    before = llvmpipe.threads()
     context = lib.eglCreateContext(display, config, None, core)
     failed = None if context else f"eglCreateContext (OpenGL 3.3 core) failed: {egl.error()}"
     if not context:        # what Mesa does give, for the cause: a context with no version asked
-        context = lib.eglCreateContext(display, config, None, (ctypes.c_int * 1)(EGL_NONE))
+        context = lib.eglCreateContext(display, config, None, (ctypes.c_int * 1)(native.EGL_NONE))
         if not context:
             raise Stop("context", failed)
     try:
         if not lib.eglMakeCurrent(display, None, None, context):
             raise Stop("current", f"eglMakeCurrent (surfaceless) failed: {egl.error()}")
         _read_strings(p, egl.glGetString)
-        p.threads = llvmpipe_threads(before)
+        p.threads = llvmpipe.started_since(before)
         lib.eglMakeCurrent(display, None, None, None)
     finally:
         lib.eglDestroyContext(display, context)
@@ -416,9 +247,9 @@ def _probe_egl(p: Probe, platform: str) -> None:
 def _read_strings(p: Probe, glGetString) -> None:
     if glGetString is None:
         raise Stop("current", "no glGetString")
-    p.renderer = _string(glGetString, GL_RENDERER)
-    p.gl_version = _string(glGetString, GL_VERSION)
-    p.glsl_version = _string(glGetString, GL_SHADING_LANGUAGE_VERSION)
+    p.renderer = native.string(glGetString, native.GL_RENDERER)
+    p.gl_version = native.string(glGetString, native.GL_VERSION)
+    p.glsl_version = native.string(glGetString, native.GL_SHADING_LANGUAGE_VERSION)
     p.mesa_version = mesa_version(p.gl_version)
 
 
@@ -429,49 +260,24 @@ def probe_egl(platform: str = "device") -> Probe:
 
 # ------------------------------------------------------------------ OSMesa
 
-def load_osmesa() -> ctypes.CDLL:
-    """libOSMesa by its sonames (Mesa 22 ships .so.8), else ldconfig's name; Stop("load") with the
-    first dlerror when none loads."""
-    first = None
-    for name in ("libOSMesa.so.8", "libOSMesa.so.6", None):
-        if name is None:
-            from ctypes.util import find_library  # runs ldconfig: only after the sonames failed
-            name = find_library("OSMesa")
-            if not name:
-                break
-        try:
-            return load_library(name)
-        except Stop as e:
-            first = first or e
-    raise first
-
-
 def _probe_osmesa(p: Probe) -> None:
-    from shadelab.backends.contexts import OSMesaLoader  # contexts imports this module at its top
-
-    lib = load_osmesa()
-    lib.OSMesaCreateContextAttribs.restype = ctypes.c_void_p
-    lib.OSMesaCreateContextAttribs.argtypes = [ctypes.POINTER(ctypes.c_int), ctypes.c_void_p]
-    lib.OSMesaMakeCurrent.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_uint, ctypes.c_int, ctypes.c_int]
-    lib.OSMesaGetProcAddress.restype = ctypes.c_void_p
-    lib.OSMesaGetProcAddress.argtypes = [ctypes.c_char_p]
-    lib.OSMesaDestroyContext.argtypes = [ctypes.c_void_p]
+    lib = native.load_osmesa()
     if glsl_override_problem():   # OSMesaCreateContextAttribs crashes (SIGSEGV) there with GLSL 1.20 and 1.30
         raise Stop("version", "MESA_GLSL_VERSION_OVERRIDE below 330")
-    before = threads()
-    context = lib.OSMesaCreateContextAttribs(OSMesaLoader.attributes(core=True), None)
+    before = llvmpipe.threads()
+    context = lib.OSMesaCreateContextAttribs(native.osmesa_attributes(core=True), None)
     failed = None if context else "OSMesaCreateContextAttribs (OpenGL 3.3 core) returned NULL"
     if not context:
-        context = lib.OSMesaCreateContextAttribs(OSMesaLoader.attributes(core=False), None)
+        context = lib.OSMesaCreateContextAttribs(native.osmesa_attributes(core=False), None)
         if not context:
             raise Stop("context", failed)
     buf = (ctypes.c_ubyte * 4)()
     try:
-        if not lib.OSMesaMakeCurrent(context, buf, OSMesaLoader.UNSIGNED_BYTE, 1, 1):
+        if not lib.OSMesaMakeCurrent(context, buf, native.GL_UNSIGNED_BYTE, 1, 1):
             raise Stop("current", "OSMesaMakeCurrent failed")
         address = lib.OSMesaGetProcAddress(b"glGetString")
         _read_strings(p, ctypes.CFUNCTYPE(ctypes.c_char_p, ctypes.c_uint)(address) if address else None)
-        p.threads = llvmpipe_threads(before)
+        p.threads = llvmpipe.started_since(before)
     finally:
         lib.OSMesaDestroyContext(context)
     if failed:
@@ -545,7 +351,3 @@ def failure(platform: str, error: BaseException | None = None) -> ContextError:
         return ContextError(what, f"the context starts, then moderngl failed ({detail})",
                             "run `shadelab doctor`")
     return ContextError(what, p.cause, p.fix)
-
-
-def one_line(e: BaseException) -> str:
-    return " ".join(str(e).split()) or type(e).__name__

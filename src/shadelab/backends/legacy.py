@@ -29,6 +29,7 @@ import): egl unless the first legacy render asks for osmesa.
 from __future__ import annotations
 
 import os
+import sys
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -49,7 +50,6 @@ _platform_bound: str | None = None
 def _bind_platform(platform: str) -> None:
     global _platform_bound
     if _platform_bound is None:
-        import sys
         if "OpenGL" in sys.modules and os.environ.get("PYOPENGL_PLATFORM") != platform:
             raise UsageError("PyOpenGL is already bound to another platform in this process")
         os.environ["PYOPENGL_PLATFORM"] = platform

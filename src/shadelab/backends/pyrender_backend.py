@@ -28,6 +28,7 @@ through pyrender's own glRenderbufferStorageMultisample call: the single shim ke
 from __future__ import annotations
 
 import os
+import sys
 import weakref
 from typing import TYPE_CHECKING
 
@@ -49,7 +50,6 @@ _KEEP_ALIVE: list = []
 
 def _import_pyrender():
     """pyrender on EGL; PyOpenGL takes one platform per process (see backends/legacy.py)."""
-    import sys
     if "OpenGL" in sys.modules and os.environ.get("PYOPENGL_PLATFORM") not in (None, "egl"):
         raise UsageError("the pyrender backend needs PyOpenGL on EGL, and this process bound it to "
                          f"{os.environ.get('PYOPENGL_PLATFORM')}")

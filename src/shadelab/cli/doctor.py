@@ -20,7 +20,10 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from shadelab.backends import glprobe
+import numpy as np
+
+from shadelab.backends import glprobe, native
+from shadelab.backends.packages import package_of, packages
 from shadelab.errors import FAIL, OK
 
 if TYPE_CHECKING:
@@ -36,19 +39,19 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 # ------------------------------------------------------------------ facts
 
 def egl_facts() -> dict:
-    exts = glprobe.client_extensions()
-    offered = glprobe.platforms(exts)
-    probes = [glprobe.probe_egl(name).as_dict() for name in glprobe.HEADLESS if name in offered]
+    exts = native.client_extensions()
+    offered = native.platforms(exts)
+    probes = [glprobe.probe_egl(name).as_dict() for name in native.HEADLESS if name in offered]
     if not probes:     # no libEGL, or no headless platform: the device probe says which
         probes = [glprobe.probe_egl("device").as_dict()]
     return {"library": glprobe.loaded_path("libEGL.so.1"), "client_extensions": exts,
             "platforms": {name: {"needs": needs, "usable_here": _usable(name)} for name, needs in offered.items()},
-            "devices": glprobe.devices(), "probes": probes}
+            "devices": native.devices(), "probes": probes}
 
 
 def _usable(platform: str) -> bool:
     """Whether what the platform needs is here (the headless ones need nothing)."""
-    if platform in glprobe.HEADLESS:
+    if platform in native.HEADLESS:
         return True
     if platform == "gbm":
         return any(p.name.startswith("renderD") for p in Path("/dev/dri").glob("renderD*"))
@@ -115,7 +118,7 @@ def llvmpipe(probes: list[dict], cpu: dict) -> dict:
 
 
 def debian_packages() -> dict:
-    names = [p for p, _, _ in glprobe.packages()]
+    names = [p for p, _, _ in packages()]
     if not shutil.which("dpkg-query"):
         return {"checked": False, "why": "no dpkg-query: not a Debian system", "missing": [], "install": ""}
     r = subprocess.run(["dpkg-query", "-W", "-f=${Package} ${Status}\n", *names], capture_output=True, text=True)
@@ -150,17 +153,15 @@ def tool(name: str, path: str | None, version_args: list[str], what: str) -> dic
             entry["version"] = lines[0].strip() if lines else None
         except (OSError, subprocess.TimeoutExpired) as e:
             entry["version"] = None
-            entry["error"] = glprobe.one_line(e)
+            entry["error"] = native.one_line(e)
     else:
-        package = glprobe.package_of(name)
+        package = package_of(name)
         entry["fix"] = f"sudo apt-get install {package}" if package else f"install {name}"
     return entry
 
 
 def numpy_backend() -> dict:
     """The numpy backend renders a small sphere: the road that needs no GL."""
-    import numpy as np
-
     from shadelab.backends import get_backend
     from shadelab.frame import build_frame
     from shadelab.scene import load_scene, with_overrides
@@ -170,7 +171,7 @@ def numpy_backend() -> dict:
                                                                               height=32))).to_uint8()
         return {"ok": bool(np.any(image[..., :3] != image[0, 0, :3])), "numpy": np.__version__}
     except Exception as e:  # any failure of the road is the fact to report
-        return {"ok": False, "numpy": np.__version__, "cause": glprobe.one_line(e)}
+        return {"ok": False, "numpy": np.__version__, "cause": native.one_line(e)}
 
 
 def facts() -> dict:

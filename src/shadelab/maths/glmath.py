@@ -13,6 +13,7 @@ from __future__ import annotations
 import ctypes
 import math
 from collections.abc import Sequence
+from ctypes.util import find_library
 
 import numpy as np
 
@@ -23,8 +24,7 @@ def _load_libm() -> ctypes.CDLL:
     try:
         return ctypes.CDLL("libm.so.6")           # glibc's, by its soname: no ldconfig run
     except OSError:
-        from ctypes.util import find_library  # runs ldconfig: only where the soname fails
-        return ctypes.CDLL(find_library("m"))
+        return ctypes.CDLL(find_library("m"))   # runs ldconfig: only where the soname fails
 
 
 _libm = _load_libm()

@@ -53,8 +53,9 @@ from shadelab.rasterizer import batching, clipping, fallback, fragment_ops, line
 from shadelab.rasterizer.depth import buffer_depth
 from shadelab.rasterizer.interpolation import interpolate
 from shadelab.rasterizer.programs import PROGRAMS, transform_vertices
+from shadelab.rasterizer.setup import Setup
 from shadelab.rasterizer.spans import row_spans, run_pixels
-from shadelab.rasterizer.triangles import Setup, setup_triangles
+from shadelab.rasterizer.triangles import setup_triangles
 from shadelab.scene import INTERPOLATIONS
 
 if TYPE_CHECKING:

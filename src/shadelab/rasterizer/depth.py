@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 if TYPE_CHECKING:
-    from shadelab.rasterizer.triangles import Setup
+    from shadelab.rasterizer.setup import Setup
 
 f32 = np.float32
 DEPTH_MAX = (1 << 24) - 1        # GL_DEPTH_COMPONENT24 (GL_DEPTH_COMPONENT16: 65535)

@@ -29,7 +29,7 @@ import numpy as np
 from shadelab.rasterizer.depth import ORDER_BITS, coefficient_depth, depth_to_unorm
 
 if TYPE_CHECKING:
-    from shadelab.rasterizer.triangles import Setup
+    from shadelab.rasterizer.setup import Setup
 
 BLOCK = 2                 # the pyramid's finest blocks: 2^2 = 4 pixels on a side
 TOP = 4                   # the pyramid's coarsest blocks: 2^(2 + 4) = 64 pixels on a side

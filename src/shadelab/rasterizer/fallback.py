@@ -17,7 +17,7 @@ from shadelab.rasterizer import batching, lines
 from shadelab.rasterizer.triangles import FIXED_ONE
 
 if TYPE_CHECKING:
-    from shadelab.rasterizer.triangles import Setup
+    from shadelab.rasterizer.setup import Setup
 
 
 def tame_triangles(setup: Setup) -> np.ndarray:

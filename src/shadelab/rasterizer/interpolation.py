@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 if TYPE_CHECKING:
-    from shadelab.rasterizer.triangles import Setup
+    from shadelab.rasterizer.setup import Setup
 
 
 def screen_weights(setup: Setup, t: np.ndarray, px: np.ndarray, py: np.ndarray) -> np.ndarray:

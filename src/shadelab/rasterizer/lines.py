@@ -8,9 +8,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from shadelab.rasterizer.setup import Setup
 from shadelab.rasterizer.triangles import (
     FIXED_ONE,
-    Setup,
     bounding_boxes,
     edge_functions,
     snap_to_fixed,

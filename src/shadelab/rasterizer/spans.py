@@ -12,7 +12,7 @@ import numpy as np
 from shadelab.rasterizer.triangles import FIXED_ONE
 
 if TYPE_CHECKING:
-    from shadelab.rasterizer.triangles import Setup
+    from shadelab.rasterizer.setup import Setup
 
 
 def row_spans(setup: Setup, tri: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

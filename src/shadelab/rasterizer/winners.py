@@ -21,7 +21,7 @@ from shadelab.rasterizer.depth import EMPTY, ORDER_MASK, depth_keys
 
 if TYPE_CHECKING:
     from shadelab.frame import Frame
-    from shadelab.rasterizer.triangles import Setup
+    from shadelab.rasterizer.setup import Setup
 
 
 def order_free(frame: Frame) -> bool:
