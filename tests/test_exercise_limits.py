@@ -204,14 +204,18 @@ def test_a_bad_limit_is_one_error_line(tmp_path, capsys, flag, value):
 
 @pytest.mark.process        # a sandbox worker: a process of its own
 @pytest.mark.slow
-def test_a_memory_limit_below_what_the_driver_needs_is_refused(tmp_path, capsys):
-    """The worker reserves its address space before any student code runs: a limit below that is
+@pytest.mark.parametrize("megabytes", [256, 700])
+def test_a_memory_limit_below_what_the_driver_needs_is_refused(tmp_path, capsys, megabytes):
+    """The worker reserves its address space before any student code runs: a limit that the driver
+    passes on its own (256), or that leaves the check under sandbox.HEADROOM_MB above it (700), is
     the command's error (exit 2), not the student's FAIL."""
     d = student(tmp_path, (CHUNKS / "lambert.glsl").read_text())
-    assert main(["exercise", "check", "lambert", str(d), "--memory-limit", "256"]) == 2
+    assert main(["exercise", "check", "lambert", str(d), "--memory-limit", str(megabytes)]) == 2
     err = capsys.readouterr().err.splitlines()
-    assert len(err) == 1 and re.match(r"shadelab: error: the check's worker did not start within a memory limit "
-                                      r"of 256 MB \(it reached \d+ MB\): ", err[0]), err
+    assert len(err) == 1 and re.match(rf"shadelab: error: (the check's worker did not start within a memory limit "
+                                      rf"of {megabytes} MB \(it reached \d+ MB\)|a memory limit of {megabytes} MB "
+                                      rf"leaves the check less than 512 MB): ", err[0]), err
+    assert not (d / "lambert-report").exists()
 
 
 @pytest.mark.process        # a sandbox worker: a process of its own

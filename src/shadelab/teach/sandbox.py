@@ -50,6 +50,7 @@ from shadelab.errors import UsageError
 DEFAULT_MEMORY_MB = 4096     # address space, most of it the driver's reservations (docs/student-guide.md)
 BACKSTOP = 1.5               # RLIMIT_AS, as a multiple of the memory limit
 RECYCLE = 0.75               # a worker whose address space stays past this share of the limit is replaced
+HEADROOM_MB = 512            # what a job may add to the worker's address space at its start
 POLL_S = 0.02                # how often the parent samples the child's address space
 START_LIMIT_S = 60.0         # a worker's start (Python, the GL context): no student code runs yet
 MAX_MESSAGE = 16 << 20
@@ -235,13 +236,16 @@ def _vm_mb(pid: int) -> float | None:
 
 class Worker:
     """A child process that runs jobs under a time and a memory limit, kept across jobs and
-    replaced after one that hits a limit. memory_limit: MB of address space; setup: a
-    "module:function" the child runs once before its first job (making its GL context);
-    env: variables added to the child's environment; start: "auto", "fork" or "spawn"."""
+    replaced after one that hits a limit. memory_limit: MB of address space, refused (UsageError)
+    when it leaves less than `headroom` MB above the child's once its setup is done; setup: a
+    "module:function" the child runs once before its first job (making its GL context); env:
+    variables added to the child's environment; start: "auto", "fork" or "spawn" (a forked child
+    starts with this process's address space)."""
 
     def __init__(self, memory_limit: int = DEFAULT_MEMORY_MB, setup: str | None = None,
-                 setup_kwargs: dict | None = None, env: dict | None = None, start: str = "auto"):
-        self.memory_limit = int(memory_limit)
+                 setup_kwargs: dict | None = None, env: dict | None = None, start: str = "auto",
+                 headroom: int = HEADROOM_MB):
+        self.memory_limit, self.headroom = int(memory_limit), int(headroom)
         self.setup, self.setup_kwargs = setup, dict(setup_kwargs or {})
         self.env, self.start_method = dict(env or {}), start
         self.pid: int | None = None
@@ -289,10 +293,19 @@ class Worker:
         if reply is None or "ready" not in reply:
             why = reply["error"] if reply else outcome.line if outcome.status != "time" else \
                 f"it was not ready after {START_LIMIT_S:g} s"
-            peak = reply["_peak"] if reply else outcome.peak_mb
+            said = [x.strip() for x in (outcome.stderr if outcome else "").splitlines() if x.strip()]
+            if said:                                 # what the child said last (a traceback's last line)
+                why += f" ({said[-1]})"
+            peak = (reply["_peak"] if reply else outcome.peak_mb) or 0.0
             self.close()
-            raise UsageError(f"the check's worker did not start within a memory limit of {self.memory_limit} MB (it "
-                             f"reached {peak:.0f} MB): {why}")
+            near = peak > RECYCLE * self.memory_limit or (outcome is not None and outcome.status == "memory")
+            where = f" within a memory limit of {self.memory_limit} MB (it reached {peak:.0f} MB)" if near else ""
+            raise UsageError(f"the check's worker did not start{where}: {why}")
+        vm = _vm_mb(self.pid) or 0.0
+        if vm + self.headroom > self.memory_limit:
+            self.close()
+            raise UsageError(f"a memory limit of {self.memory_limit} MB leaves the check less than {self.headroom} MB: "
+                             f"its worker has {vm:.0f} MB of address space before any student code runs")
 
     def _fork(self, ours, theirs) -> int:
         import gc
@@ -300,18 +313,20 @@ class Worker:
         sys.stdout.flush()
         sys.stderr.flush()
         gc.freeze()          # the collector leaves the parent's objects alone: fewer pages copied on write
-        pid = os.fork()
-        if pid == 0:                                 # the child: never returns
-            try:
-                os.setsid()
-                ours.close()
-                os.dup2(self._err.fileno(), 1)
-                os.dup2(self._err.fileno(), 2)
-                os.environ.update(self.env)
-            except BaseException:
-                os._exit(70)
-            _child_main(theirs.detach(), self.memory_limit, self._tmpdir)
-        gc.unfreeze()
+        try:
+            pid = os.fork()
+            if pid == 0:                             # the child: never returns
+                try:
+                    os.setsid()
+                    ours.close()
+                    os.dup2(self._err.fileno(), 1)
+                    os.dup2(self._err.fileno(), 2)
+                    os.environ.update(self.env)
+                except BaseException:
+                    os._exit(70)
+                _child_main(theirs.detach(), self.memory_limit, self._tmpdir)
+        finally:
+            gc.unfreeze()
         return pid
 
     def _spawn(self, theirs) -> int:
