@@ -415,7 +415,7 @@ def _build_frame(s: Scene) -> Frame:
          s.mesh_color if s.mesh_path else s.sphere_color, s.lighting)
     if s.floor:
         # GL_QUADS: the diagonal follows the draw module's path (see geometry.floor_quad); the
-        # draw module decides it for the whole glBegin/glEnd batch (measured against the witness)
+        # draw module decides it for the whole glBegin/glEnd batch (tests/test_equivalence.py)
         subdivisions = s.floor_subdivisions
         quad = floor_mesh(s.floor_height, s.floor_size, subdivisions, ("fan",))
         pipeline = s.shading == "flat" or outside_view_volume(glmath.mul(projection, model), quad.positions)

@@ -73,7 +73,7 @@ def check(scene: Scene, backends: tuple[str, ...] = ("gl", "legacy"), platform: 
 # ------------------------------------------------------------------------ the command
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
-    from shadelab import numbers as N
+    from shadelab import numbers
     from shadelab.request.flags import add_render_flags
 
     c = sub.add_parser("check", help="render one request with two backends and print how well they agree")
@@ -85,13 +85,13 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                         "chapter, scripts/chapter-literal, or another machine's render); no coverage figure")
     add_render_flags(c, backend=False)
     c.add_argument("--json", action="store_true", help="print the figures as JSON")
-    c.add_argument("--min-within1", type=N.UNIT.flag("--min-within1"), default=0.999, metavar="P",
+    c.add_argument("--min-within1", type=numbers.UNIT.flag("--min-within1"), default=0.999, metavar="P",
                    help="fail (exit 1) when fewer pixels than this share are within 1/255 (default 0.999)")
-    c.add_argument("--min-within2", type=N.UNIT.flag("--min-within2"), default=0.0, metavar="P",
+    c.add_argument("--min-within2", type=numbers.UNIT.flag("--min-within2"), default=0.0, metavar="P",
                    help="fail when fewer than this share are within 2/255 (default 0: no limit)")
-    c.add_argument("--max-diff", type=N.STEPS.flag("--max-diff"), default=3, metavar="N",
+    c.add_argument("--max-diff", type=numbers.STEPS.flag("--max-diff"), default=3, metavar="N",
                    help="fail when any pixel differs by more than N/255 (default 3)")
-    c.add_argument("--max-coverage-diff", type=N.NON_NEGATIVE.flag("--max-coverage-diff"), default=None,
+    c.add_argument("--max-coverage-diff", type=numbers.NON_NEGATIVE.flag("--max-coverage-diff"), default=None,
                    metavar="N", help="fail when more than N pixels differ in coverage (default: no limit)")
     c.set_defaults(run=run)
 

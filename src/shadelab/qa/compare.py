@@ -48,12 +48,11 @@ if TYPE_CHECKING:
 
 # idiff's defaults: any difference at all fails, no percentage allowed, no hard limit
 IDIFF_FAIL, IDIFF_WARN = 1e-6, 1e-6
-# --edges: a neighbourhood whose range exceeds 32/255 holds an edge. The chapter's smooth shading
-# changes by at most 30/255 across a 3x3 window more than 3 px from an outline (the highlight of
-# specular-light-moved at 512x512, measured on the references); the outlines where softpipe's
-# coverage differs from llvmpipe's span 51/255 or more.
+# --edges: a neighbourhood whose range exceeds 32/255 holds an edge: more than the chapter's smooth
+# shading changes across a 3x3 window away from an outline, less than the outlines span where two
+# rasterizers' coverage differs (the drift of the references, shadelab.qa.references).
 EDGE_CONTRAST = 0.125
-EDGE_FAILPERCENT = 1.0     # at most 1% of the image may differ at edges (softpipe: 0.36% at most)
+EDGE_FAILPERCENT = 1.0     # at most 1% of the image may differ at edges
 SRGB = "srgb_rec709_scene"   # the colour space OpenImageIO gives the 8-bit PNG files it reads
 
 
@@ -393,7 +392,7 @@ def flip_path(diff_path: Path | str) -> Path:
 # -------------------------------------------------------------------------- the command
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
-    from shadelab import numbers as N
+    from shadelab import numbers
 
     c = subparsers.add_parser(
         "compare", help="compare two images (OpenImageIO metrics, idiff's rule, NVIDIA FLIP)",
@@ -401,24 +400,25 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                     "2 for bad input. Defaults are idiff's: any difference fails.")
     c.add_argument("a", metavar="A", help="reference image")
     c.add_argument("b", metavar="B", help="test image")
-    c.add_argument("--fail", type=N.NON_NEGATIVE.flag("--fail"), default=IDIFF_FAIL, metavar="T",
+    c.add_argument("--fail", type=numbers.NON_NEGATIVE.flag("--fail"), default=IDIFF_FAIL, metavar="T",
                    help="a pixel fails when a channel differs by more than T (default 1e-6)")
-    c.add_argument("--failpercent", type=N.PERCENT.flag("--failpercent"), default=0.0, metavar="P",
+    c.add_argument("--failpercent", type=numbers.PERCENT.flag("--failpercent"), default=0.0, metavar="P",
                    help="the images fail when more than P percent of the pixels fail (default 0)")
-    c.add_argument("--hardfail", type=N.NON_NEGATIVE.flag("--hardfail"), default=None, metavar="H",
+    c.add_argument("--hardfail", type=numbers.NON_NEGATIVE.flag("--hardfail"), default=None, metavar="H",
                    help="the images fail when any pixel differs by more than H (default: no limit)")
-    c.add_argument("--warn", type=N.NON_NEGATIVE.flag("--warn"), default=IDIFF_WARN, metavar="T",
+    c.add_argument("--warn", type=numbers.NON_NEGATIVE.flag("--warn"), default=IDIFF_WARN, metavar="T",
                    help="a pixel warns when a channel differs by more than T (default 1e-6)")
     c.add_argument("--diff", metavar="OUT", help="write |A - B| x 16 here (and, with --flip, the FLIP map "
                                                  "beside it as OUT's name with .flip before the extension)")
     c.add_argument("--flip", action="store_true", help="with --diff, also write the FLIP map (magma)")
     c.add_argument("--json", action="store_true", help="print the figures as one JSON object")
-    c.add_argument("--edges", type=N.EDGE_PIXELS.flag("--edges"), default=None, metavar="PX",
+    c.add_argument("--edges", type=numbers.EDGE_PIXELS.flag("--edges"), default=None, metavar="PX",
                    help="judge the pixels within PX pixels of an edge in either image apart: they may "
                         "differ, within the other image's PX-neighbourhood, and their count is bounded")
-    c.add_argument("--edge-contrast", type=N.NON_NEGATIVE.flag("--edge-contrast"), default=EDGE_CONTRAST, metavar="C",
+    c.add_argument("--edge-contrast", type=numbers.NON_NEGATIVE.flag("--edge-contrast"), default=EDGE_CONTRAST,
+                   metavar="C",
                    help=f"with --edges: an edge is a neighbourhood whose range exceeds C (default {EDGE_CONTRAST:g})")
-    c.add_argument("--edge-failpercent", type=N.PERCENT.flag("--edge-failpercent"), default=EDGE_FAILPERCENT,
+    c.add_argument("--edge-failpercent", type=numbers.PERCENT.flag("--edge-failpercent"), default=EDGE_FAILPERCENT,
                    metavar="Q", help="with --edges: fail when more than Q percent of the pixels differ by more "
                                      f"than T at edges (default {EDGE_FAILPERCENT:g})")
     c.set_defaults(run=run)

@@ -45,7 +45,7 @@ from shadelab.qa.manifest import EXACT, PORTABLE, environment, today
 if TYPE_CHECKING:
     from shadelab.scene import Scene
 
-EDGE_PX = 1                 # two rasterizers place an edge at most a pixel apart (measured: softpipe)
+EDGE_PX = 1                 # two rasterizers place an edge at most a pixel apart (tests/test_references.py)
 EDGE_HEADROOM = 2.0         # edge_failpercent = this x the largest share measured to differ at edges
 
 # Each chapter scene in each shading, plus the chapter's toggles that change its picture.
