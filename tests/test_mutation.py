@@ -1,18 +1,21 @@
 """The mutation campaign (scripts/mutation, shadelab.bench.mutation): its catalogue is anchored
-in today's code, a snippet that is not there exactly once stops it by the mutant's name, and two
-mutants run end to end against the image tests on a subset of the references. The whole
-campaign (every mutant, the rest of the suite, the equivalence check) stays behind the command."""
+in today's code, a snippet that is not there exactly once stops it by the mutant's name, two
+mutants run end to end against the image tests on a subset of the references, and the
+campaign's saved results (docs/mutation) read back into its page. The whole campaign (every
+mutant, the rest of the suite, the equivalence check) stays behind the command."""
 
 from __future__ import annotations
 
 import io
 import json
+import re
 import shutil
 
 import pytest
 
 from shadelab.bench import mutation as MU
 from shadelab.bench.mutants import HAND, Mutant, catalogue
+from shadelab.bench.mutation_copies import MutantError, locate
 from shadelab.qa import manifest as MAN
 
 from helpers import ROOT
@@ -26,7 +29,7 @@ def test_mutation_catalogue_is_anchored_in_the_code():
     assert len(HAND) >= 30 and len(mutants) > len(HAND)
     assert len({m.name for m in mutants}) == len(mutants)
     for m in mutants:
-        where = MU.locate(ROOT, m)
+        where = locate(ROOT, m)
         for w, (path, original, replacement) in zip(where, m.edits):
             assert original != replacement, m.name
             lines = (ROOT / path).read_text().splitlines()
@@ -37,11 +40,11 @@ def test_mutation_snippet_not_found_once_names_the_mutant(tmp_path):
     (tmp_path / "a.glsl").write_text("x = max(d, 0.0);\ny = max(d, 0.0);\n")
     twice = Mutant("twice", "?", "glsl", (("a.glsl", "max(d, 0.0)", "d"),))
     gone = Mutant("gone", "?", "glsl", (("a.glsl", "abs(d)", "d"),))
-    with pytest.raises(MU.MutantError, match=r"mutant twice: .* occurs 2 times in a.glsl"):
-        MU.locate(tmp_path, twice)
-    with pytest.raises(MU.MutantError, match=r"mutant gone: .* occurs 0 times in a.glsl"):
-        MU.locate(tmp_path, gone)
-    assert MU.locate(tmp_path, Mutant("once", "?", "glsl", (("a.glsl", "y = max", "y = min"),))) == \
+    with pytest.raises(MutantError, match=r"mutant twice: .* occurs 2 times in a.glsl"):
+        locate(tmp_path, twice)
+    with pytest.raises(MutantError, match=r"mutant gone: .* occurs 0 times in a.glsl"):
+        locate(tmp_path, gone)
+    assert locate(tmp_path, Mutant("once", "?", "glsl", (("a.glsl", "y = max", "y = min"),))) == \
         [{"path": "a.glsl", "line": 2}]
 
 
@@ -76,3 +79,17 @@ def test_mutation_campaign_end_to_end_on_two_mutants(tmp_path):
     assert json.loads((out / "mutation.json").read_text())["done"] is True
     page = (out / "index.html").read_text()
     assert "exact-local-viewer-sign" in page and "specular-local-viewer" in page
+
+
+def test_the_saved_campaign_reads_back_into_its_page(tmp_path):
+    """`scripts/mutation --page` over docs/mutation/mutation.json (the last full campaign, kept in
+    the repository): the page names every mutant with its verdict and the kill rates per mode."""
+    saved = json.loads((ROOT / "docs" / "mutation" / "mutation.json").read_text())
+    shutil.copy2(ROOT / "docs" / "mutation" / "mutation.json", tmp_path / "mutation.json")
+    assert MU.main(["--page", "--out", str(tmp_path)]) == 0
+    page = (tmp_path / "index.html").read_text()
+    rows = re.findall(r'<tr><td><b>([^<]+)</b></td>.*?<td class="(killed|survived|equivalent)">', page)
+    assert rows == [(r["name"], r["status"]) for r in saved["mutants"]] and len(rows) >= 30
+    for mode in MU.MODES:
+        after = saved["summary"][f"references_{mode}_after"]
+        assert re.search(rf"<tr><td>{mode}</td><td>\d+/\d+ \(\d+%\)</td><td>{after['caught']}/{after['of']} ", page)

@@ -420,3 +420,23 @@ def test_a_manifest_entry_names_a_file_in_the_references_folder_only(tmp_path):
     new = np.zeros((4, 4, 4), np.uint8)
     with pytest.raises(UsageError, match="manifest.json: file '../secret.png' is not a plain name"):
         manifest.compare_with_reference_entry({"file": "../secret.png"}, new, refs)
+
+
+def test_a_docs_glsl_directive_reads_inside_glsl_only(tmp_path):
+    """`<!-- shadelab:glsl PATH -->` in a Markdown file shows a file of glsl/: a PATH that climbs out
+    of it (to a file that exists) is refused, and the file's text reaches no page."""
+    from shadelab import shaders
+    from shadelab.teach import site
+    secret = tmp_path / "secret.glsl"
+    secret.write_text("precious, not for the site\n")
+    climb = os.path.relpath(secret, shaders.glsl_dir())
+    assert climb.startswith("..") and (shaders.glsl_dir() / climb).is_file()
+    root = tmp_path / "repo"
+    (root / "docs").mkdir(parents=True)
+    (root / "README.md").write_text("# shadelab\n")
+    (root / "docs" / "leak.md").write_text(f"# Leak\n\n<!-- shadelab:glsl {climb} -->\n")
+    out = tmp_path / "site"
+    with pytest.raises(UsageError, match=r"docs: the GLSL file .*secret\.glsl is outside glsl/"):
+        site.build(out, root=root)
+    assert not any("precious" in p.read_text(errors="replace") for p in out.rglob("*") if p.is_file())
+    assert "float lambert(vec3 N, vec3 L)" in site.glsl_html("chunks/lambert.glsl")     # inside glsl/: shown

@@ -2,19 +2,26 @@
 order (shadelab.atlas.CHAPTERS), each a small lesson: what the pictures show in one sentence, the
 formula the prediction comes from (MathML), the pictures, the figures in words, the command that
 reproduces the method's picture and a link into the playground at that setup, the chart, the
-fix and the test that guards it. Self-contained: images by relative path, no external resources;
-when loaded, a script writes onto <body> how many images resolved (data-loaded, data-images,
+fix and the test that guards it. The HTML is the templates atlas.html and atlas-card.html
+(shadelab.templates). Self-contained: images by relative path, no external resources; when
+loaded, a script writes onto <body> how many images resolved (data-loaded, data-images,
 data-images-ok, data-images-broken) for a headless browser's check."""
 
 from __future__ import annotations
 
 import dataclasses
-import html
+import textwrap
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from markupsafe import Markup
+
+from shadelab import templates
+from shadelab.atlas import CHAPTERS
 from shadelab.output import files
-from shadelab.qa.report import ONLOAD  # counts the images that resolved onto <body>
+from shadelab.scene import SCHEMA, load_scene
+from shadelab.teach import playground
+from shadelab.teach.mathml import mathml
 
 if TYPE_CHECKING:
     from shadelab.atlas import Mode, Result
@@ -111,7 +118,6 @@ def chart(m: Mode, r: Result, path: Path) -> Path:
 
 
 def _wrap(text: str, width: int) -> str:
-    import textwrap
     return "\n".join(textwrap.wrap(text, width)) or text
 
 
@@ -168,8 +174,6 @@ def flags_for(s, base) -> list[str] | None:
 
 def scene_toml(s) -> str:
     """The whole Scene as a scene file `shadelab render` reads (every table the Scene fills)."""
-    from shadelab.scene import SCHEMA
-
     def value(v) -> str:
         if isinstance(v, bool):
             return "true" if v else "false"
@@ -202,9 +206,6 @@ def reproduce(r: Result, mode_id: str, d: Path) -> dict:
     """The command that renders the method's picture again, the scene file it may need
     (d/worst.toml), and the playground's query for that setup where the playground can draw it
     (else why not)."""
-    from shadelab.scene import load_scene
-    from shadelab.teach import playground
-
     s = r.scene
     if s is None:
         if r.play is not None:
@@ -239,40 +240,6 @@ def reproduce(r: Result, mode_id: str, d: Path) -> dict:
 
 # ------------------------------------------------------------------ the page
 
-STYLE = """
-* { box-sizing: border-box; }
-body { font: 15px/1.5 system-ui, sans-serif; margin: 0; background: #f6f7f9; color: #1d1d1d; }
-header { background: #243447; color: #eef3f8; padding: .8em 1.5em; }
-header h1 { font-size: 1.5em; margin: 0 0 .2em; } header p { margin: .2em 0; font-size: 13.5px; }
-header a { color: #bcd8ff; }
-main { max-width: 72em; margin: 0 auto; padding: .5em 1.5em 3em; }
-nav.toc { font-size: 13.5px; margin: .8em 0; } nav.toc div { margin: .15em 0; }
-nav.toc a { margin-right: .9em; white-space: nowrap; }
-h2.chapter { font-size: 1.3em; margin: 1.6em 0 .4em; border-bottom: 2px solid #c9d3de; }
-.card { background: #fff; border: 1px solid #cfd6de; border-radius: 6px; padding: .9em 1.2em; margin: 1em 0; }
-.card h3 { font-size: 1.12em; margin: 0 0 .3em; } .card h3 .id { color: #667; font-weight: normal; font-size: 13px; }
-.card p { margin: .35em 0; }
-.card p.lesson { font-size: 1.05em; }
-.card .formula { margin: .3em 0 .5em; overflow-x: auto; }
-.card .formula .label, .card .part { font-weight: 600; font-size: 13px; color: #3c4a5a; }
-.card figure { display: inline-block; margin: .3em .4em .3em 0; text-align: center; font-size: 12px; color: #444;
-               vertical-align: top; width: 200px; }
-.card figure img { width: 200px; height: 200px; image-rendering: pixelated; display: block; background: #000; }
-.card img.chart { max-width: 100%; display: block; margin-top: .5em; }
-.card pre { background: #f0f2f5; border: 1px solid #dde1e6; border-radius: 4px; padding: .45em .7em;
-            white-space: pre-wrap; overflow-wrap: anywhere; margin: .2em 0 .4em; font-size: 12.5px; }
-table.figs { border-collapse: collapse; font-size: 12.5px; margin-top: .4em; }
-table.figs td, table.figs th { border: 1px solid #ddd; padding: 2px 7px; text-align: right; }
-table.figs th { background: #f0f2f5; }
-details { margin: .4em 0; } summary { cursor: pointer; color: #2a5b8f; font-size: 13.5px; }
-code { font-size: 12.5px; }
-"""
-
-
-def _e(x) -> str:
-    return html.escape(str(x), quote=True)
-
-
 def _fmt(v) -> str:
     if v is None:
         return "-"
@@ -288,73 +255,42 @@ def _amount(v, unit: str) -> str:
     return f"{_fmt(v)} {unit}"
 
 
-def card(e: dict) -> str:
-    from shadelab.teach.mathml import mathml
-
+def card_view(e: dict) -> dict:
+    """The values atlas-card.html lays out, from one atlas.json entry: the figures as text, the
+    formula as MathML."""
     unit = e["unit"]
-    rows = ["<tr><th>" + _e(e["parameter"]) + f"</th><th>measured ({_e(unit)})</th>"
-            + (f"<th>predicted ({_e(unit)})</th>" if e["predicted"] else "")
-            + (f"<th>fixed ({_e(unit)})</th>" if e["fix_measured"] else "") + "</tr>"]
-    for k, v in enumerate(e["values"]):
-        rows.append(f"<tr><td>{_e(_fmt(v))}</td><td>{_e(_fmt(e['measured'][k]))}</td>"
-                    + (f"<td>{_e(_fmt(e['predicted'][k]))}</td>" if e["predicted"] else "")
-                    + (f"<td>{_e(_fmt(e['fix_measured'][k]))}</td>" if e["fix_measured"] else "") + "</tr>")
+    columns = [(f"predicted ({unit})", e["predicted"]), (f"fixed ({unit})", e["fix_measured"])]
+    columns = [(head, ys) for head, ys in columns if ys]
     captions = e.get("captions", {})
-    figs = "".join(f'<figure><img src="{_e(p)}" alt="{_e(captions.get(p, Path(p).stem))}">'
-                   f"<figcaption>{_e(captions.get(p, Path(p).stem))}</figcaption></figure>" for p in e["pictures"])
-    formula = (f'<div class="formula"><span class="label">The formula</span>{mathml(e["formula"])}</div>'
-               if e.get("formula") else '<div class="formula"><span class="label">The formula</span>'
-               "<p>none in closed form: the exact picture is the figure.</p></div>")
-    threshold = (f" The threshold is {_e(_amount(e['threshold'], unit))}." if e["threshold"] is not None else "")
-    said = f'<p class="said"><span class="part">The figures.</span> {_e(e.get("said", ""))}{threshold}</p>'
-    command = (f'<p class="part">Reproduce the method\'s picture (in the atlas folder):</p>'
-               f'<pre class="command">{_e(e["command"])}</pre>' if e.get("command") else "")
-    if e.get("playground"):
-        play = f'<p><a class="playground" href="playground.html{_e(e["playground"])}">Open this setup in the ' \
-               "playground</a> (Gouraud | Phong | |difference| side by side, the chunk editor beside)" \
-               + (f": {_e(e['playground_note'])}" if e.get("playground_note") else "") + ".</p>"
-    else:
-        play = f'<p class="no-playground">No playground link: {_e(e.get("playground_why", ""))}.</p>'
-    fix = f"<p><b>Fix:</b> {_e(e['fix'])}</p>" if e["fix"] else "<p><b>Fix:</b> none in the renderer.</p>"
-    notes = f"<p>{_e(e['notes'])}</p>" if e.get("notes") else ""
-    return (f'<div class="card" id="{_e(e["id"])}"><h3>{_e(e["title"])} <span class="id">{_e(e["id"])}, '
-            f'chapter {_e(e["equation"])}</span></h3>'
-            f'<p class="lesson">{_e(e.get("lesson", ""))}</p>{formula}'
-            f'<div class="pictures">{figs}</div>{said}{command}{play}'
-            f'<img class="chart" src="{_e(e["chart"])}" alt="chart: {_e(e["metric"])} against {_e(e["parameter"])}">'
-            f"{fix}{notes}"
-            f'<details><summary>every value</summary><table class="figs">{"".join(rows)}</table></details>'
-            f'<p>Guarded by <code>{_e(e["test"])}</code>.</p></div>')
+    return {
+        "id": e["id"], "title": e["title"], "equation": e["equation"], "lesson": e.get("lesson", ""),
+        "formula": Markup(mathml(e["formula"])) if e.get("formula") else None,
+        "pictures": [(p, captions.get(p, Path(p).stem)) for p in e["pictures"]],
+        "said": e.get("said", ""),
+        "threshold": _amount(e["threshold"], unit) if e["threshold"] is not None else "",
+        "command": e.get("command", ""), "playground": e.get("playground", ""),
+        "playground_note": e.get("playground_note", ""), "playground_why": e.get("playground_why", ""),
+        "chart": e["chart"], "metric": e["metric"], "parameter": e["parameter"], "fix": e["fix"],
+        "notes": e.get("notes", ""), "test": e["test"],
+        "head": [e["parameter"], f"measured ({unit})", *(head for head, _ in columns)],
+        "rows": [[_fmt(v), _fmt(e["measured"][k]), *(_fmt(ys[k]) for _, ys in columns)]
+                 for k, v in enumerate(e["values"])],
+    }
+
+
+def card(e: dict) -> str:
+    """One mode's card, from its atlas.json entry."""
+    return str(templates.macro("atlas-card.html", "card")(card_view(e)))
 
 
 def write_index(atlas: dict, path: Path) -> None:
-    from shadelab.atlas import CHAPTERS
-
-    m = atlas["machine"]
     by_id = {e["id"]: e for e in atlas["modes"]}
     groups = [(title, [by_id[i] for i in ids if i in by_id]) for _, title, ids in CHAPTERS]
     placed = {i for _, _, ids in CHAPTERS for i in ids}
     rest = [e for e in atlas["modes"] if e["id"] not in placed]
     if rest:
         groups.append(("Other modes", rest))
-    groups = [(t, es) for t, es in groups if es]
-    toc = "".join(f"<div><b>{_e(t)}:</b> " + "".join(f'<a href="#{_e(e["id"])}">{_e(e["id"])}</a>' for e in es)
-                  + "</div>" for t, es in groups)
-    body = ["<header><h1>Where the chapter's methods fail</h1>",
-            f"<p>{len(atlas['modes'])} failure modes, in the chapter's order. Each card: what the pictures show, "
-            "the formula that predicts it, the pictures at the worst value, the figures, how to reproduce it, "
-            "the chart and the fix. Rendered on "
-            f"{_e(m.get('renderer', ''))}, Mesa {_e(m.get('mesa_version', ''))}; "
-            f"{'quick' if m.get('quick') else 'full'} run of {_e(m.get('wall_s'))} s, "
-            f"{_e(m.get('date', ''))} (<code>shadelab atlas"
-            f"{' --quick' if m.get('quick') else ''}</code>).</p>"
-            '<p><a href="playground.html">The playground</a></p></header><main>',
-            f'<nav class="toc">{toc}</nav>']
-    for title, es in groups:
-        body.append(f'<h2 class="chapter">{_e(title)}</h2>')
-        body += [card(e) for e in es]
-    body.append("</main>")
-    files.write_text(path, f'<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8"><title>shadelab atlas'
-                           f"</title><style>{STYLE}</style>{ONLOAD}</head>\n<body>\n" + "\n".join(body)
-                     + "\n</body></html>\n")
-
+    groups = [(t, [card_view(e) for e in es]) for t, es in groups if es]
+    m = atlas["machine"]
+    files.write_text(path, templates.render("atlas.html", modes=len(atlas["modes"]), machine=m,
+                                            quick=bool(m.get("quick")), groups=groups))

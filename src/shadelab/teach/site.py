@@ -10,17 +10,24 @@ Two comments in the Markdown are filled in at build time, so that no code is cop
                                         profile; the exact profile's behind a toggle), NumPy, GL call
     <!-- shadelab:glsl chunks/lambert.glsl -->   a chunk's text, read from glsl/
 
-On GitHub the comments show nothing and the text around them reads on its own.
+On GitHub the comments show nothing and the text around them reads on its own. The pages and
+the blocks are the templates site.html and site-blocks.html (shadelab.templates).
 """
 
 from __future__ import annotations
 
 import html
+import math
 import re
 import shutil
 from pathlib import Path
 
+from markupsafe import Markup
+
+from shadelab import shaders, templates
 from shadelab.errors import UsageError
+from shadelab.output import files
+from shadelab.teach import equations, playground
 from shadelab.teach.mathml import mathml
 
 
@@ -62,54 +69,35 @@ def _md():
 
 # ------------------------------------------------------------------ the equation blocks
 
-def _code(lines, lang: str) -> str:
-    """The lines in one block, each under its file:line."""
-    if not lines:
-        return ""
-    return (f'<pre><code class="{lang}">'
-            + "\n".join(f'<span class="where">{html.escape(x.file)}:{x.line}</span>\n{html.escape(x.code.strip())}'
-                        for x in lines) + "</code></pre>")
+SIDE_LABELS = {"GLSL": "GLSL (glsl/)", "NumPy": "NumPy (src/shadelab/)", "GL": "fixed-function GL call"}
 
 
-def equation_html(eq_id: str, tags: dict | None = None, formula: bool = True) -> str:
+def equation_html(eq_id: str, tags: dict | None = None, formula: bool = True) -> Markup:
     """One equation: its formula (unless the page shows it already), then its GLSL, NumPy and GL
     lines as the files hold them now."""
-    from shadelab.teach import explain
-
-    tags = explain.scan() if tags is None else tags
-    e = next((x for x in explain.EQUATIONS if x.id == eq_id), None)
+    tags = equations.scan() if tags is None else tags
+    e = next((x for x in equations.EQUATIONS if x.id == eq_id), None)
     if e is None:
         raise UsageError(f"docs: no equation {eq_id!r} (the chapter's are "
-                         f"{', '.join(x.id for x in explain.EQUATIONS)})")
-    sides = tags.get(e.id, {})
-    parts = [f'<div class="equation" id="eq-{e.id}">'
-             + (f'<div class="formula">{e.mathml}</div>' if formula else "")]
-    names = {"GLSL": "GLSL (glsl/)", "NumPy": "NumPy (src/shadelab/)", "GL": "fixed-function GL call"}
-    for side in explain.SIDES:
-        lines = sides.get(side, [])
-        plain = [x for x in lines if x.student]
-        other = [x for x in lines if not x.student]
-        parts.append(f'<div class="side"><div class="label">{names[side]}</div>')
-        if not lines and side == "GL" and e.gl_none:
-            parts.append(f'<p class="none">none: {html.escape(e.gl_none)}</p>')
-        parts.append(_code(plain, "glsl" if side == "GLSL" else "python"))
-        if other:
-            what = "the exact profile's lines (Mesa's order)" if side == "GLSL" else "the rasterizer's interpolation"
-            parts.append(f'<details><summary>{what}</summary>{_code(other, "glsl" if side == "GLSL" else "python")}'
-                         "</details>")
-        parts.append("</div>")
-    parts.append("</div>")
-    return "".join(parts)
+                         f"{', '.join(x.id for x in equations.EQUATIONS)})")
+    sides = []
+    for side in equations.SIDES:
+        lines = tags.get(e.id, {}).get(side, [])
+        sides.append({"label": SIDE_LABELS[side], "lang": "glsl" if side == "GLSL" else "python",
+                      "none": e.gl_none if not lines and side == "GL" else "",
+                      "plain": [x for x in lines if x.student], "other": [x for x in lines if not x.student]})
+    return templates.macro("site-blocks.html", "equation")(e, sides, formula)
 
 
-def glsl_html(path: str) -> str:
-    from shadelab import shaders
-
-    p = shaders.glsl_dir() / path
+def glsl_html(path: str) -> Markup:
+    """A file of glsl/ as a block, read now."""
+    glsl = shaders.glsl_dir()
+    p = glsl / path
+    if not p.resolve().is_relative_to(glsl.resolve()):
+        raise UsageError(f"docs: the GLSL file {path} is outside glsl/")
     if not p.is_file():
         raise UsageError(f"docs: no GLSL file {path} in glsl/")
-    return f'<div class="where">glsl/{html.escape(path)}</div><pre><code class="glsl">' \
-           f"{html.escape(p.read_text())}</code></pre>"
+    return templates.macro("site-blocks.html", "glsl")(path, p.read_text())
 
 
 # ------------------------------------------------------------------ Markdown to a page
@@ -169,10 +157,32 @@ def _target(url: str, source: Path, root: Path, names: dict[Path, str]) -> str:
     return url
 
 
-def render_markdown(source: Path, root: Path, names: dict[Path, str], tags: dict) -> tuple[str, str]:
-    """(title, body HTML) of one Markdown file."""
+def _rewrite_links(tokens: list, rewrite) -> None:
+    """Every link's href and every image's src among Markdown's tokens, through rewrite."""
+    for tok in tokens:
+        if tok.children:
+            _rewrite_links(tok.children, rewrite)
+        for attr in ("href", "src"):
+            url = tok.attrGet(attr)
+            if url is not None:
+                tok.attrSet(attr, rewrite(url))
+
+
+def render_markdown(source: Path, root: Path, names: dict[Path, str], tags: dict) -> tuple[str, str, set[str]]:
+    """(title, body HTML, the repository's files it links to: files/PATH) of one Markdown file."""
     text, held = _protect(source.read_text())
-    body = _md().render(text)
+    md, env = _md(), {}
+    tokens = md.parse(text, env)
+    linked = set()
+
+    def rewrite(url: str) -> str:
+        target = _target(url, source, root, names)
+        if target.startswith("files/"):
+            linked.add(target.removeprefix("files/"))
+        return target
+
+    _rewrite_links(tokens, rewrite)
+    body = md.renderer.render(tokens, md.options, env)
 
     def directive(m: re.Match) -> str:
         kind, arg = m.group(1), m.group(2)
@@ -185,13 +195,10 @@ def render_markdown(source: Path, root: Path, names: dict[Path, str], tags: dict
     body = DIRECTIVE.sub(directive, body)
     for key, value in held.items():
         body = body.replace(f"<p>{key}</p>", value).replace(key, value)
-    body = re.sub(r'(href|src)="([^"]*)"',
-                  lambda m: f'{m.group(1)}="{html.escape(_target(html.unescape(m.group(2)), source, root, names))}"',
-                  body)
     body = re.sub(r"<h([1-4])>(.*?)</h\1>", lambda m: f'<h{m.group(1)} id="{slug(m.group(2))}">{m.group(2)}'
                                                       f"</h{m.group(1)}>", body)
     title = re.search(r"<h1[^>]*>(.*?)</h1>", body)
-    return (re.sub(r"<[^>]+>", "", title.group(1)) if title else source.stem), body
+    return (re.sub(r"<[^>]+>", "", title.group(1)) if title else source.stem), body, linked
 
 
 def slug(heading_html: str) -> str:
@@ -200,77 +207,8 @@ def slug(heading_html: str) -> str:
     return re.sub(r"\s", "-", re.sub(r"[^\w\s-]", "", text))
 
 
-STYLE = """
-* { box-sizing: border-box; }
-body { font: 16px/1.55 system-ui, sans-serif; margin: 0; background: #fafafa; color: #1d1d1d; }
-nav { background: #243447; padding: .55em 1.5em; font-size: 14px; }
-nav a { color: #dfe8f2; margin-right: 1.1em; text-decoration: none; white-space: nowrap; }
-nav a.here { color: #fff; font-weight: 600; border-bottom: 2px solid #8fc1ff; }
-main { max-width: 58em; margin: 0 auto; padding: 1em 1.5em 3em; }
-h1 { font-size: 1.8em; margin: .4em 0 .3em; }
-h2 { font-size: 1.35em; margin-top: 1.6em; border-bottom: 1px solid #ddd; }
-h3 { font-size: 1.1em; margin-top: 1.3em; }
-code { font: 13.5px/1.4 ui-monospace, "DejaVu Sans Mono", monospace; background: #eef0f3; padding: 0 .2em;
-       border-radius: 3px; overflow-wrap: anywhere; }
-pre { background: #f0f2f5; border: 1px solid #dde1e6; border-radius: 4px; padding: .6em .8em; overflow-x: auto;
-      margin: .3em 0 .8em; }
-pre code { background: none; padding: 0; overflow-wrap: normal; }
-table { border-collapse: collapse; margin: .6em 0; display: block; overflow-x: auto; }
-th, td { border: 1px solid #d4d8dd; padding: 4px 9px; vertical-align: top; text-align: left; }
-th { background: #eceff2; }
-img { max-width: 100%; }
-math { font-size: 1.1em; }
-math[display="block"] { margin: .5em 0; overflow-x: auto; }
-.equation { background: #fff; border: 1px solid #d4d8dd; border-radius: 6px; padding: .5em 1em; margin: .6em 0 1.2em; }
-.equation .formula { font-size: 1.15em; }
-.equation .label { font-weight: 600; font-size: 13px; color: #3c4a5a; margin-top: .5em; }
-.where { font-size: 11.5px; color: #778; }
-.none { color: #666; font-style: italic; margin: .2em 0; }
-details { margin: .2em 0 .6em; } summary { cursor: pointer; color: #2a5b8f; font-size: 14px; }
-figure { margin: 1em 0; } figcaption { font-size: 13px; color: #555; }
-"""
-
-ONLOAD = """
-<script>
-window.addEventListener("load", function () {
-  var imgs = Array.prototype.slice.call(document.images);
-  var broken = imgs.filter(function (i) { return !(i.complete && i.naturalWidth > 0); });
-  var maths = Array.prototype.slice.call(document.querySelectorAll("math"));
-  var laid = maths.filter(function (m) { var r = m.getBoundingClientRect(); return r.width > 0 && r.height > 0; });
-  var fracs = Array.prototype.slice.call(document.querySelectorAll("mfrac"));
-  var stacked = fracs.filter(function (f) {
-    var a = f.children[0].getBoundingClientRect(), b = f.children[1].getBoundingClientRect();
-    return a.bottom <= b.top + 1; });
-  var b = document.body;
-  b.setAttribute("data-images", String(imgs.length));
-  b.setAttribute("data-images-ok", String(imgs.length - broken.length));
-  b.setAttribute("data-images-broken", broken.map(function (i) { return i.getAttribute("src"); }).join(" "));
-  b.setAttribute("data-math", String(maths.length));
-  b.setAttribute("data-math-laid-out", String(laid.length));
-  b.setAttribute("data-fractions", String(fracs.length));
-  b.setAttribute("data-fractions-stacked", String(stacked.length));
-  b.setAttribute("data-equations", String(document.querySelectorAll("div.equation").length));
-  b.setAttribute("data-loaded", "yes");
-});
-</script>
-"""
-
-
-HERE = ' class="here"'
-
-
-def _nav(pages: dict[str, str], here: str, extras: list[tuple[str, str]]) -> str:
-    links = [f'<a href="{name}.html"{HERE if name == here else ""}>{html.escape(title)}</a>'
-             for name, title in pages.items()]
-    links += [f'<a href="{href}">{html.escape(title)}</a>' for title, href in extras]
-    return "<nav>" + "".join(links) + "</nav>"
-
-
 def build(out: Path, atlas: Path | None = None, root: Path = REPO) -> list[Path]:
     """Write the site into `out`; returns the pages written (HTML)."""
-    from shadelab.output import files
-    from shadelab.teach import explain, playground
-
     pages = sources(root)
     if atlas is not None and not (atlas / "index.html").is_file():
         raise UsageError(f"--atlas {atlas}: no index.html there (shadelab atlas --out {atlas} makes one)")
@@ -286,41 +224,28 @@ def build(out: Path, atlas: Path | None = None, root: Path = REPO) -> list[Path]
             shutil.copytree(atlas, out / "atlas", dirs_exist_ok=True)
     if (out / "atlas" / "index.html").is_file():
         extras.append(("Atlas (run)", "atlas/index.html"))
-    tags = explain.scan()
+    tags = equations.scan()
     rendered = {name: render_markdown(p, root, names, tags) for name, p in pages.items()}
-    titles = {name: TITLES.get(name, title) for name, (title, _) in rendered.items()}
-    rendered[EQUATIONS_PAGE] = ("The chapter's equations and their lines", equations_body(tags))
-    for name, (title, body) in rendered.items():
-        files.write_text(out / f"{name}.html", _page(title, body, _nav(titles, name, extras)))
-        for rel in re.findall(r'href="files/([^"#]+)"', body):
+    titles = [(name, TITLES.get(name, title)) for name, (title, _, _) in rendered.items()]
+    rendered[EQUATIONS_PAGE] = ("The chapter's equations and their lines", equations_body(tags), set())
+    for name, (title, body, linked) in rendered.items():
+        full = title if title == "shadelab" else f"{title} - shadelab"
+        files.write_text(out / f"{name}.html", templates.render("site.html", title=full, pages=titles, here=name,
+                                                                extras=extras, body=Markup(body)))
+        for rel in sorted(linked):
             (out / "files" / rel).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copyfile(root / html.unescape(rel), out / "files" / html.unescape(rel))
+            shutil.copyfile(root / rel, out / "files" / rel)
     return [out / f"{name}.html" for name in rendered]
 
 
 EQUATIONS_PAGE = "equations"
 
 
-def equations_body(tags: dict) -> str:
+def equations_body(tags: dict) -> Markup:
     """One page with every equation's block, in the chapter's order: the student guide's
     equations without its prose, for looking a line up."""
-    from shadelab.teach import explain
-
-    return ("<h1>The chapter's equations and the lines that compute them</h1>"
-            '<p>Each block: the formula as the code computes it, then the GLSL line (the plain profile, '
-            "<code>glsl/chunks/</code>), the NumPy line and the fixed-function GL call. Every line carries a tag "
-            '<code>@eq ID</code>; <code>shadelab explain ID</code> prints the same. The words around them: '
-            '<a href="student-guide.html">the student guide</a>.</p>'
-            + "".join(f'<h2 id="{e.id}">{e.id} {html.escape(e.title)}</h2>{equation_html(e.id, tags)}'
-                      for e in explain.EQUATIONS))
-
-
-def _page(title: str, body: str, nav: str) -> str:
-    full = title if title == "shadelab" else f"{title} - shadelab"
-    return (f'<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
-            f'<meta name="viewport" content="width=device-width, initial-scale=1">'
-            f"<title>{html.escape(full)}</title><style>{STYLE}</style></head>\n<body>"
-            f"{nav}<main>\n{body}</main>{ONLOAD}</body></html>\n")
+    return templates.macro("site-blocks.html", "equations")(
+        [(e, equation_html(e.id, tags)) for e in equations.EQUATIONS])
 
 
 # ------------------------------------------------------------------ the figure of N, L, V, R, H
@@ -328,8 +253,6 @@ def _page(title: str, body: str, nav: str) -> str:
 def vectors_svg() -> str:
     """The five unit vectors at a point P of a surface, drawn to scale: N up, L from the light,
     V to the eye, R = 2 (N.L) N - L (L mirrored about N), H = (L + V) / |L + V|."""
-    import math
-
     def unit(deg: float) -> tuple[float, float]:
         return math.cos(math.radians(deg)), math.sin(math.radians(deg))
 
