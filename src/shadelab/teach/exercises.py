@@ -595,8 +595,8 @@ OPEN_CONTEXT = "shadelab.teach.exercises:open_context"
 def check_result(name: str, folder: str | Path = DEFAULT_DIR, platform: str = "egl",
                  time_limit: float = DEFAULT_TIME_LIMIT_S, memory_limit: int | None = None, worker=None) -> dict:
     """Check the student's DIR/NAME.glsl in a child process under a time and a memory limit
-    (shadelab.teach.sandbox; `worker`, a sandbox.Worker, is used and kept when given); the file is
-    read and refused here, before anything runs. The verdict as data:
+    (shadelab.teach.sandbox; `worker`, a sandbox.Worker, is used and kept when given, with its own
+    memory limit); the file is read and refused here, before anything runs. The verdict as data:
 
         {exercise, section, formula, file, passed, report,
          steps: [{name: compile|samples|renders, passed, lines: [text]}],
