@@ -62,9 +62,9 @@ def floor_point(px, py):
     t = math.tan(math.radians(45) / 2)
     x_ndc = 2 * (px + 0.5) / W - 1
     y_ndc = 2 * ((H - 1 - py) + 0.5) / H - 1
-    d = f + s * x_ndc * t * (W / H) + u * y_ndc * t
-    k = (FLOOR_Y - EYE[1]) / d[1]
-    return EYE + k * d
+    ray = f + s * x_ndc * t * (W / H) + u * y_ndc * t
+    along = (FLOOR_Y - EYE[1]) / ray[1]
+    return EYE + along * ray
 
 
 def by_hand(P, *, light, attenuation=(1, 0, 0), specular=(1, 1, 1, 1), shininess=32.0,
@@ -79,7 +79,7 @@ def by_hand(P, *, light, attenuation=(1, 0, 0), specular=(1, 1, 1, 1), shininess
         VP = light[:3] / light[3] - P
         dist = np.linalg.norm(VP)
         L = VP / dist
-        d = 1 / (attenuation[0] + attenuation[1] * dist + attenuation[2] * dist ** 2)
+        d = attenuation[0] + attenuation[1] * dist + attenuation[2] * dist ** 2      # 5.1.3
     else:
         L, d = light[:3] / np.linalg.norm(light[:3]), 1.0
     V = (EYE - P) / np.linalg.norm(EYE - P) if viewer == "local" else EYE / np.linalg.norm(EYE)
@@ -92,7 +92,7 @@ def by_hand(P, *, light, attenuation=(1, 0, 0), specular=(1, 1, 1, 1), shininess
         cos = R @ V
     f = 1.0 if NL > 0 else 0.0
     highlight = f * (1.0 if shininess == 0 else max(cos, 0.0) ** shininess)
-    I = K * Ia_model + d * (K * Ia + K * Ii * max(NL, 0.0) + Ks * Is * highlight)
+    I = K * Ia_model + (K * Ia + K * Ii * max(NL, 0.0) + Ks * Is * highlight) / d      # 5.2, divided by d
     return np.clip(I, 0, 1)
 
 

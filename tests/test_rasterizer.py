@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from shadelab import rasterizer as R
+from shadelab import rasterizer
 from shadelab.backends import get_backend
 from shadelab.frame import build_frame
 from shadelab.maths.geometry import Mesh
@@ -59,9 +59,9 @@ def test_pixel_centres_on_shared_edges_are_drawn_exactly_once():
     c = lambda px, py: ((px + 0.5) / W * 2 - 1, (py + 0.5) / H * 2 - 1, 0.0)
     a, b, d, e = c(4, 4), c(40, 4), c(40, 30), c(4, 30)
     frame = unlit_frame([[a, b, d]], kind="triangles")
-    s1 = R.render(frame)[..., 0] > 0
+    s1 = rasterizer.render(frame)[..., 0] > 0
     frame = unlit_frame([[a, d, e]], kind="triangles")
-    s2 = R.render(frame)[..., 0] > 0
+    s2 = rasterizer.render(frame)[..., 0] > 0
     assert not (s1 & s2).any()
     union = s1 | s2
     # the closed square [4, 40] x [4, 30] minus its right and top edges (left/bottom rule)
@@ -275,6 +275,7 @@ def test_a_line_outside_one_plane_at_both_ends_is_dropped():
     assert nb[..., :3].max() == 0
 
 
+@pytest.mark.slow
 def test_one_pixel_lines_with_ends_on_the_half_pixel_grid():
     """The hard case: ends on pixel centres and pixel edges, so that the diamond-exit tests and
     the edge ties all sit on their boundaries. Measured here: 8 of 1500 such lines differ from
@@ -309,6 +310,7 @@ def test_a_draw_wholly_beyond_one_clip_plane_is_skipped_without_changing_the_pic
 
 # ------------------------------------------------------------------ what is in flight at once
 
+@pytest.mark.slow
 def test_spans_hold_exactly_the_centres_whose_edge_tests_pass():
     """Row runs (stage 7) against the pixel-by-pixel edge test over every bounding box, on random
     triangles from sub-pixel slivers to ones far larger than the screen (their fixed-point
@@ -357,9 +359,9 @@ def depth_keys(frame):
     """The frame's depth keys after the winners-only pass's stages 1-7."""
     keys, first = winners.cleared_keys(frame), 0
     for b in batching.batches(frame):
-        setup = R.geometry_stages(frame, batching.batch_draw(frame, b))
+        setup = rasterizer.geometry_stages(frame, batching.batch_draw(frame, b))
         for tri in winners.front_then_back(keys, setup, frame.width, frame.depth_bits):
-            for t, px, py, z in R.fragments(setup, frame.depth_bits, tri):
+            for t, px, py, z in rasterizer.fragments(setup, frame.depth_bits, tri):
                 winners.keep_nearest(keys, py * frame.width + px, z, t, first)
         first += len(setup.prim)
     return keys
@@ -380,10 +382,10 @@ def test_early_depth_rejection_changes_no_key(monkeypatch):
         assert np.array_equal(*keys), name
     monkeypatch.undo()
     frame = build_frame(scene("specular", width=256, height=256))
-    setup = R.geometry_stages(frame, batching.batch_draw(frame, batching.batches(frame)[0]))
+    setup = rasterizer.geometry_stages(frame, batching.batch_draw(frame, batching.batches(frame)[0]))
     away = early_z.facing_away(setup)
     keys = winners.cleared_keys(frame)
-    for t, px, py, z in R.fragments(setup, 24, np.flatnonzero(~away)):
+    for t, px, py, z in rasterizer.fragments(setup, 24, np.flatnonzero(~away)):
         winners.keep_nearest(keys, py * 256 + px, z, t, 0)
     hidden = early_z.hidden(keys, setup, np.flatnonzero(away), 256, 24)
     assert hidden.mean() > 0.5, hidden.mean()
@@ -412,14 +414,14 @@ def test_the_winners_only_pass_gives_the_plain_loops_bytes(case, float_target):
     frame = build_frame(scene(name, width=120, height=90, **kw))
     assert winners.order_free(frame)
     ways = [f(frame, fragment_ops.clear_image(frame, float_target), float_target, frame.interpolation)
-            for f in (R.render_forward, R.render_winners)]
+            for f in (rasterizer.render_forward, rasterizer.render_winners)]
     assert ways[0].dtype == ways[1].dtype and ways[0].tobytes() == ways[1].tobytes()
     assert len(np.unique(ways[0].reshape(-1, 4), axis=0)) > 1        # a picture, not a cleared frame
 
 
 # ------------------------------------------------------------------ the package's shape
 
-RASTERIZER = Path(R.__file__).parent
+RASTERIZER = Path(rasterizer.__file__).parent
 
 
 def test_the_submodules_import_no_name_from_the_spine():

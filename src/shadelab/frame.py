@@ -321,10 +321,10 @@ def check_range(frame: Frame) -> None:
     The transforms are linear, so the bounding box's corners bound every vertex."""
     light = frame.light
     arrays = [frame.projection, frame.view, light.position, light.L, light.H]
-    for d in frame.draws:
-        arrays += [d.modelview, d.mvp, d.light0.position, d.light0.L, d.light0.H]
-        if d.normal_matrix is not None:
-            arrays.append(d.normal_matrix)
+    for draw in frame.draws:
+        arrays += [draw.modelview, draw.mvp, draw.light0.position, draw.light0.L, draw.light0.H]
+        if draw.normal_matrix is not None:
+            arrays.append(draw.normal_matrix)
     if not np.isfinite(np.concatenate([np.ravel(a) for a in arrays])).all():
         raise UsageError("the camera, light and model overflow float32 together (a matrix or the light "
                          "in eye space is not finite)")
@@ -333,19 +333,20 @@ def check_range(frame: Frame) -> None:
     if point > MAX_EYE:
         raise UsageError(f"light0 is {point:.3g} away in eye space, beyond {MAX_EYE:g}: its distances "
                          "would overflow float32")
-    draws = [d for d in frame.draws if len(d.mesh.positions)]
+    draws = [draw for draw in frame.draws if len(draw.mesh.positions)]
     if not draws:
         return
-    corners = np.stack([bounding_box_corners(d.mesh) for d in draws])                          # (D, 8, 4)
-    clip = np.abs(corners @ np.stack([d.mvp for d in draws]).astype(np.float64).transpose(0, 2, 1)).max(axis=(1, 2))
-    eye = np.abs(corners @ np.stack([d.modelview for d in draws]).astype(np.float64).transpose(0, 2, 1))
+    corners = np.stack([bounding_box_corners(draw.mesh) for draw in draws])                    # (D, 8, 4)
+    mvps = np.stack([draw.mvp for draw in draws]).astype(np.float64)
+    clip = np.abs(corners @ mvps.transpose(0, 2, 1)).max(axis=(1, 2))
+    eye = np.abs(corners @ np.stack([draw.modelview for draw in draws]).astype(np.float64).transpose(0, 2, 1))
     eye = eye[..., :3].max(axis=(1, 2))
-    for d, e, c in zip(draws, eye, clip):
-        if d.lit and not e <= MAX_EYE:
-            raise UsageError(f"the {d.name} reaches {e:.3g} in eye space, beyond {MAX_EYE:g}: its "
+    for draw, e, c in zip(draws, eye, clip):
+        if draw.lit and not e <= MAX_EYE:
+            raise UsageError(f"the {draw.name} reaches {e:.3g} in eye space, beyond {MAX_EYE:g}: its "
                              "distances would overflow float32")
         if not c <= MAX_CLIP:
-            raise UsageError(f"the {d.name} reaches {c:.3g} in clip space, beyond {MAX_CLIP:g} "
+            raise UsageError(f"the {draw.name} reaches {c:.3g} in clip space, beyond {MAX_CLIP:g} "
                              "(float32 clipping would overflow)")
 
 

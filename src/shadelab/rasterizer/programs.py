@@ -40,8 +40,8 @@ def transform_vertices(M: np.ndarray, P: np.ndarray) -> np.ndarray:
     M = np.asarray(M, f32)
     x, y, z = (np.asarray(P[:, i], f32) for i in range(3))
     out = np.empty((len(x), 4), f32, order="F")
-    for k in range(4):
-        out[:, k] = ((x * M[k, 0] + y * M[k, 1]) + z * M[k, 2]) + M[k, 3]
+    for row in range(4):
+        out[:, row] = ((x * M[row, 0] + y * M[row, 1]) + z * M[row, 2]) + M[row, 3]
     return out
 
 
@@ -59,8 +59,8 @@ def lighting_normals(draw: Draw) -> np.ndarray:
         return N.astype(np.float64)
     M = draw.normal_matrix if draw.normal_matrix is not None else glmath.normal_matrix(draw.modelview)
     out = np.empty((len(N), 3), np.float64, order="F")
-    for k in range(3):                                  # column by column, as the shader sums it
-        out[:, k] = (N[:, 0] * M[k, 0] + N[:, 1] * M[k, 1]) + N[:, 2] * M[k, 2]
+    for row in range(3):                                # column by column, as the shader sums it
+        out[:, row] = (N[:, 0] * M[row, 0] + N[:, 1] * M[row, 1]) + N[:, 2] * M[row, 2]
     return out
 
 
@@ -96,9 +96,9 @@ def clip_distances(draw: Draw) -> np.ndarray:
 
     Returns (V,) float32, in the object space of the caster (before the shadow matrix).
     """
-    a, b, c, d = (f32(x) for x in draw.clip_plane.plane)
+    plane = np.asarray(draw.clip_plane.plane, f32)         # (a, b, c, d) of a x + b y + c z + d = 0
     P = np.asarray(draw.mesh.positions, f32)
-    return ((P[:, 0] * a + P[:, 1] * b) + P[:, 2] * c) + d
+    return ((P[:, 0] * plane[0] + P[:, 1] * plane[1]) + P[:, 2] * plane[2]) + plane[3]
 
 
 # ------------------------------------------------------------------ fragment shaders
