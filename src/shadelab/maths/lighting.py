@@ -170,8 +170,8 @@ def light0_color(P: np.ndarray, N: np.ndarray, light0: Light, material: Material
     Ia_model = np.asarray(Ia_model, np.float64)[:3]
 
     # I channel first, (3, ...): each line runs along the points, R, G and B one row each; the
-    # light's terms divided by d as GL does it, times att = 1 / d
-    att = attenuation(d)
+    # light's terms divided by d as GL does it, times att = 1 / d (1 where d is 1)
+    att = attenuation(d) if attenuated else d
     rgb = lambda c: np.asarray(c)[:3].reshape((3,) + (1,) * d.ndim)
     I = rgb(ambient(Ka[:3], Ia_model) + Ke[:3])                    # @eq 5.1.2 scene ambient (+ emission)
     I = att * rgb(ambient(Ka[:3], Ia)) + I                         # @eq 5.1.2 5.1.3 the light's ambient
