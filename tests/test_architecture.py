@@ -163,7 +163,7 @@ HEAVY = {"OpenGL", "glcontext", "moderngl", "pyrender", "OpenImageIO", "scipy", 
 # fails on one that is done).
 PENDING_LAZY = {
     "shadelab.atlas", "shadelab.atlas.common", "shadelab.bench.headline", "shadelab.cli.main", "shadelab.meshes.reader",
-    "shadelab.output.animate", "shadelab.request.flags", "shadelab.teach.browser", "shadelab.teach.exercises",
+    "shadelab.output.animate", "shadelab.teach.browser", "shadelab.teach.exercises",
     "shadelab.teach.sandbox",
 }
 PENDING_CYCLES = {("shadelab.teach.evaluate", "shadelab.teach.exercises"),
@@ -219,12 +219,14 @@ def test_backends_read_the_frame_only():
             assert not m.startswith(("shadelab.request", "shadelab.cli", "shadelab.maths.tessellation")), (path, m)
 
 
+@pytest.mark.slow
 def test_the_command_line_is_imported_by_nothing_but_main():
     users = [name for name, path in modules() if not name.startswith("shadelab.cli")
              and any(m.startswith("shadelab.cli") for m, _ in imports(path))]
     assert users == ["shadelab.__main__"]
 
 
+@pytest.mark.slow
 def test_no_import_cycle():
     """No two modules import each other, directly or through others, at module level, inside a
     function or for annotations (an import inside a function hides a cycle from Python until the
@@ -241,6 +243,7 @@ def test_lazy_imports_are_for_heavy_packages(name, path):
     assert not lazy, f"{name} imports {lazy} inside a function: import them at the top (or name a heavy one in HEAVY)"
 
 
+@pytest.mark.slow
 def test_the_pending_lists_name_real_modules():
     """Each pending entry names a module that still has what it is pending for: one that is done
     leaves the list."""

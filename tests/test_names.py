@@ -55,7 +55,7 @@ LIGHTING = [SRC / "maths" / "lighting.py", SRC / "rasterizer" / "programs.py", S
 # and test_the_pending_files_are_still_pending fails on one that is.
 PENDING = {"src/shadelab/teach/exercises.py", "src/shadelab/teach/evaluate.py", "src/shadelab/atlas/shading.py",
            "tests/test_checker_mistakes.py", "tests/test_images.py", "tests/test_report.py",
-           "tests/test_untrusted_names.py", "src/shadelab/request/flags.py", "src/shadelab/scene.py",
+           "tests/test_untrusted_names.py",
            *(str(p.relative_to(ROOT)) for p in JS)}
 QUOTES = {"tests/test_names.py"}     # this file quotes the second meanings it looks for
 

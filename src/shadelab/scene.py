@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from shadelab import numbers as N
+from shadelab import numbers
 from shadelab.errors import UsageError
 from shadelab.meshes.reader import MESH_NORMALS, MESH_SUFFIXES, SAMPLE_PREFIX
 from shadelab.names import CONTROL, plain_name
@@ -121,16 +121,18 @@ class Scene:
 # Each number's description (shadelab.numbers), by Scene field: the TOML reader, validate (the
 # flags and every other road, through with_overrides) and the float32 checks read it.
 NUMBERS = {
-    "width": N.SIZE, "height": N.SIZE, "eye": N.COORDINATE, "center": N.COORDINATE, "up": N.COORDINATE,
-    "fovy": N.FOVY, "near": N.POSITIVE, "far": N.POSITIVE, "clear_color": N.UNIT,
-    "light_position": N.COORDINATE, "light_ambient": N.UNIT, "light_diffuse": N.UNIT, "light_specular": N.UNIT,
-    "attenuation": N.NON_NEGATIVE, "model_ambient": N.UNIT, "material_specular": N.UNIT, "shininess": N.SHININESS,
-    "sphere_radius": N.LENGTH, "sphere_color": N.UNIT, "slices": N.SLICES, "stacks": N.STACKS,
-    "mesh_crease": N.CREASE, "mesh_color": N.UNIT, "mesh_scale": N.SCALE, "mesh_translate": N.COORDINATE,
-    "marker_radius": N.LENGTH, "marker_color": N.UNIT, "marker_slices": N.SLICES, "marker_stacks": N.STACKS,
-    "axes_color": N.UNIT, "floor_height": N.COORDINATE, "floor_size": N.LENGTH,
-    "floor_subdivisions": N.FLOOR_SUBDIVISIONS, "floor_color": N.UNIT, "shadow_lift": N.COORDINATE,
-    "shadow_color": N.UNIT, "polygon_offset": N.POLYGON_OFFSET, "angle": N.REAL,
+    "width": numbers.SIZE, "height": numbers.SIZE, "eye": numbers.COORDINATE, "center": numbers.COORDINATE,
+    "up": numbers.COORDINATE, "fovy": numbers.FOVY, "near": numbers.POSITIVE, "far": numbers.POSITIVE,
+    "clear_color": numbers.UNIT, "light_position": numbers.COORDINATE, "light_ambient": numbers.UNIT,
+    "light_diffuse": numbers.UNIT, "light_specular": numbers.UNIT, "attenuation": numbers.NON_NEGATIVE,
+    "model_ambient": numbers.UNIT, "material_specular": numbers.UNIT, "shininess": numbers.SHININESS,
+    "sphere_radius": numbers.LENGTH, "sphere_color": numbers.UNIT, "slices": numbers.SLICES, "stacks": numbers.STACKS,
+    "mesh_crease": numbers.CREASE, "mesh_color": numbers.UNIT, "mesh_scale": numbers.SCALE,
+    "mesh_translate": numbers.COORDINATE, "marker_radius": numbers.LENGTH, "marker_color": numbers.UNIT,
+    "marker_slices": numbers.SLICES, "marker_stacks": numbers.STACKS, "axes_color": numbers.UNIT,
+    "floor_height": numbers.COORDINATE, "floor_size": numbers.LENGTH,
+    "floor_subdivisions": numbers.FLOOR_SUBDIVISIONS, "floor_color": numbers.UNIT, "shadow_lift": numbers.COORDINATE,
+    "shadow_color": numbers.UNIT, "polygon_offset": numbers.POLYGON_OFFSET, "angle": numbers.REAL,
 }
 
 
@@ -141,7 +143,7 @@ def _number(name):
 
 def _vector(name, length):
     """A SCHEMA entry for a Scene field that holds `length` numbers."""
-    return name, N.Vector(NUMBERS[name], (length,)).read
+    return name, numbers.Vector(NUMBERS[name], (length,)).read
 
 
 def _bool(v, what):
@@ -171,17 +173,17 @@ def _depth_bits(v, what):
 
 
 def _size(v, what):
-    v = N.Vector(N.REAL, (2,)).read(v, what)
+    v = numbers.Vector(numbers.REAL, (2,)).read(v, what)
     for x in v:
-        if x != int(x) or not N.SIZE.holds(x):
-            raise UsageError(f"{what} must be two integers in {N.SIZE.range}, got {v!r}")
+        if x != int(x) or not numbers.SIZE.holds(x):
+            raise UsageError(f"{what} must be two integers in {numbers.SIZE.range}, got {v!r}")
     return int(v[0]), int(v[1])
 
 
 def _scale(v, what):
     """One number or three, each > 0."""
     scale = NUMBERS["mesh_scale"]
-    return N.Vector(scale, (3,)).read(v, what) if isinstance(v, (list, tuple)) else (scale.read(v, what),) * 3
+    return numbers.Vector(scale, (3,)).read(v, what) if isinstance(v, (list, tuple)) else (scale.read(v, what),) * 3
 
 
 # table -> key -> (Scene field, check)
@@ -319,8 +321,8 @@ def check_float32(s: Scene) -> None:
                   | (positive & (a32 == 0)) | (geometric & (a32 > MAX_COORDINATE))):
         return
     for name, x in zip(names, xs):
-        x32 = abs(N.float32(x))
-        problem = N.float32_problem(x)
+        x32 = abs(numbers.float32(x))
+        problem = numbers.float32_problem(x)
         if problem and not math.isfinite(x32):
             raise UsageError(f"{name} = {x:g} {problem}, the number GL takes (at most {FLOAT32_MAX:.3g})")
         if problem:

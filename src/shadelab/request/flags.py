@@ -8,9 +8,10 @@ from __future__ import annotations
 import argparse
 import math
 import re
+import sys
 from typing import TYPE_CHECKING
 
-from shadelab import numbers as N
+from shadelab import numbers
 from shadelab.errors import UsageError
 from shadelab.numbers import MAX_POLYGON_OFFSET, MAX_SIZE, MAX_TESSELLATION
 from shadelab.scene import (
@@ -34,18 +35,18 @@ def parse_size(text: str) -> tuple:
     if not m:
         raise UsageError(f"--size takes WxH (for example 512x512), got {text!r}")
     w, h = int(m.group(1)), int(m.group(2))
-    if not (N.SIZE.holds(w) and N.SIZE.holds(h)):
-        raise UsageError(f"--size: width and height must be in {N.SIZE.range}, got {text}")
+    if not (numbers.SIZE.holds(w) and numbers.SIZE.holds(h)):
+        raise UsageError(f"--size: width and height must be in {numbers.SIZE.range}, got {text}")
     return w, h
 
 
 def parse_light(text: str) -> tuple:
-    v = N.Vector(NUMBERS["light_position"], (3, 4)).parse(text, "--light")
+    v = numbers.Vector(NUMBERS["light_position"], (3, 4)).parse(text, "--light")
     return v if len(v) == 4 else v + (1.0,)
 
 
 def parse_attenuation(text: str) -> tuple:
-    v = N.Vector(NUMBERS["attenuation"]).parse(text, "--attenuation")
+    v = numbers.Vector(NUMBERS["attenuation"]).parse(text, "--attenuation")
     if not all(NUMBERS["attenuation"].holds(x) for x in v) or sum(v) <= 0:
         raise UsageError(f"--attenuation: KC, KL, KQ must be >= 0 and not all zero, got {text}")
     return v
@@ -53,7 +54,7 @@ def parse_attenuation(text: str) -> tuple:
 
 def parse_polygon_offset(text: str) -> tuple:
     offset = NUMBERS["polygon_offset"]
-    v = N.Vector(offset, (2,)).parse(text, "--polygon-offset")
+    v = numbers.Vector(offset, (2,)).parse(text, "--polygon-offset")
     if not all(offset.holds(x) for x in v):
         raise UsageError(f"--polygon-offset: FACTOR and UNITS must be in {offset.range}, got {text}")
     return v
@@ -105,19 +106,20 @@ def parse_sweep(text: str) -> tuple:
     count = math.ceil((stop - start) / step - 1e-9)
     if count < 1:
         raise UsageError(f"--sweep-angle {text}: no angle from START towards STOP with this STEP")
-    if not N.SWEEP_FRAMES.holds(count):
-        raise UsageError(f"--sweep-angle {text}: {count} frames, at most {N.SWEEP_FRAMES.hi}")
+    if not numbers.SWEEP_FRAMES.holds(count):
+        raise UsageError(f"--sweep-angle {text}: {count} frames, at most {numbers.SWEEP_FRAMES.hi}")
     angles = tuple(start + k * step for k in range(count))
     for a in angles[:2] + angles[-1:]:     # the extremes and the step: GL takes angulo as a float32
-        problem = N.float32_problem(a)
+        problem = numbers.float32_problem(a)
         if problem:
             raise UsageError(f"--sweep-angle {text}: the angle {a:g} {problem}")
     return angles
 
 
 def parse_count(text: str) -> int:
-    if not re.fullmatch(r"\d+", text) or not N.FRAMES.holds(int(text)):
-        raise UsageError(f"--time takes a whole number of {N.FRAMES.unit} in {N.FRAMES.range}, got {text!r}")
+    if not re.fullmatch(r"\d+", text) or not numbers.FRAMES.holds(int(text)):
+        frames = numbers.FRAMES
+        raise UsageError(f"--time takes a whole number of {frames.unit} in {frames.range}, got {text!r}")
     return int(text)
 
 
@@ -129,9 +131,9 @@ def add_render_flags(r: argparse.ArgumentParser, backend: bool = True) -> None:
     r.add_argument("--light", type=parse_light, metavar="X,Y,Z[,W]",
                    help="light0's position in world units (the chapter's x, y, z scrollbars); W = 1 "
                         "positional (default), 0 directional")
-    n = NUMBERS["shininess"]
-    r.add_argument("--shininess", type=n.flag("--shininess"), metavar="N",
-                   help=f"the Brillo slider: the specular exponent n, {n.lo:g}..{n.hi:g}")
+    shininess = NUMBERS["shininess"]
+    r.add_argument("--shininess", type=shininess.flag("--shininess"), metavar="N",
+                   help=f"the Brillo slider: the specular exponent n, {shininess.lo:g}..{shininess.hi:g}")
     r.add_argument("--specular", action=argparse.BooleanOptionalAction, default=None,
                    help="the Especular box: specular material (1,1,1,1) with --shininess, or none")
     r.add_argument("--lighting", action=argparse.BooleanOptionalAction, default=None,
@@ -154,7 +156,7 @@ def add_render_flags(r: argparse.ArgumentParser, backend: bool = True) -> None:
                    help=f"the sphere's slices x stacks (slices {NUMBERS['slices'].lo}..{MAX_TESSELLATION}, "
                         f"stacks {NUMBERS['stacks'].lo}..{MAX_TESSELLATION}); "
                         "auto: as few as the picture needs")
-    r.add_argument("--error-budget", type=N.PERCENT.flag("--error-budget"), metavar="PCT",
+    r.add_argument("--error-budget", type=numbers.PERCENT.flag("--error-budget"), metavar="PCT",
                    help="with --tessellation auto: the share of the image's pixels (percent, 0..100) the "
                         "shading may leave over 2/255 (default 0.5)")
     r.add_argument("--interpolation", choices=INTERPOLATIONS,
@@ -276,8 +278,6 @@ def _depth_bits_unchanged(args: argparse.Namespace, scene: Scene) -> list[str]:
 
 def warn_flags(args: argparse.Namespace, scene: Scene) -> list[str]:
     """One `shadelab: warning:` line on stderr per reason a given flag cannot change the picture."""
-    import sys
-
     from shadelab.request.warnings import flag_findings
 
     given = {field for dest, field in _FLAG_FIELDS.items() if getattr(args, dest, None) is not None}
