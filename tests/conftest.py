@@ -2,11 +2,9 @@
 
 from __future__ import annotations
 
-import inspect
 import os
-import re
 import sys
-from pathlib import Path
+import time
 
 import pytest
 from hypothesis import settings
@@ -61,82 +59,127 @@ def pytest_terminal_summary(terminalreporter):
         terminalreporter.write_line(f"image tests: {chosen['mode']} mode ({chosen['why']})")
 
 
-# ------------------------------------------------------------------ the layers (pyproject.toml registers them)
-# process: the test starts a process (shadelab, a compiler, a nested pytest); browser: headless
-# Chromium. Both are found here, once, from what the test and its fixtures call (through the
-# module's own helpers), and both imply slow, as image does. slow: a second or more of work in
-# this process, by name below (measured with --durations=0). `scripts/test -m "not slow"` is the
-# inner loop.
-PROCESS_CALLS = re.compile(r"\brun_cli\(|\bsubprocess\.|\bPopen\(|\bliteral\.build\(|render_fresh_process\(|"
-                           r"render_with_driver\(|\bmeasure\(")
-BROWSER_CALLS = re.compile(r"\bBrowser\(|\bbrowser\.run\(|\bchromium\(")
-SLOW = {   # module: tests of a second or more in this process (on this 2-core machine)
-    "test_analytic.py": {"test_shadow_is_where_the_chapters_shadow_pass_puts_it",
-                         "test_the_truth_follows_every_scene_setting",
-                         "test_phong_on_a_256x256_sphere_agrees_with_the_truth",
-                         "test_truth_matches_dense_phong_for_any_light_and_angle",
-                         "test_gouraud_on_the_floor_is_what_the_truth_exposes"},
-    "test_atlas.py": {"*"},                  # the module's fixture runs the whole atlas
-    "test_bench.py": {"test_sensitivity_bisection_finds_the_smallest_caught_on_the_ladder",
-                      "test_sensitivity_portable_mode_catches_the_required_changes",
-                      "test_the_mesh_speed_rows_time_every_stage_of_a_small_mesh"},
-    "test_docs.py": {"test_an_atlas_run_goes_into_the_site"},
-    "test_fuzz.py": {"test_every_command_line_ends_in_a_picture_or_one_error_line",
-                     "test_the_fuzz_meets_every_kind_of_bad_input", "test_no_nan_reaches_a_pixel"},
-    "test_numpy_backend.py": {"test_generated_scenes_agree_with_gl_and_never_give_nan", "test_every_toggle_agrees"},
-    "test_pyrender.py": {"test_coverage_agrees_with_the_truth_on_a_dense_sphere"},
-    "test_rasterizer.py": {"test_spans_hold_exactly_the_centres_whose_edge_tests_pass",
-                           "test_one_pixel_lines_with_ends_on_the_half_pixel_grid"},
-    "test_state.py": {"test_order_does_not_matter"},
-    "test_teach_exercises.py": {"test_check_of_the_stub_exits_1_and_says_it_is_the_stub",
-                                "test_no_stub_note_once_the_body_is_written_though_the_todo_comment_stays",
-                                "test_check_renders_against_the_references_and_writes_the_report"},
-    "test_tessellation.py": {"test_auto_keeps_the_mean_outline_error_within_a_third_of_a_pixel",
-                             "test_auto_keeps_the_outline_within_a_third_of_a_pixel_on_the_other_scenes",
-                             "test_a_smaller_highlight_needs_more_vertices_under_gouraud"},
-    "test_witness_suite.py": {"test_gouraud_equals_fixed_function"},
-}
+# ------------------------------------------------------------------ the layers
+# Each test module or test writes its layer: `pytestmark = pytest.mark.process` where the whole
+# module is one, `@pytest.mark.slow` on a test. pyproject.toml registers the marks and says what
+# each promises; process, browser and image imply slow, so the inner loop, `scripts/test -m "not
+# slow"`, runs none of them.
+#
+# The marks are tested, not guessed: while a test runs, what it does is recorded, and a test that
+# does more than its marks say fails.
+#   it, or a fixture it uses, starts a process    -> process   (an audit hook, PEP 578, on the
+#                                                               events below: no call is patched)
+#   that process is Chromium                      -> browser   (shadelab.teach.browser starts it)
+#   its setup and call take a second of CPU time  -> slow      (this process's, every thread's)
+# A process that ctypes.util.find_library starts (ldconfig, gcc: a library lookup) is not the
+# test's. A test that imports a module new to this process is not timed: the import is a cost of
+# the process, paid by whichever test comes first.
+IMPLY_SLOW = ("process", "browser", "image")
+UNIT_CPU_S = 1.0              # the unit layer's promise: nothing of a second (scripts/test)
+SPAWNS = frozenset({"subprocess.Popen", "os.posix_spawn", "os.posix_spawnp", "os.exec", "os.spawn", "os.fork",
+                    "os.forkpty", "os.system"})
+WATCHED = SPAWNS | {"import"}
+CHROMIUM = {"chromium", "chromium-browser"}   # the names shadelab.teach.browser.executable() looks for
+LIBRARY_LOOKUP = os.path.join("ctypes", "util.py")
+
+_recording: list[set] = []    # what the test being run, and each fixture being set up, did so far
+_fixture_did: dict = {}       # fixturedef -> what its setup did (a module's fixture is set up once)
+_DID = pytest.StashKey[set]()
+_CPU = pytest.StashKey[float]()
 
 
-def _source(obj) -> str:
-    try:
-        return inspect.getsource(obj)
-    except (OSError, TypeError):
-        return ""
+def _program(event: str, args: tuple) -> str:
+    """The file name of the program an audit event starts ("" for a fork or a shell line)."""
+    if event == "subprocess.Popen":       # (executable, args, cwd, env)
+        exe, argv = args[0], args[1]
+        first = argv if isinstance(argv, (str, bytes, os.PathLike)) else (list(argv) or [""])[0]
+        return os.path.basename(os.fsdecode(exe if exe is not None else first))
+    if event in ("os.posix_spawn", "os.posix_spawnp", "os.exec", "os.spawn"):
+        return os.path.basename(os.fsdecode(args[0] if event != "os.spawn" else args[1]))
+    return ""
 
 
-def _helpers(module, pattern) -> re.Pattern | None:
-    """The module's own functions that match pattern or call one that does, as a pattern of calls."""
-    funcs = {n: _source(f) for n, f in vars(module).items()
-             if inspect.isfunction(f) and f.__module__ == module.__name__ and not n.startswith("test_")}
-    names: set[str] = set()
-    while True:
-        calls = re.compile(r"\b(?:" + "|".join(map(re.escape, sorted(names))) + r")\(") if names else None
-        more = {n for n, text in funcs.items() if pattern.search(text) or (calls and calls.search(text))}
-        if more <= names:
-            return calls
-        names |= more
+def _in_library_lookup() -> bool:
+    frame = sys._getframe(2)
+    while frame is not None:
+        if frame.f_code.co_filename.endswith(LIBRARY_LOOKUP):
+            return True
+        frame = frame.f_back
+    return False
 
 
-def _layers(item, cache: dict) -> set[str]:
-    module = item.module
-    if module not in cache:
-        cache[module] = {k: _helpers(module, p) for k, p in (("process", PROCESS_CALLS), ("browser", BROWSER_CALLS))}
-    fixtures = item._fixtureinfo.name2fixturedefs
-    text = _source(item.function) + "".join(_source(d.func) for n in item.fixturenames for d in fixtures.get(n, ()))
-    found = set()
-    for layer, pattern in (("process", PROCESS_CALLS), ("browser", BROWSER_CALLS)):
-        if pattern.search(text) or (cache[module][layer] and cache[module][layer].search(text)) \
-                or (layer == "browser" and {"browser", "chromium"} & set(item.fixturenames)):
-            found.add(layer)
-    name, slow = item.originalname or item.name, SLOW.get(Path(item.fspath).name, set())
-    if found or item.get_closest_marker("image") or name in slow or "*" in slow:
-        found.add("slow")
-    return found
+def _audit(event: str, args: tuple) -> None:
+    if event not in WATCHED or not _recording:
+        return
+    if event == "import":
+        did = "import"
+    elif _in_library_lookup():
+        return
+    else:
+        name = _program(event, args)
+        did = f"browser:{name}" if name in CHROMIUM else f"process:{name or event}"
+    for record in _recording:
+        record.add(did)
+
+
+sys.addaudithook(_audit)
+
+
+def _stop(record: set | None) -> None:
+    for i, r in enumerate(_recording):
+        if r is record:
+            del _recording[i]
+            return
 
 
 def pytest_collection_modifyitems(config, items):
-    cache: dict = {}
     for item in items:
-        for layer in sorted(_layers(item, cache)):
-            item.add_marker(layer)
+        if not item.get_closest_marker("slow") and any(item.get_closest_marker(m) for m in IMPLY_SLOW):
+            item.add_marker("slow")
+
+
+@pytest.hookimpl(wrapper=True)
+def pytest_fixture_setup(fixturedef, request):
+    record: set = set()
+    _recording.append(record)
+    try:
+        return (yield)
+    finally:
+        _stop(record)
+        _fixture_did.setdefault(fixturedef, set()).update(record)
+
+
+@pytest.hookimpl(wrapper=True)
+def pytest_runtest_setup(item):
+    item.stash[_DID] = record = set()
+    _recording.append(record)
+    item.stash[_CPU] = time.process_time()
+    return (yield)
+
+
+@pytest.hookimpl(wrapper=True)
+def pytest_runtest_call(item):
+    result = yield                # a test that failed or skipped raised: its marks are not judged
+    cpu = time.process_time() - item.stash[_CPU]
+    own = item.stash[_DID]
+    did = set(own)
+    for defs in item._fixtureinfo.name2fixturedefs.values():
+        for fixturedef in defs:
+            did |= _fixture_did.get(fixturedef, set())
+    wrong = []
+    for layer in ("process", "browser"):
+        started = sorted(what.partition(":")[2] for what in did if what.startswith(layer + ":"))
+        if started and not item.get_closest_marker(layer):
+            wrong.append(f"it started {', '.join(started)}, and it is not marked {layer}")
+    if not item.get_closest_marker("slow") and "import" not in own and cpu >= UNIT_CPU_S:
+        wrong.append(f"it took {cpu:.1f} s of CPU time, and it is not marked slow")
+    if wrong:
+        pytest.fail(f"{item.nodeid}: its marks do not say what it does: " + "; ".join(wrong)
+                    + " (tests/conftest.py, the layers)", pytrace=False)
+    return result
+
+
+@pytest.hookimpl(wrapper=True)
+def pytest_runtest_teardown(item, nextitem):
+    _stop(item.stash.get(_DID, None))
+    return (yield)

@@ -18,6 +18,7 @@ from helpers import agreement, read_png, render, run_cli, scene
 PLAIN = dict(axes=False, marker=False)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["sphere", "shadow", "specular"])
 def test_phong_on_a_256x256_sphere_agrees_with_the_truth(name):
     # Issue 6, done when: >= 99.5% of pixels within 2/255 (measured: 100% within 1/255).
@@ -27,6 +28,7 @@ def test_phong_on_a_256x256_sphere_agrees_with_the_truth(name):
     assert a["within2"] >= 0.995, a
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name,overrides", [
     ("shadow", dict(angle=30.0)),                                   # the chapter's rotated shadow
     ("specular", dict(angle=45.0, specular_model="phong")),         # (R.V)^n
@@ -42,6 +44,7 @@ def test_the_truth_follows_every_scene_setting(name, overrides):
     assert a["within2"] >= 0.999, a
 
 
+@pytest.mark.slow
 def test_gouraud_on_the_floor_is_what_the_truth_exposes():
     # The floor is one quad lit at four corners under Gouraud: the truth must disagree there
     # (that error is what the bench charts), and agree again under Phong.
@@ -72,6 +75,7 @@ def test_silhouette_and_depth_are_the_exact_sphere():
     assert img.depth[128, 128] == pytest.approx(0.5 * z_ndc + 0.5, abs=1e-6)
 
 
+@pytest.mark.slow
 def test_shadow_is_where_the_chapters_shadow_pass_puts_it():
     # The witness (real fixed-function GL running myShadowMatrix) and the ray test must black
     # out the same pixels: the shadow opaque (no blending), on the plane lifted 0.01.
@@ -85,6 +89,7 @@ def test_shadow_is_where_the_chapters_shadow_pass_puts_it():
         assert (black_t != black_w).mean() <= 0.0005, (black_t != black_w).sum()
 
 
+@pytest.mark.process
 @pytest.mark.parametrize("flags", [[], ["--no-marker"]])
 def test_the_axes_are_refused_in_one_line(tmp_path, flags):
     out = tmp_path / "a.png"
@@ -107,6 +112,7 @@ def test_the_marker_is_cast_as_the_exact_sphere_it_is():
     assert agreement(truth[marker][None], gl[marker][None])["within2"] >= 0.97
 
 
+@pytest.mark.process
 def test_cli_renders_the_truth(tmp_path):
     out = tmp_path / "truth.png"
     r = run_cli("render", "shadow", "--backend", "analytic", "--no-axes", "--no-marker", "-o", out)
@@ -114,6 +120,7 @@ def test_cli_renders_the_truth(tmp_path):
     assert np.array_equal(read_png(out), render("shadow", backend="analytic", **PLAIN)[..., :3])
 
 
+@pytest.mark.slow
 @settings(max_examples=12, deadline=None)
 @given(x=st.floats(-8, 8, width=32, allow_subnormal=False), y=st.floats(0.5, 8),
        z=st.floats(-8, 8, width=32, allow_subnormal=False),

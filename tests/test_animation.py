@@ -13,6 +13,7 @@ from shadelab.request.flags import parse_sweep
 from helpers import read_png, render, run_cli, scene
 
 
+@pytest.mark.process
 def test_frames_are_the_renders_at_each_angle(tmp_path):
     r = run_cli("render", "sphere", "--size", "128x128", "--sweep-angle", "-30:30:20",
                 "-o", tmp_path / "f%03d.png")
@@ -25,6 +26,7 @@ def test_frames_are_the_renders_at_each_angle(tmp_path):
     assert r.stdout.strip().splitlines()[-1].startswith("sweep 3 frames: ") and r.stderr == ""
 
 
+@pytest.mark.process
 @pytest.mark.parametrize("ext,tolerance", [(".gif", 12.0), (".mp4", 6.0)])
 def test_animation_files_hold_every_frame(tmp_path, ext, tolerance):
     import imageio.v2 as iio
@@ -76,6 +78,7 @@ def test_each_frame_is_written_while_the_next_renders(tmp_path):
     assert not any(t.name == "shadelab-writer" for t in threading.enumerate())   # joined
 
 
+@pytest.mark.process
 @pytest.mark.parametrize("value", ["0:360", "0:360:0", "a:b:c", "0:10:-1", "0:nan:1", "0:100000:1"])
 def test_malformed_sweeps_are_refused(tmp_path, value):
     r = run_cli("render", "sphere", "--sweep-angle", value, "-o", tmp_path / "f%03d.png")
@@ -83,6 +86,7 @@ def test_malformed_sweeps_are_refused(tmp_path, value):
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.process
 @pytest.mark.parametrize("out", ["frames.png", "f%d%d.png", "missing/f%03d.png", "f%03d.bmp", "nodir/a.gif"])
 def test_bad_outputs_are_refused_before_rendering(tmp_path, out):
     r = run_cli("render", "sphere", "--sweep-angle", "0:30:10", "-o", tmp_path / out)
@@ -90,6 +94,7 @@ def test_bad_outputs_are_refused_before_rendering(tmp_path, out):
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.process
 def test_a_failed_sweep_leaves_no_animation_file(tmp_path):
     # the analytic backend refuses the axes: the first frame fails, nothing is left behind
     r = run_cli("render", "sphere", "--backend", "analytic", "--sweep-angle", "0:30:10", "-o", tmp_path / "a.mp4")
@@ -97,6 +102,7 @@ def test_a_failed_sweep_leaves_no_animation_file(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.process
 def test_odd_sizes_are_refused_for_mp4(tmp_path):
     r = run_cli("render", "sphere", "--size", "101x100", "--sweep-angle", "0:30:10", "-o", tmp_path / "a.mp4")
     assert r.returncode == 2 and "even" in r.stderr

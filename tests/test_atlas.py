@@ -15,6 +15,8 @@ import pytest
 
 from helpers import colours, read_png, run_cli
 
+pytestmark = pytest.mark.slow
+
 
 @pytest.fixture(scope="module")
 def atlas(tmp_path_factory):
@@ -55,6 +57,7 @@ def test_every_mode_the_issue_names_is_there_with_its_fields(atlas):
     assert len(rows) == 1 + sum(len(e["values"]) for e in atlas["json"]["modes"])
 
 
+@pytest.mark.process
 def test_list_and_bad_input():
     r = run_cli("atlas", "--list")
     assert r.returncode == 0 and "gouraud-highlight" in r.stdout and len(r.stdout.splitlines()) >= 18
@@ -62,6 +65,7 @@ def test_list_and_bad_input():
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "atlas --list" in r.stderr
 
 
+@pytest.mark.browser
 def test_the_page_loads_in_headless_chromium(atlas, browser):
     from shadelab.teach.browser import LOADED
     page = browser.open((atlas["out"] / "index.html").as_uri(), 1280, 900)
@@ -74,6 +78,7 @@ def test_the_page_loads_in_headless_chromium(atlas, browser):
     assert n >= 3 * len(atlas["modes"]) and ok == n, body.get("imagesBroken")
 
 
+@pytest.mark.browser
 def test_the_cards_are_lessons_in_chromium(atlas, browser, tmp_path):
     """Every card, in the chapter's order, has its sentence, its formula laid out (or says there
     is none in closed form), at least three pictures that load, its figures in words with no raw

@@ -38,6 +38,7 @@ def small_run(tmp_path_factory):
     return out, r
 
 
+@pytest.mark.process
 def test_bench_writes_the_csv_the_side_file_and_the_charts(small_run):
     out, r = small_run
     assert r.returncode == 0, r.stderr
@@ -55,6 +56,7 @@ def test_bench_writes_the_csv_the_side_file_and_the_charts(small_run):
     assert "bench:" in r.stderr and "%|" in r.stderr            # the progress bar ran
 
 
+@pytest.mark.process
 def test_bench_rows_measure_what_they_say(small_run):
     out, _ = small_run
     rows = sweep.read_csv(out / "bench.csv")
@@ -75,6 +77,7 @@ def test_bench_rows_measure_what_they_say(small_run):
     assert int(pr["128"]["silhouette_px"]) == int(gl[("gouraud", "128")]["silhouette_px"])
 
 
+@pytest.mark.process
 def test_chart_again_from_the_csv(small_run, tmp_path):
     out, _ = small_run
     (out / "scaling_pixels.png").unlink()
@@ -83,6 +86,7 @@ def test_chart_again_from_the_csv(small_run, tmp_path):
     assert (out / "scaling_pixels.png").exists()
 
 
+@pytest.mark.process
 @pytest.mark.parametrize("args", [
     ["chart", "--in", "{tmp}/missing"],
     ["chart", "--in", "{tmp}/bad"],
@@ -130,6 +134,7 @@ def test_the_pareto_front_holds_exactly_the_undominated_points(pts):
 
 # ------------------------------------------------------------------ sensitivity
 
+@pytest.mark.slow
 def test_sensitivity_portable_mode_catches_the_required_changes():
     """Done when: in portable mode a light moved by 0.1 (x, y and z), shininess 64 -> 60 and an
     inverted 4x4 block inside the sphere still fail the reference tests (renders of this stack;
@@ -147,6 +152,7 @@ def test_sensitivity_portable_mode_catches_the_required_changes():
             assert not S.applicable(t.request, "shininess")
 
 
+@pytest.mark.slow
 def test_sensitivity_bisection_finds_the_smallest_caught_on_the_ladder():
     from shadelab.bench import sensitivity as S
     rows = S.measure_here(["specular-gouraud"], ("exact", "portable"))
@@ -165,6 +171,7 @@ def test_sensitivity_bisection_finds_the_smallest_caught_on_the_ladder():
     assert table[0].startswith("reference") and table[-1].startswith("specular-gouraud")
 
 
+@pytest.mark.process
 def test_bench_sensitivity_writes_csv_json_and_chart(tmp_path):
     r = run_cli("bench", "--sensitivity", "--references", "sphere-lighting-off", "--stacks", "here",
                 "--out", tmp_path, "--no-progress")
@@ -185,6 +192,7 @@ def test_bench_sensitivity_writes_csv_json_and_chart(tmp_path):
     assert r.returncode == 2 and r.stderr.startswith("shadelab: error: --references") and r.stderr.count("\n") == 1
 
 
+@pytest.mark.process
 def test_the_mesh_speed_rows_time_every_stage_of_a_small_mesh():
     """bench --meshes's speed rows on a small torus: the numpy geometry stages of every draw, timed."""
     from shadelab.bench.meshes import speed_rows

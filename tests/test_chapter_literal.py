@@ -11,6 +11,8 @@ import pytest
 from chapter import literal
 from helpers import agreement, render, scene
 
+pytestmark = pytest.mark.process
+
 ANGLES = (20.0, 45.0, 60.0, 75.0, 120.0, 150.0, 200.0)
 SWEEP = ([{}] + [dict(angle=a) for a in ANGLES]
          + [dict(light=(-3.0, 4.0, 5.0)), dict(light=(2.0, 6.0, 1.0), angle=30.0)]

@@ -51,6 +51,7 @@ def test_check_bad_input(capsys, args):
     assert len(err.strip().splitlines()) == 1 and err.startswith("shadelab: error: ")
 
 
+@pytest.mark.process
 def test_check_on_osmesa():
     r = run_cli("check", "specular", "--platform", "osmesa", "--size", "200x150", "--json")
     assert r.returncode == 0, r.stderr

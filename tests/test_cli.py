@@ -87,6 +87,7 @@ def test_shading_flat_has_one_colour_per_triangle(tmp_path):
     assert 4 <= len({tuple(c) for c in img.reshape(-1, 3)}) <= 6 * 4 * 2 + 1
 
 
+@pytest.mark.process
 def test_time_prints_median_last_on_stdout(tmp_path):
     r = run_cli("render", "sphere", "--time", "3", "-o", tmp_path / "t.png")
     assert r.returncode == 0, r.stderr
@@ -240,12 +241,14 @@ def test_existing_output_survives_a_failed_render(tmp_path):
     assert out.read_bytes() == b"precious"
 
 
+@pytest.mark.process
 def test_bad_input_in_a_subprocess_has_no_traceback(tmp_path):
     r = run_cli("render", "sphere", "--light", "1,nan,2", "-o", tmp_path / "o.png")
     assert r.returncode == 2 and "Traceback" not in r.stderr
     assert r.stderr.count("\n") == 1 and r.stdout == ""
 
 
+@pytest.mark.process
 def test_missing_osmesa_library_is_one_line(tmp_path):
     """With the OSMesa library hidden (an empty library path and a bogus name), one line says what to install."""
     code = ("import ctypes, sys\n"
@@ -278,12 +281,14 @@ def test_output_file_gets_the_usual_permissions(tmp_path):
     assert stat.S_IMODE(out.stat().st_mode) == 0o666 & ~umask
 
 
+@pytest.mark.process
 def test_version():
     from shadelab import __version__
     r = run_cli("--version")
     assert r.returncode == 0 and r.stdout.strip() == f"shadelab {__version__}"
 
 
+@pytest.mark.process
 def test_every_render_flag_has_help_with_its_units_or_range():
     """Each flag of `shadelab render` has a one-line help; the numeric ones name their unit or
     range (degrees, 0..128, WxH up to 8192)."""
@@ -315,6 +320,7 @@ def test_each_command_word_is_where_cli_commands_says():
     assert found == COMMANDS
 
 
+@pytest.mark.process
 def test_render_does_not_import_the_other_commands(tmp_path):
     """Cold start: `shadelab render` builds its parser without bench, the atlas, the teaching
     tools, trimesh or matplotlib, and imports OpenImageIO only to write."""
@@ -331,6 +337,7 @@ def test_render_does_not_import_the_other_commands(tmp_path):
     assert not unwanted, sorted(unwanted)
 
 
+@pytest.mark.process
 def test_a_closed_stdout_ends_quietly():
     """`shadelab ... | head` whose reader has gone: exit 141 (128 + SIGPIPE), no traceback."""
     import os

@@ -38,6 +38,7 @@ def pair(tmp_path_factory):
 JSON_FIELDS = {"maxerror", "meanerror", "rms_error", "PSNR", "nfail", "nwarn", "worst_pixel", "flip_mean", "flip_max"}
 
 
+@pytest.mark.process
 def test_compare_identical_gives_0(pair):
     r = run_cli("compare", pair["ref"], pair["ref"], *pair["flags"], "--json")
     assert r.returncode == 0, r.stderr
@@ -47,6 +48,7 @@ def test_compare_identical_gives_0(pair):
     assert j["PSNR"] is None and j["passed"] is True      # infinite PSNR for identical images
 
 
+@pytest.mark.process
 def test_compare_moved_light_gives_1_with_the_figures(pair):
     r = run_cli("compare", pair["ref"], pair["moved"], *pair["flags"], "--json")
     assert r.returncode == 1, r.stderr
@@ -64,6 +66,7 @@ def test_compare_moved_light_gives_1_with_the_figures(pair):
     assert r.returncode == 1 and "FAIL" in r.stderr and "maxerror" in r.stdout
 
 
+@pytest.mark.process
 def test_compare_different_sizes_gives_1_first(pair):
     r = run_cli("compare", pair["ref"], pair["small"], "--json")
     assert r.returncode == 1
@@ -75,6 +78,7 @@ def test_compare_different_sizes_gives_1_first(pair):
     assert not (pair["dir"] / "nodiff.png").exists()
 
 
+@pytest.mark.process
 def test_compare_bad_input_gives_2(pair, tmp_path):
     cases = [(pair["ref"], tmp_path / "missing.png"), (tmp_path / "missing.png", pair["ref"])]
     junk = tmp_path / "junk.png"
@@ -94,6 +98,7 @@ def test_compare_bad_input_gives_2(pair, tmp_path):
     assert not list(tmp_path.glob("**/d*.png"))
 
 
+@pytest.mark.process
 def test_compare_diff_is_x16_and_flip_map_beside_it(pair, tmp_path):
     d = tmp_path / "d.png"
     r = run_cli("compare", pair["ref"], pair["moved"], *pair["flags"], "--diff", d, "--flip")
@@ -207,6 +212,7 @@ def test_compare_edges_judges_pixels_off_edges_as_before():
     assert edges_verdict(a, a, edges=1).edge_groups["edges"]["npixels"] == 128 * 2
 
 
+@pytest.mark.process
 def test_compare_edges_json_gives_both_groups_and_bad_input_gives_2(tmp_path):
     a, b = step_image(0), step_image(1)
     b[:, 13:, 1] = a[:, 13:, 1]
@@ -266,6 +272,7 @@ def softpipe(tmp_path_factory):
     return d
 
 
+@pytest.mark.process
 def test_compare_edges_passes_softpipe_and_fails_the_three_mutations(softpipe):
     """Done when: `shadelab compare ref.png softpipe.png --fail 0.006 --edges 1` passes for the
     chapter's scenes, and fails for a light moved by 0.1, shininess 64 -> 60 and an inverted 4x4

@@ -51,6 +51,7 @@ def test_the_readme_fits_on_a_screen_and_shows_the_three_pictures():
         assert part in text, part
 
 
+@pytest.mark.process
 def test_the_pictures_are_the_scripts_from_the_references():
     r = subprocess.run([str(ROOT / ".venv/bin/python"), str(ROOT / "scripts/readme-pictures"), "--check"],
                        capture_output=True, text=True, timeout=120)
@@ -135,6 +136,7 @@ def run_readme_line(copy: Path, code: str) -> subprocess.CompletedProcess:
     return subprocess.run(["bash", "-c", line], cwd=copy, capture_output=True, text=True, timeout=600, env=env)
 
 
+@pytest.mark.process
 @pytest.mark.parametrize("command", readme_commands())
 def test_every_readme_command_runs_as_written(fresh_copy, command):
     """In one fresh copy; a command that reads an earlier one's file runs after that one (run
@@ -198,6 +200,7 @@ def test_every_link_and_image_resolves(built):
     assert not missing, missing
 
 
+@pytest.mark.browser
 def test_every_page_in_chromium(built, browser, tmp_path):
     from shadelab.teach.browser import png_pixels
     out, pages = built
@@ -273,6 +276,7 @@ def test_the_tex_subset():
         mathml(r"\nosuchcommand")
 
 
+@pytest.mark.slow
 def test_an_atlas_run_goes_into_the_site(tmp_path):
     """`shadelab docs --atlas DIR` carries the run, its playground and pictures; the nav links it
     from every page, and every link of the copied atlas resolves in the site."""

@@ -6,6 +6,8 @@ import os
 import re
 from pathlib import Path
 
+import pytest
+
 from shadelab.backends import glprobe
 from shadelab.backends.packages import package_of, packages
 from shadelab.cli import doctor
@@ -21,6 +23,7 @@ def doctor_json(env: dict) -> tuple[int, dict]:
     return r.returncode, json.loads(r.stdout)
 
 
+@pytest.mark.process
 def test_this_machine():
     """Each in a fresh process, as a user runs it (llvmpipe's threads are counted as its first
     context starts them)."""
@@ -51,6 +54,7 @@ def test_this_machine():
     assert ("Debian packages: all" in text) == (not missing)
 
 
+@pytest.mark.process
 def test_missing_driver_path_is_named():
     status, facts = doctor_json({"LIBGL_DRIVERS_PATH": "/nonexistent"})
     assert status == 1
@@ -67,6 +71,7 @@ def test_missing_driver_path_is_named():
     assert f"does not start: {first['cause']}" in text and "falls back to the gl backend on OSMesa" in text
 
 
+@pytest.mark.process
 def test_gl_version_override_is_named():
     status, facts = doctor_json({"MESA_GL_VERSION_OVERRIDE": "3.0"})
     assert status == 1
@@ -78,6 +83,7 @@ def test_gl_version_override_is_named():
     assert facts["environment"] == {**facts["environment"], "MESA_GL_VERSION_OVERRIDE": "3.0"}
 
 
+@pytest.mark.process
 def test_unloadable_libraries_are_named(tmp_path):
     """libEGL and libOSMesa (both its sonames) that dlopen refuses: each named with dlerror's words."""
     d = tmp_path / "lib"

@@ -107,6 +107,7 @@ def checked(tmp_path: Path, *args, env: dict | None = None) -> tuple[subprocess.
     return r, time.monotonic() - t0, survivors(tag)
 
 
+@pytest.mark.process
 @pytest.mark.parametrize("case,text,flags,line,limit,steps", STOPPED, ids=[s[0] for s in STOPPED])
 def test_a_shader_that_runs_away_ends_in_a_fail_that_says_which_limit(tmp_path, case, text, flags, line, limit, steps):
     d = student(tmp_path, text)
@@ -132,6 +133,7 @@ def test_a_shader_that_runs_away_ends_in_a_fail_that_says_which_limit(tmp_path, 
         assert ("samples", True) not in steps or obj["samples"]["passed"] is True
 
 
+@pytest.mark.process
 def test_deep_parentheses_end_in_a_compile_fail_at_once(tmp_path):
     """20000 nested parentheses: Mesa's parser stops at its stack depth (bison's YYMAXDEPTH, 10000)
     with "memory exhausted", a compile error like any other."""
@@ -163,6 +165,7 @@ REFUSED = [   # (id, what to put at DIR/lambert.glsl, words of the error)
 ]
 
 
+@pytest.mark.process
 @pytest.mark.parametrize("case,make,words", REFUSED, ids=[c[0] for c in REFUSED])
 def test_a_file_that_is_no_glsl_text_is_refused_before_anything_runs(tmp_path, case, make, words):
     d = tmp_path / "ex"

@@ -114,6 +114,7 @@ NOT_PROVOKED = {
 }
 
 
+@pytest.mark.process
 @pytest.mark.parametrize("key", [(s, c) for s, c, _ in EXIT_STATUSES if (s, c) not in NOT_PROVOKED],
                          ids=lambda k: f"{k[0]}-{k[1]}")
 def test_each_status_through_the_command_line(key, images):

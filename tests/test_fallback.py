@@ -35,6 +35,7 @@ def lines(stderr: str) -> list[str]:
     return [x for x in stderr.splitlines() if x.strip()]
 
 
+@pytest.mark.process
 def test_missing_driver_path_renders_through_osmesa_with_one_warning(tmp_path):
     out = tmp_path / "o.png"
     r = run_cli("render", "sphere", "-o", out, env=NO_DRIVERS)
@@ -46,6 +47,7 @@ def test_missing_driver_path_renders_through_osmesa_with_one_warning(tmp_path):
     assert np.array_equal(read_png(out), picture("gl", "egl")), "OSMesa's picture differs from EGL's"
 
 
+@pytest.mark.process
 def test_gl_too_old_for_both_contexts_renders_with_numpy(tmp_path):
     out = tmp_path / "o.png"
     r = run_cli("render", "shadow", "-o", out, env=GL_30)
@@ -57,6 +59,7 @@ def test_gl_too_old_for_both_contexts_renders_with_numpy(tmp_path):
     assert np.array_equal(read_png(out), picture("numpy", "egl", "shadow"))
 
 
+@pytest.mark.process
 def test_unloadable_libegl_falls_back_and_strict_says_so(tmp_path):
     out = tmp_path / "o.png"
     env = broken_libegl(tmp_path)
@@ -69,6 +72,7 @@ def test_unloadable_libegl_falls_back_and_strict_says_so(tmp_path):
     assert np.array_equal(read_png(out), picture("gl", "egl", "sphere", angle=30.0))
 
 
+@pytest.mark.process
 def test_glsl_override_below_330_falls_back_rather_than_crash(tmp_path):
     """OSMesa would crash creating a core context under a GLSL 1.30 override: it is not tried."""
     out = tmp_path / "o.png"
@@ -79,6 +83,7 @@ def test_glsl_override_below_330_falls_back_rather_than_crash(tmp_path):
     assert out.exists()
 
 
+@pytest.mark.process
 @pytest.mark.parametrize("flags,env,cause", [
     (["--platform", "egl"], NO_DRIVERS, "LIBGL_DRIVERS_PATH=/nonexistent: /nonexistent does not exist"),
     (["--backend", "gl"], GL_30, 'GL_VERSION "3.0 Mesa'),

@@ -400,6 +400,7 @@ def catalogue():
         Path(path).write_text(json.dumps(dict(sorted(CATALOGUE.items())), indent=2) + "\n")
 
 
+@pytest.mark.slow
 @settings(max_examples=CASES, deadline=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow,
                                  HealthCheck.data_too_large, HealthCheck.filter_too_much])
@@ -419,6 +420,7 @@ def test_every_command_line_ends_in_a_picture_or_one_error_line(capfd, case):
         shutil.rmtree(folder, ignore_errors=True)
 
 
+@pytest.mark.process
 @settings(max_examples=6, deadline=None, suppress_health_check=list(HealthCheck))
 @given(case=cases())
 def test_command_lines_in_a_process_of_their_own(case):
@@ -435,6 +437,7 @@ def test_command_lines_in_a_process_of_their_own(case):
         shutil.rmtree(folder, ignore_errors=True)
 
 
+@pytest.mark.slow
 def test_the_fuzz_meets_every_kind_of_bad_input():
     """The strategies above reach every kind they name (a fuzz that never makes a NaN tests nothing)."""
     seen: Counter = Counter()
@@ -476,6 +479,7 @@ FIELDS = st.fixed_dictionaries({}, optional={
 })
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("backend,examples", [("gl", 60), ("numpy", 60), ("legacy", 40), ("analytic", 40),
                                               ("pyrender", 30)])
 def test_no_nan_reaches_a_pixel(backend, examples):
@@ -578,6 +582,7 @@ def test_spanning_checks_hold_in_float32(tmp_path, capsys, camera, word):
     assert len(err) == 1 and word in err[0], err
 
 
+@pytest.mark.process
 def test_numpy_warnings_stay_off_stderr(tmp_path):
     """near = 1e-30: the numpy backend divides by w = 0 for vertices the clipper drops."""
     p = tmp_path / "near.toml"

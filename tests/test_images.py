@@ -219,6 +219,7 @@ def test_image_thresholds_follow_the_measured_drift():
     assert soft and max(r["max_steps"] for r in soft) > 100 and off <= 1
 
 
+@pytest.mark.process
 def test_image_manifest_command_reproduces_the_reference(tmp_path):
     """The command line recorded in the manifest, run as its own process, makes a picture that
     `shadelab compare` passes against the reference with the manifest's thresholds."""
@@ -280,6 +281,7 @@ def inverted_run(request, tmp_path_factory):
             "mode": forced or os.environ.get(MF.MODE_ENV) or mode(), "refs": refs}
 
 
+@pytest.mark.process
 def test_image_inverted_block_or_moved_light_fails_the_suite_and_shows_in_the_report(inverted_run):
     """Done when: an 8x8 block inverted in the middle of every sphere-scene reference, or a
     reference whose light sits a tenth of a unit away, makes `scripts/test -m image` fail, and

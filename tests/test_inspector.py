@@ -11,6 +11,8 @@ import pytest
 
 from shadelab.teach import playground as PG
 
+pytestmark = pytest.mark.browser
+
 TOLERANCE = {"phong": 1.0, "gouraud": 2.0}     # in 1/255 steps
 MIN_PIXELS = 20
 

@@ -89,6 +89,7 @@ REFUSALS = {   # a command line with --json that shadelab refuses, and words of 
 }
 
 
+@pytest.mark.process
 @pytest.mark.parametrize("case", REFUSALS)
 def test_a_refusal_is_one_object_with_its_message(images, case):
     argv, words = REFUSALS[case]
@@ -96,6 +97,7 @@ def test_a_refusal_is_one_object_with_its_message(images, case):
     assert words in obj["error"], obj
 
 
+@pytest.mark.process
 def test_compare_pass_and_fail_are_one_object_each(images):
     same = answer(run_cli("compare", images / "grey.png", images / "grey.png", "--json"))
     assert same["status"] == 0 and same["passed"] is True and same["maxerror"] == 0
@@ -105,6 +107,7 @@ def test_compare_pass_and_fail_are_one_object_each(images):
     assert f"FAIL: {differ['reason']}" in r.stderr           # the verdict's line stays on stderr
 
 
+@pytest.mark.process
 def test_check_passes_with_its_warnings_in_the_object():
     r = run_cli("check", "sphere", "--size", "32x32", "--shininess", "20", "--json")
     obj = answer(r)
@@ -112,6 +115,7 @@ def test_check_passes_with_its_warnings_in_the_object():
     assert [w.split(":")[0] for w in obj["warnings"]] == ["flag-no-specular-material"]
 
 
+@pytest.mark.process
 def test_check_against_an_image_with_two_backends_is_one_object(images):
     target = images / "grey.png"
     obj = answer(run_cli("check", "sphere", "--size", "32x32", "--backends", "gl,numpy", "--against", target,
@@ -121,17 +125,20 @@ def test_check_against_an_image_with_two_backends_is_one_object(images):
     assert all(not x["pass"] and x["failures"] for x in obj["results"])
 
 
+@pytest.mark.process
 def test_doctor_is_one_object_with_its_status():
     obj = answer(run_cli("doctor", "--json"))
     assert obj["status"] == (0 if obj["default_render"]["ok"] else 1)
 
 
+@pytest.mark.process
 def test_exercise_check_of_the_stub_is_one_object(tmp_path):
     assert run_cli("exercise", "start", "lambert", tmp_path).returncode == 0
     obj = answer(run_cli("exercise", "check", "lambert", tmp_path, "--json"))
     assert obj["status"] == 1 and obj["passed"] is False and obj["exercise"] == "lambert"
 
 
+@pytest.mark.process
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_a_signal_during_check_is_one_object(sig):
     """A check of a few seconds, signalled once it renders: its warning line is printed (on stderr)

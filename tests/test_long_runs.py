@@ -33,6 +33,7 @@ def peak_rss(args: list, limit_as: int | None = None) -> tuple[float, int, str]:
     return usage.ru_maxrss * 1024.0, p.returncode, err
 
 
+@pytest.mark.process
 def test_time_10000_at_64x64_grows_by_at_most_10_mb(tmp_path):
     """--time 200 against --time 3000 at 64x64: the difference in peak RSS, scaled to 10000
     frames, is at most 10 MB (measured here: 0.1-0.3 MB for the 2800 frames; the full
@@ -45,6 +46,7 @@ def test_time_10000_at_64x64_grows_by_at_most_10_mb(tmp_path):
     assert growth <= 10 * MB, f"{growth / MB:.1f} MB over 10000 frames"
 
 
+@pytest.mark.process
 @pytest.mark.parametrize("output", ["spin.mp4", "frames/%04d.png"])
 def test_a_long_sweep_keeps_its_memory_flat(tmp_path, output):
     """120 frames against 1200: the growth, scaled to a 3600-frame sweep, at most 10 MB
@@ -58,6 +60,7 @@ def test_a_long_sweep_keeps_its_memory_flat(tmp_path, output):
     assert growth <= 10 * MB, f"{growth / MB:.1f} MB over 3600 frames"
 
 
+@pytest.mark.process
 def test_a_gif_that_would_not_fit_in_memory_is_refused_up_front(tmp_path):
     """imageio's Pillow writer holds every GIF frame until close (7 bytes a pixel a frame at
     most): 3600 frames of 512x512 are 6.2 GiB, refused in a process limited to 3 GiB."""
@@ -68,6 +71,7 @@ def test_a_gif_that_would_not_fit_in_memory_is_refused_up_front(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.process
 def test_numpy_at_8192_with_a_1024_sphere_is_refused_with_its_estimate(tmp_path):
     """The estimate (2.2 GiB) against what a process limited to 2 GiB of address space has left
     (with 3 GiB it renders: 1.2 GB resident)."""
@@ -97,6 +101,7 @@ ESTIMATED = [(1024, 50, "sphere", "gouraud"), (128, 256, "sphere", "phong"), (25
              (64, 1024, "sphere", "phong"), (2048, 1024, "specular", "phong"), (4096, 50, "shadow", "gouraud")]
 
 
+@pytest.mark.process
 @pytest.mark.parametrize("size,slices,scene,shading", ESTIMATED)
 def test_the_numpy_estimate_bounds_the_measured_peak(size, slices, scene, shading):
     """The estimate is an upper bound of the traced peak, and not a loose one (within 3x), on

@@ -237,6 +237,7 @@ def test_mesh_table_path_is_relative_to_the_scene_file(tmp_path, monkeypatch):
     assert read_png(tmp_path / "o.png").shape == (64, 64, 3)
 
 
+@pytest.mark.process
 def test_render_a_mesh_file_directly(tmp_path):
     """`shadelab render model.obj`: the sphere scene's camera and light, the mesh in the unit
     sphere, every render flag applying; the default output is named after the file."""
@@ -358,6 +359,7 @@ def test_bad_mesh_flags(tmp_path, capsys, args):
     assert not (tmp_path / "o.png").exists()
 
 
+@pytest.mark.process
 def test_auto_on_a_mesh_leaves_the_mesh_and_sizes_the_marker(tmp_path):
     """--tessellation auto on a mesh: the mesh is drawn as its file has it; the marker gets its own."""
     r = run_cli("render", "sample:cube", "--tessellation", "auto", "--light", "1.5,1.5,1.5", "--size", "128x128",
@@ -366,6 +368,7 @@ def test_auto_on_a_mesh_leaves_the_mesh_and_sizes_the_marker(tmp_path):
     assert r.stdout.startswith("tessellation (marker ") and "x" in r.stdout, r.stdout
 
 
+@pytest.mark.process
 def test_degenerate_faces_are_skipped_and_counted_in_one_warning(tmp_path):
     V, faces = meshes.octahedron()
     text = meshes.obj_text(np.vstack([V, [[2, 0, 0], [3, 0, 0]]]), faces + [[0, 6, 7], [6, 7, 0], [1, 1, 2]])
@@ -377,6 +380,7 @@ def test_degenerate_faces_are_skipped_and_counted_in_one_warning(tmp_path):
     assert (tmp_path / "d.png").exists()
 
 
+@pytest.mark.process
 def test_trimesh_is_not_imported_to_render_the_sphere(tmp_path):
     code = ("import sys\nfrom shadelab.cli.main import main\n"
             f"main(['render', 'sphere', '--size', '32x32', '-o', {str(tmp_path / 's.png')!r}])\n"

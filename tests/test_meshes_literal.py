@@ -107,6 +107,7 @@ def literal_runs(binary):
     return get
 
 
+@pytest.mark.process
 @pytest.mark.parametrize("backend", ["gl", "legacy", "numpy"])
 @pytest.mark.parametrize("angle", ANGLES)
 @pytest.mark.parametrize("normals", ["chapter", "face"])
@@ -123,6 +124,7 @@ def test_mesh_equals_the_literal_run(tmp_path, literal_runs, mesh, normals, angl
         assert a["max"] == 0, a   # vertex arrays and immediate mode, the same triangles: the same bytes
 
 
+@pytest.mark.process
 @pytest.mark.parametrize("backend", ["gl", "legacy", "numpy"])
 def test_mesh_and_its_shadow_equal_the_literal_shadow_demo(tmp_path, literal_runs, backend):
     """The shadow demo with the prism in the sphere's place: the floor, the prism through
@@ -150,6 +152,7 @@ def test_the_prism_is_where_per_polygon_and_per_triangle_averaging_differ():
     assert angle.max() > 5.0, angle.max()
 
 
+@pytest.mark.process
 @pytest.mark.parametrize("mesh,other", [("prism", "angle"), ("prism", "area"), ("cube", "face"),
                                         ("octahedron", "face")])
 def test_the_literal_run_tells_the_rules_apart(tmp_path, literal_runs, mesh, other):

@@ -48,6 +48,7 @@ def test_mutation_snippet_not_found_once_names_the_mutant(tmp_path):
         [{"path": "a.glsl", "line": 2}]
 
 
+@pytest.mark.process
 def test_mutation_campaign_end_to_end_on_two_mutants(tmp_path):
     """Two mutants through the campaign against two references (sphere-gouraud as the set
     "before", specular-local-viewer added): the local viewer's sign changes no sphere-gouraud

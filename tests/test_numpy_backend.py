@@ -30,6 +30,7 @@ def test_agreement_with_gl_on_the_chapter_scenes(name, size, shading):
     assert r["max_diff"] <= 1, r
 
 
+@pytest.mark.slow
 def test_every_toggle_agrees():
     """Lighting off, specular off, local viewer, Phong's R.V, attenuation, a rotation."""
     cases = [dict(lighting=False), dict(specular=False), dict(viewer="local"),
@@ -105,6 +106,7 @@ def generated_scenes(draw):
     return s
 
 
+@pytest.mark.slow
 @settings(max_examples=int(os.environ.get("SHADELAB_EXAMPLES", 120)),
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 @given(generated_scenes())
@@ -152,6 +154,7 @@ def test_scanline_option_reaches_the_backend():
     assert (a != b).any()
 
 
+@pytest.mark.process
 def test_cli_render_numpy_with_time(tmp_path):
     out = tmp_path / "s.png"
     r = run_cli("render", "sphere", "--backend", "numpy", "--size", "64x48", "--time", "2", "-o", out)
@@ -162,6 +165,7 @@ def test_cli_render_numpy_with_time(tmp_path):
     assert r.returncode == 0, r.stderr
 
 
+@pytest.mark.process
 def test_cli_refuses_an_unknown_interpolation(tmp_path):
     r = run_cli("render", "sphere", "--backend", "numpy", "--interpolation", "linear", "-o", tmp_path / "x.png")
     assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1

@@ -21,6 +21,8 @@ from shadelab.cli.main import main
 from shadelab.teach import exercises as X
 from shadelab.teach import playground as PG
 
+pytestmark = pytest.mark.browser
+
 CHUNKS = Path(shaders.glsl_dir()) / "chunks"
 REDRAW_BAR_MS = 33.0      # the issue's: a slider redraws in at most 33 ms at 512 x 512
 
@@ -75,6 +77,7 @@ def texts(name: str) -> list[tuple[str, str]]:
             ("the real chunk", (CHUNKS / "specular_phong.glsl").read_text())]
 
 
+@pytest.mark.process
 @pytest.mark.parametrize("name", ["lambert", "specular_phong"])
 def test_the_page_gives_the_verdict_and_hints_of_exercise_check(browser, page_url, tmp_path, name):
     page = open_lesson(browser, page_url, name)
@@ -165,6 +168,7 @@ def test_every_lesson_with_a_harness_passes_its_chunk_and_fails_its_stub_in_the_
     assert real["passed"] is True and real["text"].endswith("sampled inputs match lighting.py"), real
 
 
+@pytest.mark.process
 def test_phong_shading_is_judged_per_pixel_with_the_hints_of_exercise_check(browser, page_url, tmp_path):
     real = (CHUNKS / "phong_shading.glsl").read_text()
     page = open_lesson(browser, page_url, "phong_shading")

@@ -45,6 +45,7 @@ def test_coverage_and_depth_agree_with_ours(name, overrides):
     assert np.abs(z_ours - theirs.depth)[covered_ours].max() <= 2e-6
 
 
+@pytest.mark.slow
 def test_coverage_agrees_with_the_truth_on_a_dense_sphere():
     from shadelab.backends import get_backend
     from shadelab.frame import build_frame
@@ -64,6 +65,7 @@ def test_its_pbr_colours_differ_but_the_sphere_is_red():
     assert r > 100 and r > 3 * max(g, b)
 
 
+@pytest.mark.process
 def test_cli_renders_with_pyrender(tmp_path):
     out = tmp_path / "p.png"
     r = run_cli("render", "shadow", "--backend", "pyrender", "--no-axes", "--no-marker", "-o", out)
@@ -71,6 +73,7 @@ def test_cli_renders_with_pyrender(tmp_path):
     assert read_png(out).shape == (512, 512, 3)
 
 
+@pytest.mark.process
 def test_one_environment_holds_pyrender_and_the_witness():
     # pip check is clean, and the PyOpenGL that pyrender runs on is the one with the EGL
     # extension modules the legacy backend needs (>= 3.1.7; pyrender 0.1.45 pinned 3.1.0).

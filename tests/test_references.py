@@ -10,6 +10,7 @@ import shutil
 import subprocess
 
 import numpy as np
+import pytest
 
 from shadelab.qa import compare as C
 from shadelab.qa import manifest as MF
@@ -22,6 +23,7 @@ MANIFEST = MF.load_manifest(REFDIR)
 NAMES = sorted(MANIFEST["images"])
 
 
+@pytest.mark.process
 def test_update_references_rewrites_only_failing_or_missing(tmp_path):
     refs = tmp_path / "reference_images"
     shutil.copytree(REFDIR, refs)
@@ -65,6 +67,7 @@ def test_update_references_rewrites_only_failing_or_missing(tmp_path):
 
 
 
+@pytest.mark.process
 def test_update_references_failing_rewrites_only_references_whose_test_fails(tmp_path):
     """--failing: the reference whose image test fails is rewritten, its difference printed first
     (where and by how much); a missing one is not added; every passing one is left byte for byte,
@@ -119,6 +122,7 @@ def test_update_references_failing_rewrites_only_references_whose_test_fails(tmp
     assert r.returncode == 0 and r.stdout.splitlines()[-1].startswith("0 failing rewritten"), r.stdout
 
 
+@pytest.mark.process
 def test_update_references_failing_refuses_measure():
     r = subprocess.run([str(ROOT / "scripts" / "update-references"), "--failing", "--measure"], capture_output=True,
                        text=True, timeout=120)
@@ -172,6 +176,7 @@ def test_portable_thresholds_are_the_exact_rule_off_edges_and_bound_the_edges():
     assert REF.portable_thresholds(rows, drift0)["edge_failpercent"] == REF.EDGE_HEADROOM * 100 * 905 / 1000
 
 
+@pytest.mark.process
 def test_measuring_a_reference_again_gives_the_manifest_rows():
     """The drift rows are reproducible: sphere-flat (its edge contrast lowered to its facets)
     measured again, every source in its own process where it must be, gives the manifest's rows

@@ -83,6 +83,7 @@ def tmpfs(tmp_path):
         subprocess.run(["umount", str(d)], check=True)
 
 
+@pytest.mark.process
 @pytest.mark.parametrize("args", FULL, ids=lambda a: Path(a[-1]).name)
 def test_a_full_disk_fails_the_write_and_publishes_nothing(tmpfs, args):
     r = run_cli(*(a.format(d=tmpfs) for a in args))
@@ -90,6 +91,7 @@ def test_a_full_disk_fails_the_write_and_publishes_nothing(tmpfs, args):
     assert "no space left on device" in r.stderr.lower(), r.stderr
 
 
+@pytest.mark.process
 @pytest.mark.parametrize("args", FULL, ids=lambda a: Path(a[-1]).name)
 def test_a_file_size_limit_fails_the_write_and_publishes_nothing(tmp_path, args):
     # RLIMIT_FSIZE (ulimit -f): a write past 16 KiB fails with EFBIG (Python ignores SIGXFSZ)
@@ -102,6 +104,7 @@ def test_a_file_size_limit_fails_the_write_and_publishes_nothing(tmp_path, args)
     check_refused_write(r, tmp_path)
 
 
+@pytest.mark.process
 def test_an_earlier_file_survives_a_full_disk(tmpfs):
     out = tmpfs / "o.png"
     assert run_cli("render", "sphere", "--size", "32x32", "-o", out).returncode == 0
@@ -111,6 +114,7 @@ def test_an_earlier_file_survives_a_full_disk(tmpfs):
     assert out.read_bytes() == before
 
 
+@pytest.mark.process
 @pytest.mark.parametrize("name", ["a.png", "a.gif", "a.mp4", "a.txt"])
 def test_verify_finds_a_file_cut_short(tmp_path, name):
     """The checks after close: a file that lost its end does not pass."""
@@ -140,6 +144,7 @@ def test_oiio_errors_are_one_line():
 
 # ------------------------------------------------------------------ temporaries made when the image is ready
 
+@pytest.mark.process
 def test_no_temporary_exists_while_rendering(tmp_path, monkeypatch):
     """The single render's and the animation's temporaries are made after the render: SIGKILL
     during rendering leaves nothing behind."""
@@ -172,6 +177,7 @@ def rendering(tmp_path):
     return p
 
 
+@pytest.mark.process
 def test_sigkill_during_a_render_leaves_nothing(tmp_path):
     p = rendering(tmp_path)
     p.kill()
@@ -181,6 +187,7 @@ def test_sigkill_during_a_render_leaves_nothing(tmp_path):
 
 # ------------------------------------------------------------------ signals
 
+@pytest.mark.process
 @pytest.mark.parametrize("sig,status", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
 def test_a_signal_during_a_sweep_removes_the_temporary(tmp_path, sig, status):
     out = tmp_path / "spin.mp4"
@@ -193,6 +200,7 @@ def test_a_signal_during_a_sweep_removes_the_temporary(tmp_path, sig, status):
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.process
 @pytest.mark.parametrize("sig,status", [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
 def test_a_signal_during_a_render_leaves_nothing(tmp_path, sig, status):
     p = rendering(tmp_path)
@@ -203,6 +211,7 @@ def test_a_signal_during_a_render_leaves_nothing(tmp_path, sig, status):
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.process
 def test_sigterm_while_the_png_is_written_removes_the_temporary(tmp_path):
     """8192x8192 PNG: OpenImageIO takes a second or more to encode it; the signal is handled as
     soon as the write returns to Python, and the temporary goes."""
@@ -265,6 +274,7 @@ def stale(folder: Path, name: str, age: float = 60.0, mode: int = 0o600) -> Path
     return p
 
 
+@pytest.mark.process
 def test_a_killed_sweeps_temporary_is_removed_by_the_next_write(tmp_path):
     p = popen("render", "sphere", "--size", "128x128", "--sweep-angle", "0:360:0.05", "-o", tmp_path / "spin.mp4")
     assert wait_for(lambda: temporaries(tmp_path)), p.communicate()
@@ -278,6 +288,7 @@ def test_a_killed_sweeps_temporary_is_removed_by_the_next_write(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["next.png"]
 
 
+@pytest.mark.process
 def test_only_our_stale_temporaries_go(tmp_path):
     """Removed: our naming, our user, mode 0600, unlocked, older than STALE_AFTER_S. Kept: a live
     writer's (it holds its flock), a young one, another mode, another name."""
@@ -307,6 +318,7 @@ def test_only_our_stale_temporaries_go(tmp_path):
         holder.communicate()
 
 
+@pytest.mark.process
 def test_a_concurrent_sweeps_live_temporary_is_kept(tmp_path):
     """A sweep streams into its locked temporary; another run writing into the folder meanwhile
     leaves it, and the sweep publishes a whole MP4."""
@@ -382,6 +394,7 @@ def test_a_signal_handled_at_any_bytecode_of_atomic_leaves_no_temporary(tmp_path
 
 # ------------------------------------------------------------------ scene files
 
+@pytest.mark.process
 def test_a_fifo_as_the_scene_file_is_refused_at_once(tmp_path):
     fifo = tmp_path / "s.toml"
     os.mkfifo(fifo)
@@ -423,6 +436,7 @@ def test_a_scene_file_at_the_size_limit_is_read(tmp_path):
 
 # ------------------------------------------------------------------ concurrency
 
+@pytest.mark.process
 def test_eight_runs_to_one_path_leave_one_whole_png(tmp_path):
     out = tmp_path / "same.png"
     procs = [popen("render", "sphere", "--size", "96x96", "--angle", "30", "-o", out) for _ in range(8)]
@@ -432,6 +446,7 @@ def test_eight_runs_to_one_path_leave_one_whole_png(tmp_path):
     assert np.array_equal(read_png(out), render("sphere", width=96, height=96, angle=30.0)[..., :3])
 
 
+@pytest.mark.process
 def test_eight_runs_of_different_scenes_give_their_own_bytes(tmp_path):
     requests = [("sphere", "--angle", str(10 * k)) for k in range(3)] + \
                [("shadow", "--angle", str(10 * k)) for k in range(3)] + \

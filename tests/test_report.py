@@ -62,6 +62,7 @@ def test_report_puts_failed_rows_first_and_swaps_on_hover(pages):
                     [("a", "images/moved.reference.png"), ("b", "images/moved.new.png")]]
 
 
+@pytest.mark.browser
 def test_report_pages_load_in_headless_chromium(pages, tmp_path):
     for page in (R.REPORT_PAGE, R.BACKENDS_PAGE):
         url = (pages / page).as_uri()
@@ -85,6 +86,7 @@ def test_report_pages_load_in_headless_chromium(pages, tmp_path):
     assert fail_tint.sum() > 1000, "no failed row visible at the top of the report"
 
 
+@pytest.mark.browser
 def test_report_fits_a_1280_px_window_in_headless_chromium(pages, tmp_path):
     """Every column, Figures included, inside a 1280 px wide window: the page is no wider than
     the window (the load handler writes both widths onto <body>), and the right edge of the

@@ -16,6 +16,7 @@ from shadelab.teach import dialects
 GLSL = Path(shaders.glsl_dir())
 
 
+@pytest.mark.process
 @pytest.mark.parametrize("profile", shaders.PROFILES)
 @pytest.mark.parametrize("dialect", shaders.DIALECTS)
 @pytest.mark.parametrize("program", sorted(shaders.PROGRAMS))
@@ -196,12 +197,14 @@ def test_compile_errors_name_the_chunk_and_its_line_in_the_gl_backend():
     assert "my_lambert.glsl:4" in str(e.value), str(e.value)
 
 
+@pytest.mark.process
 def test_compile_errors_name_the_chunk_and_its_line_in_glslang():
     vert, _ = shaders.program_shaders("gouraud", "es300", "plain", _broken_lambert())
     ok, log = dialects.validate(vert, "vertex")
     assert not ok and "my_lambert.glsl:4" in log, log
 
 
+@pytest.mark.process
 def test_a_330_only_piece_gets_an_es_replacement(tmp_path):
     """The dialect overlay, on the case it is for: gl_ClipDistance (GLSL 3.30) has no GLSL ES 3.00
     counterpart; glsl/es300/chunks/x.glsl replaces chunks/x.glsl there (here in a scratch glsl/)."""

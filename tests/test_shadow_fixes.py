@@ -311,6 +311,7 @@ def test_a_render_with_the_fixes_leaves_no_state_behind(backend):
 
 # ------------------------------------------------------------------------- the command line
 
+@pytest.mark.process
 def test_flags_and_scene_file_toggles_give_the_same_render(tmp_path):
     from importlib import resources
 

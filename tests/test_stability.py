@@ -10,6 +10,8 @@ import pytest
 
 from helpers import run_cli
 
+pytestmark = pytest.mark.process
+
 
 def warnings_of(r) -> list[str]:
     return re.findall(r"^shadelab: warning: ([\w-]+): ", r.stderr, re.M)

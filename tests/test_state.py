@@ -32,6 +32,7 @@ def requests_for(backend: str) -> list:
     return [(n, {**small, **kw, "axes": False, "marker": False}) for n, kw in REQUESTS]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("backend", ["gl", "legacy", "numpy", "analytic", "pyrender"])
 def test_order_does_not_matter(backend):
     """The same request gives the same bytes whatever the same backend rendered before, in any
@@ -48,6 +49,7 @@ def test_order_does_not_matter(backend):
         assert np.array_equal(a, b)
 
 
+@pytest.mark.process
 @pytest.mark.parametrize("backend", ["gl", "legacy"])
 @pytest.mark.parametrize("name", ["sphere", "shadow", "specular"])
 def test_in_process_equals_fresh_process(tmp_path, backend, name):
@@ -72,6 +74,7 @@ for k, req in enumerate(requests):
 """
 
 
+@pytest.mark.process
 @pytest.mark.parametrize("backend", ["gl", "legacy"])
 def test_osmesa_equals_egl(tmp_path, backend):
     """The same bytes on both platforms: every reference request and the shadow fixes (gl), the

@@ -37,6 +37,7 @@ def open_ready(browser, url, w=1280, h=1000):
     return page
 
 
+@pytest.mark.browser
 def test_docs_page_lays_out_its_mathml(browser, tmp_path):
     from shadelab.cli.main import main
     from shadelab.teach import explain
@@ -51,6 +52,7 @@ def test_docs_page_lays_out_its_mathml(browser, tmp_path):
     page.close()
 
 
+@pytest.mark.browser
 def test_every_program_compiles_and_links_in_webgl2(browser, page_url):
     page = open_ready(browser, page_url + "?scene=shadow&size=128x128")
     results = page.evaluate("shadelab.compileAll()")
@@ -65,6 +67,7 @@ def test_every_program_compiles_and_links_in_webgl2(browser, page_url):
     page.close()
 
 
+@pytest.mark.browser
 def test_the_page_splices_glsl_by_the_same_include_rule(browser, page_url):
     page = open_ready(browser, page_url + "?bare=1&size=8x8", 8, 8)
     for profile in shaders.PROFILES:
@@ -95,6 +98,7 @@ FRAME_JS = """(q => { const st = shadelab.State.fromURL(q); const f = shadelab.b
     T: Array.from(d.mesh.indices)})); })"""
 
 
+@pytest.mark.browser
 def test_gluSphere_and_the_matrices_equal_pythons_bit_for_bit(browser, page_url):
     page = open_ready(browser, page_url + "?bare=1&size=8x8", 8, 8)
     for r, sl, st in SPHERES:
@@ -127,6 +131,7 @@ def test_gluSphere_and_the_matrices_equal_pythons_bit_for_bit(browser, page_url)
     page.close()
 
 
+@pytest.mark.browser
 def test_the_url_sets_every_control(browser, page_url):
     q = ("?scene=specular&size=320x240&shading=flat&specular_model=phong&light=-2,3.5,4,0&brillo=17&especular=0"
          "&lighting=1&angle=42&tessellation=20x10&axes=0&marker=1&profile=exact")
@@ -153,6 +158,7 @@ def test_the_url_sets_every_control(browser, page_url):
     bad.close()
 
 
+@pytest.mark.browser
 def test_the_editor_maps_compile_errors_to_chunk_lines(browser, page_url):
     page = open_ready(browser, page_url + "?scene=sphere&size=128x128")
     log = page.evaluate("""(() => { const $ = id => document.getElementById(id);
@@ -172,6 +178,7 @@ def test_the_editor_maps_compile_errors_to_chunk_lines(browser, page_url):
 AGREEMENT = [(s, sh) for s in ("sphere", "shadow", "specular") for sh in ("gouraud", "phong")]
 
 
+@pytest.mark.browser
 @pytest.mark.parametrize("profile", ["plain", "exact"])
 def test_the_canvas_matches_shadelab_render(browser, page_url, profile):
     for name, shading in AGREEMENT if profile == "plain" else AGREEMENT[3:4]:
@@ -232,6 +239,7 @@ SLIDER_MOVES = """(async (id, moves) => { const A = shadelab.App, gl = A.rendere
   return {moves: out, pairs, views: mid(views), both: mid(pairs.map(p => p[1]))}; })"""
 
 
+@pytest.mark.browser
 @pytest.mark.parametrize("query,slider", [("scene=sphere", "light-x"), ("scene=shadow", "angle"),
                                           ("scene=specular&shading=phong", "brillo")])
 def test_a_slider_redraws_the_canvas_alone_timed_at_512(browser, page_url, query, slider):
@@ -257,6 +265,7 @@ def test_a_slider_redraws_the_canvas_alone_timed_at_512(browser, page_url, query
     assert ratios[len(ratios) // 2] < 0.8, r["pairs"]
 
 
+@pytest.mark.browser
 def test_a_compile_error_shows_once_above_the_canvas_with_its_line_marked(browser, page_url):
     page = open_ready(browser, page_url + "?scene=sphere", 1280, 1000)
     r = page.evaluate("""(() => { const $ = id => document.getElementById(id);
@@ -283,6 +292,7 @@ def test_a_compile_error_shows_once_above_the_canvas_with_its_line_marked(browse
     page.close()
 
 
+@pytest.mark.browser
 def test_the_editor_keeps_edits_over_a_reload_and_compiles_as_you_type(browser, page_url):
     page = open_ready(browser, page_url + "?scene=sphere&size=64x64")
     page.evaluate("""new Promise(ok => { const $ = id => document.getElementById(id); localStorage.clear();
@@ -304,6 +314,7 @@ def test_the_editor_keeps_edits_over_a_reload_and_compiles_as_you_type(browser, 
     again.close()
 
 
+@pytest.mark.browser
 def test_the_chunk_menu_lists_what_a_student_reads_and_the_rest_behind_show_all(browser, page_url):
     page = open_ready(browser, page_url + "?scene=specular&size=64x64")
     short = page.evaluate("[...document.getElementById('chunk').options].map(o => o.value)")
@@ -316,6 +327,7 @@ def test_the_chunk_menu_lists_what_a_student_reads_and_the_rest_behind_show_all(
     assert sorted(full) == sorted(PG.glsl_files())
 
 
+@pytest.mark.browser
 def test_the_specular_controls_are_off_where_the_demo_has_no_specular_material(browser, page_url):
     for name in ("sphere", "shadow", "specular"):
         page = open_ready(browser, page_url + f"?scene={name}&size=64x64")

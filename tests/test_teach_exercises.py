@@ -128,6 +128,7 @@ def test_an_algebraically_equivalent_rewrite_passes(gl, name, old, new):
     assert step.passed, step.lines
 
 
+@pytest.mark.process
 def test_check_renders_against_the_references_and_writes_the_report(tmp_path, capsys):
     (tmp_path / "lambert.glsl").write_text((CHUNKS / "lambert.glsl").read_text())
     assert main(["exercise", "check", "lambert", str(tmp_path)]) == 0
@@ -143,6 +144,7 @@ def test_check_renders_against_the_references_and_writes_the_report(tmp_path, ca
     assert "reference_images/sphere-gouraud.png" in page and "<details>" in page
 
 
+@pytest.mark.process
 def test_check_of_the_stub_exits_1_and_says_it_is_the_stub(tmp_path, capsys):
     assert main(["exercise", "start", "basic_lighting", str(tmp_path)]) == 0
     assert main(["exercise", "check", "basic_lighting", str(tmp_path)]) == 1
@@ -150,6 +152,7 @@ def test_check_of_the_stub_exits_1_and_says_it_is_the_stub(tmp_path, capsys):
     assert "FAIL sphere-gouraud" in out and "note: light0_color in basic_lighting.glsl is still the stub" in out
 
 
+@pytest.mark.process
 def test_no_stub_note_once_the_body_is_written_though_the_todo_comment_stays(tmp_path, capsys):
     assert main(["exercise", "start", "lambert", str(tmp_path)]) == 0
     path = tmp_path / "lambert.glsl"
@@ -161,6 +164,7 @@ def test_no_stub_note_once_the_body_is_written_though_the_todo_comment_stays(tmp
     assert "still the stub" not in out and "TODO" not in out and "hint: the sign of N or of L is flipped" in out
 
 
+@pytest.mark.process
 def test_code_that_is_not_glsl_es_300_fails_at_the_students_line(tmp_path, capsys):
     """max(float, int) compiles on desktop GLSL 3.30 (implicit conversion) but not in GLSL ES 3.00."""
     text = (CHUNKS / "lambert.glsl").read_text().replace("max(dot(N, L), 0.0)", "max(dot(N, L), 0)")
@@ -172,6 +176,7 @@ def test_code_that_is_not_glsl_es_300_fails_at_the_students_line(tmp_path, capsy
     assert "not as GLSL ES 3.00" in out and "samples:" not in out
 
 
+@pytest.mark.process
 def test_json_gives_the_verdict_as_data(tmp_path, capsys):
     import json
 
@@ -184,6 +189,8 @@ def test_json_gives_the_verdict_as_data(tmp_path, capsys):
     assert all(not x["passed"] for x in r["renders"]) and r["report"].endswith("report.html")
 
 
+@pytest.mark.browser
+@pytest.mark.process
 def test_the_student_report_fits_a_1280_px_window(tmp_path):
     from shadelab.teach.browser import Browser
 
@@ -200,6 +207,7 @@ def test_the_student_report_fits_a_1280_px_window(tmp_path):
     assert "sign of N or of L is flipped" in hint
 
 
+@pytest.mark.process
 def test_compile_errors_come_in_the_students_own_line_numbers(tmp_path, capsys):
     (tmp_path / "lambert.glsl").write_text("// my Lambert\nfloat lambert(vec3 N, vec3 L) {\n"
                                            "    return max(dot(N, L), 0.0)\n}\n")

@@ -62,6 +62,7 @@ def test_the_estimate_matches_the_rendered_error(name, shading, slices):
     assert abs(estimated - measured) <= 0.05, (estimated, measured)
 
 
+@pytest.mark.slow
 def test_a_smaller_highlight_needs_more_vertices_under_gouraud():
     n = [tessellation.choose(scene("specular", **PLAIN, shininess=v))["slices"] for v in (0.0, 8.0, 64.0, 128.0)]
     assert n == sorted(n) and n[-1] > n[0], n
@@ -96,6 +97,7 @@ def test_silhouette_rule_keeps_the_diagonal_chord_within_half_a_pixel(R):
     assert slices <= outline.MIN_SLICES or sag(slices - 2) > 0.5 - 1e-9
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("size", [512, 1024, 2048])
 def test_auto_keeps_the_mean_outline_error_within_a_third_of_a_pixel(size):
     """Against the analytic outline, at three view angles, on the specular demo's large sphere
@@ -107,6 +109,7 @@ def test_auto_keeps_the_mean_outline_error_within_a_third_of_a_pixel(size):
     assert worst <= 1 / 3, (size, auto.slices, auto.stacks, mean, worst)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["sphere", "shadow"])
 @pytest.mark.parametrize("size", [1024, 2048])
 def test_auto_keeps_the_outline_within_a_third_of_a_pixel_on_the_other_scenes(name, size):
@@ -146,6 +149,7 @@ def test_auto_gives_the_marker_its_own_few_vertices():
     assert outline.MIN_SLICES <= near["marker_slices"] < 50
 
 
+@pytest.mark.process
 def test_cli_announces_the_choice_and_renders_with_it(tmp_path):
     auto, fixed = tmp_path / "auto.png", tmp_path / "fixed.png"
     r = run_cli("render", "specular", "--size", "256x256", "--tessellation", "auto", "-o", auto)
@@ -158,6 +162,7 @@ def test_cli_announces_the_choice_and_renders_with_it(tmp_path):
     assert np.array_equal(read_png(auto), read_png(fixed))     # the marker is off-screen here
 
 
+@pytest.mark.process
 def test_cli_refuses_a_misspelt_auto(tmp_path):
     r = run_cli("render", "sphere", "--tessellation", "Auto", "-o", tmp_path / "x.png")
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "auto" in r.stderr

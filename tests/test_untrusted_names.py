@@ -99,6 +99,7 @@ BAD_NAMES = {
 }
 
 
+@pytest.mark.process
 @pytest.mark.parametrize("case", BAD_NAMES)
 def test_a_scene_name_that_is_not_a_plain_name_exits_2_and_writes_nothing(tmp_path, case):
     """The issue's case first: `name = "../victim/keep"` and no -o replaced another folder's file."""
@@ -114,6 +115,7 @@ def test_a_scene_name_that_is_not_a_plain_name_exits_2_and_writes_nothing(tmp_pa
     assert tree(tmp_path) == files                   # no file anywhere, no temporary left
 
 
+@pytest.mark.process
 def test_without_o_the_picture_lands_in_the_current_folder_and_its_name_is_printed(tmp_path):
     work, keep, before = victim(tmp_path)
     (work / "ball.toml").write_text('name = "ball \\"1\\" <b>"\n')      # quotes and markup are plain
@@ -267,6 +269,7 @@ def test_a_mesh_file_opens_no_material_or_texture_it_names(tmp_path, capsys, cas
     assert read_png(tmp_path / "o.png").shape == (16, 16, 3)
 
 
+@pytest.mark.process
 @pytest.mark.parametrize("uri,status", [("tri.bin", 0), ("../outside.bin", 2), ("{tmp}/outside.bin", 2),
                                         ("fifo.bin", 2)], ids=["beside", "up", "absolute", "fifo"])
 def test_a_gltf_reads_its_buffers_only_from_its_own_folder(tmp_path, uri, status):
@@ -330,6 +333,7 @@ def test_the_image_report_escapes_what_the_manifest_and_the_comparison_say(tmp_p
     assert raw_markup(page) == [] and page.count("&lt;script&gt;alert(1)&lt;/script&gt;") >= 6
 
 
+@pytest.mark.process
 def test_the_student_report_escapes_the_students_own_text(tmp_path, capsys):
     """The compiler quotes the student's file in its errors (#error TEXT): the page shows it as text."""
     assert main(["exercise", "start", "lambert", str(tmp_path)]) == 0
@@ -342,6 +346,7 @@ def test_the_student_report_escapes_the_students_own_text(tmp_path, capsys):
     assert "&lt;img src=x onerror=alert(1)&gt;" in page and "<img src=x" not in page
 
 
+@pytest.mark.process
 def test_the_student_shader_reaches_glslang_as_file_content_only():
     """The ES 3.00 check runs glslangValidator on files it names itself (0.vert, 1.frag) in a
     private folder: the student's path and text never reach its command line."""

@@ -20,7 +20,7 @@ import pytest
 
 from helpers import ROOT, colours
 
-pytestmark = pytest.mark.slow
+pytestmark = [pytest.mark.process, pytest.mark.slow]
 
 TIMEOUT = 600
 

@@ -9,6 +9,7 @@ from collections import Counter
 from pathlib import Path
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
@@ -78,6 +79,7 @@ def request(draw):
     return name, kind, kw
 
 
+@pytest.mark.slow
 @settings(max_examples=220, suppress_health_check=[HealthCheck.too_slow], database=None)
 @given(request())
 def test_gouraud_equals_fixed_function(req):
