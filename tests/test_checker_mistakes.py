@@ -17,7 +17,7 @@ from shadelab.teach import exercises as X
 CHUNKS = Path(shaders.glsl_dir()) / "chunks"
 
 LAMBERT = "return max(dot(N, L), 0.0);"
-DIST = "return 1.0 / (k.x + k.y * dist + k.z * dist * dist);"
+DIST = "return k.x + k.y * dist + k.z * dist * dist;"
 GUARD = "    if (dot(N, L) <= 0.0)\n        return 0.0;\n"
 H = "vec3 H = normalize(L + V);"
 NDOTH = "float NdotH = max(dot(N, H), 0.0);"
@@ -27,7 +27,7 @@ RDOTV = "float RdotV = max(dot(R, V), 0.0);"
 POW_P = "return n == 0.0 ? 1.0 : pow(RdotV, n);"
 BL_L = "L = normalize(VP);"
 BL_V = "vec3 V = local_viewer ? normalize(-P) : vec3(0.0, 0.0, 1.0);"
-BL_I = "           + d * (ambient(Ka.rgb, light0.Ia) + Id + Ks * light0.Is * highlight);"
+BL_I = "           + (1.0 / d) * (ambient(Ka.rgb, light0.Ia) + Id + Ks * light0.Is * highlight);"
 BL_IA = "    vec3 I = Ke + ambient(Ka.rgb, Ia_model)"
 BL_RET = "return clamp(vec4(I, Kd.a), 0.0, 1.0);"
 BL_H = "float highlight = specular_model == PHONG ? specular_phong(N, L, V, n) : specular_blinn(N, L, V, n);"
@@ -44,10 +44,10 @@ MISTAKES = [
     ("lambert", "min", [(LAMBERT, "return min(dot(N, L), 0.0);")]),
     ("lambert", "half_lambert", [(LAMBERT, "return 0.5 * dot(N, L) + 0.5;")]),
     ("lambert", "step", [(LAMBERT, "return dot(N, L) > 0.0 ? 1.0 : 0.0;")]),
-    ("distance_factor", "no_reciprocal", [(DIST, "return k.x + k.y * dist + k.z * dist * dist;")]),
-    ("distance_factor", "kq_dist", [(DIST, "return 1.0 / (k.x + k.y * dist + k.z * dist);")]),
-    ("distance_factor", "k_order", [(DIST, "return 1.0 / (k.z + k.y * dist + k.x * dist * dist);")]),
-    ("distance_factor", "no_linear", [(DIST, "return 1.0 / (k.x + k.z * dist * dist);")]),
+    ("distance_factor", "reciprocal", [(DIST, "return 1.0 / (k.x + k.y * dist + k.z * dist * dist);")]),
+    ("distance_factor", "kq_dist", [(DIST, "return k.x + k.y * dist + k.z * dist;")]),
+    ("distance_factor", "k_order", [(DIST, "return k.z + k.y * dist + k.x * dist * dist;")]),
+    ("distance_factor", "no_linear", [(DIST, "return k.x + k.z * dist * dist;")]),
     ("specular_blinn", "no_guard", [(GUARD, "")]),
     ("specular_blinn", "unnormalised_H", [(H, "vec3 H = L + V;")]),
     ("specular_blinn", "flipped_V", [(H, "vec3 H = normalize(L - V);")]),
@@ -71,21 +71,21 @@ MISTAKES = [
     ("specular_phong", "pow00", [(POW_P, "return pow(RdotV, n);")]),
     ("specular_phong", "pow_negative", [(RDOTV, "float RdotV = dot(R, V);")]),
     ("basic_lighting", "no_clamp", [(BL_RET, "return vec4(I, Kd.a);")]),
-    ("basic_lighting", "d_on_all", [(BL_IA, "    vec3 I = d * (Ke + ambient(Ka.rgb, Ia_model))")]),
+    ("basic_lighting", "d_on_all", [(BL_IA, "    vec3 I = (Ke + ambient(Ka.rgb, Ia_model)) / d")]),
     ("basic_lighting", "no_model_ambient", [(BL_IA, "    vec3 I = Ke")]),
-    ("basic_lighting", "no_light_ambient", [("d * (ambient(Ka.rgb, light0.Ia) + ", "d * (")]),
+    ("basic_lighting", "no_light_ambient", [("(1.0 / d) * (ambient(Ka.rgb, light0.Ia) + ", "(1.0 / d) * (")]),
     ("basic_lighting", "blinn_only", [(BL_H, "float highlight = specular_blinn(N, L, V, n);")]),
     ("basic_lighting", "infinite_viewer", [(BL_V, "vec3 V = vec3(0.0, 0.0, 1.0);")]),
     ("basic_lighting", "unnormalised_L", [(BL_L, "L = VP;")]),
-    ("basic_lighting", "d_divides", [(BL_I, BL_I.replace("+ d * (", "+ (").replace("highlight);", "highlight) / d;"))]),
+    ("basic_lighting", "d_multiplies", [(BL_I, BL_I.replace("+ (1.0 / d) * (", "+ d * ("))]),
     ("basic_lighting", "flipped_L", [(BL_L, "L = normalize(P - light0.position.xyz / light0.position.w);"),
                                      ("L = normalize(light0.position.xyz);", "L = -normalize(light0.position.xyz);")]),
     ("basic_lighting", "flipped_V", [(BL_V, "vec3 V = local_viewer ? normalize(P) : vec3(0.0, 0.0, -1.0);")]),
     ("basic_lighting", "position_as_direction", [(BL_L, "L = normalize(light0.position.xyz);")]),
     ("basic_lighting", "alpha_one", [(BL_RET, "return clamp(vec4(I, 1.0), 0.0, 1.0);")]),
     ("basic_lighting", "clamp_light_only", [(BL_IA, "    vec3 I = Ke + ambient(Ka.rgb, Ia_model) + clamp("),
-                                            (BL_I, BL_I.replace("+ d * (", "d * (").replace(
-                                                "highlight);", "highlight), 0.0, 1.0);")),
+                                            (BL_I, BL_I.replace("+ (1.0 / d) * (", "(").replace(
+                                                "highlight);", "highlight) / d, 0.0, 1.0);")),
                                             (BL_RET, "return vec4(I, Kd.a);")]),
 ]
 
@@ -99,13 +99,13 @@ EQUIVALENT = [
     ("lambert", [(LAMBERT, "return N.x * L.x + N.y * L.y + N.z * L.z > 0.0 ? N.x * L.x + N.y * L.y + N.z * L.z "
                            ": 0.0;")]),
     ("lambert", [(LAMBERT, "return max(-dot(-N, L), 0.);")]),
-    ("distance_factor", [(DIST, "return 1.0 / dot(k, vec3(1.0, dist, dist * dist));")]),
-    ("distance_factor", [(DIST, "float a = k.x + k.y * dist + k.z * dist * dist;\n    return 1.0 / a;")]),
-    ("distance_factor", [(DIST, "return 1.0 / (k[0] + dist * (k[1] + k[2] * dist));")]),
-    ("distance_factor", [(DIST, "return pow(k.x + k.y * dist + k.z * pow(dist, 2.0), -1.0);")]),
+    ("distance_factor", [(DIST, "return dot(k, vec3(1.0, dist, dist * dist));")]),
+    ("distance_factor", [(DIST, "float a = k.x + k.y * dist + k.z * dist * dist;\n    return a;")]),
+    ("distance_factor", [(DIST, "return k[0] + dist * (k[1] + k[2] * dist);")]),
+    ("distance_factor", [(DIST, "return k.x + k.y * dist + k.z * pow(dist, 2.0);")]),
     ("distance_factor", [(DIST, "float kc = k.x, kl = k.y, kq = k.z;\n"
-                                "    return 1.0 / (kc + kl * dist + kq * dist * dist);")]),
-    ("distance_factor", [(DIST, "return 1. / (k.z * dist * dist + k.y * dist + k.x);")]),
+                                "    return kc + kl * dist + kq * dist * dist;")]),
+    ("distance_factor", [(DIST, "return k.z * dist * dist + k.y * dist + k.x;")]),
     ("specular_blinn", [(H, "vec3 H = (L + V) / length(L + V);")]),
     ("specular_blinn", [(H, "vec3 H = (L + V) * inversesqrt(dot(L + V, L + V));"),
                         (POW_B, "return n > 0.0 ? exp(n * log(NdotH)) : 1.0;")]),
@@ -123,14 +123,14 @@ EQUIVALENT = [
                         (R, "vec3 R = 2.0 * NdotL * N - L;")]),
     ("basic_lighting", [(BL_IA, "    vec3 diffuse = Kd.rgb * light0.Ii * max(dot(N, L), 0.0);\n"
                                 "    vec3 specular = Ks * light0.Is * highlight;\n"
-                                "    vec3 I = d * (Ka.rgb * light0.Ia + diffuse + specular) + Ka.rgb * Ia_model + Ke;\n"
+                                "    vec3 I = (Ka.rgb * light0.Ia + diffuse + specular) / d + Ka.rgb * Ia_model + Ke;\n"
                                 "    vec3 unused = Ke"),
                         ]),
     ("basic_lighting", [(BL_RET, "return vec4(clamp(I, 0.0, 1.0), Kd.a);")]),
     ("basic_lighting", [(BL_RET, "return vec4(min(max(I, vec3(0.0)), vec3(1.0)), clamp(Kd.a, 0.0, 1.0));")]),
     ("basic_lighting", [(BL_V, "vec3 V = vec3(0.0, 0.0, 1.0);\n    if (local_viewer)\n        V = -normalize(P);")]),
-    ("basic_lighting", [(BL_L, "L = VP / length(VP);"), (BL_D, "d = 1.0 / (light0.k.x + light0.k.y * length(VP) "
-                                                              "+ light0.k.z * dot(VP, VP));")]),
+    ("basic_lighting", [(BL_L, "L = VP / length(VP);"), (BL_D, "d = light0.k.x + light0.k.y * length(VP) "
+                                                              "+ light0.k.z * dot(VP, VP);")]),
     ("basic_lighting", [(BL_H, "float highlight = specular_blinn(N, L, V, n);\n"
                                "    if (specular_model == PHONG)\n        highlight = specular_phong(N, L, V, n);")]),
     ("phong_shading", [("return light0_color(v_P, normalize(v_N));",
@@ -272,7 +272,7 @@ UNKNOWN = [   # wrong answers that are no listed mistake: a wrong diagnosis is w
     ("lambert", [(LAMBERT, "return max(dot(N, L), 0.1);")]),
     ("specular_blinn", [(GUARD, ""), (H, "vec3 H = L + V;")]),           # two mistakes at once
     ("specular_phong", [(POW_P, "return pow(RdotV, n + 1.0);")]),
-    ("distance_factor", [(DIST, "return 1.0 / (k.x + k.y * dist + k.z * dist * dist + 0.01);")]),
+    ("distance_factor", [(DIST, "return k.x + k.y * dist + k.z * dist * dist + 0.01;")]),
     ("basic_lighting", [(BL_RET, "return clamp(vec4(I * 0.98, Kd.a), 0.0, 1.0);")]),
 ]
 

@@ -77,8 +77,8 @@ MISTAKES = [   # (exercise, old, new, words the hint must hold)
     ("specular_phong", "vec3 R = reflect(-L, N);", "vec3 R = reflect(L, N);", "the sign of R"),
     ("specular_phong", "return n == 0.0 ? 1.0 : pow(RdotV, n);", "return pow(RdotV, n);", "pow(0, 0)"),
     ("specular_phong", "    if (dot(N, L) <= 0.0)\n        return 0.0;\n", "", "no N.L > 0 guard"),
-    ("distance_factor", "1.0 / (k.x + k.y * dist + k.z * dist * dist)", "k.x + k.y * dist + k.z * dist * dist",
-     "the factor divides"),
+    ("distance_factor", "k.x + k.y * dist + k.z * dist * dist", "1.0 / (k.x + k.y * dist + k.z * dist * dist)",
+     "OpenGL's multiplier 1 / d"),
     ("basic_lighting", "return clamp(vec4(I, Kd.a), 0.0, 1.0);", "return vec4(I, Kd.a);", "no clamp"),
     ("basic_lighting",
      "float highlight = specular_model == PHONG ? specular_phong(N, L, V, n) : specular_blinn(N, L, V, n);",
@@ -105,8 +105,7 @@ def test_lighting_per_vertex_where_per_fragment_was_asked_is_named(gl):
 
 EQUIVALENT = [
     ("lambert", "return max(dot(N, L), 0.0);", "float c = dot(L, N);\n    return 0.5 * (c + abs(c));"),
-    ("distance_factor", "return 1.0 / (k.x + k.y * dist + k.z * dist * dist);",
-     "return 1.0 / dot(k, vec3(1.0, dist, dist * dist));"),
+    ("distance_factor", "return k.x + k.y * dist + k.z * dist * dist;", "return dot(k, vec3(1.0, dist, dist * dist));"),
     ("specular_blinn", "    vec3 H = normalize(L + V);  // @eq 5.2.H\n    float NdotH = max(dot(N, H), 0.0);\n"
      "    return n == 0.0 ? 1.0 : pow(NdotH, n);",
      "    vec3 H = (L + V) * inversesqrt(dot(L + V, L + V));\n    float c = max(dot(H, N), 0.0);\n"
@@ -114,9 +113,9 @@ EQUIVALENT = [
     ("specular_phong", "vec3 R = reflect(-L, N);", "vec3 R = 2.0 * dot(N, L) * N - L;"),
     ("basic_lighting", "    vec3 Id = Kd.rgb * light0.Ii * lambert(N, L);  // @eq 5.1.1 the reflected diffuse\n"
      "    vec3 I = Ke + ambient(Ka.rgb, Ia_model)  // @eq 5.2.H 5.2.R\n"
-     "           + d * (ambient(Ka.rgb, light0.Ia) + Id + Ks * light0.Is * highlight);",
+     "           + (1.0 / d) * (ambient(Ka.rgb, light0.Ia) + Id + Ks * light0.Is * highlight);",
      "    vec3 diffuse = Kd.rgb * light0.Ii * lambert(N, L);\n    vec3 specular = Ks * light0.Is * highlight;\n"
-     "    vec3 I = d * (Ka.rgb * light0.Ia + diffuse + specular) + Ka.rgb * Ia_model + Ke;"),
+     "    vec3 I = (Ka.rgb * light0.Ia + diffuse + specular) / d + Ka.rgb * Ia_model + Ke;"),
     ("phong_shading", "return light0_color(v_P, normalize(v_N));", "vec3 N = v_N / length(v_N);\n"
      "    return light0_color(v_P, N);"),
 ]

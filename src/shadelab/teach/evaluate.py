@@ -217,7 +217,7 @@ def _distance_samples() -> Samples:
     return Samples({"k": k, "dist": dist}, np.array(cat))
 
 
-def _attenuation(k: np.ndarray, dist: np.ndarray) -> np.ndarray:
+def _d(k: np.ndarray, dist: np.ndarray) -> np.ndarray:
     return k[:, 0] + k[:, 1] * dist + k[:, 2] * dist * dist
 
 
@@ -227,21 +227,21 @@ def _k_dist(s: Samples) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 
 def _no_linear(s: Samples) -> np.ndarray:
     kc, _, kq, dist = _k_dist(s)
-    return 1.0 / (kc + kq * dist * dist)
+    return kc + kq * dist * dist
 
 
 DISTANCE_FACTOR = ExerciseSamples(
     "distance_factor", 1, _distance_samples,
     lambda s: lighting.distance_factor(s.inputs["k"], s.inputs["dist"][:, 0]),
     lambda s, i: f"distance_factor(k={_vec(s.inputs['k'][i])}, dist={_num(s.inputs['dist'][i])})",
-    (Mistake("no_reciprocal", "the factor divides: d = 1 / (kc + kl dist + kq dist^2), the reciprocal",
-             lambda s: _attenuation(s.inputs["k"], s.inputs["dist"][:, 0])),
-     Mistake("kq_dist", "kq multiplies dist^2, not dist: d = 1 / (kc + kl dist + kq dist^2)",
-             lambda s: 1.0 / (s.inputs["k"][:, 0]
-                              + (s.inputs["k"][:, 1] + s.inputs["k"][:, 2]) * s.inputs["dist"][:, 0])),
+    (Mistake("reciprocal", "1 / (kc + kl dist + kq dist^2) is OpenGL's multiplier 1 / d, its attenuation: the "
+             "distance factor is the divisor itself, d = kc + kl dist + kq dist^2 (basic_lighting divides by it)",
+             lambda s: 1.0 / _d(s.inputs["k"], s.inputs["dist"][:, 0])),
+     Mistake("kq_dist", "kq multiplies dist^2, not dist: d = kc + kl dist + kq dist^2",
+             lambda s: s.inputs["k"][:, 0] + (s.inputs["k"][:, 1] + s.inputs["k"][:, 2]) * s.inputs["dist"][:, 0]),
      Mistake("k_order", "k is (kc, kl, kq) in that order: k.x constant, k.y linear, k.z quadratic",
-             lambda s: 1.0 / _attenuation(s.inputs["k"][:, ::-1], s.inputs["dist"][:, 0])),
-     Mistake("no_linear", "the linear term kl dist is missing: d = 1 / (kc + kl dist + kq dist^2)", _no_linear)))
+             lambda s: _d(s.inputs["k"][:, ::-1], s.inputs["dist"][:, 0])),
+     Mistake("no_linear", "the linear term kl dist is missing: d = kc + kl dist + kq dist^2", _no_linear)))
 
 
 # 5.2 the highlights ----------------------------------------------------------------------
@@ -454,7 +454,7 @@ def _expected_light0_color(s: Samples) -> np.ndarray:
 
 def basic_model(P: np.ndarray, N: np.ndarray, b: Batch, clamp: bool = True, d_on_all: bool = False,
                 no_model_ambient: bool = False, no_light_ambient: bool = False, blinn_only: bool = False,
-                infinite_only: bool = False, unnormalised_L: bool = False, d_divides: bool = False,
+                infinite_only: bool = False, unnormalised_L: bool = False, d_multiplies: bool = False,
                 flipped_L: bool = False, flipped_V: bool = False, position_as_direction: bool = False,
                 alpha_one: bool = False, clamp_light_only: bool = False) -> np.ndarray:
     """chunks/basic_lighting.glsl composed from lighting.py's functions, with one mistake made
@@ -470,7 +470,6 @@ def basic_model(P: np.ndarray, N: np.ndarray, b: Batch, clamp: bool = True, d_on
         if position_as_direction:
             L = np.broadcast_to(normalize(pos[:3]), P.shape)
         d = lighting.distance_factor(np.asarray(b.light0.k, np.float64), dist)
-        d = 1.0 / d if d_divides else d
     else:
         L = np.broadcast_to(normalize(pos[:3]), P.shape)
         d = np.ones(len(P))
@@ -482,9 +481,10 @@ def basic_model(P: np.ndarray, N: np.ndarray, b: Batch, clamp: bool = True, d_on
     inner = (0 if no_light_ambient else lighting.ambient(Ka[:3], Ia)) + Kd[:3] * Ii * lighting.lambert(N, L)[:, None] \
         + Ks[:3] * Is * h[:, None]
     outer = Ke[:3] + (0 if no_model_ambient else lighting.ambient(Ka[:3], np.full(3, b.Ia_model)))
+    att = (d if d_multiplies else 1.0 / d)[:, None]   # the light's terms divided by d (5.1.3)
     if clamp_light_only:                           # the light's terms clamped, the sum not
-        return np.concatenate([outer + np.clip(d[:, None] * inner, 0.0, 1.0), np.full((len(P), 1), Kd[3])], axis=1)
-    I = d[:, None] * (outer + inner) if d_on_all else outer + d[:, None] * inner
+        return np.concatenate([outer + np.clip(att * inner, 0.0, 1.0), np.full((len(P), 1), Kd[3])], axis=1)
+    I = att * (outer + inner) if d_on_all else outer + att * inner
     rgba = np.concatenate([I, np.full((len(P), 1), 1.0 if alpha_one else Kd[3])], axis=1)
     return np.clip(rgba, 0.0, 1.0) if clamp else rgba
 
@@ -498,7 +498,7 @@ BASIC_LIGHTING = ExerciseSamples(
     lambda s, i: f"light0_color(P={_vec(s.inputs['P'][i])}, N={_vec(s.inputs['N'][i])})",
     (Mistake("no_clamp", "no clamp: each channel of I is clamped to [0, 1], as fixed-function GL clamps it",
              _mistake(clamp=False)),
-     Mistake("d_on_all", "the distance factor d multiplies the light's terms only; Ke and the scene's ambient "
+     Mistake("d_on_all", "the distance factor d divides the light's terms only; Ke and the scene's ambient "
              "Ka Ia_model stay outside it", _mistake(d_on_all=True)),
      Mistake("no_model_ambient", "the scene's ambient Ka Ia_model is missing (5.1.2)", _mistake(no_model_ambient=True)),
      Mistake("no_light_ambient", "the light's own ambient Ka Ia is missing (5.1.2)", _mistake(no_light_ambient=True)),
@@ -508,8 +508,9 @@ BASIC_LIGHTING = ExerciseSamples(
              _mistake(infinite_only=True)),
      Mistake("unnormalised_L", "L is a unit vector: normalize(light0.position.xyz / light0.position.w - P)",
              _mistake(unnormalised_L=True)),
-     Mistake("d_divides", "distance_factor() is already 1 / (kc + kl dist + kq dist^2): multiply by it",
-             _mistake(d_divides=True)),
+     Mistake("d_multiplies", "the chapter divides the light's terms by d = distance_factor(light0.k, dist), "
+             "kc + kl dist + kq dist^2, which grows with the distance: (...) / d, or (1.0 / d) * (...), not d * (...)",
+             _mistake(d_multiplies=True)),
      Mistake("flipped_L", "L points from the light to the point: L is the unit vector from the point towards the "
              "light, normalize(light0.position.xyz / light0.position.w - P)", _mistake(flipped_L=True)),
      Mistake("flipped_V", "V points from the eye to the point: V is towards the viewer, normalize(-P) with "
@@ -518,7 +519,7 @@ BASIC_LIGHTING = ExerciseSamples(
              "normalize(light0.position.xyz / light0.position.w - P), which changes over the surface",
              _mistake(position_as_direction=True)),
      Mistake("alpha_one", "the lit alpha is Kd.a, the diffuse coefficient's alpha, not 1", _mistake(alpha_one=True)),
-     Mistake("clamp_light_only", "the clamp is in the wrong place: clamping the light's terms d (...) leaves the sum "
+     Mistake("clamp_light_only", "the clamp is in the wrong place: clamping the light's terms (...) / d leaves the sum "
              "with Ke and Ka Ia_model above 1; clamp the whole I, clamp(vec4(I, Kd.a), 0.0, 1.0)",
              _mistake(clamp_light_only=True))))
 

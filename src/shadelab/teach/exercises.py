@@ -74,16 +74,16 @@ EXERCISES = {e.name: e for e in (
              ("A matte surface scatters light equally in every direction; the light it receives per unit area "
               "falls off as the cosine of the angle between N and L.",
               "Where the light is behind the surface (N.L < 0) it receives none: the term is 0, never negative.")),
-    Exercise("distance_factor", "5.1.3", "the distance factor d = 1 / (kc + kl dist + kq dist^2)",
-             {"distance_factor": "5.1.3 the distance factor, I = Ia Ka + Ii Kd (L.N) / d: return OpenGL's "
-                                 "multiplier 1 / (kc + kl dist + kq dist^2), with k = (kc, kl, kq)."},
+    Exercise("distance_factor", "5.1.3", "the distance factor d = kc + kl dist + kq dist^2",
+             {"distance_factor": "5.1.3 the distance factor, I = Ia Ka + Ii Kd (L.N) / d: return the divisor "
+                                 "d = kc + kl dist + kq dist^2, with k = (kc, kl, kq)."},
              (("shadow", {"shading": "gouraud"}), ("shadow", {"attenuation": (1.0, 0.05, 0.01)}),
               ("sphere", {"attenuation": (0.5, 0.1, 0.02), "shading": "phong"})),
-             "d = 1 / (kc + kl dist + kq dist^2)",
-             ("A light further away lights less: the chapter divides the light's terms by a factor that grows "
+             "d = kc + kl dist + kq dist^2",
+             ("A light further away lights less: the chapter divides the light's terms by a factor d that grows "
               "with the distance.",
-              "OpenGL stores its reciprocal, a multiplier d, with a constant, a linear and a quadratic coefficient "
-              "k = (kc, kl, kq).")),
+              "d has a constant, a linear and a quadratic coefficient k = (kc, kl, kq); basic_lighting divides "
+              "by it.")),
     Exercise("specular_blinn", "5.2", "Blinn's highlight (N.H)^n, H = (L + V) / |L + V|",
              {"specular_blinn": "5.2 Blinn's highlight (N.H)^n with the half vector H = (L + V) / |L + V|: 0 where "
                                 "N.L <= 0 (the light behind the surface), and x^0 = 1 for n = 0."},
@@ -105,21 +105,21 @@ EXERCISES = {e.name: e for e in (
               "(R.V)^n falls off from R faster the larger the shininess n; no light reaches a surface facing "
               "away from it.")),
     Exercise("basic_lighting", "5.2", "the whole model for light0: ambient + diffuse + specular, with d",
-             {"light0_color": "5.2 the basic lighting model, I = Ke + Ka Ia_model + d (Ka Ia + Kd Ii max(N.L, 0) "
-                              "+ Ks Is highlight), clamped to [0, 1], alpha Kd.a. L: the unit vector towards "
-                              "light0.position (w = 0: a direction, no distance factor); d = distance_factor(light0.k, "
-                              "dist) for a positional light; V = normalize(-P) with local_viewer, else (0, 0, 1); "
+             {"light0_color": "5.2 the basic lighting model, I = Ke + Ka Ia_model + (Ka Ia + Kd Ii max(N.L, 0) "
+                              "+ Ks Is highlight) / d, clamped to [0, 1], alpha Kd.a. L: the unit vector towards "
+                              "light0.position (w = 0: a direction, d = 1); d = distance_factor(light0.k, dist) for a "
+                              "positional light; V = normalize(-P) with local_viewer, else (0, 0, 1); "
                               "highlight = specular_phong(N, L, V, n) when specular_model == PHONG, "
                               "else specular_blinn."},
              (("sphere", {"shading": "gouraud"}), ("shadow", {"shading": "gouraud"}),
               ("specular", {"shading": "phong"}),
               ("specular", {"shading": "phong", "specular_model": "phong", "viewer": "local",
                             "attenuation": (1.0, 0.02, 0.01)})),
-             "I = Ke + Ka Ia_model + d (Ka Ia + Kd Id max(N.L, 0) + Ks Is highlight), clamped to [0, 1]",
+             "I = Ke + Ka Ia_model + (Ka Ia + Kd Ii max(N.L, 0) + Ks Is highlight) / d, clamped to [0, 1]",
              ("The light at a point is the sum of what every term reflects: the scene's ambient, the light's "
               "ambient, its diffuse and its specular parts.",
-              "Only the light's own terms fade with distance (d); the sum is clamped to [0, 1], as the frame "
-              "buffer holds no more.")),
+              "Only the light's own terms fade with distance (divided by d); the sum is clamped to [0, 1], as the "
+              "frame buffer holds no more.")),
     Exercise("phong_shading", "5.4", "move the lighting from the vertex to the fragment shader (Gouraud -> Phong)",
              {}, (("sphere", {"shading": "phong"}), ("shadow", {"shading": "phong"}),
                   ("specular", {"shading": "phong"})),
