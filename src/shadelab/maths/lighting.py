@@ -108,9 +108,47 @@ def specular_phong(N: np.ndarray, L: np.ndarray, V: np.ndarray, n: np.ndarray | 
 
 # 5.1-5.2 The whole model for light0 -------------------------------------------------------
 
+def light_vector(light0: Light, P: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+    """(L, dist): the unit vector from the points P towards light0 and the distance to it; a
+    directional light (w = 0): its L, normalize(position), made once on the CPU, and dist None.
+    A point exactly at the light has no direction to it (GL gives NaN there): L = 0, so it gets
+    ambient only."""
+    position = np.asarray(light0.position, np.float64)
+    if position[3] == 0.0:
+        return np.asarray(light0.L, np.float64), None
+    VP = position[:3] / position[3] - P
+    dist2 = dot(VP, VP)
+    inv_dist = np.divide(1.0, np.sqrt(dist2), out=np.full(dist2.shape, np.inf), where=dist2 > 0)
+    L = np.where((dist2 > 0)[..., None], VP * np.where(dist2 > 0, inv_dist, 0.0)[..., None], 0.0)
+    return L, 1.0 / inv_dist
+
+
+def viewer_vector(P: np.ndarray, local_viewer: bool) -> np.ndarray:
+    """V: towards the eye at the origin (a local viewer), else GL's infinite viewer (0, 0, 1)."""
+    return normalize(-P) if local_viewer else np.array([0.0, 0.0, 1.0])
+
+
+def color_sum(scene_terms: tuple, light_terms: tuple, att: np.ndarray, alpha: float) -> np.ndarray:
+    """GL's sum (OpenGL 2.1 eq. 2.1), channel first: the scene's terms (Ka Ia_model, Ke) as they
+    are, then each of the light's terms (factor, colour), in the order (1, Ka Ia), (max(N.L, 0),
+    Kd Ii), (highlight, Ks Is), as (att * factor) * colour with att = 1 / d; alpha (Kd.a)
+    appended. Colours are rows (3, ...); the result (..., 4), not clamped."""
+    I = scene_terms[0] + scene_terms[1]
+    for factor, colour in light_terms:
+        I = (att * factor) * colour + I
+    alpha = np.broadcast_to(alpha, I.shape[1:])[None]
+    return np.moveaxis(np.concatenate([I, alpha]), 0, -1)
+
+
+def clamp01(rgba: np.ndarray) -> np.ndarray:
+    """Each channel clamped to [0, 1], as fixed-function GL clamps the lit colour."""
+    return np.clip(rgba, 0.0, 1.0)
+
+
 def light0_color(P: np.ndarray, N: np.ndarray, light0: Light, material: Material, Ia_model: np.ndarray,
                  local_viewer: bool, specular_model: int,
-                 mesa_shininess0_quirk: bool = False) -> np.ndarray:
+                 mesa_shininess0_quirk: bool = False, *, to_light=light_vector, to_viewer=viewer_vector,
+                 attenuation_of=attenuation, total=color_sum, clamp=clamp01) -> np.ndarray:
     """RGBA intensity at eye-space points P with normals N (both (..., 3)), clamped to [0, 1].
 
     light0 is a frame.Light (position in eye space, Ia, Ii, Is, k; for a directional light the
@@ -123,32 +161,29 @@ def light0_color(P: np.ndarray, N: np.ndarray, light0: Light, material: Material
     mesa_shininess0_quirk: as in basic_lighting.glsl, for the per-vertex programs that must
     equal real fixed-function GL: with n = 0 and coefficients k other than (1, 0, 0) on a
     positional light, Mesa's program gives the highlight factor (N.L)^(N.L) instead of 1.
+
+    The functions it calls, one keyword each (the defaults are this module's): to_light
+    (light_vector), to_viewer (viewer_vector), attenuation_of (attenuation), total (color_sum),
+    clamp (clamp01): the exercise checker's models of a student's mistakes swap one. Blinn's H
+    of a directional light's CPU-made L is used with to_light's default only.
     """
     P = np.asarray(P, np.float64)
     N = np.asarray(N, np.float64)
     position = np.asarray(light0.position, np.float64)
     k = np.asarray(light0.k, np.float64)
+    L, dist = to_light(light0, P)
     if position[3] != 0.0:                        # positional light: L towards it, attenuated
-        VP = position[:3] / position[3] - P
-        dist2 = dot(VP, VP)
-        # a point exactly at the light has no direction to it (GL gives NaN there): L = 0,
-        # so it gets ambient only
-        inv_dist = np.divide(1.0, np.sqrt(dist2), out=np.full(dist2.shape, np.inf), where=dist2 > 0)
-        L = np.where((dist2 > 0)[..., None], VP * np.where(dist2 > 0, inv_dist, 0.0)[..., None], 0.0)
-        d = distance_factor(k, 1.0 / inv_dist) if tuple(k) != (1.0, 0.0, 0.0) else np.ones(dist2.shape)
+        d = distance_factor(k, dist) if tuple(k) != (1.0, 0.0, 0.0) else np.ones(dist.shape)
     else:                                         # directional light (w = 0): d = 1
-        L = np.broadcast_to(np.asarray(light0.L, np.float64), N.shape)   # normalize(position)
+        L = np.broadcast_to(L, N.shape)
         d = np.ones(N.shape[:-1])
-    if local_viewer:                              # V towards the eye, or GL's infinite viewer
-        V = normalize(-P)
-    else:
-        V = np.broadcast_to(np.array([0.0, 0.0, 1.0]), N.shape)
+    V = np.broadcast_to(to_viewer(P, local_viewer), N.shape)   # V towards the eye, or GL's infinite viewer
 
     NdotL = dot(N, L)
     lit_side = NdotL > 0.0                        # f: no highlight on the dark side
     if specular_model == PHONG:
         cosine = phong_cosine(N, L, V)
-    elif position[3] == 0.0 and not local_viewer:
+    elif position[3] == 0.0 and not local_viewer and to_light is light_vector:
         cosine = dot(N, np.asarray(light0.H, np.float64))   # H = normalize(L + V), once per light
     else:
         cosine = blinn_cosine(N, L, V)
@@ -171,11 +206,10 @@ def light0_color(P: np.ndarray, N: np.ndarray, light0: Light, material: Material
 
     # I channel first, (3, ...): each line runs along the points, R, G and B one row each; the
     # light's terms divided by d as GL does it, times att = 1 / d (1 where d is 1)
-    att = attenuation(d) if attenuated else d
+    att = attenuation_of(d) if attenuated else d
     rgb = lambda c: np.asarray(c)[:3].reshape((3,) + (1,) * d.ndim)
-    I = rgb(ambient(Ka[:3], Ia_model) + Ke[:3])                    # @eq 5.1.2 scene ambient (+ emission)
-    I = att * rgb(ambient(Ka[:3], Ia)) + I                         # @eq 5.1.2 5.1.3 the light's ambient
-    I = (att * lambert(N, L)) * rgb(Kd[:3] * Ii) + I               # @eq 5.1.1 5.1.3 diffuse Id
-    I = (att * highlight) * rgb(Ks[:3] * Is) + I                   # @eq 5.2.H 5.2.R 5.1.3 the highlight
-    alpha = np.broadcast_to(Kd[3], I.shape[1:])[None]
-    return np.clip(np.moveaxis(np.concatenate([I, alpha]), 0, -1), 0.0, 1.0)   # (..., 4)
+    scene_terms = (rgb(ambient(Ka[:3], Ia_model)), rgb(Ke[:3]))  # @eq 5.1.2 scene ambient (+ emission)
+    light_terms = ((1.0, rgb(ambient(Ka[:3], Ia))),              # @eq 5.1.2 5.1.3 the light's ambient
+                   (lambert(N, L), rgb(Kd[:3] * Ii)),            # @eq 5.1.1 5.1.3 diffuse Id
+                   (highlight, rgb(Ks[:3] * Is)))                # @eq 5.2.H 5.2.R 5.1.3 the highlight
+    return clamp(total(scene_terms, light_terms, att, Kd[3]))   # (..., 4)
