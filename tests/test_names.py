@@ -50,11 +50,10 @@ BELOW_FRAME = sorted([*(SRC / "maths").rglob("*.py"), *(SRC / "rasterizer").rglo
 LIGHTING = [SRC / "maths" / "lighting.py", SRC / "rasterizer" / "programs.py", SRC / "frame.py",
             SRC / "request" / "tessellation.py"]
 
-# Files whose owners are still renaming (the teaching side: the exercises, the checker's
-# mistakes, the playground's JS; the atlas's distance-factor mode): each goes when it is done,
-# and test_the_pending_files_are_still_pending fails on one that is.
-PENDING = {"src/shadelab/teach/exercises.py", "src/shadelab/teach/evaluate.py", "src/shadelab/atlas/shading.py",
-           "tests/test_checker_mistakes.py", "tests/test_images.py", "tests/test_report.py",
+# Files whose owners are still renaming (the playground's JS, the atlas's distance-factor mode,
+# the tests that import the report module as R): each goes when it is done, and
+# test_the_pending_files_are_still_pending fails on one that is.
+PENDING = {"src/shadelab/atlas/shading.py", "tests/test_images.py", "tests/test_report.py",
            "tests/test_untrusted_names.py",
            *(str(p.relative_to(ROOT)) for p in JS)}
 QUOTES = {"tests/test_names.py"}     # this file quotes the second meanings it looks for
