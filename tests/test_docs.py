@@ -17,7 +17,7 @@ from urllib.parse import unquote, urlparse
 
 import pytest
 
-from shadelab.teach import explain, site
+from shadelab.teach import equations, site
 
 ROOT = Path(__file__).resolve().parent.parent
 README = ROOT / "README.md"
@@ -222,14 +222,14 @@ def test_the_student_guide_shows_the_codes_formulas_and_lines(built):
     out, _ = built
     md = (ROOT / "docs" / "student-guide.md").read_text()
     ids = re.findall(r"<!-- shadelab:equation (\S+) -->", md)
-    assert ids == [e.id for e in explain.EQUATIONS], ids
-    for e in explain.EQUATIONS:     # the formula shown above each block is the one the code computes
+    assert ids == [e.id for e in equations.EQUATIONS], ids
+    for e in equations.EQUATIONS:     # the formula shown above each block is the one the code computes
         m = re.search(r"\$\$([^$]+)\$\$\s*\n\s*<!-- shadelab:equation " + re.escape(e.id) + " -->", md)
         assert m and m.group(1).strip() == e.tex, (e.id, m and m.group(1))
-    assert r"\max(N \cdot L, 0)" in next(e.tex for e in explain.EQUATIONS if e.id == "5.1.1")
+    assert r"\max(N \cdot L, 0)" in next(e.tex for e in equations.EQUATIONS if e.id == "5.1.1")
     page = (out / "student-guide.html").read_text()
-    tags = explain.scan()
-    for e in explain.EQUATIONS:
+    tags = equations.scan()
+    for e in equations.EQUATIONS:
         block = re.search(rf'<div class="equation" id="eq-{re.escape(e.id)}">(.*?)</div></div>(?=\s*<)', page, re.S)
         assert block, e.id
         shown, hidden = block.group(1).split("<details>", 1) if "<details>" in block.group(1) else (block.group(1), "")
@@ -243,6 +243,19 @@ def test_the_student_guide_shows_the_codes_formulas_and_lines(built):
     assert "<math" in page and "images/vectors.svg" in page
     for symbol in ("N", "L", "V", "R", "H"):
         assert f"<td><math><mrow><mi>{symbol}</mi></mrow></math></td>" in page, symbol     # the glossary
+
+
+def test_a_pages_title_is_its_headings_text_escaped_once(tmp_path):
+    """The page's <title> and its nav link are the first heading's text (tags dropped), escaped
+    once by the template: what the heading shows, not its HTML's entities."""
+    root = tmp_path / "repo"
+    (root / "docs").mkdir(parents=True)
+    (root / "README.md").write_text("# shadelab\n")
+    (root / "docs" / "odd.md").write_text('# Rock & <b>roll</b> "x"\n\ntext\n')
+    site.build(tmp_path / "out", root=root)
+    page = (tmp_path / "out" / "odd.html").read_text()
+    assert "<title>Rock &amp; roll &quot;x&quot; - shadelab</title>" in page
+    assert '<a href="odd.html" class="here">Rock &amp; roll &quot;x&quot;</a>' in page
 
 
 def test_glsl_lines_are_read_from_the_files_not_copied():
@@ -259,7 +272,7 @@ def test_glsl_lines_are_read_from_the_files_not_copied():
 def test_docs_command_and_bad_input(tmp_path, capsys):
     from shadelab.cli.main import main
     assert main(["docs", "-o", str(tmp_path / "s")]) == 0
-    assert (tmp_path / "s" / "index.html").is_file() and (tmp_path / "s" / explain.DOCS_PAGE).is_file()
+    assert (tmp_path / "s" / "index.html").is_file() and (tmp_path / "s" / f"{site.EQUATIONS_PAGE}.html").is_file()
     (tmp_path / "f").write_text("x")
     assert main(["docs", "-o", str(tmp_path / "f")]) == 2
     assert main(["docs", "-o", str(tmp_path / "t"), "--atlas", str(tmp_path)]) == 2

@@ -429,7 +429,7 @@ def test_a_manifest_entry_names_a_file_in_the_references_folder_only(tmp_path):
 
 def test_a_docs_glsl_directive_reads_inside_glsl_only(tmp_path):
     """`<!-- shadelab:glsl PATH -->` in a Markdown file shows a file of glsl/: a PATH that climbs out
-    of it (to a file that exists) is refused, and the file's text reaches no page."""
+    of it (to a file that exists) is refused before the site writes anything."""
     from shadelab import shaders
     from shadelab.teach import site
     secret = tmp_path / "secret.glsl"
@@ -443,5 +443,5 @@ def test_a_docs_glsl_directive_reads_inside_glsl_only(tmp_path):
     out = tmp_path / "site"
     with pytest.raises(UsageError, match=r"docs: the GLSL file .*secret\.glsl is outside glsl/"):
         site.build(out, root=root)
-    assert not any("precious" in p.read_text(errors="replace") for p in out.rglob("*") if p.is_file())
+    assert not out.exists()                                  # refused before anything is written
     assert "float lambert(vec3 N, vec3 L)" in site.glsl_html("chunks/lambert.glsl")     # inside glsl/: shown

@@ -12,6 +12,7 @@ from __future__ import annotations
 import dataclasses
 import textwrap
 from pathlib import Path
+from types import SimpleNamespace
 from typing import TYPE_CHECKING
 
 from markupsafe import Markup
@@ -255,27 +256,27 @@ def _amount(v, unit: str) -> str:
     return f"{_fmt(v)} {unit}"
 
 
-def card_view(e: dict) -> dict:
+def card_view(e: dict) -> SimpleNamespace:
     """The values atlas-card.html lays out, from one atlas.json entry: the figures as text, the
-    formula as MathML."""
+    formula as MathML (attributes, which the template reads without a dictionary's lookups)."""
     unit = e["unit"]
     columns = [(f"predicted ({unit})", e["predicted"]), (f"fixed ({unit})", e["fix_measured"])]
     columns = [(head, ys) for head, ys in columns if ys]
     captions = e.get("captions", {})
-    return {
-        "id": e["id"], "title": e["title"], "equation": e["equation"], "lesson": e.get("lesson", ""),
-        "formula": Markup(mathml(e["formula"])) if e.get("formula") else None,
-        "pictures": [(p, captions.get(p, Path(p).stem)) for p in e["pictures"]],
-        "said": e.get("said", ""),
-        "threshold": _amount(e["threshold"], unit) if e["threshold"] is not None else "",
-        "command": e.get("command", ""), "playground": e.get("playground", ""),
-        "playground_note": e.get("playground_note", ""), "playground_why": e.get("playground_why", ""),
-        "chart": e["chart"], "metric": e["metric"], "parameter": e["parameter"], "fix": e["fix"],
-        "notes": e.get("notes", ""), "test": e["test"],
-        "head": [e["parameter"], f"measured ({unit})", *(head for head, _ in columns)],
-        "rows": [[_fmt(v), _fmt(e["measured"][k]), *(_fmt(ys[k]) for _, ys in columns)]
-                 for k, v in enumerate(e["values"])],
-    }
+    return SimpleNamespace(
+        id=e["id"], title=e["title"], equation=e["equation"], lesson=e.get("lesson", ""),
+        formula=Markup(mathml(e["formula"])) if e.get("formula") else None,
+        pictures=[(p, captions.get(p, Path(p).stem)) for p in e["pictures"]],
+        said=e.get("said", ""),
+        threshold=_amount(e["threshold"], unit) if e["threshold"] is not None else "",
+        command=e.get("command", ""), playground=e.get("playground", ""),
+        playground_note=e.get("playground_note", ""), playground_why=e.get("playground_why", ""),
+        chart=e["chart"], metric=e["metric"], parameter=e["parameter"], fix=e["fix"],
+        notes=e.get("notes", ""), test=e["test"],
+        head=[e["parameter"], f"measured ({unit})", *(head for head, _ in columns)],
+        rows=[[_fmt(v), _fmt(e["measured"][k]), *(_fmt(ys[k]) for _, ys in columns)]
+              for k, v in enumerate(e["values"])],
+    )
 
 
 def card(e: dict) -> str:

@@ -198,7 +198,8 @@ def render_markdown(source: Path, root: Path, names: dict[Path, str], tags: dict
     body = re.sub(r"<h([1-4])>(.*?)</h\1>", lambda m: f'<h{m.group(1)} id="{slug(m.group(2))}">{m.group(2)}'
                                                       f"</h{m.group(1)}>", body)
     title = re.search(r"<h1[^>]*>(.*?)</h1>", body)
-    return (re.sub(r"<[^>]+>", "", title.group(1)) if title else source.stem), body, linked
+    # the title as text (the page's <title> and the nav escape it again)
+    return (html.unescape(re.sub(r"<[^>]+>", "", title.group(1))) if title else source.stem), body, linked
 
 
 def slug(heading_html: str) -> str:
@@ -213,6 +214,10 @@ def build(out: Path, atlas: Path | None = None, root: Path = REPO) -> list[Path]
     if atlas is not None and not (atlas / "index.html").is_file():
         raise UsageError(f"--atlas {atlas}: no index.html there (shadelab atlas --out {atlas} makes one)")
     names = {p.resolve(): f"{name}.html" for name, p in pages.items()}
+    tags = equations.scan()            # every page made before anything is written: a bad directive writes nothing
+    rendered = {name: render_markdown(p, root, names, tags) for name, p in pages.items()}
+    titles = [(name, TITLES.get(name, title)) for name, (title, _, _) in rendered.items()]
+    rendered[EQUATIONS_PAGE] = ("The chapter's equations and their lines", equations_body(tags), set())
     out.mkdir(parents=True, exist_ok=True)
     images = root / "docs" / "images"
     if images.is_dir():
@@ -224,10 +229,6 @@ def build(out: Path, atlas: Path | None = None, root: Path = REPO) -> list[Path]
             shutil.copytree(atlas, out / "atlas", dirs_exist_ok=True)
     if (out / "atlas" / "index.html").is_file():
         extras.append(("Atlas (run)", "atlas/index.html"))
-    tags = equations.scan()
-    rendered = {name: render_markdown(p, root, names, tags) for name, p in pages.items()}
-    titles = [(name, TITLES.get(name, title)) for name, (title, _, _) in rendered.items()]
-    rendered[EQUATIONS_PAGE] = ("The chapter's equations and their lines", equations_body(tags), set())
     for name, (title, body, linked) in rendered.items():
         full = title if title == "shadelab" else f"{title} - shadelab"
         files.write_text(out / f"{name}.html", templates.render("site.html", title=full, pages=titles, here=name,

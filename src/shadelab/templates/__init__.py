@@ -29,6 +29,8 @@ def escape(value: object) -> Markup:
     """`value` as HTML text: Markup as it is, anything else through html.escape(str(value),
     quote=True), so that quotes read &quot; and &#x27; on every page (the environment's finalize:
     every {{ value }} of every template passes here)."""
+    if isinstance(value, Markup):
+        return value
     if hasattr(value, "__html__"):
         return Markup(value.__html__())
     return Markup(html.escape(str(value), quote=True))
