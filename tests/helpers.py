@@ -65,8 +65,8 @@ def read_png(path) -> np.ndarray:
 
 
 def colours(px: np.ndarray) -> int:
-    """How many distinct colours an (H, W, 3) 8-bit image holds (each packed into one integer:
-    np.unique(axis=0) on rows is a hundred times slower on a page's screenshot)."""
+    """How many distinct colours an (H, W, 3) 8-bit image holds (each packed into one integer, so
+    that np.unique sorts a flat array of integers, not rows)."""
     px = np.asarray(px, np.uint32)
     return int(np.unique((px[..., 0] << 16) | (px[..., 1] << 8) | px[..., 2]).size)
 

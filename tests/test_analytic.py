@@ -21,7 +21,7 @@ PLAIN = dict(axes=False, marker=False)
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ["sphere", "shadow", "specular"])
 def test_phong_on_a_256x256_sphere_agrees_with_the_truth(name):
-    # Issue 6, done when: >= 99.5% of pixels within 2/255 (measured: 100% within 1/255).
+    # Issue 6, done when: >= 99.5% of pixels within 2/255.
     truth = render(name, backend="analytic", **PLAIN)
     gl = render(name, backend="gl", shading="phong", slices=256, stacks=256, **PLAIN)
     a = agreement(truth, gl)

@@ -295,7 +295,7 @@ def test_sphere_poles(atlas):
 
 def test_shadow_light_height(atlas):
     e = entry(atlas, "shadow-light-height")
-    assert all(m <= 0.5 for m in e["measured"]), e["measured"]   # measured: GL's clipping at w' = 0 keeps it right
+    assert all(m <= 0.5 for m in e["measured"]), e["measured"]   # GL's clipping at w' = 0 keeps it right
     assert max(series(e, "numpy vs gl, px over 1/255")) == 0
 
 

@@ -103,7 +103,7 @@ def test_the_literal_run_catches_the_old_floor_order_and_arrowheads(binary):
     old_order = Mesh(floor.positions[[3, 2, 1, 0]], floor.normals, floor.indices, "triangles",
                      last_normal=floor.last_normal, name="floor")
     a = agreement(gl.render(_draw_with(frame, "floor", old_order)).to_uint8(), c)
-    assert a["within1"] < 0.9, a                 # measured: 82% within 1/255, max 51/255
+    assert a["within1"] < 0.9, a                 # the other order is visibly not the C program's
     old_arrows = np.array([[5, 0, 0], [4.75, 0.1, 0], [4.75, -0.1, 0], [0, 5, 0], [-0.1, 4.75, 0],
                            [0.1, 4.75, 0], [0, 0, 5], [0, 0.1, 4.75], [0, -0.1, 4.75]], np.float32)
     arrows = next(d.mesh for d in frame.draws if d.name == "arrowheads")

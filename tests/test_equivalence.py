@@ -20,7 +20,7 @@ def test_chapter_scenes_match_fixed_function(name, size):
     a = agreement(gl, ff)
     print(name, size, a)
     assert a["within2"] >= 0.995            # issue 2's bar
-    assert a["max"] <= 1, a                  # measured here: every pixel within 1/255
+    assert a["max"] <= 1, a                  # and every pixel within 1/255
 
 
 TOGGLES = [

@@ -33,7 +33,7 @@ def gl_coverage_and_depth(frame):
 def test_coverage_and_depth_agree_with_ours(name, overrides):
     # Same triangles, same camera, same rasteriser (llvmpipe, one sample): every pixel is
     # covered by both or by neither, and window depth agrees to a few 24-bit steps
-    # (pyrender returns linear depth; measured: at most 1.2e-6 after the round trip).
+    # (pyrender returns linear depth, turned back into window depth here).
     from shadelab.backends import get_backend
     from shadelab.frame import build_frame
     frame = build_frame(scene(name, **PLAIN, **overrides))

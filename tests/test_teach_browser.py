@@ -255,10 +255,10 @@ def test_a_slider_redraws_the_canvas_alone_timed_at_512(browser, page_url, query
           f"{r['views']:.1f} ms; the canvas and the views at once: {r['both']:.1f} ms; this machine's load average "
           f"{os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     print(f"goal: a median redraw within {SLIDER_BAR_MS:.0f} ms: {'met' if median <= SLIDER_BAR_MS else 'missed'}")
-    # A timed bar alone goes red with the machine's other work (2 shared cores); what this run can
-    # show whatever the load is the ratio: a move redraws the canvas alone, cheaper than the canvas
-    # and the views that it defers, each pair timed one after the other in the same page (a move
-    # that drew the views too would be about 1; the canvas alone is a third of it here).
+    # A timed bar alone goes red with the machine's other work; what a run can show whatever the
+    # load is the ratio: a move redraws the canvas alone, cheaper than the canvas and the views
+    # that it defers, each pair timed one after the other in the same page (a move that drew the
+    # views too would be about 1).
     ratios = sorted(move / both for move, both in r["pairs"])
     print(f"a move over the canvas and the views beside it: median {ratios[len(ratios) // 2]:.2f} "
           f"({len(ratios)} pairs)")

@@ -49,7 +49,7 @@ def test_auto_gouraud_reaches_99_percent_on_the_sphere_scenes(name):
     ("sphere", "phong", 32), ("sphere", "gouraud", 48), ("specular", "phong", 40), ("specular", "gouraud", 64)])
 def test_the_estimate_matches_the_rendered_error(name, shading, slices):
     # The estimated share of the sphere's pixels off by more than 2/255 against the share
-    # really off in a render (measured when written: within 0.04 everywhere here).
+    # really off in a render.
     stacks = slices // 2
     size = dict(width=256, height=256)
     truth = render(name, backend="analytic", **PLAIN, **size)

@@ -75,7 +75,7 @@ def cmd_render(args: argparse.Namespace) -> int:
         status, fell_back = run_sweep(args, scene)
         return 3 if status == 0 and (warned or fell_back) and args.strict else status
     # the default: NAME.png in the current folder (scene.name is a plain name: shadelab.names.plain_name)
-    out = AtomicOutput(args.output or f"{scene.name}.png")   # fails now if unwritable
+    out = AtomicOutput(args.output or f"{scene.name}.png")   # fails here, before the render, if unwritable
     try:
         frame = build_frame(scene)
         backend, fell_back = open_backend(args)   # gl on EGL, or the next road with a warning line

@@ -40,9 +40,9 @@ if TYPE_CHECKING:
 
 FPS = 25
 ANIMATIONS = (".gif", ".mp4")
-# imageio's Pillow plugin keeps every GIF frame until close() and quantises them all there:
-# measured 4.5-4.9 bytes per pixel per frame before close, 5.7-6.2 at its peak (128x128 x 500,
-# 256x256 x 200 frames). MP4 (ffmpeg's pipe) and frame files stay flat.
+# imageio's Pillow plugin keeps every GIF frame until close() and quantises them all there, so a
+# GIF holds all its frames in memory at once (MP4, through ffmpeg's pipe, and frame files hold
+# one): GIF_BYTES_PER_PIXEL is that peak per pixel per frame, with headroom.
 GIF_BYTES_PER_PIXEL = 7
 _PATTERN = re.compile(r"%0?\d*d")
 
@@ -115,8 +115,8 @@ def png_rgb8(rgba: np.ndarray) -> bytes:
     rows = np.empty((h, 1 + 3 * w), np.uint8)
     rows[:, 0] = 0                                              # filter type 0 before each row
     rgb = rows[:, 1:].reshape(h, w, 3)
-    for c in range(3):                                          # a channel at a time: 4x faster than
-        rgb[..., c] = rgba[..., c]                              # copying 3 of every 4 bytes at once
+    for c in range(3):                                          # a channel at a time: NumPy's strided
+        rgb[..., c] = rgba[..., c]                              # copy of one byte beats 3 of every 4
     return (PNG_SIGNATURE + png_chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0))
             + png_chunk(b"tEXt", b"Software\0shadelab")
             + png_chunk(b"IDAT", isal_zlib.compress(rows.tobytes(), 1))

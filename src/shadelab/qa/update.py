@@ -72,7 +72,7 @@ def update(names: list[str], remeasure: bool = False, dry_run: bool = False, out
         raise UsageError(f"unknown reference {', '.join(unknown)} (known: {', '.join(sorted(known))})")
     chosen = [r for r in requests if not names or r["name"] in names]
 
-    # every reference's drift rows: measured now, or as the manifest holds them
+    # every reference's drift rows: measured in this run, or as the manifest holds them
     rows = {n: images[n]["drift"] for n in known if n in images and any("edges" in r for r in images[n]["drift"])}
     two_modes = "modes" in manifest.get("drift", {})
     todo = requests if (remeasure or not two_modes) else [r for r in requests if r["name"] not in rows]
