@@ -36,8 +36,7 @@ def peak_rss(args: list, limit_as: int | None = None) -> tuple[float, int, str]:
 @pytest.mark.process
 def test_time_10000_at_64x64_grows_by_at_most_10_mb(tmp_path):
     """--time 200 against --time 3000 at 64x64: the difference in peak RSS, scaled to 10000
-    frames, is at most 10 MB (measured here: 0.1-0.3 MB for the 2800 frames; the full
-    --time 10000 run grows 0.4 MiB, README)."""
+    frames, is at most 10 MB: a frame leaves nothing behind (the README gives a full run's figure)."""
     out = tmp_path / "t.png"
     short, rc1, err1 = peak_rss(["render", "sphere", "--size", "64x64", "--time", "200", "-o", out])
     long, rc2, err2 = peak_rss(["render", "sphere", "--size", "64x64", "--time", "3000", "-o", out])

@@ -22,8 +22,7 @@ from helpers import run_cli, scene
 @pytest.mark.parametrize("size", [256, 512])
 @pytest.mark.parametrize("name", ["sphere", "shadow", "specular"])
 def test_agreement_with_gl_on_the_chapter_scenes(name, size, shading):
-    """Done when: at least 99.9% of pixels within 1/255, coverage identical (measured here:
-    100% within 1/255 and no coverage difference in all 18 cases)."""
+    """Done when: at least 99.9% of pixels within 1/255, coverage identical."""
     r = check.check(scene(name, width=size, height=size, shading=shading), ("numpy", "gl"))
     assert r["within1"] >= 0.999, r
     assert r["coverage_diff"] == 0, r

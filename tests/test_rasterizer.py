@@ -243,11 +243,9 @@ def departure(name, **overrides):
 
 @pytest.mark.parametrize("shading", ["gouraud", "phong"])
 def test_screen_linear_departs_little_on_the_sphere_and_more_on_the_floor(shading):
-    """The measured figure, 512x512 (measured here: gouraud sphere max 1/255 with 0.08% of
-    pixels changed at all, floor max 4/255 with 9% over 1/255; phong sphere max 1/255, floor
-    max 8/255, 8% over 1/255). The sphere's 50x50 triangles are small, so w hardly varies across
-    one; the floor's two triangles span a large depth range. (Up to 64/255 on the floor was
-    reported elsewhere: not seen with the chapter's floor colour and light.)"""
+    """Screen-linear interpolation against perspective-correct at 512x512: the sphere's 50x50
+    triangles are small, so w hardly varies across one (within 2/255, under 0.1% of pixels over
+    1/255); the floor's two triangles span a large depth range (3/255 or more, over 1% of pixels)."""
     sphere = departure("sphere", shading=shading)
     floor = departure("shadow", shadow=False, shading=shading)
     print(f"\n{shading}: scanline vs perspective, sphere: max {sphere.max()}/255, "

@@ -125,7 +125,7 @@ def test_blend_without_stencil_blends_the_two_layers_twice(view):
 @pytest.mark.parametrize("view", VIEWS)
 def test_16_bit_depth_ties_the_layers_more(view):
     """16-bit depth has 256 times coarser steps: the two layers tie almost everywhere and the
-    blended shadow is double nearly everywhere (>= 98%, measured 99.2-99.8%)."""
+    blended shadow is double nearly everywhere (>= 98%)."""
     n16, _, twice16 = blend_counts("gl", 16, view)
     n24, _, twice24 = blend_counts("gl", 24, view)
     assert twice16 / n16 >= 0.98 > twice24 / n24
@@ -145,8 +145,8 @@ def test_the_lift_and_polygon_offset_against_depth_fighting():
     """With the chapter's GL_LEQUAL the shadow, drawn after the floor, wins every depth tie, and
     llvmpipe interpolates depth in float32 before it rounds it to the buffer's bits: rounding is
     monotone, so a coarser buffer makes more ties, not more losses. The 0.01 lift wins every pixel
-    at 16 and at 24 bits; without it the floor wins where rounding puts the shadow behind
-    (measured 39 of 1234 pixels at 24 bits, none at 16), and glPolygonOffset(-1, -1) removes it."""
+    at 16 and at 24 bits; without it the floor wins where rounding puts the shadow behind (at 24
+    bits; no more at 16), and glPolygonOffset(-1, -1) removes it."""
     assert floor_wins(24, 0.01)[0] == 0 and floor_wins(16, 0.01)[0] == 0
     lost24, inside = floor_wins(24, 0.0)
     assert inside > 1000 and lost24 > 10
