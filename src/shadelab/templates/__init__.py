@@ -18,9 +18,12 @@ from __future__ import annotations
 import html
 from functools import cache
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import jinja2
 from markupsafe import Markup
+
+if TYPE_CHECKING:
+    import jinja2
 
 HERE = Path(__file__).resolve().parent
 
@@ -39,7 +42,10 @@ def escape(value: object) -> Markup:
 @cache
 def environment() -> jinja2.Environment:
     """The one environment: templates from this folder, autoescaped, a missing value an error
-    (StrictUndefined), block tags on lines of their own leaving no blank line."""
+    (StrictUndefined), block tags on lines of their own leaving no blank line. Jinja2 is imported
+    here, by the first page made, not by every command that imports a page's module."""
+    import jinja2
+
     return jinja2.Environment(loader=jinja2.FileSystemLoader(HERE), autoescape=True, finalize=escape,
                               undefined=jinja2.StrictUndefined, trim_blocks=True, lstrip_blocks=True,
                               keep_trailing_newline=True, auto_reload=False)
