@@ -69,7 +69,7 @@ def outline_tessellation(ctx: Context) -> Result:
     measured side by side."""
     from shadelab.backends import get_backend
     from shadelab.frame import build_frame
-    from shadelab.maths import tessellation
+    from shadelab.request import tessellation
     from shadelab.maths.tessellation import projected_radius_px
 
     sizes = ctx.pick([256, 512, 1024, 2048], [256, 512, 1024])

@@ -99,7 +99,7 @@ def plan(quick: bool, scenes: tuple[str, ...] = SCENES, backends: tuple[str, ...
 # ------------------------------------------------------------------------- measuring
 
 def scene_for_row(row: Row) -> Scene:
-    from shadelab.maths import tessellation
+    from shadelab.request import tessellation
     from shadelab.scene import load_scene, with_overrides
 
     shading = row.shading if row.shading in SHADINGS else "phong"
