@@ -11,8 +11,7 @@ from pathlib import Path
 import pytest
 
 from shadelab import shaders
-from shadelab.teach import evaluate as E
-from shadelab.teach import exercises as X
+from shadelab.teach import catalogue, lessons, samples, steps, stubs
 
 CHUNKS = Path(shaders.glsl_dir()) / "chunks"
 
@@ -155,14 +154,14 @@ PHONG_MISTAKES = [   # (mistake id, edits): 5.4 as a student gets it wrong
 @pytest.mark.parametrize("mistake,edits", PHONG_MISTAKES, ids=[m[0] for m in PHONG_MISTAKES])
 def test_a_phong_shading_mistake_gets_its_hint_and_no_other(mistake, edits):
     step = phong_step(variant("phong_shading", edits))
-    hints = dict(E.PHONG_SHADING_MISTAKES)
+    hints = dict(samples.PHONG_SHADING_MISTAKES)
     assert not step.passed
     assert [x for x in step.lines if x.startswith("hint:")] == [f"hint: {hints[mistake]}"], step.lines
 
 
 def test_the_phong_shading_stub_is_lighting_per_vertex():
-    step = phong_step(X.stub(X.exercise("phong_shading")))
-    hints = dict(E.PHONG_SHADING_MISTAKES)
+    step = phong_step(stubs.stub(catalogue.exercise("phong_shading")))
+    hints = dict(samples.PHONG_SHADING_MISTAKES)
     assert [x for x in step.lines if x.startswith("hint:")] == [f"hint: {hints['per_vertex']}"], step.lines
 
 
@@ -184,7 +183,7 @@ def gl():
 
 def run(gl, name: str, text: str):
     overrides = {f"chunks/{name}.glsl": (f"exercises/{name}.glsl", text)}
-    return E.evaluate(name, gl.ctx, overrides)
+    return steps.sampled(name, gl.ctx, overrides)
 
 
 @pytest.mark.parametrize("name,mistake,edits", MISTAKES, ids=[f"{m[0]}:{m[1]}:{i}" for i, m in enumerate(MISTAKES)])
@@ -194,23 +193,23 @@ def test_a_mistake_written_as_a_student_writes_it_gets_its_hint_and_no_other(gl,
     assert verdict.mistakes == [mistake], (verdict.mistakes, verdict.first)
 
 
-@pytest.mark.parametrize("name", list(E.FUNCTIONS))
+@pytest.mark.parametrize("name", list(samples.FUNCTIONS))
 def test_each_mistakes_model_fed_as_the_answer_gets_exactly_its_hint(name):
-    ex = E.FUNCTIONS[name]
+    ex = samples.FUNCTIONS[name]
     s = ex.make()
     for m in ex.mistakes:
         if m.model is None:
             continue
-        v = E.judge(ex, s, m.model(s).reshape(len(s.category), -1))
+        v = steps.verdict(ex, s, m.model(s).reshape(len(s.category), -1))
         assert not v.passed and v.mistakes == [m.id], (m.id, v.mistakes)
 
 
 def test_every_mistake_has_a_written_variant():
     written = {(m[0], m[1]) for m in MISTAKES}
-    assert {(n, m.id) for n, ex in E.FUNCTIONS.items() for m in ex.mistakes} == written
+    assert {(n, m.id) for n, ex in samples.FUNCTIONS.items() for m in ex.mistakes} == written
 
 
-@pytest.mark.parametrize("name", list(X.EXERCISES))
+@pytest.mark.parametrize("name", list(catalogue.EXERCISES))
 def test_the_real_chunk_passes_with_no_hint(gl, name):
     text = (CHUNKS / f"{name}.glsl").read_text()
     if name == "phong_shading":
@@ -224,7 +223,7 @@ def test_the_real_chunk_passes_with_no_hint(gl, name):
 def phong_step(text: str):
     from shadelab.backends.gl import GLBackend
     overrides = {"chunks/phong_shading.glsl": ("exercises/phong_shading.glsl", text)}
-    return X.samples_step(X.exercise("phong_shading"), overrides, GLBackend("egl", "plain", overrides))
+    return steps.samples_step(catalogue.exercise("phong_shading"), overrides, GLBackend("egl", "plain", overrides))
 
 
 @pytest.mark.parametrize("name,edits", EQUIVALENT, ids=[f"{e[0]}:{i}" for i, e in enumerate(EQUIVALENT)])
@@ -239,22 +238,22 @@ def test_an_equivalent_rewrite_passes_with_no_hint(gl, name, edits):
 
 
 def test_six_equivalent_rewrites_per_function():
-    counts = {n: sum(e[0] == n for e in EQUIVALENT) for n in X.EXERCISES}
+    counts = {n: sum(e[0] == n for e in EQUIVALENT) for n in catalogue.EXERCISES}
     assert min(counts.values()) >= 6, counts
 
 
 @pytest.mark.parametrize("name,mistake,edits", MISTAKES[::4], ids=[f"{m[0]}:{m[1]}" for m in MISTAKES[::4]])
 def test_the_ports_rule_on_plain_lists_gives_the_same_verdict(gl, name, mistake, edits):
-    data = json.loads(json.dumps(E.lesson_data(name), allow_nan=False))
+    data = json.loads(json.dumps(lessons.lesson_data(name), allow_nan=False))
     verdict, _, got = run(gl, name, variant(name, edits))
-    ported = E.judge_data(data, got.astype(float).tolist())
+    ported = lessons.judge_data(data, got.astype(float).tolist())
     assert ported == {"passed": verdict.passed, "failed": verdict.failed, "first": verdict.first_index,
                       "mistakes": verdict.mistakes}
 
 
 def test_lesson_data_holds_what_the_harness_feeds():
-    for name in X.EXERCISES:
-        d = E.lesson_data(name)
+    for name in catalogue.EXERCISES:
+        d = lessons.lesson_data(name)
         assert d["formula"] and len(d["why"]) == 2 and "TODO" in d["stub"]
         if d["samples"] is None:
             continue

@@ -20,8 +20,7 @@ from shadelab import shaders
 from shadelab.cli.main import main
 from shadelab.errors import UsageError
 from shadelab.output.files import is_temporary_name
-from shadelab.teach import exercises as X
-from shadelab.teach import sandbox
+from shadelab.teach import catalogue, check, sandbox, stubs, student_file
 
 from helpers import run_cli
 
@@ -160,6 +159,8 @@ REFUSED = [   # (id, what to put at DIR/lambert.glsl, words of the error)
     ("#extension", lambda p: p.write_text("// mine\n  #  extension GL_ARB_gpu_shader5 : enable\n"
                                           + (CHUNKS / "lambert.glsl").read_text()),
      "lambert.glsl:2: a #extension line"),
+    ("#line", lambda p: p.write_text("// mine\n#line 100\n" + (CHUNKS / "lambert.glsl").read_text()),
+     "lambert.glsl:2: a #line line: #line renumbers the lines the compilers name"),
     ("directory", lambda p: p.mkdir(), "lambert.glsl is a directory"),
     ("FIFO", lambda p: os.mkfifo(p), "lambert.glsl is a FIFO"),
 ]
@@ -185,16 +186,18 @@ def test_a_file_that_is_no_glsl_text_is_refused_before_anything_runs(tmp_path, c
     ("/\\\n* hidden? */ #extension GL_foo : enable\n", (2, "extension")),  # the splice makes a comment first
     ("x = 1.0; // #version 330\n", None),                              # in a comment
     ("/* #extension GL_foo : enable\n */\n", None),
+    ("float a;\n  # line 7 2\n", (2, "line")),                      # it would shift the errors' lines
+    ("#define line 3\n", None),
     ("#define V 1\n#pragma optimize(off)\n#if V\n#endif\n", None),     # the preprocessor's other directives
 ])
 def test_a_directive_is_found_as_the_preprocessor_finds_it(text, found):
-    assert X.directive(text) == found
+    assert student_file.directive(text) == found
 
 
 def test_the_real_chunks_and_the_stubs_carry_no_refused_directive():
-    for name, ex in X.EXERCISES.items():
+    for name, ex in catalogue.EXERCISES.items():
         chunk = (CHUNKS / f"{'gouraud_shading' if name == 'phong_shading' else name}.glsl").read_text()
-        assert X.directive(chunk) is None and X.directive(X.stub(ex)) is None, name
+        assert student_file.directive(chunk) is None and student_file.directive(stubs.stub(ex)) is None, name
 
 
 @pytest.mark.parametrize("flag,value", [("--time-limit", "0"), ("--time-limit", "nan"), ("--time-limit", "-1"),
@@ -226,12 +229,12 @@ def test_a_memory_limit_below_what_the_driver_needs_is_refused(tmp_path, capsys,
 def test_a_worker_keeps_its_context_across_checks_and_is_replaced_after_a_limit(tmp_path):
     """What the class grader builds on: one child for many checks, a new one after a check it had to kill."""
     good, loop = student(tmp_path / "a", (CHUNKS / "lambert.glsl").read_text()), student(tmp_path / "b", LOOP)
-    with sandbox.Worker(setup=X.OPEN_CONTEXT, setup_kwargs={"platform": "egl"}) as w:
-        first = X.check_result("lambert", good, worker=w)
+    with sandbox.Worker(setup=check.OPEN_CONTEXT, setup_kwargs={"platform": "egl"}) as w:
+        first = check.check_result("lambert", good, worker=w)
         pid = w.pid
-        second = X.check_result("lambert", good, worker=w)
+        second = check.check_result("lambert", good, worker=w)
         assert first["passed"] and second["passed"] and w.pid == pid
-        stopped = X.check_result("lambert", loop, time_limit=1.5, worker=w)
+        stopped = check.check_result("lambert", loop, time_limit=1.5, worker=w)
         assert stopped["limit"]["kind"] == "time" and not w.alive
         try:
             os.kill(pid, 0)
@@ -239,7 +242,7 @@ def test_a_worker_keeps_its_context_across_checks_and_is_replaced_after_a_limit(
         except ProcessLookupError:
             gone = True
         assert gone
-        again = X.check_result("lambert", good, worker=w)
+        again = check.check_result("lambert", good, worker=w)
         assert again["passed"] and w.pid not in (None, pid)
 
 
@@ -248,9 +251,9 @@ def test_a_worker_keeps_its_context_across_checks_and_is_replaced_after_a_limit(
 def test_a_job_that_raises_a_usage_error_is_one_error_and_the_worker_stays(tmp_path):
     """A chunk that includes another is the loader's refusal (shaders.ShaderError), raised in the child."""
     d = student(tmp_path, '#include "chunks/ambient.glsl"\n' + (CHUNKS / "lambert.glsl").read_text())
-    with sandbox.Worker(setup=X.OPEN_CONTEXT) as w:
+    with sandbox.Worker(setup=check.OPEN_CONTEXT) as w:
         with pytest.raises(UsageError, match=r"lambert.glsl:1: a chunk includes nothing"):
-            X.check_result("lambert", d, worker=w)
+            check.check_result("lambert", d, worker=w)
         assert w.alive
 
 

@@ -17,8 +17,7 @@ import pytest
 
 from shadelab import shaders
 from shadelab.errors import UsageError
-from shadelab.teach import exercises as X
-from shadelab.teach import sandbox
+from shadelab.teach import catalogue, check, sandbox
 
 pytestmark = [pytest.mark.process, pytest.mark.slow]     # it starts worker processes (sandbox.Worker)
 
@@ -86,7 +85,7 @@ def real_chunk(name: str) -> str:
 
 def cases() -> list[tuple[str, int, str, list]]:
     out = []
-    for name in X.EXERCISES:
+    for name in catalogue.EXERCISES:
         rng = random.Random(f"{SEED}:{name}")
         real = real_chunk(name)
         for i in range(CASES_PER_EXERCISE):
@@ -98,14 +97,14 @@ def cases() -> list[tuple[str, int, str, list]]:
 def run_cases(share: list, folder: Path, results: list) -> None:
     """One worker's share of the cases, in this thread (the worker is made and closed here)."""
     folder.mkdir(parents=True, exist_ok=True)
-    with sandbox.Worker(setup=X.OPEN_CONTEXT, env={"LP_NUM_THREADS": "1"}) as w:
+    with sandbox.Worker(setup=check.OPEN_CONTEXT, env={"LP_NUM_THREADS": "1"}) as w:
         for name, i, text, edits in share:
             (folder / f"{name}.glsl").write_text(text)
             if not w.alive:        # the start of a worker (after a limit) is not the check's time
                 w.start()
             t0 = time.monotonic()
             try:
-                r = X.check_result(name, folder, time_limit=TIME_LIMIT_S, worker=w)
+                r = check.check_result(name, folder, time_limit=TIME_LIMIT_S, worker=w)
                 kind = "PASS" if r["passed"] else f"FAIL {r['limit']['kind']}" if r["limit"] else \
                     f"FAIL {next(s['name'] for s in r['steps'] if not s['passed'])}"
                 detail = r
@@ -118,7 +117,7 @@ def run_cases(share: list, folder: Path, results: list) -> None:
 
 def test_every_fuzzed_chunk_ends_in_a_verdict_or_one_error_line_within_its_limit(tmp_path):
     todo = cases()
-    assert len(todo) == CASES_PER_EXERCISE * len(X.EXERCISES) >= 300
+    assert len(todo) == CASES_PER_EXERCISE * len(catalogue.EXERCISES) >= 300
     results: list = []
     t0 = time.monotonic()
     threads = [threading.Thread(target=run_cases, args=(todo[k::WORKERS], tmp_path / f"w{k}", results))

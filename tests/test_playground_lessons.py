@@ -18,7 +18,7 @@ import pytest
 
 from shadelab import shaders
 from shadelab.cli.main import main
-from shadelab.teach import exercises as X
+from shadelab.teach import catalogue, stubs
 from shadelab.teach import playground as PG
 
 pytestmark = pytest.mark.browser
@@ -65,11 +65,11 @@ TYPE_AND_CHECK = """(text => { const $ = id => document.getElementById(id);
 
 def texts(name: str) -> list[tuple[str, str]]:
     if name == "lambert":
-        return [("the stub", X.stub(X.exercise("lambert"))),
+        return [("the stub", stubs.stub(catalogue.exercise("lambert"))),
                 ("abs()", variant("lambert", "max(dot(N, L), 0.0)", "abs(dot(N, L))")),
                 ("the flipped L", variant("lambert", "max(dot(N, L), 0.0)", "max(dot(N, -L), 0.0)")),
                 ("the real chunk", (CHUNKS / "lambert.glsl").read_text())]
-    return [("the stub", X.stub(X.exercise("specular_phong"))),
+    return [("the stub", stubs.stub(catalogue.exercise("specular_phong"))),
             ("no N.L guard", variant("specular_phong", "    if (dot(N, L) <= 0.0)\n        return 0.0;\n", "")),
             ("R flipped", variant("specular_phong", "reflect(-L, N)", "reflect(L, N)")),
             ("Blinn's N.H", variant("specular_phong", "float RdotV = max(dot(R, V), 0.0);",
@@ -81,7 +81,7 @@ def texts(name: str) -> list[tuple[str, str]]:
 @pytest.mark.parametrize("name", ["lambert", "specular_phong"])
 def test_the_page_gives_the_verdict_and_hints_of_exercise_check(browser, page_url, tmp_path, name):
     page = open_lesson(browser, page_url, name)
-    assert page.evaluate("document.getElementById('editor').value") == X.stub(X.exercise(name))
+    assert page.evaluate("document.getElementById('editor').value") == stubs.stub(catalogue.exercise(name))
     assert page.evaluate("document.getElementById('chunk').value") == f"chunks/{name}.glsl"
     seen = []
     for label, text in texts(name):
@@ -125,8 +125,8 @@ def test_the_lesson_menu_is_in_the_chapters_order_with_formula_and_why(browser, 
                          "document.getElementById('lesson-why').textContent]")
     page.close()
     names = [v for v, _ in menu if v]
-    assert set(names) == set(X.EXERCISES)
-    sections = [tuple(int(x) for x in X.EXERCISES[n].equation.split(".")) for n in names]
+    assert set(names) == set(catalogue.EXERCISES)
+    sections = [tuple(int(x) for x in catalogue.EXERCISES[n].equation.split(".")) for n in names]
     assert sections == sorted(sections) and sections[0] == (5, 1, 1) and sections[-1] == (5, 4)
     data = PG.lessons()["distance_factor"]
     assert data["formula"] in card[0] and card[1].splitlines() == data["why"] and len(data["why"]) == 2
@@ -145,7 +145,7 @@ def test_a_lesson_page_is_one_file_and_keeps_its_edits_over_a_reload(browser, tm
     assert again.evaluate("document.getElementById('editor').value") == edit
     assert again.evaluate("document.getElementById('verdict').textContent").startswith("pass: ")
     again.evaluate("document.getElementById('reset').click()")
-    assert again.evaluate("document.getElementById('editor').value") == X.stub(X.exercise("lambert"))
+    assert again.evaluate("document.getElementById('editor').value") == stubs.stub(catalogue.exercise("lambert"))
     assert again.evaluate("localStorage.getItem('shadelab-playground:lesson:lambert')") is None
     # the playground's own edits stay out of a lesson (the check runs the student's file alone)
     again.evaluate("localStorage.setItem('shadelab-playground:edits', JSON.stringify({'chunks/ambient.glsl': 'x'}))")
@@ -160,7 +160,7 @@ def test_a_lesson_page_is_one_file_and_keeps_its_edits_over_a_reload(browser, tm
 @pytest.mark.parametrize("name", ["distance_factor", "specular_blinn", "basic_lighting"])
 def test_every_lesson_with_a_harness_passes_its_chunk_and_fails_its_stub_in_the_page(browser, page_url, name):
     page = open_lesson(browser, page_url, name)
-    stub = page.evaluate(TYPE_AND_CHECK + f"({json.dumps(X.stub(X.exercise(name)))})")
+    stub = page.evaluate(TYPE_AND_CHECK + f"({json.dumps(stubs.stub(catalogue.exercise(name)))})")
     real = page.evaluate(TYPE_AND_CHECK + f"({json.dumps((CHUNKS / f'{name}.glsl').read_text())})")
     assert not PG.console_problems(page.console()), page.console()
     page.close()
@@ -172,7 +172,7 @@ def test_every_lesson_with_a_harness_passes_its_chunk_and_fails_its_stub_in_the_
 def test_phong_shading_is_judged_per_pixel_with_the_hints_of_exercise_check(browser, page_url, tmp_path):
     real = (CHUNKS / "phong_shading.glsl").read_text()
     page = open_lesson(browser, page_url, "phong_shading")
-    for label, text in (("the stub (Gouraud)", X.stub(X.exercise("phong_shading"))),
+    for label, text in (("the stub (Gouraud)", stubs.stub(catalogue.exercise("phong_shading"))),
                         ("no normalize", real.replace("normalize(v_N)", "v_N")),
                         ("object space", real.replace("v_P = P;", "v_P = in_P;").replace("v_N = N;", "v_N = in_N;")),
                         ("the real chunk", real)):

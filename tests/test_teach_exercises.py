@@ -12,8 +12,7 @@ import pytest
 from shadelab import shaders
 from shadelab.cli.main import main
 from shadelab.maths import lighting
-from shadelab.teach import evaluate as E
-from shadelab.teach import exercises as X
+from shadelab.teach import catalogue, samples, steps, stubs
 
 CHUNKS = Path(shaders.glsl_dir()) / "chunks"
 
@@ -30,11 +29,11 @@ def variant(name: str, old: str, new: str) -> str:
     return text.replace(old, new)
 
 
-def samples_of(gl, name: str, text: str) -> X.Step:
+def samples_of(gl, name: str, text: str) -> steps.Step:
     overrides = {f"chunks/{name}.glsl": (f"exercises/{name}.glsl", text)}
     from shadelab.backends.gl import GLBackend
     student = GLBackend("egl", "plain", overrides) if name == "phong_shading" else gl
-    return X.samples_step(X.exercise(name), overrides, student)
+    return steps.samples_step(catalogue.exercise(name), overrides, student)
 
 
 def test_the_list_names_every_exercise_the_issue_asks_for(capsys):
@@ -55,11 +54,11 @@ def test_start_writes_the_stub_with_a_todo_and_refuses_to_overwrite(tmp_path, ca
     assert main(["exercise", "start", "specular_blinn", str(tmp_path), "--force"]) == 0
 
 
-@pytest.mark.parametrize("name", list(X.EXERCISES))
+@pytest.mark.parametrize("name", list(catalogue.EXERCISES))
 def test_the_real_chunk_passes_and_the_stub_fails(gl, name):
     real = (CHUNKS / f"{name}.glsl").read_text()
     assert samples_of(gl, name, real).passed
-    stub = samples_of(gl, name, X.stub(X.exercise(name)))
+    stub = samples_of(gl, name, stubs.stub(catalogue.exercise(name)))
     assert not stub.passed and "differ" in stub.lines[0], stub.lines
 
 
@@ -98,7 +97,7 @@ def test_a_classic_mistake_fails_with_a_hint_that_names_it(gl, name, old, new, w
 
 
 def test_lighting_per_vertex_where_per_fragment_was_asked_is_named(gl):
-    step = samples_of(gl, "phong_shading", X.stub(X.exercise("phong_shading")))
+    step = samples_of(gl, "phong_shading", stubs.stub(catalogue.exercise("phong_shading")))
     assert not step.passed
     assert any(x.startswith("hint: lighting per vertex where per fragment was asked") for x in step.lines), step.lines
 
@@ -222,21 +221,16 @@ def test_bad_input_exits_2_with_one_line(tmp_path, capsys):
     assert len(err) == 2 and all(x.startswith("shadelab: error: ") for x in err)
 
 
-def test_the_mistake_models_start_from_lighting_light0_color():
-    s = E._basic_samples()
-    assert np.allclose(E._per_batch(s, E.basic_model), E._expected_light0_color(s), rtol=0, atol=1e-6)
-
-
 def test_each_lambert_input_is_of_its_class():
-    s = E._lambert_samples()
-    NL = E._NL(s)
+    s = samples.lambert_samples()
+    NL = samples.NL(s)
     for label, ok in (("N.L > 0", NL > 0.02), ("N.L < 0", NL < -0.02), ("N.L = 0", NL == 0),
                       ("N = L", np.isclose(NL, 1.0, atol=1e-6))):
         assert ok[s.category == label].all() and (s.category == label).sum() >= 2, label
 
 
 def test_samples_cover_the_cases_the_hints_need():
-    s = E._specular_samples("blinn")
+    s = samples.specular_samples("blinn")
     N, L, V, n = s.inputs["N"], s.inputs["L"], s.inputs["V"], s.inputs["n"][:, 0]
     NH = lighting.dot(N, lighting.normalize(L + V))
     NL = lighting.dot(N, L)

@@ -13,7 +13,7 @@ Nothing is fetched: no network. The URL sets every control:
 
 `lesson=NAME` opens an exercise of `shadelab exercise`: its stub in the editor, and the same
 sampled-input check as `shadelab exercise check` run in the page (WebGL2 transform feedback on the
-harness), judged by the rule of shadelab.teach.evaluate.lesson_data on the data it writes out.
+harness), judged by the rule of shadelab.teach.judging on the data shadelab.teach.lessons writes out.
 
 A click on the canvas inspects that pixel: N, L, V, H and R drawn as arrows over the picture and
 the terms of I beside it, re-computed in the page in float32 from the frame the draws used (the
@@ -42,6 +42,10 @@ import numpy as np
 
 from shadelab import shaders
 from shadelab.errors import UsageError
+from shadelab.teach.catalogue import EXERCISES
+from shadelab.teach.lessons import lesson_data
+from shadelab.teach.samples import PHONG_PIXEL_REQUEST, PHONG_SAMPLE_REQUESTS, PHONG_SHADING_MODELS
+from shadelab.teach.stubs import stub, untouched
 
 if TYPE_CHECKING:
     import argparse
@@ -62,17 +66,12 @@ def glsl_files() -> dict[str, str]:
             for p in sorted(root.rglob("*")) if p.suffix in (".glsl", ".vert", ".frag")}
 
 
-# the coarse sphere exercises.phong_shading_samples lights per pixel
-PIXEL_CHECK = {"width": 128, "height": 128, "shading": "phong", "slices": 12, "stacks": 8, "axes": False,
-               "marker": False}
 
 
 def lessons() -> dict:
     """Every exercise's lesson_data (the checker's own samples, expected values, tolerance and
-    mistake models, written out of shadelab.teach.evaluate), in the chapter's order, each with the
+    mistake models, written out of shadelab.teach.lessons), in the chapter's order, each with the
     first request `shadelab exercise check` renders it with (the scene a lesson opens on)."""
-    from shadelab.teach.evaluate import lesson_data
-    from shadelab.teach.exercises import EXERCISES, PHONG_SAMPLE_REQUESTS, PHONG_SHADING_MODELS, stub, untouched
 
     def order(name: str) -> tuple:
         return tuple(int(x) for x in EXERCISES[name].equation.split("."))
@@ -82,10 +81,10 @@ def lessons() -> dict:
         scene, overrides = EXERCISES[name].renders[0]
         view = {k: v for k, v in overrides.items() if k in ("shading", "specular_model")}
         out[name] = {**lesson_data(name), "opens": {"scene": scene, **view},
-                     # the functions check's note watches (exercises.untouched): all of them in the stub
+                     # the functions check's note watches (stubs.untouched): all of them in the stub
                      "stub_functions": untouched(EXERCISES[name], stub(EXERCISES[name]))}
-        if out[name]["harness"] is None:         # judged per pixel (exercises.phong_shading_samples)
-            out[name]["pixel_requests"] = [{"scene": scene, **PIXEL_CHECK, **extra}
+        if out[name]["harness"] is None:         # judged per pixel (steps.phong_shading_samples)
+            out[name]["pixel_requests"] = [{"scene": scene, **PHONG_PIXEL_REQUEST, **extra}
                                            for scene, extra in PHONG_SAMPLE_REQUESTS]
             # each mistake as the check runs it: the chapter's chunk with these edits (per_vertex:
             # the chapter's Gouraud shading)

@@ -10,7 +10,7 @@ stop them) and the next job starts a fresh child. RLIMIT_AS, set in the child at
 the limit, makes an allocation that jumps past the limit between two samples fail at once.
 
     with Worker(memory_limit=4096) as w:
-        outcome = w.run("shadelab.teach.exercises:check_job", {...}, time_limit=10.0)
+        outcome = w.run("shadelab.teach.check:check_job", {...}, time_limit=10.0)
 
 outcome.status is "ok" (outcome.value), "error" (a UsageError raised in the child: its message),
 or one of the limits, each with its one line (outcome.line):

@@ -1,0 +1,48 @@
+"""A student's GLSL function run for real on its sampled inputs, on the GPU.
+
+The exercise's function is compiled into a tiny vertex shader (glsl/harness/NAME.vert, the
+student's chunk spliced in place of glsl/chunks/NAME.glsl) that writes its result for every sample
+to a buffer by transform feedback, on the same llvmpipe context as the check's renders (the
+playground runs the same harness in WebGL2, shadelab.teach.lessons).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from shadelab import shaders
+from shadelab.teach.samples import Samples
+
+
+def run_harness(ctx, name: str, overrides: dict, samples: Samples, components: int) -> np.ndarray:
+    """(S, components) float32: glsl/harness/NAME.vert at every sample, by transform feedback."""
+    import moderngl
+
+    from shadelab.backends.gl import set_uniform
+
+    vert = shaders.assemble(f"harness/{name}.vert", "vertex", "330", "plain", overrides)
+    count = len(samples.category)
+    out = np.empty((count, components), np.float32)
+    with ctx:
+        try:
+            prog = ctx.program(vertex_shader=vert.text, varyings=["result"])
+        except moderngl.Error as e:
+            raise shaders.ShaderError(shaders.map_program_log(str(e), vert, vert)) from None
+        fbo = ctx.simple_framebuffer((1, 1))          # transform feedback needs a framebuffer bound
+        fbo.use()
+        buffers = {k: ctx.buffer(np.ascontiguousarray(v, np.float32)) for k, v in samples.inputs.items()}
+        content = [(buf, f"{samples.inputs[k].shape[1]}f", f"sample_{k}") for k, buf in buffers.items()]
+        vao = ctx.vertex_array(prog, content, skip_errors=True)
+        groups = [(None, np.arange(count))] if samples.batch is None else \
+            [(b, np.flatnonzero(samples.batch == i)) for i, b in enumerate(samples.batches)]
+        result = ctx.buffer(reserve=count * components * 4)
+        for uniforms, idx in groups:
+            for k, v in (uniforms or {}).items():
+                if k in prog:
+                    set_uniform(prog[k], v)
+            vao.transform(result, moderngl.POINTS, vertices=len(idx), first=int(idx[0]))
+            got = np.frombuffer(result.read(size=len(idx) * components * 4), np.float32)
+            out[idx] = got.reshape(-1, components)
+        for x in (vao, result, fbo, prog, *buffers.values()):
+            x.release()
+    return out

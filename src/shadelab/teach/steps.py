@@ -1,0 +1,326 @@
+"""The three steps of `shadelab exercise check`, on one GL context: compile, samples, renders.
+
+1. compile: the student's chunk compiled on Mesa (GLSL 3.30) in the programs the check renders
+   with, and as GLSL ES 3.00 (WebGL2, shadelab.teach.glslang) in every program that includes it;
+2. samples: the function run for real on its sampled inputs (shadelab.teach.harness) and judged
+   by the one rule (shadelab.teach.judging) against lighting.py's values and the classic
+   mistakes' models (shadelab.teach.samples); phong_shading, a whole stage move, per pixel on a
+   coarse sphere against the NumPy rasterizer's per-fragment lighting;
+3. renders: the chapter's scenes rendered with it against the chapter's pictures (the reference
+   set's, or the gl backend's exact profile on the same context), at the project's bar for equal
+   images, 99.9% of pixels within 1/255 and none beyond 3/255.
+"""
+
+from __future__ import annotations
+
+import copy
+import re
+import weakref
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from shadelab import shaders
+from shadelab.backends import get_backend
+from shadelab.frame import build_frame
+from shadelab.output.files import AtomicOutput, write_bytes
+from shadelab.qa import pixeldiff, references
+from shadelab.qa.check import read_rgb8
+from shadelab.qa.manifest import has_reference_set, reference_dir
+from shadelab.qa.references import _cli_flags
+from shadelab.scene import load_scene, with_overrides
+from shadelab.teach import judging
+from shadelab.teach.catalogue import Exercise
+from shadelab.teach.glslang import ES300Validation
+from shadelab.teach.harness import run_harness
+from shadelab.teach.samples import (
+    FUNCTIONS,
+    PHONG_PIXEL_REQUEST,
+    PHONG_SAMPLE_REQUESTS,
+    PHONG_SHADING_MISTAKES,
+    PHONG_SHADING_MODELS,
+    ExerciseSamples,
+    Samples,
+    number_text,
+)
+
+
+@dataclass
+class Step:
+    name: str
+    passed: bool
+    lines: list
+
+
+# ------------------------------------------------------------------ 1. compile
+
+def programs_using(chunk_rel: str) -> list[str]:
+    """The programs that name the chunk, debug programs aside (a student's own varyings need not
+    match what those read)."""
+    return [p for p in shaders.PROGRAMS if p not in shaders.DEBUG_PROGRAMS
+            and any(chunk_rel in s.files for s in shaders.program_shaders(p, "330", "plain"))]
+
+
+def rendered_programs(ex: Exercise) -> list[str]:
+    """The programs holding the student's chunk that the check renders with (the shading of each
+    request), in order."""
+    using = programs_using(f"chunks/{ex.name}.glsl")
+    shadings = dict.fromkeys(ov.get("shading") or load_scene(scene).shading for scene, ov in ex.renders)
+    return [p for p in shadings if p in using]
+
+
+def compile_step(ex: Exercise, overrides: dict, gl) -> Step:
+    """The student's file compiled on Mesa (GLSL 3.30) in the programs the check renders with (and
+    the harness, when its function runs), and as GLSL ES 3.00 (WebGL2) in every program that
+    includes it: code that one of them refuses fails, the error at the student's line."""
+    rel = f"chunks/{ex.name}.glsl"
+    label = overrides[rel][0]
+    stages = [(p, stage, sh) for p in programs_using(rel)
+              for stage, sh in zip(shaders.STAGES, shaders.program_shaders(p, "es300", "plain", overrides))
+              if label in sh.files]
+    if ex.name in FUNCTIONS:
+        stages.append(("the sample harness", "vertex",
+                       shaders.assemble(f"harness/{ex.name}.vert", "vertex", "es300", "plain", overrides)))
+    es300 = ES300Validation(stages)
+    programs = rendered_programs(ex)
+    for p in programs:
+        try:
+            with gl.ctx:
+                gl.program(p)
+        except shaders.ShaderError as e:
+            es300.errors()
+            return Step("compile", False, [str(e)])
+    errors = es300.errors()
+    if errors:
+        return Step("compile", False, ["compiles as GLSL 3.30 (desktop GL) but not as GLSL ES 3.00, which WebGL2 "
+                                       "and the playground run (GLSL ES converts no int to a float: 0.0, not 0):"]
+                    + errors[:4])
+    with gl.ctx:
+        renderer = gl.ctx.info["GL_RENDERER"]
+    es_programs = list(dict.fromkeys(x[0] for x in stages))
+    return Step("compile", True, [f"compiles in {', '.join(programs)} (GLSL 3.30 on {renderer}) and in "
+                                  f"{', '.join(es_programs)} as GLSL ES 3.00 (WebGL2)"])
+
+
+# ------------------------------------------------------------------ 2. samples
+
+def verdict(ex: ExerciseSamples, samples: Samples, got: np.ndarray) -> judging.Verdict:
+    """judging.judge on the exercise's expected values and mistake models, with the words: the
+    first failing input and each hinted mistake's hint."""
+    v = judging.judge(got, ex.expected(samples),
+                      [(m.id, None if m.model is None else m.model(samples),
+                        None if m.model is not None else m.explains(samples)) for m in ex.mistakes])
+    if not v.passed:
+        i = v.first_index
+        v.first = (f"{samples.category[i]} gives {number_text(got[i])}, expected "
+                   f"{number_text(ex.expected(samples)[i])}: {ex.call(samples, i)}")
+        hints = {m.id: m.hint for m in ex.mistakes}
+        v.hints = [hints[m] for m in v.mistakes]
+    return v
+
+
+def sampled(name: str, ctx, overrides: dict) -> tuple[judging.Verdict, Samples, np.ndarray]:
+    """Run the student's function (overrides in place of chunks/NAME.glsl) on its samples, judged."""
+    ex = FUNCTIONS[name]
+    samples = ex.make()
+    got = run_harness(ctx, name, overrides, samples, ex.components)
+    return verdict(ex, samples, got), samples, got
+
+
+def _failing_rows(samples: Samples, got: np.ndarray, expected: np.ndarray, call, limit: int = 5) -> list[dict]:
+    bad = np.flatnonzero(~judging.close(got, expected))
+    first = [int(bad[samples.category[bad] == c][0]) for c in dict.fromkeys(samples.category[bad])]  # one per class
+    bad = sorted((first + [int(i) for i in bad if i not in first])[:limit])
+    return [{"index": int(i), "category": str(samples.category[i]), "call": call(samples, i),
+             "got": number_text(got[i]), "expected": number_text(expected[i])} for i in bad]
+
+
+def samples_step(ex: Exercise, overrides: dict, gl, detail: dict | None = None) -> Step:
+    """The function run on its sampled inputs; `detail`, when given, receives the verdict as data."""
+    if ex.name == "phong_shading":
+        step = phong_shading_samples(overrides, gl)
+        if detail is not None:
+            detail.update({"passed": step.passed, "count": None, "failed": None, "first": None, "first_index": None,
+                           "mistakes": [i for i, h in PHONG_SHADING_MISTAKES
+                                        if f"hint: {h}" in step.lines],
+                           "hints": [x[len("hint: "):] for x in step.lines if x.startswith("hint: ")],
+                           "failing": []})
+        return step
+    verdict, samples, got = sampled(ex.name, gl.ctx, overrides)
+    if detail is not None:
+        fn = FUNCTIONS[ex.name]
+        detail.update({"passed": verdict.passed, "count": verdict.count, "failed": verdict.failed,
+                       "first": verdict.first or None, "first_index": verdict.first_index,
+                       "mistakes": verdict.mistakes, "hints": verdict.hints,
+                       "failing": [] if verdict.passed else
+                       _failing_rows(samples, got, fn.expected(samples), fn.call)})
+    if verdict.passed:
+        return Step("samples", True, [f"{verdict.count} sampled inputs match lighting.py"])
+    lines = [f"{verdict.failed} of {verdict.count} sampled inputs differ from lighting.py; the first: {verdict.first}"]
+    lines += [f"hint: {h}" for h in verdict.hints]
+    return Step("samples", False, lines)
+
+
+def twin_backend(gl, profile: str, overrides: dict | None):
+    """A gl backend of another profile or shader text on `gl`'s own context (one context per
+    check): the programs, vertex arrays and uniform caches are its own, the framebuffers shared."""
+    other = copy.copy(gl)
+    other.profile, other.overrides = profile, overrides
+    other.programs, other.uniforms = {}, {}
+    other.draw_uniforms, other.buffers = weakref.WeakKeyDictionary(), weakref.WeakKeyDictionary()
+    return other
+
+
+def release(backend) -> None:
+    """Release the GL objects a twin_backend made (programs, vertex arrays, buffers); the
+    framebuffers are its context's, kept. moderngl frees nothing by itself (Context.gc_mode None)."""
+    with backend.ctx:
+        for entry in list(backend.buffers.values()):
+            for x in (*entry["vaos"].values(), entry["P"], entry["N"], entry["indices"]):
+                if x is not None:
+                    x.release()
+        for prog in backend.programs.values():
+            prog.release()
+    backend.buffers.clear()
+    backend.programs.clear()
+    backend.uniforms.clear()
+
+
+def phong_shading_samples(overrides: dict, gl) -> Step:
+    """5.4 sampled per pixel: a coarse sphere (12 x 8) at 128 x 128, the student's phong program
+    against the NumPy rasterizer, which lights every fragment with lighting.py. A mistake's hint is
+    given when the student's pixels equal that mistake's (run for real) on every request."""
+    numpy_backend = get_backend("numpy", "egl")
+    real = (shaders.glsl_dir() / "chunks" / "phong_shading.glsl").read_text()
+    lines, frames, got = [], [], []
+    for scene_name, extra in PHONG_SAMPLE_REQUESTS:
+        scene = with_overrides(load_scene(scene_name), **PHONG_PIXEL_REQUEST, **extra)
+        frame = build_frame(scene)
+        frames.append((scene, frame))
+        got.append(gl.render(frame).to_uint8()[..., :3])
+        expected = numpy_backend.render(frame).to_uint8()[..., :3]
+        a = _agreement(got[-1], expected)
+        if _same(a):
+            continue
+        x, y = a["max_at"]
+        command = (f"shadelab render {scene_name} --shading phong --tessellation 12x8 --size 128x128 --no-axes "
+                   f"--no-marker" + (" --shininess 32" if extra else ""))
+        lines.append(f"{scene_name}: {1 - a['within1']:.2%} of the pixels differ from lighting.py per fragment; the "
+                     f"worst: pixel ({x}, {y}) of `{command}` gives {tuple(int(v) for v in got[-1][y, x])}, expected "
+                     f"{tuple(int(v) for v in expected[y, x])}")
+    if not lines:
+        return Step("samples", True, ["per-fragment lighting matches lighting.py on every pixel of a coarse sphere "
+                                      f"({len(PHONG_SAMPLE_REQUESTS)} requests)"])
+    models, twins = {"per_vertex": lambda scene, frame: numpy_backend.render(
+        build_frame(with_overrides(scene, shading="gouraud"))).to_uint8()[..., :3]}, []
+    for mistake, edits in PHONG_SHADING_MODELS:
+        wrong = real
+        for old, new in edits:
+            wrong = wrong.replace(old, new)
+        twins.append(twin_backend(gl, "plain", {"chunks/phong_shading.glsl": (f"the {mistake} mistake", wrong)}))
+        models[mistake] = lambda scene, frame, b=twins[-1]: b.render(frame).to_uint8()[..., :3]
+    hints = dict(PHONG_SHADING_MISTAKES)
+    try:
+        for mistake, model in models.items():
+            if all(_same(_agreement(g, model(scene, frame))) for g, (scene, frame) in zip(got, frames)):
+                lines.append(f"hint: {hints[mistake]}")
+    finally:
+        for twin in twins:
+            release(twin)
+    return Step("samples", False, lines)
+
+
+def _same(a: dict) -> bool:
+    """Equal images at the project's bar: 99.9% of pixels within 1/255, none beyond 3/255."""
+    return a["within1"] >= 0.999 and a["max_diff"] <= 3
+
+
+def _reference(scene_name: str, overrides: dict) -> tuple[np.ndarray | None, str, str, Path | None]:
+    """(pixels, where they come from, name, file) of the reference for a request: the reference
+    set's image when it holds that request, else None (the caller renders the exact profile; so
+    does an installed shadelab, which has no reference set)."""
+    for r in references.reference_requests() if has_reference_set() else ():
+        ov = {k: tuple(v) if isinstance(v, list) else v for k, v in r["overrides"].items()}
+        if r["scene"] == scene_name and ov == overrides:
+            path = reference_dir() / f"{r['name']}.png"
+            if path.is_file():
+                return read_rgb8(str(path)), f"reference_images/{r['name']}.png", r["name"], path
+    return None, "the gl backend's exact profile, rendered now", "", None
+
+
+def _agreement(a: np.ndarray, b: np.ndarray) -> dict:
+    """shadelab.qa.check.agreement's figures of two (H, W, 3) uint8 images, without its histogram."""
+    d = pixeldiff.steps(a, b)
+    most, at = pixeldiff.largest(d)
+    return {"pixels": int(d.size), "within1": pixeldiff.share_within(d, 1), "within2": pixeldiff.share_within(d, 2),
+            "max_diff": most, "max_at": list(at)}
+
+
+
+# ------------------------------------------------------------------ 3. renders
+
+def render_step(ex: Exercise, gl, report_dir: Path) -> tuple[Step, list]:
+    """The chapter's scenes rendered with the student's file against the chapter's pictures (the
+    reference set's, or the exact profile rendered now on the same context); judged at RENDER_BAR."""
+    rows, lines, ok, twin = [], [], True, None
+    (report_dir / "images").mkdir(parents=True, exist_ok=True)
+    writer = ThreadPoolExecutor(max_workers=1)       # the PNGs are written while the next request renders
+    writes = []
+
+    def write(rel: str, pixels: np.ndarray) -> None:
+        writes.append(writer.submit(AtomicOutput(str(report_dir / rel)).commit, pixels))
+
+    for scene_name, overrides in ex.renders:
+        scene = with_overrides(load_scene(scene_name), **overrides)
+        frame = build_frame(scene)
+        new = gl.render(frame).to_uint8()[..., :3]
+        ref, made, ref_name, ref_file = _reference(scene_name, overrides)
+        if ref is None:
+            twin = twin or twin_backend(gl, "exact", None)
+            ref = twin.render(frame).to_uint8()[..., :3]
+        flags = " ".join(_cli_flags(overrides))
+        name = ref_name or f"{scene_name} {flags}".strip()
+        slug = re.sub(r"[^\w.-]+", "-", name).strip("-")
+        a = _agreement(new, ref)
+        passed = bool(_same(a))
+        files = {k: f"images/{slug}.{k}.png" for k in ("yours", "chapter", "difference")}
+        write(files["yours"], new)
+        if ref_file is not None:       # whole or not at all, as every file shadelab writes
+            writes.append(writer.submit(write_bytes, report_dir / files["chapter"], ref_file.read_bytes()))
+        else:
+            write(files["chapter"], ref)
+        if a["max_diff"]:
+            write(files["difference"], pixeldiff.diff16(new, ref))
+        else:                          # equal pixels: no black picture to write, the page says so
+            files["difference"] = None
+            (report_dir / f"images/{slug}.difference.png").unlink(missing_ok=True)
+        x, y = a["max_at"]
+        off = 1.0 - a["within1"]
+        if passed:
+            words = (f"Equal to the chapter's picture: {a['within1']:.2%} of the pixels within 1/255, the largest "
+                     f"difference {a['max_diff']}/255.")
+        else:
+            words = (f"{off:.2%} of the pixels differ by more than 1/255 (the bar: 0.1%, and none by more than "
+                     f"3/255); the largest difference is {a['max_diff']}/255, at pixel ({x}, {y}) from the top "
+                     f"left: yours {tuple(int(v) for v in new[y, x])}, the chapter's "
+                     f"{tuple(int(v) for v in ref[y, x])}.")
+        psnr = pixeldiff.psnr(new, ref)
+        figures = {"pixels": a["pixels"], "more than 1/255 off (nfail)": int(round(off * a["pixels"])),
+                   "within 1/255": f"{a['within1']:.4%}", "within 2/255": f"{a['within2']:.4%}",
+                   "largest difference": f"{a['max_diff']}/255 at ({x}, {y})",
+                   "PSNR": "infinite (equal)" if psnr is None else f"{psnr:.2f} dB",
+                   "the bar": "99.9% within 1/255, none beyond 3/255"}
+        rows.append({"name": name, "passed": passed, "words": words, "figures": figures,
+                     "command": f"shadelab render {scene_name} {flags}".strip(), "made": made,
+                     "within1": a["within1"], "max_diff": a["max_diff"], **files})
+        ok = ok and passed
+        lines.append(f"{'pass' if passed else 'FAIL'} {name}: {a['within1']:.2%} of pixels within 1/255, max "
+                     f"{a['max_diff']}/255")
+    for w in writes:
+        w.result()
+    writer.shutdown()
+    if twin is not None:
+        release(twin)
+    return Step("renders", ok, lines), rows
