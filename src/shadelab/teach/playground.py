@@ -1,8 +1,9 @@
 """shadelab playground [-o FILE.html]: one self-contained HTML file, WebGL2, the chapter's scenes.
 
-The page (teach/playground/: the HTML, its CSS and its JavaScript, inlined) holds every glsl/ file
-verbatim, one <script type="x-shader/x-glsl" data-path=...> each, and splices them by the include
-rule of shadelab.shaders (preludes, overlays, each chunk once); the chapter's scenes as data; and
+The page (teach/playground/: the HTML, its CSS and its JavaScript files, joined in the order of
+JS_FILES, inlined) holds every glsl/ file verbatim, one <script type="x-shader/x-glsl"
+data-path=...> each, and splices them by the include rule of shadelab.shaders (preludes, overlays,
+each chunk once); the chapter's scenes as data; and
 the pipeline in JavaScript: the matrices in float32 in Mesa's order (glmath.py), gluSphere in
 Mesa's triangle order (geometry.py), the paint body (frame.py) and the uniforms (backends/gl.py).
 Nothing is fetched: no network. The URL sets every control:
@@ -45,7 +46,7 @@ from shadelab.errors import UsageError
 from shadelab.teach.catalogue import EXERCISES
 from shadelab.teach.lessons import lesson_data
 from shadelab.teach.samples import PHONG_PIXEL_REQUEST, PHONG_SAMPLE_REQUESTS, PHONG_SHADING_MODELS
-from shadelab.teach.stubs import stub, untouched
+from shadelab.teach.stubs import FUNCTION_HEADER, stub, untouched
 
 if TYPE_CHECKING:
     import argparse
@@ -53,6 +54,10 @@ if TYPE_CHECKING:
     from shadelab.scene import Scene
 
 ASSETS = Path(__file__).resolve().parent / "playground"
+# the page's script, one job a file, in the order of the data flow (one <script>: it works from file://)
+JS_FILES = ("prelude.js", "glsl.js", "glmath.js", "geometry.js", "frame.js", "uniforms.js", "renderer.js", "state.js",
+            "lighting.js", "inspector.js", "format.js", "stubs.js", "lessons.js", "errors.js", "readout.js", "app.js",
+            "main.js")
 MANIFEST_KEY = "playground_drift"
 BAR = {"within2": 0.995}         # the page agrees with shadelab render on 99.5% of pixels within 2/255
 # the one console message a page may cause: ANGLE's performance note when the canvas is read back
@@ -104,6 +109,7 @@ def page_data() -> dict:
         "axes_lines": [x for v in geometry.AXIS_LINES for x in v],
         "arrowheads": [x for v in geometry.ARROWHEADS for x in v],
         "lessons": lessons(),
+        "function_header": FUNCTION_HEADER.pattern,
     }
 
 
@@ -118,7 +124,7 @@ def build_html() -> str:
     data = json.dumps(page_data(), separators=(",", ":")).replace("</", "<\\/")
     for marker, value in (("/*CSS*/", (ASSETS / "playground.css").read_text()),
                           ("/*DATA*/", data), ("<!--GLSL-->", "\n".join(scripts)),
-                          ("/*JS*/", (ASSETS / "playground.js").read_text())):
+                          ("/*JS*/", "\n".join((ASSETS / name).read_text() for name in JS_FILES))):
         head, sep, tail = template.partition(marker)
         if not sep:
             raise ValueError(f"playground.html has no {marker}")
