@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import ctypes.util
 import os
+import platform
 import sys
 import time
 
@@ -71,16 +73,17 @@ def pytest_terminal_summary(terminalreporter):
 #                                                               events below: no call is patched)
 #   that process is Chromium                      -> browser   (shadelab.teach.browser starts it)
 #   its setup and call take a second of CPU time  -> slow      (this process's, every thread's)
-# A process that ctypes.util.find_library starts (ldconfig, gcc: a library lookup) is not the
-# test's. A test that imports a module new to this process is not timed: the import is a cost of
-# the process, paid by whichever test comes first.
+# A process that the standard library starts to look something up (ctypes.util.find_library:
+# ldconfig, gcc; platform.processor: uname -p, whose answer it keeps) is not the test's. A test
+# that imports a module new to this process is not timed: the import is a cost of the process,
+# paid by whichever test comes first.
 IMPLY_SLOW = ("process", "browser", "image")
 UNIT_CPU_S = 1.0              # the unit layer's promise: nothing of a second (scripts/test)
 SPAWNS = frozenset({"subprocess.Popen", "os.posix_spawn", "os.posix_spawnp", "os.exec", "os.spawn", "os.fork",
                     "os.forkpty", "os.system"})
 WATCHED = SPAWNS | {"import"}
 CHROMIUM = {"chromium", "chromium-browser"}   # the names shadelab.teach.browser.executable() looks for
-LIBRARY_LOOKUP = os.path.join("ctypes", "util.py")
+LOOKUPS = {ctypes.util.__file__, platform.__file__}
 
 _recording: list[set] = []    # what the test being run, and each fixture being set up, did so far
 _fixture_did: dict = {}       # fixturedef -> what its setup did (a module's fixture is set up once)
@@ -99,10 +102,10 @@ def _program(event: str, args: tuple) -> str:
     return ""
 
 
-def _in_library_lookup() -> bool:
+def _in_lookup() -> bool:
     frame = sys._getframe(2)
     while frame is not None:
-        if frame.f_code.co_filename.endswith(LIBRARY_LOOKUP):
+        if frame.f_code.co_filename in LOOKUPS:
             return True
         frame = frame.f_back
     return False
@@ -113,7 +116,7 @@ def _audit(event: str, args: tuple) -> None:
         return
     if event == "import":
         did = "import"
-    elif _in_library_lookup():
+    elif _in_lookup():
         return
     else:
         name = _program(event, args)

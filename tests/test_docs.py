@@ -290,7 +290,6 @@ def test_the_tex_subset():
 
 
 @pytest.mark.slow
-@pytest.mark.process      # the atlas's machine line asks platform for the CPU: uname -p
 def test_an_atlas_run_goes_into_the_site(tmp_path):
     """`shadelab docs --atlas DIR` carries the run, its playground and pictures; the nav links it
     from every page, and every link of the copied atlas resolves in the site."""

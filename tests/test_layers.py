@@ -1,8 +1,8 @@
 """The layers' check (tests/conftest.py): a test whose marks do not say what it does fails.
 
 One nested pytest over a small module, with this suite's conftest.py and markers: each of its
-tests does one thing (starts a process, starts one through a fixture, looks a library up, spins
-the CPU) with or without the mark that says so, and passes or fails as the check decides.
+tests does one thing (starts a process, starts one through a fixture, looks a library or the CPU
+up, spins the CPU) with or without the mark that says so, and passes or fails as the check decides.
 """
 
 from __future__ import annotations
@@ -20,6 +20,7 @@ HERE = Path(__file__).resolve().parent
 
 CASES = '''
 import ctypes.util
+import platform
 import subprocess
 import sys
 import time
@@ -66,6 +67,13 @@ def test_a_library_lookup():
     assert started      # ldconfig or gcc
 
 
+def test_a_platform_query():
+    started = []
+    sys.addaudithook(lambda event, args: started.append(args[0]) if event == "subprocess.Popen" else None)
+    platform.processor()
+    assert started      # uname -p
+
+
 def test_a_second_of_cpu_unmarked():
     spin(1.05)
 
@@ -108,6 +116,7 @@ def test_a_test_that_does_more_than_its_marks_say_fails(tmp_path):
         "test_a_process_in_a_module_fixture_unmarked": "FAILED",
         "test_a_process_in_a_module_fixture_unmarked_again": "FAILED",
         "test_a_library_lookup": "PASSED",
+        "test_a_platform_query": "PASSED",
         "test_a_second_of_cpu_unmarked": "FAILED",
         "test_a_second_of_cpu_marked": "PASSED",
         "test_process_implies_slow": "PASSED",
