@@ -161,15 +161,8 @@ HEAVY = {"OpenGL", "glcontext", "moderngl", "pyrender", "OpenImageIO", "scipy", 
 # Modules whose owners are still moving their other imports to the top, and the cycles still
 # being taken apart: each entry goes when its module is done (test_the_pending_lists_name_real_modules
 # fails on one that is done).
-PENDING_LAZY = {
-    "shadelab.atlas", "shadelab.atlas.common", "shadelab.bench.headline", "shadelab.cli.main", "shadelab.meshes.reader",
-    "shadelab.output.animate", "shadelab.teach.browser", "shadelab.teach.exercises",
-    "shadelab.teach.sandbox",
-}
-PENDING_CYCLES = {("shadelab.teach.evaluate", "shadelab.teach.exercises"),
-                  ("shadelab.atlas", "shadelab.atlas.common", "shadelab.atlas.geometry", "shadelab.atlas.meshes",
-                   "shadelab.atlas.page", "shadelab.atlas.precision", "shadelab.atlas.shading",
-                   "shadelab.atlas.shadows")}
+PENDING_LAZY = {"shadelab.teach.browser", "shadelab.teach.sandbox"}
+PENDING_CYCLES: set = set()
 
 
 def lazy_imports_not_allowed(name: str, source: str, package: str = "shadelab") -> list:

@@ -3,9 +3,11 @@ the analytic truth, and the figures and pictures made from them."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
-from shadelab.atlas import STEP
+from shadelab.numbers import STEP
 from shadelab.qa.pixeldiff import covered, diff16, diff_scaled, share_beyond, steps
 from shadelab.scene import Scene, load_scene, with_overrides
 
@@ -41,7 +43,6 @@ def plain_gl(s: Scene) -> np.ndarray:
 def truth(s: Scene, float_target: bool = False) -> np.ndarray:
     """The analytic ray-cast of the same scene: no axes (they have no exact form), and the exact
     shadow whatever the shadow pass's fixes (its shadow is cast once, on the floor, clipped)."""
-    import dataclasses
     exact = dataclasses.replace(s, axes=False, shadow_stencil=False, shadow_blend=False,
                                 polygon_offset=(0.0, 0.0), depth_bits=24)
     return render(exact, "analytic", float_target)

@@ -9,8 +9,8 @@ import time
 
 import numpy as np
 
-from shadelab.atlas import Context, Result, mode
 from shadelab.atlas.common import covered, erode, pictures, render, scene, share_beyond, steps, truth
+from shadelab.atlas.modes import Context, Result, mode
 
 
 def outline_error_px(s, angles=(0.0, 30.0, 60.0)) -> tuple[float, float]:
@@ -69,8 +69,8 @@ def outline_tessellation(ctx: Context) -> Result:
     measured side by side."""
     from shadelab.backends import get_backend
     from shadelab.frame import build_frame
-    from shadelab.request import tessellation
     from shadelab.maths.tessellation import projected_radius_px
+    from shadelab.request import tessellation
 
     sizes = ctx.pick([256, 512, 1024, 2048], [256, 512, 1024])
     measured, predicted, edges, fixed, auto_slices, ms50, msauto, worst, pics = [], [], [], [], [], [], [], {}, {}

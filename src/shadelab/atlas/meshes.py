@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import dataclasses
 
-from shadelab.atlas import Context, Result, mode
 from shadelab.atlas.common import pictures, render, scene
+from shadelab.atlas.modes import Context, Result, mode
 
 RULES = ("chapter", "angle", "area", "chapter+crease30", "angle+crease30", "area+crease30")
 

@@ -1,5 +1,5 @@
 """The atlas's charts (matplotlib) and its page, index.html: one card per mode, in the chapter's
-order (shadelab.atlas.CHAPTERS), each a small lesson: what the pictures show in one sentence, the
+order (shadelab.atlas.modes.CHAPTERS), each a small lesson: what the pictures show in one sentence, the
 formula the prediction comes from (MathML), the pictures, the figures in words, the command that
 reproduces the method's picture and a link into the playground at that setup, the chart, the
 fix and the test that guards it. The HTML is the templates atlas.html and atlas-card.html
@@ -18,14 +18,14 @@ from typing import TYPE_CHECKING
 from markupsafe import Markup
 
 from shadelab import templates
-from shadelab.atlas import CHAPTERS
+from shadelab.atlas.modes import CHAPTERS
 from shadelab.output import files
 from shadelab.scene import SCHEMA, load_scene
 from shadelab.teach import playground
 from shadelab.teach.mathml import mathml
 
 if TYPE_CHECKING:
-    from shadelab.atlas import Mode, Result
+    from shadelab.atlas.modes import Mode, Result
 
 
 # ------------------------------------------------------------------ the chart

@@ -6,8 +6,8 @@ import dataclasses
 
 import numpy as np
 
-from shadelab.atlas import Context, Result, mode
 from shadelab.atlas.common import covered, pictures, render, scene, truth
+from shadelab.atlas.modes import Context, Result, mode
 
 
 @mode("rounding-ties", "The dark side sits exactly halfway between two 8-bit levels: the smallest change flips it",

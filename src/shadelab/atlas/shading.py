@@ -8,8 +8,8 @@ import math
 
 import numpy as np
 
-from shadelab.atlas import Context, Result, mode
 from shadelab.atlas.common import covered, erode, interior, pictures, render, scene, share_beyond, steps, truth
+from shadelab.atlas.modes import Context, Result, mode
 
 
 def half_diagonal(slices: int, stacks: int) -> float:

@@ -8,8 +8,8 @@ import dataclasses
 
 import numpy as np
 
-from shadelab.atlas import Context, Result, mode
 from shadelab.atlas.common import covered, pictures, render, scene, steps, truth
+from shadelab.atlas.modes import Context, Result, mode
 
 GREY = (0.5, 0.5, 0.5, 1.0)       # a clear colour a black shadow shows on
 

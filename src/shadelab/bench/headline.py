@@ -13,6 +13,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from dataclasses import replace
 
 from shadelab.errors import UsageError
 
@@ -227,7 +228,6 @@ def sweep_against_bare() -> tuple:
     """(ms/frame of a 72-frame angle sweep written as PNG frames, bare ms/frame of the same
     renders, the cores this process kept busy during the sweep) for the sphere scene at
     512x512 on the gl backend, in this process."""
-    from dataclasses import replace
 
     from shadelab.backends import get_backend
     from shadelab.frame import build_frame
@@ -258,7 +258,6 @@ def sweep_parts() -> dict:
     """What one frame of the sweep costs, part by part, one at a time in this thread (median
     ms): the render, build_frame for the next angle, the PNG file's bytes, its atomic write.
     Their sum against the render is the sweep/bare a single free core allows."""
-    from dataclasses import replace
 
     from shadelab.backends import get_backend
     from shadelab.frame import build_frame

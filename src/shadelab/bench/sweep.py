@@ -161,7 +161,7 @@ def machine() -> dict:
     """What the figures were measured on: CPU, cores, Mesa's renderer and version."""
     from shadelab.backends import get_backend
 
-    cpu = _platform.processor() or _platform.machine()
+    cpu = ""                   # /proc/cpuinfo's model name; platform.processor() runs uname -p
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
             if line.startswith("model name"):
@@ -169,7 +169,7 @@ def machine() -> dict:
                 break
     except OSError:
         pass
-    info = {"cpu": cpu, "cores": os.cpu_count(), "python": _platform.python_version(),
+    info = {"cpu": cpu or _platform.processor() or _platform.machine(), "cores": os.cpu_count(), "python": _platform.python_version(),
             "numpy": np.__version__, "platform": _platform.platform()}
     try:
         ctx = get_backend("gl", "egl").ctx

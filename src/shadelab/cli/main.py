@@ -8,12 +8,16 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import signal
+import statistics
 import sys
+import threading
 import time
+import traceback
 from typing import TYPE_CHECKING
 
-from shadelab import __version__
+from shadelab import __version__, interrupts
 from shadelab.errors import Terminated, UsageError
 from shadelab.request.flags import add_render_flags, parse_count, parse_sweep, resolve_backend_flags, scene_for
 
@@ -94,7 +98,6 @@ def cmd_render(args: argparse.Namespace) -> int:
     if not args.output:                      # where the picture went, when shadelab chose
         print(f"wrote {out.path}")
     if args.time:
-        import statistics
         print(f"median {statistics.median(times):.2f} ms/frame")
     return 3 if (warned or fell_back) and args.strict else 0
 
@@ -157,24 +160,16 @@ def _join_numeric_values(argv: list) -> list:
     return out
 
 
-def _terminate(signum: int, frame: object) -> None:
-    """SIGTERM and SIGINT: unwind (every temporary file goes on the way out), once native code
-    in progress has finished (shadelab.interrupts)."""
-    from shadelab import interrupts
-    interrupts.handle(signum, frame)
-
-
 def main(argv: list[str] | None = None) -> int:
     """Run one command line; its exit status is a row of shadelab.errors.EXIT_STATUSES (the user
     guide's "Exit statuses"). A command line that holds --json gets exactly one JSON object on
     stdout (shadelab.cli.jsonout), whatever ends it, but for --help, --version and a closed stdout."""
-    import threading
 
     from shadelab import errors as E
     from shadelab.cli import jsonout
 
     own = threading.current_thread() is threading.main_thread()   # handlers: the main thread only
-    previous = {sig: signal.signal(sig, _terminate) for sig in (signal.SIGTERM, signal.SIGINT)} if own else {}
+    previous = {sig: signal.signal(sig, interrupts.handle) for sig in (signal.SIGTERM, signal.SIGINT)} if own else {}
     held = None
     try:
         try:
@@ -209,7 +204,6 @@ def main(argv: list[str] | None = None) -> int:
         except Exception as e:
             if isinstance(e, BrokenPipeError) and held is None:
                 raise                        # stdout's reader left
-            import traceback
             traceback.print_exc()
             status, error = E.INTERNAL, f"internal error: {type(e).__name__}: {e}"
         if held is not None:
@@ -218,7 +212,6 @@ def main(argv: list[str] | None = None) -> int:
             status = held.answer(status, error)
         return status
     except BrokenPipeError:              # stdout's reader left (| head): stop quietly, as SIGPIPE would
-        import os
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())   # no second error at exit's flush
         return E.signalled(signal.SIGPIPE)
     finally:

@@ -17,6 +17,7 @@ never on the way to `shadelab render sphere`.
 
 from __future__ import annotations
 
+import logging
 import math
 import os
 import stat
@@ -70,7 +71,6 @@ def _trimesh():
     """trimesh, imported where a mesh is read. Its loaders log warnings (some with tracebacks)
     and it installs no handler, so Python would print them on stderr: they go to a NullHandler
     unless the caller configured logging (a refused file is one line)."""
-    import logging
 
     import trimesh
     log = logging.getLogger("trimesh")

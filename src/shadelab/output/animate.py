@@ -24,6 +24,7 @@ import threading
 import time
 import zlib
 from collections.abc import Sequence
+from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -234,7 +235,6 @@ def sweep(scene: Scene, angles: Sequence[float], backend: Any, output: FrameFile
           progress: bool = True) -> dict:
     """Render every angle in order; writer threads convert and write frame k while frame
     k + 1 renders (OpenImageIO, NumPy and ffmpeg's pipe release the GIL while they work)."""
-    from dataclasses import replace
 
     from tqdm import tqdm
 

@@ -74,7 +74,7 @@ def environment(platform: str = "egl") -> dict:
     except OSError:
         pass
     return {"renderer": info.get("GL_RENDERER", ""), "gl_version": version,
-            "mesa_version": m.group(1) if m else "", "cpu_vendor": cpu.get("vendor_id", _platform.processor()),
+            "mesa_version": m.group(1) if m else "", "cpu_vendor": cpu.get("vendor_id") or _platform.processor(),
             "cpu_model": cpu.get("model name", ""), "machine": _platform.machine()}
 
 
