@@ -181,8 +181,8 @@ HAND = [
       "return np.abs(dot(N, L))  # @eq 5.1.1", T_PY),
     m("py-reflect-L", "reflect(L, N): R = L - 2 (N.L) N (NumPy side)", "lighting", LIGHTING,
       "R = 2.0 * dot(N, L)[..., None] * N - L", "R = L - 2.0 * dot(N, L)[..., None] * N", T_PY),
-    m("py-local-viewer-sign", "the local viewer's sign (NumPy side)", "lighting", LIGHTING, "return normalize(-P) if local_viewer",
-      "return normalize(P) if local_viewer", T_PY),
+    m("py-local-viewer-sign", "the local viewer's sign (NumPy side)", "lighting", LIGHTING,
+      "return normalize(-P) if local_viewer", "return normalize(P) if local_viewer", T_PY),
     m("py-distance-dropped", "the distance factor dropped (NumPy side)", "lighting", LIGHTING,
       "d = distance_factor(k, dist) if tuple(k) != (1.0, 0.0, 0.0) else np.ones(dist.shape)",
       "d = np.ones(dist.shape)", T_PY),
@@ -192,7 +192,8 @@ HAND = [
     m("py-light-ambient-unattenuated", "the light's ambient not attenuated (NumPy side)", "lighting", LIGHTING,
       "scene_terms = (rgb(ambient(Ka[:3], Ia_model)), rgb(Ke[:3]))  # @eq 5.1.2 scene ambient (+ emission)\n"
       "    light_terms = ((1.0, rgb(ambient(Ka[:3], Ia))),",
-      "scene_terms = (rgb(ambient(Ka[:3], Ia_model)) + rgb(ambient(Ka[:3], Ia)), rgb(Ke[:3]))  # @eq 5.1.2 scene ambient (+ emission)\n"
+      "scene_terms = (rgb(ambient(Ka[:3], Ia_model)) + rgb(ambient(Ka[:3], Ia)), rgb(Ke[:3]))"
+      "  # @eq 5.1.2 scene ambient (+ emission)\n"
       "    light_terms = ((0.0, rgb(ambient(Ka[:3], Ia))),", T_PY),
     # ---- the NumPy rasterizer
     m("raster-top-left", "the fill rule: top-right edges own their pixel centres instead of left-bottom",

@@ -169,8 +169,8 @@ def machine() -> dict:
                 break
     except OSError:
         pass
-    info = {"cpu": cpu or _platform.processor() or _platform.machine(), "cores": os.cpu_count(), "python": _platform.python_version(),
-            "numpy": np.__version__, "platform": _platform.platform()}
+    info = {"cpu": cpu or _platform.processor() or _platform.machine(), "cores": os.cpu_count(),
+            "python": _platform.python_version(), "numpy": np.__version__, "platform": _platform.platform()}
     try:
         ctx = get_backend("gl", "egl").ctx
         info["gl_renderer"] = ctx.info["GL_RENDERER"]
