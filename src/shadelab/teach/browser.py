@@ -18,6 +18,8 @@ import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
+
 from shadelab.errors import UsageError
 
 FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--enable-unsafe-swiftshader", "--use-angle=swiftshader",
@@ -194,7 +196,6 @@ class Page:
 
 def png_pixels(data: bytes):
     """(H, W, 3) uint8 of a PNG held in memory (OpenImageIO through a scratch file)."""
-    import numpy as np
     import OpenImageIO as oiio
 
     with tempfile.TemporaryDirectory() as d:

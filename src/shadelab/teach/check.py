@@ -23,7 +23,7 @@ from shadelab.teach.steps import compile_step, release, render_step, samples_ste
 from shadelab.teach.stubs import untouched
 from shadelab.teach.student_file import read_student
 
-DEFAULT_TIME_LIMIT_S = 10.0  # ten times a normal check (docs/student-guide.md, Limits)
+DEFAULT_TIME_LIMIT_S = 10.0  # the default --time-limit (docs/student-guide.md, Limits)
 
 CHECK_JOB = "shadelab.teach.check:check_job"
 OPEN_CONTEXT = "shadelab.teach.check:open_context"

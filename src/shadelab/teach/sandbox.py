@@ -29,15 +29,20 @@ context. A child outlives no parent: it asks for SIGKILL when its parent's threa
 
 from __future__ import annotations
 
+import argparse
 import contextlib
 import ctypes
+import gc
 import importlib
 import json
 import os
+import resource
 import select
 import shutil
 import signal
+import socket
 import struct
+import subprocess
 import sys
 import tempfile
 import threading
@@ -143,8 +148,6 @@ def progress(step: str, **done) -> None:
 def _limit_self(memory_limit: int, tmpdir: str) -> None:
     """In the child, before it runs anything: die with the parent, RLIMIT_AS, no core file,
     default signal handlers, temporary files in the worker's own folder."""
-    import resource
-
     with contextlib.suppress(OSError, AttributeError):
         ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
     limit = int(memory_limit * BACKSTOP) << 20
@@ -164,8 +167,8 @@ def _serve(fd: int) -> None:
     try:
         if setup.get("fn"):
             _resolve(setup["fn"])(**setup.get("kwargs", {}))
-    except UsageError as e:
-        _send(fd, {"error": str(e)})
+    except UsageError as e:     # with the most address space it had: a sample may have missed it
+        _send(fd, {"error": str(e), "vm_peak": _vm_mb(os.getpid(), "VmPeak")})
         return
     _send(fd, {"ready": os.getpid()})
     while True:
@@ -222,12 +225,13 @@ def can_fork() -> bool:
     return not any(lib in maps for lib in GL_LIBRARIES)
 
 
-def _vm_mb(pid: int) -> float | None:
-    """The process's address space now (VmSize, proc(5)), None once it has exited."""
+def _vm_mb(pid: int, field: str = "VmSize") -> float | None:
+    """The process's address space now (VmSize, proc(5)), or the most it had (VmPeak); None once
+    it has exited."""
     try:
         with open(f"/proc/{pid}/status") as f:
             for line in f:
-                if line.startswith("VmSize:"):
+                if line.startswith(field + ":"):
                     return int(line.split()[1]) / 1024
     except (OSError, ValueError, IndexError):
         pass
@@ -270,8 +274,6 @@ class Worker:
         """Start the child and wait until it is ready (its setup done); UsageError when it cannot
         start (its setup's own error, or START_LIMIT_S passed)."""
         self.close()
-        import socket
-
         self._tmpdir = tempfile.mkdtemp(prefix="shadelab-worker-")
         self._err = tempfile.TemporaryFile(mode="a+b")       # O_APPEND: truncated between jobs
         ours, theirs = socket.socketpair()
@@ -296,7 +298,7 @@ class Worker:
             said = [x.strip() for x in (outcome.stderr if outcome else "").splitlines() if x.strip()]
             if said:                                 # what the child said last (a traceback's last line)
                 why += f" ({said[-1]})"
-            peak = (reply["_peak"] if reply else outcome.peak_mb) or 0.0
+            peak = max((reply["_peak"] if reply else outcome.peak_mb) or 0.0, (reply or {}).get("vm_peak") or 0.0)
             self.close()
             near = peak > RECYCLE * self.memory_limit or (outcome is not None and outcome.status == "memory")
             where = f" within a memory limit of {self.memory_limit} MB (it reached {peak:.0f} MB)" if near else ""
@@ -308,8 +310,6 @@ class Worker:
                              f"its worker has {vm:.0f} MB of address space before any student code runs")
 
     def _fork(self, ours, theirs) -> int:
-        import gc
-
         sys.stdout.flush()
         sys.stderr.flush()
         gc.freeze()          # the collector leaves the parent's objects alone: fewer pages copied on write
@@ -332,8 +332,6 @@ class Worker:
     def _spawn(self, theirs) -> int:
         """`python -P -m shadelab.teach.sandbox`: -P keeps the working folder (the student's,
         perhaps) off sys.path."""
-        import subprocess
-
         fd = theirs.fileno()
         env = {**os.environ, **self.env}
         self._popen = subprocess.Popen(
@@ -471,8 +469,6 @@ def run_limited(fn: str, kwargs: dict, time_limit: float, memory_limit: int = DE
 
 def _main(argv: list[str]) -> None:
     """`python -m shadelab.teach.sandbox --fd N --memory-limit MB --tmpdir DIR`: a spawned child."""
-    import argparse
-
     p = argparse.ArgumentParser(prog="python -m shadelab.teach.sandbox")
     p.add_argument("--fd", type=int, required=True)
     p.add_argument("--memory-limit", type=int, required=True)

@@ -17,7 +17,7 @@ from pathlib import Path
 from shadelab.errors import UsageError
 from shadelab.teach.catalogue import Exercise
 
-MAX_BYTES = 1 << 20          # a student's file, hundreds of times the chapter's chunks
+MAX_BYTES = 1 << 20          # a student's file at most (docs/student-guide.md, Limits)
 # the directives a student's chunk may not hold, and why (GLSL ES 3.00 3.4)
 DIRECTIVES = {
     "version": "the programs your file is spliced into give their own #version (330 core, 300 es)",
