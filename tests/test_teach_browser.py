@@ -89,6 +89,16 @@ def test_the_glsl_files_are_inlined_verbatim_and_nothing_is_fetched():
     assert not re.search(r"\b(fetch|XMLHttpRequest|import\s*\()", html)
 
 
+def test_the_page_script_is_every_js_file_once_in_the_order_of_js_files():
+    """The script is the files of teach/playground/ joined in playground.JS_FILES' order: a new file
+    left out of the list, or one listed twice, fails here before a page misses it."""
+    assert sorted(PG.JS_FILES) == sorted(p.name for p in PG.ASSETS.glob("*.js"))
+    assert len(set(PG.JS_FILES)) == len(PG.JS_FILES)
+    html = PG.build_html()
+    at = [html.index((PG.ASSETS / name).read_text()) for name in PG.JS_FILES]
+    assert at == sorted(at) and html.count('"use strict";') == 1
+
+
 SPHERES = ((1.0, 50, 50), (2.5, 50, 50), (0.1, 50, 50), (1.0, 7, 5), (1.0, 5, 9))
 FRAME_JS = """(q => { const st = shadelab.State.fromURL(q); const f = shadelab.buildFrame(shadelab.State.scene(st));
   return f.draws.map(d => ({name: d.name, program: d.program, space: d.light_space, mvp: Array.from(d.mvp),
