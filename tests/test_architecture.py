@@ -161,7 +161,7 @@ HEAVY = {"OpenGL", "glcontext", "moderngl", "pyrender", "OpenImageIO", "scipy", 
 # Modules whose owners are still moving their other imports to the top, and the cycles still
 # being taken apart: each entry goes when its module is done (test_the_pending_lists_name_real_modules
 # fails on one that is done).
-PENDING_LAZY = {"shadelab.teach.browser", "shadelab.teach.sandbox"}
+PENDING_LAZY: set = set()
 PENDING_CYCLES: set = set()
 
 

@@ -32,7 +32,7 @@ import pytest
 from shadelab.qa import compare as C
 from shadelab.qa import manifest as MF
 from shadelab.qa import references as REF
-from shadelab.qa import report as R
+from shadelab.qa import report
 
 from helpers import ROOT, invert_block, read_png, request_of, run_cli
 
@@ -90,7 +90,7 @@ def image_report():
     """After the module: test-output/report.html with one row per image test that compared."""
     yield
     if _rows:
-        R.write_report(_rows, OUT, mode=IMAGE_MODE.get("mode"), mode_why=IMAGE_MODE.get("why"))
+        report.write_report(_rows, OUT, mode=IMAGE_MODE.get("mode"), mode_why=IMAGE_MODE.get("why"))
 
 
 def where_made(entry: dict) -> str:
@@ -108,7 +108,7 @@ def test_image_matches_reference(name):
     new = REF.render_request(request_of(MANIFEST, name))
     c, ref, buf = compare(name, new)
     record(name, entry, c, ref, buf, new)
-    assert c.passed, f"{name}: {c.reason}; {c.summary()}; {where_made(entry)}; see {OUT / R.REPORT_PAGE}"
+    assert c.passed, f"{name}: {c.reason}; {c.summary()}; {where_made(entry)}; see {OUT / report.REPORT_PAGE}"
 
 
 @pytest.mark.parametrize("name", [n for n in NAMES if is_lit(n)])
@@ -299,7 +299,7 @@ def test_image_inverted_block_or_moved_light_fails_the_suite_and_shows_in_the_re
     assert moved_checks == {f"test_image_light_moved_a_tenth_fails[{'xyz'[axis]}-{n}]" for n, axis in moved.items()}
     assert failed - moved_checks == expected, r.stdout[-3000:]
     # the report: those rows failed, and first; it says the mode
-    page = (out / R.REPORT_PAGE).read_text()
+    page = (out / report.REPORT_PAGE).read_text()
     assert f'<p class="mode" id="mode" data-mode="{m}">' in page
     rows = re.findall(r'<tr class="(\w+)" id="[^"]*" data-name="([^"]+)"', page)
     main_rows = [name for _, name in rows if "(" not in name]
@@ -343,7 +343,7 @@ def test_image_backends_page_compares_gl_legacy_and_numpy():
         pytest.skip("the nested run checks the reference comparisons; this page compares backends")
     requests = [request_of(MANIFEST, n) for n in NAMES]
     judge = {n: C.Thresholds.from_dict(MF.thresholds_of(MANIFEST["images"][n], REF.PORTABLE)) for n in NAMES}
-    info = R.write_backends_page(requests, OUT, judge=judge)
+    info = report.write_backends_page(requests, OUT, judge=judge)
     page = info["path"].read_text()
     largest = MANIFEST["drift"]["modes"]["exact"]["max_steps"]
     assert "<th>gl</th><th>legacy</th><th>numpy</th>" in page

@@ -53,9 +53,7 @@ LIGHTING = [SRC / "maths" / "lighting.py", SRC / "rasterizer" / "programs.py", S
 # Files whose owners are still renaming (the playground's JS, the atlas's distance-factor mode,
 # the tests that import the report module as R): each goes when it is done, and
 # test_the_pending_files_are_still_pending fails on one that is.
-PENDING = {"src/shadelab/atlas/shading.py", "tests/test_images.py", "tests/test_report.py",
-           "tests/test_untrusted_names.py",
-           *(str(p.relative_to(ROOT)) for p in JS)}
+PENDING: set = set()
 QUOTES = {"tests/test_names.py"}     # this file quotes the second meanings it looks for
 
 # d given the reciprocal, in code or prose: `d = 1 / (...)`, `d = 1.0 / ...`, `d = F(1 / ...)`,

@@ -12,7 +12,7 @@ import pytest
 
 from shadelab.qa import compare as C
 from shadelab.qa import references as REF
-from shadelab.qa import report as R
+from shadelab.qa import report
 from shadelab.teach import browser
 
 from helpers import colours, read_png
@@ -45,13 +45,13 @@ def pages(tmp_path_factory):
         command = "shadelab render sphere --light 5.3,5,5,1 --backend gl --platform egl -o sphere-gouraud.png"
         rows.append({"name": name, "verdict": c.verdict, "reason": c.reason, "command": command,
                      "made": "here", "figures": c.to_json(), **files})
-    R.write_report(rows, out)
-    R.write_backends_page([req], out)
+    report.write_report(rows, out)
+    report.write_backends_page([req], out)
     return out
 
 
 def test_report_puts_failed_rows_first_and_swaps_on_hover(pages):
-    page = (pages / R.REPORT_PAGE).read_text()
+    page = (pages / report.REPORT_PAGE).read_text()
     rows = re.findall(r'<tr class="(\w+)" id="[^"]*" data-name="([^"]+)"', page)
     assert [r for r in rows if not r[1].startswith("moved-portable")] == [("fail", "moved"), ("pass", "same")]
     assert [v for v, _ in rows] == ["fail", "fail", "pass"]
@@ -64,7 +64,7 @@ def test_report_puts_failed_rows_first_and_swaps_on_hover(pages):
 
 @pytest.mark.browser
 def test_report_pages_load_in_headless_chromium(pages, tmp_path):
-    for page in (R.REPORT_PAGE, R.BACKENDS_PAGE):
+    for page in (report.REPORT_PAGE, report.BACKENDS_PAGE):
         url = (pages / page).as_uri()
         r = chromium(["--virtual-time-budget=15000", "--dump-dom", url], tmp_path / f"profile-{page}")
         assert r.returncode == 0, r.stderr[-2000:]
@@ -76,7 +76,7 @@ def test_report_pages_load_in_headless_chromium(pages, tmp_path):
         assert n > 0 and ok == n, f"{page}: {n - ok} of {n} images did not resolve: {attrs['data-images-broken']}"
     # a screenshot of the report, top first: not empty, not one colour, the failed row's tint in it
     shot = tmp_path / "report.png"
-    r = chromium([f"--screenshot={shot}", "--window-size=1280,900", (pages / R.REPORT_PAGE).as_uri()],
+    r = chromium([f"--screenshot={shot}", "--window-size=1280,900", (pages / report.REPORT_PAGE).as_uri()],
                  tmp_path / "profile-shot")
     assert r.returncode == 0 and shot.exists() and shot.stat().st_size > 0, r.stderr[-2000:]
     px = read_png(shot)[..., :3]
@@ -91,7 +91,7 @@ def test_report_fits_a_1280_px_window_in_headless_chromium(pages, tmp_path):
     """Every column, Figures included, inside a 1280 px wide window: the page is no wider than
     the window (the load handler writes both widths onto <body>), and the right edge of the
     screenshot shows the figures' table, not a cut-off cell."""
-    url = (pages / R.REPORT_PAGE).as_uri()
+    url = (pages / report.REPORT_PAGE).as_uri()
     r = chromium(["--window-size=1280,900", "--virtual-time-budget=15000", "--dump-dom", url],
                  tmp_path / "profile-width")
     assert r.returncode == 0, r.stderr[-2000:]

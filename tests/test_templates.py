@@ -18,7 +18,7 @@ from shadelab import templates
 SRC = Path(__file__).resolve().parent.parent / "src" / "shadelab"
 # modules that still escape HTML text themselves (shadelab.teach.mathml: MathML's words and
 # operators), each to go through shadelab.templates.escape
-PENDING_ESCAPES = {"teach/mathml.py"}
+PENDING_ESCAPES: set = set()
 
 
 def python_modules():

@@ -300,14 +300,14 @@ def test_a_mesh_file_whose_text_reaches_the_error_gives_one_printable_line(tmp_p
 # ------------------------------------------------------------------ a reference manifest's names -> file names
 
 def test_the_backends_page_takes_a_plain_request_name_and_escapes_it(tmp_path):
-    from shadelab.qa import report as R
+    from shadelab.qa import report
     out = tmp_path / "out"
     req = {"name": "../../escaped", "scene": "sphere", "overrides": {"width": 16, "height": 16},
            "backend": "gl", "platform": "egl"}
     with pytest.raises(UsageError, match=r"reference request name '\.\./\.\./escaped' is not a plain name"):
-        R.write_backends_page([req], out, backends=("gl",))
+        report.write_backends_page([req], out, backends=("gl",))
     assert not (tmp_path / "escaped-gl.png").exists() and tree(tmp_path) <= {Path("out"), Path("out/backends")}
-    info = R.write_backends_page([req | {"name": 'a"b<i>'}], out, backends=("gl",))
+    info = report.write_backends_page([req | {"name": 'a"b<i>'}], out, backends=("gl",))
     page = info["path"].read_text()
     assert 'data-name="a&quot;b&lt;i&gt;"' in page and "<i>" not in page
     assert (out / "backends" / 'a"b<i>-gl.png').is_file()
@@ -325,11 +325,12 @@ def raw_markup(page: str) -> list[str]:
 def test_the_image_report_escapes_what_the_manifest_and_the_comparison_say(tmp_path):
     """report.html's rows carry the manifest entry's command and where the reference was made,
     and the comparison's reason: escaped in text and in attributes."""
-    from shadelab.qa import report as R
+    from shadelab.qa import report
     row = {"name": HOSTILE, "verdict": "fail", "reason": HOSTILE, "command": HOSTILE, "made": HOSTILE,
            "new": "images/n.png", "reference": "images/r.png", "diff": None, "flip": None,
            "figures": {"reason": HOSTILE}}
-    page = R.write_report([row], tmp_path, title=HOSTILE, mode="exact", mode_why=HOSTILE, intro=(HOSTILE,)).read_text()
+    page = report.write_report([row], tmp_path, title=HOSTILE, mode="exact", mode_why=HOSTILE,
+                               intro=(HOSTILE,)).read_text()
     assert raw_markup(page) == [] and page.count("&lt;script&gt;alert(1)&lt;/script&gt;") >= 6
 
 
@@ -351,7 +352,7 @@ def test_the_student_shader_reaches_glslang_as_file_content_only():
     """The ES 3.00 check runs glslangValidator on files it names itself (0.vert, 1.frag) in a
     private folder: the student's path and text never reach its command line."""
     from shadelab import shaders
-    from shadelab.teach.exercises import ES300Validation
+    from shadelab.teach.glslang import ES300Validation
     label = "../../x; rm -rf ~ $(id)"
     overrides = {"chunks/lambert.glsl": (label, (Path(shaders.glsl_dir()) / "chunks" / "lambert.glsl").read_text())}
     stages = [("gouraud", stage, sh) for stage, sh in

@@ -436,8 +436,8 @@ def screen_linear(ctx: Context) -> Result:
              "changes so fast across each triangle that Gouraud's blend of the corners is far off, while Phong "
              "shading follows it.")
 def distance_factor(ctx: Context) -> Result:
-    """d = 1 / (kc + kl dist + kq dist^2) with kc = 0 (pure inverse square) grows without bound as
-    the light nears the surface, and varies far faster between vertices than a linear
+    """GL's attenuation 1 / d, d = kc + kl dist + kq dist^2, with kc = 0 (pure inverse square),
+    grows without bound as the light nears the surface, and varies far faster between vertices than a linear
     interpolation can follow. Measured: Gouraud's share of sphere pixels over 2/255 against the
     truth (away from the outline) as the light comes in along (1, 1, 1) (inside the sphere only
     the ambient terms remain, attenuated too); series: Phong shading, and NaN pixels of the numpy

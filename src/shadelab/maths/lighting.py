@@ -88,7 +88,7 @@ def phong_cosine(N: np.ndarray, L: np.ndarray, V: np.ndarray) -> np.ndarray:
     return dot(R, V)
 
 
-def _power(cosine: np.ndarray, n: np.ndarray | float, lit_side: np.ndarray) -> np.ndarray:
+def power(cosine: np.ndarray, n: np.ndarray | float, lit_side: np.ndarray) -> np.ndarray:
     """cosine^n on the lit side, 0 elsewhere and where the cosine is negative; x^0 = 1."""
     n = np.asarray(n, np.float64)
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -98,12 +98,12 @@ def _power(cosine: np.ndarray, n: np.ndarray | float, lit_side: np.ndarray) -> n
 
 def specular_blinn(N: np.ndarray, L: np.ndarray, V: np.ndarray, n: np.ndarray | float) -> np.ndarray:
     """Blinn's highlight (N.H)^n, H = (L + V) / |L + V|; 0 where N.L <= 0 (chunks/specular_blinn.glsl)."""
-    return _power(blinn_cosine(N, L, V), n, dot(N, L) > 0.0)  # @eq 5.2.H
+    return power(blinn_cosine(N, L, V), n, dot(N, L) > 0.0)  # @eq 5.2.H
 
 
 def specular_phong(N: np.ndarray, L: np.ndarray, V: np.ndarray, n: np.ndarray | float) -> np.ndarray:
     """Phong's highlight (R.V)^n, R = 2 (N.L) N - L; 0 where N.L <= 0 (chunks/specular_phong.glsl)."""
-    return _power(phong_cosine(N, L, V), n, dot(N, L) > 0.0)  # @eq 5.2.R
+    return power(phong_cosine(N, L, V), n, dot(N, L) > 0.0)  # @eq 5.2.R
 
 
 # 5.1-5.2 The whole model for light0 -------------------------------------------------------

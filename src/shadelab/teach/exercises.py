@@ -44,7 +44,6 @@ from shadelab.errors import UsageError
 from shadelab.output import files
 from shadelab.teach.catalogue import DEFAULT_DIR, EXERCISES, exercise
 from shadelab.teach.check import DEFAULT_TIME_LIMIT_S, check_result
-from shadelab.teach.glslang import ES300Validation  # noqa: F401  (tests/test_untrusted_names.py imports it from here)
 from shadelab.teach.stubs import stub
 
 

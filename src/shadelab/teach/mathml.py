@@ -11,8 +11,9 @@ build, not the page.
 
 from __future__ import annotations
 
-import html
 import re
+
+from shadelab.templates import escape
 
 GREEK = {name: chr(code) for name, code in (
     ("alpha", 0x3B1), ("beta", 0x3B2), ("gamma", 0x3B3), ("delta", 0x3B4), ("epsilon", 0x3B5), ("theta", 0x3B8),
@@ -56,7 +57,7 @@ class _Parser:
     def atom(self) -> str:
         tok = self.take()
         if tok.startswith("\\text{"):         # spaces at its ends are kept (MathML would drop them)
-            words = html.escape(tok[6:-1])
+            words = escape(tok[6:-1])
             return f"<mtext>{words.replace(' ', chr(160)) if words != words.strip() else words}</mtext>"
         if tok.startswith("\\") and len(tok) > 1 and tok[1:].isalpha():
             name = tok[1:]
@@ -65,7 +66,7 @@ class _Parser:
             if name == "sqrt":
                 return f"<msqrt>{self.group()}</msqrt>"
             if name in ("left", "right"):
-                return f'<mo stretchy="true">{html.escape(self.take().lstrip(chr(92)))}</mo>'
+                return f'<mo stretchy="true">{escape(self.take().lstrip(chr(92)))}</mo>'
             if name in GREEK:
                 return f"<mi>{GREEK[name]}</mi>"
             if name in FUNCTIONS:
@@ -90,7 +91,7 @@ class _Parser:
             return f"<mrow>{inner}</mrow>"
         if tok in "()[]":                      # a plain bracket keeps its size; \\left( \\right) stretch
             return f'<mo stretchy="false">{tok}</mo>'
-        return f"<mo>{html.escape(tok)}</mo>"
+        return f"<mo>{escape(tok)}</mo>"
 
     def row(self, until: str | None = None) -> str:
         out = []

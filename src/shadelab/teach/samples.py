@@ -216,12 +216,12 @@ def _specular(kind: str) -> ExerciseSamples:
 
     mistakes = [Mistake("no_guard", f"no N.L > 0 guard: there is no highlight where the light is behind the surface "
                         f"(f = 0 where N.L <= 0), whatever {cos_name} is",
-                        lambda s: lighting._power(cosine(s), args(s)[3], True))]
+                        lambda s: lighting.power(cosine(s), args(s)[3], True))]
     if kind == "blinn":
         mistakes.append(Mistake(
             "unnormalised_H",
             "un-normalised H: H = (L + V) / |L + V| is a unit vector; N.(L + V) is |L + V| times too large",
-            lambda s: lighting._power(dot(s.inputs["N"], s.inputs["L"] + s.inputs["V"]), args(s)[3], lit(s))))
+            lambda s: lighting.power(dot(s.inputs["N"], s.inputs["L"] + s.inputs["V"]), args(s)[3], lit(s))))
         mistakes.append(Mistake(
             "flipped_V", "H = normalize(L - V): V points from the surface towards the eye, so H = (L + V) / |L + V|",
             lambda s: flip(s, "V")))
