@@ -1,7 +1,7 @@
 """shadelab playground [-o FILE.html]: one self-contained HTML file, WebGL2, the chapter's scenes.
 
-The page (teach/playground/: the HTML, its CSS and its JavaScript files, joined in the order of
-JS_FILES, inlined) holds every glsl/ file verbatim, one <script type="x-shader/x-glsl"
+The page (templates/playground.html, filled with teach/playground/'s CSS and its JavaScript files,
+joined in the order of JS_FILES, inlined) holds every glsl/ file verbatim, one <script type="x-shader/x-glsl"
 data-path=...> each, and splices them by the include rule of shadelab.shaders (preludes, overlays,
 each chunk once); the chapter's scenes as data; and
 the pipeline in JavaScript: the matrices in float32 in Mesa's order (glmath.py), gluSphere in
@@ -40,8 +40,9 @@ from typing import TYPE_CHECKING
 from urllib.parse import urlencode
 
 import numpy as np
+from markupsafe import Markup
 
-from shadelab import shaders
+from shadelab import shaders, templates
 from shadelab.errors import UsageError
 from shadelab.teach.catalogue import EXERCISES
 from shadelab.teach.lessons import lesson_data
@@ -114,22 +115,18 @@ def page_data() -> dict:
 
 
 def build_html() -> str:
-    """The whole page as one string."""
-    template = (ASSETS / "playground.html").read_text()
-    scripts = []
+    """The whole page as one string (templates/playground.html). The page's own files go in as
+    they are (Markup): CSS and JS inside <style> and <script>, and each glsl/ file verbatim in a
+    script element of its own, which no file may end early."""
+    glsl = []
     for path, text in glsl_files().items():
         if "</script" in text.lower():
             raise ValueError(f"glsl/{path} holds '</script', which would end its <script> element")
-        scripts.append(f'<script type="x-shader/x-glsl" data-path="{path}">{text}</script>')
+        glsl.append((path, Markup(text)))
     data = json.dumps(page_data(), separators=(",", ":")).replace("</", "<\\/")
-    for marker, value in (("/*CSS*/", (ASSETS / "playground.css").read_text()),
-                          ("/*DATA*/", data), ("<!--GLSL-->", "\n".join(scripts)),
-                          ("/*JS*/", "\n".join((ASSETS / name).read_text() for name in JS_FILES))):
-        head, sep, tail = template.partition(marker)
-        if not sep:
-            raise ValueError(f"playground.html has no {marker}")
-        template = head + value + tail
-    return template
+    return templates.render("playground.html", css=Markup((ASSETS / "playground.css").read_text()),
+                            data=Markup(data), glsl=glsl,
+                            js=Markup("\n".join((ASSETS / name).read_text() for name in JS_FILES)))
 
 
 def write(path: str | Path) -> Path:
