@@ -25,6 +25,9 @@ run in a child process (shadelab.teach.check, shadelab.teach.sandbox) under a ti
 (--time-limit) and a memory limit (--memory-limit): a check that passes one, or crashes the
 driver, is a FAIL that says which.
 
+`grade SUBMISSIONS -o OUT` runs the same check on every student's every exercise, a sandbox worker
+per core, and writes the gradebook and the class page (shadelab.teach.grade, docs/instructors.md).
+
 `--json` prints the verdict as data (check.check_result's docstring gives its keys). Exit 0 when
 everything passes, 1 when something fails, 2 for bad input (an unknown exercise, a missing or
 refused file).
@@ -42,6 +45,7 @@ from pathlib import Path
 
 from shadelab.errors import UsageError
 from shadelab.output import files
+from shadelab.teach import grade
 from shadelab.teach.catalogue import DEFAULT_DIR, EXERCISES, exercise
 from shadelab.teach.check import DEFAULT_TIME_LIMIT_S, check_result
 from shadelab.teach.stubs import stub
@@ -86,6 +90,18 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
             v.add_argument("--memory-limit", type=_megabytes, default=None, metavar="MB",
                            help="stop the check past MB megabytes of address space: a FAIL (default 4096; "
                                 "llvmpipe reserves about 1100 of them)")
+    g = verbs.add_parser("grade", help="check every student's every exercise: grades.csv, results.json, the class page")
+    g.add_argument("submissions", metavar="SUBMISSIONS", help="one folder per student (docs/instructors.md)")
+    g.add_argument("-o", "--out", required=True, metavar="OUT", help="where grades.csv, students/ and class.html go")
+    g.add_argument("--exercises", nargs="+", choices=list(EXERCISES), metavar="NAME",
+                   help="the exercises to grade (default: every one)")
+    g.add_argument("--weights", metavar="FILE", help="a TOML file of each step's points: compile, samples, renders")
+    g.add_argument("--time-limit", type=_seconds, default=DEFAULT_TIME_LIMIT_S, metavar="S",
+                   help=f"stop a check after S seconds: its row says time (default {DEFAULT_TIME_LIMIT_S:g})")
+    g.add_argument("--memory-limit", type=_megabytes, default=None, metavar="MB",
+                   help="stop a check past MB megabytes of address space (default 4096)")
+    g.add_argument("--jobs", type=_jobs, default=None, metavar="N", help="checks at once (default: one per core)")
+    g.add_argument("--platform", choices=["egl", "osmesa"], default="egl", help="the headless Mesa context")
     e.set_defaults(run=run)
 
 
@@ -99,6 +115,12 @@ def _seconds(text: str) -> float:
     return x
 
 
+def _jobs(text: str) -> int:
+    if not text.isdigit() or not 1 <= int(text) <= 256:
+        raise argparse.ArgumentTypeError(f"--jobs wants a whole number from 1 to 256, not {text!r}")
+    return int(text)
+
+
 def _megabytes(text: str) -> int:
     if not text.isdigit() or not 256 <= int(text) <= 1 << 20:
         raise argparse.ArgumentTypeError(f"--memory-limit wants whole megabytes from 256 to {1 << 20}, not {text!r}")
@@ -110,6 +132,8 @@ def run(args: argparse.Namespace) -> int:
         for ex in EXERCISES.values():
             print(f"{ex.name:16s} {ex.equation:6s} {ex.summary}")
         return 0
+    if args.verb == "grade":
+        return grade.run(args)
     if args.verb == "start":
         ex = exercise(args.name)
         path = Path(args.dir) / f"{ex.name}.glsl"
