@@ -112,29 +112,27 @@ def _protect(text: str) -> tuple[str, dict[str, str]]:
         held[key] = value
         return key
 
-    pieces, last = [], 0
-    for m in FENCE.finditer(text):
-        pieces.append((text[last:m.start()], True))
-        pieces.append((m.group(0), False))
-        last = m.end()
-    pieces.append((text[last:], True))
     out = []
-    for chunk, prose in pieces:
+    for chunk, prose in _split(text, FENCE):
         if not prose:
             out.append(chunk)
             continue
-        spans, k = [], 0
-        for m in CODE_SPAN.finditer(chunk):
-            spans.append((chunk[k:m.start()], True))
-            spans.append((m.group(0), False))
-            k = m.end()
-        spans.append((chunk[k:], True))
-        for s, is_text in spans:
+        for s, is_text in _split(chunk, CODE_SPAN):
             if is_text:
                 s = DISPLAY_MATH.sub(lambda m: "\n\n" + hold(mathml(m.group(1).strip())) + "\n\n", s)
                 s = INLINE_MATH.sub(lambda m: hold(mathml(m.group(1), display=False)), s)
             out.append(s)
     return "".join(out), held
+
+
+def _split(text: str, pattern: re.Pattern) -> list[tuple[str, bool]]:
+    """`text` as (piece, outside) pairs: the runs between `pattern`'s matches (True) and the
+    matches themselves (False), in order."""
+    pieces, last = [], 0
+    for m in pattern.finditer(text):
+        pieces += [(text[last:m.start()], True), (m.group(0), False)]
+        last = m.end()
+    return pieces + [(text[last:], True)]
 
 
 def _target(url: str, source: Path, root: Path, names: dict[Path, str]) -> str:
