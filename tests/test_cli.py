@@ -97,6 +97,17 @@ def test_time_prints_median_last_on_stdout(tmp_path):
     assert float(last.split()[1]) > 0
 
 
+def test_time_without_o_writes_no_picture(tmp_path, monkeypatch, capsys):
+    """A render for timing only leaves the sphere.png an earlier render made as it was."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "sphere.png").write_bytes(b"earlier")
+    assert cli("render", "sphere", "--time", "1", "--size", "32x32") == 0
+    out = capsys.readouterr().out.splitlines()
+    assert len(out) == 1 and out[0].startswith("median ")
+    assert (tmp_path / "sphere.png").read_bytes() == b"earlier"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["sphere.png"]
+
+
 def test_tif_and_exr_outputs(tmp_path, base):
     from shadelab.output.files import read_image
     assert cli("render", "sphere", "-o", tmp_path / "s.tif") == 0

@@ -44,13 +44,16 @@ def build_parser(command: str | None = None) -> Parser:
 
     r = sub.add_parser("render", help="render a chapter scene or a scene file")
     r.add_argument("scene", help="sphere, shadow, specular, or path/to/scene.toml")
-    r.add_argument("-o", "--output", help="output image (.png, .tif, .exr); default SCENE.png")
+    r.add_argument("-o", "--output",
+                   help="output image (.png, .tif, .exr); default NAME.png in the current folder, NAME the "
+                        "scene's name (none with --time)")
     add_render_flags(r)
     r.add_argument("--sweep-angle", type=parse_sweep, metavar="START:STOP:STEP",
                    help="render angulo = START, START+STEP, ... degrees (STOP excluded) to -o frames/%%03d.png, "
                         "out.gif or out.mp4")
     r.add_argument("--time", type=parse_count, metavar="N",
-                   help="render N more frames after the first and print the median ms/frame on stdout")
+                   help="render N more frames after the first and print the median ms/frame on stdout; "
+                        "writes no picture unless -o is given")
     r.add_argument("--strict", action="store_true",
                    help="exit 3 (the image still written) when the request falls into a known failure mode "
                         "(the `shadelab: warning:` lines; shadelab atlas measures them)")
@@ -78,12 +81,13 @@ def cmd_render(args: argparse.Namespace) -> int:
         from shadelab.output.animate import run_sweep
         status, fell_back = run_sweep(args, scene)
         return 3 if status == 0 and (warned or fell_back) and args.strict else status
-    # the default: NAME.png in the current folder (scene.name is a plain name: shadelab.names.plain_name)
-    out = AtomicOutput(args.output or f"{scene.name}.png")   # fails here, before the render, if unwritable
+    # the default: NAME.png in the current folder (scene.name is a plain name: shadelab.names.plain_name);
+    # a render for timing only (--time without -o) writes nothing
+    out = None if args.time and not args.output else AtomicOutput(args.output or f"{scene.name}.png")
     try:
         frame = build_frame(scene)
         backend, fell_back = open_backend(args)   # gl on EGL, or the next road with a warning line
-        float_target = out.kind == "float"
+        float_target = out is not None and out.kind == "float"
         image = backend.render(frame, float_target=float_target)
         if args.time:
             times = []
@@ -91,11 +95,13 @@ def cmd_render(args: argparse.Namespace) -> int:
                 t0 = time.perf_counter()
                 backend.render(frame, float_target=float_target)
                 times.append((time.perf_counter() - t0) * 1000.0)
-        out.commit(image.rgba if float_target else image.to_uint8())
+        if out is not None:
+            out.commit(image.rgba if float_target else image.to_uint8())
     except BaseException:
-        out.abort()
+        if out is not None:
+            out.abort()
         raise
-    if not args.output:                      # where the picture went, when shadelab chose
+    if out is not None and not args.output:  # where the picture went, when shadelab chose
         print(f"wrote {out.path}")
     if args.time:
         print(f"median {statistics.median(times):.2f} ms/frame")
