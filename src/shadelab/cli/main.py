@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING
 
 from shadelab import __version__, interrupts
 from shadelab.errors import Terminated, UsageError
-from shadelab.request.flags import add_render_flags, parse_count, parse_sweep, resolve_backend_flags, scene_for
+from shadelab.request.flags import add_render_flags, parse_count, parse_sweep, refusal, resolve_backend_flags, scene_for
 
 if TYPE_CHECKING:
     from shadelab.scene import Scene
@@ -76,6 +76,9 @@ def cmd_render(args: argparse.Namespace) -> int:
     from shadelab.output.files import AtomicOutput
 
     scene = scene_for(args)                  # prints the flags' warnings
+    refused = refusal(args, scene, args.backend, "--backend") if args.named else None
+    if refused is not None:                  # the setting refused, where it came from, the fix
+        raise refused
     warned = warn(scene) or bool(args.flag_warnings)   # before the render starts: a long one shows them at once
     if args.sweep_angle:   # the chapter's rotating angulo, one frame per angle (shadelab.output.animate)
         from shadelab.output.animate import run_sweep

@@ -98,7 +98,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from shadelab.backends import BACKENDS
-    from shadelab.request.flags import scene_for
+    from shadelab.request.flags import refusal, scene_for
 
     names = tuple(b.strip() for b in args.backends.split(","))
     wanted = "one or more" if args.against else "two"
@@ -106,6 +106,9 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"--backends takes {wanted} of {', '.join(BACKENDS)} separated by commas, "
                          f"got {args.backends!r}")
     scene = scene_for(args, announce=not args.json)
+    for name in names:              # before rendering: the setting refused, where it came from, the fix
+        if (refused := refusal(args, scene, name, "--backends")) is not None:
+            raise refused
     if args.against:
         target = read_rgb8(args.against)
         results = [against_image(scene, b, args.platform, target, args.against) for b in names]

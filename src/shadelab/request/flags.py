@@ -9,6 +9,7 @@ import argparse
 import math
 import re
 import sys
+from dataclasses import replace
 from typing import TYPE_CHECKING
 
 from shadelab import numbers
@@ -289,3 +290,50 @@ def warn_flags(args: argparse.Namespace, scene: Scene) -> list[str]:
     return lines
 
 
+
+
+# ------------------------------------------------------------------ where a setting came from
+
+# the Scene fields a backend may refuse (request.warnings.refused), and the flag that sets each
+_REFUSABLE = {"shading": "--shading", "specular_model": "--specular-model", "shadow_clip": "--shadow-clip",
+              "shadow_stencil": "--shadow-stencil", "shadow_blend": "--shadow-blend"}
+# the backends that draw every Scene (the analytic one refuses the axes and meshes, pyrender is a peer)
+_WHOLE_BACKENDS = ("gl", "numpy", "legacy")
+
+
+def origin(args: argparse.Namespace, scene: Scene, field: str) -> str:
+    """Where a Scene field's value came from, as the user wrote it: the flag, the scene file's key
+    (shadelab.scene.PATHS) or the default."""
+    from shadelab.scene import PATHS, Scene
+
+    value = getattr(scene, field)
+    dest = field if field in _FLAG_FIELDS.values() else None
+    flag = _REFUSABLE.get(field) or (f"--{dest.replace('_', '-')}" if dest else None)
+    if dest is not None and getattr(args, dest, None) is not None:
+        return flag if isinstance(value, bool) else f"{flag} {value}"
+    table, _, key = PATHS[field].rpartition(".")
+    written = "true" if value is True else "false" if value is False else \
+        f'"{value}"' if isinstance(value, str) else str(value)
+    if value != getattr(Scene(name="x"), field):
+        return f"{key} = {written} in [{table}] of {scene.source or args.scene}"
+    return f"the default {key} = {written}"
+
+
+def refusal(args: argparse.Namespace, scene: Scene, backend: str, flag: str) -> UsageError | None:
+    """The error for a backend that refuses this request (request.warnings.refused), naming each
+    setting it refuses and where that setting came from, and the backends that render it as the
+    command takes them (`flag`: check's --backends A,B or render's --backend NAME)."""
+    from shadelab.request.warnings import refused
+    from shadelab.scene import Scene
+
+    if not refused(scene, backend):
+        return None
+    default = Scene(name="x")
+    changed = [f for f in _REFUSABLE if getattr(scene, f) != getattr(default, f)]
+    # a setting is refused when it alone, the others set back to their defaults, is refused
+    culprits = [f for f in changed
+                if refused(replace(scene, **{g: getattr(default, g) for g in changed if g != f}), backend)]
+    able = [b for b in _WHOLE_BACKENDS if not refused(scene, b)]
+    fix = f"{flag} {','.join(able)}" if flag == "--backends" else " or ".join(f"{flag} {b}" for b in able)
+    settings = ", ".join(origin(args, scene, f) for f in culprits or changed)
+    return UsageError(f"the {backend} backend cannot render {settings}" + (f": use {fix}" if able else ""))
