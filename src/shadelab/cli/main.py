@@ -12,6 +12,7 @@ import os
 import signal
 import statistics
 import sys
+import textwrap
 import threading
 import time
 import traceback
@@ -19,7 +20,15 @@ from typing import TYPE_CHECKING
 
 from shadelab import __version__, interrupts
 from shadelab.errors import Terminated, UsageError
-from shadelab.request.flags import add_render_flags, parse_count, parse_sweep, refusal, resolve_backend_flags, scene_for
+from shadelab.request.flags import (
+    SCENE_HELP,
+    add_render_flags,
+    parse_count,
+    parse_sweep,
+    refusal,
+    resolve_backend_flags,
+    scene_for,
+)
 
 if TYPE_CHECKING:
     from shadelab.scene import Scene
@@ -27,7 +36,22 @@ if TYPE_CHECKING:
 PROG = "shadelab"
 
 
+class Formatter(argparse.HelpFormatter):
+    """argparse's help, wrapped without breaking a flag's name at its hyphens."""
+
+    def _split_lines(self, text: str, width: int) -> list[str]:
+        return textwrap.wrap(" ".join(text.split()), width, break_on_hyphens=False)
+
+    def _fill_text(self, text: str, width: int, indent: str) -> str:
+        return textwrap.fill(" ".join(text.split()), width, initial_indent=indent, subsequent_indent=indent,
+                             break_on_hyphens=False)
+
+
 class Parser(argparse.ArgumentParser):
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", Formatter)
+        super().__init__(*args, **kwargs)
+
     def error(self, message: str):  # one line, exit 2 (argparse's own prints the usage first)
         raise UsageError(message)
 
@@ -43,7 +67,7 @@ def build_parser(command: str | None = None) -> Parser:
     sub = p.add_subparsers(dest="command", required=True, parser_class=Parser)
 
     r = sub.add_parser("render", help="render a chapter scene or a scene file")
-    r.add_argument("scene", help="sphere, shadow, specular, or path/to/scene.toml")
+    r.add_argument("scene", help=SCENE_HELP)
     r.add_argument("-o", "--output",
                    help="output image (.png, .tif, .exr); default NAME.png in the current folder, NAME the "
                         "scene's name (none with --time)")

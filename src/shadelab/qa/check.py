@@ -72,12 +72,20 @@ def check(scene: Scene, backends: tuple[str, ...] = ("gl", "legacy"), platform: 
 
 # ------------------------------------------------------------------------ the command
 
+# the rule in one sentence, for --help and the user guide (tests/test_help_and_guide.py)
+PASS_RULE = ("check passes (exit 0) when at least --min-within1 (default 99.9%) of the pixels are within 1/255, "
+             "at least --min-within2 (default 0) within 2/255, none differs by more than --max-diff (default 3) "
+             "255ths and, with --max-coverage-diff N, at most N pixels are covered by one backend only; else it "
+             "fails (exit 1).")
+
+
 def add_parser(sub: argparse._SubParsersAction) -> None:
     from shadelab import numbers
-    from shadelab.request.flags import add_render_flags
+    from shadelab.request.flags import SCENE_HELP, add_render_flags
 
-    c = sub.add_parser("check", help="render one request with two backends and print how well they agree")
-    c.add_argument("scene", help="sphere, shadow, specular, or path/to/scene.toml")
+    c = sub.add_parser("check", help="render one request with two backends and print how well they agree",
+                       description=PASS_RULE + " The FAIL lines go to stderr.")
+    c.add_argument("scene", help=SCENE_HELP)
     c.add_argument("--backends", default="gl,legacy", metavar="A,B",
                    help="two backends (default gl,legacy); with --against, each one named is compared with the image")
     c.add_argument("--against", metavar="IMAGE",

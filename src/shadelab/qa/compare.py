@@ -32,13 +32,14 @@ import json
 import math
 import os
 import sys
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from shadelab.errors import FAIL, OK, UsageError
+from shadelab.numbers import STEP
 from shadelab.qa.pixeldiff import DIFF_SCALE, largest_channel
 
 if TYPE_CHECKING:
@@ -391,13 +392,19 @@ def flip_path(diff_path: Path | str) -> Path:
 
 # -------------------------------------------------------------------------- the command
 
+# the rule in one sentence, for --help and the user guide (tests/test_help_and_guide.py)
+PASS_RULE = ("compare passes (exit 0) when the two images have one size and at most --failpercent percent "
+             "(default 0) of the pixels have a channel differing by more than --fail (default 1e-6, idiff's: "
+             "any difference fails) and none by more than --hardfail, with --edges judging the pixels near an "
+             "edge apart; else it fails (exit 1).")
+
+
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     from shadelab import numbers
 
     c = subparsers.add_parser(
         "compare", help="compare two images (OpenImageIO metrics, idiff's rule, NVIDIA FLIP)",
-        description="Exit 0 when the images pass, 1 when they fail (different sizes fail first), "
-                    "2 for bad input. Defaults are idiff's: any difference fails.")
+        description=PASS_RULE + " Exit 2 for bad input.")
     c.add_argument("a", metavar="A", help="reference image")
     c.add_argument("b", metavar="B", help="test image")
     c.add_argument("--fail", type=numbers.NON_NEGATIVE.flag("--fail"), default=IDIFF_FAIL, metavar="T",
@@ -463,8 +470,22 @@ def run(args: argparse.Namespace) -> int:
               f"({c.flip_worst_pixel['x']}, {c.flip_worst_pixel['y']})")
         if c.edge_groups:
             print(f"  {edge_summary(c.edge_groups)}")
+    # the verdict line, PASS, WARN or FAIL, goes to stderr on every path: stdout holds the figures
+    # (or --json's one object, which has the verdict too)
     if c.passed:
-        print(f"{c.verdict.upper()}: {c.reason}", file=sys.stdout if not args.json else sys.stderr)
+        print(f"{c.verdict.upper()}: {c.reason}", file=sys.stderr)
         return OK
-    print(f"FAIL: {c.reason}", file=sys.stderr)
+    print(f"FAIL: {c.reason}{rounding_hint(A, B, th, c, args)}", file=sys.stderr)
     return FAIL
+
+
+def rounding_hint(A, B, th: Thresholds, c: Comparison, args: argparse.Namespace) -> str:
+    """For a failure that one 8-bit step (1/255, the rounding of a channel) explains: the --fail
+    that passes it, found by judging again with it; else ""."""
+    one_step = math.ceil(STEP * 1e4) / 1e4        # 0.004: the smallest 4-digit T over 1/255
+    if not c.metrics or th.edges is not None or th.fail >= one_step or c.maxerror > one_step:
+        return ""
+    if not compare_bufs(A, B, replace(th, fail=one_step), args.a, args.b).passed:
+        return ""
+    return (f"; every difference is within one 8-bit step (1/255): --fail {one_step:g} passes "
+            "(shadelab check, which renders the two itself, allows such steps: its rule is in check --help)")

@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING
 
 from shadelab import numbers
 from shadelab.errors import UsageError
+from shadelab.meshes.reader import MESH_SUFFIXES
 from shadelab.numbers import MAX_POLYGON_OFFSET, MAX_SIZE, MAX_TESSELLATION
 from shadelab.scene import (
     DEPTH_BITS,
@@ -26,6 +27,10 @@ from shadelab.scene import (
 
 if TYPE_CHECKING:
     from shadelab.scene import Scene
+
+# what a SCENE may be (shadelab.scene.load_scene), in the help of every command that takes one
+SCENE_HELP = ("a built-in scene (sphere, shadow, specular), a scene file (path/to/scene.toml), a mesh file "
+              f"({' '.join(MESH_SUFFIXES)}) or sample:NAME (shadelab scenes lists them)")
 
 # ------------------------------------------------------------------ value parsers
 # (each number's range is the scene's description of it, shadelab.scene.NUMBERS)
