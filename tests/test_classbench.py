@@ -1,0 +1,39 @@
+"""The class benchmark in small: a class of 12 generated (right answers and rewrites, known
+mistakes, answers no mistake explains, compile and GLSL ES errors, a loop), graded by `exercise
+grade` on every exercise, and every row's status and mistake ids as generated; the catalogue
+holds every mistake the checker knows."""
+
+from __future__ import annotations
+
+import pytest
+
+from shadelab.teach import answers, classbench, samples
+from shadelab.teach.catalogue import EXERCISES
+
+
+def test_the_catalogue_holds_every_known_mistake_and_every_kind():
+    known = {(n, m.id) for n, f in samples.FUNCTIONS.items() for m in f.mistakes}
+    known |= {("phong_shading", m) for m, _ in samples.PHONG_SHADING_MISTAKES}
+    made = {(n, m) for n in EXERCISES for _, ids, _ in classbench.catalogue(n) for m in ids}
+    assert made == known
+    for n in EXERCISES:
+        kinds = [(s, bool(ids)) for s, ids, _ in classbench.catalogue(n)]
+        assert {("pass", False), ("fail", True), ("fail", False), ("compile_error", False)} <= set(kinds), n
+    assert set(answers.LOOPS) <= set(EXERCISES)
+
+
+def test_a_row_that_differs_is_named():
+    from shadelab.teach.grade import Row
+    rows = [Row("s", "lambert", "fail", mistakes=["abs"]), Row("s", "distance_factor", "pass")]
+    assert classbench.differences({("s", "lambert"): ("fail", ["abs"]), ("s", "distance_factor"): ("pass", [])},
+                                  rows) == []
+    assert len(classbench.differences({("s", "lambert"): ("fail", ["min"]), ("t", "lambert"): ("pass", [])},
+                                      rows)) == 2
+
+
+@pytest.mark.process
+def test_a_class_of_12_is_graded_as_it_was_generated(tmp_path):
+    r = classbench.bench(12, tmp_path, time_limit=3.0, progress=False)
+    assert r["checks"] == 12 * len(EXERCISES)
+    assert r["differences"] == []
+    assert r["time_limits"] == 1
