@@ -188,3 +188,24 @@ def test_the_class_page_ranks_the_mistakes(graded, browser):
     assert shot.shape == (900, 1280, 3) and len(np.unique(shot.reshape(-1, 3), axis=0)) > 50
     assert not page.console()
     page.close()
+
+
+def classroom_commands() -> list[str]:
+    """The commands of the GitHub Classroom workflow in docs/instructors.md, in its order."""
+    doc = (Path(__file__).resolve().parents[1] / "docs" / "instructors.md").read_text()
+    block = doc.split("```yaml\n", 1)[1].split("```", 1)[0]
+    return [line.split("command:", 1)[1].strip() for line in block.splitlines() if line.strip().startswith("command:")]
+
+
+@pytest.mark.process
+def test_the_classroom_workflows_commands_on_a_right_and_a_wrong_repository(tmp_path):
+    commands = classroom_commands()
+    assert [c.split()[:3] for c in commands] == [["shadelab", "exercise", "check"]] * 2
+    names = [c.split()[3] for c in commands]
+    right, wrong = tmp_path / "right", tmp_path / "wrong"
+    for n in names:
+        write(right / "exercises", n, (CHUNKS / f"{n}.glsl").read_text())
+    write(wrong / "exercises", names[0], edited(names[0], LAMBERT, "return dot(N, L);"))
+    for repo, statuses in ((right, [0, 0]), (wrong, [1, 2])):
+        got = [run_cli(*c.split()[1:], cwd=repo).returncode for c in commands]
+        assert got == statuses, (repo.name, got)
