@@ -11,6 +11,8 @@ import time
 import pytest
 from hypothesis import settings
 
+from shadelab.qa import summary
+
 # Fixed seeds everywhere by default, on a laptop as in CI: `scripts/test` gives the same verdict
 # every run. Random exploration is asked for: `scripts/test --hypothesis-profile=explore` (or
 # SHADELAB_EXPLORE=1); what it finds is kept as an @example once fixed.
@@ -35,6 +37,12 @@ def page_url(tmp_path_factory):
 
 
 _WORKERS_IMAGE_MODE: dict = {}     # under pytest-xdist: what the worker that ran test_images chose
+_WORKERS_IMAGE_ROWS: list = []     # ... and its report rows
+
+
+def pytest_addoption(parser):
+    parser.addoption("--summary", metavar="FILE", default=None,
+                     help="the image run's Markdown summary (default: appended to $GITHUB_STEP_SUMMARY when set)")
 
 
 def _image_mode_here() -> dict:
@@ -42,23 +50,45 @@ def _image_mode_here() -> dict:
     return getattr(sys.modules.get("test_images"), "IMAGE_MODE", None) or {}
 
 
+def _image_rows_here() -> list:
+    """The report rows of test_images in this process."""
+    return list(getattr(sys.modules.get("test_images"), "_rows", None) or [])
+
+
 def pytest_sessionfinish(session):
-    """A pytest-xdist worker hands its image mode to the controller, which prints it."""
+    """A pytest-xdist worker hands its image mode and rows to the controller, which prints them."""
     out = getattr(session.config, "workeroutput", None)
     if out is not None and _image_mode_here():
         out["image_mode"] = dict(_image_mode_here())
+        out["image_rows"] = _image_rows_here()
 
 
 @pytest.hookimpl(optionalhook=True)
 def pytest_testnodedown(node, error):
     _WORKERS_IMAGE_MODE.update(getattr(node, "workeroutput", {}).get("image_mode") or {})
+    _WORKERS_IMAGE_ROWS.extend(getattr(node, "workeroutput", {}).get("image_rows") or [])
 
 
-def pytest_terminal_summary(terminalreporter):
-    """Which thresholds the image tests judged with (exact or portable), and why."""
+def pytest_terminal_summary(terminalreporter, config):
+    """Which thresholds the image tests judged with (exact or portable), and why; the Markdown
+    summary (--summary FILE or $GITHUB_STEP_SUMMARY) and, under GitHub Actions, one ::error line
+    per failing reference (shadelab.qa.summary)."""
+    if getattr(config, "workeroutput", None) is not None:
+        return
     chosen = _image_mode_here() or _WORKERS_IMAGE_MODE
-    if chosen:
-        terminalreporter.write_line(f"image tests: {chosen['mode']} mode ({chosen['why']})")
+    if not chosen:
+        return
+    terminalreporter.write_line(f"image tests: {chosen['mode']} mode ({chosen['why']})")
+    rows = _image_rows_here() or _WORKERS_IMAGE_ROWS
+    if not rows:
+        return
+    written = summary.write(rows, config.getoption("--summary"), "shadelab image tests", chosen["mode"],
+                            chosen["why"])
+    if written:
+        terminalreporter.write_line(f"image tests: summary in {written}")
+    if summary.in_actions():
+        for line in summary.annotations(rows):
+            terminalreporter.write_line(line)
 
 
 # ------------------------------------------------------------------ the layers

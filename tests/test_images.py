@@ -79,8 +79,10 @@ def record(label: str, entry: dict, c, ref_buf, new_buf, new_px) -> dict:
         C.write_pixels(OUT / files["diff"], C.diff_pixels(ref_buf, new_buf))
         C.write_pixels(OUT / files["flip"], C.flip_pixels(ref_buf, new_buf, c.flip_buf))
     made = f"reference: Mesa {entry['mesa_version']}, {entry['cpu_vendor']}, {entry['date']}; {mode()} mode"
+    ref = REFDIR / entry["file"]
     row = {"name": label, "verdict": c.verdict, "reason": c.reason, "command": entry["command"],
-           "made": made, "mode": mode(), "figures": c.to_json(), **files}
+           "made": made, "mode": mode(), "figures": c.to_json(),
+           "file": str(ref.relative_to(ROOT)) if ref.is_relative_to(ROOT) else str(ref), **files}
     _rows.append(row)
     return row
 
@@ -240,11 +242,14 @@ def test_image_manifest_command_reproduces_the_reference(tmp_path):
 
 # ------------------------------------------------------------------ done when: an inverted block
 
+STEP_SUMMARY = "step-summary.md"     # the nested run's $GITHUB_STEP_SUMMARY, in its output folder
+
+
 def run_image_suite(refdir: Path, outdir: Path, forced_mode: str | None = None) -> subprocess.CompletedProcess:
     """`scripts/test -m image` on another reference directory, in its own process (in this run's
     environment: its renderer picks the mode, unless forced_mode forces one)."""
     env = dict(os.environ, SHADELAB_REFERENCE_DIR=str(refdir), SHADELAB_TEST_OUTPUT=str(outdir),
-               SHADELAB_IMAGE_NESTED="1")
+               SHADELAB_IMAGE_NESTED="1", GITHUB_ACTIONS="true", GITHUB_STEP_SUMMARY=str(outdir / STEP_SUMMARY))
     env.pop("PYOPENGL_PLATFORM", None)
     env.pop(MF.MODE_ENV, None)
     for k in [k for k in env if k.startswith("PYTEST_XDIST")]:      # this run's worker, not the nested run's
@@ -286,7 +291,7 @@ def test_image_inverted_block_or_moved_light_fails_the_suite_and_shows_in_the_re
     """Done when: an 8x8 block inverted in the middle of every sphere-scene reference, or a
     reference whose light sits a tenth of a unit away, makes `scripts/test -m image` fail, and
     test-output/report.html shows it: in this run's own mode and in portable mode."""
-    r, out, blocks, moved, m = (inverted_run[k] for k in ("result", "out", "blocks", "moved", "mode"))
+    r, out, blocks, moved, m, refs = (inverted_run[k] for k in ("result", "out", "blocks", "moved", "mode", "refs"))
     assert r.returncode == 1, r.stdout[-3000:] + r.stderr[-2000:]
     assert re.search(rf"^image tests: {m} mode ", r.stdout, re.M), r.stdout[-2000:]
     failed = set(re.findall(r"^FAILED \S+::(\S+)", r.stdout, re.M))
@@ -331,6 +336,24 @@ def test_image_inverted_block_or_moved_light_fails_the_suite_and_shows_in_the_re
             assert not (diff[~block & ~zone] > 16).any()      # off edges: at most the step of drift allowed
         assert (out / "images" / f"{name}.flip.png").stat().st_size > 0
     assert f"{len(expected) + len(moved_checks)} failed" in r.stdout
+    # where a pull request is read: the job summary's table, one ::error line per failing reference
+    text = (out / STEP_SUMMARY).read_text()
+    assert text.startswith("## shadelab image tests: FAIL") and f"**{m} mode**" in text, text
+    assert f"{len(NAMES) - len(broken)} of {len(NAMES)} references passed, {len(broken)} failed" in text, text
+    table = re.findall(r"^\| (\S+) \| (\d+) \(.*?\) \| ([\d.]+)/255 \| \((\d+), (\d+)\) \| ([\d.]+) .*`(.+)` \|$",
+                       text, re.M)
+    assert sorted(t[0] for t in table) == sorted(broken), text
+    largest = [float(t[2]) for t in table]
+    assert largest == sorted(largest, reverse=True) and min(largest) > 0, "largest difference first"
+    for name, over, _, x, y, _, command in table:
+        assert int(over) > 0 and command == MANIFEST["images"][name]["command"]
+        if name in blocks:
+            x0, y0 = blocks[name]
+            assert x0 <= int(x) < x0 + 8 and y0 <= int(y) < y0 + 8, (name, x, y, blocks[name])
+    errors = re.findall(r"^::error file=([^,]+),title=image (\S+) differs from its reference::(.+)$", r.stdout, re.M)
+    assert sorted(e[1] for e in errors) == sorted(broken), r.stdout[-3000:]
+    assert all(Path(f) == refs / MANIFEST["images"][n]["file"] for f, n, _ in errors)
+    assert all("largest difference" in why for _, _, why in errors)
 
 
 # ------------------------------------------------------------------ backends side by side

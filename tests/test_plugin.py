@@ -3,7 +3,8 @@ checkout: the wheel built and installed with pytest into a fresh venv (as tests/
 does), a folder holding nothing but two tests that draw images with NumPy, no -p option (the
 package's pytest11 entry point loads it) and no PYTHONPATH. A first run fails for want of
 references, --shadelab-update writes them, the next passes, a changed picture fails with its
-figures and a report row that shows it, and --shadelab-update accepts it."""
+figures, a report row, a summary row and an ::error line that show it, and --shadelab-update
+accepts it."""
 
 from __future__ import annotations
 
@@ -71,8 +72,9 @@ def project(tmp_path_factory) -> tuple[Path, Path, dict]:
     return prefix / "bin" / "python", work, _clean_env(prefix / "bin")
 
 
-def run_pytest(project, *args: str) -> subprocess.CompletedProcess:
+def run_pytest(project, *args: str, **environ: str) -> subprocess.CompletedProcess:
     python, work, env = project
+    env = {k: v for k, v in env.items() if not k.startswith("GITHUB_")} | environ
     return subprocess.run([str(python), "-m", "pytest", "-q", "-p", "no:cacheprovider", *args], cwd=work, env=env,
                           capture_output=True, text=True, timeout=TIMEOUT)
 
@@ -105,7 +107,7 @@ def test_the_plugin_fails_updates_passes_and_reports_from_the_installed_wheel(pr
     # the square moved by three pixels: 48 pixels differ, and the run says which and by how much
     source = (work / "test_pictures.py").read_text()
     (work / "test_pictures.py").write_text(source.replace("SHIFT = 0", "SHIFT = 3"))
-    changed = run_pytest(project)
+    changed = run_pytest(project, "--shadelab-summary", "summary.md", GITHUB_ACTIONS="true")
     assert changed.returncode == 1 and "1 failed, 1 passed" in changed.stdout, changed.stdout
     assert "test_gradient: 48 pixels (3.125%) differ by more than 1e-06" in changed.stdout, changed.stdout
     assert "FLIP mean" in changed.stdout and str(page) in changed.stdout
@@ -115,6 +117,15 @@ def test_the_plugin_fails_updates_passes_and_reports_from_the_installed_wheel(pr
     diff = read_png(work / "test-output" / "images" / "test_gradient.diff.png")
     assert (diff.max(axis=2) > 0).sum() == 48
     assert np.array_equal(read_png(refs / "test_gradient.png"), ref), "a failing run changed the reference"
+    # the summary's table and the one workflow command, as the image run writes them
+    text = (work / "summary.md").read_text()
+    assert "1 of 2 references passed, 1 failed" in text, text
+    assert re.search(r"^\| test_gradient \| 48 \(3\.12%\) \| 212\.0/255 \| \(8, 8\) \| .*"
+                     r"`pytest test_pictures\.py::test_gradient` \|$", text, re.M), text
+    errors = [line for line in changed.stdout.splitlines() if line.startswith("::error")]
+    assert errors == [line for line in errors if line.startswith(
+        "::error file=reference_images/test_gradient.png,title=image test_gradient differs from its reference::"
+        "48 pixels (3.125%25) differ")] and len(errors) == 1, changed.stdout
 
     accepted = run_pytest(project, "--shadelab-update")
     assert accepted.returncode == 0, accepted.stdout

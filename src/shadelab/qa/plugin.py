@@ -21,7 +21,9 @@ A missing reference fails, a failing comparison fails with its figures; `--shade
 the missing and failing references instead. Every comparison is a row of the report
 (shadelab.qa.report, the image tests' page): `--shadelab-report DIR` (default test-output) gets
 report.html and images/ (new, reference, |diff| x16, FLIP), failed rows first. Under pytest-xdist
-each worker hands its rows to the controller, which writes the page once.
+each worker hands its rows to the controller, which writes the page once. The Markdown summary
+(shadelab.qa.summary) goes to `--shadelab-summary FILE` or $GITHUB_STEP_SUMMARY, and under GitHub
+Actions each failing comparison is one `::error` line.
 """
 
 from __future__ import annotations
@@ -36,11 +38,13 @@ import pytest
 from shadelab.errors import UsageError
 from shadelab.names import plain_name
 from shadelab.qa import compare as C
-from shadelab.qa import report
+from shadelab.qa import report, summary
 
 MARKER = "shadelab_image"
 UPDATE = "--shadelab-update"
 REPORT = "--shadelab-report"
+SUMMARY = "--shadelab-summary"
+TITLE = "image comparisons (shadelab.qa.plugin)"
 REFERENCES_INI = "shadelab_references"
 _ROWS = pytest.StashKey[list]()
 _WORKER_ROWS = "shadelab_image_rows"
@@ -52,6 +56,8 @@ def pytest_addoption(parser: pytest.Parser) -> None:
                     help="write the references that are missing or fail, instead of failing")
     group.addoption(REPORT, metavar="DIR", default=None,
                     help="where report.html and its images go (default: test-output under the rootdir)")
+    group.addoption(SUMMARY, metavar="FILE", default=None,
+                    help="write the Markdown summary there (default: append to $GITHUB_STEP_SUMMARY when set)")
     parser.addini(REFERENCES_INI, "folder of the reference PNG files, from the rootdir", default="reference_images")
 
 
@@ -99,6 +105,14 @@ def as_rgb8(image: object) -> np.ndarray:
     return np.ascontiguousarray(px)
 
 
+def _shown_path(path: Path, config: pytest.Config) -> str:
+    """PATH from the rootdir where it is inside it (an annotation's file=)."""
+    try:
+        return str(path.relative_to(config.rootpath))
+    except ValueError:
+        return str(path)
+
+
 def default_name(node: pytest.Item) -> str:
     """The test's name as one plain file name: test_x[param] -> test_x-param."""
     return re.sub(r"[^A-Za-z0-9_.-]+", "-", node.name).strip("-.") or "image"
@@ -129,7 +143,8 @@ class ImageCheck:
         self.names.add(name)
         ref_path = self.references / f"{name}.png"
         command = f"pytest {shlex.quote(self.node.nodeid)}"
-        row = {"name": name, "command": command, "made": f"test {self.node.nodeid}"}
+        row = {"name": name, "command": command, "made": f"test {self.node.nodeid}",
+               "file": _shown_path(ref_path, self.config)}
         imgdir = self.outdir / "images"
         rel = {"new": f"images/{name}.new.png"}
         imgdir.mkdir(parents=True, exist_ok=True)
@@ -193,5 +208,12 @@ def pytest_sessionfinish(session: pytest.Session) -> None:
         out[_WORKER_ROWS] = rows
         return
     if rows:
-        report.write_report(rows, _report_dir(session.config), title="image comparisons (shadelab.qa.plugin)",
-                            backends_link=False)
+        report.write_report(rows, _report_dir(session.config), title=TITLE, backends_link=False)
+        summary.write(rows, session.config.getoption(SUMMARY), TITLE)
+
+
+def pytest_terminal_summary(terminalreporter, config: pytest.Config) -> None:
+    """Under GitHub Actions: one ::error workflow command per failing comparison."""
+    if summary.in_actions() and getattr(config, "workeroutput", None) is None:
+        for line in summary.annotations(config.stash[_ROWS]):
+            terminalreporter.write_line(line)
