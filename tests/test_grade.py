@@ -209,3 +209,17 @@ def test_the_classroom_workflows_commands_on_a_right_and_a_wrong_repository(tmp_
     for repo, statuses in ((right, [0, 0]), (wrong, [1, 2])):
         got = [run_cli(*c.split()[1:], cwd=repo).returncode for c in commands]
         assert got == statuses, (repo.name, got)
+
+
+def test_bad_input_is_one_line_and_status_2(tmp_path, capsys):
+    from shadelab.cli.main import main
+    (tmp_path / "class").mkdir()
+    (tmp_path / "w.toml").write_text("samples = -2\n")
+    for args in ([tmp_path / "none", "-o", tmp_path / "out"],
+                 [tmp_path / "class", "-o", tmp_path / "class" / "out"],
+                 [tmp_path / "class", "-o", tmp_path / "out", "--weights", tmp_path / "w.toml"],
+                 [tmp_path / "class", "-o", tmp_path / "out", "--jobs", "0"]):
+        assert main(["exercise", "grade", *map(str, args)]) == 2, args
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and "error:" in err[0] and "Traceback" not in err[0], err
+    assert not (tmp_path / "out").exists() and not (tmp_path / "class" / "out").exists()

@@ -112,7 +112,11 @@ def find_students(root: Path) -> list[Student]:
     of its place, is refused: it is listed with its problem and nothing of it is read."""
     real_root = os.path.realpath(root)
     out = []
-    for entry in sorted(os.scandir(root), key=lambda e: e.name):
+    try:
+        entries = sorted(os.scandir(root), key=lambda e: e.name)
+    except OSError as e:
+        raise UsageError(f"{root}: cannot list it ({e.strerror})") from None
+    for entry in entries:
         if entry.name.startswith(".") or not entry.is_dir():
             continue
         problem = name_problem(entry.name)
