@@ -85,7 +85,7 @@ def make_class(root: Path, outside: Path) -> dict:
     write(root / "ada" / "exercises", "lambert", right_l)                       # exercise start's layout
     write(root / "ada" / "exercises", "distance_factor", edited("distance_factor", DIST,
                                                                 "return dot(k, vec3(1.0, dist, dist * dist));"))
-    write(root / "lambert-bo", "lambert", edited("lambert", LAMBERT, "return dot(N, L);"))   # a Classroom clone
+    write(root / "lambert-bo", "lambert", edited("lambert", LAMBERT, "return dot(N, L);  // by lambert-bo"))  # a clone
     (root / "lambert-bo" / ".git").mkdir()
     write(root / "lambert-bo", "distance_factor", edited("distance_factor", DIST, "return 1.0 / (" + DIST[7:-1] + ");"))
     write(root / "cy" / "exercises", "lambert", edited("lambert", LAMBERT, "return max(dot(N, L), 0.0)"))

@@ -1,8 +1,8 @@
 """The class page `shadelab exercise grade` writes: OUT/class.html, for the instructor.
 
 Read top to bottom it answers what to explain again: the mistakes ranked by how many students
-made them, each with its hint and one anonymised example (the lines the submission changed from
-the chapter's chunk, comment lines left out); per exercise the pass rate and the distribution of
+made them, each with its hint and one anonymised example (the code lines the submission changed from
+the chapter's chunk, its comments cut off); per exercise the pass rate and the distribution of
 scores; the submissions that did not compile, hit a limit, crashed or were refused; the slowest
 checks. One self-contained HTML file from the template class-page.html (shadelab.templates).
 """
@@ -20,19 +20,24 @@ SLOWEST = 10
 PROBLEMS = ("compile_error", "time", "memory", "crash", "refused", "error")
 
 
-def changed_lines(name: str, text: str) -> list[str]:
-    """The lines of `text` that differ from glsl/chunks/NAME.glsl (difflib, '-' the chapter's and
-    '+' the submission's), comment-only lines left out: the example of a mistake, without the
-    student's own comments (which may name them)."""
-    chapter = (Path(shaders.glsl_dir()) / "chunks" / f"{name}.glsl").read_text(encoding="utf-8").splitlines()
+def _code(lines: list[str]) -> list[str]:
+    """Each line with its // comment cut off, comment-only and blank lines left out."""
     out = []
-    for line in difflib.unified_diff(chapter, text.splitlines(), lineterm="", n=0):
-        if line.startswith(("---", "+++", "@@")):
-            continue
-        body = line[1:].strip()
-        if not body or body.startswith(("//", "/*", "*")):
-            continue
-        out.append(line[0] + " " + line[1:].rstrip())
+    for line in lines:
+        code = line.split("//", 1)[0].rstrip()
+        if code.strip() and not code.strip().startswith(("/*", "*")):
+            out.append(code)
+    return out
+
+
+def changed_lines(name: str, text: str) -> list[str]:
+    """The code lines of `text` that differ from glsl/chunks/NAME.glsl (difflib, '-' the chapter's
+    and '+' the submission's), with every // comment cut off on both sides: the example of a
+    mistake, without the student's own comments (which may name them)."""
+    chapter = (Path(shaders.glsl_dir()) / "chunks" / f"{name}.glsl").read_text(encoding="utf-8").splitlines()
+    out = [line[0] + " " + line[1:] for line in difflib.unified_diff(_code(chapter), _code(text.splitlines()),
+                                                                     lineterm="", n=0)
+           if not line.startswith(("---", "+++", "@@"))]
     return out[:EXAMPLE_LINES] + ([f"  ... {len(out) - EXAMPLE_LINES} more lines"] if len(out) > EXAMPLE_LINES else [])
 
 
