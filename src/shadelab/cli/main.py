@@ -199,7 +199,7 @@ def main(argv: list[str] | None = None) -> int:
     stdout (shadelab.cli.jsonout), whatever ends it, but for --help, --version and a closed stdout."""
 
     from shadelab import errors as E
-    from shadelab.cli import jsonout
+    from shadelab.cli import ignored, jsonout
 
     own = threading.current_thread() is threading.main_thread()   # handlers: the main thread only
     previous = {sig: signal.signal(sig, interrupts.handle) for sig in (signal.SIGTERM, signal.SIGINT)} if own else {}
@@ -210,11 +210,13 @@ def main(argv: list[str] | None = None) -> int:
             if jsonout.asked(argv):      # before parsing: argparse's refusals are answered in JSON too
                 held = jsonout.Held()
             command = next((a for a in argv if not a.startswith("-")), None)
-            args = build_parser(command).parse_args(argv)
+            parser = build_parser(command)
+            args = parser.parse_args(argv)
             if held is not None and not getattr(args, "json", False):   # --json was a value, not the flag
                 text = held.release()        # (stdout is the real one again only once released)
                 sys.stdout.write(text)
                 held = None
+            ignored.warn(parser, args)       # a flag this command's mode leaves with nothing to act on
             resolve_backend_flags(args)
             builtin = {"render": cmd_render, "scenes": cmd_scenes}
             # commands from COMMAND_MODULES set run with set_defaults(run=...)
