@@ -306,3 +306,228 @@ GENERATED_EQUIVALENT = {
 def catalogue(root: Path, generate: bool = True) -> list[Mutant]:
     made = [dataclasses.replace(g, equivalent=GENERATED_EQUIVALENT.get(g.name, "")) for g in generated(root)]
     return HAND + (made if generate else [])
+
+
+# ---- the read-outs: the code that computes a number or a verdict a person reads ----------------
+# No picture changes under these mutants, so the pixel probes and the render digests say nothing
+# of them: shadelab.bench.mutation_readout runs the suite on each (CI mode, -x) and calls one
+# equivalent only where the catalogue shows why in words and the whole suite passes.
+
+COMPARE = "src/shadelab/qa/compare.py"
+CHECK = "src/shadelab/qa/check.py"
+PIXELDIFF = "src/shadelab/qa/pixeldiff.py"
+JS_LIGHTING = "src/shadelab/teach/playground/lighting.js"
+JS_INSPECTOR = "src/shadelab/teach/playground/inspector.js"
+JS_LESSONS = "src/shadelab/teach/playground/lessons.js"
+JUDGING = "src/shadelab/teach/judging.py"
+HEADLINE = "src/shadelab/bench/headline.py"
+
+T_COMPARE = ("tests/test_compare_boundaries.py", "tests/test_compare.py")
+T_CHECK = ("tests/test_compare_boundaries.py", "tests/test_check.py")
+T_INSPECTOR = ("tests/test_inspector_space.py", "tests/test_inspector.py")
+T_JUDGING = ("tests/test_checker_mistakes.py", "tests/test_teach_exercises.py", "tests/test_playground_lessons.py")
+T_LESSONS = ("tests/test_playground_lessons.py",)
+T_HEADLINE = ("tests/test_headline_figures.py", "tests/test_bench.py")
+
+READOUT = [
+    # ---- shadelab compare: idiff's rule and the edge rule
+    m("compare-failpercent-one-more", "one pixel more through than --failpercent allows", "compare", COMPARE,
+      "if c.nfail > allowed:", "if c.nfail > allowed + 1:", T_COMPARE),
+    m("compare-failpercent-at-count", "the allowed count itself fails (>= for >)", "compare", COMPARE,
+      "if c.nfail > allowed:", "if c.nfail >= allowed:", T_COMPARE),
+    m("compare-percent-as-fraction", "--failpercent read as a fraction of one (no / 100)", "compare", COMPARE,
+      "allowed = th.failpercent / 100.0 * c.npixels", "allowed = th.failpercent * c.npixels", T_COMPARE),
+    m("compare-hardfail-at-limit", "a difference equal to --hardfail fails (>= for >)", "compare", COMPARE,
+      "elif th.hardfail is not None and c.maxerror > th.hardfail:",
+      "elif th.hardfail is not None and c.maxerror >= th.hardfail:", T_COMPARE),
+    m("compare-hardfail-ignored", "--hardfail never applied", "compare", COMPARE,
+      "elif th.hardfail is not None and c.maxerror > th.hardfail:", "elif False:", T_COMPARE),
+    m("compare-warnpercent-at-count", "the warn count itself warns (>= for >)", "compare", COMPARE,
+      "warned = c.nwarn > th.warnpercent / 100.0 * c.npixels",
+      "warned = c.nwarn >= th.warnpercent / 100.0 * c.npixels", T_COMPARE),
+    m("compare-warn-counts-fails", "the warning judged on the fail count", "compare", COMPARE,
+      "warned = c.nwarn > th.warnpercent / 100.0 * c.npixels",
+      "warned = c.nfail > th.warnpercent / 100.0 * c.npixels", T_COMPARE),
+    m("edges-failpercent-one-more", "with --edges, one pixel more through than --failpercent allows", "compare",
+      COMPARE, "if nfail > th.failpercent / 100.0 * n:", "if nfail > th.failpercent / 100.0 * n + 1:", T_COMPARE),
+    m("edges-edge-failpercent-at-count", "the allowed count at edges itself fails (>= for >)", "compare", COMPARE,
+      'elif e["ndiffer"] > th.edge_failpercent / 100.0 * n:',
+      'elif e["ndiffer"] >= th.edge_failpercent / 100.0 * n:', T_COMPARE),
+    m("edges-hardfail-ignored", "with --edges, --hardfail never applied", "compare", COMPARE,
+      "elif th.hardfail is not None and judged.max() > th.hardfail:", "elif False:", T_COMPARE),
+    m("edges-of-a-only", "an edge found in A only, not in A or B", "compare", COMPARE,
+      "return (spread(lo_a, hi_a) > contrast) | (spread(lo_b, hi_b) > contrast)",
+      "return spread(lo_a, hi_a) > contrast", T_COMPARE),
+    m("edges-contrast-at-limit", "a range equal to --edge-contrast is an edge (>= for >)", "compare", COMPARE,
+      "return (spread(lo_a, hi_a) > contrast) | (spread(lo_b, hi_b) > contrast)",
+      "return (spread(lo_a, hi_a) >= contrast) | (spread(lo_b, hi_b) >= contrast)", T_COMPARE),
+    m("edges-excused-entirely", "pixels at edges excused whatever their colour (Skia's Sobel rule)", "compare",
+      COMPARE, "judged = np.where(zone, outside, d)", "judged = np.where(zone, 0.0, d)", T_COMPARE),
+    m("edges-count-outside", "the pixels at edges counted by their distance outside, not their difference",
+      "compare", COMPARE, "differ = zone & (d > th.fail)", "differ = zone & (outside > th.fail)", T_COMPARE),
+    m("edges-one-sided-neighbourhood", "only B judged against A's neighbourhood, not A against B's", "compare",
+      COMPARE, "out = np.maximum(np.maximum(lo_a - b, b - hi_a), np.maximum(lo_b - a, a - hi_b))",
+      "out = np.maximum(lo_a - b, b - hi_a)", T_COMPARE),
+    # ---- shadelab check: its pass rule and its figures
+    m("check-within1-at-share", "a share equal to --min-within1 fails (<= for <)", "check", CHECK,
+      'if r["within1"] < args.min_within1:', 'if r["within1"] <= args.min_within1:', T_CHECK),
+    m("check-within2-reads-within1", "--min-within2 judged on the share within 1/255", "check", CHECK,
+      'if r["within2"] < args.min_within2:', 'if r["within1"] < args.min_within2:', T_CHECK),
+    m("check-max-diff-at-limit", "a largest difference equal to --max-diff fails (>= for >)", "check", CHECK,
+      'if r["max_diff"] > args.max_diff:', 'if r["max_diff"] >= args.max_diff:', T_CHECK),
+    m("check-coverage-at-limit", "a coverage difference equal to --max-coverage-diff fails", "check", CHECK,
+      'r.get("coverage_diff", 0) > args.max_coverage_diff:', 'r.get("coverage_diff", 0) >= args.max_coverage_diff:',
+      T_CHECK),
+    m("check-status-last-wins", "the exit status of the last comparison only (--against, several backends)",
+      "check", CHECK, 'status = status or (OK if r["pass"] else FAIL)', 'status = OK if r["pass"] else FAIL',
+      T_CHECK),
+    m("check-within-strict", "within k/255 read as under k/255 (the share's <= as <)", "check", PIXELDIFF,
+      "return _share(d <= k, where)", "return _share(d < k, where)", T_CHECK),
+    # ---- the playground's pixel inspector (JS), against readPixels in Chromium
+    m("inspector-kq-dist", "the distance factor with kq dist instead of kq dist^2", "inspector", JS_LIGHTING,
+      "F(F(k[2] * dist) * dist)", "F(k[2] * dist)", T_INSPECTOR),
+    m("inspector-kl-dropped", "the distance factor without its linear term", "inspector", JS_LIGHTING,
+      "F(k[0] + F(k[1] * dist))", "k[0]", T_INSPECTOR),
+    m("inspector-multiplies-by-d", "the light's terms multiplied by d, not by GL's 1 / d", "inspector", JS_LIGHTING,
+      "const attenuation = F(1 / d);", "const attenuation = d;", T_INSPECTOR),
+    m("inspector-local-viewer-sign", "the local viewer's V = normalize(P), away from the eye", "inspector",
+      JS_LIGHTING, "const V = u.local_viewer ? V3.normalize(V3.neg(P)) : [0, 0, 1];",
+      "const V = u.local_viewer ? V3.normalize(P) : [0, 0, 1];", T_INSPECTOR),
+    m("inspector-models-swapped", "Blinn's N.H read for Phong's R.V and the other way", "inspector", JS_LIGHTING,
+      "const phong = u.specular_model === 1;", "const phong = u.specular_model === 0;", T_INSPECTOR),
+    m("inspector-reflect-half", "R = (N.L) N - L: the factor 2 of reflect lost", "inspector", JS_LIGHTING,
+      "V3.sub(V3.scale(N, F(2 * NdotL)), L)", "V3.sub(V3.scale(N, NdotL), L)", T_INSPECTOR),
+    m("inspector-light-ambient-unattenuated", "the light's ambient Ka Ia not divided by d", "inspector",
+      JS_LIGHTING, 'V3.scale(V3.mul(Ka, V3.of(u["light0.Ia"])), attenuation));',
+      'V3.mul(Ka, V3.of(u["light0.Ia"])));', T_INSPECTOR),
+    m("inspector-gouraud-equal-weights", "Gouraud's three intensities mixed with equal weights", "inspector",
+      JS_INSPECTOR, "const vs = h.tri.map(vertex), w = h.weights.map(F);",
+      "const vs = h.tri.map(vertex), w = [1 / 3, 1 / 3, 1 / 3];", T_INSPECTOR),
+    m("inspector-phong-unnormalised", "Phong's interpolated normal read without renormalising", "inspector",
+      JS_INSPECTOR, "const N = V3.normalize(Nraw), lit = light0Color(u, P, N);",
+      "const N = Nraw, lit = light0Color(u, P, N);", T_INSPECTOR),
+    # ---- the checker's judging rule and tolerances (Python) and the page's port of it (JS)
+    m("judging-nonfinite-passes", "the finiteness test dropped from close()", "judging", JUDGING,
+      "ok = np.isfinite(got) & (np.abs(got - expected) <= atol + rtol * np.abs(expected))",
+      "ok = np.abs(got - expected) <= atol + rtol * np.abs(expected)", T_JUDGING,
+      equivalent="a NaN or infinite result fails the tolerance comparison by itself: NaN compares false, and "
+                 "|inf - b| is inf (over any finite bound) or NaN (b infinite); the expected values are finite"),
+    m("judging-any-sample-passes", "the answer passes when any sample is close, not every one", "judging",
+      JUDGING, "verdict = Verdict(bool(ok.all()), len(ok), int((~ok).sum()))",
+      "verdict = Verdict(bool(ok.any()), len(ok), int((~ok).sum()))", T_JUDGING),
+    m("judging-model-any-sample", "a mistake named when its model matches any sample, not every one", "judging",
+      JUDGING, "hinted = bool(close(got, model, rtol, atol).all())",
+      "hinted = bool(close(got, model, rtol, atol).any())", T_JUDGING),
+    m("judging-explains-any-failure", "a mistake named when it explains any failing sample, not every one",
+      "judging", JUDGING, "hinted = bool(np.asarray(explains, bool)[~ok].all())",
+      "hinted = bool(np.asarray(explains, bool)[~ok].any())", T_JUDGING),
+    m("judging-rtol-loose", "the relative tolerance a hundred times looser (2e-2)", "judging", JUDGING,
+      "RTOL, ATOL = 2e-4, 2e-5", "RTOL, ATOL = 2e-2, 2e-5", T_JUDGING),
+    m("judging-first-last", "the last failing input reported as the first", "judging", JUDGING,
+      "verdict.first_index = int(np.flatnonzero(~ok)[0])", "verdict.first_index = int(np.flatnonzero(~ok)[-1])",
+      T_JUDGING),
+    m("lesson-any-sample-passes", "the page passes an answer when any sample is close", "lesson-judging",
+      JS_LESSONS, "if (ok.every(Boolean)) return", "if (ok.some(Boolean)) return", T_LESSONS),
+    m("lesson-model-any-sample", "the page names a mistake whose model matches any sample", "lesson-judging",
+      JS_LESSONS, "? got.every((_, i) => close(got, m.model, i))", "? got.some((_, i) => close(got, m.model, i))",
+      T_LESSONS),
+    m("lesson-explains-any-failure", "the page names a mistake that explains any failing sample", "lesson-judging",
+      JS_LESSONS, ": ok.every((o, i) => o || m.explains[i])", ": ok.some((o, i) => !o && m.explains[i])", T_LESSONS),
+    m("lesson-nonfinite-passes", "the finiteness test dropped from the page's close()", "lesson-judging",
+      JS_LESSONS, "Number.isFinite(x) && Math.abs(x - b[i][c]) <= atol + rtol * Math.abs(b[i][c])",
+      "Math.abs(x - b[i][c]) <= atol + rtol * Math.abs(b[i][c])", T_LESSONS,
+      equivalent="as in Python: NaN compares false and |Infinity - b| exceeds any finite bound"),
+    m("lesson-first-last", "the page reports the last failing input as the first", "lesson-judging", JS_LESSONS,
+      "first: ok.indexOf(false)", "first: ok.lastIndexOf(false)", T_LESSONS),
+    # ---- the bench's headline: its ratios and their goals
+    m("headline-goal-inverted", "a ratio over its goal reported as met", "bench-headline", HEADLINE,
+      "{'met' if v <= g else 'missed'}", "{'met' if v >= g else 'missed'}", T_HEADLINE),
+    m("headline-ratio-inverted", "a side-by-side ratio taken as b / a", "bench-headline", HEADLINE,
+      "ratios.append(statistics.median(these[a]) / statistics.median(these[b]))",
+      "ratios.append(statistics.median(these[b]) / statistics.median(these[a]))", T_HEADLINE),
+    m("headline-ratio-mean-of-rounds", "the headline ratio the last round's, not the rounds' median",
+      "bench-headline", HEADLINE, '"ratio": statistics.median(ratios), "spread": [min(ratios), max(ratios)]',
+      '"ratio": ratios[-1], "spread": [min(ratios), max(ratios)]', T_HEADLINE),
+]
+
+# the functions whose lines the read-outs' operator mutants are generated over: (path, the line
+# that opens the function, its likely killers, its area)
+READOUT_FUNCTIONS = (
+    (COMPARE, "def compare_bufs(", T_COMPARE, "compare"),
+    (COMPARE, "def judge_with_edges(", T_COMPARE, "compare"),
+    (COMPARE, "def edge_groups(", T_COMPARE, "compare"),
+    (CHECK, "def run(", T_CHECK, "check"),
+    (JS_LIGHTING, "function distanceFactor(", T_INSPECTOR, "inspector"),
+    (JS_LIGHTING, "function light0Color(", T_INSPECTOR, "inspector"),
+    (JUDGING, "def close(", T_JUDGING, "judging"),
+    (JUDGING, "def judge(", T_JUDGING, "judging"),
+    (JS_LESSONS, "  judge(l, got) {", T_LESSONS, "lesson-judging"),
+)
+READOUT_OPERATORS = [(" <= ", " < "), (" < ", " <= "), (" >= ", " > "), (" > ", " >= "), (" + ", " - "),
+                     (" - ", " + "), (" * ", " / "), (" / ", " * "), (".all()", ".any()"), (".every(", ".some(")]
+NAMES.update({"/": "div", ".all()": "all", ".any()": "any", ".every(": "every", ".some(": "some"})
+
+
+def function_lines(text: str, opener: str) -> list[str]:
+    """The body of the function that the line holding `opener` opens: the lines after it up to the
+    first non-blank one indented no deeper than it (Python's dedent, JS's closing brace)."""
+    lines = text.splitlines(keepends=True)
+    start = next(i for i, line in enumerate(lines) if opener in line)
+    indent = len(lines[start]) - len(lines[start].lstrip())
+    body = []
+    for line in lines[start + 1:]:
+        if line.strip() and len(line) - len(line.lstrip()) <= indent:
+            break
+        body.append(line)
+    return body
+
+
+def _in_string(code: str, i: int) -> bool:
+    """Is column i inside a string literal (a message's text, not the code's operator)?"""
+    return any(code[:i].count(q) % 2 == 1 for q in ('"', "'", "`"))
+
+
+def _mutated(root: Path, mutant: Mutant) -> tuple:
+    """The files' texts after the mutant's edits: (path, text) each."""
+    return tuple((rel, (root / rel).read_text().replace(a, b, 1)) for rel, a, b in mutant.edits)
+
+
+def readout_generated(root: Path, limit_per_function: int = 3) -> list[Mutant]:
+    """Operator mutants over READOUT_FUNCTIONS, as generated() makes them over the chunks: each
+    code line once per operator it holds, at most limit_per_function a function, round-robin
+    over the operators; the whole line is the snippet, so it must be unique in its file. One
+    that makes the same file as a hand-written mutant is left out."""
+    out = []
+    hand = {_mutated(root, mm) for mm in READOUT}
+    for rel, opener, tests, area in READOUT_FUNCTIONS:
+        text = (root / rel).read_text()
+        python = rel.endswith(".py")
+        by_op: dict = {}
+        for line in function_lines(text, opener):
+            code = _code(line, python)
+            if not code.strip() or text.count(line) != 1 or code.strip().startswith(('"""', "return {", "out =")):
+                continue
+            for a, b in READOUT_OPERATORS:
+                i = code.find(a)
+                new = line[:i] + b + line[i + len(a):]
+                if i >= 0 and not _in_string(code, i) and ((rel, text.replace(line, new, 1)),) not in hand:
+                    by_op.setdefault(a, []).append((line, new, a, b))
+        picked, k = [], 0
+        while len(picked) < limit_per_function and any(len(v) > k for v in by_op.values()):
+            picked += [v[k] for v in by_op.values() if len(v) > k][:limit_per_function - len(picked)]
+            k += 1
+        stem = Path(rel).stem + "-" + opener.split("(")[0].split()[-1]
+        for j, (line, new, a, b) in enumerate(picked, 1):
+            out.append(Mutant(f"op-{stem}-{j}-{NAMES[a.strip()]}-{NAMES[b.strip()]}",
+                              f"operator {a.strip()!r} -> {b.strip()!r} in: {line.strip()}", area,
+                              ((rel, line, new),), tests, generated=True))
+    return out
+
+
+# why a generated read-out mutant changes nothing a person reads, where the campaign found one
+READOUT_EQUIVALENT: dict = {}
+
+
+def readout_catalogue(root: Path, generate: bool = True) -> list[Mutant]:
+    made = [dataclasses.replace(g, equivalent=READOUT_EQUIVALENT.get(g.name, "")) for g in readout_generated(root)]
+    return READOUT + (made if generate else [])

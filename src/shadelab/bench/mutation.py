@@ -18,6 +18,8 @@ job per module:
     mutation          the passes over the catalogue and the command: the campaign, and three
                       that complete an earlier run's mutation.json (--rejudge-references,
                       --recheck-equivalent, --visibility)
+    mutation_readout  the campaign over the read-outs (--readout): what a person reads, judged
+                      by the suite alone (DIR/readout.json, readout.html)
 
 DIR/mutation.json and DIR/index.html: per mutant its file and line (where the snippet sits
 now), the mistake, killed by / survived / equivalent, its time, and per mode whether the
@@ -35,12 +37,13 @@ import time
 from pathlib import Path
 
 from shadelab.bench import mutation_copies
-from shadelab.bench.mutants import Mutant, catalogue
+from shadelab.bench.mutants import Mutant, catalogue, readout_catalogue
 from shadelab.bench.mutation_copies import ROOT, MutantError, apply, locate, restore, two_copies
 from shadelab.bench.mutation_judge import equivalence, judge, kill_rates, reference_verdicts
 from shadelab.bench.mutation_page import page
 from shadelab.bench.mutation_probe import BEFORE, MODES, known_requests, run_probe
 from shadelab.bench.mutation_pytest import run_pytest, suite_files
+from shadelab.bench.mutation_readout import readout_campaign
 from shadelab.output import files
 from shadelab.qa.manifest import environment
 
@@ -222,10 +225,18 @@ def main(argv: list[str] | None = None) -> int:
                    help="check DIR/mutation.json's equivalent mutants again over today's known requests")
     p.add_argument("--visibility", action="store_true",
                    help="complete DIR/mutation.json: the gl probe for mutants the references miss that have none")
+    p.add_argument("--readout", action="store_true",
+                   help="the read-outs' mutants instead (shadelab.bench.mutation_readout): DIR/readout.json and "
+                        "readout.html; with --references-only, their likely killers only")
     args = p.parse_args(argv)
     try:
+        if args.readout and not args.list:
+            data = readout_campaign(Path(args.out), [n for n in args.only.split(",") if n] or None,
+                                    not args.no_generated, not args.references_only)
+            print(json.dumps({"areas": data["areas"], "survived": data["survived"]}, indent=1))
+            return 1 if data["survived"] else 0
         if args.list:
-            for mm in catalogue(ROOT, not args.no_generated):
+            for mm in (readout_catalogue if args.readout else catalogue)(ROOT, not args.no_generated):
                 w = locate(ROOT, mm)
                 print(f"{mm.name}  {', '.join(x['path'] + ':' + str(x['line']) for x in w)}  {mm.mistake}")
             return 0

@@ -1,0 +1,118 @@
+"""The mutation campaign over the read-outs (shadelab.bench.mutation --readout): the code that
+computes a number or a verdict a person reads (compare's verdict and thresholds, check's pass
+rule, the pixel inspector's read-out, the checker's judging and tolerances and the page's port of
+them, the bench's headline ratios), the catalogue's READOUT mutants and the operator mutants
+generated over READOUT_FUNCTIONS (shadelab.bench.mutants).
+
+No picture changes under these mutants, so neither the reference images nor the render digests
+judge them. Each is applied to a copy of the tree and the suite run as CI runs it (CI=true,
+pytest -x): its likely killers first, then the rest of the suite. One that no test kills is
+equivalent only where the catalogue shows why in words; else it survived.
+
+DIR/readout.json and DIR/readout.html: per area killed, equivalent (with its reason), survived;
+per mutant its file and line, the mistake, the first test that kills it, its time.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+from pathlib import Path
+
+from shadelab import templates
+from shadelab.bench.mutants import Mutant, readout_catalogue
+from shadelab.bench.mutation_copies import ROOT, MutantError, apply, locate, restore, two_copies
+from shadelab.bench.mutation_pytest import run_pytest, suite_files
+from shadelab.output import files
+
+
+def judge_readout(mutant: Mutant, copy: Path, clean: Path, full_suite: bool = True) -> dict:
+    """One read-out mutant: its likely killers, then (unless killed, and with full_suite) the rest
+    of the suite; equivalent where the whole suite passes and the catalogue says why."""
+    t0 = time.time()
+    row = {"name": mutant.name, "mistake": mutant.mistake, "area": mutant.area, "generated": mutant.generated,
+           "where": locate(clean, mutant),
+           "edits": [{"path": p, "original": o, "replacement": r} for p, o, r in mutant.edits]}
+    apply(copy, mutant)
+    try:
+        every = suite_files(copy, mutant.tests)
+        first = [f for f in every if f in mutant.tests]
+        runs = [{"targets": " ".join(first), **run_pytest(copy, first)}]
+        if runs[-1]["passed"] and full_suite:
+            rest = [f for f in every if f not in first]
+            runs.append({"targets": "the rest of the suite", **run_pytest(copy, rest)})
+    finally:
+        restore(copy, clean, mutant)
+    failed = next((r for r in runs if not r["passed"]), None)
+    if failed:
+        status = "killed"
+    elif full_suite and mutant.equivalent:
+        status = "equivalent"
+    else:
+        status = "survived" if full_suite else "not killed by its likely killers"
+    row.update(status=status, killed_by=failed["first_failure"] if failed else None, pytest=runs,
+               seconds=round(time.time() - t0, 1))
+    if status == "equivalent":
+        row["equivalent_because"] = mutant.equivalent
+    elif failed and mutant.equivalent:
+        row["expected_equivalent_but"] = mutant.equivalent
+    return row
+
+
+def by_area(rows: list[dict]) -> dict:
+    """{area: {"mutants", "killed", "equivalent": [{name, because}], "survived": [names]}}."""
+    out: dict = {}
+    for r in rows:
+        a = out.setdefault(r["area"], {"mutants": 0, "killed": 0, "equivalent": [], "survived": [],
+                                       "not_judged": []})
+        a["mutants"] += 1
+        if r["status"] == "killed":
+            a["killed"] += 1
+        elif r["status"] == "equivalent":
+            a["equivalent"].append({"name": r["name"], "because": r["equivalent_because"]})
+        elif r["status"] == "survived":
+            a["survived"].append(r["name"])
+        else:
+            a["not_judged"].append(r["name"])
+    return out
+
+
+def save(out: Path, data: dict) -> None:
+    files.write_json(out / "readout.json", data)
+    files.write_text(out / "readout.html", page(data))
+
+
+def page(data: dict) -> str:
+    """DIR/readout.html from DIR/readout.json's data (the template mutation-readout.html)."""
+    return templates.render("mutation-readout.html", data=data, minutes=f"{data['seconds'] / 60:.1f}",
+                            areas=sorted(data["areas"].items()), mutants=data["mutants"])
+
+
+def readout_campaign(out: Path, only: list[str] | None = None, generate: bool = True, full_suite: bool = True,
+                     log=sys.stderr) -> dict:
+    """The read-out mutants judged one after another in a copy of the tree; DIR/readout.json and
+    DIR/readout.html written after each."""
+    t0 = time.time()
+    mutants = readout_catalogue(ROOT, generate)
+    if only:
+        unknown = sorted(set(only) - {mm.name for mm in mutants})
+        if unknown:
+            raise MutantError(f"unknown mutant {', '.join(unknown)}")
+        mutants = [mm for mm in mutants if mm.name in only]
+    for mm in mutants:                                   # every snippet found before anything runs
+        locate(ROOT, mm)
+    rows: list[dict] = []
+    data: dict = {}
+    with two_copies() as (_, clean, copy):
+        for i, mm in enumerate(mutants, 1):
+            row = judge_readout(mm, copy, clean, full_suite)
+            rows.append(row)
+            print(f"[{i}/{len(mutants)}] {mm.name}: {row['status']}"
+                  f"{' by ' + row['killed_by'] if row['killed_by'] else ''}; {row['seconds']} s", file=log, flush=True)
+            data = {"done": i == len(mutants), "seconds": round(time.time() - t0, 1), "cores": os.cpu_count(),
+                    "full_suite": full_suite, "areas": by_area(rows), "mutants": rows,
+                    "survived": [r["name"] for r in rows if r["status"] == "survived"]}
+            out.mkdir(parents=True, exist_ok=True)
+            save(out, data)
+    return data

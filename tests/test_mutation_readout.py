@@ -1,0 +1,69 @@
+"""The read-outs' mutation campaign (scripts/mutation --readout, shadelab.bench.mutation_readout):
+its catalogue is anchored in today's code and covers every area that computes what a person
+reads, its generated operator mutants sit inside the functions named, the per-area report counts
+what it is given, and one mutant (the issue's: compare letting one pixel more through than
+--failpercent allows) is killed end to end by the boundary tests in a copy of the tree."""
+
+from __future__ import annotations
+
+import pytest
+
+from shadelab.bench import mutation_readout as MR
+from shadelab.bench.mutants import READOUT, READOUT_FUNCTIONS, function_lines, readout_catalogue
+from shadelab.bench.mutation_copies import locate, two_copies
+
+from helpers import ROOT
+
+AREAS = {"compare", "check", "inspector", "judging", "lesson-judging", "bench-headline"}
+
+
+def test_readout_catalogue_is_anchored_and_covers_every_area():
+    mutants = readout_catalogue(ROOT)
+    assert len({m.name for m in mutants}) == len(mutants)
+    assert {m.area for m in READOUT} == AREAS
+    assert {m.area for m in mutants if m.generated} <= AREAS and any(m.generated for m in mutants)
+    for m in mutants:
+        locate(ROOT, m)
+        assert all(original != replacement for _, original, replacement in m.edits), m.name
+        assert m.tests and all((ROOT / t).exists() for t in m.tests), m.name
+
+
+def test_generated_readout_mutants_sit_in_their_functions():
+    bodies = {(p, o): function_lines((ROOT / p).read_text(), o) for p, o, _, _ in READOUT_FUNCTIONS}
+    hand = {(p, r) for m in READOUT for p, _, r in m.edits}
+    for m in readout_catalogue(ROOT):
+        if m.generated:
+            ((path, line, new),) = m.edits
+            assert any(line in body for (p, _), body in bodies.items() if p == path), m.name
+            assert (path, new) not in hand
+
+
+def test_function_lines_ends_at_the_dedent():
+    text = "def f(x):\n    a = 1\n\n    return a\n\ndef g():\n    pass\n"
+    assert function_lines(text, "def f(") == ["    a = 1\n", "\n", "    return a\n", "\n"]
+    js = "  judge(l, got) {\n    const a = 1;\n  },\n  check() {\n"
+    assert function_lines(js, "  judge(l, got) {") == ["    const a = 1;\n"]
+
+
+def test_by_area_counts_and_the_page_shows_them():
+    rows = [{"name": "a", "area": "compare", "status": "killed", "mistake": "m<1>", "where": [], "killed_by": "t",
+             "seconds": 1.0},
+            {"name": "b", "area": "compare", "status": "survived", "mistake": "m", "where": [], "killed_by": None,
+             "seconds": 1.0},
+            {"name": "c", "area": "judging", "status": "equivalent", "equivalent_because": "NaN <compares> false",
+             "mistake": "m", "where": [], "killed_by": None, "seconds": 1.0}]
+    areas = MR.by_area(rows)
+    assert areas["compare"] == {"mutants": 2, "killed": 1, "equivalent": [], "survived": ["b"], "not_judged": []}
+    assert areas["judging"]["equivalent"] == [{"name": "c", "because": "NaN <compares> false"}]
+    html = MR.page({"done": True, "seconds": 60.0, "cores": 2, "full_suite": True, "areas": areas, "mutants": rows,
+                    "survived": ["b"]})
+    assert "NaN &lt;compares&gt; false" in html and "m&lt;1&gt;" in html and "<td>compare</td><td>2</td>" in html
+
+
+@pytest.mark.process
+def test_the_issues_compare_mutant_is_killed_in_a_copy():
+    (mm,) = [m for m in READOUT if m.name == "compare-failpercent-one-more"]
+    with two_copies() as (_, clean, copy):
+        row = MR.judge_readout(mm, copy, clean, full_suite=False)
+        assert (copy / mm.edits[0][0]).read_text() == (clean / mm.edits[0][0]).read_text()   # undone
+    assert row["status"] == "killed" and "test_compare_boundaries.py" in row["killed_by"], row
