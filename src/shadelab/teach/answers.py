@@ -175,9 +175,13 @@ LOOPS = ("lambert", "distance_factor")     # the exercises whose answer can be a
 
 
 def loop(name: str) -> list:
-    """A loop that never ends (its counter stays >= 0 until it wraps, GLSL ES 3.00 12.33), its
-    result used, so no compiler removes it."""
-    return [(ANCHOR[name], "float x = 0.0;\n    for (int i = 0; i >= 0; i++) { x += 1.0; }\n    return x;")]
+    """A loop that never ends, its result used so no compiler removes it, and each turn costly:
+    llvmpipe ends a loop after 65535 iterations (Mesa's gallivm/lp_bld_limits.h,
+    LP_MAX_TGSI_LOOP_ITERATIONS), so a cheap one ends and only gives a wrong value, while this one
+    still runs far past any time limit once the renders run it for every pixel."""
+    return [(ANCHOR[name], "float x = 0.0;\n    for (int i = 0; i >= 0; i++) {\n"
+                           "        x += sin(x) * cos(x) + exp(-abs(x)) * log(2.0 + abs(x)) + sqrt(abs(x)) "
+                           "+ atan(x, 1.0 + abs(x)) + tan(x) * exp2(-abs(x));\n    }\n    return x;")]
 
 
 def answer(name: str, edits: list) -> str:
