@@ -29,10 +29,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from shadelab.qa import bundle, report
 from shadelab.qa import compare as C
 from shadelab.qa import manifest as MF
 from shadelab.qa import references as REF
-from shadelab.qa import report
 
 from helpers import ROOT, invert_block, read_png, request_of, run_cli
 
@@ -45,6 +45,8 @@ MANIFEST = MF.load_manifest(REFDIR)
 NAMES = sorted(MANIFEST["images"])
 SPHERE_SCENE = [n for n in NAMES if MANIFEST["images"][n]["request"]["scene"] == "sphere"]
 _rows: list = []        # report rows of this session's image tests
+_candidates: dict = {}  # the failing ones' new pictures, for the candidate bundle
+CANDIDATES = "candidates"   # test-output/candidates/: the bundle scripts/update-references --from applies
 IMAGE_MODE: dict = {}   # {"mode", "why"} once a test asked; tests/conftest.py prints it
 
 
@@ -84,15 +86,23 @@ def record(label: str, entry: dict, c, ref_buf, new_buf, new_px) -> dict:
            "made": made, "mode": mode(), "figures": c.to_json(),
            "file": str(ref.relative_to(ROOT)) if ref.is_relative_to(ROOT) else str(ref), **files}
     _rows.append(row)
+    if not c.passed:
+        _candidates[label] = (new_px, ref, c.to_json(), entry["command"])
     return row
 
 
 @pytest.fixture(scope="module", autouse=True)
 def image_report():
-    """After the module: test-output/report.html with one row per image test that compared."""
+    """After the module: test-output/report.html with one row per image test that compared, and
+    where some failed, the candidate bundle test-output/candidates/ (shadelab.qa.bundle)."""
     yield
     if _rows:
         report.write_report(_rows, OUT, mode=IMAGE_MODE.get("mode"), mode_why=IMAGE_MODE.get("why"))
+        shutil.rmtree(OUT / CANDIDATES, ignore_errors=True)     # an earlier run's bundle is not this run's
+    if _candidates:
+        made = {"commit": bundle.commit_of(ROOT), "mode": IMAGE_MODE.get("mode"), "mode_why": IMAGE_MODE.get("why"),
+                "date": MF.today(), "environment": REF.environment()}
+        bundle.write_bundle(OUT / CANDIDATES, _candidates, made)
 
 
 def where_made(entry: dict) -> str:
@@ -283,7 +293,7 @@ def inverted_run(request, tmp_path_factory):
                        REF.render_request(request_of(MANIFEST, n), light_position=tuple(P)))
     r = run_image_suite(refs, tmp / "test-output", forced)
     return {"result": r, "out": tmp / "test-output", "blocks": blocks, "moved": moved,
-            "mode": forced or os.environ.get(MF.MODE_ENV) or mode(), "refs": refs}
+            "mode": forced or os.environ.get(MF.MODE_ENV) or mode(), "refs": refs, "forced": forced, "tmp": tmp}
 
 
 @pytest.mark.process
@@ -354,6 +364,90 @@ def test_image_inverted_block_or_moved_light_fails_the_suite_and_shows_in_the_re
     assert sorted(e[1] for e in errors) == sorted(broken), r.stdout[-3000:]
     assert all(Path(f) == refs / MANIFEST["images"][n]["file"] for f, n, _ in errors)
     assert all("largest difference" in why for _, _, why in errors)
+
+
+def _apply(refs: Path, folder: Path, *args: str) -> subprocess.CompletedProcess:
+    env = dict(os.environ, SHADELAB_REFERENCE_DIR=str(refs))
+    return subprocess.run([str(ROOT / ".venv" / "bin" / "python"), "-m", "shadelab.qa.update", "--from", str(folder),
+                           *args], capture_output=True, text=True, cwd=ROOT, env=env, timeout=900)
+
+
+def _tree(folder: Path) -> dict:
+    return {p.name: p.read_bytes() for p in sorted(folder.iterdir())}
+
+
+def _resigned(src: Path, dst: Path, edit) -> Path:
+    """A copy of the bundle in SRC with EDIT(body) applied to bundle.json and its digest made again:
+    what a forger who knows the format makes."""
+    shutil.copytree(src, dst)
+    body = json.loads((dst / bundle.BUNDLE).read_text())
+    body.pop("digest")
+    edit(body)
+    (dst / bundle.BUNDLE).write_text(json.dumps(body | {"digest": bundle.digest(body)}))
+    return dst
+
+
+@pytest.mark.process
+def test_image_a_failing_run_leaves_a_bundle_that_update_references_applies_and_the_next_run_passes(inverted_run):
+    """Done when: the broken references' run leaves test-output/candidates/ (the new pictures, their
+    SHA-256 and provenance); a bundle edited after it was made, one from another Mesa, and one
+    naming a file outside reference_images/ are refused in one line with nothing written;
+    `update-references --from` applies the real one to a fresh copy of the broken references, and
+    the image run on that copy passes."""
+    if inverted_run["forced"]:
+        pytest.skip("the own-mode run's bundle is the one applied (the check is the same in either mode)")
+    out, refs, tmp, blocks, moved = (inverted_run[k] for k in ("out", "refs", "tmp", "blocks", "moved"))
+    cand = out / CANDIDATES
+    body = json.loads((cand / bundle.BUNDLE).read_text())
+    assert set(body["images"]) == set(blocks) | set(moved)
+    env = REF.environment()
+    assert body["made"]["environment"]["mesa_version"] == env["mesa_version"] and body["made"]["mode"] == mode()
+    assert body["made"]["commit"] == bundle.commit_of(ROOT)
+    for name, e in body["images"].items():
+        assert e["sha256"] == bundle.sha256((cand / e["file"]).read_bytes())
+        assert e["reference_sha256"] == bundle.sha256((refs / MANIFEST["images"][name]["file"]).read_bytes())
+        assert e["figures"]["nfail"] > 0 and e["command"] == MANIFEST["images"][name]["command"]
+
+    fresh = tmp / "fresh" / "reference_images"
+    shutil.copytree(refs, fresh)
+    before = _tree(fresh)
+    name = sorted(body["images"])[0]
+    edited_png = tmp / "edited-png"
+    shutil.copytree(cand, edited_png)
+    png = bytearray((edited_png / f"{name}.png").read_bytes())
+    png[-20] ^= 1
+    (edited_png / f"{name}.png").write_bytes(bytes(png))
+    edited_json = tmp / "edited-json"
+    shutil.copytree(cand, edited_json)
+    text = (edited_json / bundle.BUNDLE).read_text()
+    (edited_json / bundle.BUNDLE).write_text(text.replace(env["mesa_version"], "99.0.0"))
+    other_mesa = _resigned(cand, tmp / "other-mesa", lambda b: b["made"]["environment"].update(mesa_version="99.0.0"))
+    outside = _resigned(cand, tmp / "outside", lambda b: b["images"].update({"../escape": b["images"][name]}))
+    refused = {edited_png: f"bundle picture {name}.png was edited after the bundle was made",
+               edited_json: "bundle.json was edited after the bundle was made",
+               other_mesa: f"the bundle was rendered with {env['renderer']}, Mesa 99.0.0; the references with",
+               outside: "bundle image name '../escape' is not a plain name"}
+    for folder, why in refused.items():
+        r = _apply(fresh, folder)
+        lines = r.stderr.strip().splitlines()
+        assert r.returncode == 2 and len(lines) == 1 and why in lines[0], (folder.name, r.stderr)
+        assert "Traceback" not in r.stderr and _tree(fresh) == before, folder.name
+    assert not (tmp / "fresh" / "escape.png").exists()
+
+    r = _apply(fresh, cand)
+    assert r.returncode == 0, r.stderr
+    assert f"{len(body['images'])} pictures checked" in r.stdout
+    manifest = MF.load_manifest(fresh)
+    for n, e in body["images"].items():
+        assert bundle.sha256((fresh / e["file"]).read_bytes()) == e["sha256"]
+        assert manifest["images"][n]["accepted_from"]["sha256"] == e["sha256"]
+        assert manifest["images"][n]["mesa_version"] == env["mesa_version"]
+    after = _tree(fresh)
+    assert sorted(n for n in before if before[n] != after[n]) == sorted(
+        [e["file"] for e in body["images"].values()] + [MF.MANIFEST]), "only the bundle's pictures and the manifest"
+    again = run_image_suite(fresh, tmp / "test-output-after")
+    assert again.returncode == 0, again.stdout[-3000:] + again.stderr[-2000:]
+    assert not (tmp / "test-output-after" / CANDIDATES).exists()
 
 
 # ------------------------------------------------------------------ backends side by side

@@ -1,10 +1,11 @@
 """scripts/update-references: rewrite only the references that are missing or fail against a fresh
 render, say for each what changed and by how much; --measure measures the drift again
 (shadelab.qa.references) and derives both modes' thresholds from it; --failing rewrites only the
-references whose image test fails, printing each one's difference first; --mesa says which Mesa
-renders here and so which mode the image tests use.
+references whose image test fails, printing each one's difference first; --from DIR applies a
+candidate bundle a failing image run left (shadelab.qa.bundle), after checking it; --mesa says
+which Mesa renders here and so which mode the image tests use.
 
-    python -m shadelab.qa.update [--measure | --failing] [--dry-run] [--mesa] [NAME ...]
+    python -m shadelab.qa.update [--measure | --failing | --from DIR [--portable]] [--dry-run] [--mesa] [NAME ...]
 """
 
 from __future__ import annotations
@@ -16,8 +17,11 @@ from typing import TextIO
 import numpy as np
 
 from shadelab.errors import UsageError
+from shadelab.names import plain_name
+from shadelab.qa import bundle as B
 from shadelab.qa import compare as C
 from shadelab.qa.manifest import (
+    PORTABLE,
     compare_with_reference_entry,
     environment,
     gl_samples,
@@ -26,6 +30,7 @@ from shadelab.qa.manifest import (
     load_manifest,
     reference_dir,
     save_manifest,
+    thresholds_of,
     today,
 )
 from shadelab.qa.pixeldiff import steps
@@ -208,6 +213,65 @@ def update_failing(names: list[str], dry_run: bool = False, out: TextIO = sys.st
     return 0
 
 
+STACK = ("renderer", "mesa_version")      # what makes two stacks' pictures the same, byte for byte
+
+
+def apply_bundle(folder: str, portable: bool = False, dry_run: bool = False, out: TextIO = sys.stdout) -> int:
+    """Apply a candidate bundle (shadelab.qa.bundle): every check first, then the pictures and the
+    manifest's entries. Refused, with nothing written: a bundle edited after it was made, a picture
+    for a reference the manifest does not hold, a reference that changed since the bundle's run
+    compared with it, and a bundle from another renderer or Mesa than the references' unless
+    --portable, which takes such a picture only when it passes the references' portable thresholds
+    against a render of its request here (the code's picture, up to the stacks' drift)."""
+    directory = reference_dir()
+    manifest = load_manifest(directory)
+    images = manifest.get("images", {})
+    body, pixels = B.read_bundle(folder)
+    made = body["made"]
+    theirs = {k: str(made["environment"].get(k, "")) for k in ("renderer", "gl_version", "mesa_version",
+                                                               "cpu_vendor", "cpu_model")}
+    refs = manifest.get("drift", {}).get("environment") or next(iter(images.values()), {})
+    same_stack = all(theirs[k] == str(refs.get(k, "")) for k in STACK)
+    if not pixels:
+        raise UsageError(f"the bundle in {folder} holds no pictures")
+    if not same_stack and not portable:
+        raise UsageError(f"the bundle was rendered with {theirs['renderer']}, Mesa {theirs['mesa_version']}; the "
+                         f"references with {refs.get('renderer')}, Mesa {refs.get('mesa_version')}: exact references "
+                         "take pictures from their own stack (--portable judges them by the portable thresholds)")
+    requests = {r["name"]: r for r in reference_requests()}
+    for name in sorted(pixels):
+        if name not in images or name not in requests:
+            raise UsageError(f"the bundle's {name} is not a reference of {directory}")
+        plain_name(images[name]["file"], "reference_images/manifest.json: file")
+        ref = directory / images[name]["file"]
+        have = B.sha256(ref.read_bytes()) if ref.is_file() else ""
+        if have != body["images"][name]["reference_sha256"]:
+            raise UsageError(f"reference {name} changed since the bundle's run compared with it: make a new bundle")
+        if not same_stack:
+            ours = C.compare_bufs(C.buf_from_array(render_request(requests[name])), C.buf_from_array(pixels[name]),
+                                  C.Thresholds.from_dict(thresholds_of(images[name], PORTABLE)), "render here",
+                                  f"bundle {name}", flip=False)
+            if not ours.passed:
+                raise UsageError(f"the bundle's {name} is not this code's picture by the portable rules: {ours.reason}")
+    print(f"bundle from commit {made.get('commit') or '?'} ({made.get('mode')} mode), "
+          f"{theirs['renderer']}, Mesa {theirs['mesa_version']}, {theirs['cpu_vendor']}: "
+          f"{len(pixels)} pictures checked", file=out)
+    for name in sorted(pixels):
+        entry = images[name]
+        f = body["images"][name]["figures"]
+        print(f"{'would take' if dry_run else 'took'} {name}: it failed with {f.get('reason')}", file=out)
+        if dry_run:
+            continue
+        C.write_pixels(directory / entry["file"], pixels[name])
+        images[name] = entry | {k: theirs[k] for k in theirs} | {
+            "date": made.get("date") or today(),
+            "accepted_from": {"commit": made.get("commit", ""), "mode": made.get("mode", ""),
+                              "sha256": body["images"][name]["sha256"], "bundle_digest": B.digest(body)}}
+    if not dry_run:
+        save_manifest(manifest, directory)
+    return 0
+
+
 def file_name(name: str) -> str:
     return f"{name}.png"
 
@@ -222,6 +286,12 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--failing", action="store_true",
                    help="rewrite only the references whose image test fails (this run's mode, the manifest's "
                         "thresholds), printing each one's difference first; add nothing, measure nothing")
+    p.add_argument("--from", dest="bundle", metavar="DIR",
+                   help="apply the candidate bundle a failing image run left in DIR (test-output/candidates), "
+                        "after checking each picture's SHA-256 and that it was rendered on the references' stack")
+    p.add_argument("--portable", action="store_true",
+                   help="with --from: take a bundle from another stack, each picture judged by the portable "
+                        "thresholds against a render of its request here")
     p.add_argument("--mesa", action="store_true",
                    help="only say which Mesa renders here, whether the references were made with it, "
                         "and so which mode the image tests use")
@@ -230,6 +300,12 @@ def main(argv: list[str] | None = None) -> int:
         if args.mesa:
             print(mesa_report())
             return 0
+        if args.portable and not args.bundle:
+            raise UsageError("--portable goes with --from DIR")
+        if args.bundle:
+            if args.measure or args.failing or args.names:
+                raise UsageError("--from applies a bundle as it is: no --measure, --failing or NAME")
+            return apply_bundle(args.bundle, args.portable, args.dry_run)
         if args.failing:
             if args.measure:
                 raise UsageError("--failing keeps the measured thresholds: it cannot be combined with --measure")
