@@ -73,7 +73,8 @@ def provoke(key: tuple, d: Path) -> subprocess.CompletedProcess:
         (1, "compare"): lambda: run_cli("compare", d / "grey.png", d / "block.png"),
         (1, "exercise check"): lambda: (run_cli("exercise", "start", "lambert", d / "ex"),
                                         run_cli("exercise", "check", "lambert", d / "ex"))[1],
-        (1, "doctor"): lambda: run_cli("doctor", env={"MESA_GL_VERSION_OVERRIDE": "3.0"}),
+        (1, "doctor"): lambda: no_road(d),
+        (3, "doctor"): lambda: run_cli("doctor", env={"MESA_GL_VERSION_OVERRIDE": "3.0"}),
         (2, EVERY): lambda: run_cli("render", "nosuch"),
         (3, "render --strict"): lambda: run_cli("render", "specular", "--size", "32x32", "--strict",
                                                 "-o", d / "strict.png"),
@@ -83,6 +84,19 @@ def provoke(key: tuple, d: Path) -> subprocess.CompletedProcess:
         (143, EVERY): lambda: signalled(signal.SIGTERM, d),
     }
     return lines[key]()
+
+
+def no_road(d: Path) -> subprocess.CompletedProcess:
+    """doctor where nothing renders: libEGL and libOSMesa that dlopen refuses (real faults), and the
+    numpy backend's rasterizer made unimportable (a fault injected, as the status-70 row injects one)."""
+    lib = d / "broken-lib"
+    lib.mkdir(exist_ok=True)
+    for name in ("libEGL.so.1", "libOSMesa.so.8", "libOSMesa.so.6"):
+        (lib / name).write_text("not an ELF file\n")
+    code = ("import sys\nsys.modules['shadelab.rasterizer'] = None\nfrom shadelab.cli import main as cli\n"
+            "sys.exit(cli.main(['doctor']))\n")
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          env={**os.environ, "LD_LIBRARY_PATH": str(lib)})
 
 
 def closed_stdout() -> subprocess.CompletedProcess:
@@ -128,7 +142,7 @@ def test_each_status_through_the_command_line(key, images):
         errors = [line for line in r.stderr.splitlines() if not line.startswith("shadelab: warning: ")]
         assert errors == [f"shadelab: interrupted by {signal.Signals(key[0] - 128).name}"], r.stderr
         assert not (images / "signalled.png").exists()
-    if key[0] == 3:
+    if key == (3, "render --strict"):
         assert (images / "strict.png").is_file()
 
 

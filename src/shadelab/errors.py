@@ -25,13 +25,16 @@ EXIT_STATUSES = (
                     "--max-diff, --max-coverage-diff)"),
     (FAIL, "compare", "the images fail idiff's rule, or differ in size"),
     (FAIL, "exercise check", "the student's chunk fails a step: compile, samples or renders"),
-    (FAIL, "doctor", "the default render (the gl backend on EGL) does not start here"),
+    (FAIL, "doctor", "shadelab render does not work here: no road renders (the gl backend on EGL or OSMesa, "
+                     "the numpy backend)"),
     (FAIL, "bench --sensitivity", "a reference test misses a change it is required to catch"),
     (FAIL, "playground --measure", "the page is under the bar against shadelab render"),
     (FAIL, "docs", "no page was built"),
     (USAGE, EVERY, "bad input: one `shadelab: error:` line on stderr, no file written"),
     (STRICT, "render --strict", "the image is written, and the request falls into a known failure mode "
                                 "(its `shadelab: warning:` lines) or the render fell back to another road"),
+    (STRICT, "doctor", "shadelab render works here only through a fallback (the gl backend on OSMesa, or the numpy "
+                       "backend), with one warning line; the default, the gl backend on EGL, does not start"),
     (INTERNAL, EVERY, "a fault in shadelab itself: its traceback on stderr"),
     (signalled(signal.SIGINT), EVERY, "SIGINT: the temporaries removed, one `shadelab: interrupted by SIGINT` line"),
     (signalled(signal.SIGPIPE), EVERY, "stdout closed by its reader (`head` that has read enough): the command "

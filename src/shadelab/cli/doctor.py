@@ -7,7 +7,9 @@ installs), the environment variables that steer Mesa, llvmpipe's threads against
 which mode the image tests use on this stack (shadelab.qa.manifest.image_mode), Chromium and
 glslangValidator (the pages and the shader snippets), and the numpy backend, which needs no GL.
 
-Exit status: 0 when the default render (the gl backend on EGL) starts, 1 otherwise.
+Exit status (shadelab.errors.EXIT_STATUSES, the user guide's "Exit statuses"): 0 when the default
+render (the gl backend on EGL) starts as is; 3 when `shadelab render` renders only through a
+fallback (gl on OSMesa, or numpy), with its one warning line; 1 when no road renders here.
 """
 
 from __future__ import annotations
@@ -24,14 +26,17 @@ import numpy as np
 
 from shadelab.backends import glprobe, native
 from shadelab.backends.packages import package_of, packages
-from shadelab.errors import FAIL, OK
+from shadelab.errors import FAIL, OK, STRICT
 
 if TYPE_CHECKING:
     import argparse
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
-    d = sub.add_parser("doctor", help="will it render here, and if not, why: each GL context, packages, tools")
+    d = sub.add_parser("doctor", help="will it render here, and if not, why: each GL context, packages, tools",
+                       description="Exit 0 when the default render (the gl backend on EGL) works as is, 3 when "
+                                   "shadelab render works only through a fallback (gl on OSMesa, or numpy), 1 when "
+                                   "nothing renders here.")
     d.add_argument("--json", action="store_true", help="the same facts as JSON")
     d.set_defaults(run=run)
 
@@ -46,7 +51,16 @@ def egl_facts() -> dict:
         probes = [glprobe.probe_egl("device").as_dict()]
     return {"library": glprobe.loaded_path("libEGL.so.1"), "client_extensions": exts,
             "platforms": {name: {"needs": needs, "usable_here": _usable(name)} for name, needs in offered.items()},
-            "devices": native.devices(), "probes": probes}
+            "devices": [_device(k, d) for k, d in enumerate(native.devices())], "probes": probes}
+
+
+def _device(index: int, extensions: str) -> dict:
+    """One EGL device (EGL_EXT_device_enumeration): what it is, from its extensions: Mesa's software
+    device is EGL_MESA_device_software (llvmpipe), a GPU has EGL_EXT_device_drm."""
+    names = extensions.split()
+    kind = ("software: Mesa's llvmpipe, the CPU renderer" if "EGL_MESA_device_software" in names else
+            "a GPU" if "EGL_EXT_device_drm" in names else None)
+    return {"index": index, "kind": kind, "extensions": names}
 
 
 def _usable(platform: str) -> bool:
@@ -74,6 +88,8 @@ def roads() -> list[dict]:
             entry.update(ok=True)
         except glprobe.ContextError as e:
             entry.update(ok=False, cause=e.cause, fix=e.fix)
+        except Exception as e:  # any other failure to open the road is the fact to report
+            entry.update(ok=False, cause=native.one_line(e), fix=None)
         out.append(entry)
     return out
 
@@ -114,19 +130,19 @@ def llvmpipe(probes: list[dict], cpu: dict) -> dict:
         elif threads > cpu["usable"]:
             note = f"{threads} threads for {cpu['usable']} usable cores (LP_NUM_THREADS is set)"
     return {"threads": threads, "counted_in": counted["name"] if counted else None,
-            "LP_NUM_THREADS": os.environ.get("LP_NUM_THREADS"), "note": note, "cores": cpu}
+            "LP_NUM_THREADS": os.environ.get("LP_NUM_THREADS"), "note": note or None, "cores": cpu}
 
 
 def debian_packages() -> dict:
     names = [p for p, _, _ in packages()]
     if not shutil.which("dpkg-query"):
-        return {"checked": False, "why": "no dpkg-query: not a Debian system", "missing": [], "install": ""}
+        return {"checked": False, "why": "no dpkg-query: not a Debian system", "missing": [], "install": None}
     r = subprocess.run(["dpkg-query", "-W", "-f=${Package} ${Status}\n", *names], capture_output=True, text=True)
     installed = {line.split()[0] for line in r.stdout.splitlines() if line.endswith(" installed")
                  and "ok installed" in line}
     missing = [n for n in names if n not in installed]
     return {"checked": True, "packages": names, "missing": missing,
-            "install": f"sudo apt-get install {' '.join(missing)}" if missing else ""}
+            "install": f"sudo apt-get install {' '.join(missing)}" if missing else None}
 
 
 def image_tests(default_ok: bool) -> dict:
@@ -174,13 +190,56 @@ def numpy_backend() -> dict:
         return {"ok": False, "numpy": np.__version__, "cause": native.one_line(e)}
 
 
+# the backends beside the default's roads: what uses them, and how to get them
+OTHER_BACKENDS = {"legacy": "fixed-function GL through PyOpenGL, the witness: shadelab check (default gl,legacy) "
+                            "and bench",
+                  "pyrender": "the peer (the peers extra): bench and check --backends ...,pyrender"}
+
+
+def other_backends() -> dict:
+    """legacy and pyrender, each started as check and bench start them (on EGL)."""
+    from shadelab.backends import get_backend
+
+    out = {}
+    for name, what in OTHER_BACKENDS.items():
+        entry = {"ok": False, "for": what, "cause": None}
+        try:
+            with glprobe.captured_stderr():
+                get_backend(name, "egl")
+            entry["ok"] = True
+        except ImportError as e:
+            entry["cause"] = f"not installed ({native.one_line(e)}): pip install -e '.[peers]'"
+        except Exception as e:  # any failure to start is the fact to report
+            entry["cause"] = native.one_line(e)
+        out[name] = entry
+    return out
+
+
+def _nulls(value):
+    """Every empty string of the facts as null: a fact not known, or none."""
+    if isinstance(value, dict):
+        return {k: _nulls(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_nulls(v) for v in value]
+    return None if value == "" else value
+
+
+def status(f: dict) -> int:
+    """0: the default render starts as is; 3 (STRICT, render --strict's status for a fallback):
+    shadelab render renders only through a fallback; 1: no road renders here."""
+    d = f["default_render"]
+    if d["ok"]:
+        return OK
+    return STRICT if d["uses"] else FAIL
+
+
 def facts() -> dict:
     egl = egl_facts()
     osmesa = glprobe.probe_osmesa().as_dict()
     road = roads()
     default_ok = road[0]["ok"]
     used = next((r for r in road if r["ok"]), None)
-    return {
+    return _nulls({
         "default_render": {"ok": default_ok, "uses": used["label"] if used else None, "roads": road},
         "egl": egl, "osmesa": osmesa,
         "environment": {k: os.environ[k] for k in glprobe.ENVIRONMENT if k in os.environ},
@@ -191,7 +250,8 @@ def facts() -> dict:
                        ["--version"], "the pages, checked in a headless browser"),
                   tool("glslangValidator", None, ["--version"], "validation of the shaders and the pages' snippets")],
         "numpy_backend": numpy_backend(),
-    }
+        "backends": other_backends(),
+    })
 
 
 # ------------------------------------------------------------------ the report
@@ -201,9 +261,9 @@ def _context_line(p: dict) -> str:
     if p["ok"]:
         n = p["threads"]
         threads = f", {n} llvmpipe thread{'' if n == 1 else 's'}" if n is not None else ""
-        return (f"  {name:15s} ok    {p['renderer']}; OpenGL {p['gl_version']}; GLSL {p['glsl_version']}; "
+        return (f"  {name}: starts a context: {p['renderer']}; OpenGL {p['gl_version']}; GLSL {p['glsl_version']}; "
                 f"Mesa {p['mesa_version'] or '?'}{threads}")
-    return f"  {name:15s} FAILS {p['cause']}" + (f"\n  {'':15s}       fix: {p['fix']}" if p["fix"] else "")
+    return f"  {name}: does not start: {p['cause']}" + (f"\n    fix: {p['fix']}" if p["fix"] else "")
 
 
 def report(f: dict) -> list[str]:
@@ -213,25 +273,32 @@ def report(f: dict) -> list[str]:
         lines.append("shadelab render: works here, with the gl backend on EGL (the default)")
     else:
         first = d["roads"][0]
-        lines.append(f"shadelab render: the gl backend on EGL (the default) does not start: {first['cause']}")
+        if d["uses"]:
+            lines.append(f"shadelab render: works here only through a fallback, {d['uses']}: the default, the gl "
+                         f"backend on EGL, does not start: {first['cause']}")
+        else:
+            lines.append(f"shadelab render: does not work here: no road renders; the default, the gl backend on "
+                         f"EGL, does not start: {first['cause']}")
         if first["fix"]:
             lines.append(f"  fix: {first['fix']}")
-        lines.append(f"  shadelab render falls back to {d['uses']} (one warning line); --backend gl or "
-                     "--platform egl exit 2" if d["uses"] else "  no road renders here")
+        if d["uses"]:
+            lines.append(f"  shadelab render falls back to {d['uses']} (one warning line); --backend gl or "
+                         "--platform egl exit 2")
         for r in d["roads"][1:]:
             lines.append(f"  {r['label']}: " + ("starts" if r["ok"] else f"does not start: {r['cause']}"))
     egl = f["egl"]
-    lines.append(f"EGL ({egl['library'] or 'libEGL.so.1 not loaded'})")
-    plats = [f"{n}" + ("" if v["usable_here"] else f" (needs {v['needs']}: not here)")
-             for n, v in egl["platforms"].items()]
-    lines.append(f"  platforms: {', '.join(plats) or 'none'}")
-    if egl["devices"]:
-        kinds = ["software, llvmpipe (EGL_MESA_device_software)" if "EGL_MESA_device_software" in d.split() else
-                 "a GPU (EGL_EXT_device_drm)" if "EGL_EXT_device_drm" in d.split() else d or "?"
-                 for d in egl["devices"]]
-        lines.append("  devices: " + "; ".join(f"{k} {v}" for k, v in enumerate(kinds)) + " (shadelab takes device 0)")
+    lines.append(f"EGL, the way to a GL context without a window ({egl['library'] or 'libEGL.so.1 not loaded'})")
+    headless = [n for n, v in egl["platforms"].items() if n in native.HEADLESS]
+    others = [f"{n} (needs {v['needs']})" for n, v in egl["platforms"].items() if n not in native.HEADLESS]
+    lines.append(f"  headless platforms, the ones shadelab uses: {', '.join(headless) or 'none'}")
+    if others:
+        lines.append(f"  window-system platforms, not needed here (shadelab draws no window): {', '.join(others)}")
+    for dev in egl["devices"]:
+        lines.append(f"  device {dev['index']}: {dev['kind'] or 'unknown'}"
+                     f"{' (the one shadelab takes)' if dev['index'] == 0 else ''}; extensions "
+                     f"{' '.join(dev['extensions']) or 'none'}")
     lines += [_context_line(p) for p in egl["probes"]]
-    lines.append("OSMesa")
+    lines.append("OSMesa, Mesa's off-screen library (the first fallback; --platform osmesa)")
     lines.append(_context_line(f["osmesa"]))
     lp = f["llvmpipe"]
     c = lp["cores"]
@@ -240,12 +307,12 @@ def report(f: dict) -> list[str]:
         how = (f"LP_NUM_THREADS={lp['LP_NUM_THREADS']}" if lp["LP_NUM_THREADS"] else
                "LP_NUM_THREADS unset: one per usable core, none when there is one")
         n = lp["threads"]
-        lines.append(f"llvmpipe: {n} rasterizer thread{'' if n == 1 else 's'} ({how}); {c['online']} cores online, "
+        lines.append(f"llvmpipe, Mesa's CPU renderer: {n} rasterizer thread{'' if n == 1 else 's'} ({how}); {c['online']} cores online, "
                      f"{c['usable']} usable by this process, {quota}")
         if lp["note"]:
             lines.append(f"  note: {lp['note']}")
     else:
-        lines.append(f"llvmpipe: threads not counted (no llvmpipe context started, or its screen was open before); "
+        lines.append(f"llvmpipe, Mesa's CPU renderer: threads not counted (no llvmpipe context started, or its screen was open before); "
                      f"{c['online']} cores online, {c['usable']} usable")
     if f["environment"]:
         lines.append("environment: " + " ".join(f"{k}={v}" for k, v in f["environment"].items()))
@@ -265,6 +332,8 @@ def report(f: dict) -> list[str]:
     lines.append("numpy backend (no GL, --backend numpy): " + ("renders" if n["ok"] else
                                                                f"does not render: {n.get('cause')}")
                  + f" (numpy {n['numpy']})")
+    for name, b in f["backends"].items():
+        lines.append(f"{name} backend ({b['for']}): " + ("starts" if b["ok"] else f"does not start: {b['cause']}"))
     return lines
 
 
@@ -275,5 +344,5 @@ def run(args: argparse.Namespace) -> int:
     else:
         print("\n".join(report(f)))
     sys.stdout.flush()
-    return OK if f["default_render"]["ok"] else FAIL
+    return status(f)
 
