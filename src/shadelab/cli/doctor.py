@@ -307,13 +307,13 @@ def report(f: dict) -> list[str]:
         how = (f"LP_NUM_THREADS={lp['LP_NUM_THREADS']}" if lp["LP_NUM_THREADS"] else
                "LP_NUM_THREADS unset: one per usable core, none when there is one")
         n = lp["threads"]
-        lines.append(f"llvmpipe, Mesa's CPU renderer: {n} rasterizer thread{'' if n == 1 else 's'} ({how}); {c['online']} cores online, "
-                     f"{c['usable']} usable by this process, {quota}")
+        lines.append(f"llvmpipe, Mesa's CPU renderer: {n} rasterizer thread{'' if n == 1 else 's'} ({how}); "
+                     f"{c['online']} cores online, {c['usable']} usable by this process, {quota}")
         if lp["note"]:
             lines.append(f"  note: {lp['note']}")
     else:
-        lines.append(f"llvmpipe, Mesa's CPU renderer: threads not counted (no llvmpipe context started, or its screen was open before); "
-                     f"{c['online']} cores online, {c['usable']} usable")
+        lines.append("llvmpipe, Mesa's CPU renderer: threads not counted (no llvmpipe context started, or its "
+                     f"screen was open before); {c['online']} cores online, {c['usable']} usable")
     if f["environment"]:
         lines.append("environment: " + " ".join(f"{k}={v}" for k, v in f["environment"].items()))
     p = f["debian_packages"]
