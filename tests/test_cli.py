@@ -108,6 +108,16 @@ def test_time_without_o_writes_no_picture(tmp_path, monkeypatch, capsys):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["sphere.png"]
 
 
+@pytest.mark.parametrize("name", ["outdir", "dir.png"])
+def test_o_a_directory_says_so_whatever_its_name(tmp_path, capsys, name):
+    (tmp_path / name).mkdir()
+    assert cli("render", "sphere", "--size", "8x8", "-o", tmp_path / name) == 2
+    err = capsys.readouterr().err
+    assert err == f"shadelab: error: cannot write {tmp_path / name}: it is a directory (give a file, such as " \
+                  f"{tmp_path / name / 'sphere.png'})\n"
+    assert list((tmp_path / name).iterdir()) == []
+
+
 def test_tif_and_exr_outputs(tmp_path, base):
     from shadelab.output.files import read_image
     assert cli("render", "sphere", "-o", tmp_path / "s.tif") == 0

@@ -241,7 +241,8 @@ ELSEWHERE = {
               "--quick": "tests/test_atlas.py", "--out": "tests/test_atlas.py"},
     "exercise": {"verb": "tests/test_teach_exercises.py (list, start, check)"},
     "docs": {"--output": "tests/test_docs.py (the site it builds)", "--atlas": "tests/test_docs.py"},
-    "playground": {"--measure": "tests/test_playground_lessons.py (Chromium against shadelab render)"},
+    "playground": {"--measure": "tests/test_teach_browser.py (Chromium against shadelab render)",
+                   "--record": "tests/test_teach_browser.py (the manifest's playground_drift it reads)"},
     "doctor": {"--json": "tests/test_json_everywhere.py (doctor --json prints one object)"},
 }
 
@@ -267,6 +268,7 @@ IGNORED_UNRUN = [
     (["bench", "--meshes", "--sizes", "256"], "--sizes"),
     (["bench", "--sensitivity", "--backends", "gl"], "--backends"),
     (["playground", "--measure", "-o", "x.html"], "--output"),
+    (["playground", "--record"], "--record"),
 ]
 
 

@@ -81,7 +81,9 @@ def _bench(a: argparse.Namespace) -> list[tuple[tuple, str]]:
 
 
 def _playground(a: argparse.Namespace) -> list[tuple[tuple, str]]:
-    return [(("output",), "--measure writes no page")] if a.measure else []
+    if a.measure:
+        return [(("output",), "--measure writes no page")]
+    return [(("record",), "--record records what --measure measures; without it a page is written")]
 
 
 RULES: dict[str, Callable[[argparse.Namespace], list]] = {

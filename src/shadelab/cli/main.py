@@ -110,6 +110,9 @@ def cmd_render(args: argparse.Namespace) -> int:
         return 3 if status == 0 and (warned or fell_back) and args.strict else status
     # the default: NAME.png in the current folder (scene.name is a plain name: shadelab.names.plain_name);
     # a render for timing only (--time without -o) writes nothing
+    if args.output and os.path.isdir(args.output):   # before its extension is judged: -o outdir as -o dir.png
+        raise UsageError(f"cannot write {args.output}: it is a directory (give a file, such as "
+                         f"{os.path.join(args.output, scene.name + '.png')})")
     out = None if args.time and not args.output else AtomicOutput(args.output or f"{scene.name}.png")
     try:
         frame = build_frame(scene)

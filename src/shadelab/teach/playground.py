@@ -244,8 +244,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("-o", "--output", default="playground.html", metavar="FILE.html",
                    help="the page to write (default playground.html)")
     p.add_argument("--measure", action="store_true",
-                   help="compare the page in headless Chromium with shadelab render and record the figures in "
-                        f"reference_images/manifest.json ({MANIFEST_KEY}); writes no page")
+                   help="compare the page in headless Chromium with shadelab render and print the figures; "
+                        "writes no page and no file (exit 1 under the bar)")
+    p.add_argument("--record", action="store_true",
+                   help=f"with --measure: also record the figures in reference_images/manifest.json "
+                        f"({MANIFEST_KEY}), the tracked file the browser tests read (a maintainer's step)")
     p.set_defaults(run=run)
 
 
@@ -255,8 +258,10 @@ def run(args: argparse.Namespace) -> int:
         # refused before the measuring where there is no manifest to record the figures in
         manifest.reference_dir("playground --measure")
         result = measure()
-        record(result)
-        print(f"recorded {MANIFEST_KEY}: min within 2/255 {result['min_within2']:.4%}, max {result['max_steps']}/255")
+        if args.record:
+            record(result)
+        print(f"{'recorded ' + MANIFEST_KEY if args.record else 'measured'}: min within 2/255 "
+              f"{result['min_within2']:.4%}, max {result['max_steps']}/255")
         return 0 if result["min_within2"] >= BAR["within2"] else 1
     if not args.output.endswith((".html", ".htm")):
         raise UsageError(f"-o {args.output}: the playground is an .html file")
