@@ -215,7 +215,11 @@ def grade(submissions: str | Path, out: str | Path, names: list[str] | None = No
     weights = weights or dict(DEFAULT_WEIGHTS)
     students = find_students(submissions)
     todo = [(s, n) for s in students if not s.problem for n in names]
-    jobs = max(1, min(jobs or len(os.sched_getaffinity(0)), len(todo) or 1))
+    cores = len(os.sched_getaffinity(0))
+    jobs = max(1, min(jobs or cores, len(todo) or 1))
+    # llvmpipe's rasterizer threads per worker (LP_NUM_THREADS, Mesa's lp_screen.c): the workers
+    # share the cores between them rather than each starting a thread per core
+    env = {} if "LP_NUM_THREADS" in os.environ else {"LP_NUM_THREADS": str(max(1, cores // jobs))}
     memory = sandbox.DEFAULT_MEMORY_MB if memory_limit is None else memory_limit
     out.mkdir(parents=True, exist_ok=True)
 
@@ -226,7 +230,7 @@ def grade(submissions: str | Path, out: str | Path, names: list[str] | None = No
 
     def serve() -> None:
         # one Worker per thread, made and closed by it (sandbox: a child outlives no parent thread)
-        with sandbox.Worker(memory, OPEN_CONTEXT, {"platform": platform}) as w:
+        with sandbox.Worker(memory, OPEN_CONTEXT, {"platform": platform}, env) as w:
             while True:
                 try:
                     i, (student, name) = work.get_nowait()
