@@ -75,6 +75,10 @@ def pytest_terminal_summary(terminalreporter, config):
     per failing reference (shadelab.qa.summary)."""
     if getattr(config, "workeroutput", None) is not None:
         return
+    seed = getattr(config.option, "randomly_seed", None)
+    if config.pluginmanager.has_plugin("randomly") and seed is not None:    # pytest-randomly's order
+        terminalreporter.write_line(f"test order: random, seed {seed} (again: --randomly-seed={seed}; "
+                                    f"in file order: -p no:randomly)")
     chosen = _image_mode_here() or _WORKERS_IMAGE_MODE
     if not chosen:
         return
