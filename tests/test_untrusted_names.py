@@ -446,3 +446,20 @@ def test_a_docs_glsl_directive_reads_inside_glsl_only(tmp_path):
         site.build(out, root=root)
     assert not out.exists()                                  # refused before anything is written
     assert "float lambert(vec3 N, vec3 L)" in site.glsl_html("chunks/lambert.glsl")     # inside glsl/: shown
+
+
+@pytest.mark.parametrize("link", ["lambert-report", "lambert-report/images"])
+def test_a_report_folder_that_is_a_link_is_refused_before_the_check_runs(tmp_path, capsys, link):
+    """`exercise check` writes DIR/NAME-report/images/*.png: a link there, in a folder handed in,
+    would point the pictures anywhere."""
+    d, victim = tmp_path / "work", tmp_path / "victim"
+    victim.mkdir()
+    (victim / "keep.png").write_bytes(b"precious")
+    assert main(["exercise", "start", "lambert", str(d)]) == 0
+    (d / link).parent.mkdir(parents=True, exist_ok=True)
+    (d / link).symlink_to(victim)
+    capsys.readouterr()
+    assert main(["exercise", "check", "lambert", str(d)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("shadelab: error: ") and "is a symbolic link" in err, err
+    assert sorted(p.name for p in victim.iterdir()) == ["keep.png"] and (victim / "keep.png").read_bytes() == b"precious"

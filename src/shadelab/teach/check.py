@@ -46,6 +46,7 @@ def check_result(name: str, folder: str | Path = DEFAULT_DIR, platform: str = "e
     ex = exercise(name)
     folder = Path(folder)
     path, text = read_student(ex, folder)
+    refuse_linked_report(folder / f"{ex.name}-report")
     job = {"name": ex.name, "folder": str(folder), "platform": platform, "path": str(path), "text": text}
     if worker is None:
         limit = sandbox.DEFAULT_MEMORY_MB if memory_limit is None else memory_limit
@@ -74,6 +75,17 @@ def stopped_result(ex: Exercise, path: Path, folder: Path, outcome) -> dict:
               "passed": False, "steps": steps, "samples": done.get("samples"), "renders": [], "limit": outcome.limit}
     result["report"] = str(student_report.write(result, [], report_dir))
     return result
+
+
+def refuse_linked_report(report_dir: Path) -> None:
+    """The report folder and its images/ are folders of their own: a symbolic link there (in a
+    folder handed in) would have the report's pictures written wherever it points."""
+    for p in (report_dir, report_dir / "images"):
+        if p.is_symlink():
+            raise UsageError(f"{p} is a symbolic link: the report is written only into a folder of its own "
+                             f"(remove the link)")
+        if p.exists() and not p.is_dir():
+            raise UsageError(f"{p} is not a folder: the report is written into a folder of its own (remove it)")
 
 
 def _remove_dead_temporaries(*folders: Path) -> None:
