@@ -462,4 +462,5 @@ def test_a_report_folder_that_is_a_link_is_refused_before_the_check_runs(tmp_pat
     assert main(["exercise", "check", "lambert", str(d)]) == 2
     err = capsys.readouterr().err
     assert err.startswith("shadelab: error: ") and "is a symbolic link" in err, err
-    assert sorted(p.name for p in victim.iterdir()) == ["keep.png"] and (victim / "keep.png").read_bytes() == b"precious"
+    assert sorted(p.name for p in victim.iterdir()) == ["keep.png"]
+    assert (victim / "keep.png").read_bytes() == b"precious"
