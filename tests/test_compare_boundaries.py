@@ -158,6 +158,7 @@ def test_edge_failpercent_bounds_the_pixels_that_differ_at_edges(edge_percent, n
     c = verdict(*step_pair(n), fail=T, failpercent=0.0, warn=1.0, edges=1, edge_failpercent=edge_percent)
     e = c.edge_groups["edges"]
     assert e["ndiffer"] == n and e["nfail"] == 0 and c.edge_groups["off_edges"]["nfail"] == 0
+    assert e["differ_percent"] == pytest.approx(100.0 * n / N) and e["allowed_percent"] == edge_percent
     assert c.passed is (n <= allowed), (n, allowed, c.reason)
     if not c.passed:
         assert "at edges" in c.reason
@@ -289,10 +290,42 @@ def test_check_min_within1_at_its_share(check_renders, capsys, k, status):
 
 @pytest.mark.parametrize("k, status", [(7, 0), (8, 0), (9, 1)])
 def test_check_min_within2_at_its_share(check_renders, capsys, k, status):
+    """k pixels 3/255 off and 64 more 2/255 off (beyond 1/255, within 2/255): --min-within2
+    (2048 - 8) / 2048 passes 8 and fails 9, whatever the share within 1/255."""
     with_steps(check_renders, k, 3)
+    b = check_renders["b"].reshape(-1, 3)
+    b[np.flatnonzero(b[:, 1] == check_renders["a"].reshape(-1, 3)[:, 1])[:64], 1] += 2
     share = (CH * CW - 8) / (CH * CW)
     s, r = run_check(capsys, "--min-within1", "0", "--min-within2", repr(share), "--max-diff", "255")
+    assert r["within2"] == (CH * CW - k) / (CH * CW) and r["within1"] == (CH * CW - k - 64) / (CH * CW)
     assert s == status and r["pass"] is (status == 0)
+
+
+def test_check_within_k_includes_k(check_renders, capsys):
+    """A pixel exactly 1/255 off is within 1/255, one 2/255 off within 2/255."""
+    with_steps(check_renders, 10, 1)
+    s, r = run_check(capsys, "--min-within1", "1", "--max-diff", "1")
+    assert r["within1"] == 1.0 and s == 0
+    with_steps(check_renders, 10, 2)
+    s, r = run_check(capsys, "--min-within1", "0", "--min-within2", "1", "--max-diff", "2")
+    assert r["within2"] == 1.0 and r["within1"] == (CH * CW - 10) / (CH * CW) and s == 0
+
+
+def test_check_against_fails_when_any_backend_fails(check_renders, capsys, monkeypatch, tmp_path):
+    """--against with several backends: exit 1 when one fails, whichever comes last."""
+    from shadelab.qa import check as check_mod
+
+    target = check_renders["a"]
+    off = target.copy()
+    off[0, 0, 1] += 10
+    monkeypatch.setattr(check_mod, "read_rgb8", lambda path: target)
+    renders = {"gl": off, "legacy": target, "numpy": target}
+    monkeypatch.setattr(check_mod, "against_image", lambda scene, b, platform, t, label: dict(
+        check_mod.agreement(renders[b], t), backends=[b, label]))
+    for order, status in (("gl,legacy", 1), ("legacy,gl", 1), ("legacy,numpy", 0)):
+        s, r = run_check(capsys, "--backends", order, "--against", str(tmp_path / "x.png"))
+        assert s == status and r["pass"] is (status == 0), order
+        assert [x["pass"] for x in r["results"]] == [b != "gl" for b in order.split(",")]
 
 
 @pytest.mark.parametrize("steps, status", [(2, 0), (3, 0), (4, 1)])

@@ -35,6 +35,7 @@ CASES = [
     ("specular", {"light_position": [1.0, 1.0, 2.0, 0.0], "attenuation": [0.2, 0.3, 0.4]}),  # directional
     ("specular", {"light_position": [-1.0, 2.0, 1.0, 0.0], "viewer": "local", "specular_model": "phong",
                   "angle": 75.0, "shininess": 8.0}),
+    ("specular", {"light_position": [8.0, 6.0, 10.0, 2.0], "attenuation": [0.5, 0.05, 0.0]}),    # w = 2
     ("sphere", {"attenuation": [0.4, 0.0, 0.03], "angle": 45.0}),
     ("sphere", {"viewer": "local", "light_position": [0.0, 6.0, 4.0, 1.0], "attenuation": [0.6, 0.1, 0.0]}),
     ("shadow", {"attenuation": [0.2, 0.0, 0.02], "angle": 10.0}),
@@ -100,3 +101,20 @@ def test_the_cases_reach_the_distance_factor(measured):
             assert ds == {k[0]}, (name, over, ds)
         else:                                 # d grows with the distance to the light
             assert 1.0 not in ds and len(ds) > 1, (name, over, ds)
+
+
+def test_no_highlight_where_N_L_is_zero(browser, page_url):
+    """basic_lighting.glsl's rule, which the read-out follows: no highlight unless N.L > 0, even
+    where N.H or R.V is positive (N perpendicular to a directional light, the viewer between)."""
+    page = browser.open(page_url + "?scene=specular&axes=0", 1280, 900)
+    page.evaluate(PG.WAIT_READY)
+    out = page.evaluate("""(() => {
+      const f = shadelab.App.frame, draw = f.draws.find(d => d.name === "sphere");
+      const u = Object.assign(uniformValues(f, draw, "plain"), {"light0.position": Float32Array.from([1, 0, 0, 0])});
+      return [0, 1].map(model => { const r = light0Color(Object.assign({}, u, {specular_model: model}),
+                                                         [0, 0, -5], [0, 0, 1]);
+                                   return [r.NdotL, r.cosine, r.highlight, r.specular]; }); })()""")
+    page.close()
+    for NdotL, cosine, highlight, specular in out:
+        assert NdotL == 0 and highlight == 0 and specular == [0, 0, 0], (NdotL, cosine, highlight)
+    assert out[0][1] > 0                        # Blinn's N.H is positive there: only the N.L rule holds it

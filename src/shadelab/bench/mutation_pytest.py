@@ -23,7 +23,8 @@ SUITE_ORDER = ("tests/test_lighting.py", "tests/test_shaders.py", "tests/test_ge
                "tests/test_witness_suite.py", "tests/test_shadow_fixes.py", "tests/test_analytic.py",
                "tests/test_scene.py", "tests/test_meshes.py", "tests/test_images.py")
 
-SKIP_IN_SUITE = ("tests/test_mutation.py",)   # the campaign's own test runs mutants itself
+# the campaigns' own tests run mutants themselves and check the catalogue against the tree
+SKIP_IN_SUITE = ("tests/test_mutation.py", "tests/test_mutation_readout.py")
 
 PYTEST_TIMEOUT = 900
 
