@@ -325,8 +325,8 @@ HEADLINE = "src/shadelab/bench/headline.py"
 T_COMPARE = ("tests/test_compare_boundaries.py", "tests/test_compare.py")
 T_CHECK = ("tests/test_compare_boundaries.py", "tests/test_check.py")
 T_INSPECTOR = ("tests/test_inspector_space.py", "tests/test_inspector.py")
-T_JUDGING = ("tests/test_checker_mistakes.py", "tests/test_teach_exercises.py", "tests/test_playground_lessons.py")
-T_LESSONS = ("tests/test_playground_lessons.py",)
+T_JUDGING = ("tests/test_judging_boundaries.py", "tests/test_checker_mistakes.py", "tests/test_teach_exercises.py")
+T_LESSONS = ("tests/test_judging_boundaries.py", "tests/test_playground_lessons.py")
 T_HEADLINE = ("tests/test_headline_figures.py", "tests/test_bench.py")
 
 READOUT = [
