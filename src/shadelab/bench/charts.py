@@ -4,6 +4,7 @@ front, --tessellation auto marked) and the scaling charts (time against pixels a
 from __future__ import annotations
 
 import json
+import textwrap
 from pathlib import Path
 
 from shadelab.bench.sweep import read_csv
@@ -35,6 +36,11 @@ def caption(info: dict) -> str:
             f"{info.get('date', '')})")
 
 
+def wrapped(text: str, fig, fontsize: float) -> str:
+    """`text` in lines that fit the figure's width at `fontsize` (a character about 0.55 em wide)."""
+    return textwrap.fill(text, max(20, int(fig.get_figwidth() * 72 / (0.55 * fontsize))), break_on_hyphens=False)
+
+
 def charts(d: Path) -> list[Path]:
     """Error against time per scene (one panel per size, the Pareto front, auto marked),
     and the scaling charts: time against pixels and against triangles per backend."""
@@ -55,7 +61,8 @@ def charts(d: Path) -> list[Path]:
     for scene in dict.fromkeys(r["scene"] for r in rows):
         mine = [r for r in rows if r["scene"] == scene]
         sizes = sorted({r["width"] for r in mine})
-        fig, axes = plt.subplots(1, len(sizes), figsize=(5.2 * len(sizes), 5.0), squeeze=False)
+        fig, axes = plt.subplots(1, len(sizes), figsize=(max(6.4, 5.2 * len(sizes)), 5.6), squeeze=False,
+                                 layout="constrained")
         for ax, size in zip(axes[0], sizes):
             here = [r for r in mine if r["width"] == size]
             for r in here:
@@ -83,17 +90,21 @@ def charts(d: Path) -> list[Path]:
             ax.set_xlabel("time per frame (ms, median)")
             ax.set_ylabel("mean |error| against the truth (0..255)")
             ax.grid(True, which="both", alpha=0.25)
-        handles = [Line2D([], [], ls="", marker="o", color=c, label=b) for b, c in COLORS.items() if b != "analytic"]
-        handles += [Line2D([], [], ls="", marker=m, color="grey", label=s) for s, m in MARKERS.items() if s != "exact"]
-        handles += [Line2D([], [], ls="", marker="o", mfc="none", mec="red", label="--tessellation auto"),
-                    Line2D([], [], color="black", label="Pareto front"),
-                    Line2D([], [], color="black", ls=":", label="analytic time")]
-        fig.suptitle(f"Speed against accuracy: {scene} (each point a backend / shading / tessellation; "
-                     "red rings: --tessellation auto, labelled slices x stacks)", y=0.985, fontsize=11)
-        fig.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, 0.935), ncol=len(handles),
-                   fontsize=7.5, frameon=False)
-        fig.text(0.5, 0.01, note, ha="center", fontsize=7)
-        fig.tight_layout(rect=(0, 0.03, 1, 0.88))
+        # the legend names only what this run drew
+        ran = {r["backend"] for r in mine}
+        drawn = {r["shading"] for r in mine if r["backend"] != "analytic"}
+        handles = [Line2D([], [], ls="", marker="o", color=c, label=b) for b, c in COLORS.items()
+                   if b != "analytic" and b in ran]
+        handles += [Line2D([], [], ls="", marker=m, color="grey", label=s) for s, m in MARKERS.items() if s in drawn]
+        if any(r["tessellation"] == "auto" for r in mine):
+            handles.append(Line2D([], [], ls="", marker="o", mfc="none", mec="red", label="--tessellation auto"))
+        handles.append(Line2D([], [], color="black", label="Pareto front"))
+        if "analytic" in ran:
+            handles.append(Line2D([], [], color="black", ls=":", label="analytic time"))
+        fig.suptitle(f"Speed against accuracy: {scene}", fontsize=11)
+        fig.legend(handles=handles, loc="outside right upper", fontsize=7.5, frameon=False)
+        fig.supxlabel(wrapped("Each point a backend / shading / tessellation; red rings: --tessellation auto, "
+                              f"labelled slices x stacks. {note}", fig, 7), fontsize=7)
         written.append(files.save_figure(fig, d / f"error_vs_time_{scene}.png"))
         plt.close(fig)
 
@@ -107,7 +118,8 @@ def charts(d: Path) -> list[Path]:
              lambda r: r["width"] * r["height"]),
             ("triangles", "triangles per frame (sphere, floor, shadow)",
              lambda r: r["width"] == 512 and r["tessellation"] not in ("auto", "-"), lambda r: r["triangles"])):
-        fig, axes = plt.subplots(1, len(scenes), figsize=(5.2 * len(scenes), 4.6), squeeze=False)
+        fig, axes = plt.subplots(1, len(scenes), figsize=(max(6.4, 5.2 * len(scenes)), 4.8), squeeze=False,
+                                 layout="constrained")
         for ax, scene in zip(axes[0], scenes):
             for backend in COLORS:
                 pts = sorted((xval(r), r["ms_median"]) for r in rows
@@ -115,17 +127,23 @@ def charts(d: Path) -> list[Path]:
                 if pts and not (what == "triangles" and backend == "analytic"):
                     x, y = zip(*pts)
                     ax.plot(x, y, marker="o", ms=3.5, color=COLORS[backend], label=backend)
-            ax.set_xscale("log")
-            ax.set_yscale("log")
             ax.set_xlabel(xlabel)
             ax.set_ylabel("time per frame (ms, median)")
-            ax.set_title(f"{scene}: " + ("Gouraud (pyrender PBR), 50x50 sphere" if what == "pixels"
-                                         else "Gouraud (pyrender PBR), 512x512"), fontsize=9.5)
+            ax.set_title(f"{scene}, " + ("50x50 sphere" if what == "pixels" else "512x512") +
+                         ": Gouraud (pyrender: its PBR)", fontsize=9.5)
             ax.grid(True, which="both", alpha=0.25)
-            ax.legend(fontsize=7.5)
+            if ax.lines:
+                ax.set_xscale("log")
+                ax.set_yscale("log")
+                ax.legend(fontsize=7.5)
+            else:                        # a cut-down run: say what is missing rather than draw empty axes
+                ax.text(0.5, 0.5, "no rows for this panel in this run\n(" +
+                        ("the chapter's 50x50 sphere" if what == "pixels" else "512x512, fixed tessellations") +
+                        " not swept)", ha="center", va="center", transform=ax.transAxes, fontsize=9)
+                ax.set_xticks([])
+                ax.set_yticks([])
         fig.suptitle(f"Scaling: time against {what}", fontsize=11)
-        fig.text(0.5, 0.01, note, ha="center", fontsize=7)
-        fig.tight_layout(rect=(0, 0.04, 1, 0.95))
+        fig.supxlabel(wrapped(note, fig, 7), fontsize=7)
         written.append(files.save_figure(fig, d / f"scaling_{what}.png"))
         plt.close(fig)
     return written
