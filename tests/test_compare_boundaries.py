@@ -164,6 +164,27 @@ def test_edge_failpercent_bounds_the_pixels_that_differ_at_edges(edge_percent, n
         assert "at edges" in c.reason
 
 
+@pytest.mark.parametrize("diff, fails", [(T, False), (ABOVE_T, True)])
+def test_edges_a_pixel_fails_only_over_fail(diff, fails):
+    """With --edges as without: a lone pixel T off (T outside the other image's neighbourhood)
+    does not fail, the least float32 over T does."""
+    c = verdict(*pair_with(5, diff), fail=T, failpercent=0.0, warn=1.0, edges=1, edge_failpercent=100.0)
+    assert c.edge_groups["edges"]["nfail"] == (5 if fails else 0) and c.passed is not fails
+
+
+BELOW_3_4 = float(np.nextafter(np.float32(0.75), np.float32(0)))
+
+
+@pytest.mark.parametrize("value, counted", [(0.75, False), (BELOW_3_4, True)])
+def test_edges_a_pixel_differs_at_an_edge_only_over_fail(value, counted):
+    """A pixel beside an edge from 0 to 1 that is 0.75 differs by T, not more: it is not counted
+    against --edge-failpercent; the float32 below 0.75 is."""
+    a, b = step_pair(0)
+    b[:4, 50] = value
+    c = verdict(a, b, fail=T, failpercent=0.0, warn=1.0, edges=1, edge_failpercent=0.0)
+    assert c.edge_groups["edges"]["ndiffer"] == (4 if counted else 0) and c.passed is not counted
+
+
 @pytest.mark.parametrize("delta", (-1, 0, 1))
 def test_edges_a_colour_outside_the_neighbourhood_counts_against_failpercent(delta):
     """At an edge from 0 to 0.5, a pixel of 1.0 lies 0.5 outside the other image's neighbourhood:

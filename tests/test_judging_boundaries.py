@@ -41,6 +41,18 @@ def test_the_first_failing_input_is_the_smallest():
     assert (v.passed, v.failed, v.first_index) == (False, 3, 1)
 
 
+def test_the_default_tolerance_takes_float32_and_refuses_half_a_step():
+    """The checker's own tolerance: a GPU's float32 rounding of the right value passes, half an
+    8-bit step (0.5/255) off fails, at every size of value the exercises give."""
+    expected = np.array([[0.001], [0.05], [0.5], [1.0], [3.0]])
+    assert judging.judge(expected.astype(np.float32).astype(float), expected, []).passed
+    for i in range(len(expected)):
+        got = expected.copy()
+        got[i] += 0.5 / 255
+        v = judging.judge(got, expected, [])
+        assert (v.passed, v.first_index) == (False, i)
+
+
 @pytest.mark.browser
 def test_the_pages_port_gives_the_same_verdicts(browser, page_url):
     page = browser.open(page_url + "?scene=sphere&axes=0", 1280, 900)
