@@ -33,6 +33,7 @@ from shadelab.qa import bundle, report
 from shadelab.qa import compare as C
 from shadelab.qa import manifest as MF
 from shadelab.qa import references as REF
+from shadelab.shaders import PROGRAMS
 
 from helpers import ROOT, invert_block, read_png, request_of, run_cli
 
@@ -84,11 +85,22 @@ def record(label: str, entry: dict, c, ref_buf, new_buf, new_px) -> dict:
     ref = REFDIR / entry["file"]
     row = {"name": label, "verdict": c.verdict, "reason": c.reason, "command": entry["command"],
            "made": made, "mode": mode(), "figures": c.to_json(),
-           "file": str(ref.relative_to(ROOT)) if ref.is_relative_to(ROOT) else str(ref), **files}
+           "file": str(ref.relative_to(ROOT)) if ref.is_relative_to(ROOT) else str(ref), "tags": tags(entry),
+           **files}
     _rows.append(row)
     if not c.passed:
         _candidates[label] = (new_px, ref, c.to_json(), entry["command"])
     return row
+
+
+def tags(entry: dict) -> dict:
+    """What a reference shares with others, for the report's groups: its scene, shading, each flag
+    it sets, and the GLSL program that lights it (shadelab.shaders.PROGRAMS)."""
+    req = entry["request"]
+    scene = REF.request_scene(req)
+    program = scene.shading if scene.lighting else "unlit"
+    return {"scene": req["scene"], "shading": scene.shading, "program": "glsl/" + PROGRAMS[program][1],
+            "flag": [k for k in req["overrides"] if k != "shading"]}
 
 
 @pytest.fixture(scope="module", autouse=True)

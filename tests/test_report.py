@@ -3,6 +3,7 @@ hover-swap; backends.html side by side; both load in a real headless Chromium.""
 
 from __future__ import annotations
 
+import os
 import re
 import subprocess
 from pathlib import Path
@@ -11,8 +12,9 @@ import numpy as np
 import pytest
 
 from shadelab.qa import compare as C
+from shadelab.qa import manifest as MF
 from shadelab.qa import references as REF
-from shadelab.qa import report
+from shadelab.qa import report, summary
 from shadelab.teach import browser
 
 from helpers import colours, read_png
@@ -100,3 +102,81 @@ def test_report_fits_a_1280_px_window_in_headless_chromium(pages, tmp_path):
     page_w, window_w = int(attrs["data-scroll-width"]), int(attrs["data-window-width"])
     assert window_w == 1280, f"the window is {window_w} px wide, not 1280"
     assert page_w <= window_w, f"the report is {page_w} px wide: {page_w - window_w} px cut off in a 1280 px window"
+
+
+# ------------------------------------------------------------ every reference failing at once
+
+@pytest.fixture(scope="module")
+def all_failing(tmp_path_factory):
+    """The report and the summary of a run where every reference fails (a mutant that breaks the
+    lighting): the manifest's names and tags, each row a real failing comparison."""
+    out = tmp_path_factory.mktemp("all-failing")
+    req = {"name": "sphere-gouraud", "scene": "sphere", "overrides": {"width": 96, "height": 96},
+           "backend": "gl", "platform": "egl"}
+    ref, moved = REF.render_request(req), REF.render_request(req, light_position=(5.3, 5.0, 5.0, 1.0))
+    A, B = C.buf_from_array(ref), C.buf_from_array(moved)
+    c = C.compare_bufs(A, B, C.Thresholds(fail=1.5 / 255))
+    (out / "images").mkdir()
+    shared = {"new": moved, "reference": ref, "diff": C.diff_pixels(A, B), "flip": C.flip_pixels(A, B)}
+    for kind, px in shared.items():
+        C.write_pixels(out / "images" / f"all.{kind}.png", px)
+    rows = []
+    manifest = MF.load_manifest()
+    for name, entry in sorted(manifest["images"].items()):
+        scene = REF.request_scene(entry["request"])
+        tags = {"scene": entry["request"]["scene"], "shading": scene.shading,
+                "flag": [k for k in entry["request"]["overrides"] if k != "shading"]}
+        rows.append({"name": name, "verdict": "fail", "reason": c.reason, "command": entry["command"], "made": "here",
+                     "figures": c.to_json(), "tags": tags, "file": f"reference_images/{entry['file']}",
+                     **{kind: f"images/all.{kind}.png" for kind in shared}})
+    report.write_report(rows, out, mode="exact", mode_why="this run's renderer is the references'")
+    return out, rows
+
+
+def test_all_failing_rows_are_grouped_by_what_they_share_largest_group_first(all_failing):
+    out, rows = all_failing
+    page = (out / report.REPORT_PAGE).read_text()
+    groups = re.findall(r'<tr data-key="([^"]+)" data-value="([^"]+)"><td>.*?</td><td>(\d+)</td>', page)
+    counts = [int(n) for _, _, n in groups]
+    assert counts == sorted(counts, reverse=True) and min(counts) >= 2
+    by_scene = {v: int(n) for k, v, n in groups if k == "scene"}
+    assert by_scene == {s: sum(r["tags"]["scene"] == s for r in rows) for s in by_scene}
+    assert {"sphere", "shadow", "specular"} <= set(by_scene)
+    sphere = re.search(r'<tr data-key="scene" data-value="sphere">.*?</tr>', page, re.S).group(0)
+    assert sorted(re.findall(r'<a href="#row-([^"]+)">', sphere)) == sorted(
+        r["name"] for r in rows if r["tags"]["scene"] == "sphere")
+
+
+def test_all_failing_summary_fits_one_screen(all_failing):
+    """Every reference failing: the Markdown summary stays a screen long (its table holds the
+    largest ones and says how many more), every failing one still an annotation."""
+    _, rows = all_failing
+    lines = summary.markdown(rows, "shadelab image tests", "exact", "why").splitlines()
+    assert len(lines) <= 30, len(lines)
+    assert max(len(line) for line in lines if not line.startswith("|")) <= 400
+    assert sum(line.startswith("| ") for line in lines) == summary.TABLE_ROWS + 1
+    assert f"{len(rows) - summary.TABLE_ROWS} more failing" in "\n".join(lines)
+    assert "Shared by the failing ones: " in "\n".join(lines)
+    assert len(summary.annotations(rows)) == len(rows)
+
+
+@pytest.mark.browser
+def test_all_failing_report_reads_at_1280_px_and_failed_only_hides_the_rest(all_failing, pages, browser, tmp_path):
+    """At 1280 px the all-failing page has no horizontal scroll, and its top shows the groups and
+    the first failed rows; on the one-pass report, "failed only" hides the passing row."""
+    out, rows = all_failing
+    page = browser.open((out / report.REPORT_PAGE).as_uri(), 1280, 900)
+    assert page.evaluate("document.documentElement.scrollWidth") <= 1280
+    assert page.evaluate("document.querySelectorAll('table.groups tr[data-key]').length") >= 3
+    top = page.evaluate("document.querySelector('table#tests').getBoundingClientRect().top")
+    assert top < 900, "the groups push every failed row below the first screen"
+    shot = Path(os.environ.get("SHADELAB_SCREENSHOT_DIR") or tmp_path) / "all-failing.png"
+    shot.write_bytes(page.screenshot(1280, 900))
+    px = read_png(shot)[..., :3]
+    assert px.shape[:2] == (900, 1280) and colours(px) > 16
+    assert np.all(px == (253, 226, 226), axis=-1).sum() > 1000, "no failed row visible at the top"
+    mixed = browser.open((pages / report.REPORT_PAGE).as_uri(), 1280, 900)
+    visible = "[...document.querySelectorAll('#tests tr.%s')].filter(r => r.offsetParent !== null).length"
+    assert (mixed.evaluate(visible % "pass"), mixed.evaluate(visible % "fail")) == (1, 2)
+    mixed.evaluate("document.getElementById('failed-only').click()")
+    assert (mixed.evaluate(visible % "pass"), mixed.evaluate(visible % "fail")) == (0, 2)

@@ -144,7 +144,7 @@ class ImageCheck:
         ref_path = self.references / f"{name}.png"
         command = f"pytest {shlex.quote(self.node.nodeid)}"
         row = {"name": name, "command": command, "made": f"test {self.node.nodeid}",
-               "file": _shown_path(ref_path, self.config)}
+               "file": _shown_path(ref_path, self.config), "tags": {"test file": self.node.nodeid.split("::")[0]}}
         imgdir = self.outdir / "images"
         rel = {"new": f"images/{name}.new.png"}
         imgdir.mkdir(parents=True, exist_ok=True)

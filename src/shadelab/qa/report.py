@@ -1,8 +1,11 @@
 """The image-test report people look at: test-output/report.html and test-output/backends.html.
 
-report.html (after Blender's render-test report): one row per image test, failed rows first,
-columns New | Reference | Diff (|new - reference| x 16) | FLIP (magma), hovering over New or
-Reference swaps the two, and the figures of each comparison beside them.
+report.html (after Blender's render-test report): one row per image test, failed rows first
+(largest difference first), columns New | Reference | Diff (|new - reference| x 16) | FLIP
+(magma), hovering over New or Reference swaps the two, and the figures of each comparison beside
+them. Above the table, the failing rows grouped by what they share (a row's `tags`: its scene,
+shading, a flag, the program or file that renders it; after Skia Gold's grouped view), largest
+group first, and a "failed only" switch (CSS, no script) that hides the rest.
 backends.html: the same requests rendered by gl, legacy and numpy side by side, each with its
 difference from gl. A backend that cannot render a request (legacy has no Phong shading) says
 so in its cell.
@@ -71,16 +74,44 @@ def figure_rows(f: dict) -> list[tuple[str, str]] | None:
 
 # ------------------------------------------------------------------------- report.html
 
+def largest_difference(row: dict) -> float:
+    return (row.get("figures") or {}).get("maxerror") or 0.0
+
+
+def order(rows: list) -> list:
+    """Failed rows first, largest difference first; then warnings, then passes, by name."""
+    rank = {"fail": 0, "warn": 1, "pass": 2}
+    return sorted(rows, key=lambda r: (rank.get(r["verdict"], 0), -largest_difference(r) if r["verdict"] == "fail"
+                                       else 0.0, r["name"]))
+
+
+def failure_groups(rows: list) -> list[dict]:
+    """The failing rows grouped by each tag (key, value; a list value: each of its items) that two
+    or more of them share:
+    [{"key", "value", "names", "largest"}], the largest group first, then the largest difference."""
+    groups: dict = {}
+    for r in rows:
+        if r["verdict"] != "fail":
+            continue
+        for key, values in sorted((r.get("tags") or {}).items()):
+            for value in values if isinstance(values, list) else [values]:
+                groups.setdefault((key, str(value)), []).append(r)
+    shown = [{"key": k, "value": v, "names": [r["name"] for r in order(members)],
+              "largest": max(largest_difference(r) for r in members)}
+             for (k, v), members in groups.items() if len(members) >= 2]
+    return sorted(shown, key=lambda g: (-len(g["names"]), -g["largest"], g["key"], g["value"]))
+
+
 def write_report(rows: list, outdir: Path | str, title: str = "shadelab image tests", mode: str | None = None,
                  mode_why: str | None = None, intro: tuple = (), backends_link: bool = True) -> Path:
     """rows: dicts with name, verdict (pass|warn|fail), reason, command, figures (Comparison.to_json()),
     and new, reference, diff, flip: image paths relative to outdir (diff/flip may be None).
     mode: the thresholds the run judged with (exact or portable) and why, shown under the title;
-    intro: lines of text shown above the table; backends_link: link to backends.html."""
+    intro: lines of text shown above the table; backends_link: link to backends.html. A row's
+    tags ({key: value}, optional) are what failure_groups groups it by."""
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
-    order = {"fail": 0, "warn": 1, "pass": 2}
-    rows = sorted(rows, key=lambda r: (order.get(r["verdict"], 0), r["name"]))
+    rows = order(rows)
     shown = [{"name": r["name"], "slug": _slug(r["name"]), "verdict": r["verdict"], "reason": r.get("reason", ""),
               "command": r.get("command", ""), "made": r.get("made", ""), "new": r["new"],
               "reference": r.get("reference"), "diff": r.get("diff"), "flip": r.get("flip"),
@@ -90,6 +121,8 @@ def write_report(rows: list, outdir: Path | str, title: str = "shadelab image te
     path = outdir / REPORT_PAGE
     files.write_text(path, templates.render(
         "report.html", title=title, rows=shown, nfail=sum(r["verdict"] == "fail" for r in rows), mode=mode,
+        groups=[g | {"slugs": [_slug(n) for n in g["names"]], "largest255": g["largest"] * 255}
+                for g in failure_groups(rows)],
         mode_why=mode_why, intro=intro, backends_link=backends_link, backends_page=BACKENDS_PAGE))
     return path
 

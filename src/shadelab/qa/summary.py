@@ -15,9 +15,12 @@ import os
 from pathlib import Path
 
 from shadelab.output import files
+from shadelab.qa import report
 
 STEP_SUMMARY_ENV = "GITHUB_STEP_SUMMARY"
 ACTIONS_ENV = "GITHUB_ACTIONS"
+TABLE_ROWS = 12         # failing references in the table at most, so that the summary fits one screen
+GROUP_LINES = 6         # ... and groups of them by what they share
 
 
 def failing(rows: list) -> list:
@@ -45,20 +48,29 @@ def figures(f: dict) -> dict:
 
 
 def markdown(rows: list, title: str, mode: str | None = None, why: str | None = None) -> str:
-    """The job summary: the mode and why, how many passed, a table of the failing ones."""
+    """The job summary: the mode and why, how many passed, what the failing ones share
+    (report.failure_groups), a table of the failing ones, the largest TABLE_ROWS of them."""
     bad = failing(rows)
     lines = [f"## {_cell(title)}: {'FAIL' if bad else 'PASS'}", ""]
     if mode:
         lines += [f"**{_cell(mode)} mode**: {_cell(why or '')}.", ""]
     lines += [f"{len(rows) - len(bad)} of {len(rows)} references passed"
               + (f", {len(bad)} failed (largest difference first):" if bad else "."), ""]
+    groups = report.failure_groups(rows)
+    if groups:
+        shown = [f"{_cell(g['key'])} = {_cell(g['value'])} ({len(g['names'])})" for g in groups[:GROUP_LINES]]
+        more = f", and {len(groups) - GROUP_LINES} more groups" if len(groups) > GROUP_LINES else ""
+        lines += ["Shared by the failing ones: " + "; ".join(shown) + more + ".", ""]
     if bad:
         lines += ["| reference | pixels over | largest difference | where | FLIP mean | why | reproduce |",
                   "|---|---|---|---|---|---|---|"]
-        for r in bad:
+        for r in bad[:TABLE_ROWS]:
             g = figures(r.get("figures") or {})
             lines.append(f"| {_cell(r['name'])} | {g['over']} | {g['largest']} | {g['where']} | {g['flip']} "
                          f"| {_cell(r.get('reason', ''))} | `{_cell(r.get('command', '')).replace('`', '')}` |")
+        if len(bad) > TABLE_ROWS:
+            lines.append(f"\n{len(bad) - TABLE_ROWS} more failing, smaller differences: every one in the "
+                         f"report ({report.REPORT_PAGE}) and in the ::error annotations.")
         lines.append("")
     return "\n".join(lines) + "\n"
 
