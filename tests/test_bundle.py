@@ -1,17 +1,24 @@
 """Candidate bundles as untrusted input (shadelab.qa.bundle.read_bundle): a bundle written by
 write_bundle reads back picture for picture; every way of editing or forging one is refused with
-one line saying why. (The bundle of a real failing image run, applied end to end: test_images.py.)"""
+one line saying why; --portable takes another stack's picture only where it is this code's.
+(The bundle of a real failing image run, applied end to end: test_images.py.)"""
 
 from __future__ import annotations
 
 import json
 import os
+import shutil
 
 import numpy as np
 import pytest
 
 from shadelab.errors import UsageError
-from shadelab.qa import bundle
+from shadelab.qa import bundle, update
+from shadelab.qa import compare as C
+from shadelab.qa import manifest as MF
+from shadelab.qa import references as REF
+
+from helpers import invert_block
 
 
 @pytest.fixture
@@ -92,3 +99,44 @@ def test_a_linked_or_missing_picture_and_a_bad_manifest_are_refused(made, tmp_pa
     (folder / bundle.BUNDLE).write_bytes(b" " * (bundle.MAX_JSON + 1))
     assert "is larger than" in refused(folder)
     assert "is not a bundle folder" in refused(tmp_path / "none")
+
+
+@pytest.mark.slow
+def test_a_bundle_from_another_stack_is_taken_with_portable_only_where_it_is_this_codes_picture(tmp_path, monkeypatch,
+                                                                                                capsys):
+    """A bundle that says it was rendered on another Mesa: refused without --portable; with it, a
+    picture that passes the portable thresholds against a render here is taken, a broken one
+    refused, nothing written."""
+    refs = tmp_path / "reference_images"
+    shutil.copytree(MF.reference_dir(), refs)
+    monkeypatch.setenv("SHADELAB_REFERENCE_DIR", str(refs))
+    manifest = MF.load_manifest(refs)
+    name = "sphere-gouraud"
+    entry = manifest["images"][name]
+    req = {r["name"]: r for r in REF.reference_requests()}[name]
+    here = REF.render_request(req)
+    made = {"commit": "c", "mode": "portable", "mode_why": "w", "date": "d",
+            "environment": {"renderer": "softpipe", "mesa_version": "99.0.0"}}
+
+    def run(folder, *args) -> tuple[int, str]:
+        rc = update.main(["--from", str(folder), *args])
+        return rc, capsys.readouterr().err
+
+    good = tmp_path / "good"
+    bundle.write_bundle(good, {name: (here, refs / entry["file"], {}, entry["command"])}, made)
+    before = (refs / entry["file"]).read_bytes()
+    rc, err = run(good)
+    assert rc == 2 and "the bundle was rendered with softpipe, Mesa 99.0.0" in err and len(err.splitlines()) == 1
+    broken = tmp_path / "broken.png"
+    C.write_pixels(broken, here)
+    invert_block(broken)
+    bad = tmp_path / "bad"
+    bundle.write_bundle(bad, {name: (bundle.read_rgb8(broken), refs / entry["file"], {}, entry["command"])}, made)
+    rc, err = run(bad, "--portable")
+    assert rc == 2 and f"the bundle's {name} is not this code's picture by the portable rules" in err, err
+    assert (refs / entry["file"]).read_bytes() == before
+    rc, err = run(good, "--portable")
+    assert rc == 0, err
+    taken = MF.load_manifest(refs)["images"][name]
+    assert taken["mesa_version"] == "99.0.0" and taken["accepted_from"]["mode"] == "portable"
+    assert np.array_equal(bundle.read_rgb8(refs / entry["file"]), here)

@@ -3,7 +3,6 @@ hover-swap; backends.html side by side; both load in a real headless Chromium.""
 
 from __future__ import annotations
 
-import os
 import re
 import subprocess
 from pathlib import Path
@@ -170,7 +169,7 @@ def test_all_failing_report_reads_at_1280_px_and_failed_only_hides_the_rest(all_
     assert page.evaluate("document.querySelectorAll('table.groups tr[data-key]').length") >= 3
     top = page.evaluate("document.querySelector('table#tests').getBoundingClientRect().top")
     assert top < 900, "the groups push every failed row below the first screen"
-    shot = Path(os.environ.get("SHADELAB_SCREENSHOT_DIR") or tmp_path) / "all-failing.png"
+    shot = tmp_path / "all-failing.png"
     shot.write_bytes(page.screenshot(1280, 900))
     px = read_png(shot)[..., :3]
     assert px.shape[:2] == (900, 1280) and colours(px) > 16
