@@ -38,8 +38,12 @@ def judge_readout(mutant: Mutant, copy: Path, clean: Path, full_suite: bool = Tr
     try:
         every = suite_files(copy, mutant.tests)
         first = [f for f in every if f in mutant.tests]
-        runs = [{"targets": " ".join(first), **run_pytest(copy, first)}]
-        if runs[-1]["passed"] and full_suite:
+        runs = []
+        for f in first:                      # one at a time: the quick property tests come first
+            runs.append({"targets": f, **run_pytest(copy, [f])})
+            if not runs[-1]["passed"]:
+                break
+        if all(r["passed"] for r in runs) and full_suite:
             rest = [f for f in every if f not in first]
             runs.append({"targets": "the rest of the suite", **run_pytest(copy, rest)})
     finally:
