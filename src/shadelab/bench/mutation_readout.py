@@ -6,7 +6,7 @@ generated over READOUT_FUNCTIONS (shadelab.bench.mutants).
 
 No picture changes under these mutants, so neither the reference images nor the render digests
 judge them. Each is applied to a copy of the tree and the suite run as CI runs it (CI=true,
-pytest -x): its likely killers first, then the rest of the suite. One that no test kills is
+pytest -x): its likely killers first, one file at a time, then the rest of the suite. One that no test kills is
 equivalent only where the catalogue shows why in words; else it survived.
 
 DIR/readout.json and DIR/readout.html: per area killed, equivalent (with its reason), survived;
