@@ -48,7 +48,7 @@ CODE_SPAN = re.compile(r"(`+)(.+?)\1", re.S)
 FENCE = re.compile(r"^(```|~~~).*?^\1", re.S | re.M)
 TITLES = {"index": "shadelab", "user-guide": "User guide", "image-tests": "Image tests", "student-guide":
           "Student guide", "atlas": "The atlas", "architecture": "Architecture", "ci": "CI", "install": "Install"}
-ORDER = ("index", "install", "user-guide", "image-tests", "student-guide", "atlas", "architecture", "ci")
+ORDER = ("index", "install", "user-guide", "image-tests", "student-guide", "instructors", "atlas", "architecture", "ci")
 
 
 def sources(root: Path = REPO) -> dict[str, Path]:

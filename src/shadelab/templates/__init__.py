@@ -7,6 +7,7 @@ Markup already (the MathML of shadelab.teach.mathml, a block another template re
     site.html, site-blocks.html  a page of the docs site and its equation and GLSL blocks (teach.site)
     mutation.html                the mutation campaign's page (bench.mutation_page)
     student-report.html          the page `shadelab exercise check` writes for a student
+    class-page.html              the class page `shadelab exercise grade` writes (teach.classpage)
     playground.html              the playground, one page that holds its CSS, JS and GLSL (teach.playground)
     *.css, *-loaded.html         the pages' styles and the scripts that report what loaded
 
