@@ -50,7 +50,10 @@ def _out_dir(path: str, create: bool) -> Path:
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     b = sub.add_parser("bench", help="the speed/accuracy sweep: bench.csv and charts")
-    b.add_argument("--quick", action="store_true", help="a thinner sweep that finishes in a few minutes")
+    b.add_argument("--quick", action="store_true",
+                   help="a thinner sweep: every axis kept but thinned, about a third of the full sweep's rows "
+                        "(no 2048, fewer tessellations off 512x512, fewer numpy rows), and fewer frames in the "
+                        "headline's side-by-side ratios")
     b.add_argument("--out", default="bench", metavar="DIR", help="where bench.csv and the charts go (default bench)")
     b.add_argument("--scenes", type=_names("--scenes", SCENES), default=SCENES, metavar="A,B",
                    help=f"only these scenes (default {','.join(SCENES)})")
