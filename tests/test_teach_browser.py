@@ -5,7 +5,7 @@ glsl/ by the same include rule as shaders.py, builds gluSphere and the matrices 
 geometry.py and glmath.py do, lets the URL set every control, maps its editor's compile errors to
 chunk lines, and its canvas matches `shadelab render` of the same request (at least 99.5% of pixels
 within 2/255, axes and marker off; the drift is recorded in reference_images/manifest.json under
-"playground_drift" by `shadelab playground --measure`). Its controls: a compile error shows once, above
+"playground_drift" by `shadelab playground --measure --record`). Its controls: a compile error shows once, above
 the canvas, with its line marked; edits survive a reload and compile as you type; the chunk menu lists
 chunks/ (the rest behind "show all"); the specular controls are off where the demo has no specular
 material; a slider redraws the canvas alone at 512 x 512, the views deferred (timed against
@@ -206,11 +206,11 @@ def test_the_recorded_drift_is_what_measure_measures_now():
     the bar with no console error, and its summary the figures of its rows."""
     from shadelab.qa import manifest as MF
     drift = MF.load_manifest().get(PG.MANIFEST_KEY)
-    assert drift, "shadelab playground --measure records it"
+    assert drift, "shadelab playground --measure --record records it"
     rows = drift["requests"]
     assert [(r["command"].split()[2], r["profile"]) for r in rows] == \
         [(name, profile) for name, _ in PG.DRIFT_REQUESTS for profile in ("plain", "exact")], \
-        "PG.DRIFT_REQUESTS changed: run shadelab playground --measure"
+        "PG.DRIFT_REQUESTS changed: run shadelab playground --measure --record"
     from shadelab.qa.references import _cli_flags
     asked = [ov for _, ov in PG.DRIFT_REQUESTS for _ in ("plain", "exact")]
     assert all(f" {' '.join(_cli_flags(ov))} " in r["command"] for r, ov in zip(rows, asked))
