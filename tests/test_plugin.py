@@ -138,7 +138,7 @@ def test_the_plugin_is_off_unless_used(project):
     """A project's test that asks for nothing of it runs as it would without shadelab: no report,
     no reference folder; a wrong marker keyword is one line naming the keywords."""
     python, work, env = project
-    other = work / "other"
+    other = work.parent / "other"            # beside the project: its tests are not the project's
     other.mkdir()
     (other / "pytest.ini").write_text("[pytest]\n")
     (other / "test_plain.py").write_text("import pytest\n\ndef test_plain():\n    assert 1 + 1 == 2\n\n"

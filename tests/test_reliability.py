@@ -294,7 +294,7 @@ def test_only_our_stale_temporaries_go(tmp_path):
     writer's (it holds its flock), a young one, another mode, another name."""
     gone = [stale(tmp_path, ".a.png.abcd1234.png"), stale(tmp_path, ".b.mp4.x_y_z_09.mp4"),
             stale(tmp_path, ".Makefile.abcdefgh")]
-    kept = [stale(tmp_path, ".young.png.abcd1234.png", age=0.0),
+    kept = [stale(tmp_path, ".young.png.abcd1234.png", age=-60.0),    # young however long the render takes to start
             stale(tmp_path, ".shared.png.abcd1234.png", mode=0o644),
             stale(tmp_path, ".c.png.abcd1234.tif"),                  # NAME does not end in .tif
             stale(tmp_path, ".c.png.abcd123.png"),                   # 7 random characters

@@ -8,14 +8,14 @@ from dataclasses import replace
 import pytest
 
 from shadelab import scene as S
-from shadelab.cli import reference as R
+from shadelab.cli import reference
 from shadelab.cli.main import main
 
 
 def rows() -> dict:
     """{"table.key": (type, default, range)} read from the guide's section, as a reader reads it."""
     out, table = {}, ""
-    for line in R.section(R.GUIDE.read_text()).splitlines():
+    for line in reference.section(reference.GUIDE.read_text()).splitlines():
         if m := re.match(r"\*\*(?:\[(\w+)\]|top level)\*\*", line):
             table = m.group(1) or ""
         elif m := re.match(r"\| `(\w+)` \| (.*?) \| (.*?) \| (.*?) \|", line):
@@ -25,7 +25,7 @@ def rows() -> dict:
 
 def test_the_guide_section_is_the_schema():
     """Run `.venv/bin/python -m shadelab.cli.reference --write` after changing the schema."""
-    assert R.section(R.GUIDE.read_text()) == R.reference()
+    assert reference.section(reference.GUIDE.read_text()) == reference.reference()
 
 
 def test_every_schema_key_has_a_row_and_no_row_is_unknown():
@@ -35,9 +35,9 @@ def test_every_schema_key_has_a_row_and_no_row_is_unknown():
 
 def test_a_key_added_to_the_schema_without_a_description_is_refused(monkeypatch):
     schema = {**S.SCHEMA, "camera": {**S.SCHEMA["camera"], "roll": S._number("fovy")}}
-    monkeypatch.setattr(R, "SCHEMA", schema)
+    monkeypatch.setattr(reference, "SCHEMA", schema)
     with pytest.raises(KeyError, match="camera.roll"):
-        R.reference()
+        reference.reference()
 
 
 def test_the_documented_defaults_are_the_defaults(tmp_path):
@@ -62,7 +62,7 @@ def test_the_documented_defaults_are_the_defaults(tmp_path):
 
 def test_the_default_camera_sentence_is_the_scenes(tmp_path):
     d = S.Scene(name="x")
-    text = " ".join(R.section(R.GUIDE.read_text()).split())
+    text = " ".join(reference.section(reference.GUIDE.read_text()).split())
     assert f"eye [{', '.join(map(str, d.eye))}]" in text and f"fovy {d.fovy}" in text
     assert f"up [{', '.join(map(str, d.up))}]" in text and f"far {d.far}" in text
 
