@@ -47,7 +47,8 @@ INLINE_MATH = re.compile(r"(?<![\\$\w])\$(?!\s)([^$\n]+?)(?<!\s)\$(?![\w$])")
 CODE_SPAN = re.compile(r"(`+)(.+?)\1", re.S)
 FENCE = re.compile(r"^(```|~~~).*?^\1", re.S | re.M)
 TITLES = {"index": "shadelab", "user-guide": "User guide", "image-tests": "Image tests", "student-guide":
-          "Student guide", "atlas": "The atlas", "architecture": "Architecture", "ci": "CI", "install": "Install"}
+          "Student guide", "atlas": "The atlas", "architecture": "Architecture", "ci": "CI", "install": "Install",
+          "mutation": "Mutation"}
 ORDER = ("index", "install", "user-guide", "image-tests", "student-guide", "instructors", "atlas", "architecture", "ci")
 
 
