@@ -87,3 +87,37 @@ def request_of(manifest: dict, name: str) -> dict:
     e = manifest["images"][name]["request"]
     return {"name": name, "scene": e["scene"], "overrides": e["overrides"], "backend": e["backend"],
             "platform": e["platform"]}
+
+
+WHEEL_TIMEOUT = 600      # building the wheel and filling a venv
+
+
+def clean_env(bin_dir: Path | None = None) -> dict:
+    """The environment minus anything that could lead a process back to the checkout."""
+    env = {k: v for k, v in os.environ.items()
+           if k not in ("PYTHONPATH", "PYTHONHOME", "VIRTUAL_ENV", "PIP_CONSTRAINT") and not k.startswith("SHADELAB_")}
+    env["PYTHONNOUSERSITE"] = "1"
+    if bin_dir is not None:
+        env["PATH"] = f"{bin_dir}{os.pathsep}{env.get('PATH', '')}"
+    return env
+
+
+def wheel_in_venv(base: Path, *extra: str) -> Path:
+    """The checkout built as a wheel and installed, with `extra` packages, into a bare venv at
+    base/venv (filled by this pip, through constraints.txt; .pyc files written as a user's first
+    run imports them, not at install time): the venv's folder."""
+    import venv
+
+    dist = base / "dist"
+    pin = {**clean_env(), "PIP_CONSTRAINT": str(ROOT / "constraints.txt")}
+    r = subprocess.run([sys.executable, "-m", "pip", "wheel", str(ROOT), "--no-deps", "-q", "-w", str(dist)],
+                       cwd=base, env=pin, capture_output=True, text=True, timeout=WHEEL_TIMEOUT)
+    assert r.returncode == 0, r.stdout + r.stderr
+    (wheel,) = dist.glob("shadelab-*.whl")
+    prefix = base / "venv"
+    venv.EnvBuilder(with_pip=False, clear=True).create(prefix)
+    r = subprocess.run([sys.executable, "-m", "pip", "--python", str(prefix / "bin" / "python"), "install", "-q",
+                        "--no-compile", str(wheel), *extra],
+                       cwd=base, env=pin, capture_output=True, text=True, timeout=WHEEL_TIMEOUT)
+    assert r.returncode == 0, r.stdout + r.stderr
+    return prefix

@@ -10,15 +10,14 @@ from __future__ import annotations
 
 import re
 import subprocess
-import sys
-import venv
 from pathlib import Path
 
 import numpy as np
 import pytest
-from test_wheel import TIMEOUT, _clean_env
 
-from helpers import ROOT, read_png
+from helpers import WHEEL_TIMEOUT as TIMEOUT
+from helpers import clean_env as _clean_env
+from helpers import read_png, wheel_in_venv
 
 pytestmark = [pytest.mark.process, pytest.mark.slow]
 
@@ -53,18 +52,7 @@ def test_written(shadelab_image, tmp_path):
 def project(tmp_path_factory) -> tuple[Path, Path, dict]:
     """(the venv's python, the project's folder, its environment)."""
     base = tmp_path_factory.mktemp("plugin")
-    dist = base / "dist"
-    pin = {**_clean_env(), "PIP_CONSTRAINT": str(ROOT / "constraints.txt")}
-    r = subprocess.run([sys.executable, "-m", "pip", "wheel", str(ROOT), "--no-deps", "-q", "-w", str(dist)],
-                       cwd=base, env=pin, capture_output=True, text=True, timeout=TIMEOUT)
-    assert r.returncode == 0, r.stdout + r.stderr
-    (wheel,) = dist.glob("shadelab-*.whl")
-    prefix = base / "venv"
-    venv.EnvBuilder(with_pip=False, clear=True).create(prefix)
-    r = subprocess.run([sys.executable, "-m", "pip", "--python", str(prefix / "bin" / "python"), "install", "-q",
-                        "--no-compile", str(wheel), "pytest"],
-                       cwd=base, env=pin, capture_output=True, text=True, timeout=TIMEOUT)
-    assert r.returncode == 0, r.stdout + r.stderr
+    prefix = wheel_in_venv(base, "pytest")
     work = base / "project"
     work.mkdir()
     (work / "pytest.ini").write_text("[pytest]\n")

@@ -7,32 +7,21 @@ output is deterministic. Slow (a wheel build and a pip install); CI runs it."""
 
 from __future__ import annotations
 
-import os
 import re
 import shutil
 import subprocess
 import sys
-import venv
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from helpers import ROOT, colours
+from helpers import ROOT, WHEEL_TIMEOUT, clean_env, colours, wheel_in_venv
 
 pytestmark = [pytest.mark.process, pytest.mark.slow]
 
-TIMEOUT = 600
-
-
-def _clean_env(bin_dir: Path | None = None) -> dict:
-    """The environment minus anything that could lead a process back to the checkout."""
-    env = {k: v for k, v in os.environ.items()
-           if k not in ("PYTHONPATH", "PYTHONHOME", "VIRTUAL_ENV", "PIP_CONSTRAINT") and not k.startswith("SHADELAB_")}
-    env["PYTHONNOUSERSITE"] = "1"
-    if bin_dir is not None:
-        env["PATH"] = f"{bin_dir}{os.pathsep}{env.get('PATH', '')}"
-    return env
+TIMEOUT = WHEEL_TIMEOUT
+_clean_env = clean_env
 
 
 class Installed:
@@ -54,20 +43,7 @@ class Installed:
 @pytest.fixture(scope="module")
 def installed(tmp_path_factory) -> Installed:
     base = tmp_path_factory.mktemp("wheel")
-    dist = base / "dist"
-    pin = {**_clean_env(), "PIP_CONSTRAINT": str(ROOT / "constraints.txt")}
-    r = subprocess.run([sys.executable, "-m", "pip", "wheel", str(ROOT), "--no-deps", "-q", "-w", str(dist)],
-                       cwd=base, env=pin, capture_output=True, text=True, timeout=TIMEOUT)
-    assert r.returncode == 0, r.stdout + r.stderr
-    (wheel,) = dist.glob("shadelab-*.whl")
-    prefix = base / "venv"
-    # a bare venv, filled by this pip (pip --python); the .pyc files are written as a user's
-    # first run imports them, not by pip at install time
-    venv.EnvBuilder(with_pip=False, clear=True).create(prefix)
-    r = subprocess.run([sys.executable, "-m", "pip", "--python", str(prefix / "bin" / "python"), "install", "-q",
-                        "--no-compile", str(wheel)],
-                       cwd=base, env=pin, capture_output=True, text=True, timeout=TIMEOUT)
-    assert r.returncode == 0, r.stdout + r.stderr
+    prefix = wheel_in_venv(base)
     work = base / "work"
     work.mkdir()
     return Installed(prefix, work)
