@@ -12,7 +12,9 @@ rendered for real (shadelab.teach.steps).
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import contextlib
+import contextvars
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -21,7 +23,19 @@ from shadelab.frame import Light, Material
 from shadelab.maths import glmath, lighting
 from shadelab.maths.lighting import dot, normalize
 
-SEED = 20261216             # the same samples every run
+SEED = 20261216             # the same samples every run: the inputs a student is shown
+_seed = contextvars.ContextVar("samples_seed", default=SEED)
+
+
+@contextlib.contextmanager
+def seeded(seed: int) -> Iterator[None]:
+    """Draw every exercise's random inputs with `seed` instead of SEED inside the block (an
+    instructor's hidden inputs, a student's variant); the fixed edge cases stay as they are."""
+    token = _seed.set(int(seed))
+    try:
+        yield
+    finally:
+        _seed.reset(token)
 
 
 @dataclass
@@ -58,7 +72,7 @@ def number_text(x: np.ndarray) -> str:
 
 
 def _rng() -> np.random.Generator:
-    return np.random.default_rng(SEED)
+    return np.random.default_rng(_seed.get())
 
 
 def _unit(rng: np.random.Generator, k: int) -> np.ndarray:
