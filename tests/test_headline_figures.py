@@ -1,6 +1,6 @@
 """The bench's headline figures as a person reads them (shadelab.bench.headline): a ratio is the
 first backend's ms/frame over the second's, the headline ratio is the median of the rounds'
-ratios (their spread beside it), and a goal is met when the ratio is at most the goal. Judged on
+ratios (their spread beside it), each line names both sides of its ratio and no goal. Judged on
 generated timings: the backends are stand-ins whose every render takes a given time on a clock
 the test advances, so each figure has one right value."""
 
@@ -46,23 +46,31 @@ def test_side_by_side_ratio_is_the_median_of_the_rounds_a_over_b(timed):
     assert r["spread"] == pytest.approx([2.0, 9.0])
     assert r["a_ms"] == pytest.approx(4.0) and r["b_ms"] == pytest.approx(1.0)
     line = HL.ratio_line("a/b", "sphere gouraud", r)
-    assert "= 4.00 / 1.00 ms = 4.00 (rounds 2.00..9.00)" in line
+    assert "a 4.00 ms, b 1.00 ms per frame; a's over b's = 4.00 (the median of 3 rounds' ratios, 2.00..9.00)" in line
 
 
-@pytest.mark.parametrize("over, verdict", [(-0.5, "met"), (0.0, "met"), (0.5, "missed")])
-def test_a_goal_is_met_at_or_under_it(monkeypatch, over, verdict):
-    """Each figure at, under and over its goal (gl/pyrender 0.25, sweep/bare 1.3, the cold start
-    0.3 s), the measurements stood in for: the line says met at or under the goal, missed over it."""
-    assert (HL.GOALS["gl/pyrender"], HL.GOALS["sweep/bare"], HL.GOALS["cold_render_s"]) == (0.25, 1.3, 0.3)
-    monkeypatch.setattr(HL, "sweep_against_bare", lambda: (13.0 + over, 10.0, 1.0))
+def test_the_lines_give_each_figure_and_what_it_is_a_ratio_of_and_no_goal(monkeypatch):
+    """The headline with the measurements stood in for (gl 1.0 and pyrender 4.0 ms, a sweep of
+    13 ms/frame over 10 bare, cold starts of 0.3 s): each line names both sides of its ratio with
+    their figures and the ratio itself, and none judges it against a goal of the project's."""
+    monkeypatch.setattr(HL, "sweep_against_bare", lambda: (13.0, 10.0, 1.0))
     monkeypatch.setattr(HL, "sweep_parts", lambda: {"render": 8.0, "png": 2.0})
-    monkeypatch.setattr(HL, "cold_render_seconds", lambda runs: [0.3 + over / 10] * runs)
+    monkeypatch.setattr(HL, "cold_render_seconds", lambda runs: [0.3] * runs)
     scene, size, tess = HL.HEADLINE
     rows = [{"backend": b, "ms_median": ms, "scene": scene, "width": size, "tessellation": tess, "shading": "gouraud"}
-            for b, ms in (("gl", 1.0 + over / 10), ("pyrender", 4.0))]
+            for b, ms in (("gl", 1.0), ("pyrender", 4.0))]
     out = HL.headline(rows, backends=())
-    assert out["gl/pyrender"] == pytest.approx((1.0 + over / 10) / 4.0)
-    assert out["sweep/bare"] == pytest.approx((13.0 + over) / 10.0)
+    assert out["gl/pyrender"] == pytest.approx(0.25) and out["sweep/bare"] == pytest.approx(1.3)
     lines = {line.split()[0]: line for line in out["lines"]}
-    for first, key in (("gl/pyrender", "gl/pyrender"), ("--sweep-angle", "sweep/bare"), ("cold", "cold_render_s")):
-        assert f"(goal <= {HL.GOALS[key]:g}: {verdict})" in lines[first], lines[first]
+    assert "gl 1.00 ms / pyrender 4.00 ms per frame = 0.250" in lines["gl/pyrender"]
+    assert "the sweep's 13.00 ms / the bare renders' 10.00 ms per frame = 1.30" in lines["sweep/bare"]
+    assert "(median 0.30)" in lines["cold"]
+    for line in out["lines"]:
+        assert not {"goal", "met", "missed"} & set(line.replace("(", " ").replace(":", " ").split()), line
+
+
+def test_a_ratio_line_names_its_numerator_and_denominator():
+    r = {"numpy_ms": 12.0, "gl_ms": 2.0, "ratio": 6.5, "spread": [5.0, 7.0], "rounds": [5.0, 6.5, 7.0]}
+    assert HL.ratio_line("numpy/gl", "sphere phong", r) == (
+        "numpy/gl sphere phong 512x512: numpy 12.00 ms, gl 2.00 ms per frame; numpy's over gl's = 6.50 "
+        "(the median of 3 rounds' ratios, 5.00..7.00)")

@@ -19,8 +19,6 @@ from shadelab.errors import UsageError
 
 HEADLINE = ("sphere", 512, "50")   # the chapter's first demo, its window, its gluSphere(q, 1, 50, 50)
 RATIO_SCENES = ("sphere", "shadow", "specular")
-GOALS = {"gl/pyrender": 0.25, "numpy/gl": 6.0, "gl/legacy": 0.8, "sweep/bare": 1.3, "cold_render_s": 0.3,
-         "numpy_peak_mib": 1024.0}
 # numpy's memory: 2048x2048, the specular sphere (2.5 units, about 1240 px across) as a
 # 1024 x 1024 gluSphere: two million triangles in flight
 MEMORY_REQUEST = ("specular", 2048, 1024)
@@ -39,16 +37,11 @@ def headline(results: list, scenes: tuple = RATIO_SCENES, backends: tuple = ("gl
           if r["scene"] == scene and r["width"] == size and str(r["tessellation"]) == tess
           and r["shading"] in ("gouraud", "pbr")}
     out = {"ms_per_frame": ms, "lines": []}
-
-    def goal(key, v):
-        g = GOALS.get(key)
-        return "" if g is None else f" (goal <= {g:g}: {'met' if v <= g else 'missed'})"
-
     if "gl" in ms and "pyrender" in ms:
         v = ms["gl"] / ms["pyrender"]
         out["gl/pyrender"] = v
-        out["lines"].append(f"gl/pyrender = {ms['gl']:.2f} / {ms['pyrender']:.2f} ms = {v:.3f}{goal('gl/pyrender', v)}"
-                            f"  [{scene} {size}x{size} {tess}x{tess}, no axes]")
+        out["lines"].append(f"gl/pyrender {scene} {size}x{size} {tess}x{tess}, no axes: gl {ms['gl']:.2f} ms / "
+                            f"pyrender {ms['pyrender']:.2f} ms per frame = {v:.3f}")
     frames, rounds = (11, 3) if quick else (21, 5)
     scenes = tuple(s for s in RATIO_SCENES if s in scenes)
     if {"numpy", "gl"} <= set(backends):
@@ -57,22 +50,20 @@ def headline(results: list, scenes: tuple = RATIO_SCENES, backends: tuple = ("gl
             for shading in ("gouraud", "phong"):
                 r = side_by_side("numpy", "gl", name, shading, frames=frames, rounds=rounds)
                 out["numpy/gl"][f"{name} {shading}"] = r
-                out["lines"].append(ratio_line("numpy/gl", f"{name} {shading}", r) + goal("numpy/gl", r["ratio"]))
+                out["lines"].append(ratio_line("numpy/gl", f"{name} {shading}", r))
     if {"gl", "legacy"} <= set(backends):
         out["gl/legacy"] = {}
         for name in scenes:
             r = side_by_side("gl", "legacy", name, None, frames=3 * frames, rounds=rounds)
             out["gl/legacy"][name] = r
-            out["lines"].append(ratio_line("gl/legacy", name, r) + goal("gl/legacy", r["ratio"]))
+            out["lines"].append(ratio_line("gl/legacy", name, r))
     if "numpy" in backends:
         name, msize, mtess = MEMORY_REQUEST
         m = numpy_peak_memory(name, msize, mtess)
         out["numpy_peak_memory"] = m
-        peak = max(m["traced_peak_mib"], m["max_rss_mib"])
         out["lines"].append(f"numpy peak memory {name} {msize}x{msize}, {mtess}x{mtess} sphere: traced "
                             f"{m['traced_peak_mib']:.0f} MiB, peak RSS during the render {m['max_rss_mib']:.0f} MiB "
-                            f"(before it {m['max_rss_before_mib']:.0f}), {m['render_s']:.1f} s"
-                            + goal("numpy_peak_mib", peak))
+                            f"(before it {m['max_rss_before_mib']:.0f}), {m['render_s']:.1f} s")
     out["auto_vs_50"] = auto_against_chapter(results)
     for a in out["auto_vs_50"]:
         out["lines"].append(
@@ -86,9 +77,9 @@ def headline(results: list, scenes: tuple = RATIO_SCENES, backends: tuple = ("gl
     parts = sweep_parts()
     out.update({"sweep_ms_per_frame": sweep_ms, "bare_ms_per_frame": bare_ms, "sweep/bare": statistics.median(ratios),
                 "sweep/bare_runs": ratios, "sweep_cores_busy": busy, "sweep_parts_ms": parts})
-    out["lines"].append(f"--sweep-angle 0:360:5 to PNG frames: {sweep_ms:.2f} ms/frame against {bare_ms:.2f} bare "
-                        f"= {statistics.median(ratios):.2f}x (runs {', '.join(f'{v:.2f}' for v in ratios)})"
-                        + goal("sweep/bare", statistics.median(ratios)))
+    out["lines"].append(f"sweep/bare --sweep-angle 0:360:5 to PNG frames, sphere 512x512 gl: the sweep's "
+                        f"{sweep_ms:.2f} ms / the bare renders' {bare_ms:.2f} ms per frame = "
+                        f"{statistics.median(ratios):.2f} (runs {', '.join(f'{v:.2f}' for v in ratios)})")
     out["lines"].append(f"  a frame's parts, one at a time: {', '.join(f'{k} {v:.2f}' for k, v in parts.items())} ms "
                         f"(sum / render = {sum(parts.values()) / parts['render']:.2f}: a single free core's bound); "
                         f"cores busy during the sweep {busy:.2f} of {os.cpu_count()}")
@@ -96,14 +87,15 @@ def headline(results: list, scenes: tuple = RATIO_SCENES, backends: tuple = ("gl
     out["cold_render_s"] = cold
     out["cold_render_s_median"] = statistics.median(cold)
     out["lines"].append(f"cold `shadelab render sphere`: {', '.join(f'{t:.2f}' for t in cold)} s "
-                        f"(median {statistics.median(cold):.2f})" + goal("cold_render_s", statistics.median(cold)))
+                        f"(median {statistics.median(cold):.2f})")
     return out
 
 
 def ratio_line(key: str, what: str, r: dict) -> str:
     a, b = key.split("/")
-    return (f"{key} {what} 512x512 = {r[a + '_ms']:.2f} / {r[b + '_ms']:.2f} ms = {r['ratio']:.2f} "
-            f"(rounds {r['spread'][0]:.2f}..{r['spread'][1]:.2f})")
+    return (f"{key} {what} 512x512: {a} {r[a + '_ms']:.2f} ms, {b} {r[b + '_ms']:.2f} ms per frame; "
+            f"{a}'s over {b}'s = {r['ratio']:.2f} (the median of {len(r['rounds'])} rounds' ratios, "
+            f"{r['spread'][0]:.2f}..{r['spread'][1]:.2f})")
 
 
 def side_by_side(a: str, b: str, scene: str, shading: str | None, size: int = 512, frames: int = 11,
