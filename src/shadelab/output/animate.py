@@ -59,9 +59,9 @@ class FrameFiles:
         if len(_PATTERN.findall(pattern)) != 1 or "%" in _PATTERN.sub("", pattern):
             raise UsageError(f"-o {pattern}: a frame pattern needs one integer field such as %03d")
         self.pattern = pattern
+        files.check_writable(pattern % 0)
         self.kind = files.output_format(pattern % 0)
         self.float = self.kind == "float"     # .exr frames come from a float render target
-        files.check_writable(pattern % 0)
 
     def write(self, index: int, image: Image) -> None:
         path = self.pattern % index
@@ -222,6 +222,8 @@ def _drop(writer: Any, closed: bool) -> None:
 
 
 def open_output(path: str, width: int, height: int, frames: int = 1) -> Animation | FrameFiles:
+    files.refuse_directory(path, f"give a frame pattern such as {Path(path) / '%03d.png'}, or a .gif or .mp4 file "
+                                 f"such as {Path(path) / 'sweep.mp4'}")
     if Path(path).suffix.lower() in ANIMATIONS:
         return Animation(path, width, height, frames)
     if "%" in path:

@@ -61,6 +61,13 @@ def output_format(path: str | os.PathLike) -> str:
     return FORMATS[ext]
 
 
+def refuse_directory(path: str | os.PathLike, hint: str) -> None:
+    """UsageError when `path` is an existing directory, said before its extension is judged
+    (`-o outdir` as `-o dir.png`), with `hint`: what to give instead."""
+    if os.path.isdir(path):
+        raise UsageError(f"cannot write {path}: it is a directory ({hint})")
+
+
 def check_writable(path: str | os.PathLike) -> Path:
     """The destination as a Path, or UsageError when it cannot be written: a directory, a missing
     or unwritable parent. Nothing is created."""
@@ -316,8 +323,8 @@ class AtomicOutput:
     writes it through `atomic`."""
 
     def __init__(self, path: str | os.PathLike):
+        self.path = check_writable(path)          # a directory first, whatever its name ends in
         self.kind = output_format(path)
-        self.path = check_writable(path)
 
     def commit(self, pixels: np.ndarray, attributes: dict | None = None) -> None:
         with atomic(self.path) as tmp:
