@@ -12,7 +12,7 @@ import pytest
 
 from shadelab import shaders
 from shadelab.teach import catalogue, lessons, samples, steps, stubs
-from shadelab.teach.answers import BL_RET, DIST, EQUIVALENT, GUARD, LAMBERT, POW_P, H
+from shadelab.teach.answers import AMB, BL_RET, DIST, EQUIVALENT, GUARD, LAMBERT, POW_P, H
 from shadelab.teach.answers import MISTAKES as ALL_MISTAKES
 
 CHUNKS = Path(shaders.glsl_dir()) / "chunks"
@@ -144,6 +144,9 @@ UNKNOWN = [   # wrong answers that are no listed mistake: a wrong diagnosis is w
     ("lambert", [(LAMBERT, "return 0.5 * max(dot(N, -L), 0.0);")]),
     ("lambert", [(LAMBERT, "return max(dot(N, L), 0.0) * 0.9;")]),
     ("lambert", [(LAMBERT, "return max(dot(N, L), 0.1);")]),
+    ("ambient", [(AMB, "return Ka * Ia + 0.01;")]),
+    ("ambient", [(AMB, "return max(Ka, Ia);")]),
+    ("ambient", [(AMB, "return Ka * Ia.r;")]),
     ("specular_blinn", [(GUARD, ""), (H, "vec3 H = L + V;")]),           # two mistakes at once
     ("specular_phong", [(POW_P, "return pow(RdotV, n + 1.0);")]),
     ("distance_factor", [(DIST, "return k.x + k.y * dist + k.z * dist * dist + 0.01;")]),

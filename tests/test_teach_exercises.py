@@ -39,7 +39,7 @@ def samples_of(gl, name: str, text: str) -> steps.Step:
 def test_the_list_names_every_exercise_the_issue_asks_for(capsys):
     assert main(["exercise", "list"]) == 0
     names = [line.split()[0] for line in capsys.readouterr().out.splitlines()]
-    assert {"lambert", "distance_factor", "specular_blinn", "specular_phong", "basic_lighting",
+    assert {"lambert", "ambient", "distance_factor", "specular_blinn", "specular_phong", "basic_lighting",
             "phong_shading"} <= set(names)
 
 
@@ -78,6 +78,9 @@ MISTAKES = [   # (exercise, old, new, words the hint must hold)
     ("specular_phong", "    if (dot(N, L) <= 0.0)\n        return 0.0;\n", "", "no N.L > 0 guard"),
     ("distance_factor", "k.x + k.y * dist + k.z * dist * dist", "1.0 / (k.x + k.y * dist + k.z * dist * dist)",
      "OpenGL's multiplier 1 / d"),
+    ("ambient", "return Ka * Ia;", "return Ka + Ia;", "Ka + Ia"),
+    ("ambient", "return Ka * Ia;", "return vec3(dot(Ka, Ia));", "per RGB channel"),
+    ("ambient", "return Ka * Ia;", "return Ka * Ia_model;", "the light model's Ia_model in place of the Ia"),
     ("basic_lighting", "return clamp(vec4(I, Kd.a), 0.0, 1.0);", "return vec4(I, Kd.a);", "no clamp"),
     ("basic_lighting",
      "float highlight = specular_model == PHONG ? specular_phong(N, L, V, n) : specular_blinn(N, L, V, n);",
@@ -105,6 +108,7 @@ def test_lighting_per_vertex_where_per_fragment_was_asked_is_named(gl):
 EQUIVALENT = [
     ("lambert", "return max(dot(N, L), 0.0);", "float c = dot(L, N);\n    return 0.5 * (c + abs(c));"),
     ("distance_factor", "return k.x + k.y * dist + k.z * dist * dist;", "return dot(k, vec3(1.0, dist, dist * dist));"),
+    ("ambient", "return Ka * Ia;", "return vec3(Ka.r * Ia.r, Ka.g * Ia.g, Ka.b * Ia.b);"),
     ("specular_blinn", "    vec3 H = normalize(L + V);  // @eq 5.2.H\n    float NdotH = max(dot(N, H), 0.0);\n"
      "    return n == 0.0 ? 1.0 : pow(NdotH, n);",
      "    vec3 H = (L + V) * inversesqrt(dot(L + V, L + V));\n    float c = max(dot(H, N), 0.0);\n"
@@ -236,3 +240,18 @@ def test_samples_cover_the_cases_the_hints_need():
     NL = lighting.dot(N, L)
     assert ((n == 0) & (NL > 0) & (NH < 0)).sum() >= 4        # pow(0, 0) shows there
     assert ((NL < 0) & (NH > 0.3)).sum() >= 4                 # an unguarded highlight shows there
+
+
+def test_the_ambient_samples_tell_every_mistake_apart_from_the_answer_and_each_other():
+    """Each ambient input is of its class, and the uniforms a mistake reads instead of the argument
+    (Ia_model, light0.Ia) differ from the Ia of most inputs, so that no model equals another."""
+    ex = samples.FUNCTIONS["ambient"]
+    s = ex.make()
+    Ka, Ia = s.inputs["Ka"], s.inputs["Ia"]
+    assert (Ia[s.category == "Ia = 0 (no ambient light)"] == 0).all()
+    assert (Ka[s.category == "Ka = 0 (no ambient reflection)"] == 0).all()
+    assert (Ia[s.category == "white Ia: I = Ka"] == 1).all() and (Ka[s.category == "Ka = 1: I = Ia"] == 1).all()
+    models = [ex.expected(s)] + [m.model(s) for m in ex.mistakes]
+    for i, a in enumerate(models):
+        for b in models[i + 1:]:
+            assert (np.abs(a - b) > 1e-3).any(axis=1).sum() >= 20

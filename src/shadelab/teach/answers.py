@@ -14,6 +14,7 @@ from pathlib import Path
 from shadelab import shaders
 
 LAMBERT = "return max(dot(N, L), 0.0);"
+AMB = "return Ka * Ia;"
 DIST = "return k.x + k.y * dist + k.z * dist * dist;"
 GUARD = "    if (dot(N, L) <= 0.0)\n        return 0.0;\n"
 H = "vec3 H = normalize(L + V);"
@@ -41,6 +42,12 @@ MISTAKES = [
     ("lambert", "min", [(LAMBERT, "return min(dot(N, L), 0.0);")]),
     ("lambert", "half_lambert", [(LAMBERT, "return 0.5 * dot(N, L) + 0.5;")]),
     ("lambert", "step", [(LAMBERT, "return dot(N, L) > 0.0 ? 1.0 : 0.0;")]),
+    ("ambient", "ka_only", [(AMB, "return Ka;")]),
+    ("ambient", "ia_only", [(AMB, "return Ia;")]),
+    ("ambient", "added", [(AMB, "return Ka + Ia;")]),
+    ("ambient", "dot", [(AMB, "return vec3(dot(Ka, Ia));")]),
+    ("ambient", "model_ambient", [(AMB, "return Ka * Ia_model;")]),
+    ("ambient", "light_ambient", [(AMB, "return Ka * light0.Ia;")]),
     ("distance_factor", "reciprocal", [(DIST, "return 1.0 / (k.x + k.y * dist + k.z * dist * dist);")]),
     ("distance_factor", "kq_dist", [(DIST, "return k.x + k.y * dist + k.z * dist;")]),
     ("distance_factor", "k_order", [(DIST, "return k.z + k.y * dist + k.x * dist * dist;")]),
@@ -98,6 +105,12 @@ EQUIVALENT = [
     ("lambert", [(LAMBERT, "return N.x * L.x + N.y * L.y + N.z * L.z > 0.0 ? N.x * L.x + N.y * L.y + N.z * L.z "
                            ": 0.0;")]),
     ("lambert", [(LAMBERT, "return max(-dot(-N, L), 0.);")]),
+    ("ambient", [(AMB, "return Ia * Ka;")]),
+    ("ambient", [(AMB, "return vec3(Ka.r * Ia.r, Ka.g * Ia.g, Ka.b * Ia.b);")]),
+    ("ambient", [(AMB, "vec3 I = Ka;\n    I *= Ia;\n    return I;")]),
+    ("ambient", [(AMB, "return vec3(Ka.x * Ia.x, Ka.yz * Ia.yz);")]),
+    ("ambient", [(AMB, "return matrixCompMult(mat3(Ka, Ka, Ka), mat3(Ia, Ia, Ia))[0];")]),
+    ("ambient", [(AMB, "vec3 Ia_ = Ia;  // the intensity passed in, whichever it is\n    return Ka * Ia_;")]),
     ("distance_factor", [(DIST, "return dot(k, vec3(1.0, dist, dist * dist));")]),
     ("distance_factor", [(DIST, "float a = k.x + k.y * dist + k.z * dist * dist;\n    return a;")]),
     ("distance_factor", [(DIST, "return k[0] + dist * (k[1] + k[2] * dist);")]),
@@ -146,12 +159,13 @@ EQUIVALENT = [
 ]
 
 # Each exercise's one line a student completes last: where the edits below cut in.
-ANCHOR = {"lambert": LAMBERT, "distance_factor": DIST, "specular_blinn": POW_B, "specular_phong": POW_P,
+ANCHOR = {"lambert": LAMBERT, "ambient": AMB, "distance_factor": DIST, "specular_blinn": POW_B, "specular_phong": POW_P,
           "basic_lighting": BL_RET, "phong_shading": PS}
 
 # (exercise, [(old, new), ...]): wrong answers no known mistake explains
 UNEXPLAINED = [
     ("lambert", [(LAMBERT, "return 0.5 * max(dot(N, L), 0.0);")]),
+    ("ambient", [(AMB, "return 0.5 * Ka * Ia;")]),
     ("distance_factor", [(DIST, "return k.x + 2.0 * k.y * dist + k.z * dist * dist;")]),
     ("specular_blinn", [(POW_B, "return n == 0.0 ? 1.0 : 0.5 * pow(NdotH, n);")]),
     ("specular_phong", [(POW_P, "return n == 0.0 ? 1.0 : 0.5 * pow(RdotV, n);")]),

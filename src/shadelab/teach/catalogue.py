@@ -35,6 +35,17 @@ EXERCISES = {e.name: e for e in (
              ("A matte surface scatters light equally in every direction; the light it receives per unit area "
               "falls off as the cosine of the angle between N and L.",
               "Where the light is behind the surface (N.L < 0) it receives none: the term is 0, never negative.")),
+    Exercise("ambient", "5.1.2", "the ambient term Ka Ia, per RGB channel",
+             {"ambient": "5.1.2 ambient light, I = Ia Ka + Ii Kd (L.N): return the ambient term Ka Ia for each RGB "
+                         "channel, the reflection coefficient Ka times the intensity Ia passed in (light0_color passes "
+                         "the light model's Ia_model once and light0.Ia once)."},
+             (("sphere", {"shading": "gouraud"}), ("shadow", {"shading": "gouraud"}),
+              ("specular", {"shading": "phong"})),
+             "Ka Ia, per RGB channel (Ka * Ia)",
+             ("Light bounced many times around a scene reaches every face from everywhere; the chapter takes it as "
+              "one constant intensity Ia, so that no face is wholly dark.",
+              "A surface reflects the share Ka of it, channel by channel: a red surface (Ka = (1, 0, 0)) reflects "
+              "only the red of a white ambient light.")),
     Exercise("distance_factor", "5.1.3", "the distance factor d = kc + kl dist + kq dist^2",
              {"distance_factor": "5.1.3 the distance factor, I = Ia Ka + Ii Kd (L.N) / d: return the divisor "
                                  "d = kc + kl dist + kq dist^2, with k = (kc, kl, kq)."},

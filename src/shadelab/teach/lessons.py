@@ -38,7 +38,8 @@ def lesson_data(name: str) -> dict:
         harness      the glsl/ path of the vertex shader that runs it ("harness/lambert.vert"), or
                      null (phong_shading: judged per pixel by the CLI only; samples is null)
         varying      the transform-feedback output of the harness ("result"), `components` floats
-        components   1 (a float) or 4 (a vec4)
+        components   the floats of one result: 1 (a float), 3 (a vec3), 4 (a vec4) or 16 (a mat4,
+                     column after column, as GLSL lays it out)
         tolerance    {"rtol": r, "atol": a}
         samples      {attributes: {"sample_N": [[x, y, z], ...], ...}  one row per input, S rows
                       category:   [S strings], the class of each input, for people

@@ -124,6 +124,50 @@ LAMBERT = ExerciseSamples(
              "max(N.L, 0)", lambda s: (NL(s) > 0).astype(np.float64))))
 
 
+# 5.1.2 ambient ------------------------------------------------------------------------------
+
+AMBIENT_UNIFORMS = {"Ia_model": (0.2, 0.2, 0.2), "light0.Ia": (0.3, 0.3, 0.3)}   # GL's default, the shadow demo's
+
+
+def ambient_samples() -> Samples:
+    rng = _rng()
+    Ka, Ia = rng.uniform(0.05, 1.0, (32, 3)), rng.uniform(0.05, 1.0, (32, 3))
+    Ka = np.concatenate([Ka, [[1, 0, 0], [0.2, 0.4, 0.6], [0, 0, 0], [0.5, 0.5, 0.5], [1, 1, 1]]])
+    Ia = np.concatenate([Ia, [[0.2, 0.2, 0.2], [0, 0, 0], [0.7, 0.3, 0.1], [1, 1, 1], [0.3, 0.6, 0.9]]])
+    cat = (["coloured Ka and Ia"] * 32 + ["the red sphere in GL's model ambient", "Ia = 0 (no ambient light)",
+                                          "Ka = 0 (no ambient reflection)", "white Ia: I = Ka", "Ka = 1: I = Ia"])
+    Ka, Ia = _f32(Ka, Ia)
+    uniforms = {k: np.array(v, np.float32) for k, v in AMBIENT_UNIFORMS.items()}
+    return Samples({"Ka": Ka, "Ia": Ia}, np.array(cat), np.zeros(len(cat), int), [uniforms])
+
+
+def _ambient(s: Samples, Ka=None, Ia=None) -> np.ndarray:
+    """lighting.ambient on the samples, Ka or Ia given otherwise as a mistake makes them."""
+    return lighting.ambient(s.inputs["Ka"] if Ka is None else Ka, s.inputs["Ia"] if Ia is None else Ia)
+
+
+AMBIENT = ExerciseSamples(
+    "ambient", 3, ambient_samples, _ambient,
+    lambda s, i: f"ambient(Ka={_vec(s.inputs['Ka'][i])}, Ia={_vec(s.inputs['Ia'][i])})",
+    (Mistake("ka_only", "Ka alone: Ka is what the surface reflects of the ambient light, not the light itself; "
+             "the term is Ka Ia", lambda s: _ambient(s, Ia=np.ones_like(s.inputs["Ia"]))),
+     Mistake("ia_only", "Ia alone: every surface would reflect all the ambient light it gets; the term is Ka Ia, "
+             "the reflection coefficient Ka times the intensity Ia",
+             lambda s: _ambient(s, Ka=np.ones_like(s.inputs["Ka"]))),
+     Mistake("added", "Ka + Ia: the ambient term is a product, Ka Ia (a surface with Ka = 0 reflects none of it)",
+             lambda s: s.inputs["Ka"] + s.inputs["Ia"]),
+     Mistake("dot", "dot(Ka, Ia) sums the channels into one number: the ambient term is per RGB channel, "
+             "Ka * Ia in GLSL (each channel of Ka times the same channel of Ia)",
+             lambda s: np.repeat(dot(s.inputs["Ka"], s.inputs["Ia"])[:, None], 3, axis=1)),
+     Mistake("model_ambient", "the light model's Ia_model in place of the Ia passed in: light0_color calls ambient "
+             "twice, with Ia_model (the scene's ambient) and with light0.Ia (the light's own, divided by d); "
+             "use the argument, Ka * Ia",
+             lambda s: _ambient(s, Ia=np.broadcast_to(s.batches[0]["Ia_model"], s.inputs["Ia"].shape))),
+     Mistake("light_ambient", "light0.Ia in place of the Ia passed in: light0_color calls ambient twice, with "
+             "Ia_model (the scene's ambient) and with light0.Ia (the light's own); use the argument, Ka * Ia",
+             lambda s: _ambient(s, Ia=np.broadcast_to(s.batches[0]["light0.Ia"], s.inputs["Ia"].shape)))))
+
+
 # 5.1.3 distance_factor -------------------------------------------------------------------
 
 def _distance_samples() -> Samples:
@@ -433,7 +477,8 @@ BASIC_LIGHTING = ExerciseSamples(
              _model(total=_clamped_light_terms, clamp=lambda rgba: rgba))))
 
 
-FUNCTIONS = {e.name: e for e in (LAMBERT, DISTANCE_FACTOR, _specular("blinn"), _specular("phong"), BASIC_LIGHTING)}
+FUNCTIONS = {e.name: e for e in (LAMBERT, AMBIENT, DISTANCE_FACTOR, _specular("blinn"), _specular("phong"),
+                                 BASIC_LIGHTING)}
 
 
 # 5.4 phong_shading: a stage moved, sampled per pixel -------------------------------------
