@@ -13,7 +13,9 @@
 
 from __future__ import annotations
 
+import collections
 import copy
+import functools
 import re
 import weakref
 from concurrent.futures import ThreadPoolExecutor
@@ -30,7 +32,7 @@ from shadelab.qa import pixeldiff, references
 from shadelab.qa.check import read_rgb8
 from shadelab.qa.manifest import has_reference_set, reference_dir
 from shadelab.qa.references import _cli_flags
-from shadelab.scene import load_scene, with_overrides
+from shadelab.scene import Scene, load_scene, with_overrides
 from shadelab.teach import judging
 from shadelab.teach.catalogue import Exercise
 from shadelab.teach.glslang import ES300Validation
@@ -56,18 +58,19 @@ class Step:
 
 # ------------------------------------------------------------------ 1. compile
 
-def programs_using(chunk_rel: str) -> list[str]:
+@functools.cache
+def programs_using(chunk_rel: str) -> tuple[str, ...]:
     """The programs that name the chunk, debug programs aside (a student's own varyings need not
-    match what those read)."""
-    return [p for p in shaders.PROGRAMS if p not in shaders.DEBUG_PROGRAMS
-            and any(chunk_rel in s.files for s in shaders.program_shaders(p, "330", "plain"))]
+    match what those read); the chapter's shaders, read once per process."""
+    return tuple(p for p in shaders.PROGRAMS if p not in shaders.DEBUG_PROGRAMS
+            and any(chunk_rel in s.files for s in shaders.program_shaders(p, "330", "plain")))
 
 
 def rendered_programs(ex: Exercise) -> list[str]:
     """The programs holding the student's chunk that the check renders with (the shading of each
     request), in order."""
     using = programs_using(f"chunks/{ex.name}.glsl")
-    shadings = dict.fromkeys(ov.get("shading") or load_scene(scene).shading for scene, ov in ex.renders)
+    shadings = dict.fromkeys(ov.get("shading") or _scene(scene, ()).shading for scene, ov in ex.renders)
     return [p for p in shadings if p in using]
 
 
@@ -188,19 +191,30 @@ def release(backend) -> None:
     backend.uniforms.clear()
 
 
+@functools.cache
+def _per_fragment(i: int, shading: str = "phong") -> np.ndarray:
+    """The NumPy rasterizer's picture of PHONG_SAMPLE_REQUESTS[i] (lighting.py on every fragment;
+    with shading "gouraud", at the vertices: the per_vertex mistake's model), rendered once per
+    process."""
+    scene_name, extra = PHONG_SAMPLE_REQUESTS[i]
+    frame = build_frame(with_overrides(_scene(scene_name, _key({**PHONG_PIXEL_REQUEST, **extra})), shading=shading))
+    pixels = get_backend("numpy", "egl").render(frame).to_uint8()[..., :3]
+    pixels.flags.writeable = False
+    return pixels
+
+
 def phong_shading_samples(overrides: dict, gl) -> Step:
     """5.4 sampled per pixel: a coarse sphere (12 x 8) at 128 x 128, the student's phong program
     against the NumPy rasterizer, which lights every fragment with lighting.py. A mistake's hint is
     given when the student's pixels equal that mistake's (run for real) on every request."""
-    numpy_backend = get_backend("numpy", "egl")
     real = (shaders.glsl_dir() / "chunks" / "phong_shading.glsl").read_text()
     lines, frames, got = [], [], []
-    for scene_name, extra in PHONG_SAMPLE_REQUESTS:
-        scene = with_overrides(load_scene(scene_name), **PHONG_PIXEL_REQUEST, **extra)
+    for i, (scene_name, extra) in enumerate(PHONG_SAMPLE_REQUESTS):
+        scene = _scene(scene_name, _key({**PHONG_PIXEL_REQUEST, **extra}))
         frame = build_frame(scene)
         frames.append((scene, frame))
         got.append(gl.render(frame).to_uint8()[..., :3])
-        expected = numpy_backend.render(frame).to_uint8()[..., :3]
+        expected = _per_fragment(i)
         a = _agreement(got[-1], expected)
         if _same(a):
             continue
@@ -213,18 +227,17 @@ def phong_shading_samples(overrides: dict, gl) -> Step:
     if not lines:
         return Step("samples", True, ["per-fragment lighting matches lighting.py on every pixel of a coarse sphere "
                                       f"({len(PHONG_SAMPLE_REQUESTS)} requests)"])
-    models, twins = {"per_vertex": lambda scene, frame: numpy_backend.render(
-        build_frame(with_overrides(scene, shading="gouraud"))).to_uint8()[..., :3]}, []
+    models, twins = {"per_vertex": lambda i: _per_fragment(i, "gouraud")}, []
     for mistake, edits in PHONG_SHADING_MODELS:
         wrong = real
         for old, new in edits:
             wrong = wrong.replace(old, new)
         twins.append(twin_backend(gl, "plain", {"chunks/phong_shading.glsl": (f"the {mistake} mistake", wrong)}))
-        models[mistake] = lambda scene, frame, b=twins[-1]: b.render(frame).to_uint8()[..., :3]
+        models[mistake] = lambda i, b=twins[-1]: b.render(frames[i][1]).to_uint8()[..., :3]
     hints = dict(PHONG_SHADING_MISTAKES)
     try:
         for mistake, model in models.items():
-            if all(_same(_agreement(g, model(scene, frame))) for g, (scene, frame) in zip(got, frames)):
+            if all(_same(_agreement(g, model(i))) for i, g in enumerate(got)):
                 lines.append(f"hint: {hints[mistake]}")
     finally:
         for twin in twins:
@@ -237,17 +250,58 @@ def _same(a: dict) -> bool:
     return a["within1"] >= 0.999 and a["max_diff"] <= 3
 
 
-def _reference(scene_name: str, overrides: dict) -> tuple[np.ndarray | None, str, str, Path | None]:
-    """(pixels, where they come from, name, file) of the reference for a request: the reference
-    set's image when it holds that request, else None (the caller renders the exact profile; so
-    does an installed shadelab, which has no reference set)."""
+@functools.lru_cache(maxsize=64)
+def _scene(scene_name: str, overrides: tuple) -> Scene:
+    """A request's scene (a frozen Scene), parsed once per process; `overrides`: sorted (key, value) pairs."""
+    return with_overrides(load_scene(scene_name), **dict(overrides))
+
+
+def _key(overrides: dict) -> tuple:
+    return tuple(sorted((k, tuple(v) if isinstance(v, list) else v) for k, v in overrides.items()))
+
+
+@functools.lru_cache(maxsize=64)
+def _reference_of(scene_name: str, overrides: tuple) -> tuple[np.ndarray | None, str, str, bytes | None]:
+    ov = dict(overrides)
     for r in references.reference_requests() if has_reference_set() else ():
-        ov = {k: tuple(v) if isinstance(v, list) else v for k, v in r["overrides"].items()}
-        if r["scene"] == scene_name and ov == overrides:
+        if r["scene"] == scene_name and dict(_key(r["overrides"])) == ov:
             path = reference_dir() / f"{r['name']}.png"
             if path.is_file():
-                return read_rgb8(str(path)), f"reference_images/{r['name']}.png", r["name"], path
+                data = path.read_bytes()
+                pixels = read_rgb8(str(path))
+                pixels.flags.writeable = False
+                return pixels, f"reference_images/{r['name']}.png", r["name"], data
     return None, "the gl backend's exact profile, rendered now", "", None
+
+
+def _reference(scene_name: str, overrides: dict) -> tuple[np.ndarray | None, str, str, bytes | None]:
+    """(pixels, where they come from, name, the file's bytes) of the reference for a request: the
+    reference set's image when it holds that request, else None (the caller renders the exact
+    profile; so does an installed shadelab, which has no reference set). Read and decoded once
+    per process: a worker keeps them across submissions."""
+    return _reference_of(scene_name, _key(overrides))
+
+
+_exact_pictures: collections.OrderedDict = collections.OrderedDict()   # (context, request) -> [pixels, PNG bytes]
+EXACT_KEPT = 32
+
+
+def _exact(gl, twin_box: list, scene_name: str, overrides: dict, frame) -> list:
+    """[pixels, PNG bytes or None] of the exact profile's picture of a request on `gl`'s context,
+    rendered on a twin (made in twin_box[0] when first needed) and kept for the process's later
+    checks (the most recent EXACT_KEPT requests: a variant's are each student's own)."""
+    key = (id(gl.ctx), scene_name, _key(overrides))
+    if key in _exact_pictures:
+        _exact_pictures.move_to_end(key)
+        return _exact_pictures[key]
+    if twin_box[0] is None:
+        twin_box[0] = twin_backend(gl, "exact", None)
+    pixels = twin_box[0].render(frame).to_uint8()[..., :3]
+    pixels.flags.writeable = False
+    _exact_pictures[key] = entry = [pixels, None]
+    while len(_exact_pictures) > EXACT_KEPT:
+        _exact_pictures.popitem(last=False)
+    return entry
 
 
 def _agreement(a: np.ndarray, b: np.ndarray) -> dict:
@@ -261,41 +315,60 @@ def _agreement(a: np.ndarray, b: np.ndarray) -> dict:
 
 # ------------------------------------------------------------------ 3. renders
 
-def render_step(ex: Exercise, gl, report_dir: Path) -> tuple[Step, list]:
+# PNG at zlib level 1 with the Sub filter (OpenImageIO's png:compressionLevel and png:filter, libpng
+# png.h PNG_FILTER_SUB): a report's pictures are written once and looked at once
+PNG_FAST = {"png:compressionLevel": 1, "png:filter": 16}
+
+
+def _encode(path: Path, pixels: np.ndarray) -> bytes:
+    """Write `pixels` as the PNG `path` (whole or not at all, as every file shadelab writes); its bytes."""
+    AtomicOutput(str(path)).commit(pixels, PNG_FAST)
+    return path.read_bytes()
+
+
+def _write_request(report_dir: Path, files: dict, new: np.ndarray, ref: np.ndarray, chapter: list,
+                   equal: bool) -> None:
+    """The request's three pictures: the chapter's (its file's bytes when it has them, else encoded
+    once and kept in `chapter`), yours (the chapter's bytes when the pixels are equal) and the
+    difference (when there is one)."""
+    if chapter[1] is None:
+        chapter[1] = _encode(report_dir / files["chapter"], ref)
+    else:
+        write_bytes(report_dir / files["chapter"], chapter[1])
+    if equal:
+        write_bytes(report_dir / files["yours"], chapter[1])
+    else:
+        _encode(report_dir / files["yours"], new)
+    if files["difference"] is not None:
+        _encode(report_dir / files["difference"], pixeldiff.diff16(new, ref))
+
+
+def render_step(ex: Exercise, gl, report_dir: Path, changes: dict | None = None) -> tuple[Step, list]:
     """The chapter's scenes rendered with the student's file against the chapter's pictures (the
-    reference set's, or the exact profile rendered now on the same context); judged at RENDER_BAR."""
-    rows, lines, ok, twin = [], [], True, None
+    reference set's, or the exact profile rendered now on the same context); judged at RENDER_BAR.
+    `changes` (a variant's light and material) are applied to every request; such a request has
+    no reference image, so it is judged against the exact profile."""
+    rows, lines, ok, twin = [], [], True, [None]
     (report_dir / "images").mkdir(parents=True, exist_ok=True)
     writer = ThreadPoolExecutor(max_workers=1)       # the PNGs are written while the next request renders
     writes = []
-
-    def write(rel: str, pixels: np.ndarray) -> None:
-        writes.append(writer.submit(AtomicOutput(str(report_dir / rel)).commit, pixels))
-
-    for scene_name, overrides in ex.renders:
-        scene = with_overrides(load_scene(scene_name), **overrides)
-        frame = build_frame(scene)
+    for scene_name, request in ex.renders:
+        overrides = {**request, **(changes or {})}
+        frame = build_frame(_scene(scene_name, _key(overrides)))
         new = gl.render(frame).to_uint8()[..., :3]
-        ref, made, ref_name, ref_file = _reference(scene_name, overrides)
-        if ref is None:
-            twin = twin or twin_backend(gl, "exact", None)
-            ref = twin.render(frame).to_uint8()[..., :3]
+        ref, made, ref_name, ref_bytes = _reference(scene_name, overrides)
+        chapter = [ref, ref_bytes] if ref is not None else _exact(gl, twin, scene_name, overrides, frame)
+        ref = chapter[0]
         flags = " ".join(_cli_flags(overrides))
         name = ref_name or f"{scene_name} {flags}".strip()
         slug = re.sub(r"[^\w.-]+", "-", name).strip("-")
         a = _agreement(new, ref)
         passed = bool(_same(a))
         files = {k: f"images/{slug}.{k}.png" for k in ("yours", "chapter", "difference")}
-        write(files["yours"], new)
-        if ref_file is not None:       # whole or not at all, as every file shadelab writes
-            writes.append(writer.submit(write_bytes, report_dir / files["chapter"], ref_file.read_bytes()))
-        else:
-            write(files["chapter"], ref)
-        if a["max_diff"]:
-            write(files["difference"], pixeldiff.diff16(new, ref))
-        else:                          # equal pixels: no black picture to write, the page says so
+        if not a["max_diff"]:          # equal pixels: no black picture to write, the page says so
             files["difference"] = None
             (report_dir / f"images/{slug}.difference.png").unlink(missing_ok=True)
+        writes.append(writer.submit(_write_request, report_dir, files, new, ref, chapter, not a["max_diff"]))
         x, y = a["max_at"]
         off = 1.0 - a["within1"]
         if passed:
@@ -306,7 +379,7 @@ def render_step(ex: Exercise, gl, report_dir: Path) -> tuple[Step, list]:
                      f"3/255); the largest difference is {a['max_diff']}/255, at pixel ({x}, {y}) from the top "
                      f"left: yours {tuple(int(v) for v in new[y, x])}, the chapter's "
                      f"{tuple(int(v) for v in ref[y, x])}.")
-        psnr = pixeldiff.psnr(new, ref)
+        psnr = pixeldiff.psnr(new, ref) if a["max_diff"] else None     # equal pixels: infinite
         figures = {"pixels": a["pixels"], "more than 1/255 off (nfail)": int(round(off * a["pixels"])),
                    "within 1/255": f"{a['within1']:.4%}", "within 2/255": f"{a['within2']:.4%}",
                    "largest difference": f"{a['max_diff']}/255 at ({x}, {y})",
@@ -318,9 +391,11 @@ def render_step(ex: Exercise, gl, report_dir: Path) -> tuple[Step, list]:
         ok = ok and passed
         lines.append(f"{'pass' if passed else 'FAIL'} {name}: {a['within1']:.2%} of pixels within 1/255, max "
                      f"{a['max_diff']}/255")
-    for w in writes:
-        w.result()
-    writer.shutdown()
-    if twin is not None:
-        release(twin)
+    try:
+        for w in writes:
+            w.result()
+    finally:
+        writer.shutdown()
+        if twin[0] is not None:
+            release(twin[0])
     return Step("renders", ok, lines), rows
