@@ -6,15 +6,19 @@ what it is given, and one mutant (the issue's: compare letting one pixel more th
 
 from __future__ import annotations
 
+import json
+import subprocess
+
 import pytest
 
+from shadelab.bench import mutation
 from shadelab.bench import mutation_readout as MR
-from shadelab.bench.mutants import READOUT, READOUT_FUNCTIONS, function_lines, readout_catalogue
-from shadelab.bench.mutation_copies import locate, two_copies
+from shadelab.bench.mutants import READOUT, READOUT_FUNCTIONS, Mutant, function_lines, readout_catalogue
+from shadelab.bench.mutation_copies import clean_copy, locate, two_copies
 
 from helpers import ROOT
 
-AREAS = {"compare", "check", "inspector", "judging", "lesson-judging", "bench-headline"}
+AREAS = {"compare", "check", "inspector", "judging", "lesson-judging", "bench-headline", "grade", "atlas"}
 
 
 def test_readout_catalogue_is_anchored_and_covers_every_area():
@@ -53,7 +57,8 @@ def test_by_area_counts_and_the_page_shows_them():
             {"name": "c", "area": "judging", "status": "equivalent", "equivalent_because": "NaN <compares> false",
              "mistake": "m", "where": [], "killed_by": None, "seconds": 1.0}]
     areas = MR.by_area(rows)
-    assert areas["compare"] == {"mutants": 2, "killed": 1, "equivalent": [], "survived": ["b"], "not_judged": []}
+    assert areas["compare"] == {"mutants": 2, "killed": 1, "equivalent": [], "survived": ["b"], "not_judged": [],
+                                "not_found": []}
     assert areas["judging"]["equivalent"] == [{"name": "c", "because": "NaN <compares> false"}]
     html = MR.page({"done": True, "seconds": 60.0, "cores": 2, "full_suite": True, "areas": areas, "mutants": rows,
                     "survived": ["b"]})
@@ -67,3 +72,42 @@ def test_the_issues_compare_mutant_is_killed_in_a_copy():
         row = MR.judge_readout(mm, copy, clean, full_suite=False)
         assert (copy / mm.edits[0][0]).read_text() == (clean / mm.edits[0][0]).read_text()   # undone
     assert row["status"] == "killed" and "test_compare_boundaries.py" in row["killed_by"], row
+
+
+@pytest.mark.process
+def test_each_copy_is_a_git_checkout_of_the_tree(tmp_path):
+    """The copy lists what the tree lists (git ls-files), nothing is left to commit, and the
+    linked .venv is not an untracked file; with committed, it holds the last commit's files; its
+    pyproject.toml is older than the shared .venv's install stamp, so that scripts/setup run in
+    the copy leaves the .venv pointing at the tree."""
+    tree = set(subprocess.run(["git", "ls-files", "-co", "--exclude-standard"], cwd=ROOT, capture_output=True,
+                              text=True, check=True).stdout.split("\n")) - {""}
+    tree = {f for f in tree if (ROOT / f).is_file()}
+    head = set(subprocess.run(["git", "ls-tree", "-r", "--name-only", "HEAD"], cwd=ROOT, capture_output=True,
+                              text=True, check=True).stdout.split("\n")) - {""}
+    for committed, expected in ((False, tree), (True, head)):
+        dest = clean_copy(ROOT, tmp_path / str(committed), committed)
+        git = ["git", "-C", str(dest)]
+        listed = subprocess.run([*git, "ls-files"], capture_output=True, text=True, check=True).stdout.split("\n")
+        assert set(listed) - {""} == expected, committed
+        assert subprocess.run([*git, "status", "--porcelain"], capture_output=True, text=True,
+                              check=True).stdout == ""
+        assert (dest / ".venv").is_symlink()
+        stamp = ROOT / ".venv" / ".shadelab-installed"     # scripts/setup in the copy reinstalls nothing
+        if stamp.exists():
+            made = stamp.stat().st_mtime
+            assert all((dest / f).stat().st_mtime < made for f in ("pyproject.toml", "constraints.txt"))
+
+
+@pytest.mark.process
+def test_a_mutant_whose_text_is_gone_is_named_and_not_run(tmp_path, monkeypatch, capsys):
+    gone = Mutant("gone", "a mistake", "grade", (("src/shadelab/teach/grade.py", "no such text\n", "x"),),
+                  ("tests/test_grade_scores.py",))
+    monkeypatch.setattr(MR, "readout_catalogue", lambda root, generate: [gone])
+    assert mutation.main(["--readout", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert "shadelab: error: 1 mutants not found, re-anchor them in the catalogue: gone" in err
+    data = json.loads((tmp_path / "readout.json").read_text())
+    assert data["not_found"] == ["gone"] and data["areas"]["grade"]["not_found"] == ["gone"]
+    assert data["mutants"][0]["status"] == "not found" and "occurs 0 times" in data["mutants"][0]["not_found"]
+    assert "occurs 0 times in src/shadelab/teach/grade.py" in (tmp_path / "readout.html").read_text()

@@ -14,6 +14,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 
+class MutantError(Exception):
+    """A mutant whose snippet, or a function the operator mutants are made over, is not where the
+    catalogue says."""
+
+
 @dataclass(frozen=True)
 class Mutant:
     name: str
@@ -440,14 +445,101 @@ READOUT = [
     m("lesson-first-last", "the page reports the last failing input as the first", "lesson-judging", JS_LESSONS,
       "first: ok.indexOf(false)", "first: ok.lastIndexOf(false)", T_LESSONS),
     # ---- the bench's headline: its ratios and their goals
-    m("headline-goal-inverted", "a ratio over its goal reported as met", "bench-headline", HEADLINE,
-      "{'met' if v <= g else 'missed'}", "{'met' if v >= g else 'missed'}", T_HEADLINE),
+    m("headline-pyrender-inverted", "gl/pyrender taken as pyrender's ms over gl's", "bench-headline", HEADLINE,
+      'v = ms["gl"] / ms["pyrender"]', 'v = ms["pyrender"] / ms["gl"]', T_HEADLINE),
+    m("headline-line-sides-swapped", "a ratio's line gives each backend the other's ms/frame", "bench-headline",
+      HEADLINE, "{a} {r[a + '_ms']:.2f} ms, {b} {r[b + '_ms']:.2f} ms per frame",
+      "{a} {r[b + '_ms']:.2f} ms, {b} {r[a + '_ms']:.2f} ms per frame", T_HEADLINE),
+    m("headline-auto-pairs-any-size", "auto paired with the chapter's 50x50 at another size", "bench-headline",
+      HEADLINE, 'b = rows.get((scene, size, shading, "50"))',
+      'b = next((v for k, v in rows.items() if k[0] == scene and k[2] == shading and k[3] == "50"), None)',
+      T_HEADLINE),
     m("headline-ratio-inverted", "a side-by-side ratio taken as b / a", "bench-headline", HEADLINE,
       "ratios.append(statistics.median(these[a]) / statistics.median(these[b]))",
       "ratios.append(statistics.median(these[b]) / statistics.median(these[a]))", T_HEADLINE),
     m("headline-ratio-mean-of-rounds", "the headline ratio the last round's, not the rounds' median",
       "bench-headline", HEADLINE, '"ratio": statistics.median(ratios), "spread": [min(ratios), max(ratios)]',
       '"ratio": ratios[-1], "spread": [min(ratios), max(ratios)]', T_HEADLINE),
+]
+
+# ---- the grader's scores and partial credit (shadelab exercise grade)
+GRADE = "src/shadelab/teach/grade.py"
+T_GRADE = ("tests/test_grade_scores.py", "tests/test_grade.py")
+
+READOUT += [
+    m("grade-all-or-nothing", "an exercise scored all or nothing: no partial credit for the steps that pass",
+      "grade", GRADE, 'return sum(weights[s] for s in STEPS if steps.get(s) == "pass")',
+      'return sum(weights.values()) if all(steps.get(s) == "pass" for s in STEPS) else 0.0', T_GRADE),
+    m("grade-not-run-scores", "a step that never ran (after a failing one) scored as passed", "grade", GRADE,
+      'return sum(weights[s] for s in STEPS if steps.get(s) == "pass")',
+      'return sum(weights[s] for s in STEPS if steps.get(s) != "fail")', T_GRADE),
+    m("grade-max-is-earned", "an exercise's max_score the points earned, not the weights' sum", "grade", GRADE,
+      "_score(steps, weights), sum(weights.values()), steps,", "_score(steps, weights), _score(steps, weights), steps,",
+      T_GRADE),
+    m("grade-missing-no-max", "a missing exercise out of the student's max_score (0 of 0, not 0 of 4)", "grade",
+      GRADE, '"missing", 0.0, max_score, detail=', '"missing", 0.0, 0.0, detail=', T_GRADE),
+    m("grade-samples-weight-one", "the samples step worth 1 point, not the guide's 2", "grade", GRADE,
+      'DEFAULT_WEIGHTS = {"compile": 1.0, "samples": 2.0, "renders": 1.0}',
+      'DEFAULT_WEIGHTS = {"compile": 1.0, "samples": 1.0, "renders": 1.0}', T_GRADE),
+    m("grade-summary-max-largest", "the summary row's max_score the largest exercise's, not their sum", "grade",
+      GRADE, '"max_score": _number(sum(r.max_score for r in mine)),', '"max_score": _number(max(r.max_score for r in '
+      'mine)),', T_GRADE),
+    m("grade-summary-passed-by-score", "the summary's \"N of M passed\" counting any exercise with points", "grade",
+      GRADE, 'passed = sum(r.status == "pass" for r in mine)', "passed = sum(r.score > 0 for r in mine)", T_GRADE),
+    m("grade-results-score-is-max", "results.json's score the points possible, not the points earned", "grade",
+      GRADE, 'return {"score": _number(sum(r.score for r in rows)),',
+      'return {"score": _number(sum(r.max_score for r in rows)),', T_GRADE),
+    m("grade-results-passed-by-score", "a results.json test passed when it earned any points", "grade", GRADE,
+      '"status": "passed" if r.status == "pass" else "failed"', '"status": "passed" if r.score > 0 else "failed"',
+      T_GRADE),
+    m("grade-number-truncated", "a fractional score written as its integer part (1.5 as 1)", "grade", GRADE,
+      "return int(x) if float(x).is_integer() else round(x, 4)", "return int(x)", T_GRADE),
+    m("grade-weight-zero-refused", "a weight of 0 refused (a step that counts for nothing)", "grade", GRADE,
+      "math.isfinite(value) and 0 <= value <= MAX_WEIGHT):", "math.isfinite(value) and 0 < value <= MAX_WEIGHT):",
+      T_GRADE),
+    m("grade-all-zero-accepted", "weights that are all 0 accepted (every score 0 of 0)", "grade", GRADE,
+      "if not sum(weights.values()) > 0:", "if not sum(weights.values()) >= 0:", T_GRADE),
+]
+
+# ---- the atlas: the figures a card prints and the predictions it holds them to
+ATLAS = "src/shadelab/atlas/__init__.py"
+ATLAS_PAGE = "src/shadelab/atlas/page.py"
+ATLAS_SHADING = "src/shadelab/atlas/shading.py"
+ATLAS_GEOMETRY = "src/shadelab/atlas/geometry.py"
+T_ATLAS = ("tests/test_atlas_figures.py", "tests/test_atlas.py")
+
+READOUT += [
+    m("atlas-card-columns-shifted", "a card's table: the predicted figures under \"measured\"", "atlas",
+      ATLAS_PAGE, 'rows=[[_fmt(v), _fmt(e["measured"][k]), *(_fmt(ys[k]) for _, ys in columns)]',
+      'rows=[[_fmt(v), *(_fmt(ys[k]) for _, ys in columns), _fmt(e["measured"][k])]', T_ATLAS),
+    m("atlas-fmt-two-digits", "a card's figures to 2 significant digits, not 4", "atlas", ATLAS_PAGE,
+      'return f"{v:.4g}"', 'return f"{v:.2g}"', T_ATLAS),
+    m("atlas-threshold-unit-lost", "a card's threshold without its unit (2, not 2/255)", "atlas", ATLAS_PAGE,
+      'return f"{_fmt(v)}/255"', 'return f"{_fmt(v)}"', T_ATLAS),
+    m("atlas-csv-first-prediction", "atlas.csv gives every value the first value's prediction", "atlas", ATLAS,
+      '"predicted": e["predicted"][k] if e["predicted"] else "",',
+      '"predicted": e["predicted"][0] if e["predicted"] else "",', T_ATLAS),
+    m("atlas-csv-last-measured", "atlas.csv gives every value the last value's figure", "atlas", ATLAS,
+      '"measured": e["measured"][k], "unit": e["unit"],', '"measured": e["measured"][-1], "unit": e["unit"],',
+      T_ATLAS),
+    m("atlas-half-diagonal-whole", "the highlight's farthest point a whole quad diagonal from a vertex, not half",
+      "atlas", ATLAS_SHADING, "return 0.5 * math.hypot(2 * math.pi / slices, math.pi / stacks)",
+      "return math.hypot(2 * math.pi / slices, math.pi / stacks)", T_ATLAS),
+    m("atlas-half-diagonal-edge", "the quad's half edge along the slices, not its half diagonal", "atlas",
+      ATLAS_SHADING, "return 0.5 * math.hypot(2 * math.pi / slices, math.pi / stacks)",
+      "return 0.5 * 2 * math.pi / slices", T_ATLAS),
+    m("atlas-distance-factor-far-side", "the largest distance factor taken at the far side of the sphere",
+      "atlas", ATLAS_SHADING, "dist = max(np.linalg.norm(L) - s.sphere_radius, 0.0)",
+      "dist = np.linalg.norm(L) + s.sphere_radius", T_ATLAS),
+    m("atlas-gap-bound-sagitta", "the outline's mean gap bounded by the whole sagitta, not two thirds of it",
+      "atlas", ATLAS_GEOMETRY, "return 2.0 / 3.0 * R * (1 - math.cos(delta / 2))",
+      "return R * (1 - math.cos(delta / 2))", T_ATLAS),
+    m("atlas-dark-side-whole-gamma", "the dark side's step 255 sin(gamma)^n, not sin(gamma / 2)^n", "atlas",
+      ATLAS_SHADING, "predicted.append(255.0 * math.sin(math.radians(gamma) / 2) ** n)",
+      "predicted.append(255.0 * math.sin(math.radians(gamma)) ** n)", T_ATLAS),
+    m("atlas-shininess-zero-kept", "n = 0's predicted loss 255 d e^(-1/e) (what is kept), not 255 d (1 - e^(-1/e))",
+      "atlas", ATLAS_SHADING, "predicted.append(255.0 * max_distance_factor(s) * (1 - math.exp(-1 / math.e)))",
+      "predicted.append(255.0 * max_distance_factor(s) * math.exp(-1 / math.e))", T_ATLAS),
 ]
 
 # the functions whose lines the read-outs' operator mutants are generated over: (path, the line
@@ -462,9 +554,21 @@ READOUT_FUNCTIONS = (
     (JUDGING, "def close(", T_JUDGING, "judging"),
     (JUDGING, "def judge(", T_JUDGING, "judging"),
     (JS_LESSONS, "  judge(l, got) {", T_LESSONS, "lesson-judging"),
+    (HEADLINE, "def side_by_side(", T_HEADLINE, "bench-headline"),
+    (HEADLINE, "def auto_against_chapter(", T_HEADLINE, "bench-headline"),
+    (GRADE, "def _score(", T_GRADE, "grade"),
+    (GRADE, "def summary(", T_GRADE, "grade"),
+    (GRADE, "def results_json(", T_GRADE, "grade"),
+    (GRADE, "def read_weights(", T_GRADE, "grade"),
+    (ATLAS_SHADING, "def max_distance_factor(", T_ATLAS, "atlas"),
+    (ATLAS_GEOMETRY, "def mean_gap_bound_px(", T_ATLAS, "atlas"),
+    (ATLAS_PAGE, "def card_view(", T_ATLAS, "atlas"),
+    (ATLAS_PAGE, "def _amount(", T_ATLAS, "atlas"),
 )
 READOUT_OPERATORS = [(" <= ", " < "), (" < ", " <= "), (" >= ", " > "), (" > ", " >= "), (" + ", " - "),
                      (" - ", " + "), (" * ", " / "), (" / ", " * "), (".all()", ".any()"), (".every(", ".some(")]
+# == and != too in the areas added with them (the earlier areas' generated mutants keep their names)
+EQUALITY = {area: [(" == ", " != "), (" != ", " == ")] for area in ("grade", "atlas", "bench-headline")}
 NAMES.update({"/": "div", ".all()": "all", ".any()": "any", ".every(": "every", ".some(": "some"})
 
 
@@ -472,7 +576,9 @@ def function_lines(text: str, opener: str) -> list[str]:
     """The body of the function that the line holding `opener` opens: the lines after it up to the
     first non-blank one indented no deeper than it (Python's dedent, JS's closing brace)."""
     lines = text.splitlines(keepends=True)
-    start = next(i for i, line in enumerate(lines) if opener in line)
+    start = next((i for i, line in enumerate(lines) if opener in line), None)
+    if start is None:
+        raise MutantError(f"no line opens {opener.strip()!r} (re-anchor READOUT_FUNCTIONS)")
     indent = len(lines[start]) - len(lines[start].lstrip())
     body = []
     for line in lines[start + 1:]:
@@ -503,11 +609,15 @@ def readout_generated(root: Path, limit_per_function: int = 3) -> list[Mutant]:
         text = (root / rel).read_text()
         python = rel.endswith(".py")
         by_op: dict = {}
-        for line in function_lines(text, opener):
+        try:
+            body = function_lines(text, opener)
+        except MutantError as e:
+            raise MutantError(f"{rel}: {e}") from None
+        for line in body:
             code = _code(line, python)
             if not code.strip() or text.count(line) != 1 or code.strip().startswith(('"""', "return {", "out =")):
                 continue
-            for a, b in READOUT_OPERATORS:
+            for a, b in READOUT_OPERATORS + EQUALITY.get(area, []):
                 i = code.find(a)
                 new = line[:i] + b + line[i + len(a):]
                 if i >= 0 and not _in_string(code, i) and ((rel, text.replace(line, new, 1)),) not in hand:

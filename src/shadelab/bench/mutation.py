@@ -228,17 +228,33 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--readout", action="store_true",
                    help="the read-outs' mutants instead (shadelab.bench.mutation_readout): DIR/readout.json and "
                         "readout.html; with --references-only, their likely killers only")
+    p.add_argument("--committed", action="store_true",
+                   help="with --readout: copy the last commit, not the working tree (others' edits in progress left "
+                        "out)")
     args = p.parse_args(argv)
     try:
         if args.readout and not args.list:
             data = readout_campaign(Path(args.out), [n for n in args.only.split(",") if n] or None,
-                                    not args.no_generated, not args.references_only)
-            print(json.dumps({"areas": data["areas"], "survived": data["survived"]}, indent=1))
+                                    not args.no_generated, not args.references_only, committed=args.committed)
+            print(json.dumps({"areas": data["areas"], "survived": data["survived"],
+                              "not_found": data["not_found"]}, indent=1))
+            if data["not_found"]:
+                print(f"shadelab: error: {len(data['not_found'])} mutants not found, re-anchor them in the catalogue: "
+                      f"{', '.join(data['not_found'])}", file=sys.stderr)
+                return 2
             return 1 if data["survived"] else 0
         if args.list:
+            lost = []
             for mm in (readout_catalogue if args.readout else catalogue)(ROOT, not args.no_generated):
-                w = locate(ROOT, mm)
+                try:
+                    w = locate(ROOT, mm)
+                except MutantError as e:
+                    lost.append(mm.name)
+                    print(f"{mm.name}  NOT FOUND: {e}  {mm.mistake}")
+                    continue
                 print(f"{mm.name}  {', '.join(x['path'] + ':' + str(x['line']) for x in w)}  {mm.mistake}")
+            if lost:
+                raise MutantError(f"{len(lost)} mutants not found, re-anchor them in the catalogue: {', '.join(lost)}")
             return 0
         if args.page:
             out = Path(args.out)

@@ -8,20 +8,22 @@ copy (shadelab.bench.mutation_probe checks shadelab.__file__), CI=true.
 from __future__ import annotations
 
 import contextlib
+import io
+import json
 import os
 import shutil
 import subprocess
 import sys
+import tarfile
 import tempfile
 from pathlib import Path
 
-from shadelab.bench.mutants import Mutant
+from shadelab.bench.mutants import Mutant, MutantError
 
 ROOT = Path(__file__).resolve().parent.parent.parent.parent
 
-
-class MutantError(Exception):
-    """A mutant whose snippet is not where the catalogue says."""
+__all__ = ["ROOT", "Mutant", "MutantError", "apply", "clean_copy", "copy_env", "locate", "restore", "run_python",
+           "two_copies", "venv_is_the_trees"]
 
 
 # ------------------------------------------------------------------------------ applying
@@ -53,29 +55,68 @@ def restore(copy: Path, clean: Path, mutant: Mutant) -> None:
 
 # ------------------------------------------------------------------------------ the copies
 
-def clean_copy(root: Path, dest: Path) -> Path:
-    """The tree's tracked and untracked (not ignored) files, copied into dest, with the tree's
-    .venv linked beside them: a test that runs the installed `.venv/bin/shadelab` (test_atlas's
-    card commands) finds it there, and it imports shadelab from the copy's src (PYTHONPATH
-    comes before the editable install's path)."""
-    listed = subprocess.run(["git", "ls-files", "-co", "--exclude-standard", "-z"], cwd=root, check=True,
-                            capture_output=True).stdout.decode().split("\0")
-    for rel in filter(None, listed):
-        src = root / rel
-        if src.is_file():
-            (dest / rel).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(src, dest / rel)
+# the copy's one commit: a fixed identity and date, and none of the user's git configuration
+GIT_ENV = {"GIT_AUTHOR_NAME": "shadelab mutation", "GIT_AUTHOR_EMAIL": "mutation@shadelab.invalid",
+           "GIT_COMMITTER_NAME": "shadelab mutation", "GIT_COMMITTER_EMAIL": "mutation@shadelab.invalid",
+           "GIT_AUTHOR_DATE": "2000-01-01T00:00:00Z", "GIT_COMMITTER_DATE": "2000-01-01T00:00:00Z",
+           "GIT_CONFIG_GLOBAL": os.devnull, "GIT_CONFIG_NOSYSTEM": "1"}
+
+
+def clean_copy(root: Path, dest: Path, committed: bool = False) -> Path:
+    """The tree's tracked and untracked (not ignored) files, or with `committed` its last commit's
+    (what others are editing left out), copied into dest and committed there as a git checkout
+    of its own (the tests that list the tree with `git ls-files` or clone it run in the copy as
+    in the tree), with the tree's .venv linked beside them: a test that runs the installed
+    `.venv/bin/shadelab` (test_atlas's card commands) finds it there, and it imports shadelab
+    from the copy's src (PYTHONPATH comes before the editable install's path)."""
+    if committed:
+        tar = subprocess.run(["git", "archive", "--format=tar", "HEAD"], cwd=root, check=True,
+                             capture_output=True).stdout
+        dest.mkdir(parents=True, exist_ok=True)
+        with tarfile.open(fileobj=io.BytesIO(tar)) as t:
+            t.extractall(dest, filter="data")
+        # dated before the .venv's install stamp, as the tree's files are after scripts/setup: a
+        # test that runs scripts/setup in the copy must not reinstall shadelab into the shared .venv
+        stamp = root / ".venv" / ".shadelab-installed"
+        when = stamp.stat().st_mtime - 1 if stamp.exists() else 0
+        for f in dest.rglob("*"):
+            os.utime(f, (when, when), follow_symlinks=False)
+    else:
+        listed = subprocess.run(["git", "ls-files", "-co", "--exclude-standard", "-z"], cwd=root, check=True,
+                                capture_output=True).stdout.decode().split("\0")
+        for rel in filter(None, listed):
+            src = root / rel
+            if src.is_file():
+                (dest / rel).parent.mkdir(parents=True, exist_ok=True)
+                shutil.copy2(src, dest / rel)
+    env = {**os.environ, **GIT_ENV}
+    for args in (["init", "-q"], ["add", "-A"], ["commit", "-q", "--no-verify", "--no-gpg-sign", "-m", "copy"]):
+        subprocess.run(["git", *args], cwd=dest, env=env, check=True, capture_output=True)
+    (dest / ".git" / "info").mkdir(exist_ok=True)
+    with open(dest / ".git" / "info" / "exclude", "a") as f:      # the link: .gitignore's ".venv/" is a folder's
+        f.write("/.venv\n")
     if (root / ".venv").is_dir() and not (dest / ".venv").exists():
         (dest / ".venv").symlink_to(root / ".venv")
     return dest
 
 @contextlib.contextmanager
-def two_copies():
-    """(tmp, clean, copy): a temporary folder holding two clean copies of the tree, one kept
-    clean, one for the mutants; removed afterwards."""
+def two_copies(committed: bool = False):
+    """(tmp, clean, copy): a temporary folder holding two clean copies of the tree (or of its
+    last commit), one kept clean, one for the mutants; removed afterwards."""
     with tempfile.TemporaryDirectory(prefix="shadelab-mutation-") as tmpdir:
         tmp = Path(tmpdir)
-        yield tmp, clean_copy(ROOT, tmp / "clean"), clean_copy(ROOT, tmp / "copy")
+        yield tmp, clean_copy(ROOT, tmp / "clean", committed), clean_copy(ROOT, tmp / "copy", committed)
+
+def venv_is_the_trees() -> bool:
+    """Does the shared .venv's editable shadelab still point at this tree? (A copy's test that
+    reinstalled it would have every other process import shadelab from the copy.)"""
+    from importlib import metadata
+
+    try:
+        url = json.loads(metadata.distribution("shadelab").read_text("direct_url.json") or "{}").get("url")
+    except metadata.PackageNotFoundError:
+        return True
+    return url in (None, ROOT.as_uri())
 
 # where the copy's references are, when not its own reference_images/ (tests/test_mutation.py: a subset)
 REFERENCE_DIR: dict = {}

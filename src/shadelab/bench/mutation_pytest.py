@@ -12,7 +12,7 @@ import sys
 import time
 from pathlib import Path
 
-from shadelab.bench.mutation_copies import copy_env
+from shadelab.bench.mutation_copies import MutantError, copy_env, venv_is_the_trees
 
 CI_PYTEST = ["-x", "-q", "-p", "no:cacheprovider"]
 
@@ -34,6 +34,9 @@ def run_pytest(copy: Path, targets: list[str], extra: list[str] | None = None) -
     t0 = time.time()
     r = subprocess.run([sys.executable, "-m", "pytest", *CI_PYTEST, *(extra or []), *targets], cwd=copy,
                        env=copy_env(copy), capture_output=True, text=True, timeout=PYTEST_TIMEOUT)
+    if not venv_is_the_trees():
+        raise MutantError(f"pytest {' '.join(targets)[:200]} in the copy reinstalled shadelab into the shared .venv "
+                          f"(run scripts/setup in the tree to point it back)")
     first = None
     for line in r.stdout.splitlines():
         mm = re.match(r"(FAILED|ERROR) (\S+)", line)

@@ -49,14 +49,23 @@ def judge_readout(mutant: Mutant, copy: Path, clean: Path, full_suite: bool = Tr
     finally:
         restore(copy, clean, mutant)
     failed = next((r for r in runs if not r["passed"]), None)
-    if failed:
+    clean_fails = None
+    if failed and failed["targets"] == "the rest of the suite" and (failed["first_failure"] or "").startswith("tests/"):
+        # not one of its likely killers: a kill only where the clean copy passes that file
+        again = run_pytest(clean, [failed["first_failure"].split("::")[0]])
+        clean_fails = None if again["passed"] else again["first_failure"]
+    if clean_fails:
+        status = "not judged: the clean copy fails its killer too"
+    elif failed:
         status = "killed"
     elif full_suite and mutant.equivalent:
         status = "equivalent"
     else:
         status = "survived" if full_suite else "not killed by its likely killers"
-    row.update(status=status, killed_by=failed["first_failure"] if failed else None, pytest=runs,
+    row.update(status=status, killed_by=failed["first_failure"] if status == "killed" else None, pytest=runs,
                seconds=round(time.time() - t0, 1))
+    if clean_fails:
+        row["clean_fails"] = clean_fails
     if status == "equivalent":
         row["equivalent_because"] = mutant.equivalent
     elif failed and mutant.equivalent:
@@ -65,13 +74,17 @@ def judge_readout(mutant: Mutant, copy: Path, clean: Path, full_suite: bool = Tr
 
 
 def by_area(rows: list[dict]) -> dict:
-    """{area: {"mutants", "killed", "equivalent": [{name, because}], "survived": [names]}}."""
+    """{area: {"mutants", "killed", "equivalent": [{name, because}], "survived", "not_judged",
+    "not_found": [names]}}: not judged, a kill the clean copy does not confirm; not found, a mutant
+    whose snippet is no longer in its file exactly once (the catalogue must be re-anchored)."""
     out: dict = {}
     for r in rows:
         a = out.setdefault(r["area"], {"mutants": 0, "killed": 0, "equivalent": [], "survived": [],
-                                       "not_judged": []})
+                                       "not_judged": [], "not_found": []})
         a["mutants"] += 1
-        if r["status"] == "killed":
+        if r["status"] == "not found":
+            a["not_found"].append(r["name"])
+        elif r["status"] == "killed":
             a["killed"] += 1
         elif r["status"] == "equivalent":
             a["equivalent"].append({"name": r["name"], "because": r["equivalent_because"]})
@@ -80,6 +93,14 @@ def by_area(rows: list[dict]) -> dict:
         else:
             a["not_judged"].append(r["name"])
     return out
+
+
+def summary(rows: list[dict], t0: float, done: bool, full_suite: bool) -> dict:
+    """readout.json's data: the rows so far, per area, the survivors and the mutants not found."""
+    return {"done": done, "seconds": round(time.time() - t0, 1), "cores": os.cpu_count(), "full_suite": full_suite,
+            "areas": by_area(rows), "mutants": rows,
+            "survived": [r["name"] for r in rows if r["status"] == "survived"],
+            "not_found": [r["name"] for r in rows if r["status"] == "not found"]}
 
 
 def save(out: Path, data: dict) -> None:
@@ -94,9 +115,9 @@ def page(data: dict) -> str:
 
 
 def readout_campaign(out: Path, only: list[str] | None = None, generate: bool = True, full_suite: bool = True,
-                     log=sys.stderr) -> dict:
-    """The read-out mutants judged one after another in a copy of the tree; DIR/readout.json and
-    DIR/readout.html written after each."""
+                     log=sys.stderr, committed: bool = False) -> dict:
+    """The read-out mutants judged one after another in a copy of the tree (with `committed`, of
+    its last commit); DIR/readout.json and DIR/readout.html written after each."""
     t0 = time.time()
     mutants = readout_catalogue(ROOT, generate)
     if only:
@@ -104,19 +125,28 @@ def readout_campaign(out: Path, only: list[str] | None = None, generate: bool = 
         if unknown:
             raise MutantError(f"unknown mutant {', '.join(unknown)}")
         mutants = [mm for mm in mutants if mm.name in only]
-    for mm in mutants:                                   # every snippet found before anything runs
-        locate(ROOT, mm)
     rows: list[dict] = []
     data: dict = {}
-    with two_copies() as (_, clean, copy):
+    with two_copies(committed) as (_, clean, copy):
+        for mm in mutants:          # a snippet not found (its file edited since) is named and not run
+            try:
+                locate(clean, mm)
+            except MutantError as e:
+                rows.append({"name": mm.name, "mistake": mm.mistake, "area": mm.area, "generated": mm.generated,
+                             "where": [], "status": "not found", "not_found": str(e), "killed_by": None,
+                             "seconds": 0.0})
+                print(f"{mm.name}: not found: {e}", file=log, flush=True)
+        mutants = [mm for mm in mutants if mm.name not in {r["name"] for r in rows}]
         for i, mm in enumerate(mutants, 1):
             row = judge_readout(mm, copy, clean, full_suite)
             rows.append(row)
             print(f"[{i}/{len(mutants)}] {mm.name}: {row['status']}"
                   f"{' by ' + row['killed_by'] if row['killed_by'] else ''}; {row['seconds']} s", file=log, flush=True)
-            data = {"done": i == len(mutants), "seconds": round(time.time() - t0, 1), "cores": os.cpu_count(),
-                    "full_suite": full_suite, "areas": by_area(rows), "mutants": rows,
-                    "survived": [r["name"] for r in rows if r["status"] == "survived"]}
+            data = summary(rows, t0, i == len(mutants), full_suite)
             out.mkdir(parents=True, exist_ok=True)
             save(out, data)
+    if not mutants:
+        data = summary(rows, t0, True, full_suite)
+        out.mkdir(parents=True, exist_ok=True)
+        save(out, data)
     return data
