@@ -4,6 +4,7 @@ backend, run the CLI, read a PNG, measure agreement. Fixtures and hooks are in c
 from __future__ import annotations
 
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -100,6 +101,33 @@ def clean_env(bin_dir: Path | None = None) -> dict:
     if bin_dir is not None:
         env["PATH"] = f"{bin_dir}{os.pathsep}{env.get('PATH', '')}"
     return env
+
+
+def fresh_clone(dest: Path) -> tuple[Path, dict]:
+    """`git clone` of this checkout at dest, with the working tree's uncommitted changes carried
+    over (modified and new files copied, deleted ones removed: the clone holds the code under
+    test), set up as scripts/setup leaves it: .venv is this checkout's, and pyproject.toml and
+    constraints.txt are older than its stamp, so setup installs nothing into it.
+    Returns (dest, an environment in which `python -m shadelab` is the clone's: its src/ first on
+    PYTHONPATH, no SHADELAB_ variable, so its reference_images/ are the ones read)."""
+    git = ["git", "-C", str(ROOT)]
+    subprocess.run(["git", "clone", "-q", str(ROOT), str(dest)], check=True, capture_output=True, timeout=300)
+    listed = subprocess.run([*git, "ls-files", "-z", "--modified", "--others", "--exclude-standard"],
+                            check=True, capture_output=True).stdout.decode().split("\0")
+    deleted = subprocess.run([*git, "ls-files", "-z", "--deleted"], check=True, capture_output=True).stdout.decode()
+    for name in filter(None, listed):
+        if (ROOT / name).is_file():
+            (dest / name).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(ROOT / name, dest / name)
+    for name in filter(None, deleted.split("\0")):
+        (dest / name).unlink(missing_ok=True)
+    (dest / ".venv").symlink_to(ROOT / ".venv")
+    before = (ROOT / ".venv" / ".shadelab-installed").stat().st_mtime - 60
+    for name in ("pyproject.toml", "constraints.txt"):
+        os.utime(dest / name, (before, before))
+    env = {k: v for k, v in os.environ.items() if not k.startswith("SHADELAB_")}
+    env["PYTHONPATH"] = str(dest / "src")
+    return dest, env
 
 
 def wheel_in_venv(base: Path, *extra: str) -> Path:

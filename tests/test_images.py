@@ -29,13 +29,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from shadelab.qa import bundle, report
+from shadelab.qa import bundle, report, summary
 from shadelab.qa import compare as C
 from shadelab.qa import manifest as MF
 from shadelab.qa import references as REF
 from shadelab.shaders import PROGRAMS
 
-from helpers import ROOT, invert_block, read_png, request_of, run_cli
+from helpers import ROOT, fresh_clone, invert_block, read_png, request_of, run_cli
 
 pytestmark = pytest.mark.image
 
@@ -267,11 +267,15 @@ def test_image_manifest_command_reproduces_the_reference(tmp_path):
 STEP_SUMMARY = "step-summary.md"     # the nested run's $GITHUB_STEP_SUMMARY, in its output folder
 
 
-def run_image_suite(refdir: Path, outdir: Path, forced_mode: str | None = None) -> subprocess.CompletedProcess:
-    """`scripts/test -m image` on another reference directory, in its own process (in this run's
-    environment: its renderer picks the mode, unless forced_mode forces one)."""
-    env = dict(os.environ, SHADELAB_REFERENCE_DIR=str(refdir), SHADELAB_TEST_OUTPUT=str(outdir),
-               SHADELAB_IMAGE_NESTED="1", GITHUB_ACTIONS="true", GITHUB_STEP_SUMMARY=str(outdir / STEP_SUMMARY))
+def run_image_suite(refdir: Path | None, outdir: Path, forced_mode: str | None = None, checkout: Path = ROOT,
+                    base_env: dict | None = None) -> subprocess.CompletedProcess:
+    """`scripts/test -m image` of `checkout` (in base_env) on another reference directory (None:
+    the checkout's own reference_images/), in its own process (in this run's environment: its
+    renderer picks the mode, unless forced_mode forces one)."""
+    env = dict(base_env or os.environ, SHADELAB_TEST_OUTPUT=str(outdir), SHADELAB_IMAGE_NESTED="1",
+               GITHUB_ACTIONS="true", GITHUB_STEP_SUMMARY=str(outdir / STEP_SUMMARY))
+    if refdir is not None:
+        env["SHADELAB_REFERENCE_DIR"] = str(refdir)
     env.pop("PYOPENGL_PLATFORM", None)
     env.pop(MF.MODE_ENV, None)
     for k in [k for k in env if k.startswith("PYTEST_XDIST")]:      # this run's worker, not the nested run's
@@ -279,9 +283,9 @@ def run_image_suite(refdir: Path, outdir: Path, forced_mode: str | None = None) 
     if forced_mode:
         env[MF.MODE_ENV] = forced_mode
     # (the image marker is this module's alone: naming it spares collecting the others)
-    argv = [str(ROOT / "scripts" / "test"), "-n", "0", "-q", "-rf", "-p", "no:cacheprovider", "-m", "image",
-            str(Path(__file__).resolve())]
-    return subprocess.run(argv, capture_output=True, text=True, cwd=ROOT, env=env, timeout=900)
+    argv = [str(checkout / "scripts" / "test"), "-n", "0", "-q", "-rf", "-p", "no:cacheprovider", "-m", "image",
+            str(checkout / "tests" / Path(__file__).name)]
+    return subprocess.run(argv, capture_output=True, text=True, cwd=checkout, env=env, timeout=900)
 
 
 @pytest.fixture(scope="module", params=["own", "portable"], ids=["own-mode", "forced-portable"])
@@ -362,9 +366,9 @@ def test_image_inverted_block_or_moved_light_fails_the_suite_and_shows_in_the_re
     text = (out / STEP_SUMMARY).read_text()
     assert text.startswith("## shadelab image tests: FAIL") and f"**{m} mode**" in text, text
     assert f"{len(NAMES) - len(broken)} of {len(NAMES)} references passed, {len(broken)} failed" in text, text
-    table = re.findall(r"^\| (\S+) \| (\d+) \(.*?\) \| ([\d.]+)/255 \| \((\d+), (\d+)\) \| ([\d.]+) .*`(.+)` \|$",
+    table = re.findall(r"^\| (\S+) \| (\d+) \(.*?\) \| ([\d.]+)/255 at \((\d+), (\d+)\) \| ([\d.]+) \| `(.+)` \|$",
                        text, re.M)
-    assert sorted(t[0] for t in table) == sorted(broken), text
+    assert len(table) == min(len(broken), summary.TABLE_ROWS) and {t[0] for t in table} <= broken, text
     largest = [float(t[2]) for t in table]
     assert largest == sorted(largest, reverse=True) and min(largest) > 0, "largest difference first"
     for name, over, _, x, y, _, command in table:
@@ -378,10 +382,10 @@ def test_image_inverted_block_or_moved_light_fails_the_suite_and_shows_in_the_re
     assert all("largest difference" in why for _, _, why in errors)
 
 
-def _apply(refs: Path, folder: Path, *args: str) -> subprocess.CompletedProcess:
-    env = dict(os.environ, SHADELAB_REFERENCE_DIR=str(refs))
-    return subprocess.run([str(ROOT / ".venv" / "bin" / "python"), "-m", "shadelab.qa.update", "--from", str(folder),
-                           *args], capture_output=True, text=True, cwd=ROOT, env=env, timeout=900)
+def _apply(checkout: Path, env: dict, folder: Path, *args: str) -> subprocess.CompletedProcess:
+    """`scripts/update-references --from FOLDER` in `checkout`, on its own reference_images/."""
+    return subprocess.run([str(checkout / "scripts" / "update-references"), "--from", str(folder), *args],
+                          capture_output=True, text=True, cwd=checkout, env=env, timeout=900)
 
 
 def _tree(folder: Path) -> dict:
@@ -404,8 +408,8 @@ def test_image_a_failing_run_leaves_a_bundle_that_update_references_applies_and_
     """Done when: the broken references' run leaves test-output/candidates/ (the new pictures, their
     SHA-256 and provenance); a bundle edited after it was made, one from another Mesa, and one
     naming a file outside reference_images/ are refused in one line with nothing written;
-    `update-references --from` applies the real one to a fresh copy of the broken references, and
-    the image run on that copy passes."""
+    in a fresh `git clone` whose reference_images/ are the broken ones (as if committed),
+    `scripts/update-references --from` applies the real one, and that clone's image run passes."""
     if inverted_run["forced"]:
         pytest.skip("the own-mode run's bundle is the one applied (the check is the same in either mode)")
     out, refs, tmp, blocks, moved = (inverted_run[k] for k in ("out", "refs", "tmp", "blocks", "moved"))
@@ -420,7 +424,9 @@ def test_image_a_failing_run_leaves_a_bundle_that_update_references_applies_and_
         assert e["reference_sha256"] == bundle.sha256((refs / MANIFEST["images"][name]["file"]).read_bytes())
         assert e["figures"]["nfail"] > 0 and e["command"] == MANIFEST["images"][name]["command"]
 
-    fresh = tmp / "fresh" / "reference_images"
+    clone, clone_env = fresh_clone(tmp / "clone")
+    fresh = clone / "reference_images"
+    shutil.rmtree(fresh)
     shutil.copytree(refs, fresh)
     before = _tree(fresh)
     name = sorted(body["images"])[0]
@@ -440,13 +446,13 @@ def test_image_a_failing_run_leaves_a_bundle_that_update_references_applies_and_
                other_mesa: f"the bundle was rendered with {env['renderer']}, Mesa 99.0.0; the references with",
                outside: "bundle image name '../escape' is not a plain name"}
     for folder, why in refused.items():
-        r = _apply(fresh, folder)
-        lines = r.stderr.strip().splitlines()
+        r = _apply(clone, clone_env, folder)
+        lines = [x for x in r.stderr.strip().splitlines() if not x.startswith("Mesa ")]   # (setup's status line)
         assert r.returncode == 2 and len(lines) == 1 and why in lines[0], (folder.name, r.stderr)
         assert "Traceback" not in r.stderr and _tree(fresh) == before, folder.name
-    assert not (tmp / "fresh" / "escape.png").exists()
+    assert not (clone / "escape.png").exists()
 
-    r = _apply(fresh, cand)
+    r = _apply(clone, clone_env, cand)
     assert r.returncode == 0, r.stderr
     assert f"{len(body['images'])} pictures checked" in r.stdout
     manifest = MF.load_manifest(fresh)
@@ -457,7 +463,7 @@ def test_image_a_failing_run_leaves_a_bundle_that_update_references_applies_and_
     after = _tree(fresh)
     assert sorted(n for n in before if before[n] != after[n]) == sorted(
         [e["file"] for e in body["images"].values()] + [MF.MANIFEST]), "only the bundle's pictures and the manifest"
-    again = run_image_suite(fresh, tmp / "test-output-after")
+    again = run_image_suite(None, tmp / "test-output-after", checkout=clone, base_env=clone_env)
     assert again.returncode == 0, again.stdout[-3000:] + again.stderr[-2000:]
     assert not (tmp / "test-output-after" / CANDIDATES).exists()
 

@@ -52,7 +52,7 @@ def test_written(shadelab_image, tmp_path):
 def project(tmp_path_factory) -> tuple[Path, Path, dict]:
     """(the venv's python, the project's folder, its environment)."""
     base = tmp_path_factory.mktemp("plugin")
-    prefix = wheel_in_venv(base, "pytest")
+    prefix = wheel_in_venv(base, "pytest", "pytest-xdist")
     work = base / "project"
     work.mkdir()
     (work / "pytest.ini").write_text("[pytest]\n")
@@ -108,7 +108,7 @@ def test_the_plugin_fails_updates_passes_and_reports_from_the_installed_wheel(pr
     # the summary's table and the one workflow command, as the image run writes them
     text = (work / "summary.md").read_text()
     assert "1 of 2 references passed, 1 failed" in text, text
-    assert re.search(r"^\| test_gradient \| 48 \(3\.12%\) \| 212\.0/255 \| \(8, 8\) \| .*"
+    assert re.search(r"^\| test_gradient \| 48 \(3\.12%\) \| 212\.0/255 at \(8, 8\) \| .*"
                      r"`pytest test_pictures\.py::test_gradient` \|$", text, re.M), text
     errors = [line for line in changed.stdout.splitlines() if line.startswith("::error")]
     assert errors == [line for line in errors if line.startswith(
@@ -120,6 +120,29 @@ def test_the_plugin_fails_updates_passes_and_reports_from_the_installed_wheel(pr
     assert not np.array_equal(read_png(refs / "test_gradient.png"), ref)
     assert run_pytest(project).returncode == 0
     (work / "test_pictures.py").write_text(source)
+
+
+def test_under_xdist_the_workers_rows_make_one_report_summary_and_annotation_each(project):
+    """With pytest-xdist (-n 2, the two tests on two workers), --shadelab-update writes both
+    references, and a changed picture gives one report with both rows, one summary table row and
+    one ::error line: each worker's comparisons reach the controller, which writes them once."""
+    python, work, env = project
+    xdist = work.parent / "xdist"
+    xdist.mkdir()
+    (xdist / "pytest.ini").write_text("[pytest]\n")
+    (xdist / "test_pictures.py").write_text(PROJECT)
+    written = run_pytest((python, xdist, env), "-n", "2", "--shadelab-update")
+    assert written.returncode == 0 and "2 passed" in written.stdout, written.stdout
+    assert sorted(p.name for p in (xdist / "reference_images").iterdir()) == ["drawn.png", "test_gradient.png"]
+    (xdist / "test_pictures.py").write_text(PROJECT.replace("SHIFT = 0", "SHIFT = 3"))
+    changed = run_pytest((python, xdist, env), "-n", "2", "--shadelab-summary", "summary.md", GITHUB_ACTIONS="true")
+    assert changed.returncode == 1 and "1 failed, 1 passed" in changed.stdout, changed.stdout
+    assert "[gw" in changed.stdout, changed.stdout          # (it ran on xdist workers)
+    assert rows(xdist / "test-output" / "report.html") == {"test_gradient": "fail", "drawn": "pass"}
+    text = (xdist / "summary.md").read_text()
+    assert "1 of 2 references passed, 1 failed" in text and text.count("| test_gradient |") == 1, text
+    errors = [line for line in changed.stdout.splitlines() if line.startswith("::error")]
+    assert len(errors) == 1 and "title=image test_gradient differs" in errors[0], changed.stdout
 
 
 def test_the_plugin_is_off_unless_used(project):

@@ -159,6 +159,48 @@ def test_all_failing_summary_fits_one_screen(all_failing):
     assert len(summary.annotations(rows)) == len(rows)
 
 
+# GitHub's rules for a rendered Markdown body that decide its width and height (github-markdown-css:
+# .markdown-body, its tables and code spans), in the job summary's column of a run page 1280 px wide
+# (the jobs list on its left)
+GITHUB_MARKDOWN_CSS = """
+body { margin: 0 0 0 340px; padding: 16px 24px; width: 900px; box-sizing: border-box; }
+.markdown-body { font: 16px/1.5 -apple-system, "Segoe UI", "Noto Sans", Helvetica, Arial, sans-serif; }
+.markdown-body h2 { font-size: 1.5em; font-weight: 600; line-height: 1.25; margin: 24px 0 16px;
+  padding-bottom: .3em; border-bottom: 1px solid #d1d9e0; }
+.markdown-body p, .markdown-body table { margin: 0 0 16px; }
+.markdown-body table { display: block; width: max-content; max-width: 100%; overflow: auto;
+  border-spacing: 0; border-collapse: collapse; }
+.markdown-body td, .markdown-body th { padding: 6px 13px; border: 1px solid #d1d9e0; }
+.markdown-body code { font: 85%/1.45 ui-monospace, SFMono-Regular, Menlo, monospace; padding: .2em .4em;
+  white-space: break-spaces; background: #eff1f3; border-radius: 6px; }
+"""
+
+
+@pytest.mark.browser
+def test_all_failing_summary_reads_on_one_screen_as_github_renders_it(all_failing, browser, tmp_path):
+    """The all-failing summary rendered as GitHub renders a job summary (CommonMark with tables,
+    markdown-it-py; GitHub's Markdown body rules) in a 1280 px window: no horizontal scroll, not
+    even inside the table, and the whole of it within one 1280 x 1024 screen."""
+    from markdown_it import MarkdownIt
+
+    _, rows = all_failing
+    body = MarkdownIt("commonmark").enable("table").render(
+        summary.markdown(rows, "shadelab image tests", "exact", "this run's renderer is the references'"))
+    page_file = tmp_path / "summary.html"
+    page_file.write_text(f"<!doctype html><meta charset=utf-8><style>{GITHUB_MARKDOWN_CSS}</style>"
+                         f"<article class=markdown-body>{body}</article>", encoding="utf-8")
+    page = browser.open(page_file.as_uri(), 1280, 1024)
+    assert page.evaluate("document.documentElement.scrollWidth") <= 1280
+    table = page.evaluate("(() => { const t = document.querySelector('table'); "
+                          "return [t.scrollWidth, t.clientWidth, t.rows.length]; })()")
+    assert table[2] == summary.TABLE_ROWS + 1 and table[0] <= table[1], f"the table scrolls: {table}"
+    height = page.evaluate("Math.ceil(document.querySelector('article').getBoundingClientRect().bottom)")
+    assert height <= 1024, f"the summary is {height} px tall: more than one 1024 px screen"
+    shot = tmp_path / "summary.png"
+    shot.write_bytes(page.screenshot(1280, 1024))
+    assert colours(read_png(shot)[..., :3]) > 16
+
+
 @pytest.mark.browser
 def test_all_failing_report_reads_at_1280_px_and_failed_only_hides_the_rest(all_failing, pages, browser, tmp_path):
     """At 1280 px the all-failing page has no horizontal scroll, and its top shows the groups and

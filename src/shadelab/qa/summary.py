@@ -19,7 +19,7 @@ from shadelab.qa import report
 
 STEP_SUMMARY_ENV = "GITHUB_STEP_SUMMARY"
 ACTIONS_ENV = "GITHUB_ACTIONS"
-TABLE_ROWS = 12         # failing references in the table at most, so that the summary fits one screen
+TABLE_ROWS = 8          # failing references in the table at most, so that the summary fits one screen
 GROUP_LINES = 6         # ... and groups of them by what they share
 
 
@@ -38,36 +38,46 @@ def _cell(text: object) -> str:
 def figures(f: dict) -> dict:
     """The table's figures of one comparison (Comparison.to_json()): '-' where it has none."""
     if f.get("maxerror") is None:
-        return {"over": "-", "largest": "-", "where": "-", "flip": "-"}
+        return {"over": "-", "largest": "-", "flip": "-", "rule": None}
     n = f.get("npixels") or 1
     w = f.get("worst_pixel") or {}
-    flip = "-" if f.get("flip_mean") is None else f"{f['flip_mean']:.4f} (max {f['flip_max']:.3f})"
+    th = f.get("thresholds") or {}
+    rule = (None if th.get("fail") is None else
+            f"a pixel more than {th['fail'] * 255:.3g}/255 off fails, {th.get('failpercent') or 0:g}% may")
     return {"over": f"{f['nfail']} ({100.0 * f['nfail'] / n:.2f}%)",
-            "largest": f"{f['maxerror'] * 255:.1f}/255",
-            "where": f"({w.get('x')}, {w.get('y')})", "flip": flip}
+            "largest": f"{f['maxerror'] * 255:.1f}/255 at ({w.get('x')}, {w.get('y')})",
+            "flip": "-" if f.get("flip_mean") is None else f"{f['flip_mean']:.4f}", "rule": rule}
 
 
 def markdown(rows: list, title: str, mode: str | None = None, why: str | None = None) -> str:
     """The job summary: the mode and why, how many passed, what the failing ones share
     (report.failure_groups), a table of the failing ones, the largest TABLE_ROWS of them."""
     bad = failing(rows)
-    lines = [f"## {_cell(title)}: {'FAIL' if bad else 'PASS'}", ""]
-    if mode:
-        lines += [f"**{_cell(mode)} mode**: {_cell(why or '')}.", ""]
-    lines += [f"{len(rows) - len(bad)} of {len(rows)} references passed"
-              + (f", {len(bad)} failed (largest difference first):" if bad else "."), ""]
+    shown = [(r, figures(r.get("figures") or {})) for r in bad[:TABLE_ROWS]]
+    rules = {g["rule"] for _, g in shown}
+    said_once = len(rules) == 1 and None not in rules         # one rule for every row: said above it
+    head = [f"**{_cell(mode)} mode**: {_cell(why or '')}."] if mode else []
+    head.append(f"{len(rows) - len(bad)} of {len(rows)} references passed"
+                + (f", {len(bad)} failed (largest difference first)." if bad else "."))
+    if said_once:
+        head.append(f"The rule: {shown[0][1]['rule']}.")
+    lines = [f"## {_cell(title)}: {'FAIL' if bad else 'PASS'}", "", " ".join(head), ""]
     groups = report.failure_groups(rows)
     if groups:
-        shown = [f"{_cell(g['key'])} = {_cell(g['value'])} ({len(g['names'])})" for g in groups[:GROUP_LINES]]
+        names = [f"{_cell(g['key'])} = {_cell(g['value'])} ({len(g['names'])})" for g in groups[:GROUP_LINES]]
         more = f", and {len(groups) - GROUP_LINES} more groups" if len(groups) > GROUP_LINES else ""
-        lines += ["Shared by the failing ones: " + "; ".join(shown) + more + ".", ""]
+        lines += ["Shared by the failing ones: " + "; ".join(names) + more + ".", ""]
     if bad:
-        lines += ["| reference | pixels over | largest difference | where | FLIP mean | why | reproduce |",
-                  "|---|---|---|---|---|---|---|"]
-        for r in bad[:TABLE_ROWS]:
-            g = figures(r.get("figures") or {})
-            lines.append(f"| {_cell(r['name'])} | {g['over']} | {g['largest']} | {g['where']} | {g['flip']} "
-                         f"| {_cell(r.get('reason', ''))} | `{_cell(r.get('command', '')).replace('`', '')}` |")
+        lines += ["| reference | pixels over | largest, where | FLIP mean | reproduce |", "|---|---|---|---|---|"]
+        for r, g in shown:
+            if g["largest"] == "-":
+                over = _cell(r.get("reason", "-"))             # no figures: why
+            elif said_once or g["rule"] is None:
+                over = g["over"]
+            else:
+                over = f"{g['over']}: {g['rule']}"
+            lines.append(f"| {_cell(r['name'])} | {over} | {g['largest']} | {g['flip']} "
+                         f"| `{_cell(r.get('command', '')).replace('`', '')}` |")
         if len(bad) > TABLE_ROWS:
             lines.append(f"\n{len(bad) - TABLE_ROWS} more failing, smaller differences: every one in the "
                          f"report ({report.REPORT_PAGE}) and in the ::error annotations.")
@@ -91,7 +101,7 @@ def annotations(rows: list) -> list[str]:
         reason = " ".join(str(r.get("reason", "")).split())
         g = figures(r.get("figures") or {})
         if g["largest"] != "-":
-            reason += f"; largest difference {g['largest']} at {g['where']}, FLIP mean {g['flip']}"
+            reason += f"; largest difference {g['largest']}, FLIP mean {g['flip']}"
         where = f"file={_property(str(r['file']))}," if r.get("file") else ""
         out.append(f"::error {where}title={_property(title)}::{_data(reason)}")
     return out
