@@ -25,13 +25,34 @@ def cases() -> list[tuple[list, list, bool, int | None]]:
     over[1][1] = float(np.nextafter(expected[1][1] - bound[1][1], -np.inf))   # one step further, below
     minus = [[v - b for v, b in zip(row, brow)] for row, brow in zip(expected, bound)]
     return [(at, expected, True, None), (minus, expected, True, None), (over, expected, False, 1),
-            ([[0.0, 0.5], [1.0, -2.0], [0.25, float("nan")]], expected, False, 2)]
+            ([[0.0, 0.5], [1.0, -2.0], [0.25, float("nan")]], expected, False, 2),
+            ([[0.0, 0.5], [float("inf"), -2.0], [0.25, 4.0]], expected, False, 1),
+            ([[0.0, float("-inf")], [1.0, -2.0], [0.25, 4.0]], expected, False, 0)]
 
 
 @pytest.mark.parametrize("got, expected, passes, first", cases())
 def test_close_includes_its_bound(got, expected, passes, first):
     v = judging.judge(got, expected, [], RTOL, ATOL)
     assert (v.passed, v.failed, v.first_index) == (passes, 0 if passes else 1, first)
+
+
+def test_what_the_checker_compares_with_is_finite():
+    """Every expected value and mistake model the checker and the page judge an answer against
+    (lesson_data, the samples' and the models' own arrays) is finite: so a NaN or infinite answer
+    fails |got - expected| <= atol + rtol |expected| by itself, and close()'s finiteness test
+    is redundant today (the read-outs' campaign calls its removal equivalent for this reason)."""
+    from shadelab.teach.catalogue import EXERCISES
+    from shadelab.teach.lessons import lesson_data
+
+    judged = 0
+    for name in EXERCISES:
+        d = lesson_data(name)
+        if d["samples"] is None:                         # a stage: judged per pixel, not by close()
+            continue
+        arrays = [d["samples"]["expected"]] + [m["model"] for m in d["mistakes"] if m["model"] is not None]
+        assert all(np.isfinite(np.asarray(a, float)).all() for a in arrays), name
+        judged += 1
+    assert judged >= 6
 
 
 def test_the_first_failing_input_is_the_smallest():

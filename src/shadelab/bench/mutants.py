@@ -416,7 +416,9 @@ READOUT = [
       "ok = np.isfinite(got) & (np.abs(got - expected) <= atol + rtol * np.abs(expected))",
       "ok = np.abs(got - expected) <= atol + rtol * np.abs(expected)", T_JUDGING,
       equivalent="a NaN or infinite result fails the tolerance comparison by itself: NaN compares false, and "
-                 "|inf - b| is inf (over any finite bound) or NaN (b infinite); the expected values are finite"),
+                 "|inf - b| is inf, over any finite bound, for every finite b; every expected value and mistake "
+                 "model the checker compares with is finite (tests/test_judging_boundaries.py::"
+                 "test_what_the_checker_compares_with_is_finite); only an infinite one would tell the two apart"),
     m("judging-any-sample-passes", "the answer passes when any sample is close, not every one", "judging",
       JUDGING, "verdict = Verdict(bool(ok.all()), len(ok), int((~ok).sum()))",
       "verdict = Verdict(bool(ok.any()), len(ok), int((~ok).sum()))", T_JUDGING),
@@ -441,7 +443,10 @@ READOUT = [
     m("lesson-nonfinite-passes", "the finiteness test dropped from the page's close()", "lesson-judging",
       JS_LESSONS, "Number.isFinite(x) && Math.abs(x - b[i][c]) <= atol + rtol * Math.abs(b[i][c])",
       "Math.abs(x - b[i][c]) <= atol + rtol * Math.abs(b[i][c])", T_LESSONS,
-      equivalent="as in Python: NaN compares false and |Infinity - b| exceeds any finite bound"),
+      equivalent="as in Python: NaN compares false and |Infinity - b| exceeds any finite bound; the page's "
+                 "expected values and models come from lesson_data, every one finite (it refuses any other, and "
+                 "tests/test_judging_boundaries.py::test_what_the_checker_compares_with_is_finite holds it); got is "
+                 "a Float32Array's numbers, never a string or null that Math.abs would coerce"),
     m("lesson-first-last", "the page reports the last failing input as the first", "lesson-judging", JS_LESSONS,
       "first: ok.indexOf(false)", "first: ok.lastIndexOf(false)", T_LESSONS),
     # ---- the bench's headline: its ratios and their goals
