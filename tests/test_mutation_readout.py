@@ -111,3 +111,19 @@ def test_a_mutant_whose_text_is_gone_is_named_and_not_run(tmp_path, monkeypatch,
     assert data["not_found"] == ["gone"] and data["areas"]["grade"]["not_found"] == ["gone"]
     assert data["mutants"][0]["status"] == "not found" and "occurs 0 times" in data["mutants"][0]["not_found"]
     assert "occurs 0 times in src/shadelab/teach/grade.py" in (tmp_path / "readout.html").read_text()
+
+
+def test_merged_runs_keep_the_last_verdict_and_drop_what_left_the_catalogue():
+    cat = [Mutant("a", "the mistake now", "grade", ()), Mutant("b", "b", "atlas", (), equivalent="because now")]
+    first = {"done": True, "seconds": 60.0, "full_suite": True, "mutants": [
+        {"name": "a", "area": "grade", "status": "survived", "mistake": "old", "killed_by": None},
+        {"name": "gone", "area": "grade", "status": "killed", "mistake": "g", "killed_by": "t"}]}
+    second = {"done": True, "seconds": 30.0, "full_suite": True, "mutants": [
+        {"name": "b", "area": "atlas", "status": "equivalent", "mistake": "b", "killed_by": None,
+         "equivalent_because": "because then"},
+        {"name": "a", "area": "grade", "status": "killed", "mistake": "old", "killed_by": "tests/t.py::x"}]}
+    data = MR.merge([first, second], cat)
+    assert [(r["name"], r["status"], r["mistake"]) for r in data["mutants"]] == [
+        ("a", "killed", "the mistake now"), ("b", "equivalent", "b")]
+    assert data["areas"]["atlas"]["equivalent"] == [{"name": "b", "because": "because now"}]
+    assert (data["seconds"], data["dropped"], data["survived"]) == (90.0, ["gone"], [])

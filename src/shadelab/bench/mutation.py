@@ -36,7 +36,7 @@ import sys
 import time
 from pathlib import Path
 
-from shadelab.bench import mutation_copies
+from shadelab.bench import mutation_copies, mutation_readout
 from shadelab.bench.mutants import Mutant, catalogue, readout_catalogue
 from shadelab.bench.mutation_copies import ROOT, MutantError, apply, locate, restore, two_copies
 from shadelab.bench.mutation_judge import equivalence, judge, kill_rates, reference_verdicts
@@ -228,11 +228,21 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--readout", action="store_true",
                    help="the read-outs' mutants instead (shadelab.bench.mutation_readout): DIR/readout.json and "
                         "readout.html; with --references-only, their likely killers only")
+    p.add_argument("--merge", default="", metavar="D1,D2",
+                   help="with --readout: the runs' readout.json in these folders as one, in DIR (a later run's "
+                        "verdict on a mutant replaces an earlier one's)")
     p.add_argument("--committed", action="store_true",
                    help="with --readout: copy the last commit, not the working tree (others' edits in progress left "
                         "out)")
     args = p.parse_args(argv)
     try:
+        if args.readout and args.merge:
+            runs = [json.loads((Path(d) / "readout.json").read_text()) for d in args.merge.split(",") if d]
+            data = mutation_readout.merge(runs, readout_catalogue(ROOT))
+            mutation_readout.save(Path(args.out), data)
+            print(json.dumps({"areas": data["areas"], "survived": data["survived"], "dropped": data["dropped"]},
+                             indent=1))
+            return 1 if data["survived"] else 0
         if args.readout and not args.list:
             data = readout_campaign(Path(args.out), [n for n in args.only.split(",") if n] or None,
                                     not args.no_generated, not args.references_only, committed=args.committed)

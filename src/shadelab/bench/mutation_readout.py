@@ -150,3 +150,32 @@ def readout_campaign(out: Path, only: list[str] | None = None, generate: bool = 
         out.mkdir(parents=True, exist_ok=True)
         save(out, data)
     return data
+
+
+def merge(runs: list[dict], catalogue: list[Mutant]) -> dict:
+    """Several runs' readout.json data as one: a mutant's row from the last run that judged it,
+    its mistake and equivalence reason as the catalogue says them now; a row whose mutant left
+    the catalogue is dropped (named in "dropped"). seconds: the runs' together."""
+    by_name = {mm.name: mm for mm in catalogue}
+    rows: dict = {}
+    for data in runs:
+        for r in data["mutants"]:
+            rows[r["name"]] = dict(r)
+    kept = []
+    for r in rows.values():
+        mm = by_name.get(r["name"])
+        if mm is None:
+            continue
+        r["mistake"] = mm.mistake
+        if r["status"] == "equivalent":
+            r["equivalent_because"] = mm.equivalent
+        kept.append(r)
+    order = {mm.name: i for i, mm in enumerate(catalogue)}
+    kept.sort(key=lambda r: order[r["name"]])
+    data = summary(kept, time.time(), all(d["done"] for d in runs), all(d["full_suite"] for d in runs))
+    data["seconds"] = round(sum(d["seconds"] for d in runs), 1)
+    data["runs"] = [{"seconds": d["seconds"], "mutants": len(d["mutants"]), "full_suite": d["full_suite"]}
+                    for d in runs]
+    data["dropped"] = sorted(set(rows) - set(by_name))
+    return data
+
