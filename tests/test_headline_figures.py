@@ -53,8 +53,10 @@ def test_the_lines_give_each_figure_and_what_it_is_a_ratio_of_and_no_goal(monkey
     """The headline with the measurements stood in for (gl 1.0 and pyrender 4.0 ms, a sweep of
     13 ms/frame over 10 bare, cold starts of 0.3 s): each line names both sides of its ratio with
     their figures and the ratio itself, and none judges it against a goal of the project's."""
-    monkeypatch.setattr(HL, "sweep_against_bare", lambda: (13.0, 10.0, 1.0))
-    monkeypatch.setattr(HL, "sweep_parts", lambda: {"render": 8.0, "png": 2.0})
+    monkeypatch.setattr(HL, "sweep_against_bare", lambda rounds: {
+        "sweep_ms": 13.0, "bare_ms": 10.0, "sweep_cpu_ms": 12.0, "bare_cpu_ms": 9.0, "ratio": 1.3,
+        "rounds": [1.2, 1.3, 1.4]})
+    monkeypatch.setattr(HL, "sweep_parts", lambda: {"render": 8.0, "build_frame": 2.0, "png": 2.0})
     monkeypatch.setattr(HL, "cold_render_seconds", lambda runs: [0.3] * runs)
     scene, size, tess = HL.HEADLINE
     rows = [{"backend": b, "ms_median": ms, "scene": scene, "width": size, "tessellation": tess, "shading": "gouraud"}
@@ -63,7 +65,10 @@ def test_the_lines_give_each_figure_and_what_it_is_a_ratio_of_and_no_goal(monkey
     assert out["gl/pyrender"] == pytest.approx(0.25) and out["sweep/bare"] == pytest.approx(1.3)
     lines = {line.split()[0]: line for line in out["lines"]}
     assert "gl 1.00 ms / pyrender 4.00 ms per frame = 0.250" in lines["gl/pyrender"]
-    assert "the sweep's 13.00 ms / the bare renders' 10.00 ms per frame = 1.30" in lines["sweep/bare"]
+    assert ("the sweep 13.00 ms, the same frames built and rendered with nothing written 10.00 ms per frame; "
+            "the sweep's over the bare's = 1.30 (the median of 3 rounds' ratios, 1.20..1.40); CPU time per frame "
+            "12.00 against 9.00 ms") in lines["sweep/bare"]
+    assert "(sum / (render + build_frame) = 1.20: " in out["lines"][out["lines"].index(lines["sweep/bare"]) + 1]
     assert "(median 0.30)" in lines["cold"]
     for line in out["lines"]:
         assert not {"goal", "met", "missed"} & set(line.replace("(", " ").replace(":", " ").split()), line
@@ -74,3 +79,42 @@ def test_a_ratio_line_names_its_numerator_and_denominator():
     assert HL.ratio_line("numpy/gl", "sphere phong", r) == (
         "numpy/gl sphere phong 512x512: numpy 12.00 ms, gl 2.00 ms per frame; numpy's over gl's = 6.50 "
         "(the median of 3 rounds' ratios, 5.00..7.00)")
+
+
+def test_sweep_against_bare_is_the_sweeps_time_over_the_bare_frames_round_by_round(monkeypatch):
+    """A stand-in backend whose render takes 2 ms and a stand-in frame writer taking 1 ms more
+    per frame in round r (r = 1, 2, 3) on a clock they advance: the rounds' ratios are 1.5, 2
+    and 2.5, the figure their median, the sweep's over the bare's."""
+    import threading
+
+    from shadelab.output import animate
+
+    clock = {"now": 0.0, "round": 0}
+    lock = threading.Lock()
+
+    def advance(ms):
+        with lock:
+            clock["now"] += ms / 1000.0
+
+    class Backend:
+        def render(self, frame, float_target=False):
+            advance(2.0)
+
+    class Frames:
+        float = False
+        writers = 2
+
+        def __init__(self, pattern):
+            clock["round"] += 1
+
+        def write(self, index, image):
+            advance(1.0 * clock["round"])
+
+    import shadelab.backends as B
+    monkeypatch.setattr(B, "get_backend", lambda name, platform: Backend())
+    monkeypatch.setattr(animate, "FrameFiles", Frames)
+    monkeypatch.setattr(HL, "time", types.SimpleNamespace(perf_counter=lambda: clock["now"]))
+    r = HL.sweep_against_bare(rounds=3)
+    assert r["rounds"] == pytest.approx([1.5, 2.0, 2.5])
+    assert r["ratio"] == pytest.approx(2.0) and r["bare_ms"] == pytest.approx(2.0)
+    assert r["sweep_ms"] == pytest.approx(4.0)

@@ -71,18 +71,21 @@ def headline(results: list, scenes: tuple = RATIO_SCENES, backends: tuple = ("gl
             f"{a['triangles_auto']} triangles against {a['triangles_50']}, {a['ms_auto']:.2f} against "
             f"{a['ms_50']:.2f} ms, within 2/255 {a['within2_auto']:.2%} against {a['within2_50']:.2%} "
             f"({'equal or better' if a['within2_auto'] >= a['within2_50'] - 1e-4 else 'worse'})")
-    runs = [sweep_against_bare() for _ in range(3)]
-    ratios = [s / b for s, b, _ in runs]
-    sweep_ms, bare_ms, busy = (statistics.median(v) for v in zip(*runs))
+    sw = sweep_against_bare(rounds=3 if quick else 5)
     parts = sweep_parts()
-    out.update({"sweep_ms_per_frame": sweep_ms, "bare_ms_per_frame": bare_ms, "sweep/bare": statistics.median(ratios),
-                "sweep/bare_runs": ratios, "sweep_cores_busy": busy, "sweep_parts_ms": parts})
-    out["lines"].append(f"sweep/bare --sweep-angle 0:360:5 to PNG frames, sphere 512x512 gl: the sweep's "
-                        f"{sweep_ms:.2f} ms / the bare renders' {bare_ms:.2f} ms per frame = "
-                        f"{statistics.median(ratios):.2f} (runs {', '.join(f'{v:.2f}' for v in ratios)})")
+    out.update({"sweep_ms_per_frame": sw["sweep_ms"], "bare_ms_per_frame": sw["bare_ms"], "sweep/bare": sw["ratio"],
+                "sweep/bare_rounds": sw["rounds"], "sweep_cpu_ms_per_frame": sw["sweep_cpu_ms"],
+                "bare_cpu_ms_per_frame": sw["bare_cpu_ms"], "sweep_parts_ms": parts})
+    out["lines"].append(f"sweep/bare --sweep-angle 0:360:5 to PNG frames, sphere 512x512 gl: the sweep "
+                        f"{sw['sweep_ms']:.2f} ms, the same frames built and rendered with nothing written "
+                        f"{sw['bare_ms']:.2f} ms per frame; the sweep's over the bare's = {sw['ratio']:.2f} "
+                        f"(the median of {len(sw['rounds'])} rounds' ratios, {min(sw['rounds']):.2f}.."
+                        f"{max(sw['rounds']):.2f}); CPU time per frame {sw['sweep_cpu_ms']:.2f} against "
+                        f"{sw['bare_cpu_ms']:.2f} ms")
     out["lines"].append(f"  a frame's parts, one at a time: {', '.join(f'{k} {v:.2f}' for k, v in parts.items())} ms "
-                        f"(sum / render = {sum(parts.values()) / parts['render']:.2f}: a single free core's bound); "
-                        f"cores busy during the sweep {busy:.2f} of {os.cpu_count()}")
+                        f"(sum / (render + build_frame) = "
+                        f"{sum(parts.values()) / (parts['render'] + parts['build_frame']):.2f}: the ratio with no "
+                        f"overlap and no free core)")
     cold = cold_render_seconds(5)
     out["cold_render_s"] = cold
     out["cold_render_s_median"] = statistics.median(cold)
@@ -216,10 +219,13 @@ def cold_render_seconds(runs: int = 3) -> list:
     return times
 
 
-def sweep_against_bare() -> tuple:
-    """(ms/frame of a 72-frame angle sweep written as PNG frames, bare ms/frame of the same
-    renders, the cores this process kept busy during the sweep) for the sphere scene at
-    512x512 on the gl backend, in this process."""
+def sweep_against_bare(rounds: int = 3) -> dict:
+    """A 72-frame angle sweep (the sphere scene at 512x512 on the gl backend, in this process)
+    written as PNG frames by shadelab.output.animate.sweep, against the same frames built and
+    rendered with nothing written, in alternation round by round, each first in every other
+    round (the machine is shared: what slows one slows the other). Per round each one's wall
+    time and CPU time (every thread of this process) per frame; returns their medians, the
+    median of the rounds' ratios and the ratios themselves."""
 
     from shadelab.backends import get_backend
     from shadelab.frame import build_frame
@@ -230,26 +236,43 @@ def sweep_against_bare() -> tuple:
     backend = get_backend("gl", "egl")
     base = load_scene("sphere")
     angles = parse_sweep("0:360:5")
-    frames = [build_frame(replace(base, angle=a)) for a in angles]
-    backend.render(frames[0])
-    bare = []
-    for f in frames:                             # the renders alone, frame by frame
-        t0 = time.perf_counter()
-        backend.render(f)
-        bare.append((time.perf_counter() - t0) * 1000.0)
-    with tempfile.TemporaryDirectory() as d:
-        output = animate.FrameFiles(os.path.join(d, "%03d.png"))
-        before = os.times()
-        stats = animate.sweep(base, angles, backend, output, progress=False)
-        after = os.times()
-    busy = (after.user + after.system - before.user - before.system) / stats["wall_s"]
-    return stats["ms_per_frame"], statistics.median(bare), busy
+    backend.render(build_frame(base))            # the program and buffers
+
+    def timed(run, *args):
+        c0, t0 = os.times(), time.perf_counter()
+        run(*args)
+        wall, c1 = time.perf_counter() - t0, os.times()
+        cpu = c1.user + c1.system - c0.user - c0.system
+        return 1000.0 * wall / len(angles), 1000.0 * cpu / len(angles)
+
+    def bare():
+        for a in angles:
+            backend.render(build_frame(replace(base, angle=a)))
+
+    def to_frames(folder):
+        output = animate.FrameFiles(os.path.join(folder, "%03d.png"))
+        animate.sweep(base, angles, backend, output, progress=False)
+
+    sweeps, bares, ratios = [], [], []
+    for k in range(rounds):
+        with tempfile.TemporaryDirectory() as d:
+            if k % 2:                            # which goes first alternates too
+                s, b = timed(to_frames, d), timed(bare)
+            else:
+                b, s = timed(bare), timed(to_frames, d)
+        bares.append(b)
+        sweeps.append(s)
+        ratios.append(s[0] / b[0])
+    return {"sweep_ms": statistics.median(s[0] for s in sweeps), "bare_ms": statistics.median(b[0] for b in bares),
+            "sweep_cpu_ms": statistics.median(s[1] for s in sweeps),
+            "bare_cpu_ms": statistics.median(b[1] for b in bares),
+            "ratio": statistics.median(ratios), "rounds": ratios}
 
 
 def sweep_parts() -> dict:
     """What one frame of the sweep costs, part by part, one at a time in this thread (median
     ms): the render, build_frame for the next angle, the PNG file's bytes, its atomic write.
-    Their sum against the render is the sweep/bare a single free core allows."""
+    Their sum against the render and build_frame is the sweep/bare with no overlap."""
 
     from shadelab.backends import get_backend
     from shadelab.frame import build_frame

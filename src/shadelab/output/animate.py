@@ -120,7 +120,7 @@ def png_rgb8(rgba: np.ndarray) -> bytes:
         rgb[..., c] = rgba[..., c]                              # copy of one byte beats 3 of every 4
     return (PNG_SIGNATURE + png_chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0))
             + png_chunk(b"tEXt", b"Software\0shadelab")
-            + png_chunk(b"IDAT", isal_zlib.compress(rows.tobytes(), 1))
+            + png_chunk(b"IDAT", isal_zlib.compress(rows, 1))         # the array's own buffer, no copy
             + png_chunk(b"IEND", b""))
 
 
