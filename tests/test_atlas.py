@@ -145,6 +145,57 @@ def test_the_cards_are_lessons_in_chromium(atlas, browser, tmp_path):
         p.close()
 
 
+# the Scene fields a playground link carries (atlas.page.PLAYGROUND_FIELDS, the material's specular
+# colour apart: the scene's own, which the page takes with the scene)
+LINK_FIELDS = ("width", "height", "shading", "specular_model", "light_position", "shininess", "specular", "lighting",
+               "angle", "slices", "stacks", "axes", "marker", "attenuation")
+
+
+@pytest.mark.browser
+def test_every_card_of_5_1_to_5_4_opens_the_playground_at_its_state(atlas, browser):
+    """Each card of the chapter's sections 5.1 to 5.4 links the playground (the mesh's card apart:
+    the page draws gluSphere only, and the card says so); opened in Chromium, the page's state is the
+    card's picture's Scene (its worst.toml) in every field a link carries (the 5.1.3 card with its
+    k); a field the page cannot set is named in the link's note, with the card's value."""
+    from shadelab.atlas import page as P
+    from shadelab.atlas.modes import chapter_of
+    from shadelab.scene import load_scene
+    from shadelab.teach import playground as PG
+
+    out = atlas["out"]
+    cards = [e for e in atlas["json"]["modes"] if chapter_of(e["id"])[0] in P.LINKED_PARTS]
+    assert {e["id"] for e in cards} >= {"distance-factor", "shininess-zero", "phong-vs-blinn", "mach-bands"}
+    linked = 0
+    for e in cards:
+        if e["id"] == "mesh-creases":
+            assert not e["playground"] and "three scenes" in e["playground_why"], e
+            continue
+        assert e["playground"].startswith("?scene="), e["id"]
+        page = browser.open((out / "playground.html").as_uri() + e["playground"], 1280, 900)
+        page.evaluate(PG.WAIT_READY)
+        assert not page.evaluate("document.getElementById('log').textContent").startswith("URL:"), e["id"]
+        state = page.evaluate("shadelab.State.scene(shadelab.App.state)")
+        page.close()
+        toml = out / e["id"] / "worst.toml"
+        if not toml.is_file():                     # a card drawn in the editor (its note says how)
+            assert len(e["playground_note"]) > 20, e["id"]
+            continue
+        card = load_scene(str(toml))
+        for f in LINK_FIELDS:
+            want = getattr(card, f)
+            got = state[f]
+            same = [float(x) for x in got] == [float(x) for x in want] if isinstance(want, tuple) else got == want
+            assert same, (e["id"], f, got, want)
+        base = load_scene(card.name)
+        for f in ("light_diffuse", "eye", "interpolation", "shadow"):
+            if getattr(card, f) != getattr(base, f):
+                assert f.replace("_", " ") in e["playground_note"], (e["id"], f, e["playground_note"])
+        linked += 1
+    assert entry(atlas, "distance-factor")["playground"] and "attenuation=0%2C0%2C1" in \
+        entry(atlas, "distance-factor")["playground"]
+    assert linked >= 9
+
+
 def test_each_cards_command_reproduces_its_picture(atlas, monkeypatch, capsys):
     """The command on a card, run as written in the atlas folder, renders the method's picture:
     the same bytes, or (outline-tessellation shows a crop) an image the picture is cut from.

@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING
 from markupsafe import Markup
 
 from shadelab import templates
-from shadelab.atlas.modes import CHAPTERS
+from shadelab.atlas.modes import CHAPTERS, chapter_of
 from shadelab.output import files
 from shadelab.scene import SCHEMA, load_scene
 from shadelab.teach import playground
@@ -125,13 +125,10 @@ def _wrap(text: str, width: int) -> str:
 # ------------------------------------------------------------------ the command and the playground
 
 PLAYGROUND_FIELDS = {"width", "height", "shading", "specular_model", "light_position", "shininess", "specular",
-                     "material_specular", "lighting", "angle", "slices", "stacks", "axes", "marker"}
-
-
-def _num(v) -> str:
-    """The shortest text that reads back as the same float."""
-    short = f"{float(v):g}"
-    return short if float(short) == float(v) else repr(float(v))
+                     "material_specular", "lighting", "angle", "slices", "stacks", "axes", "marker", "attenuation"}
+# the lesson's parts whose every card links the playground: the chapter's sections 5.1 to 5.4 (where a
+# card's picture needs what the page does not draw, the link says what differs)
+LINKED_PARTS = ("5.1", "5.2", "5.3", "5.4")
 
 
 def flags_for(s, base) -> list[str] | None:
@@ -142,11 +139,11 @@ def flags_for(s, base) -> list[str] | None:
     if {"width", "height"} & diff:
         out.append(f"--size {s.width}x{s.height}")
     if "light_position" in diff:
-        out.append("--light " + ",".join(_num(v) for v in s.light_position))
+        out.append("--light " + ",".join(playground.number_text(v) for v in s.light_position))
     if "specular" in diff:
         out.append("--specular" if s.specular else "--no-specular")
     if "shininess" in diff:
-        out.append(f"--shininess {_num(s.shininess)}")
+        out.append(f"--shininess {playground.number_text(s.shininess)}")
     simple = {"lighting": "lighting", "axes": "axes", "marker": "marker", "shadow_stencil": "shadow-stencil",
               "shadow_blend": "shadow-blend", "shadow_clip": "shadow-clip"}
     for name, flag in simple.items():
@@ -154,15 +151,15 @@ def flags_for(s, base) -> list[str] | None:
             out.append(f"--{flag}" if getattr(s, name) else f"--no-{flag}")
     for name in ("angle",):
         if name in diff:
-            out.append(f"--angle {_num(s.angle)}")
+            out.append(f"--angle {playground.number_text(s.angle)}")
     for name, flag in (("shading", "shading"), ("specular_model", "specular-model"), ("viewer", "viewer"),
                        ("interpolation", "interpolation"), ("depth_bits", "depth-bits")):
         if name in diff:
             out.append(f"--{flag} {getattr(s, name)}")
     if "attenuation" in diff:
-        out.append("--attenuation " + ",".join(_num(v) for v in s.attenuation))
+        out.append("--attenuation " + ",".join(playground.number_text(v) for v in s.attenuation))
     if "polygon_offset" in diff:
-        out.append("--polygon-offset " + ",".join(_num(v) for v in s.polygon_offset))
+        out.append("--polygon-offset " + ",".join(playground.number_text(v) for v in s.polygon_offset))
     if {"slices", "stacks"} & diff:
         out.append(f"--tessellation {s.slices}x{s.stacks}")
     handled = {"width", "height", "light_position", "specular", "material_specular", "shininess", "angle",
@@ -225,18 +222,32 @@ def reproduce(r: Result, mode_id: str, d: Path) -> dict:
         command = " ".join(["shadelab render", s.name, *flags, f"-o {mode_id}.png"]) + backend
     else:
         command = f"shadelab render {mode_id}/worst.toml -o {mode_id}.png{backend}"
-    why = ""
     if base is None or s.name not in ("sphere", "shadow", "specular"):
-        why = "the playground draws the chapter's three scenes only"
-    elif r.backend != "gl":
-        why = f"the picture comes from the {r.backend} backend"
-    else:
-        diff = {f.name for f in dataclasses.fields(s) if f.compare and getattr(s, f.name) != getattr(base, f.name)}
-        beyond = sorted(diff - PLAYGROUND_FIELDS)
-        if beyond:
-            why = "the playground has no control for " + ", ".join(b.replace("_", " ") for b in beyond)
-    query = "" if why else playground.query(s, bare=False) + "&profile=exact"
-    return {"command": command, "playground": query, "playground_why": why, "playground_note": ""}
+        return {"command": command, "playground": "", "playground_why": "the playground draws the chapter's three "
+                "scenes only", "playground_note": ""}
+    apart = []          # what the page cannot give the card's picture
+    if r.backend != "gl":
+        apart.append(f"the picture comes from the {r.backend} backend")
+    diff = {f.name for f in dataclasses.fields(s) if f.compare and getattr(s, f.name) != getattr(base, f.name)}
+    beyond = sorted(diff - PLAYGROUND_FIELDS)
+    if beyond:
+        apart.append("the playground has no control for " + ", ".join(b.replace("_", " ") for b in beyond))
+    if apart and chapter_of(mode_id)[0] not in LINKED_PARTS:
+        return {"command": command, "playground": "", "playground_why": "; ".join(apart), "playground_note": ""}
+    note = ""
+    if r.backend != "gl":
+        note = f"the page draws it as GL does, the card's picture is the {r.backend} backend's"
+    if beyond:
+        note += ("; " if note else "") + "it opens with the scene's own " + ", ".join(
+            f"{b.replace('_', ' ')} {_value(getattr(base, b))} (the card's: {_value(getattr(s, b))})" for b in beyond)
+    return {"command": command, "playground": playground.query(s, bare=False) + "&profile=exact",
+            "playground_why": "", "playground_note": note}
+
+
+def _value(v) -> str:
+    if isinstance(v, bool):
+        return "on" if v else "off"
+    return ", ".join(playground.number_text(x) for x in v) if isinstance(v, (tuple, list)) else str(v)
 
 
 # ------------------------------------------------------------------ the page

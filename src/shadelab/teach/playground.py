@@ -10,7 +10,7 @@ Nothing is fetched: no network. The URL sets every control:
 
     ?scene=S&size=WxH&shading=gouraud|phong|flat&specular_model=blinn|phong&light=x,y,z[,w]
      &brillo=0..128&especular=0|1&lighting=0|1&angle=DEG&tessellation=N|SxT&axes=0|1&marker=0|1
-     &profile=plain|exact&bare=1&lesson=NAME
+     &attenuation=kc,kl,kq&profile=plain|exact&bare=1&lesson=NAME
 
 `lesson=NAME` opens an exercise of `shadelab exercise`: its stub in the editor, and the same
 sampled-input check as `shadelab exercise check` run in the page (WebGL2 transform feedback on the
@@ -99,11 +99,36 @@ def lessons() -> dict:
     return out
 
 
+# the Scene fields the page's controls set that shadelab render's rule (request.warnings.flag_findings)
+# may find a given flag changes nothing for; the marker's rule asks where the light is (frame.js
+# markerInView, the twin of request.warnings.marker_in_view)
+RULED_FIELDS = ("light_position", "shininess", "specular", "specular_model", "attenuation", "shading")
+
+
+def unchanging_flags() -> dict[str, dict[str, list[str]]]:
+    """{scene: {"LS": [field, ...]}}: for each built-in scene with lighting L and the Especular box
+    S (1 or 0), the RULED_FIELDS whose flag changes nothing by shadelab render's own rule, so that
+    the page's "same picture" line leaves them out. The rule turns on lighting and specular alone
+    among the page's controls (the marker apart)."""
+    from shadelab.request.warnings import flag_findings
+    from shadelab.scene import BUILTIN, load_scene, with_overrides
+
+    out = {}
+    for name in BUILTIN:
+        out[name] = {}
+        for lighting in (True, False):
+            for specular in (True, False):
+                s = with_overrides(load_scene(name), lighting=lighting, specular=specular)
+                out[name][f"{int(lighting)}{int(specular)}"] = [f for f in RULED_FIELDS if flag_findings(s, {f})]
+    return out
+
+
 def page_data() -> dict:
     from shadelab.maths import geometry
     from shadelab.scene import BUILTIN, load_scene
 
     return {
+        "unchanging_flags": unchanging_flags(),
         "programs": shaders.PROGRAMS,
         "dialects": shaders.DIALECTS,
         "scenes": {name: dataclasses.asdict(load_scene(name)) for name in BUILTIN},
@@ -138,13 +163,19 @@ def write(path: str | Path) -> Path:
 
 # ------------------------------------------------------------------ the page against shadelab render
 
+def number_text(v) -> str:
+    """The shortest text that reads back as the same float (JavaScript's Number() included)."""
+    short = f"{float(v):g}"
+    return short if float(short) == float(v) else repr(float(v))
+
+
 def query(scene: Scene, bare: bool = True) -> str:
     """The playground's URL query for a Scene (the same request as `shadelab render`)."""
     q = {"scene": scene.name, "size": f"{scene.width}x{scene.height}", "shading": scene.shading,
-         "specular_model": scene.specular_model, "light": ",".join(f"{v:g}" for v in scene.light_position),
-         "brillo": f"{scene.shininess:g}", "especular": int(scene.specular), "lighting": int(scene.lighting),
-         "angle": f"{scene.angle:g}", "tessellation": f"{scene.slices}x{scene.stacks}", "axes": int(scene.axes),
-         "marker": int(scene.marker)}
+         "specular_model": scene.specular_model, "light": ",".join(number_text(v) for v in scene.light_position),
+         "brillo": number_text(scene.shininess), "especular": int(scene.specular), "lighting": int(scene.lighting),
+         "angle": number_text(scene.angle), "tessellation": f"{scene.slices}x{scene.stacks}", "axes": int(scene.axes),
+         "marker": int(scene.marker), "attenuation": ",".join(number_text(v) for v in scene.attenuation)}
     if bare:
         q["bare"] = 1
     return "?" + urlencode(q)

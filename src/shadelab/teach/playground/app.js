@@ -280,7 +280,16 @@ const App = {
     });
     ["x", "y", "z"].forEach((axis, i) => bind("light-" + axis, el => { this.state.light[i] = Number(el.value); this.sync(); },
                                                el => { el.value = st.light[i]; }));
-    bind("light-w", el => { this.state.light[3] = Number(el.value); }, el => { el.value = String(st.light[3]); }, "change");
+    bind("light-w", el => { this.state.light[3] = Number(el.value); this.distanceControls(); },
+         el => { el.value = String(st.light[3]); }, "change");
+    for (const id of ["kc", "kl", "kq"]) $(id).addEventListener("input", () => {   // 5.1.3: each >= 0, not all 0
+      const k = State.parseK(["kc", "kl", "kq"].map(i => $(i).value).join(","));
+      for (const i of ["kc", "kl", "kq"]) $(i).setCustomValidity(k ? "" : "kc, kl, kq: each >= 0, not all 0");
+      if (!k) return;
+      this.state.k = k;
+      this.distanceControls();
+      this.draw(false);
+    });
     bind("brillo", el => { this.state.brillo = Number(el.value); this.sync(); }, el => { el.value = st.brillo; });
     bind("especular", el => { this.state.especular = el.checked; }, el => { el.checked = st.especular; }, "change");
     bind("lighting", el => { this.state.lighting = el.checked; }, el => { el.checked = st.lighting; }, "change");
@@ -344,5 +353,21 @@ const App = {
     $("shading").value = st.shading; $("specular-model").value = st.specular_model;
     $("tessellation").value = st.tessellation.join("x"); $("axes").checked = st.axes; $("marker").checked = st.marker;
     $("size").value = st.size.join("x"); $("profile").value = st.profile;
+    ["kc", "kl", "kq"].forEach((id, i) => { $(id).value = st.k[i]; $(id).setCustomValidity(""); });
+    this.distanceControls();
+  },
+
+  distanceControls() {   // 5.1.3: d at the sphere's centre; a directional light (w = 0) has no distance
+    const st = this.state, $ = this.$, w = st.light[3], directional = w === 0;
+    for (const id of ["kc", "kl", "kq"]) {
+      $(id).disabled = directional;
+      $(id + "-label").classList.toggle("disabled", directional);
+      $(id + "-label").title = directional ? "a directional light (w = 0) has no distance: the light's terms are " +
+        "not divided by d (chunks/basic_lighting.glsl; OpenGL 2.1 section 2.14.1, att = 1)" : "";
+    }
+    if (directional) { $("k-value").textContent = "w = 0: d is not used"; return; }
+    const dist = F(Math.hypot(st.light[0] / w, st.light[1] / w, st.light[2] / w)), d = distanceFactor(st.k, dist);
+    $("k-value").textContent = `at the sphere's centre: dist = ${dist.toFixed(2)}, d = ${d.toPrecision(3)}, ` +
+      `the light's terms \u00d7 1/d = ${F(1 / d).toPrecision(3)}`;
   },
 };

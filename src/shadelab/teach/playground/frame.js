@@ -70,3 +70,22 @@ function buildFrame(s) {
           Ia_model: v4(s.model_ambient), local_viewer: s.viewer === "local",
           specular_model: s.specular_model, draws};
 }
+
+// frame.py mesh_beyond_one_clip_plane: the corners of the mesh's bounding box under mvp, in float64,
+// all beyond one clip plane (-w <= x, y, z <= w, glmath.CLIP_PLANES) by a margin
+function beyondOneClipPlane(mesh, mvp) {
+  const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity], P = mesh.positions;
+  for (let i = 0; i < P.length; i += 3)
+    for (let c = 0; c < 3; c++) { lo[c] = Math.min(lo[c], P[i + c]); hi[c] = Math.max(hi[c], P[i + c]); }
+  const clip = [];
+  for (const x of [lo[0], hi[0]]) for (const y of [lo[1], hi[1]]) for (const z of [lo[2], hi[2]])
+    clip.push([0, 1, 2, 3].map(r => mvp[r * 4] * x + mvp[r * 4 + 1] * y + mvp[r * 4 + 2] * z + mvp[r * 4 + 3]));
+  const margin = 1e-4 * (Math.max(...clip.flat().map(Math.abs)) + 1);
+  return [0, 1, 2].some(axis => [1, -1].some(sign => clip.every(c => c[3] - sign * c[axis] < -margin)));
+}
+
+// request.warnings.marker_in_view: can any of puntos(), the small sphere at the light, reach the screen?
+function markerInView(s) {
+  const f = buildFrame(Object.assign({}, s, {marker: true, lighting: true}));
+  return !f.draws.filter(d => d.name === "marker").every(d => beyondOneClipPlane(d.mesh, d.mvp));
+}

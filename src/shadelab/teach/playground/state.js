@@ -1,5 +1,6 @@
-// The controls' state: the chapter's scrollbars x, y, z, "Brillo", "Especular", the flag l, and
-// shading, Blinn/Phong, tessellation, angle; the URL sets every one of them
+// The controls' state: the chapter's scrollbars x, y, z, "Brillo", "Especular", the flag l, the
+// distance factor's kc, kl, kq (5.1.3), and shading, Blinn/Phong, tessellation, angle; the URL sets
+// every one of them
 
 const SCENES = DATA.scenes;
 const State = {
@@ -7,7 +8,8 @@ const State = {
     const s = SCENES[name];
     return {scene: name, size: [s.width, s.height], shading: s.shading, specular_model: s.specular_model,
             light: s.light_position.slice(), brillo: s.shininess, especular: s.specular, lighting: s.lighting,
-            angle: s.angle, tessellation: [s.slices, s.stacks], axes: s.axes, marker: s.marker, profile: "plain"};
+            angle: s.angle, tessellation: [s.slices, s.stacks], axes: s.axes, marker: s.marker, k: s.attenuation.slice(),
+            profile: "plain"};
   },
   fromURL(search) {
     const q = new URLSearchParams(search);
@@ -49,6 +51,11 @@ const State = {
       if (!t || t[0] < 3 || t[1] < 2 || t[0] > 1024 || t[1] > 1024) throw new Error(`tessellation=${q.get("tessellation")}: N or SxT`);
       st.tessellation = t;
     }
+    if (q.has("attenuation")) {
+      const k = State.parseK(q.get("attenuation"));
+      if (!k) throw new Error(`attenuation=${q.get("attenuation")}: kc,kl,kq, each >= 0, not all 0`);
+      st.k = k;
+    }
     if (q.has("axes")) st.axes = flag("axes");
     if (q.has("marker")) st.marker = flag("marker");
     if (q.has("profile")) st.profile = choice("profile", ["plain", "exact"]);
@@ -60,7 +67,7 @@ const State = {
       specular_model: st.specular_model, light: st.light.join(","), brillo: String(st.brillo),
       especular: st.especular ? "1" : "0", lighting: st.lighting ? "1" : "0", angle: String(st.angle),
       tessellation: st.tessellation.join("x"), axes: st.axes ? "1" : "0", marker: st.marker ? "1" : "0",
-      profile: st.profile});
+      attenuation: st.k.join(","), profile: st.profile});
     if (st.bare) q.set("bare", "1");
     return "?" + q.toString();
   },
@@ -68,13 +75,35 @@ const State = {
     return Object.assign({}, SCENES[st.scene], {
       width: st.size[0], height: st.size[1], shading: shading || st.shading, specular_model: st.specular_model,
       light_position: st.light.slice(), shininess: st.brillo, specular: st.especular, lighting: st.lighting,
-      angle: st.angle, slices: st.tessellation[0], stacks: st.tessellation[1], axes: st.axes, marker: st.marker});
+      angle: st.angle, slices: st.tessellation[0], stacks: st.tessellation[1], axes: st.axes, marker: st.marker,
+      attenuation: st.k.slice()});
   },
-  command(st) {              // the shadelab render command line of the same request
-    return ["shadelab render", st.scene, "--size", st.size.join("x"), "--shading", st.shading,
-            "--specular-model", st.specular_model, "--light", st.light.join(","), "--shininess", st.brillo,
-            st.especular ? "--specular" : "--no-specular", st.lighting ? "--lighting" : "--no-lighting",
-            "--angle", st.angle, "--tessellation", st.tessellation.join("x"), st.axes ? "--axes" : "--no-axes",
-            st.marker ? "--marker" : "--no-marker"].join(" ");
+  parseK(text) {             // --attenuation KC,KL,KQ (request/flags.py parse_attenuation): each >= 0, not all 0
+    const k = String(text).split(",").map(v => v.trim() === "" ? NaN : Number(v));
+    return k.length === 3 && k.every(v => Number.isFinite(v) && v >= 0) && k[0] + k[1] + k[2] > 0 ? k : null;
+  },
+  // the shadelab render command of the same picture: the flags whose value is not the scene's own and
+  // that change the picture by shadelab render's rule (DATA.unchanging_flags, written from
+  // request.warnings.flag_findings; the marker off the screen: markerInView), so that it warns of none
+  command(st) {
+    const s = SCENES[st.scene], same = (a, b) => a.length === b.length && a.every((v, i) => v === b[i]);
+    const off = new Set(DATA.unchanging_flags[st.scene][`${+st.lighting}${+st.especular}`]);
+    if (st.lighting && st.marker !== s.marker && !markerInView(State.scene(st))) off.add("marker");
+    const out = ["shadelab render", st.scene];
+    const add = (field, differs, ...flag) => { if (differs && !off.has(field)) out.push(...flag); };
+    const toggle = (field, value, name) => add(field, value !== s[field], value ? `--${name}` : `--no-${name}`);
+    add("size", !same(st.size, [s.width, s.height]), "--size", st.size.join("x"));
+    add("shading", st.shading !== s.shading, "--shading", st.shading);
+    add("specular_model", st.specular_model !== s.specular_model, "--specular-model", st.specular_model);
+    add("light_position", !same(st.light, s.light_position), "--light", st.light.join(","));
+    add("shininess", st.brillo !== s.shininess, "--shininess", st.brillo);
+    toggle("specular", st.especular, "specular");
+    toggle("lighting", st.lighting, "lighting");
+    add("angle", st.angle !== s.angle, "--angle", st.angle);
+    add("tessellation", !same(st.tessellation, [s.slices, s.stacks]), "--tessellation", st.tessellation.join("x"));
+    toggle("axes", st.axes, "axes");
+    toggle("marker", st.marker, "marker");
+    add("attenuation", !same(st.k, s.attenuation), "--attenuation", st.k.join(","));
+    return out.join(" ");
   },
 };
