@@ -19,7 +19,7 @@ from shadelab.errors import UsageError
 from shadelab.output import files
 from shadelab.teach import sandbox
 from shadelab.teach.catalogue import DEFAULT_DIR, Exercise, exercise
-from shadelab.teach.steps import compile_step, release, render_step, samples_step, twin_backend
+from shadelab.teach.steps import compile_step, release, render_step, samples_step, twin_backend, with_chapter
 from shadelab.teach.stubs import untouched
 from shadelab.teach.student_file import read_student
 
@@ -124,7 +124,7 @@ def check_job(name: str, folder: str, platform: str, path: str, text: str) -> di
     ex = exercise(name)
     folder = Path(folder)
     overrides = {f"chunks/{ex.name}.glsl": (path, text)}
-    gl = twin_backend(open_context(platform), "plain", overrides)
+    gl = twin_backend(open_context(platform), "plain", with_chapter(overrides))
     report_dir = folder / f"{ex.name}-report"
     steps, rows, detail = [], [], None
     try:

@@ -14,6 +14,7 @@
 from __future__ import annotations
 
 import collections
+import contextlib
 import copy
 import functools
 import re
@@ -59,6 +60,32 @@ class Step:
 # ------------------------------------------------------------------ 1. compile
 
 @functools.cache
+def _chapter_sources(dialect: str, profile: str) -> dict:
+    """{glsl path: (label, text)}: shaders.resolve's answer for every path under glsl/ (a layer's
+    file also under its path without the layer), read once per process."""
+    root = shaders.glsl_dir()
+    rels = set()
+    for p in root.rglob("*"):
+        if p.is_file():
+            rel = p.relative_to(root).as_posix()
+            head, _, rest = rel.partition("/")
+            rels.update([rel, rest] if head in (shaders.EXACT_DIR, *shaders.DIALECTS) and rest else [rel])
+    out = {}
+    for rel in sorted(rels):
+        with contextlib.suppress(FileNotFoundError):     # a layer's own file, not there in this one
+            found = shaders.resolve(rel, dialect, profile, None, root)
+            if found is not None:
+                out[rel] = found
+    return out
+
+
+def with_chapter(overrides: dict, dialect: str = "330", profile: str = "plain") -> dict:
+    """`overrides` over the chapter's own sources for that dialect and profile: the same shaders
+    assembled (shaders.assemble), without reading glsl/ again for each submission."""
+    return {**_chapter_sources(dialect, profile), **overrides}
+
+
+@functools.cache
 def programs_using(chunk_rel: str) -> tuple[str, ...]:
     """The programs that name the chunk, debug programs aside (a student's own varyings need not
     match what those read); the chapter's shaders, read once per process."""
@@ -80,12 +107,13 @@ def compile_step(ex: Exercise, overrides: dict, gl) -> Step:
     includes it: code that one of them refuses fails, the error at the student's line."""
     rel = f"chunks/{ex.name}.glsl"
     label = overrides[rel][0]
+    es = with_chapter(overrides, "es300", "plain")
     stages = [(p, stage, sh) for p in programs_using(rel)
-              for stage, sh in zip(shaders.STAGES, shaders.program_shaders(p, "es300", "plain", overrides))
+              for stage, sh in zip(shaders.STAGES, shaders.program_shaders(p, "es300", "plain", es))
               if label in sh.files]
     if ex.name in FUNCTIONS:
         stages.append(("the sample harness", "vertex",
-                       shaders.assemble(f"harness/{ex.name}.vert", "vertex", "es300", "plain", overrides)))
+                       shaders.assemble(f"harness/{ex.name}.vert", "vertex", "es300", "plain", es)))
     es300 = ES300Validation(stages)
     programs = rendered_programs(ex)
     for p in programs:
@@ -128,7 +156,7 @@ def sampled(name: str, ctx, overrides: dict) -> tuple[judging.Verdict, Samples, 
     """Run the student's function (overrides in place of chunks/NAME.glsl) on its samples, judged."""
     ex = FUNCTIONS[name]
     samples = ex.make()
-    got = run_harness(ctx, name, overrides, samples, ex.components)
+    got = run_harness(ctx, name, with_chapter(overrides), samples, ex.components)
     return verdict(ex, samples, got), samples, got
 
 
@@ -232,7 +260,8 @@ def phong_shading_samples(overrides: dict, gl) -> Step:
         wrong = real
         for old, new in edits:
             wrong = wrong.replace(old, new)
-        twins.append(twin_backend(gl, "plain", {"chunks/phong_shading.glsl": (f"the {mistake} mistake", wrong)}))
+        twins.append(twin_backend(gl, "plain", with_chapter({"chunks/phong_shading.glsl": (f"the {mistake} mistake",
+                                                                                    wrong)})))
         models[mistake] = lambda i, b=twins[-1]: b.render(frames[i][1]).to_uint8()[..., :3]
     hints = dict(PHONG_SHADING_MISTAKES)
     try:
