@@ -332,7 +332,7 @@ T_CHECK = ("tests/test_compare_boundaries.py", "tests/test_check.py")
 T_INSPECTOR = ("tests/test_inspector_space.py", "tests/test_inspector.py")
 T_JUDGING = ("tests/test_judging_boundaries.py", "tests/test_checker_mistakes.py", "tests/test_teach_exercises.py")
 T_LESSONS = ("tests/test_judging_boundaries.py", "tests/test_playground_lessons.py")
-T_HEADLINE = ("tests/test_headline_figures.py", "tests/test_bench.py")
+T_HEADLINE = ("tests/test_headline_figures.py", "tests/test_bench_ratios.py", "tests/test_bench.py")
 
 READOUT = [
     # ---- shadelab compare: idiff's rule and the edge rule
@@ -452,6 +452,14 @@ READOUT = [
     # ---- the bench's headline: its ratios and their goals
     m("headline-pyrender-inverted", "gl/pyrender taken as pyrender's ms over gl's", "bench-headline", HEADLINE,
       'v = ms["gl"] / ms["pyrender"]', 'v = ms["pyrender"] / ms["gl"]', T_HEADLINE),
+    m("headline-sweep-inverted", "sweep/bare taken as the bare frames' ms over the sweep's", "bench-headline",
+      HEADLINE, "ratios.append(s[0] / b[0])", "ratios.append(b[0] / s[0])", T_HEADLINE),
+    m("headline-cold-mean", "the cold start's figure the mean of the runs, not their median", "bench-headline",
+      HEADLINE, 'out["cold_render_s_median"] = statistics.median(cold)',
+      'out["cold_render_s_median"] = statistics.mean(cold)', T_HEADLINE),
+    m("headline-auto-equal-is-worse", "auto's share within 2/255 equal to 50x50's read as worse", "bench-headline",
+      HEADLINE, "a['within2_auto'] >= a['within2_50'] - 1e-4", "a['within2_auto'] > a['within2_50'] + 1e-4",
+      T_HEADLINE),
     m("headline-line-sides-swapped", "a ratio's line gives each backend the other's ms/frame", "bench-headline",
       HEADLINE, "{a} {r[a + '_ms']:.2f} ms, {b} {r[b + '_ms']:.2f} ms per frame",
       "{a} {r[b + '_ms']:.2f} ms, {b} {r[a + '_ms']:.2f} ms per frame", T_HEADLINE),
