@@ -57,11 +57,19 @@ def test_the_lines_give_each_figure_and_what_it_is_a_ratio_of_and_no_goal(monkey
         "sweep_ms": 13.0, "bare_ms": 10.0, "sweep_cpu_ms": 12.0, "bare_cpu_ms": 9.0, "ratio": 1.3,
         "rounds": [1.2, 1.3, 1.4]})
     monkeypatch.setattr(HL, "sweep_parts", lambda: {"render": 8.0, "build_frame": 2.0, "png": 2.0})
-    monkeypatch.setattr(HL, "cold_render_seconds", lambda runs: [0.3] * runs)
+    monkeypatch.setattr(HL, "cold_render_seconds", lambda runs: [0.3, 0.9, 0.3, 0.2, 0.4][:runs])
     scene, size, tess = HL.HEADLINE
     rows = [{"backend": b, "ms_median": ms, "scene": scene, "width": size, "tessellation": tess, "shading": "gouraud"}
             for b, ms in (("gl", 1.0), ("pyrender", 4.0))]
+    # auto against 50x50 with the same share within 2/255: equal, so "equal or better"
+    rows += [{"backend": "gl", "ms_median": ms, "scene": "shadow", "width": 256, "tessellation": t, "shading": "phong",
+              "slices": n, "stacks": n, "triangles": 2 * n * n, "within2": 0.99, "err_mean": 0.5}
+             for t, n, ms in (("auto", 40, 0.8), ("50", 50, 1.0))]
     out = HL.headline(rows, backends=())
+    assert out["cold_render_s_median"] == pytest.approx(0.3)          # the median of the five, not their mean
+    auto = [line for line in out["lines"] if line.startswith("auto ")]
+    assert auto == ["auto 40x40 against 50x50 [shadow 256x256 gl phong]: 3200 triangles against 5000, 0.80 against "
+                    "1.00 ms, within 2/255 99.00% against 99.00% (equal or better)"]
     assert out["gl/pyrender"] == pytest.approx(0.25) and out["sweep/bare"] == pytest.approx(1.3)
     lines = {line.split()[0]: line for line in out["lines"]}
     assert "gl 1.00 ms / pyrender 4.00 ms per frame = 0.250" in lines["gl/pyrender"]
@@ -69,7 +77,7 @@ def test_the_lines_give_each_figure_and_what_it_is_a_ratio_of_and_no_goal(monkey
             "the sweep's over the bare's = 1.30 (the median of 3 rounds' ratios, 1.20..1.40); CPU time per frame "
             "12.00 against 9.00 ms") in lines["sweep/bare"]
     assert "(sum / (render + build_frame) = 1.20: " in out["lines"][out["lines"].index(lines["sweep/bare"]) + 1]
-    assert "(median 0.30)" in lines["cold"]
+    assert "0.30, 0.90, 0.30, 0.20, 0.40 s (median 0.30)" in lines["cold"]
     for line in out["lines"]:
         assert not {"goal", "met", "missed"} & set(line.replace("(", " ").replace(":", " ").split()), line
 
