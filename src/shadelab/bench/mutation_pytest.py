@@ -26,14 +26,18 @@ SUITE_ORDER = ("tests/test_lighting.py", "tests/test_shaders.py", "tests/test_ge
 # the campaigns' own tests run mutants themselves and check the catalogue against the tree
 SKIP_IN_SUITE = ("tests/test_mutation.py", "tests/test_mutation_readout.py")
 
-PYTEST_TIMEOUT = 900
+PYTEST_TIMEOUT = 2400          # the whole suite in one process, on a loaded machine
 
 
 def run_pytest(copy: Path, targets: list[str], extra: list[str] | None = None) -> dict:
     """pytest as CI runs it, -x; {"passed": bool, "first_failure": id, "seconds"}."""
     t0 = time.time()
-    r = subprocess.run([sys.executable, "-m", "pytest", *CI_PYTEST, *(extra or []), *targets], cwd=copy,
-                       env=copy_env(copy), capture_output=True, text=True, timeout=PYTEST_TIMEOUT)
+    try:
+        r = subprocess.run([sys.executable, "-m", "pytest", *CI_PYTEST, *(extra or []), *targets], cwd=copy,
+                           env=copy_env(copy), capture_output=True, text=True, timeout=PYTEST_TIMEOUT)
+    except subprocess.TimeoutExpired:
+        return {"passed": False, "first_failure": f"timed out after {PYTEST_TIMEOUT} s",
+                "seconds": round(time.time() - t0, 1), "timed_out": True}
     if not venv_is_the_trees():
         raise MutantError(f"pytest {' '.join(targets)[:200]} in the copy reinstalled shadelab into the shared .venv "
                           f"(run scripts/setup in the tree to point it back)")

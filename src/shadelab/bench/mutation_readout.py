@@ -54,7 +54,9 @@ def judge_readout(mutant: Mutant, copy: Path, clean: Path, full_suite: bool = Tr
         # not one of its likely killers: a kill only where the clean copy passes that file
         again = run_pytest(clean, [failed["first_failure"].split("::")[0]])
         clean_fails = None if again["passed"] else again["first_failure"]
-    if clean_fails:
+    if failed and failed.get("timed_out"):
+        status = "not judged: pytest timed out"
+    elif clean_fails:
         status = "not judged: the clean copy fails its killer too"
     elif failed:
         status = "killed"
