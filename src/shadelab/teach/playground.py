@@ -57,8 +57,8 @@ if TYPE_CHECKING:
 ASSETS = Path(__file__).resolve().parent / "playground"
 # the page's script, one job a file, in the order of the data flow (one <script>: it works from file://)
 JS_FILES = ("prelude.js", "glsl.js", "glmath.js", "geometry.js", "frame.js", "uniforms.js", "renderer.js", "state.js",
-            "lighting.js", "inspector.js", "format.js", "stubs.js", "lessons.js", "errors.js", "readout.js", "app.js",
-            "main.js")
+            "lighting.js", "inspector.js", "format.js", "stubs.js", "lessons.js", "errors.js", "readout.js", "link.js",
+            "app.js", "main.js")
 MANIFEST_KEY = "playground_drift"
 BAR = {"within2": 0.995}         # the page agrees with shadelab render on 99.5% of pixels within 2/255
 # the one console message a page may cause: ANGLE's performance note when the canvas is read back

@@ -8,7 +8,9 @@ const App = {
   lesson: null,
   errors: [],
   timing: {},
-  init() {
+  link: "",          // "&code=..." where the URL carries the edits (link.js)
+  fromLink: false,   // opened from a link: its edits live in the URL, the browser's stored ones are left alone
+  async init() {
     const $ = id => document.getElementById(id);
     this.$ = $;
     let urlError = "";
@@ -20,20 +22,55 @@ const App = {
       this.overrides = new URLSearchParams(location.search).get("lesson") ? {} : this.stored();
       try { Lessons.init(this, new URLSearchParams(location.search).get("lesson")); }
       catch (e) { urlError = "URL: " + e.message; }
+      const code = new URLSearchParams(location.search).get("code");
+      if (code !== null) {     // the link's edits before the browser's stored ones
+        try { this.opened(await Link.decode(code), code); }
+        catch (e) { urlError = `URL: code=${code.slice(0, 24)}${code.length > 24 ? "..." : ""}: ${e.message}; ` +
+                               "the page opened with your stored edits"; }
+      }
     }
     this.build();
     if (urlError) { $("log").textContent = urlError + "\n" + $("log").textContent; $("log").classList.add("error"); }
     if (!this.state.bare) this.controls();
+    if (this.fromLink) this.$("link-note").textContent = "opened from a link: its edits are in this page's URL; " +
+      "the edits your browser keeps are left as they were (open the page without code= to get them)";
     this.draw();
     if (this.lesson) Lessons.changed(this);
     document.body.dataset.ready = "yes";
+  },
+
+  opened(data, code) {     // a link's {lesson, edits} (link.js) become the editor's files
+    const lesson = this.lesson ? this.lesson.name : null;
+    if (data.lesson !== lesson)
+      throw new Error(`its edits are for ${data.lesson ? "the lesson " + data.lesson : "the free editor"}, ` +
+                      `not ${lesson ? "the lesson " + lesson : "the free editor"}`);
+    this.overrides = lesson ? {[this.lesson.chunk]: this.lesson.stub, ...data.edits} : {...data.edits};
+    this.fromLink = true;
+    this.link = "&code=" + code;
+  },
+
+  async relink() {         // the URL follows the edits: code= while it fits in LINK_MAX characters
+    const ticket = this.linkTicket = (this.linkTicket || 0) + 1;
+    const edits = {};
+    for (const [path, text] of Object.entries(this.overrides))
+      if (!(this.lesson && path === this.lesson.chunk && text === this.lesson.stub)) edits[path] = text;
+    const code = await Link.encode(this.lesson ? this.lesson.name : null, edits);
+    if (ticket !== this.linkTicket) return;                 // a later edit is on its way
+    this.link = code && code.length <= LINK_MAX ? "&code=" + code : "";
+    const note = this.$("link-note");
+    if (!code) note.textContent = "no edit: the link opens the files as shipped";
+    else if (code.length <= LINK_MAX) note.textContent = `the link carries your edits (${code.length} characters)`;
+    else note.textContent = `your edits take ${code.length} characters in a link, past the ${LINK_MAX} a link ` +
+                            "carries: the link leaves them out; download the file to keep them";
+    note.classList.toggle("error", code.length > LINK_MAX);
+    history.replaceState(null, "", State.toURL(this.state) + Lessons.query() + this.link);
   },
 
   stored() {
     try { return JSON.parse(localStorage.getItem(STORE + "edits") || "{}"); } catch (e) { return {}; }
   },
   store() {      // a lesson keeps its own file; the playground's other edits are kept outside lessons
-    if (this.state.bare) return;
+    if (this.state.bare || this.fromLink) return;
     try {
       if (!this.lesson) localStorage.setItem(STORE + "edits", JSON.stringify(this.overrides));
       else {
@@ -148,7 +185,8 @@ const App = {
       this.specularControls();
       this.inspect(this.picked);
       clearTimeout(this.urlTimer);          // the URL and the views follow when the slider rests
-      this.urlTimer = setTimeout(() => history.replaceState(null, "", State.toURL(this.state) + Lessons.query()), 150);
+      this.urlTimer = setTimeout(() => history.replaceState(null, "", State.toURL(this.state) + Lessons.query() +
+                                                           this.link), 150);
       clearTimeout(this.viewTimer);
       if (views === true) this.views();
       else this.viewTimer = setTimeout(() => this.views(), 150);
@@ -252,6 +290,7 @@ const App = {
     const base = this.lesson && f === this.lesson.chunk ? null : GLSL[f];
     if (text === base) delete this.overrides[f]; else this.overrides[f] = text;
     this.store();
+    this.relink();
     const opt = [...$("chunk").options].find(o => o.value === f);
     if (opt) opt.textContent = f + (f in this.overrides ? " (edited)" : "");
   },
@@ -330,17 +369,38 @@ const App = {
     });
     new ResizeObserver(() => { $("gutter").style.height = ed.clientHeight + "px"; }).observe(ed);
     $("compile").addEventListener("click", () => { clearTimeout(this.typing); this.recompile(); });
+    $("permalink").addEventListener("click", async () => {   // the URL is the link: show it, select it to copy
+      clearTimeout(this.typing);
+      this.edited();
+      await this.relink();
+      const url = $("link-url");
+      url.hidden = false;
+      url.value = location.href;
+      url.select();
+    });
+    $("download").addEventListener("click", () => { const f = Link.file(this); Link.save(f.name, f.text); });
+    this.downloadNote();
+    $("chunk").addEventListener("change", () => this.downloadNote());
     $("reset").addEventListener("click", () => {
       clearTimeout(this.typing);
       delete this.overrides[$("chunk").value];
       if (this.lesson && $("chunk").value === this.lesson.chunk) this.overrides[this.lesson.chunk] = this.lesson.stub;
       this.store();
+      this.relink();
       this.menu();
       this.load();
       if (this.build().ok) this.draw();
       Lessons.changed(this);
     });
     this.sync();
+  },
+
+  downloadNote() {   // what the download saves, and the command that checks it
+    const f = Link.file(this), name = f.name.replace(/\.glsl$/, "");
+    const exercise = (this.lesson || (this.$("chunk").value === `chunks/${name}.glsl` && name in DATA.lessons));
+    this.$("download").textContent = "download " + f.name;
+    this.$("download-note").textContent = exercise
+      ? `saved as DIR/${f.name}: shadelab exercise check ${name} DIR checks it as it is` : "the file as the editor has it";
   },
 
   sync() {      // the controls' read-outs and values after a change
