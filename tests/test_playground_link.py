@@ -204,3 +204,26 @@ def test_the_download_is_the_file_exercise_check_takes_as_it_is(browser, page_ur
     assert download(browser, free, folder, "lambert.glsl") == (shaders.glsl_dir() / "chunks/lambert.glsl").read_bytes()
     assert check(folder)[0] == 0
     free.close()
+
+
+def test_another_lesson_opens_without_this_ones_edits(browser, page_url):
+    """The lesson menu opens the next lesson with no code= of the last one (and no URL complaint)."""
+    page = open_ready(browser, page_url + "?lesson=lambert")
+    page.evaluate("(() => { localStorage.clear(); document.getElementById('reset').click(); return 1; })()")
+    assert code_of(page.evaluate(TYPE + f"({json.dumps(STUB.replace('return 0.0;', RIGHT))})")["href"])
+    page.evaluate("""(() => { const s = document.getElementById('lesson'); s.value = 'distance_factor';
+        s.dispatchEvent(new Event('change')); return 1; })()""")
+    deadline = time.monotonic() + 20
+    while True:
+        try:
+            if "lesson=distance_factor" in page.evaluate("location.search") and \
+                    page.evaluate("document.body.dataset.ready") == "yes":
+                break
+        except RuntimeError:            # the page is being replaced
+            pass
+        assert time.monotonic() < deadline
+        time.sleep(0.05)
+    assert code_of(page.evaluate("location.href")) is None
+    assert page.evaluate("document.getElementById('log').textContent").startswith("compiled")
+    assert page.evaluate(EDITOR) == stub(EXERCISES["distance_factor"])
+    page.close()

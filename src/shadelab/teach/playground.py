@@ -10,7 +10,19 @@ Nothing is fetched: no network. The URL sets every control:
 
     ?scene=S&size=WxH&shading=gouraud|phong|flat&specular_model=blinn|phong&light=x,y,z[,w]
      &brillo=0..128&especular=0|1&lighting=0|1&angle=DEG&tessellation=N|SxT&axes=0|1&marker=0|1
-     &attenuation=kc,kl,kq&profile=plain|exact&bare=1&lesson=NAME
+     &attenuation=kc,kl,kq&profile=plain|exact&bare=1&lesson=NAME&code=EDITS
+
+`code=` is the permalink's: the editor's edits (a lesson's chunk, or the free editor's files) as
+the JSON {lesson, edits} compressed with deflate-raw and written in base64url (link.js). A page
+opened with it shows those edits before the ones the browser keeps, and leaves those as they were.
+The URL carries them while code= takes at most 8000 characters (RFC 9110 section 4.1's least
+length a server takes); past that the URL leaves them out and the page says so beside the link.
+Once inflated it may hold at most 1 MiB (the file `shadelab exercise check` reads); a code= that is
+broken, hostile or for another lesson is one line in the log, and the page opens as without it. The
+download saves the lesson's chunk as NAME.glsl, the file `shadelab exercise check NAME DIR` reads.
+The "same picture" line is the `shadelab render` command of the canvas with only the flags that
+change the picture: those whose value is not the scene's own, less those shadelab render's rule
+(request.warnings.flag_findings, written into the page by unchanging_flags) finds change nothing.
 
 `lesson=NAME` opens an exercise of `shadelab exercise`: its stub in the editor, and the same
 sampled-input check as `shadelab exercise check` run in the page (WebGL2 transform feedback on the
