@@ -27,6 +27,10 @@ def test_the_quick_plan_covers_every_axis_and_the_full_one_adds_2048():
     assert {r.size for r in quick} == {256, 512, 1024}
     assert {r.size for r in full} == {256, 512, 1024, 2048}
     assert len(quick) < len(full) / 2
+    # --quick at 1024: the chapter's 50 and auto, Gouraud (pyrender's PBR, the truth) only
+    big = [r for r in quick if r.size == 1024]
+    assert {r.shading for r in big} == {"gouraud", "pbr", "exact"}
+    assert {r.tessellation for r in big} == {50, "auto", "-"} and len(big) == 6 * len(sweep.SCENES)
     assert not any(r.backend == "legacy" and r.shading == "phong" for r in full)   # per-vertex only
 
 
@@ -63,8 +67,12 @@ def test_bench_rows_measure_what_they_say(small_run):
     truth = [r for r in rows if r["backend"] == "analytic"]
     assert len(truth) == 1 and truth[0]["err_max"] == 0 and truth[0]["flip_mean"] == 0
     for r in rows:
-        assert r["ms_median"] > 0 and int(r["frames"]) >= sweep.MIN_FRAMES
+        assert r["ms_median"] > 0 and int(r["frames"]) >= sweep.QUICK_FRAMES[0]
         assert 0 <= r["err_mean"] <= r["err_max"] <= 255
+        # --quick: FLIP for the chapter's 50x50, auto and the truth only
+        flipped = r["tessellation"] in {str(t) for t in sweep.QUICK_FLIP}
+        assert (0 <= r["flip_mean"] <= 1) if flipped else np.isnan(r["flip_mean"]), r
+    assert any(r["tessellation"] == "50" and r["flip_mean"] > 0 for r in rows)
     gl = {(r["shading"], r["tessellation"]): r for r in rows if r["backend"] == "gl"}
     # a coarse flat sphere is far from the truth, Phong on 128x128 close to it
     assert gl[("flat", "8")]["err_mean"] > 10 * gl[("phong", "128")]["err_mean"]

@@ -51,9 +51,11 @@ def _out_dir(path: str, create: bool) -> Path:
 def add_parser(sub: argparse._SubParsersAction) -> None:
     b = sub.add_parser("bench", help="the speed/accuracy sweep: bench.csv and charts")
     b.add_argument("--quick", action="store_true",
-                   help="a thinner sweep: every axis kept but thinned, about a third of the full sweep's rows "
-                        "(no 2048, fewer tessellations off 512x512, fewer numpy rows), and fewer frames in the "
-                        "headline's side-by-side ratios")
+                   help="a thinner sweep, about a third of the full sweep's rows: every axis kept but thinned "
+                        "(no 2048, fewer tessellations off 512x512, 1024x1024 at 50x50 and auto under Gouraud, "
+                        "fewer numpy rows), at least 3 frames and 0.1 s a row, FLIP only for 50x50, auto and "
+                        "the truth, fewer frames in the headline's ratios: 3 min 22 s on 2 cores shared with "
+                        "other work (2026-12-22)")
     b.add_argument("--out", default="bench", metavar="DIR", help="where bench.csv and the charts go (default bench)")
     b.add_argument("--scenes", type=_names("--scenes", SCENES), default=SCENES, metavar="A,B",
                    help=f"only these scenes (default {','.join(SCENES)})")
@@ -144,7 +146,7 @@ def run_bench(args: argparse.Namespace) -> int:
     rows = sweep.plan(args.quick, args.scenes, args.backends, args.sizes)
     t0 = time.perf_counter()
     info = sweep.machine()
-    results = sweep.sweep(rows, progress=not args.no_progress)
+    results = sweep.sweep(rows, progress=not args.no_progress, quick=args.quick)
     info.update({"quick": bool(args.quick), "rows": len(results), "wall_s": round(time.perf_counter() - t0, 1),
                  "date": time.strftime("%Y-%m-%d %H:%M:%S UTC", time.gmtime())})
     sweep.write_csv(out / "bench.csv", results)

@@ -71,7 +71,7 @@ def headline(results: list, scenes: tuple = RATIO_SCENES, backends: tuple = ("gl
             f"{a['triangles_auto']} triangles against {a['triangles_50']}, {a['ms_auto']:.2f} against "
             f"{a['ms_50']:.2f} ms, within 2/255 {a['within2_auto']:.2%} against {a['within2_50']:.2%} "
             f"({'equal or better' if a['within2_auto'] >= a['within2_50'] - 1e-4 else 'worse'})")
-    sw = sweep_against_bare(rounds=3 if quick else 5)
+    sw = sweep_against_bare(rounds=5 if quick else 9)
     parts = sweep_parts()
     out.update({"sweep_ms_per_frame": sw["sweep_ms"], "bare_ms_per_frame": sw["bare_ms"], "sweep/bare": sw["ratio"],
                 "sweep/bare_rounds": sw["rounds"], "sweep_cpu_ms_per_frame": sw["sweep_cpu_ms"],

@@ -8,11 +8,12 @@ auto) x sizes (256 .. 1024, and 2048 outside --quick).
 
 Each row is measured in this one warm process: the backend's context and buffers are reused,
 the frame is built once, one untimed render gives the image, then at least MIN_FRAMES timed
-renders give the median ms/frame. The image is compared with the analytic image of the same
-scene and size: mean and max absolute error on 0..255 (RGB), NVIDIA FLIP's mean (OpenImageIO
-FLIP_diff, through shadelab.qa.compare), the share within 2/255, and the silhouette pixels that
-differ (covered in one image and not the other: a pixel is covered when it is not the clear
-colour, so the shadow's outline counts too).
+renders give the median ms/frame (--quick: QUICK_FRAMES, and FLIP for QUICK_FLIP rows only).
+The image is compared with the analytic image of the same scene and size: mean and max
+absolute error on 0..255 (RGB), NVIDIA FLIP's mean (OpenImageIO FLIP_diff, through
+shadelab.qa.compare), the share within 2/255, and the silhouette pixels that differ (covered
+in one image and not the other: a pixel is covered when it is not the clear colour, so the
+shadow's outline counts too).
 """
 
 from __future__ import annotations
@@ -47,6 +48,10 @@ SIZES = (256, 512, 1024, 2048)
 MIN_FRAMES = 5            # timed frames per row, at least
 MIN_SECONDS = 0.25        # ... and at least this long, up to MAX_FRAMES
 MAX_FRAMES = 40
+QUICK_FRAMES = (3, 0.1)   # --quick: at least 3 timed frames and 0.1 s a row
+# --quick: FLIP's mean (the costly figure) only for these tessellations: the chapter's 50x50,
+# auto and the analytic truth; the other rows' flip_mean is NaN
+QUICK_FLIP = (50, "auto", "-")
 
 COLUMNS = ("scene", "backend", "shading", "tessellation", "slices", "stacks", "triangles", "width", "height",
            "frames", "ms_median", "err_mean", "err_max", "flip_mean", "within2", "silhouette_px")
@@ -64,8 +69,9 @@ class Row:
 def plan(quick: bool, scenes: tuple[str, ...] = SCENES, backends: tuple[str, ...] = BACKENDS,
          sizes: tuple[int, ...] | None = None) -> list[Row]:
     """The rows of the sweep. --quick keeps every axis but thins it: the full tessellation
-    sweep at 512 only, five tessellations at 256, the chapter's 50 and auto at 1024, the NumPy
-    rasterizer (the slow one) at three tessellations up to 512, no 2048."""
+    sweep at 512 only, five tessellations at 256, at 1024 the chapter's 50 and auto under
+    Gouraud (pyrender's PBR, the truth) only, the NumPy rasterizer (the slow one) at three
+    tessellations up to 512, no 2048."""
     rows = []
     if sizes is None:
         sizes = SIZES[:3] if quick else SIZES
@@ -86,6 +92,8 @@ def plan(quick: bool, scenes: tuple[str, ...] = SCENES, backends: tuple[str, ...
                 else:
                     tess = TESSELLATIONS
                 shadings = ("pbr",) if backend == "pyrender" else SHADINGS
+                if quick and size > 512 and backend != "pyrender":
+                    shadings = ("gouraud",)
                 for shading in shadings:
                     if backend == "legacy" and shading == "phong":
                         continue      # fixed-function GL lights per vertex only
@@ -114,25 +122,30 @@ def scene_for_row(row: Row) -> Scene:
     return with_overrides(s, slices=slices, stacks=stacks)
 
 
-def time_frames(backend: Any, frame: Frame) -> tuple[object, list]:
-    """One untimed render (its image), then the timed ones (ms each)."""
+def time_frames(backend: Any, frame: Frame, min_frames: int = MIN_FRAMES,
+                min_seconds: float = MIN_SECONDS) -> tuple[object, list]:
+    """One untimed render (its image), then the timed ones (ms each): at least `min_frames`
+    and at least `min_seconds` long, up to MAX_FRAMES."""
     image = backend.render(frame)
     times = []
     start = time.perf_counter()
-    while len(times) < MIN_FRAMES or (time.perf_counter() - start < MIN_SECONDS and len(times) < MAX_FRAMES):
+    while len(times) < min_frames or (time.perf_counter() - start < min_seconds and len(times) < MAX_FRAMES):
         t0 = time.perf_counter()
         backend.render(frame)
         times.append((time.perf_counter() - t0) * 1000.0)
     return image, times
 
 
-def errors(truth: np.ndarray, test: np.ndarray, clear: tuple) -> dict:
-    """Error figures of a uint8 RGB image against the analytic one."""
+def errors(truth: np.ndarray, test: np.ndarray, clear: tuple, flip: bool = True) -> dict:
+    """Error figures of a uint8 RGB image against the analytic one; without `flip`, FLIP's
+    mean is NaN."""
     from shadelab.qa.compare import buf_from_array, flip_map
 
     d = pixeldiff.channel_steps(truth, test)
-    F = flip_map(buf_from_array(truth), buf_from_array(test))
-    flip_mean = float(F.spec().get_float_attribute("FLIP:meanerror"))
+    flip_mean = float("nan")
+    if flip:
+        F = flip_map(buf_from_array(truth), buf_from_array(test))
+        flip_mean = float(F.spec().get_float_attribute("FLIP:meanerror"))
     silhouette = pixeldiff.coverage_difference(pixeldiff.covered(truth, clear), pixeldiff.covered(test, clear))
     return {"err_mean": float(d.mean()), "err_max": int(d.max()), "flip_mean": flip_mean,
             "within2": pixeldiff.share_within(pixeldiff.largest_channel(d), 2), "silhouette_px": silhouette}
@@ -181,7 +194,9 @@ def machine() -> dict:
     return info
 
 
-def sweep(rows: list, progress: bool = True) -> list[dict]:
+def sweep(rows: list, progress: bool = True, quick: bool = False) -> list[dict]:
+    """Each row measured (module docstring); `quick`: QUICK_FRAMES timed frames a row, FLIP for
+    QUICK_FLIP rows only."""
     from tqdm import tqdm
 
     from shadelab.backends import get_backend
@@ -201,14 +216,15 @@ def sweep(rows: list, progress: bool = True) -> list[dict]:
             base = scene_for_row(Row(row.scene, "analytic", "exact", "-", row.size))
             truths[key] = truth_backend.render(build_frame(base)).to_uint8()[..., :3]
         frame = build_frame(s)
-        image, times = time_frames(get_backend(row.backend, "egl"), frame)
+        image, times = time_frames(get_backend(row.backend, "egl"), frame, *(QUICK_FRAMES if quick else ()))
         result = {"scene": row.scene, "backend": row.backend, "shading": row.shading,
                   "tessellation": row.tessellation, "slices": s.slices if row.backend != "analytic" else "",
                   "stacks": s.stacks if row.backend != "analytic" else "",
                   "triangles": triangles(frame) if row.backend != "analytic" else 0,
                   "width": row.size, "height": row.size, "frames": len(times),
                   "ms_median": statistics.median(times)}
-        result.update(errors(truths[key], image.to_uint8()[..., :3], s.clear_color))
+        result.update(errors(truths[key], image.to_uint8()[..., :3], s.clear_color,
+                             flip=not quick or row.tessellation in QUICK_FLIP))
         results.append(result)
     return results
 
