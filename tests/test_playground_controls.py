@@ -133,3 +133,19 @@ def test_the_same_picture_line_warns_of_no_flag_and_renders_the_pages_picture(
     a = agreement(shot, rendered)
     print(f"{command}: within 2/255 {a['within2']:.4%}, max {a['max_diff']}/255")
     assert a["within2"] >= PG.BAR["within2"], (command, a)
+
+
+def test_the_line_says_when_the_editors_edits_are_not_in_it(browser, page_url):
+    page = open_ready(browser, page_url + "?scene=sphere&size=128x128")
+    page.evaluate("localStorage.clear()")
+    note = "document.getElementById('command-note').textContent"
+    assert page.evaluate(note) == ""
+    page.evaluate("""(() => { const $ = id => document.getElementById(id);
+        $('chunk').value = 'chunks/lambert.glsl'; $('chunk').dispatchEvent(new Event('change'));
+        $('editor').value = $('editor').value.replace('max(dot(N, L), 0.0)', '0.5 * max(dot(N, L), 0.0)');
+        $('compile').click(); return 1; })()""")
+    assert "not your edits" in page.evaluate(note)
+    page.evaluate("(() => { document.getElementById('reset').click(); return 1; })()")
+    assert page.evaluate(note) == ""
+    page.evaluate("localStorage.clear()")
+    page.close()

@@ -182,6 +182,8 @@ const App = {
     this.timing = {frame: t1 - t0, render: t2 - t1};
     if (!st.bare) {
       this.$("command").textContent = State.command(st);
+      const edited = Object.entries(this.overrides).some(([path, text]) => text !== GLSL[path]);
+      this.$("command-note").textContent = edited ? "(with the files as shipped: the command has not your edits)" : "";
       this.specularControls();
       this.inspect(this.picked);
       clearTimeout(this.urlTimer);          // the URL and the views follow when the slider rests
