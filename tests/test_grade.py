@@ -151,6 +151,12 @@ def test_every_row_as_the_class_was_made(graded):
             assert float(r["score"]) == score, (key, r)
         assert float(r["max_score"]) == 4
     assert got[("lambert-bo", "lambert")]["hint"] and got[("lambert-bo", "lambert")]["samples"] == "fail"
+    # the hidden inputs: judged where the function ran, none failed by a right answer; no variants
+    assert got[("ada", "lambert")]["hidden_failed"] == got[("ada", "distance_factor")]["hidden_failed"] == "0"
+    assert int(got[("lambert-bo", "lambert")]["hidden_failed"]) > 0
+    assert got[("cy", "lambert")]["hidden_failed"] == got[("di", "distance_factor")]["hidden_failed"] == ""
+    assert {r["variant_seed"] for r in rows} == {""}
+    assert (out / grade.HIDDEN_SEED_FILE).read_text().strip().isdigit()
     assert "time limit" in got[("di", "lambert")]["detail"]
     summaries = {r["student"]: r for r in rows if r["exercise"] == grade.SUMMARY}
     assert summaries["ada"]["status"] == "2 of 2 passed" and float(summaries["ada"]["score"]) == 8
@@ -167,9 +173,17 @@ def test_results_json_is_gradescopes_format(graded):
         data = json.loads((out / "students" / student / "results.json").read_text())
         assert format_problems(data) == [], student
         assert data["score"] == sum(t["score"] for t in data["tests"])
-        assert {t["name"] for t in data["tests"]} == {"lambert", "distance_factor"}
+        visible = [t for t in data["tests"] if t["visibility"] == "visible"]
+        assert {t["name"] for t in visible} == {"lambert", "distance_factor"}
+        for t in data["tests"]:         # a hidden test holds no points: they are its exercise's samples step's
+            assert t["visibility"] == "visible" or (t["visibility"] == "hidden" and t["max_score"] == 0), t
     bo = json.loads((out / "students" / "lambert-bo" / "results.json").read_text())
-    assert [t["status"] for t in bo["tests"]] == ["failed", "failed"] and "hint: " in bo["tests"][0]["output"]
+    assert [(t["name"], t["status"], t["visibility"]) for t in bo["tests"]] == [
+        ("lambert", "failed", "visible"), ("lambert: hidden inputs", "failed", "hidden"),
+        ("distance_factor", "failed", "visible"), ("distance_factor: hidden inputs", "failed", "hidden")]
+    assert "hint: " in bo["tests"][0]["output"]
+    ada = json.loads((out / "students" / "ada" / "results.json").read_text())
+    assert [t["status"] for t in ada["tests"]] == ["passed"] * 4
 
 
 @pytest.mark.process

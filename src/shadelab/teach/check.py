@@ -17,8 +17,9 @@ from pathlib import Path
 
 from shadelab.errors import UsageError
 from shadelab.output import files
-from shadelab.teach import sandbox
+from shadelab.teach import sandbox, variants
 from shadelab.teach.catalogue import DEFAULT_DIR, Exercise, exercise
+from shadelab.teach.samples import FUNCTIONS, seeded
 from shadelab.teach.steps import compile_step, release, render_step, samples_step, twin_backend, with_chapter
 from shadelab.teach.stubs import untouched
 from shadelab.teach.student_file import read_student
@@ -30,10 +31,12 @@ OPEN_CONTEXT = "shadelab.teach.check:open_context"
 
 
 def check_result(name: str, folder: str | Path = DEFAULT_DIR, platform: str = "egl",
-                 time_limit: float = DEFAULT_TIME_LIMIT_S, memory_limit: int | None = None, worker=None) -> dict:
+                 time_limit: float = DEFAULT_TIME_LIMIT_S, memory_limit: int | None = None, worker=None,
+                 variant: str | None = None) -> dict:
     """Check the student's DIR/NAME.glsl in a child process under a time and a memory limit
     (shadelab.teach.sandbox; `worker`, a sandbox.Worker, is used and kept when given, with its own
-    memory limit); the file is read and refused here, before anything runs. The verdict as data:
+    memory limit); the file is read and refused here, before anything runs. `variant`: a student
+    id, whose variant (shadelab.teach.variants) is checked. The verdict as data:
 
         {exercise, section, formula, file, passed, report,
          steps: [{name: compile|samples|renders, passed, lines: [text]}],
@@ -41,13 +44,21 @@ def check_result(name: str, folder: str | Path = DEFAULT_DIR, platform: str = "e
                    failing: [{index, category, call, got, expected}]} or null (no compile),
          renders: [{name, passed, within1, max_diff, command}],
          limit: null, or {kind: time|memory|crash, seconds, megabytes, signal, step, line}: the
-                check was stopped (its one step: the step it was in, its line the limit's)}
+                check was stopped (its one step: the step it was in, its line the limit's),
+         variant: null, or {student, seed, line},
+         hidden: null, or {count, failed}: the instructor's hidden inputs (check_job's hidden_seed)}
     """
     ex = exercise(name)
+    if variant is not None:
+        try:
+            variants.check_id(variant)
+        except ValueError as e:
+            raise UsageError(f"--variant {variant!r}: not a student id ({e})") from None
     folder = Path(folder)
     path, text = read_student(ex, folder)
     refuse_linked_report(folder / f"{ex.name}-report")
-    job = {"name": ex.name, "folder": str(folder), "platform": platform, "path": str(path), "text": text}
+    job = {"name": ex.name, "folder": str(folder), "platform": platform, "path": str(path), "text": text,
+           "variant": variant}
     if worker is None:
         limit = sandbox.DEFAULT_MEMORY_MB if memory_limit is None else memory_limit
         with sandbox.Worker(limit, OPEN_CONTEXT, {"platform": platform}) as w:
@@ -60,10 +71,10 @@ def check_result(name: str, folder: str | Path = DEFAULT_DIR, platform: str = "e
         return outcome.value
     if outcome.status == "error":
         raise UsageError(outcome.error)
-    return stopped_result(ex, path, folder, outcome)
+    return stopped_result(ex, path, folder, outcome, variant)
 
 
-def stopped_result(ex: Exercise, path: Path, folder: Path, outcome) -> dict:
+def stopped_result(ex: Exercise, path: Path, folder: Path, outcome, variant: str | None = None) -> dict:
     """The FAIL of a check a limit stopped (a sandbox.Outcome), with its report page."""
     from shadelab.teach import student_report
 
@@ -72,7 +83,8 @@ def stopped_result(ex: Exercise, path: Path, folder: Path, outcome) -> dict:
     done = outcome.done or {}
     steps = done.get("steps", []) + [{"name": outcome.step or "compile", "passed": False, "lines": [outcome.line]}]
     result = {"exercise": ex.name, "section": ex.equation, "formula": ex.formula, "file": str(path),
-              "passed": False, "steps": steps, "samples": done.get("samples"), "renders": [], "limit": outcome.limit}
+              "passed": False, "steps": steps, "samples": done.get("samples"), "renders": [], "limit": outcome.limit,
+              "hidden": None, "variant": None if variant is None else _variant(variant)}
     result["report"] = str(student_report.write(result, [], report_dir))
     return result
 
@@ -116,9 +128,13 @@ def open_context(platform: str = "egl"):
     return _contexts[platform]
 
 
-def check_job(name: str, folder: str, platform: str, path: str, text: str) -> dict:
+def check_job(name: str, folder: str, platform: str, path: str, text: str, variant: str | None = None,
+              hidden_seed: int | None = None) -> dict:
     """Compile, sample and render the student's text on this process's context; write the report;
-    the verdict as check_result gives it."""
+    the verdict as check_result gives it. `variant`: the student id whose inputs and scene are
+    used (shadelab.teach.variants); `hidden_seed`: the instructor's run judges a function
+    exercise on inputs drawn with it too, counted in the verdict's `hidden` and never shown in
+    the report."""
     from shadelab.teach import student_report
 
     ex = exercise(name)
@@ -126,16 +142,27 @@ def check_job(name: str, folder: str, platform: str, path: str, text: str) -> di
     overrides = {f"chunks/{ex.name}.glsl": (path, text)}
     gl = twin_backend(open_context(platform), "plain", with_chapter(overrides))
     report_dir = folder / f"{ex.name}-report"
-    steps, rows, detail = [], [], None
+    seed = None if variant is None else variants.seed_of(variant)
+    drawn = contextlib.nullcontext() if seed is None else seeded(seed)
+    steps, rows, detail, hidden = [], [], None, None
     try:
         sandbox.progress("compile")
         steps.append(compile_step(ex, overrides, gl))
+        if seed is not None:             # the compile step's lines are shown as they are (a failed samples step's not)
+            steps[0].lines.append(f"your {variants.describe(variant, seed)}")
         if steps[0].passed:
             detail = {}
             sandbox.progress("samples", steps=_step_data(steps))
-            steps.append(samples_step(ex, overrides, gl, detail))
+            with drawn:
+                steps.append(samples_step(ex, overrides, gl, detail))
+            if hidden_seed is not None and ex.name in FUNCTIONS:
+                sandbox.progress("samples", steps=_step_data(steps), samples=detail)
+                found = {}
+                with seeded(hidden_seed):
+                    samples_step(ex, overrides, gl, found)
+                hidden = {"count": found["count"], "failed": found["failed"]}
             sandbox.progress("renders", steps=_step_data(steps), samples=detail)
-            render, rows = render_step(ex, gl, report_dir)
+            render, rows = render_step(ex, gl, report_dir, None if seed is None else variants.scene_changes(seed))
             steps.append(render)
     finally:
         release(gl)
@@ -146,10 +173,15 @@ def check_job(name: str, folder: str, platform: str, path: str, text: str) -> di
     result = {"exercise": ex.name, "section": ex.equation, "formula": ex.formula, "file": path,
               "passed": passed, "steps": _step_data(steps), "samples": detail,
               "renders": [{k: r[k] for k in ("name", "passed", "within1", "max_diff", "command")} for r in rows],
-              "limit": None}
+              "limit": None, "hidden": hidden, "variant": None if seed is None else _variant(variant)}
     sandbox.progress("report", steps=result["steps"], samples=detail)
     result["report"] = str(student_report.write(result, rows, report_dir))
     return result
+
+
+def _variant(student: str) -> dict:
+    seed = variants.seed_of(student)
+    return {"student": student, "seed": seed, "line": variants.describe(student, seed)}
 
 
 def _step_data(steps: list) -> list:

@@ -1,6 +1,6 @@
 """The class benchmark: a class generated, graded by `shadelab exercise grade`, every row checked.
 
-    python -m shadelab.teach.classbench [--students 200] [-o OUT] [--jobs N] [--time-limit S]
+    python -m shadelab.teach.classbench [--students 200] [-o OUT] [--jobs N] [--time-limit S] [--variants]
     (scripts/bench-class runs it)
 
 Each student gets one answer per exercise, taken in turn from that exercise's catalogue
@@ -9,8 +9,10 @@ no mistake explains, a compile error and a GLSL ES error. Every LOOP_EVERY-th st
 smaller class) writes a loop that never ends for the first exercise of answers.LOOPS. Half the
 students use `exercise start`'s layout (STUDENT/exercises/NAME.glsl), half a cloned
 repository's (STUDENT/NAME.glsl with .git/).
-The grade's every row is compared with what was generated (its status and mistake ids); it prints
-the checks, the wall time and the checks per second, and exits 1 on any row that differs.
+The grade's every row is compared with what was generated (its status and mistake ids), the
+function exercises judged on hidden inputs too (HIDDEN_SEED), and with --variants each student on
+their own variant; it prints the checks, the wall time and the checks per second, and exits 1 on
+any row that differs.
 """
 
 from __future__ import annotations
@@ -27,6 +29,7 @@ from shadelab.teach.check import DEFAULT_TIME_LIMIT_S
 from shadelab.teach.stubs import stub
 
 LOOP_EVERY = 50              # one student in LOOP_EVERY writes a loop
+HIDDEN_SEED = 29             # the hidden inputs' seed: the same class graded the same on every run
 
 
 def catalogue(name: str) -> list[tuple[str, list, str]]:
@@ -77,15 +80,21 @@ def differences(expected: dict, rows: list) -> list[str]:
 
 
 def bench(students: int, out: Path, names: list[str] | None = None, jobs: int | None = None,
-          time_limit: float = DEFAULT_TIME_LIMIT_S, progress: bool = True) -> dict:
-    """Generate, grade and compare: {students, checks, seconds, per_second, differences}."""
+          time_limit: float = DEFAULT_TIME_LIMIT_S, progress: bool = True, variants: bool = False) -> dict:
+    """Generate, grade (on the hidden inputs too, and each student's variant with `variants`) and
+    compare: {students, checks, seconds, per_second, time_limits, hidden (rows judged on hidden
+    inputs), fitted (rows passing the shown inputs and failing hidden ones), differences}."""
     names = list(names or EXERCISES)
     expected = generate(out / "class", students, names)
     t0 = time.perf_counter()
-    _, rows = grade.grade(out / "class", out / "graded", names, time_limit=time_limit, jobs=jobs, progress=progress)
+    _, rows = grade.grade(out / "class", out / "graded", names, time_limit=time_limit, jobs=jobs, progress=progress,
+                          hidden_seed=HIDDEN_SEED, variants=variants)
     seconds = time.perf_counter() - t0
     return {"students": students, "checks": len(rows), "seconds": seconds, "per_second": len(rows) / seconds,
-            "time_limits": sum(r.status == "time" for r in rows), "differences": differences(expected, rows)}
+            "time_limits": sum(r.status == "time" for r in rows),
+            "hidden": sum(r.hidden is not None for r in rows),
+            "fitted": sum(bool(r.hidden and r.hidden["failed"]) and r.steps.get("samples") == "pass" for r in rows),
+            "differences": differences(expected, rows)}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -95,14 +104,17 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--exercises", nargs="+", choices=list(EXERCISES), metavar="NAME")
     p.add_argument("--jobs", type=int, default=None)
     p.add_argument("--time-limit", type=float, default=DEFAULT_TIME_LIMIT_S)
+    p.add_argument("--variants", action="store_true", help="grade each student on their own variant")
     args = p.parse_args(argv)
     with tempfile.TemporaryDirectory(prefix="shadelab-class-") as tmp:
         out = Path(args.out or tmp)
-        r = bench(args.students, out, args.exercises, args.jobs, args.time_limit)
+        r = bench(args.students, out, args.exercises, args.jobs, args.time_limit, variants=args.variants)
     for line in r["differences"]:
         print(line, file=sys.stderr)
     print(f"{r['students']} students, {r['checks']} checks in {r['seconds']:.1f} s: {r['per_second']:.2f} checks/s; "
-          f"{r['time_limits']} time limits; {len(r['differences'])} rows differ from what was generated")
+          f"{r['time_limits']} time limits; {r['hidden']} rows judged on hidden inputs too, {r['fitted']} passing "
+          f"the shown ones and failing hidden ones; {len(r['differences'])} rows differ from what was generated"
+          + (" (each student on their own variant)" if args.variants else ""))
     return 1 if r["differences"] else 0
 
 

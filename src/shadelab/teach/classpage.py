@@ -3,7 +3,8 @@
 Read top to bottom it answers what to explain again: the mistakes ranked by how many students
 made them, each with its hint and one anonymised example (the code lines the submission changed from
 the chapter's chunk, its comments cut off); per exercise the pass rate and the distribution of
-scores; the submissions that did not compile, hit a limit, crashed or were refused; the slowest
+scores and the hidden inputs failed; the submissions that passed the shown inputs and failed hidden
+ones; the submissions that did not compile, hit a limit, crashed or were refused; the slowest
 checks. One self-contained HTML file from the template class-page.html (shadelab.templates).
 """
 
@@ -71,15 +72,24 @@ def exercises(rows: list, names: list[str]) -> list[dict]:
                     "missing": sum(r.exercise == name and r.status == "missing" for r in rows),
                     "rate": sum(r.status == "pass" for r in mine) / len(mine) if mine else 0.0,
                     "unexplained": sum(r.status == "fail" and not r.mistakes for r in mine),
+                    "hidden": sum(bool(r.hidden) for r in mine),
+                    "fitted": sum(_fitted(r) for r in mine),
                     "scores": [(f"{s:g}", n, n / top) for s, n in sorted(scores.items())], "max": f"{top_score:g}"})
     return out
 
 
-def page(students: list, rows: list, names: list[str], weights: dict, time_limit: float) -> str:
+def _fitted(r) -> bool:
+    """Passed on the shown inputs, failed on hidden ones: an answer fitted to what it was shown."""
+    return bool(r.hidden and r.hidden["failed"] and r.steps.get("samples") == "pass")
+
+
+def page(students: list, rows: list, names: list[str], weights: dict, time_limit: float,
+         hidden_seed: int | None = None, variants: bool = False) -> str:
     problems = [r for r in rows if r.status in PROBLEMS]
     refused = [s for s in students if s.problem]
     slowest = sorted((r for r in rows if r.seconds), key=lambda r: -r.seconds)[:SLOWEST]
     return templates.render(
         "class-page.html", students=len(students), checks=len(rows), names=names, weights=weights,
         time_limit=time_limit, mistakes=mistakes(rows), exercises=exercises(rows, names), problems=problems,
+        fitted=[r for r in rows if _fitted(r)], hidden_seed=hidden_seed, variants=variants,
         refused=[{"name": s.id or ascii(s.name), "problem": s.problem} for s in refused], slowest=slowest)

@@ -45,16 +45,17 @@ from pathlib import Path
 
 from shadelab.errors import UsageError
 from shadelab.output import files
-from shadelab.teach import grade
+from shadelab.teach import grade, variants
 from shadelab.teach.catalogue import DEFAULT_DIR, EXERCISES, exercise
 from shadelab.teach.check import DEFAULT_TIME_LIMIT_S, check_result
 from shadelab.teach.stubs import stub
 
 
 def check(name: str, folder: str | Path = DEFAULT_DIR, platform: str = "egl", out=None,
-          as_json: bool = False, time_limit: float = DEFAULT_TIME_LIMIT_S, memory_limit: int | None = None) -> int:
+          as_json: bool = False, time_limit: float = DEFAULT_TIME_LIMIT_S, memory_limit: int | None = None,
+          variant: str | None = None) -> int:
     out = out or sys.stdout
-    result = check_result(name, folder, platform, time_limit, memory_limit)
+    result = check_result(name, folder, platform, time_limit, memory_limit, variant=variant)
     if as_json:
         print(json.dumps(result, indent=1), file=out)
         return 0 if result["passed"] else 1
@@ -80,6 +81,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         v = verbs.add_parser(verb, help=what)
         v.add_argument("name", metavar="NAME", help=", ".join(EXERCISES))
         v.add_argument("dir", nargs="?", default=DEFAULT_DIR, metavar="DIR", help=f"default {DEFAULT_DIR}/")
+        v.add_argument("--variant", metavar="ID", help="your own variant of the inputs and the scene, from your "
+                                                        "student id (the one your instructor grades with --variants)")
         if verb == "start":
             v.add_argument("--force", action="store_true", help="overwrite DIR/NAME.glsl")
         else:
@@ -102,7 +105,19 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="stop a check past MB megabytes of address space (default 4096)")
     g.add_argument("--jobs", type=_jobs, default=None, metavar="N", help="checks at once (default: one per core)")
     g.add_argument("--platform", choices=["egl", "osmesa"], default="egl", help="the headless Mesa context")
+    g.add_argument("--variants", action="store_true",
+                   help="check each student on their own variant (inputs and scene from their id: exercise start "
+                        "NAME --variant ID)")
+    g.add_argument("--hidden-seed", type=_seed, default=None, metavar="N",
+                   help="the seed of the hidden inputs every function exercise is also judged on (default: the one "
+                        "in OUT/hidden-seed, made at random on the first run)")
     e.set_defaults(run=run)
+
+
+def _seed(text: str) -> int:
+    if not text.isdigit() or not 0 <= int(text) < 1 << 32:
+        raise argparse.ArgumentTypeError(f"--hidden-seed wants a whole number from 0 to {(1 << 32) - 1}, not {text!r}")
+    return int(text)
 
 
 def _seconds(text: str) -> float:
@@ -139,10 +154,24 @@ def run(args: argparse.Namespace) -> int:
         path = Path(args.dir) / f"{ex.name}.glsl"
         if path.exists() and not args.force:
             raise UsageError(f"{path} exists: it may hold your work (--force overwrites it)")
+        variant = _variant(args.variant)
         path.parent.mkdir(parents=True, exist_ok=True)
-        files.write_text(path, stub(ex))
+        text = stub(ex)
+        if variant:
+            seed = variants.seed_of(variant)
+            text = f"// your {variants.describe(variant, seed)}\n" + text
+        files.write_text(path, text)
         print(f"{path}: fill in the TODO, then: shadelab exercise check {ex.name}"
-              + ("" if args.dir == DEFAULT_DIR else f" {args.dir}"))
+              + ("" if args.dir == DEFAULT_DIR else f" {args.dir}") + (f" --variant {variant}" if variant else ""))
         return 0
     return check(args.name, args.dir, args.platform, as_json=args.json, time_limit=args.time_limit,
-                 memory_limit=args.memory_limit)
+                 memory_limit=args.memory_limit, variant=_variant(args.variant))
+
+
+def _variant(student: str | None) -> str | None:
+    if student is None:
+        return None
+    try:
+        return variants.check_id(student)
+    except ValueError as e:
+        raise UsageError(f"--variant {student!r}: not a student id ({e})") from None

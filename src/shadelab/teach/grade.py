@@ -26,6 +26,7 @@ import json
 import math
 import os
 import queue
+import secrets
 import sys
 import threading
 import tomllib
@@ -38,15 +39,18 @@ from shadelab.output import files
 from shadelab.teach import classpage, sandbox
 from shadelab.teach.catalogue import EXERCISES, exercise
 from shadelab.teach.check import CHECK_JOB, DEFAULT_TIME_LIMIT_S, OPEN_CONTEXT, stopped_result
+from shadelab.teach.samples import SEED as SHOWN_SEED
 from shadelab.teach.student_file import read_student
+from shadelab.teach.variants import seed_of as variant_seed
 
 STEPS = ("compile", "samples", "renders")
 # Each step's points when it passes (docs/instructors.md, Partial credit); --weights changes them.
 DEFAULT_WEIGHTS = {"compile": 1.0, "samples": 2.0, "renders": 1.0}
 MAX_WEIGHT = 1000.0
 SUMMARY = "(total)"          # the exercise column of a student's summary row
-COLUMNS = ("student", "exercise", "status", "score", "max_score", *STEPS, "mistakes", "hint", "seconds",
-           "variant_seed", "detail")
+COLUMNS = ("student", "exercise", "status", "score", "max_score", *STEPS, "mistakes", "hint", "hidden_failed",
+           "seconds", "variant_seed", "detail")
+HIDDEN_SEED_FILE = "hidden-seed"     # OUT/hidden-seed: the hidden inputs' seed, kept so that re-runs agree
 # a row's status: what the class page groups the submissions by
 STATUSES = ("pass", "fail", "compile_error", "time", "memory", "crash", "missing", "refused", "error")
 
@@ -74,6 +78,8 @@ class Row:
     report: str = ""              # the student report, relative to OUT
     result: dict | None = None    # the check's verdict as data (check_result's keys)
     text: str = ""                # the submission's text (the class page's examples)
+    hidden: dict | None = None    # {count, failed} of the hidden inputs (None: not judged on them)
+    variant_seed: int | None = None
 
 
 # ------------------------------------------------------------------ the submissions
@@ -138,20 +144,31 @@ def find_students(root: Path) -> list[Student]:
 
 # ------------------------------------------------------------------ one check
 
-def _score(steps: dict, weights: dict) -> float:
-    return sum(weights[s] for s in STEPS if steps.get(s) == "pass")
+def _score(steps: dict, weights: dict, hidden: dict | None = None) -> float:
+    """Each passing step's weight; the samples step's only when the hidden inputs pass too."""
+    fitted = bool(hidden and hidden["failed"])
+    return sum(weights[s] for s in STEPS if steps.get(s) == "pass" and not (s == "samples" and fitted))
+
+
+def hidden_line(hidden: dict) -> str:
+    return (f"{hidden['failed']} of {hidden['count']} hidden inputs differ from lighting.py (the shown inputs pass: "
+            f"an answer fitted to them?)")
 
 
 def row_of(student: Student, name: str, result: dict, weights: dict, seconds: float, text: str,
            out: Path) -> Row:
-    """The gradebook's row of one check's verdict (check_result's keys)."""
+    """The gradebook's row of one check's verdict (check_result's keys). A check that passes on
+    the shown inputs and fails hidden ones is a fail without the samples step's points."""
     steps = {s: "" for s in STEPS}
     for s in result["steps"]:
         steps[s["name"]] = "pass" if s["passed"] else "fail"
     samples = result.get("samples") or {}
     limit = result.get("limit")
+    hidden = result.get("hidden")
     if limit:
         status, detail = limit["kind"], limit["line"]
+    elif hidden and hidden["failed"] and steps["samples"] == "pass":
+        status, detail = "fail", hidden_line(hidden)
     elif result["passed"]:
         status, detail = "pass", ""
     elif steps["compile"] == "fail":
@@ -161,14 +178,16 @@ def row_of(student: Student, name: str, result: dict, weights: dict, seconds: fl
         status = "fail"
         detail = next((x for s in result["steps"] if not s["passed"] for x in s["lines"]), "")
     report = Path(result["report"])
-    return Row(student.id, name, status, _score(steps, weights), sum(weights.values()), steps,
+    return Row(student.id, name, status, _score(steps, weights, hidden), sum(weights.values()), steps,
                list(samples.get("mistakes") or []), list(samples.get("hints") or []), round(seconds, 3), detail,
-               report.relative_to(out).as_posix() if _inside(str(report), str(out)) else str(report), result, text)
+               report.relative_to(out).as_posix() if _inside(str(report), str(out)) else str(report), result, text,
+               hidden, (result.get("variant") or {}).get("seed"))
 
 
 def check_one(worker: sandbox.Worker, student: Student, name: str, out: Path, weights: dict,
-              platform: str, time_limit: float) -> Row:
-    """Check one student's NAME.glsl on `worker`; whatever happens, a Row."""
+              platform: str, time_limit: float, hidden_seed: int | None = None, variant: bool = False) -> Row:
+    """Check one student's NAME.glsl on `worker` (on the hidden inputs too, and on the student's
+    variant with `variant`); whatever happens, a Row."""
     ex = exercise(name)
     path = student.folder / f"{name}.glsl"
     max_score = sum(weights.values())
@@ -182,7 +201,8 @@ def check_one(worker: sandbox.Worker, student: Student, name: str, out: Path, we
     except UsageError as e:
         return Row(student.id, name, "refused", 0.0, max_score, detail=str(e))
     report_folder = out / "students" / student.id
-    job = {"name": name, "folder": str(report_folder), "platform": platform, "path": str(path), "text": text}
+    job = {"name": name, "folder": str(report_folder), "platform": platform, "path": str(path), "text": text,
+           "variant": student.id if variant else None, "hidden_seed": hidden_seed}
     try:
         outcome = worker.run(CHECK_JOB, job, time_limit)
     except (RuntimeError, UsageError, OSError) as e:      # the check's own failure in its worker
@@ -191,17 +211,42 @@ def check_one(worker: sandbox.Worker, student: Student, name: str, out: Path, we
     if outcome.status == "error":
         return Row(student.id, name, "error", 0.0, max_score, seconds=round(outcome.seconds, 3),
                    detail=outcome.error)
-    result = outcome.value if outcome.status == "ok" else stopped_result(ex, path, report_folder, outcome)
+    result = (outcome.value if outcome.status == "ok" else
+              stopped_result(ex, path, report_folder, outcome, job["variant"]))
     return row_of(student, name, result, weights, outcome.seconds, text, out)
 
 
 # ------------------------------------------------------------------ the batch
 
+def hidden_seed_of(out: Path, given: int | None) -> int:
+    """The hidden inputs' seed: `given` (--hidden-seed), else the one OUT/hidden-seed holds from an
+    earlier run, else a new random one; written to OUT/hidden-seed, which students never see, so
+    that a re-run judges on the same inputs."""
+    path = out / HIDDEN_SEED_FILE
+    if given == SHOWN_SEED:
+        raise UsageError(f"--hidden-seed {given} is the seed of the inputs students are shown: choose another")
+    seed = given
+    if seed is None and path.is_file():
+        text = path.read_text(encoding="utf-8", errors="replace").strip()
+        if not (text.isdigit() and int(text) < 1 << 32):
+            raise UsageError(f"{path} holds {text[:40]!r}, not a seed (a whole number below 2**32): remove it, or "
+                             f"give --hidden-seed")
+        seed = int(text)
+    while seed is None or seed == SHOWN_SEED:
+        seed = secrets.randbits(32)
+    if not path.is_file() or path.read_text(encoding="utf-8", errors="replace").strip() != str(seed):
+        files.write_text(path, f"{seed}\n")
+    return seed
+
+
 def grade(submissions: str | Path, out: str | Path, names: list[str] | None = None, weights: dict | None = None,
           time_limit: float = DEFAULT_TIME_LIMIT_S, jobs: int | None = None, memory_limit: int | None = None,
-          platform: str = "egl", progress: bool = True) -> tuple[list[Student], list[Row]]:
+          platform: str = "egl", progress: bool = True, hidden_seed: int | None = None,
+          variants: bool = False) -> tuple[list[Student], list[Row]]:
     """Grade every student of `submissions` on `names` (default: every exercise) and write OUT's
-    files; (students, rows), rows in the order of the students and the exercises."""
+    files; (students, rows), rows in the order of the students and the exercises. Every function
+    exercise is judged on hidden inputs too (hidden_seed_of); with `variants`, each student on
+    their own variant (shadelab.teach.variants)."""
     from tqdm import tqdm
 
     submissions, out = Path(submissions), Path(out)
@@ -212,6 +257,8 @@ def grade(submissions: str | Path, out: str | Path, names: list[str] | None = No
     names = list(names or EXERCISES)
     for n in names:
         exercise(n)
+    if hidden_seed == SHOWN_SEED:
+        hidden_seed_of(out, hidden_seed)              # refused before OUT is made
     weights = weights or dict(DEFAULT_WEIGHTS)
     students = find_students(submissions)
     todo = [(s, n) for s in students if not s.problem for n in names]
@@ -222,6 +269,7 @@ def grade(submissions: str | Path, out: str | Path, names: list[str] | None = No
     env = {} if "LP_NUM_THREADS" in os.environ else {"LP_NUM_THREADS": str(max(1, cores // jobs))}
     memory = sandbox.DEFAULT_MEMORY_MB if memory_limit is None else memory_limit
     out.mkdir(parents=True, exist_ok=True)
+    hidden = hidden_seed_of(out, hidden_seed)
 
     work: queue.Queue = queue.Queue()
     for i, item in enumerate(todo):
@@ -237,7 +285,7 @@ def grade(submissions: str | Path, out: str | Path, names: list[str] | None = No
                 except queue.Empty:
                     return
                 try:
-                    row = check_one(w, student, name, out, weights, platform, time_limit)
+                    row = check_one(w, student, name, out, weights, platform, time_limit, hidden, variants)
                 except UsageError as e:              # the worker could not start: this row says so
                     row = Row(student.id, name, "error", 0.0, sum(weights.values()), detail=str(e))
                 done.put((i, row))
@@ -254,7 +302,9 @@ def grade(submissions: str | Path, out: str | Path, names: list[str] | None = No
             bar.update()
     for t in threads:
         t.join()
-    write_outputs(out, students, rows, names, weights, time_limit)
+    for row in rows if variants else ():
+        row.variant_seed = variant_seed(row.student)
+    write_outputs(out, students, rows, names, weights, time_limit, hidden, variants)
     return students, rows
 
 
@@ -286,8 +336,9 @@ def csv_text(students: list[Student], rows: list[Row]) -> str:
             if s.id is not None and r.student == s.id and not s.problem:
                 w.writerow({"student": r.student, "exercise": r.exercise, "status": r.status,
                             "score": _number(r.score), "max_score": _number(r.max_score), **r.steps,
-                            "mistakes": " ".join(r.mistakes), "hint": " ".join(r.hints), "seconds": r.seconds,
-                            "variant_seed": "", "detail": r.detail})
+                            "mistakes": " ".join(r.mistakes), "hint": " ".join(r.hints),
+                            "hidden_failed": "" if r.hidden is None else r.hidden["failed"], "seconds": r.seconds,
+                            "variant_seed": "" if r.variant_seed is None else r.variant_seed, "detail": r.detail})
         w.writerow(summary(s, rows))
     return buf.getvalue()
 
@@ -304,12 +355,17 @@ def results_json(rows: list[Row]) -> dict:
         tests.append({"name": r.exercise, "score": _number(r.score), "max_score": _number(r.max_score),
                       "status": "passed" if r.status == "pass" else "failed", "output": "\n".join(lines),
                       "visibility": "visible"})
+        if r.hidden is not None:         # its points are the samples step's, in the test above
+            tests.append({"name": f"{r.exercise}: hidden inputs", "score": 0, "max_score": 0,
+                          "status": "failed" if r.hidden["failed"] else "passed",
+                          "output": hidden_line(r.hidden) if r.hidden["failed"] else
+                          f"the {r.hidden['count']} hidden inputs match lighting.py", "visibility": "hidden"})
     return {"score": _number(sum(r.score for r in rows)), "visibility": "visible", "stdout_visibility": "hidden",
             "tests": tests}
 
 
 def write_outputs(out: Path, students: list[Student], rows: list[Row], names: list[str], weights: dict,
-                  time_limit: float) -> None:
+                  time_limit: float, hidden_seed: int | None = None, variants: bool = False) -> None:
     files.write_text(out / "grades.csv", csv_text(students, rows))
     for s in students:
         if s.problem:
@@ -318,13 +374,14 @@ def write_outputs(out: Path, students: list[Student], rows: list[Row], names: li
         folder.mkdir(parents=True, exist_ok=True)
         files.write_text(folder / "results.json",
                          json.dumps(results_json([r for r in rows if r.student == s.id]), indent=1) + "\n")
-    files.write_text(out / "class.html", classpage.page(students, rows, names, weights, time_limit))
+    files.write_text(out / "class.html", classpage.page(students, rows, names, weights, time_limit, hidden_seed,
+                                                        variants))
 
 
 def run(args) -> int:
     """The command: grade, print where the files are; 0 when every check passed, else 1."""
     _, rows = grade(args.submissions, args.out, args.exercises, read_weights(args.weights), args.time_limit,
-                    args.jobs, args.memory_limit, args.platform)
+                    args.jobs, args.memory_limit, args.platform, hidden_seed=args.hidden_seed, variants=args.variants)
     out = Path(args.out)
     counts = {s: sum(r.status == s for r in rows) for s in STATUSES}
     print(", ".join(f"{n} {s}" for s, n in counts.items() if n) or "no submissions")
