@@ -46,6 +46,19 @@ def test_a_limit_keeps_the_points_of_the_steps_that_passed_before_it(tmp_path):
     assert (r.status, r.score, r.max_score, r.detail) == ("time", 3.5, 4.0, "FAIL: time limit")
 
 
+def test_an_answer_fitted_to_the_shown_inputs_fails_without_the_samples_points(tmp_path):
+    """Every step passes on the shown inputs, 3 of 40 hidden inputs differ: a fail, worth the
+    compile and renders steps only; hidden inputs that all pass take nothing away."""
+    s = grade.Student("ada", "ada", tmp_path)
+    fitted = {**verdict(tmp_path, True, True, True), "hidden": {"failed": 3, "count": 40}}
+    r = grade.row_of(s, "lambert", fitted, WEIGHTS, 1.0, "", tmp_path)
+    assert (r.status, r.score, r.max_score) == ("fail", 1.5, 4.0)
+    assert r.detail.startswith("3 of 40 hidden inputs differ")
+    honest = {**verdict(tmp_path, True, True, True), "hidden": {"failed": 0, "count": 40}}
+    r = grade.row_of(s, "lambert", honest, WEIGHTS, 1.0, "", tmp_path)
+    assert (r.status, r.score) == ("pass", 4.0)
+
+
 def test_the_default_weights_are_the_guides():
     """docs/instructors.md, Partial credit: compile 1, samples 2, renders 1."""
     assert grade.DEFAULT_WEIGHTS == {"compile": 1.0, "samples": 2.0, "renders": 1.0}
