@@ -127,7 +127,9 @@ def test_the_lesson_menu_is_in_the_chapters_order_with_formula_and_why(browser, 
     names = [v for v, _ in menu if v]
     assert set(names) == set(catalogue.EXERCISES)
     sections = [tuple(int(x) for x in catalogue.EXERCISES[n].equation.split(".")) for n in names]
-    assert sections == sorted(sections) and sections[0] == (5, 1, 1) and sections[-1] == (5, 4)
+    chapter = [s for s in sections if len(s) > 1]           # the sections, then the shadow demo's (5,)
+    assert sections == chapter + [s for s in sections if len(s) == 1]
+    assert chapter == sorted(chapter) and chapter[0] == (5, 1, 1) and chapter[-1] == (5, 4)
     data = PG.lessons()["distance_factor"]
     assert data["formula"] in card[0] and card[1].splitlines() == data["why"] and len(data["why"]) == 2
 

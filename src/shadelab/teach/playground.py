@@ -88,11 +88,15 @@ def glsl_files() -> dict[str, str]:
 
 def lessons() -> dict:
     """Every exercise's lesson_data (the checker's own samples, expected values, tolerance and
-    mistake models, written out of shadelab.teach.lessons), in the chapter's order, each with the
-    first request `shadelab exercise check` renders it with (the scene a lesson opens on)."""
+    mistake models, written out of shadelab.teach.lessons), in the chapter's order (its sections,
+    then the shadow demo), each with the first request `shadelab exercise check` renders it with
+    (the scene a lesson opens on)."""
 
     def order(name: str) -> tuple:
-        return tuple(int(x) for x in EXERCISES[name].equation.split("."))
+        """The chapter's sections in order, then an exercise of the whole chapter (equation "5": the
+        shadow demo), as the atlas orders its parts (atlas.modes.CHAPTERS)."""
+        section = tuple(int(x) for x in EXERCISES[name].equation.split("."))
+        return (len(section) == 1, section)
 
     out = {}
     for name in sorted(EXERCISES, key=order):     # a stable sort: the menu keeps EXERCISES' order within 5.2
