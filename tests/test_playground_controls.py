@@ -103,6 +103,7 @@ STATES = [
     ("scene=sphere&size=256x256&axes=0&light=1.5,2,2.5&attenuation=0.2,0.15,0.06&shading=phong", None),
     ("scene=shadow&size=256x256&axes=0&lighting=0&light=2,7,1&attenuation=1,0.5,0&shading=flat", None),
     ("scene=shadow&size=256x256&axes=0&marker=0&angle=30", None),
+    ("scene=sphere&size=256x256&axes=0&light=3,4,5,0&attenuation=1,0.5,0", None),   # a directional light
     ("scene=specular&size=256x256&axes=0&especular=0&brillo=17&specular_model=phong&shading=phong", None),
     ("scene=specular&size=256x256&axes=0&marker=0&brillo=20", "gouraud-highlight"),
 ]

@@ -43,6 +43,7 @@ from __future__ import annotations
 
 import dataclasses
 import datetime
+import itertools
 import json
 import re
 import sys
@@ -122,20 +123,22 @@ RULED_FIELDS = ("light_position", "shininess", "specular", "specular_model", "at
 
 
 def unchanging_flags() -> dict[str, dict[str, list[str]]]:
-    """{scene: {"LS": [field, ...]}}: for each built-in scene with lighting L and the Especular box
-    S (1 or 0), the RULED_FIELDS whose flag changes nothing by shadelab render's own rule, so that
-    the page's "same picture" line leaves them out. The rule turns on lighting and specular alone
-    among the page's controls (the marker apart)."""
+    """{scene: {"LSP": [field, ...]}}: for each built-in scene with lighting L, the Especular box S
+    and a positional light P (each 1 or 0), the RULED_FIELDS whose flag changes nothing by shadelab
+    render's own rule, so that the page's "same picture" line leaves them out. Among the page's
+    controls the rule turns on these three alone (the marker apart)."""
     from shadelab.request.warnings import flag_findings
     from shadelab.scene import BUILTIN, load_scene, with_overrides
 
     out = {}
     for name in BUILTIN:
         out[name] = {}
-        for lighting in (True, False):
-            for specular in (True, False):
-                s = with_overrides(load_scene(name), lighting=lighting, specular=specular)
-                out[name][f"{int(lighting)}{int(specular)}"] = [f for f in RULED_FIELDS if flag_findings(s, {f})]
+        scene = load_scene(name)
+        for lighting, specular, positional in itertools.product((True, False), repeat=3):
+            light = (*scene.light_position[:3], 1.0 if positional else 0.0)
+            s = with_overrides(scene, lighting=lighting, specular=specular, light_position=light)
+            key = f"{int(lighting)}{int(specular)}{int(positional)}"
+            out[name][key] = [f for f in RULED_FIELDS if flag_findings(s, {f})]
     return out
 
 

@@ -87,7 +87,7 @@ const State = {
   // request.warnings.flag_findings; the marker off the screen: markerInView), so that it warns of none
   command(st) {
     const s = SCENES[st.scene], same = (a, b) => a.length === b.length && a.every((v, i) => v === b[i]);
-    const off = new Set(DATA.unchanging_flags[st.scene][`${+st.lighting}${+st.especular}`]);
+    const off = new Set(DATA.unchanging_flags[st.scene][`${+st.lighting}${+st.especular}${+(st.light[3] !== 0)}`]);
     if (st.lighting && st.marker !== s.marker && !markerInView(State.scene(st))) off.add("marker");
     const out = ["shadelab render", st.scene];
     const add = (field, differs, ...flag) => { if (differs && !off.has(field)) out.push(...flag); };
