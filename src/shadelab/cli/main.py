@@ -97,7 +97,7 @@ def build_parser(command: str | None = None) -> Parser:
 def cmd_render(args: argparse.Namespace) -> int:
     from shadelab.backends.fallback import open_backend
     from shadelab.frame import build_frame
-    from shadelab.output.files import AtomicOutput
+    from shadelab.output.files import AtomicOutput, refuse_directory
 
     scene = scene_for(args)                  # prints the flags' warnings
     refused = refusal(args, scene, args.backend, "--backend") if args.named else None
@@ -110,9 +110,8 @@ def cmd_render(args: argparse.Namespace) -> int:
         return 3 if status == 0 and (warned or fell_back) and args.strict else status
     # the default: NAME.png in the current folder (scene.name is a plain name: shadelab.names.plain_name);
     # a render for timing only (--time without -o) writes nothing
-    if args.output and os.path.isdir(args.output):   # before its extension is judged: -o outdir as -o dir.png
-        raise UsageError(f"cannot write {args.output}: it is a directory (give a file, such as "
-                         f"{os.path.join(args.output, scene.name + '.png')})")
+    if args.output:        # before its extension is judged: -o outdir as -o dir.png
+        refuse_directory(args.output, f"give a file, such as {os.path.join(args.output, scene.name + '.png')}")
     out = None if args.time and not args.output else AtomicOutput(args.output or f"{scene.name}.png")
     try:
         frame = build_frame(scene)
