@@ -158,9 +158,9 @@ def test_the_url_sets_every_control(browser, page_url):
                       "y": "3.5", "z": "4", "w": "0", "brillo": "17", "especular": False, "lighting": True,
                       "angle": "42", "tessellation": "20x10", "axes": False, "marker": True, "profile": "exact",
                       "command": values["command"], "canvas": [320, 240]}
-    assert values["command"] == ("shadelab render specular --size 320x240 --shading flat --specular-model phong "
-                                 "--light -2,3.5,4,0 --shininess 17 --no-specular --lighting --angle 42 "
-                                 "--tessellation 20x10 --no-axes --marker")
+    # (with the specular term off its model and shininess change nothing: the line leaves them out)
+    assert values["command"] == ("shadelab render specular --size 320x240 --shading flat --light -2,3.5,4,0 "
+                                 "--no-specular --angle 42 --tessellation 20x10 --no-axes")
     assert page.evaluate("location.search").startswith("?scene=specular&size=320x240&shading=flat")
     page.close()
     bad = open_ready(browser, page_url + "?scene=teapot")
