@@ -239,6 +239,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.readout and args.merge:
             runs = [json.loads((Path(d) / "readout.json").read_text()) for d in args.merge.split(",") if d]
             data = mutation_readout.merge(runs, readout_catalogue(ROOT))
+            Path(args.out).mkdir(parents=True, exist_ok=True)
             mutation_readout.save(Path(args.out), data)
             print(json.dumps({"areas": data["areas"], "survived": data["survived"], "dropped": data["dropped"]},
                              indent=1))
