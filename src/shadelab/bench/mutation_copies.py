@@ -16,6 +16,7 @@ import subprocess
 import sys
 import tarfile
 import tempfile
+from importlib import metadata
 from pathlib import Path
 
 from shadelab.bench.mutants import Mutant, MutantError
@@ -110,8 +111,6 @@ def two_copies(committed: bool = False):
 def venv_is_the_trees() -> bool:
     """Does the shared .venv's editable shadelab still point at this tree? (A copy's test that
     reinstalled it would have every other process import shadelab from the copy.)"""
-    from importlib import metadata
-
     try:
         url = json.loads(metadata.distribution("shadelab").read_text("direct_url.json") or "{}").get("url")
     except metadata.PackageNotFoundError:
