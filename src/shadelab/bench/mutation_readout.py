@@ -156,8 +156,9 @@ def readout_campaign(out: Path, only: list[str] | None = None, generate: bool = 
 
 def merge(runs: list[dict], catalogue: list[Mutant]) -> dict:
     """Several runs' readout.json data as one: a mutant's row from the last run that judged it,
-    its mistake and equivalence reason as the catalogue says them now; a row whose mutant left
-    the catalogue is dropped (named in "dropped"). seconds: the runs' together."""
+    its mistake, equivalence reason and file:line as the catalogue and the tree give them now; a
+    row whose mutant left the catalogue is dropped (named in "dropped"). seconds: the runs'
+    together."""
     by_name = {mm.name: mm for mm in catalogue}
     rows: dict = {}
     for data in runs:
@@ -169,6 +170,10 @@ def merge(runs: list[dict], catalogue: list[Mutant]) -> dict:
         if mm is None:
             continue
         r["mistake"] = mm.mistake
+        try:
+            r["where"] = locate(ROOT, mm)                # where the snippet sits now
+        except MutantError:
+            pass
         if r["status"] == "equivalent":
             r["equivalent_because"] = mm.equivalent
         kept.append(r)
