@@ -1,9 +1,12 @@
 """The class benchmark in small: a class of 12 generated (right answers and rewrites, known
 mistakes, answers no mistake explains, compile and GLSL ES errors, a loop), graded by `exercise
-grade` on every exercise, and every row's status and mistake ids as generated; the catalogue
-holds every mistake the checker knows."""
+grade` on every exercise (on hidden inputs too, and once more each student on their variant), and
+every row's status and mistake ids as generated; the catalogue holds every mistake the checker
+knows."""
 
 from __future__ import annotations
+
+import csv
 
 import pytest
 
@@ -37,3 +40,16 @@ def test_a_class_of_12_is_graded_as_it_was_generated(tmp_path):
     assert r["checks"] == 12 * len(EXERCISES)
     assert r["differences"] == []
     assert r["time_limits"] == 1
+    assert 0 < r["hidden"] < r["checks"] and r["fitted"] == 0        # judged on hidden inputs; none fitted
+
+
+@pytest.mark.process
+def test_a_class_of_12_on_their_variants_is_graded_as_it_was_generated(tmp_path):
+    """Each student's own inputs and scenes (--variants): the same verdicts and mistake ids, the
+    seed in every row."""
+    from shadelab.teach import variants
+    r = classbench.bench(12, tmp_path, time_limit=3.0, progress=False, variants=True)
+    assert r["differences"] == [] and r["time_limits"] == 1 and r["fitted"] == 0
+    rows = list(csv.DictReader((tmp_path / "graded" / "grades.csv").open()))
+    seeds = {(r["student"], r["variant_seed"]) for r in rows if r["exercise"] != "(total)"}
+    assert seeds == {(f"student{i:03d}", str(variants.seed_of(f"student{i:03d}"))) for i in range(12)}
