@@ -198,6 +198,7 @@ def test_the_class_page_ranks_the_mistakes(graded, browser):
     text = page.evaluate("document.body.innerText")
     assert "lambert-bo" not in text.split("Per exercise")[0]           # the examples are anonymous
     assert "time limit" in text and "symbolic link" in text
+    assert "No submission passed the shown inputs and failed hidden ones." in text     # the fitted answers' section
     shot = png_pixels(page.screenshot(1280, 900))
     assert shot.shape == (900, 1280, 3) and len(np.unique(shot.reshape(-1, 3), axis=0)) > 50
     assert not page.console()
