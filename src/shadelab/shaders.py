@@ -62,6 +62,7 @@ class ShaderError(UsageError):
     """A program that does not compile or link; the message names chunk files and lines."""
 
 
+@cache
 def glsl_dir() -> Path:
     here = Path(__file__).resolve().parent
     for candidate in (here / "glsl", here.parent.parent / "glsl"):

@@ -74,6 +74,8 @@ def coverage_difference(cover_a: np.ndarray, cover_b: np.ndarray) -> int:
 
 def diff_scaled(a: np.ndarray, b: np.ndarray, gain: float = DIFF_SCALE) -> np.ndarray:
     """|a - b| x gain as an 8-bit picture (what a person can see of a small difference)."""
+    if a.dtype == b.dtype == np.uint8 and float(gain).is_integer():     # the same values, in integers
+        return np.minimum(np.abs(a.astype(np.int16) - b) * int(gain), 255).astype(np.uint8)
     a = a.astype(np.float64) / (255.0 if a.dtype == np.uint8 else 1.0)
     b = b.astype(np.float64) / (255.0 if b.dtype == np.uint8 else 1.0)
     return np.clip(np.rint(np.abs(a - b) * gain * 255), 0, 255).astype(np.uint8)
