@@ -231,6 +231,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--merge", default="", metavar="D1,D2",
                    help="with --readout: the runs' readout.json in these folders as one, in DIR (a later run's "
                         "verdict on a mutant replaces an earlier one's)")
+    p.add_argument("--together", action="store_true",
+                   help="with --readout --only: the named mutants (in different files) applied at once, the suite "
+                        "run once for all of them (for equivalent ones, each first run alone on its likely killers)")
     p.add_argument("--committed", action="store_true",
                    help="with --readout: copy the last commit, not the working tree (others' edits in progress left "
                         "out)")
@@ -246,7 +249,8 @@ def main(argv: list[str] | None = None) -> int:
             return 1 if data["survived"] else 0
         if args.readout and not args.list:
             data = readout_campaign(Path(args.out), [n for n in args.only.split(",") if n] or None,
-                                    not args.no_generated, not args.references_only, committed=args.committed)
+                                    not args.no_generated, not args.references_only, committed=args.committed,
+                                    joint=args.together)
             print(json.dumps({"areas": data["areas"], "survived": data["survived"],
                               "not_found": data["not_found"]}, indent=1))
             if data["not_found"]:

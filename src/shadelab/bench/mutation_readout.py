@@ -116,10 +116,22 @@ def page(data: dict) -> str:
                             areas=sorted(data["areas"].items()), mutants=data["mutants"])
 
 
+def together(mutants: list[Mutant]) -> Mutant:
+    """Mutants in different files as one: their edits applied at once, their likely killers in
+    turn. For mutants that no test is expected to kill (equivalent ones), the rest of the suite
+    runs once for all of them; each was first run alone against its own likely killers."""
+    if len({p for mm in mutants for p, _, _ in mm.edits}) != sum(len(mm.edits) for mm in mutants):
+        raise MutantError("mutants judged together must edit different files")
+    tests = tuple(dict.fromkeys(t for mm in mutants for t in mm.tests))
+    return Mutant(" + ".join(mm.name for mm in mutants), "; ".join(mm.mistake for mm in mutants), mutants[0].area,
+                  tuple(e for mm in mutants for e in mm.edits), tests, " / ".join(mm.equivalent for mm in mutants))
+
+
 def readout_campaign(out: Path, only: list[str] | None = None, generate: bool = True, full_suite: bool = True,
-                     log=sys.stderr, committed: bool = False) -> dict:
+                     log=sys.stderr, committed: bool = False, joint: bool = False) -> dict:
     """The read-out mutants judged one after another in a copy of the tree (with `committed`, of
-    its last commit); DIR/readout.json and DIR/readout.html written after each."""
+    its last commit); DIR/readout.json and DIR/readout.html written after each. With `joint`,
+    the mutants of `only` are judged together (together()), and each gets the joint verdict."""
     t0 = time.time()
     mutants = readout_catalogue(ROOT, generate)
     if only:
@@ -127,6 +139,20 @@ def readout_campaign(out: Path, only: list[str] | None = None, generate: bool = 
         if unknown:
             raise MutantError(f"unknown mutant {', '.join(unknown)}")
         mutants = [mm for mm in mutants if mm.name in only]
+    if joint:
+        with two_copies(committed) as (_, clean, copy):
+            row = judge_readout(together(mutants), copy, clean, full_suite)
+        rows = []
+        for mm in mutants:
+            mine = {**row, "name": mm.name, "mistake": mm.mistake, "area": mm.area, "judged_with": row["name"],
+                    "where": locate(ROOT, mm)}
+            if mine["status"] == "equivalent":
+                mine["equivalent_because"] = mm.equivalent
+            rows.append(mine)
+        data = summary(rows, t0, True, full_suite)
+        out.mkdir(parents=True, exist_ok=True)
+        save(out, data)
+        return data
     rows: list[dict] = []
     data: dict = {}
     with two_copies(committed) as (_, clean, copy):
