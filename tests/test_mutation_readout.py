@@ -14,7 +14,7 @@ import pytest
 from shadelab.bench import mutation
 from shadelab.bench import mutation_readout as MR
 from shadelab.bench.mutants import READOUT, READOUT_FUNCTIONS, Mutant, function_lines, readout_catalogue
-from shadelab.bench.mutation_copies import clean_copy, locate, two_copies
+from shadelab.bench.mutation_copies import MutantError, clean_copy, locate, two_copies
 
 from helpers import ROOT
 
@@ -127,3 +127,12 @@ def test_merged_runs_keep_the_last_verdict_and_drop_what_left_the_catalogue():
         ("a", "killed", "the mistake now"), ("b", "equivalent", "b")]
     assert data["areas"]["atlas"]["equivalent"] == [{"name": "b", "because": "because now"}]
     assert (data["seconds"], data["dropped"], data["survived"]) == (90.0, ["gone"], [])
+
+
+def test_mutants_judged_together_edit_different_files():
+    a = Mutant("a", "ma", "judging", (("x.py", "1", "2"),), ("t1.py", "t2.py"), equivalent="ea")
+    b = Mutant("b", "mb", "lesson-judging", (("y.js", "3", "4"),), ("t2.py", "t3.py"), equivalent="eb")
+    both = MR.together([a, b])
+    assert (both.name, both.edits, both.tests) == ("a + b", a.edits + b.edits, ("t1.py", "t2.py", "t3.py"))
+    with pytest.raises(MutantError, match="different files"):
+        MR.together([a, Mutant("c", "mc", "judging", (("x.py", "5", "6"),), ("t1.py",))])
