@@ -12,13 +12,15 @@ import pytest
 
 from shadelab import shaders
 from shadelab.teach import catalogue, lessons, samples, steps, stubs
-from shadelab.teach.answers import AMB, BL_RET, DIST, EQUIVALENT, GUARD, LAMBERT, POW_P, H
+from shadelab.teach.answers import AMB, BL_RET, DIST, EQUIVALENT, GUARD, LAMBERT, POW_P, SM, SM_DOT, H
 from shadelab.teach.answers import MISTAKES as ALL_MISTAKES
 
 CHUNKS = Path(shaders.glsl_dir()) / "chunks"
 
-# the answers a student might write, as the class benchmark generates them: 5.4's below, with a test of their own
-MISTAKES = [m for m in ALL_MISTAKES if m[0] != "phong_shading"]
+# the answers a student might write, as the class benchmark generates them: the stages' (5.3, 5.4) below, judged
+# per pixel, with tests of their own
+MISTAKES = [m for m in ALL_MISTAKES if m[0] not in samples.STAGES]
+STAGE_MISTAKES = [m for m in ALL_MISTAKES if m[0] in samples.STAGES]
 
 PHONG_MISTAKES = [   # (mistake id, edits): 5.4 as a student gets it wrong
     ("unnormalised_N", [("return light0_color(v_P, normalize(v_N));", "return light0_color(v_P, v_N);")]),
@@ -32,6 +34,25 @@ def test_a_phong_shading_mistake_gets_its_hint_and_no_other(mistake, edits):
     hints = dict(samples.PHONG_SHADING_MISTAKES)
     assert not step.passed
     assert [x for x in step.lines if x.startswith("hint:")] == [f"hint: {hints[mistake]}"], step.lines
+
+
+@pytest.mark.parametrize("name,mistake,edits", STAGE_MISTAKES,
+                         ids=[f"{m[0]}:{m[1]}:{i}" for i, m in enumerate(STAGE_MISTAKES)])
+def test_a_stage_mistake_written_as_a_student_writes_it_gets_its_hint_and_no_other(name, mistake, edits):
+    step = stage_step(name, variant(name, edits))
+    hints = dict(samples.STAGES[name].mistakes)
+    assert not step.passed
+    assert [x for x in step.lines if x.startswith("hint:")] == [f"hint: {hints[mistake]}"], step.lines
+
+
+def test_every_stage_mistake_has_a_written_variant():
+    written = {(m[0], m[1]) for m in STAGE_MISTAKES}
+    assert {(n, m) for n, st in samples.STAGES.items() for m, _ in st.mistakes if m != "per_vertex"} == written
+
+
+def test_the_gouraud_shading_stub_is_no_mistake():
+    step = stage_step("gouraud_shading", stubs.stub(catalogue.exercise("gouraud_shading")))
+    assert not step.passed and not any(x.startswith("hint:") for x in step.lines), step.lines
 
 
 def test_the_phong_shading_stub_is_lighting_per_vertex():
@@ -87,25 +108,29 @@ def test_every_mistake_has_a_written_variant():
 @pytest.mark.parametrize("name", list(catalogue.EXERCISES))
 def test_the_real_chunk_passes_with_no_hint(gl, name):
     text = (CHUNKS / f"{name}.glsl").read_text()
-    if name == "phong_shading":
-        step = phong_step(text)
+    if name in samples.STAGES:
+        step = stage_step(name, text)
         assert step.passed, step.lines
         return
     verdict, _, _ = run(gl, name, text)
     assert verdict.passed and not verdict.hints
 
 
-def phong_step(text: str):
+def stage_step(name: str, text: str):
     from shadelab.backends.gl import GLBackend
-    overrides = {"chunks/phong_shading.glsl": ("exercises/phong_shading.glsl", text)}
-    return steps.samples_step(catalogue.exercise("phong_shading"), overrides, GLBackend("egl", "plain", overrides))
+    overrides = {f"chunks/{name}.glsl": (f"exercises/{name}.glsl", text)}
+    return steps.samples_step(catalogue.exercise(name), overrides, GLBackend("egl", "plain", overrides))
+
+
+def phong_step(text: str):
+    return stage_step("phong_shading", text)
 
 
 @pytest.mark.parametrize("name,edits", EQUIVALENT, ids=[f"{e[0]}:{i}" for i, e in enumerate(EQUIVALENT)])
 def test_an_equivalent_rewrite_passes_with_no_hint(gl, name, edits):
     text = variant(name, edits)
-    if name == "phong_shading":
-        step = phong_step(text)
+    if name in samples.STAGES:
+        step = stage_step(name, text)
         assert step.passed and not any(x.startswith("hint:") for x in step.lines), step.lines
         return
     verdict, _, _ = run(gl, name, text)
@@ -147,6 +172,12 @@ UNKNOWN = [   # wrong answers that are no listed mistake: a wrong diagnosis is w
     ("ambient", [(AMB, "return Ka * Ia + 0.01;")]),
     ("ambient", [(AMB, "return max(Ka, Ia);")]),
     ("ambient", [(AMB, "return Ka * Ia.r;")]),
+    ("shadow_matrix", [(SM, "return mat4(1.0);")]),
+    ("gouraud_shading", [("return v_color;", "return vec4(v_color.rgb, 0.5 * v_color.a) + vec4(0.1, 0.0, 0.0, 0.0);")]),
+    ("gouraud_shading", [("v_color = light0_color(P, N);", "v_color = light0_color(P, -N);")]),
+    ("shadow_matrix", [(SM, "return outerProduct(light, plane);")]),
+    ("shadow_matrix", [(SM_DOT, "float PdotL = dot(plane.xyz, light.xyz);"),      # two mistakes at once
+                       (SM, "return PdotL * mat4(1.0) - outerProduct(plane, light);")]),
     ("specular_blinn", [(GUARD, ""), (H, "vec3 H = L + V;")]),           # two mistakes at once
     ("specular_phong", [(POW_P, "return pow(RdotV, n + 1.0);")]),
     ("distance_factor", [(DIST, "return k.x + k.y * dist + k.z * dist * dist + 0.01;")]),
@@ -156,5 +187,9 @@ UNKNOWN = [   # wrong answers that are no listed mistake: a wrong diagnosis is w
 
 @pytest.mark.parametrize("name,edits", UNKNOWN, ids=[f"{e[0]}:{i}" for i, e in enumerate(UNKNOWN)])
 def test_a_wrong_answer_that_is_no_listed_mistake_gets_no_hint(gl, name, edits):
+    if name in samples.STAGES:
+        step = stage_step(name, variant(name, edits))
+        assert not step.passed and not any(x.startswith("hint:") for x in step.lines), step.lines
+        return
     verdict, _, _ = run(gl, name, variant(name, edits))
     assert not verdict.passed and verdict.mistakes == [], verdict.mistakes

@@ -32,7 +32,7 @@ def variant(name: str, old: str, new: str) -> str:
 def samples_of(gl, name: str, text: str) -> steps.Step:
     overrides = {f"chunks/{name}.glsl": (f"exercises/{name}.glsl", text)}
     from shadelab.backends.gl import GLBackend
-    student = GLBackend("egl", "plain", overrides) if name == "phong_shading" else gl
+    student = GLBackend("egl", "plain", overrides) if name in samples.STAGES else gl
     return steps.samples_step(catalogue.exercise(name), overrides, student)
 
 
@@ -40,7 +40,7 @@ def test_the_list_names_every_exercise_the_issue_asks_for(capsys):
     assert main(["exercise", "list"]) == 0
     names = [line.split()[0] for line in capsys.readouterr().out.splitlines()]
     assert {"lambert", "ambient", "distance_factor", "specular_blinn", "specular_phong", "basic_lighting",
-            "phong_shading"} <= set(names)
+            "phong_shading", "gouraud_shading", "shadow_matrix"} <= set(names)
 
 
 def test_start_writes_the_stub_with_a_todo_and_refuses_to_overwrite(tmp_path, capsys):
@@ -81,6 +81,8 @@ MISTAKES = [   # (exercise, old, new, words the hint must hold)
     ("ambient", "return Ka * Ia;", "return Ka + Ia;", "Ka + Ia"),
     ("ambient", "return Ka * Ia;", "return vec3(dot(Ka, Ia));", "per RGB channel"),
     ("ambient", "return Ka * Ia;", "return Ka * Ia_model;", "the light model's Ia_model in place of the Ia"),
+    ("shadow_matrix", "outerProduct(light, plane)", "outerProduct(plane, light)", "the transpose"),
+    ("shadow_matrix", "dot(plane, light)", "dot(plane.xyz, light.xyz)", "P.L without the w terms"),
     ("basic_lighting", "return clamp(vec4(I, Kd.a), 0.0, 1.0);", "return vec4(I, Kd.a);", "no clamp"),
     ("basic_lighting",
      "float highlight = specular_model == PHONG ? specular_phong(N, L, V, n) : specular_blinn(N, L, V, n);",
@@ -88,6 +90,7 @@ MISTAKES = [   # (exercise, old, new, words the hint must hold)
     ("basic_lighting", "L = normalize(VP);", "L = VP;", "L is a unit vector"),
     ("phong_shading", "return light0_color(v_P, normalize(v_N));", "return light0_color(v_P, v_N);",
      "normalize(v_N)"),
+    ("gouraud_shading", "v_color = light0_color(P, N);", "v_color = light0_color(in_P, in_N);", "the wrong space"),
 ]
 
 
@@ -109,6 +112,8 @@ EQUIVALENT = [
     ("lambert", "return max(dot(N, L), 0.0);", "float c = dot(L, N);\n    return 0.5 * (c + abs(c));"),
     ("distance_factor", "return k.x + k.y * dist + k.z * dist * dist;", "return dot(k, vec3(1.0, dist, dist * dist));"),
     ("ambient", "return Ka * Ia;", "return vec3(Ka.r * Ia.r, Ka.g * Ia.g, Ka.b * Ia.b);"),
+    ("shadow_matrix", "return PdotL * mat4(1.0) - outerProduct(light, plane);",
+     "return transpose(PdotL * mat4(1.0) - outerProduct(plane, light));"),
     ("specular_blinn", "    vec3 H = normalize(L + V);  // @eq 5.2.H\n    float NdotH = max(dot(N, H), 0.0);\n"
      "    return n == 0.0 ? 1.0 : pow(NdotH, n);",
      "    vec3 H = (L + V) * inversesqrt(dot(L + V, L + V));\n    float c = max(dot(H, N), 0.0);\n"
@@ -121,6 +126,7 @@ EQUIVALENT = [
      "    vec3 I = (Ka.rgb * light0.Ia + diffuse + specular) / d + Ka.rgb * Ia_model + Ke;"),
     ("phong_shading", "return light0_color(v_P, normalize(v_N));", "vec3 N = v_N / length(v_N);\n"
      "    return light0_color(v_P, N);"),
+    ("gouraud_shading", "return v_color;", "vec4 I = v_color;\n    return I;"),
 ]
 
 
@@ -255,3 +261,21 @@ def test_the_ambient_samples_tell_every_mistake_apart_from_the_answer_and_each_o
     for i, a in enumerate(models):
         for b in models[i + 1:]:
             assert (np.abs(a - b) > 1e-3).any(axis=1).sum() >= 20
+
+
+def test_the_shadow_matrix_samples_hold_directional_lights_and_the_demos_own():
+    """The sampled planes and lights: the demo's floor and lightPos, directional lights (w = 0) and
+    points written with w != 1; every expected matrix flattens a point onto its plane."""
+    from shadelab.maths import geometry
+
+    ex = samples.FUNCTIONS["shadow_matrix"]
+    s = ex.make()
+    P, L = s.inputs["plane"], s.inputs["light"]
+    assert tuple(P[0]) == pytest.approx(samples.SHADOW_PLANE) and tuple(L[0]) == (5.0, 5.0, 5.0, 1.0)
+    assert (L[:, 3] == 0).sum() >= 8 and ((L[:, 3] != 0) & (L[:, 3] != 1)).sum() >= 4
+    M = ex.expected(s).reshape(-1, 4, 4).transpose(0, 2, 1)          # column after column -> [row, col]
+    np.testing.assert_array_equal(M[0], geometry.shadow_matrix(P[0], L[0]))
+    X = np.array([0.3, 0.7, -0.2, 1.0])
+    flat = np.einsum("sij,j->si", M, X)
+    lit = np.abs(flat[:, 3]) > 1e-3                                 # the point is not at the light's height
+    assert np.abs(np.einsum("si,si->s", P, flat)[lit]).max() < 1e-3 * np.abs(flat[lit]).max()

@@ -12,6 +12,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from shadelab import shaders
+from shadelab.teach.samples import GOURAUD_SHADING_EDITS
 
 LAMBERT = "return max(dot(N, L), 0.0);"
 AMB = "return Ka * Ia;"
@@ -31,6 +32,20 @@ BL_RET = "return clamp(vec4(I, Kd.a), 0.0, 1.0);"
 BL_H = "float highlight = specular_model == PHONG ? specular_phong(N, L, V, n) : specular_blinn(N, L, V, n);"
 BL_D = "d = distance_factor(light0.k, length(VP));"
 PS = "return light0_color(v_P, normalize(v_N));"
+GS_V = "v_color = light0_color(P, N);"
+GS_F = "return v_color;"
+SM = "return PdotL * mat4(1.0) - outerProduct(light, plane);"
+SM_DOT = "float PdotL = dot(plane, light);"
+
+
+def _listing(order: str) -> str:
+    """The chapter's myShadowMatrix typed into one mat4(...): its 16 entries shadowMat[i][j] =
+    (i == j ? dot : 0) - light[j] ground[i], with i the outer index ("ij") or j ("ji")."""
+    xyzw = "xyzw"
+    pairs = [(i, j) if order == "ij" else (j, i) for i in range(4) for j in range(4)]
+    entries = [f"{'PdotL' if i == j else '0.0'} - light.{xyzw[j]} * plane.{xyzw[i]}" for i, j in pairs]
+    return "return mat4(" + ",\n                ".join(entries) + ");"
+
 
 MISTAKES = [
     ("lambert", "no_guard", [(LAMBERT, "return dot(N, L);")]),
@@ -91,6 +106,22 @@ MISTAKES = [
                                             (BL_I, BL_I.replace("+ (1.0 / d) * (", "(").replace(
                                                 "highlight);", "highlight) / d, 0.0, 1.0);")),
                                             (BL_RET, "return vec4(I, Kd.a);")]),
+    ("shadow_matrix", "transpose", [(SM, "return PdotL * mat4(1.0) - outerProduct(plane, light);")]),
+    ("shadow_matrix", "transpose", [(SM, _listing("ji"))]),
+    ("shadow_matrix", "sign", [(SM, "return outerProduct(light, plane) - PdotL * mat4(1.0);")]),
+    ("shadow_matrix", "plus", [(SM, "return PdotL * mat4(1.0) + outerProduct(light, plane);")]),
+    ("shadow_matrix", "no_w", [(SM_DOT, "float PdotL = dot(plane.xyz, light.xyz);")]),
+    ("shadow_matrix", "point_light", [(SM_DOT, "vec4 L = vec4(light.xyz, 1.0);\n    float PdotL = dot(plane, L);"),
+                                      (SM, "return PdotL * mat4(1.0) - outerProduct(L, plane);")]),
+    ("shadow_matrix", "no_dot", [(SM, "return mat4(1.0) - outerProduct(light, plane);")]),
+    *[("gouraud_shading", m, list(edits)) for m, edits in GOURAUD_SHADING_EDITS],
+    ("gouraud_shading", "per_fragment", [("out vec4 v_color;", "out vec3 v_P;\nout vec3 v_N;"),
+                                         (GS_V, "v_P = P;\n    v_N = N;"),
+                                         ("in vec4 v_color;", "in vec3 v_P;\nin vec3 v_N;"),
+                                         (GS_F, "vec3 N = v_N / length(v_N);\n    return light0_color(v_P, N);")]),
+    ("gouraud_shading", "flat", [("out vec4 v_color;", "flat out vec4 v_color;"),
+                                 ("in vec4 v_color;", "flat in vec4 v_color;"),
+                                 (GS_F, "vec4 I = v_color;\n    return I;")]),
     ("phong_shading", "unnormalised_N", [(PS, "return light0_color(v_P, v_N);")]),
     ("phong_shading", "object_space", [("v_P = P;", "v_P = in_P;"), ("v_N = N;", "v_N = in_N;")]),
 ]
@@ -145,6 +176,21 @@ EQUIVALENT = [
                                                               "+ light0.k.z * dot(VP, VP);")]),
     ("basic_lighting", [(BL_H, "float highlight = specular_blinn(N, L, V, n);\n"
                                "    if (specular_model == PHONG)\n        highlight = specular_phong(N, L, V, n);")]),
+    ("gouraud_shading", [(GS_V, "vec4 I = light0_color(P, N);\n    v_color = I;")]),
+    ("gouraud_shading", [(GS_F, "vec4 I = v_color;\n    return I;")]),
+    ("gouraud_shading", [(GS_F, "return v_color.rgba;")]),
+    ("gouraud_shading", [(GS_F, "return vec4(v_color.rgb, v_color.a);")]),
+    ("gouraud_shading", [(GS_V, "v_color = clamp(light0_color(P, N), 0.0, 1.0);")]),
+    ("gouraud_shading", [("out vec4 v_color;", "smooth out vec4 v_color;"),
+                         ("in vec4 v_color;", "smooth in vec4 v_color;")]),
+    ("shadow_matrix", [(SM, _listing("ij"))]),
+    ("shadow_matrix", [(SM, "mat4 M;\n    for (int c = 0; c < 4; c++)\n        for (int r = 0; r < 4; r++)\n"
+                            "            M[c][r] = (r == c ? PdotL : 0.0) - light[r] * plane[c];\n    return M;")]),
+    ("shadow_matrix", [(SM, "return mat4(PdotL) - outerProduct(light, plane);")]),
+    ("shadow_matrix", [(SM, "return transpose(PdotL * mat4(1.0) - outerProduct(plane, light));")]),
+    ("shadow_matrix", [(SM_DOT, "float PdotL = plane.x * light.x + plane.y * light.y + plane.z * light.z "
+                                "+ plane.w * light.w;")]),
+    ("shadow_matrix", [(SM, "mat4 LP = outerProduct(light, plane);\n    return -(LP - PdotL * mat4(1.0));")]),
     ("phong_shading", [(PS,
                         "vec3 N = v_N / length(v_N);\n    return light0_color(v_P, N);")]),
     ("phong_shading", [(PS,
@@ -160,7 +206,8 @@ EQUIVALENT = [
 
 # Each exercise's one line a student completes last: where the edits below cut in.
 ANCHOR = {"lambert": LAMBERT, "ambient": AMB, "distance_factor": DIST, "specular_blinn": POW_B, "specular_phong": POW_P,
-          "basic_lighting": BL_RET, "phong_shading": PS}
+          "basic_lighting": BL_RET, "phong_shading": PS,
+          "gouraud_shading": GS_F, "shadow_matrix": SM}
 
 # (exercise, [(old, new), ...]): wrong answers no known mistake explains
 UNEXPLAINED = [
@@ -171,6 +218,8 @@ UNEXPLAINED = [
     ("specular_phong", [(POW_P, "return n == 0.0 ? 1.0 : 0.5 * pow(RdotV, n);")]),
     ("basic_lighting", [(BL_RET, "return clamp(vec4(0.5 * I, Kd.a), 0.0, 1.0);")]),
     ("phong_shading", [(PS, "return 0.5 * light0_color(v_P, normalize(v_N));")]),
+    ("gouraud_shading", [(GS_F, "return 0.5 * v_color;")]),
+    ("shadow_matrix", [(SM, "return PdotL * mat4(1.0) - 0.5 * outerProduct(light, plane);")]),
 ]
 
 

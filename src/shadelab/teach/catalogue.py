@@ -92,6 +92,32 @@ EXERCISES = {e.name: e for e in (
               "ambient, its diffuse and its specular parts.",
               "Only the light's own terms fade with distance (divided by d); the sum is clamped to [0, 1], as the "
               "frame buffer holds no more.")),
+    Exercise("gouraud_shading", "5.3", "Gouraud shading: light each vertex, interpolate the colour",
+             {"shade_vertex": "5.3 Gouraud shading: light the vertex, v_color = light0_color(P, N) with its "
+                              "eye-space position P and normal N; the rasteriser interpolates v_color over the "
+                              "polygon.",
+              "shade_fragment": "5.3 each pixel takes the interpolated intensity: return v_color."},
+             (("sphere", {"shading": "gouraud"}), ("shadow", {"shading": "gouraud"}),
+              ("specular", {"shading": "gouraud"})),
+             "v_color = light0_color(P, N) in shade_vertex; return v_color in shade_fragment",
+             ("Gouraud shading applies the lighting model at each vertex only, then interpolates the vertices' "
+              "intensities linearly over the polygon: I_a = t I_1 + (1 - t) I_2 along each edge and scanline.",
+              "The colour, not the normal, is interpolated: cheap, smooth across shared vertices, but a highlight "
+              "between vertices is lost or smeared (5.4 lights every pixel instead).")),
+    Exercise("shadow_matrix", "5", "the shadow demo's myShadowMatrix, M = (P.L) I - L P^T (the chapter's OpenGL "
+             "example)",
+             {"shadow_matrix": "the shadow demo's myShadowMatrix (chapter 5's OpenGL example): return the matrix "
+                               "M = (P.L) I - L P^T that flattens a vertex onto the plane P = (a, b, c, d) along the "
+                               "ray from the light L = (x, y, z, w), P.L over all four components (w = 0: a "
+                               "directional light); the chapter's shadowMat[col][row] is M column after column, as a "
+                               "GLSL mat4."},
+             (("shadow", {}), ("shadow", {"light_position": (-3.0, 6.0, 2.0, 1.0)}),
+              ("shadow", {"light_position": (1.0, 2.0, 1.5, 0.0)})),
+             "M = (P.L) I - L P^T, P.L = dot(plane, light)",
+             ("A point X goes to where the ray from the light through X meets the plane: M X = (P.L) X - (P.X) L, "
+              "and a point on the plane (P.X = 0) stays where it is.",
+              "The chapter multiplies M onto the modelview and draws the sphere again, unlit and black: the "
+              "flattened sphere is its shadow on the floor.")),
     Exercise("phong_shading", "5.4", "move the lighting from the vertex to the fragment shader (Gouraud -> Phong)",
              {}, (("sphere", {"shading": "phong"}), ("shadow", {"shading": "phong"}),
                   ("specular", {"shading": "phong"})),

@@ -14,20 +14,29 @@ from shadelab import shaders
 from shadelab.teach.samples import Samples
 
 
+def harness_program(ctx, name: str, overrides: dict):
+    """glsl/harness/NAME.vert with the student's chunk, compiled and linked on `ctx` (GLSL 3.30),
+    its `result` captured by transform feedback; a ShaderError in the student's line numbers."""
+    import moderngl
+
+    vert = shaders.assemble(f"harness/{name}.vert", "vertex", "330", "plain", overrides)
+    with ctx:
+        try:
+            return ctx.program(vertex_shader=vert.text, varyings=["result"])
+        except moderngl.Error as e:
+            raise shaders.ShaderError(shaders.map_program_log(str(e), vert, vert)) from None
+
+
 def run_harness(ctx, name: str, overrides: dict, samples: Samples, components: int) -> np.ndarray:
     """(S, components) float32: glsl/harness/NAME.vert at every sample, by transform feedback."""
     import moderngl
 
     from shadelab.backends.gl import set_uniform
 
-    vert = shaders.assemble(f"harness/{name}.vert", "vertex", "330", "plain", overrides)
     count = len(samples.category)
     out = np.empty((count, components), np.float32)
+    prog = harness_program(ctx, name, overrides)
     with ctx:
-        try:
-            prog = ctx.program(vertex_shader=vert.text, varyings=["result"])
-        except moderngl.Error as e:
-            raise shaders.ShaderError(shaders.map_program_log(str(e), vert, vert)) from None
         fbo = ctx.simple_framebuffer((1, 1))          # transform feedback needs a framebuffer bound
         fbo.use()
         buffers = {k: ctx.buffer(np.ascontiguousarray(v, np.float32)) for k, v in samples.inputs.items()}

@@ -12,7 +12,7 @@ import numpy as np
 from shadelab.output.files import jsonable
 from shadelab.teach import judging
 from shadelab.teach.catalogue import exercise
-from shadelab.teach.samples import FUNCTIONS, PHONG_SHADING_MISTAKES
+from shadelab.teach.samples import FUNCTIONS, STAGES
 from shadelab.teach.stubs import stub
 
 LESSON_SCHEMA = 1
@@ -36,8 +36,15 @@ def lesson_data(name: str) -> dict:
         stub         the text `shadelab exercise start NAME` writes (the student's file)
         chunk        the glsl/ path the student's file replaces ("chunks/lambert.glsl")
         harness      the glsl/ path of the vertex shader that runs it ("harness/lambert.vert"), or
-                     null (phong_shading: judged per pixel by the CLI only; samples is null)
+                     null (a stage, gouraud_shading or phong_shading: judged per pixel; samples is
+                     null and `stage` says how)
+        stage        (a stage only) {shading: the shading the student's chunk renders with,
+                      words: what the pixels are of, requests: [{scene, width, height, shading,
+                      slices, stacks, axes, marker, (shininess)}], models: [{id, edits: [[old,
+                      new], ...]}]: a mistake as the real chunk with these edits, run for real,
+                      shadings: {id: shading}: a mistake as the chapter's render with that shading}
         varying      the transform-feedback output of the harness ("result"), `components` floats
+        source       where the expected values come from, in the check's words ("lighting.py")
         components   the floats of one result: 1 (a float), 3 (a vec3), 4 (a vec4) or 16 (a mat4,
                      column after column, as GLSL lays it out)
         tolerance    {"rtol": r, "atol": a}
@@ -46,7 +53,7 @@ def lesson_data(name: str) -> dict:
                       calls:      [S strings], the call in words ("lambert(N=(...), L=(...))")
                       batch:      [S ints] or null: input i runs under uniforms[batch[i]]
                       uniforms:   [{GLSL uniform name: number | bool | [numbers]}, ...] ([] if none)
-                      expected:   [S lists of `components` floats], lighting.py in float64}
+                      expected:   [S lists of `components` floats], `source` in float64}
         mistakes     [{id, hint,
                        model:    [S lists of `components` floats]: what the mistake computes, or null
                        explains: [S bools] (model null): inputs where its undefined result may show}]
@@ -66,16 +73,22 @@ def lesson_data(name: str) -> dict:
     place of `chunk` (the include rule of shadelab.shaders), link it with any fragment shader,
     capture `varying` by transform feedback (RASTERIZER_DISCARD, POINTS, one vertex per input)
     with each attribute from samples.attributes; with batch, draw each batch's inputs (they are
-    consecutive) under its uniforms. phong_shading has no harness: its mistakes (model and
-    explains null) are judged per pixel by the CLI only.
+    consecutive) under its uniforms. A stage has no harness: its mistakes (model and explains
+    null) are judged per pixel (shadelab.teach.steps.stage_samples), a mistake named where the
+    student's pixels equal its model's on every request at the project's bar for equal images.
     """
     ex = exercise(name)
     out = {"schema": LESSON_SCHEMA, "name": ex.name, "section": ex.equation, "summary": ex.summary,
            "formula": ex.formula, "why": list(ex.why), "stub": stub(ex), "chunk": f"chunks/{ex.name}.glsl",
            "tolerance": {"rtol": judging.RTOL, "atol": judging.ATOL}}
-    if name not in FUNCTIONS:
-        return {**out, "harness": None, "varying": None, "components": None, "samples": None,
-                "mistakes": [{"id": i, "hint": h, "model": None, "explains": None} for i, h in PHONG_SHADING_MISTAKES]}
+    if name in STAGES:
+        st = STAGES[name]
+        stage = {"shading": st.shading, "words": st.words,
+                 "requests": [{"scene": scene, **st.pixel_request, **extra} for scene, extra in st.requests],
+                 "models": [{"id": m, "edits": [list(e) for e in edits]} for m, edits in st.models],
+                 "shadings": dict(st.shadings)}
+        return {**out, "harness": None, "varying": None, "components": None, "samples": None, "stage": stage,
+                "mistakes": [{"id": i, "hint": h, "model": None, "explains": None} for i, h in st.mistakes]}
     fn = FUNCTIONS[name]
     s = fn.make()
     count = len(s.category)
@@ -88,7 +101,7 @@ def lesson_data(name: str) -> dict:
                  "explains": None if m.model is not None else [bool(x) for x in m.explains(s)]}
                 for m in fn.mistakes]
     return {**out, "harness": f"harness/{ex.name}.vert", "varying": "result", "components": fn.components,
-            "samples": samples, "mistakes": mistakes}
+            "source": fn.source, "samples": samples, "mistakes": mistakes}
 
 
 def judge_data(data: dict, got: list) -> dict:

@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from shadelab.frame import Light, Material
-from shadelab.maths import glmath, lighting
+from shadelab.maths import geometry, glmath, lighting
 from shadelab.maths.lighting import dot, normalize
 
 SEED = 20261216             # the same samples every run: the inputs a student is shown
@@ -62,11 +62,13 @@ class ExerciseSamples:
     expected: Callable        # (Samples) -> (S, components) float64 from lighting.py
     call: Callable            # (Samples, i) -> "lambert(N=..., L=...)"
     mistakes: tuple = ()
+    source: str = "lighting.py"   # where the expected values come from, for people
 
 
 def number_text(x: np.ndarray) -> str:
-    """A number, or a vector in parentheses, as the checker writes it (%.4g; tiny values as 0)."""
-    x = np.atleast_1d(np.asarray(x, np.float64))
+    """A number, or a vector in parentheses, as the checker writes it (%.4g; tiny values, and a
+    zero of either sign, as 0)."""
+    x = np.atleast_1d(np.asarray(x, np.float64)) + 0.0     # -0.0 + 0.0 is +0.0 (IEEE 754 6.3)
     text = ", ".join(f"{v:.4g}" if abs(v) >= 1e-4 or v == 0 else "0" if abs(v) < 5e-8 else f"{v:.2g}" for v in x)
     return text if len(x) == 1 else f"({text})"
 
@@ -477,8 +479,65 @@ BASIC_LIGHTING = ExerciseSamples(
              _model(total=_clamped_light_terms, clamp=lambda rgba: rgba))))
 
 
+# the shadow demo's myShadowMatrix ----------------------------------------------------------
+
+SHADOW_PLANE = (0.0, 1.0, 0.0, 1.49)      # the demo's floor_equation: y = -1.5 lifted by 0.01
+
+
+def shadow_matrix_samples() -> Samples:
+    rng = _rng()
+
+    def planes(k):
+        return np.concatenate([_unit(rng, k), rng.uniform(-2.0, 2.0, (k, 1))], axis=1)
+
+    def points(k, w):
+        return np.concatenate([rng.uniform(-4.0, 4.0, (k, 1)), rng.uniform(2.0, 6.0, (k, 1)),
+                               rng.uniform(-4.0, 4.0, (k, 1)), np.full((k, 1), w)], axis=1)
+
+    directions = np.concatenate([_unit(rng, 12) * rng.uniform(0.5, 3.0, (12, 1)), np.zeros((12, 1))], axis=1)
+    plane = np.concatenate([[SHADOW_PLANE], planes(24), planes(12), planes(6), planes(4) * [1, 1, 1, 0]])
+    light = np.concatenate([[(5.0, 5.0, 5.0, 1.0)], points(24, 1.0), directions, points(6, 1.0) * 2.0,
+                            points(4, 1.0)])
+    cat = (["the demo's floor and lightPos"] + ["a point light (w = 1)"] * 24 + ["a directional light (w = 0)"] * 12
+           + ["a point light written with w = 2"] * 6 + ["a plane through the origin (d = 0)"] * 4)
+    plane, light = _f32(plane, light)
+    return Samples({"plane": plane, "light": light}, np.array(cat))
+
+
+def _shadow(s: Samples, light: Callable = lambda L: L, change: Callable = lambda M, P, L: M) -> np.ndarray:
+    """geometry.shadow_matrix at every sample, (S, 16) column after column as GLSL lays a mat4 out;
+    `light` gives the light otherwise, `change(M, P, L)` the matrix, as a mistake makes them."""
+    out = []
+    for P, L in zip(s.inputs["plane"], s.inputs["light"]):
+        M = change(geometry.shadow_matrix(P, light(L)).astype(np.float64), P, L)
+        out.append(M.T.reshape(16))
+    return np.array(out)
+
+
+SHADOW_MATRIX = ExerciseSamples(
+    "shadow_matrix", 16, shadow_matrix_samples, _shadow,
+    lambda s, i: f"shadow_matrix(plane={_vec(s.inputs['plane'][i])}, light={_vec(s.inputs['light'][i])})",
+    (Mistake("transpose", "the transpose: M = (P.L) I - L P^T has the light down its columns, M[row][col] = "
+             "(P.L) [row = col] - L[row] P[col]; a GLSL mat4 is written column after column (m[col][row]), as "
+             "the chapter's shadowMat[col][row], and outerProduct(c, r) is c r^T: outerProduct(light, plane)",
+             lambda s: _shadow(s, change=lambda M, P, L: M.T)),
+     Mistake("sign", "the sign: M = (P.L) I - L P^T; its negative L P^T - (P.L) I gives every vertex w' < 0, "
+             "so GL clips the whole shadow away", lambda s: _shadow(s, change=lambda M, P, L: -M)),
+     Mistake("plus", "(P.L) I + L P^T: the outer product is subtracted, M = (P.L) I - L P^T, so that the plane's "
+             "points stay where they are", lambda s: _shadow(s, change=lambda M, P, L: M + 2.0 * np.outer(L, P))),
+     Mistake("no_w", "P.L without the w terms: the dot product is over all four components, a x + b y + c z + "
+             "d w = dot(plane, light), not dot(plane.xyz, light.xyz)",
+             lambda s: _shadow(s, change=lambda M, P, L: M - P[3] * L[3] * np.eye(4))),
+     Mistake("point_light", "the light's w taken as 1: a directional light (w = 0) is a direction, not a point; "
+             "use the light as it is given, all four components",
+             lambda s: _shadow(s, light=lambda L: np.append(L[:3], 1.0))),
+     Mistake("no_dot", "I - L P^T: the identity is scaled by P.L, M = (P.L) I - L P^T",
+             lambda s: _shadow(s, change=lambda M, P, L: M - (P @ L - 1.0) * np.eye(4)))),
+    "geometry.py")
+
+
 FUNCTIONS = {e.name: e for e in (LAMBERT, AMBIENT, DISTANCE_FACTOR, _specular("blinn"), _specular("phong"),
-                                 BASIC_LIGHTING)}
+                                 BASIC_LIGHTING, SHADOW_MATRIX)}
 
 
 # 5.4 phong_shading: a stage moved, sampled per pixel -------------------------------------
@@ -500,3 +559,57 @@ PHONG_SHADING_MODELS = (
     ("unnormalised_N", (("normalize(v_N)", "v_N"),)),
     ("object_space", (("v_P = P;", "v_P = in_P;"), ("v_N = N;", "v_N = in_N;"))),
 )
+
+
+# 5.3 gouraud_shading: a stage written, sampled per pixel ---------------------------------
+
+GOURAUD_PIXEL_REQUEST = {**PHONG_PIXEL_REQUEST, "shading": "gouraud"}   # the coarse sphere, lit per vertex
+GOURAUD_SHADING_MISTAKES = (   # (id, hint)
+    ("per_fragment", "lighting per fragment where per vertex was asked: the pixels equal Phong shading (5.4); "
+                     "Gouraud shading lights each vertex, v_color = light0_color(P, N) in shade_vertex, and each "
+                     "pixel takes the interpolated colour, return v_color"),
+    ("interpolated_normal", "the normal interpolated and lit per fragment, not made unit length: Gouraud shading "
+                            "interpolates the vertex's colour, not its normal; v_color = light0_color(P, N) in "
+                            "shade_vertex, return v_color in shade_fragment"),
+    ("flat", "a flat colour: one colour for each polygon (flat, GL_FLAT's provoking vertex); Gouraud shading "
+             "interpolates the vertices' colours over the polygon: a smooth (the default) v_color"),
+    ("object_space", "lighting in the wrong space: in_P and in_N are the model's own (object-space) coordinates, "
+                     "but the light and the viewer are in eye space; light the eye-space P and N that shade_vertex "
+                     "receives"),
+)
+_PER_FRAGMENT = (("out vec4 v_color;", "out vec3 v_P;\nout vec3 v_N;"),
+                 ("v_color = light0_color(P, N);", "v_P = P;\n    v_N = N;"),
+                 ("in vec4 v_color;", "in vec3 v_P;\nin vec3 v_N;"))
+# the mistakes run for real, (id, edits of the real chunk); per_fragment and flat are the chapter's
+# Phong shading and GL_FLAT (GOURAUD_SHADING_SHADINGS)
+GOURAUD_SHADING_EDITS = (
+    ("per_fragment", _PER_FRAGMENT + (("return v_color;", "return light0_color(v_P, normalize(v_N));"),)),
+    ("interpolated_normal", _PER_FRAGMENT + (("return v_color;", "return light0_color(v_P, v_N);"),)),
+    ("flat", (("out vec4 v_color;", "flat out vec4 v_color;"), ("in vec4 v_color;", "flat in vec4 v_color;"))),
+    ("object_space", (("v_color = light0_color(P, N);", "v_color = light0_color(in_P, in_N);"),)),
+)
+GOURAUD_SHADING_SHADINGS = (("per_fragment", "phong"), ("flat", "flat"))
+
+
+@dataclass(frozen=True)
+class Stage:
+    """A stage exercise, judged per pixel on a coarse sphere: the student's program against the
+    NumPy rasterizer's `shading`; each mistake's model is the NumPy rasterizer's render with
+    another shading (`shadings`) or the real chunk with a mistake's edits, run for real (`models`)."""
+    name: str
+    shading: str              # the shading the student's chunk is rendered with
+    requests: tuple           # (scene, overrides), each as `pixel_request`
+    pixel_request: dict
+    mistakes: tuple           # (id, hint)
+    models: tuple             # (id, edits of the real chunk)
+    shadings: tuple           # (id, the shading whose render is that mistake's)
+    words: str                # what the pixels are of, for people
+
+
+STAGES = {s.name: s for s in (
+    Stage("gouraud_shading", "gouraud", PHONG_SAMPLE_REQUESTS, GOURAUD_PIXEL_REQUEST, GOURAUD_SHADING_MISTAKES,
+          tuple(m for m in GOURAUD_SHADING_EDITS if m[0] not in dict(GOURAUD_SHADING_SHADINGS)),
+          GOURAUD_SHADING_SHADINGS, "per-vertex lighting, interpolated,"),
+    Stage("phong_shading", "phong", PHONG_SAMPLE_REQUESTS, PHONG_PIXEL_REQUEST, PHONG_SHADING_MISTAKES,
+          PHONG_SHADING_MODELS, (("per_vertex", "gouraud"),), "per-fragment lighting"),
+)}

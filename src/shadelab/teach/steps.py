@@ -4,11 +4,12 @@
    with, and as GLSL ES 3.00 (WebGL2, shadelab.teach.glslang) in every program that includes it;
 2. samples: the function run for real on its sampled inputs (shadelab.teach.harness) and judged
    by the one rule (shadelab.teach.judging) against lighting.py's values and the classic
-   mistakes' models (shadelab.teach.samples); phong_shading, a whole stage move, per pixel on a
-   coarse sphere against the NumPy rasterizer's per-fragment lighting;
+   mistakes' models (shadelab.teach.samples); a stage, gouraud_shading or phong_shading, per
+   pixel on a coarse sphere against the NumPy rasterizer's (samples.STAGES);
 3. renders: the chapter's scenes rendered with it against the chapter's pictures (the reference
    set's, or the gl backend's exact profile on the same context), at the project's bar for equal
-   images, 99.9% of pixels within 1/255 and none beyond 3/255.
+   images, 99.9% of pixels within 1/255 and none beyond 3/255; shadow_matrix's draw the shadow
+   with the matrix the student's function gives for the scene's plane and light.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from __future__ import annotations
 import collections
 import contextlib
 import copy
+import dataclasses
 import functools
 import re
 import weakref
@@ -27,7 +29,8 @@ import numpy as np
 
 from shadelab import shaders
 from shadelab.backends import get_backend
-from shadelab.frame import build_frame
+from shadelab.frame import Frame, build_frame
+from shadelab.maths import glmath
 from shadelab.output.files import AtomicOutput, write_bytes
 from shadelab.qa import pixeldiff, references
 from shadelab.qa.check import read_rgb8
@@ -37,15 +40,13 @@ from shadelab.scene import Scene, load_scene, with_overrides
 from shadelab.teach import judging
 from shadelab.teach.catalogue import Exercise
 from shadelab.teach.glslang import ES300Validation
-from shadelab.teach.harness import run_harness
+from shadelab.teach.harness import harness_program, run_harness
 from shadelab.teach.samples import (
     FUNCTIONS,
-    PHONG_PIXEL_REQUEST,
-    PHONG_SAMPLE_REQUESTS,
-    PHONG_SHADING_MISTAKES,
-    PHONG_SHADING_MODELS,
+    STAGES,
     ExerciseSamples,
     Samples,
+    Stage,
     number_text,
 )
 
@@ -116,13 +117,15 @@ def compile_step(ex: Exercise, overrides: dict, gl) -> Step:
                        shaders.assemble(f"harness/{ex.name}.vert", "vertex", "es300", "plain", es)))
     es300 = ES300Validation(stages)
     programs = rendered_programs(ex)
-    for p in programs:
-        try:
+    try:
+        for p in programs:
             with gl.ctx:
                 gl.program(p)
-        except shaders.ShaderError as e:
-            es300.errors()
-            return Step("compile", False, [str(e)])
+        if not programs:               # a function no program includes (shadow_matrix): its harness
+            harness_program(gl.ctx, ex.name, with_chapter(overrides)).release()
+    except shaders.ShaderError as e:
+        es300.errors()
+        return Step("compile", False, [str(e)])
     errors = es300.errors()
     if errors:
         return Step("compile", False, ["compiles as GLSL 3.30 (desktop GL) but not as GLSL ES 3.00, which WebGL2 "
@@ -131,8 +134,8 @@ def compile_step(ex: Exercise, overrides: dict, gl) -> Step:
     with gl.ctx:
         renderer = gl.ctx.info["GL_RENDERER"]
     es_programs = list(dict.fromkeys(x[0] for x in stages))
-    return Step("compile", True, [f"compiles in {', '.join(programs)} (GLSL 3.30 on {renderer}) and in "
-                                  f"{', '.join(es_programs)} as GLSL ES 3.00 (WebGL2)"])
+    return Step("compile", True, [f"compiles in {', '.join(programs) or 'the sample harness'} (GLSL 3.30 on "
+                                  f"{renderer}) and in {', '.join(es_programs)} as GLSL ES 3.00 (WebGL2)"])
 
 
 # ------------------------------------------------------------------ 2. samples
@@ -170,11 +173,11 @@ def _failing_rows(samples: Samples, got: np.ndarray, expected: np.ndarray, call,
 
 def samples_step(ex: Exercise, overrides: dict, gl, detail: dict | None = None) -> Step:
     """The function run on its sampled inputs; `detail`, when given, receives the verdict as data."""
-    if ex.name == "phong_shading":
-        step = phong_shading_samples(overrides, gl)
+    if ex.name in STAGES:
+        step = stage_samples(STAGES[ex.name], overrides, gl)
         if detail is not None:
             detail.update({"passed": step.passed, "count": None, "failed": None, "first": None, "first_index": None,
-                           "mistakes": [i for i, h in PHONG_SHADING_MISTAKES
+                           "mistakes": [i for i, h in STAGES[ex.name].mistakes
                                         if f"hint: {h}" in step.lines],
                            "hints": [x[len("hint: "):] for x in step.lines if x.startswith("hint: ")],
                            "failing": []})
@@ -188,8 +191,9 @@ def samples_step(ex: Exercise, overrides: dict, gl, detail: dict | None = None) 
                        "failing": [] if verdict.passed else
                        _failing_rows(samples, got, fn.expected(samples), fn.call)})
     if verdict.passed:
-        return Step("samples", True, [f"{verdict.count} sampled inputs match lighting.py"])
-    lines = [f"{verdict.failed} of {verdict.count} sampled inputs differ from lighting.py; the first: {verdict.first}"]
+        return Step("samples", True, [f"{verdict.count} sampled inputs match {FUNCTIONS[ex.name].source}"])
+    lines = [f"{verdict.failed} of {verdict.count} sampled inputs differ from {FUNCTIONS[ex.name].source}; the first: "
+             f"{verdict.first}"]
     lines += [f"hint: {h}" for h in verdict.hints]
     return Step("samples", False, lines)
 
@@ -220,53 +224,55 @@ def release(backend) -> None:
 
 
 @functools.cache
-def _per_fragment(i: int, shading: str = "phong") -> np.ndarray:
-    """The NumPy rasterizer's picture of PHONG_SAMPLE_REQUESTS[i] (lighting.py on every fragment;
-    with shading "gouraud", at the vertices: the per_vertex mistake's model), rendered once per
-    process."""
-    scene_name, extra = PHONG_SAMPLE_REQUESTS[i]
-    frame = build_frame(with_overrides(_scene(scene_name, _key({**PHONG_PIXEL_REQUEST, **extra})), shading=shading))
-    pixels = get_backend("numpy", "egl").render(frame).to_uint8()[..., :3]
+def _numpy_picture(scene_name: str, overrides: tuple) -> np.ndarray:
+    """The NumPy rasterizer's picture of a stage's request (lighting.py at every fragment or at
+    the vertices, as its shading says), rendered once per process."""
+    pixels = get_backend("numpy", "egl").render(build_frame(_scene(scene_name, overrides))).to_uint8()[..., :3]
     pixels.flags.writeable = False
     return pixels
 
 
-def phong_shading_samples(overrides: dict, gl) -> Step:
-    """5.4 sampled per pixel: a coarse sphere (12 x 8) at 128 x 128, the student's phong program
-    against the NumPy rasterizer, which lights every fragment with lighting.py. A mistake's hint is
-    given when the student's pixels equal that mistake's (run for real) on every request."""
-    real = (shaders.glsl_dir() / "chunks" / "phong_shading.glsl").read_text()
+def stage_samples(stage: Stage, overrides: dict, gl) -> Step:
+    """A stage (5.3, 5.4) sampled per pixel: a coarse sphere (12 x 8) at 128 x 128, the student's
+    program against the NumPy rasterizer's, which lights with lighting.py. A mistake's hint is
+    given when the student's pixels equal that mistake's on every request: the NumPy rasterizer's
+    with the mistake's shading, or the real chunk with its edits, run for real."""
+    real = (shaders.glsl_dir() / "chunks" / f"{stage.name}.glsl").read_text()
+    keys = [_key({**stage.pixel_request, **extra}) for _, extra in stage.requests]
     lines, frames, got = [], [], []
-    for i, (scene_name, extra) in enumerate(PHONG_SAMPLE_REQUESTS):
-        scene = _scene(scene_name, _key({**PHONG_PIXEL_REQUEST, **extra}))
-        frame = build_frame(scene)
-        frames.append((scene, frame))
+    for (scene_name, extra), key in zip(stage.requests, keys):
+        frame = build_frame(_scene(scene_name, key))
+        frames.append(frame)
         got.append(gl.render(frame).to_uint8()[..., :3])
-        expected = _per_fragment(i)
+        expected = _numpy_picture(scene_name, key)
         a = _agreement(got[-1], expected)
         if _same(a):
             continue
         x, y = a["max_at"]
-        command = (f"shadelab render {scene_name} --shading phong --tessellation 12x8 --size 128x128 --no-axes "
-                   f"--no-marker" + (" --shininess 32" if extra else ""))
-        lines.append(f"{scene_name}: {1 - a['within1']:.2%} of the pixels differ from lighting.py per fragment; the "
-                     f"worst: pixel ({x}, {y}) of `{command}` gives {tuple(int(v) for v in got[-1][y, x])}, expected "
+        command = (f"shadelab render {scene_name} --shading {stage.shading} --tessellation 12x8 --size 128x128 "
+                   f"--no-axes --no-marker" + (" --shininess 32" if extra else ""))
+        lines.append(f"{scene_name}: {1 - a['within1']:.2%} of the pixels differ from lighting.py "
+                     f"{'per fragment' if stage.shading == 'phong' else 'per vertex, interpolated'}; the worst: "
+                     f"pixel ({x}, {y}) of `{command}` gives {tuple(int(v) for v in got[-1][y, x])}, expected "
                      f"{tuple(int(v) for v in expected[y, x])}")
     if not lines:
-        return Step("samples", True, ["per-fragment lighting matches lighting.py on every pixel of a coarse sphere "
-                                      f"({len(PHONG_SAMPLE_REQUESTS)} requests)"])
-    models, twins = {"per_vertex": lambda i: _per_fragment(i, "gouraud")}, []
-    for mistake, edits in PHONG_SHADING_MODELS:
+        return Step("samples", True, [f"{stage.words} matches lighting.py on every pixel of a coarse sphere "
+                                      f"({len(stage.requests)} requests)"])
+    models, twins = {}, []
+    for mistake, shading in stage.shadings:
+        models[mistake] = lambda i, shading=shading: _numpy_picture(
+            stage.requests[i][0], _key({**dict(keys[i]), "shading": shading}))
+    for mistake, edits in stage.models:
         wrong = real
         for old, new in edits:
             wrong = wrong.replace(old, new)
-        twins.append(twin_backend(gl, "plain", with_chapter({"chunks/phong_shading.glsl": (f"the {mistake} mistake",
-                                                                                    wrong)})))
-        models[mistake] = lambda i, b=twins[-1]: b.render(frames[i][1]).to_uint8()[..., :3]
-    hints = dict(PHONG_SHADING_MISTAKES)
+        twins.append(twin_backend(gl, "plain", with_chapter({f"chunks/{stage.name}.glsl": (f"the {mistake} mistake",
+                                                                                         wrong)})))
+        models[mistake] = lambda i, b=twins[-1]: b.render(frames[i]).to_uint8()[..., :3]
+    hints = dict(stage.mistakes)
     try:
-        for mistake, model in models.items():
-            if all(_same(_agreement(g, model(i))) for i, g in enumerate(got)):
+        for mistake in hints:
+            if mistake in models and all(_same(_agreement(g, models[mistake](i))) for i, g in enumerate(got)):
                 lines.append(f"hint: {hints[mistake]}")
     finally:
         for twin in twins:
@@ -372,6 +378,22 @@ def _write_request(report_dir: Path, files: dict, new: np.ndarray, ref: np.ndarr
         _encode(report_dir / files["difference"], pixeldiff.diff16(new, ref))
 
 
+def students_shadow(frame: Frame, scene: Scene, gl) -> Frame:
+    """The frame with its shadow drawn through the student's shadow_matrix(plane, light), run on
+    the GPU (the harness) for the scene's plane and light, in place of geometry.shadow_matrix's:
+    modelview model M and projection model M, multiplied as frame.build_frame multiplies them."""
+    s = Samples({"plane": np.array([scene.shadow_plane], np.float32),
+                 "light": np.array([scene.light_position], np.float32)}, np.array(["the scene's"]))
+    M = run_harness(gl.ctx, "shadow_matrix", gl.overrides, s, 16)[0].reshape(4, 4).T   # column after column
+    draws = []
+    for d in frame.draws:
+        if d.program == "shadow":
+            modelview = glmath.mul(d.shape.caster_modelview, M)
+            d = dataclasses.replace(d, modelview=modelview, mvp=glmath.mul(frame.projection, modelview))
+        draws.append(d)
+    return dataclasses.replace(frame, draws=tuple(draws))
+
+
 def render_step(ex: Exercise, gl, report_dir: Path, changes: dict | None = None) -> tuple[Step, list]:
     """The chapter's scenes rendered with the student's file against the chapter's pictures (the
     reference set's, or the exact profile rendered now on the same context); judged at RENDER_BAR.
@@ -383,8 +405,10 @@ def render_step(ex: Exercise, gl, report_dir: Path, changes: dict | None = None)
     writes = []
     for scene_name, request in ex.renders:
         overrides = {**request, **(changes or {})}
-        frame = build_frame(_scene(scene_name, _key(overrides)))
-        new = gl.render(frame).to_uint8()[..., :3]
+        scene = _scene(scene_name, _key(overrides))
+        frame = build_frame(scene)
+        new = gl.render(students_shadow(frame, scene, gl) if ex.name == "shadow_matrix" else frame)
+        new = new.to_uint8()[..., :3]
         ref, made, ref_name, ref_bytes = _reference(scene_name, overrides)
         chapter = [ref, ref_bytes] if ref is not None else _exact(gl, twin, scene_name, overrides, frame)
         ref = chapter[0]

@@ -16,7 +16,8 @@ from shadelab.teach.catalogue import Exercise
 # the first line of a top-level GLSL function, as the chunks write it: type, name, parameters, {
 # (the playground's port reads this pattern from the page's data)
 FUNCTION_HEADER = re.compile(r"^(\w+)\s+(\w+)\s*\(([^)]*)\)\s*\{\s*$")
-STUB_RETURN = {"float": "return 0.0;", "vec3": "return vec3(0.0);", "vec4": "return vec4(0.0);", "void": ""}
+STUB_RETURN = {"float": "return 0.0;", "vec3": "return vec3(0.0);", "vec4": "return vec4(0.0);",
+               "mat4": "return mat4(0.0);", "void": ""}
 
 PHONG_TODO = """// TODO 5.4: this chunk still lights each vertex and interpolates the colour: Gouraud shading (5.3).
 // Phong shading interpolates the normal instead and lights every fragment. Let shade_vertex pass the

@@ -75,7 +75,7 @@ const Lessons = {
       gl.attachShader(prog, sh);
       gl.deleteShader(sh);
     }
-    gl.transformFeedbackVaryings(prog, [l.varying], gl.SEPARATE_ATTRIBS);
+    gl.transformFeedbackVaryings(prog, [l.varying], gl.INTERLEAVED_ATTRIBS);   // one varying: a mat4 is 16 floats
     if (!logs.length) gl.linkProgram(prog);
     if (logs.length || !gl.getProgramParameter(prog, gl.LINK_STATUS)) {
       const log = logs.join("\n") || gl.getProgramInfoLog(prog);
@@ -156,11 +156,12 @@ const Lessons = {
     try { got = this.run(app, l, {[l.chunk]: app.overrides[l.chunk]}); }    // the student's file alone, as the CLI
     catch (e) { return {compiled: false, passed: false, text: "the check's harness does not compile: " + e.message, hints: []}; }
     const v = Object.assign({compiled: true}, this.judge(l, got));
-    const s = l.samples, num = x => x.length === 1 ? fmt4g(x[0]) : "(" + x.map(fmt4g).join(", ") + ")";
+    const s = l.samples, f = v => fmt4g(v + 0);      // a zero of either sign as 0, as samples.number_text
+    const num = x => x.length === 1 ? f(x[0]) : "(" + x.map(f).join(", ") + ")";
     v.got = got;
     // the words of `shadelab exercise check` (steps.samples_step, steps.verdict)
-    v.text = v.passed ? `${v.count} sampled inputs match lighting.py` :
-      `${v.failed} of ${v.count} sampled inputs differ from lighting.py; the first: ${s.category[v.first]} gives ` +
+    v.text = v.passed ? `${v.count} sampled inputs match ${l.source}` :
+      `${v.failed} of ${v.count} sampled inputs differ from ${l.source}; the first: ${s.category[v.first]} gives ` +
       `${num(got[v.first])}, expected ${num(s.expected[v.first])}: ${s.calls[v.first]}`;
     v.hints = v.mistakes.map(id => l.mistakes.find(m => m.id === id).hint);
     const stubbed = untouched(l, app.overrides[l.chunk] || "");
@@ -169,14 +170,14 @@ const Lessons = {
     return v;
   },
 
-  // 5.4 judged per pixel, as steps.phong_shading_samples: a coarse sphere at 128 x 128 with your
-  // phong program against the chapter's (in this page, where the CLI takes the NumPy rasterizer's
-  // per-fragment lighting); a mistake's hint where your pixels equal that mistake's on every
-  // request (per_vertex: the chapter's Gouraud shading; the others: the chapter's chunk with the
+  // a stage (5.3, 5.4) judged per pixel, as steps.stage_samples: a coarse sphere at 128 x 128 with
+  // your program against the chapter's (in this page, where the CLI takes the NumPy rasterizer's);
+  // a mistake's hint where your pixels equal that mistake's on every request (l.stage.shadings:
+  // the chapter's render with another shading; l.stage.models: the chapter's chunk with the
   // check's own edits, run for real)
   pixelCheck(app, l) {
-    const r = app.renderer, keep = r.programs, sets = {yours: {[l.chunk]: app.overrides[l.chunk]}, chapter: {}};
-    for (const m of l.pixel_models)
+    const st = l.stage, r = app.renderer, keep = r.programs, sets = {yours: {[l.chunk]: app.overrides[l.chunk]}, chapter: {}};
+    for (const m of st.models)
       sets[m.id] = {[l.chunk]: m.edits.reduce((text, [a, b]) => text.split(a).join(b), GLSL[l.chunk])};
     const built = {};
     for (const [k, o] of Object.entries(sets)) built[k] = r.compile("plain", o).built;
@@ -187,7 +188,7 @@ const Lessons = {
       return r.read(frame);
     };
     const lines = [], shots = [];
-    for (const q of l.pixel_requests) {
+    for (const q of st.requests) {
       const scene = Object.assign(State.scene(State.fromScene(q.scene)), {width: q.width, height: q.height,
         shading: q.shading, slices: q.slices, stacks: q.stacks, axes: q.axes, marker: q.marker},
         "shininess" in q ? {shininess: q.shininess} : {});
@@ -196,14 +197,16 @@ const Lessons = {
       const a = agreement(got, expected, q.width);
       if (same(a)) continue;
       const [x, y] = a.max_at, k = (y * q.width + x) * 4;
-      lines.push(`${q.scene}: ${((1 - a.within1) * 100).toFixed(2)}% of the pixels differ from the chapter's Phong ` +
-                 `shading; the worst: pixel (${x}, ${y}) gives (${got.slice(k, k + 3).join(", ")}), expected ` +
-                 `(${expected.slice(k, k + 3).join(", ")})`);
+      lines.push(`${q.scene}: ${((1 - a.within1) * 100).toFixed(2)}% of the pixels differ from the chapter's ` +
+                 `${st.shading} shading; the worst: pixel (${x}, ${y}) gives (${got.slice(k, k + 3).join(", ")}), ` +
+                 `expected (${expected.slice(k, k + 3).join(", ")})`);
     }
     const passed = lines.length === 0, mistakes = [];
     if (!passed) {
-      const models = {per_vertex: scene => shot(built.chapter, Object.assign({}, scene, {shading: "gouraud"}))};
-      for (const m of l.pixel_models) models[m.id] = scene => shot(built[m.id], scene);
+      const models = {};
+      for (const [id, shading] of Object.entries(st.shadings))
+        models[id] = scene => shot(built.chapter, Object.assign({}, scene, {shading}));
+      for (const m of st.models) models[m.id] = scene => shot(built[m.id], scene);
       for (const m of l.mistakes)
         if (models[m.id] && shots.every(([scene, got]) => same(agreement(got, models[m.id](scene), scene.width))))
           mistakes.push(m.id);
@@ -211,9 +214,9 @@ const Lessons = {
     r.programs = keep;
     r.gl.bindFramebuffer(r.gl.FRAMEBUFFER, null);
     for (const set of Object.values(built)) for (const p of Object.values(set)) r.gl.deleteProgram(p.prog);
-    const v = {compiled: true, passed, count: l.pixel_requests.length, failed: lines.length, first: null, mistakes};
-    v.text = passed ? `per-fragment lighting matches the chapter's on every pixel of a coarse sphere ` +
-                      `(${l.pixel_requests.length} requests)` : lines.join("; ");
+    const v = {compiled: true, passed, count: st.requests.length, failed: lines.length, first: null, mistakes};
+    v.text = passed ? `${st.words} matches the chapter's on every pixel of a coarse sphere ` +
+                      `(${st.requests.length} requests)` : lines.join("; ");
     v.hints = mistakes.map(id => l.mistakes.find(m => m.id === id).hint);
     const stubbed = untouched(l, app.overrides[l.chunk] || "");
     if (!passed && stubbed.length) v.note = `note: ${stubbed.join(", ")} in ${l.name}.glsl is still the stub: fill in its TODO`;
