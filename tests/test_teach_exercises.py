@@ -279,3 +279,27 @@ def test_the_shadow_matrix_samples_hold_directional_lights_and_the_demos_own():
     flat = np.einsum("sij,j->si", M, X)
     lit = np.abs(flat[:, 3]) > 1e-3                                 # the point is not at the light's height
     assert np.abs(np.einsum("si,si->s", P, flat)[lit]).max() < 1e-3 * np.abs(flat[lit]).max()
+
+
+@pytest.mark.parametrize("light", [(5.0, 5.0, 5.0, 1.0), (1.0, 2.0, 1.5, 0.0)])
+def test_the_shadow_matrix_renders_draw_the_shadow_through_the_students_matrix(light):
+    """steps.students_shadow: the shadow draw takes the matrix the student's function returns for
+    the scene's plane and light (the real chunk's equals geometry.shadow_matrix's; a transposed
+    one does not); every other draw is the frame's own."""
+    from shadelab.backends.gl import GLBackend
+    from shadelab.frame import build_frame
+    from shadelab.scene import load_scene, with_overrides
+
+    scene = with_overrides(load_scene("shadow"), light_position=light)
+    frame = build_frame(scene)
+    real = (CHUNKS / "shadow_matrix.glsl").read_text()
+    transposed = real.replace("outerProduct(light, plane)", "outerProduct(plane, light)")
+    for text, equal in ((real, True), (transposed, False)):
+        overrides = {"chunks/shadow_matrix.glsl": ("exercises/shadow_matrix.glsl", text)}
+        drawn = steps.students_shadow(frame, scene, GLBackend("egl", "plain", overrides))
+        for mine, theirs in zip(drawn.draws, frame.draws):
+            if theirs.program != "shadow":
+                assert mine is theirs
+                continue
+            assert np.allclose(mine.mvp, theirs.mvp, rtol=1e-6, atol=1e-6) == equal
+            assert np.allclose(mine.modelview, theirs.modelview, rtol=1e-6, atol=1e-6) == equal
