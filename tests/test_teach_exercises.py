@@ -303,3 +303,16 @@ def test_the_shadow_matrix_renders_draw_the_shadow_through_the_students_matrix(l
                 continue
             assert np.allclose(mine.mvp, theirs.mvp, rtol=1e-6, atol=1e-6) == equal
             assert np.allclose(mine.modelview, theirs.modelview, rtol=1e-6, atol=1e-6) == equal
+
+
+@pytest.mark.process
+def test_a_compile_error_in_a_function_no_program_includes_is_one_line_at_the_students_line(tmp_path, capsys):
+    """shadow_matrix is compiled in its harness only (no program includes it): its error is one
+    line, in the student's line numbers, as a program's is."""
+    text = (CHUNKS / "shadow_matrix.glsl").read_text().replace("dot(plane, light);", "dot(plane, light)")
+    (tmp_path / "shadow_matrix.glsl").write_text(text)
+    assert main(["exercise", "check", "shadow_matrix", str(tmp_path)]) == 1
+    out = capsys.readouterr().out
+    line = next(x for x in out.splitlines() if "does not build" in x)
+    assert line.strip().startswith("the sample harness does not build: ")
+    assert f"{tmp_path}/shadow_matrix.glsl:8(2): error: syntax error" in line and "samples:" not in out, out

@@ -23,8 +23,11 @@ def harness_program(ctx, name: str, overrides: dict):
     with ctx:
         try:
             return ctx.program(vertex_shader=vert.text, varyings=["result"])
-        except moderngl.Error as e:
-            raise shaders.ShaderError(shaders.map_program_log(str(e), vert, vert)) from None
+        except moderngl.Error as e:   # one line, as backends.gl's program() words a program's log
+            log = shaders.map_program_log(str(e), vert, vert).splitlines()
+            lines = [x.strip() for x in log if x.strip() and not set(x.strip()) <= {"="}
+                     and x.strip() not in ("GLSL Compiler failed", "GLSL Linker failed", "vertex_shader")]
+            raise shaders.ShaderError("the sample harness does not build: " + "; ".join(lines)) from None
 
 
 def run_harness(ctx, name: str, overrides: dict, samples: Samples, components: int) -> np.ndarray:
