@@ -16,7 +16,7 @@ from shadelab.teach.catalogue import EXERCISES
 
 def test_the_catalogue_holds_every_known_mistake_and_every_kind():
     known = {(n, m.id) for n, f in samples.FUNCTIONS.items() for m in f.mistakes}
-    known |= {("phong_shading", m) for m, _ in samples.PHONG_SHADING_MISTAKES}
+    known |= {(n, m) for n, st in samples.STAGES.items() for m, _ in st.mistakes}
     made = {(n, m) for n in EXERCISES for _, ids, _ in classbench.catalogue(n) for m in ids}
     assert made == known
     for n in EXERCISES:

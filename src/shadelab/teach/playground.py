@@ -59,7 +59,6 @@ from shadelab import shaders, templates
 from shadelab.errors import UsageError
 from shadelab.teach.catalogue import EXERCISES
 from shadelab.teach.lessons import lesson_data
-from shadelab.teach.samples import PHONG_PIXEL_REQUEST, PHONG_SAMPLE_REQUESTS, PHONG_SHADING_MODELS
 from shadelab.teach.stubs import FUNCTION_HEADER, stub, untouched
 
 if TYPE_CHECKING:
@@ -106,13 +105,6 @@ def lessons() -> dict:
         out[name] = {**lesson_data(name), "opens": {"scene": scene, **view},
                      # the functions check's note watches (stubs.untouched): all of them in the stub
                      "stub_functions": untouched(EXERCISES[name], stub(EXERCISES[name]))}
-        if out[name]["harness"] is None:         # judged per pixel (steps.phong_shading_samples)
-            out[name]["pixel_requests"] = [{"scene": scene, **PHONG_PIXEL_REQUEST, **extra}
-                                           for scene, extra in PHONG_SAMPLE_REQUESTS]
-            # each mistake as the check runs it: the chapter's chunk with these edits (per_vertex:
-            # the chapter's Gouraud shading)
-            out[name]["pixel_models"] = [{"id": m, "edits": [list(e) for e in edits]}
-                                         for m, edits in PHONG_SHADING_MODELS]
     return out
 
 

@@ -381,14 +381,6 @@ const App = {
       url.select();
     });
     $("download").addEventListener("click", () => { const f = Link.file(this); Link.save(f.name, f.text); });
-    // another lesson (lessons.js reloads with the URL's query) opens without this one's edits: the
-    // capture phase on the document runs before the menu's own listener
-    document.addEventListener("change", e => {
-      if (e.target.id !== "lesson") return;
-      const q = new URLSearchParams(location.search);
-      q.delete("code");
-      history.replaceState(null, "", "?" + q.toString());
-    }, true);
     this.downloadNote();
     $("chunk").addEventListener("change", () => this.downloadNote());
     $("reset").addEventListener("click", () => {

@@ -15,6 +15,7 @@ const Lessons = {
       const q = new URLSearchParams(location.search);
       if (sel.value) q.set("lesson", sel.value); else q.delete("lesson");
       if (sel.value) for (const k of ["scene", "shading", "specular_model"]) q.delete(k);   // the lesson's own view
+      q.delete("code");                       // another lesson opens without this one's edits (link.js)
       location.search = q.toString();
     });
     if (!name) return;
