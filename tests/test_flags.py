@@ -113,6 +113,10 @@ COMBINATIONS = [   # (scene, flags, the warning's mode): a flag that another fla
     ("specular", ["--no-lighting", "--light=1,2,3"], "flag-lighting-off"),
     ("shadow", ["--no-lighting", "--shadow-blend"], "flag-lighting-off"),
     ("sphere", ["--no-lighting", "--shading", "phong"], "flag-lighting-off"),
+    ("specular", ["--no-lighting", "--no-marker"], "flag-lighting-off"),
+    ("specular", ["--no-lighting", "--light=1,2,3", "--marker"], "flag-lighting-off"),
+    ("specular", ["--light=1,2,3,0", "--attenuation", "1,0.1,0.01"], "flag-directional-light"),
+    ("sphere", ["--light=-1,1,2,0", "--attenuation", "0.5,0,0"], "flag-directional-light"),
 ]
 
 

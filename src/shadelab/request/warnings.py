@@ -297,9 +297,14 @@ def flag_findings(s: Scene, given: set, backend: str | None = None) -> list[Find
                                      f"here: {why}"))
 
     if not s.lighting:
-        add("flag-lighting-off", LIGHTING_FLAGS, "GL_LIGHTING is off (--no-lighting): every object keeps its flat "
-                                                 "colour and the shadow pass and the marker are not drawn")
+        add("flag-lighting-off", {**LIGHTING_FLAGS, "marker": "--marker" if s.marker else "--no-marker"},
+            "GL_LIGHTING is off (--no-lighting): every object keeps its flat colour and the shadow pass and the "
+            "marker are not drawn")
         return out
+    if s.light_position[3] == 0:
+        add("flag-directional-light", {"attenuation": "--attenuation"},
+            "the light is directional (--light with w = 0), and GL attenuates only a positional light (OpenGL 2.1, "
+            "2.14.1: att = 1 when w = 0): the distance factor is 1")
     ks = tuple(float(x) for x in s.material_specular[:3])
     if not any(ks):
         add("flag-no-specular-material", SPECULAR_FLAGS,
