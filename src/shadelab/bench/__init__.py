@@ -54,8 +54,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                    help="a thinner sweep, about a third of the full sweep's rows: every axis kept but thinned "
                         "(no 2048, fewer tessellations off 512x512, 1024x1024 at 50x50 and auto under Gouraud, "
                         "fewer numpy rows), at least 3 frames and 0.1 s a row, FLIP only for 50x50, auto and "
-                        "the truth, fewer frames in the headline's ratios: 3 min 22 s on 2 cores shared with "
-                        "other work (2026-12-22)")
+                        "the truth, fewer frames in the headline's ratios: 1 min 31 s on 2 quiet cores, 3 min 22 s "
+                        "on 2 cores shared with other work (2026-12-22)")
     b.add_argument("--out", default="bench", metavar="DIR", help="where bench.csv and the charts go (default bench)")
     b.add_argument("--scenes", type=_names("--scenes", SCENES), default=SCENES, metavar="A,B",
                    help=f"only these scenes (default {','.join(SCENES)})")
