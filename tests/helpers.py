@@ -149,3 +149,28 @@ def wheel_in_venv(base: Path, *extra: str) -> Path:
                        cwd=base, env=pin, capture_output=True, text=True, timeout=WHEEL_TIMEOUT)
     assert r.returncode == 0, r.stdout + r.stderr
     return prefix
+
+
+def stand_in_backends(monkeypatch, module, ms: dict, frames: int) -> dict:
+    """Backends named as `ms`'s keys whose renders take their given ms a frame, per round of
+    `frames` frames (the first render untimed), on a clock their renders advance: get_backend and
+    `module.time.perf_counter` replaced. Returns the clock ({"now", "renders"})."""
+    import types
+
+    import shadelab.backends as B
+
+    clock = {"now": 0.0, "renders": dict.fromkeys(ms, 0)}
+
+    class Backend:
+        def __init__(self, name):
+            self.name = name
+
+        def render(self, frame):
+            n = clock["renders"][self.name]
+            clock["renders"][self.name] += 1
+            if n:                                       # the first render is untimed
+                clock["now"] += ms[self.name][(n - 1) // frames] / 1000.0
+
+    monkeypatch.setattr(B, "get_backend", lambda name, platform: Backend(name))
+    monkeypatch.setattr(module, "time", types.SimpleNamespace(perf_counter=lambda: clock["now"]))
+    return clock

@@ -9,6 +9,8 @@ import pytest
 
 from shadelab.bench import headline as HL
 
+from helpers import stand_in_backends
+
 
 def row(size, tess, within2, ms, triangles, slices=50, shading="gouraud"):
     return {"backend": "gl", "scene": "sphere", "width": size, "height": size, "shading": shading,
@@ -58,25 +60,8 @@ def test_auto_equal_to_the_50x50_reads_equal_or_better_and_lower_reads_worse(sto
 def test_a_side_by_side_ratio_divides_when_the_second_backend_is_not_1_ms(monkeypatch):
     """Stand-in backends on a clock their renders advance: per round a takes 6, 8, 18 ms a frame
     and b 3, 2, 2 ms, so the rounds' ratios are 2, 4, 9 (not the products 18, 16, 36)."""
-    import types
-
-    ms = {"a": [6.0, 8.0, 18.0], "b": [3.0, 2.0, 2.0]}
     frames = 3
-    clock = {"now": 0.0, "renders": {"a": 0, "b": 0}}
-
-    class Backend:
-        def __init__(self, name):
-            self.name = name
-
-        def render(self, frame):
-            n = clock["renders"][self.name]
-            clock["renders"][self.name] += 1
-            if n:                                       # the first render is untimed
-                clock["now"] += ms[self.name][(n - 1) // frames] / 1000.0
-
-    import shadelab.backends as B
-    monkeypatch.setattr(B, "get_backend", lambda name, platform: Backend(name))
-    monkeypatch.setattr(HL, "time", types.SimpleNamespace(perf_counter=lambda: clock["now"]))
+    stand_in_backends(monkeypatch, HL, {"a": [6.0, 8.0, 18.0], "b": [3.0, 2.0, 2.0]}, frames)
     r = HL.side_by_side("a", "b", "sphere", "gouraud", size=32, frames=frames, rounds=3)
     assert r["rounds"] == pytest.approx([2.0, 4.0, 9.0]) and r["ratio"] == pytest.approx(4.0)
     assert (r["a_ms"], r["b_ms"]) == (pytest.approx(8.0), pytest.approx(2.0))

@@ -12,6 +12,8 @@ import pytest
 
 from shadelab.bench import headline as HL
 
+from helpers import stand_in_backends
+
 # per round, the ms of every frame of backend a and of backend b: round ratios 2, 4, 9
 ROUNDS = {"a": [2.0, 4.0, 9.0], "b": [1.0, 1.0, 1.0]}
 FRAMES = 5
@@ -20,23 +22,7 @@ FRAMES = 5
 @pytest.fixture
 def timed(monkeypatch):
     """side_by_side with stand-in backends "a" and "b" on a clock that each render advances."""
-    clock = {"now": 0.0, "renders": {"a": 0, "b": 0}}
-
-    class Backend:
-        def __init__(self, name):
-            self.name = name
-
-        def render(self, frame):
-            n = clock["renders"][self.name]
-            clock["renders"][self.name] += 1
-            if n:                                       # the first render is untimed
-                rnd = (n - 1) // FRAMES
-                clock["now"] += ROUNDS[self.name][rnd] / 1000.0
-
-    import shadelab.backends as B
-    monkeypatch.setattr(B, "get_backend", lambda name, platform: Backend(name))
-    monkeypatch.setattr(HL, "time", types.SimpleNamespace(perf_counter=lambda: clock["now"]))
-    return clock
+    return stand_in_backends(monkeypatch, HL, ROUNDS, FRAMES)
 
 
 def test_side_by_side_ratio_is_the_median_of_the_rounds_a_over_b(timed):
